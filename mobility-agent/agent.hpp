@@ -1,0 +1,83 @@
+#pragma once
+// The mobility-agent interface ns2-mint talks to (Veins/TraCI style lockstep):
+// the simulator owns time; between steps it submits move requests, and each
+// advance_to(T) returns, batched, every pose, outcome and event of that step.
+// Behind it: the virtual testbed (embedded), or a remote mint-agent.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mint/geometry.hpp"
+
+namespace mint::agent {
+
+using RequestId = long;
+
+struct MoveRequest {
+  RequestId id = 0;
+  std::string robot;         // robot id from the testbed file
+  Point2 target;             // arena inches
+  double speed_mm_s = 0.0;   // cruise speed on the arena floor
+  double issued_at_s = 0.0;  // simulation time the script asked for it
+};
+
+struct PoseReport {
+  std::string robot;
+  double t_s = 0.0;     // simulation time the pose was true (capture time)
+  Pose2 pose;           // arena inches / radians
+  std::string source;   // "ground-truth", "sift", "odometry" — never pretend
+  double error_in = 0.0;  // 1-sigma position uncertainty estimate (0 = unknown)
+  int inliers = 0;        // features supporting the pose (tracker only)
+  int cameras = 0;        // cameras that contributed (tracker only)
+};
+
+struct MoveOutcome {
+  RequestId id = 0;
+  std::string robot;
+  double t_s = 0.0;
+  bool arrived = false;
+  std::string reason;   // "arrived", or why it failed ("superseded", "lost tracking", ...)
+  Pose2 final_pose;
+  double path_in = 0.0;  // distance actually travelled for this request
+};
+
+// Everything else worth a line in mint.jsonl: steps, pauses, replans, halts,
+// tracking lost/regained, faults.
+struct AgentEvent {
+  double t_s = 0.0;
+  std::string robot;  // empty for testbed-wide events
+  std::string kind;   // "step", "pause", "resume", "replan", "halt", "lost", "found", "fault", "plan"
+  std::string detail;  // human-readable; JSON-safe text
+};
+
+struct StepReport {
+  std::vector<PoseReport> poses;
+  std::vector<MoveOutcome> outcomes;
+  std::vector<AgentEvent> events;
+};
+
+class MobilityAgent {
+ public:
+  virtual ~MobilityAgent() = default;
+
+  // Queues a move for the robot, replacing any move it is executing (the
+  // replaced one completes with reason "superseded"). Throws
+  // std::invalid_argument with a user-facing message if the request cannot
+  // be accepted (unknown robot, target unreachable, ...).
+  virtual void submit(const MoveRequest& request) = 0;
+
+  // Advances the testbed to simulation time t_s (>= last time) and returns
+  // what happened since the previous call.
+  virtual StepReport advance_to(double t_s) = 0;
+
+  // Last known pose of a robot (the start pose before any tracking).
+  virtual std::optional<PoseReport> last_pose(const std::string& robot) const = 0;
+
+  // True while any robot has a move in progress (the tick keeps running).
+  virtual bool busy() const = 0;
+
+  // What this agent reports poses from ("ground-truth", "sift", ...), for the log header.
+  virtual std::string pose_source() const = 0;
+};
+
+}  // namespace mint::agent

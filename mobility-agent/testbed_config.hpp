@@ -1,0 +1,76 @@
+#pragma once
+// The testbed file (YAML): arena, scale, cameras, robots, obstacles.
+// load_testbed() validates everything and throws TestbedError naming the
+// file, line and field of the first problem.
+#include <array>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mint/geometry.hpp"
+
+namespace mint::agent {
+
+class TestbedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ScaleConfig {
+  double sim_m_per_arena_in = 8.0;  // miniaturization factor
+  Point2 origin_sim_m;              // simulation coordinates of arena (0, 0)
+};
+
+struct CameraConfig {
+  std::string id;
+  std::string source = "virtual";  // "virtual", a V4L2 device, a video file, an image pattern
+  int width_px = 640;
+  int height_px = 480;
+  // Where a virtual camera looks (ignored for real ones, which need calibration):
+  Point2 center_in;          // arena point under the image centre
+  double px_per_in = 8.89;   // ground resolution
+  double yaw_deg = 0.0;      // rotation of the image about the optical axis
+  double tilt_deg = 0.0;     // tilt of the optical axis from vertical
+  // Calibration: a file written by `mint calibrate`, or an inline homography
+  // (row-major 3x3, image pixels -> arena inches).
+  std::string calibration_file;
+  std::optional<std::array<double, 9>> homography;
+  int line = 0;  // line in the testbed file, for later error messages
+};
+
+struct RobotConfig {
+  std::string id;
+  std::string tag;             // image file, or "builtin:N" for a generated tag
+  double tag_in = 8.0;         // printed tag edge length
+  double radius_in = 6.7;      // Roomba body radius (13.4 in diameter)
+  std::string link = "virtual";  // "virtual" or a serial device path
+  std::string protocol = "sci";  // "sci" (Roomba 400) or "oi" (500/600/Create)
+  int baud = 0;                  // 0 = protocol default (SCI 57600, OI 115200)
+  Pose2 start;                   // virtual robots: where they stand at t = 0 (theta in rad)
+  double max_speed_mm_s = 500.0;
+  int line = 0;
+};
+
+struct TestbedConfig {
+  std::string file;            // absolute path of the testbed file
+  double width_in = 144.0;     // arena x extent
+  double height_in = 120.0;    // arena y extent
+  ScaleConfig scale;
+  double cycle_s = 0.05;       // one tracking/control tick
+  double default_speed_mm_s = 200.0;
+  std::vector<CameraConfig> cameras;
+  std::vector<RobotConfig> robots;
+  std::vector<Polygon> obstacles;  // static, arena inches
+  std::string agent = "embedded";  // or tcp://host:port
+  std::string pose_source = "ground-truth";  // what the embedded agent reports: "ground-truth" or "sift"
+  unsigned seed = 1;
+
+  const RobotConfig* find_robot(const std::string& id) const;
+};
+
+// Parses and validates a testbed file; relative paths inside it (tags,
+// calibration files) are resolved against the file's directory.
+TestbedConfig load_testbed(const std::string& path);
+
+}  // namespace mint::agent
