@@ -39,7 +39,7 @@ function(mint_add_cppunit_test name)
 endfunction()
 
 add_subdirectory(common)
-foreach(module roomba tracker mobility-agent ns2-mint tests)
+foreach(module proto roomba tracker mobility-agent ns2-mint tests)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
