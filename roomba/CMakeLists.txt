@@ -1,0 +1,13 @@
+# roomba/: SCI and OI codec, serial transports, the per-robot driver and the
+# virtual Roomba (library mint_roomba), the mint-roomba-sim tool, the
+# benchmark and the CppUnit tests.
+add_library(mint_roomba STATIC
+  types.cc
+  packets.cc
+  sensors.cc
+  codec.cc
+)
+target_link_libraries(mint_roomba PUBLIC mint_common)
+
+mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)
