@@ -6,8 +6,11 @@ add_library(mint_roomba STATIC
   packets.cc
   sensors.cc
   codec.cc
+  fd_transport.cc
+  serial_transport.cc
 )
-target_link_libraries(mint_roomba PUBLIC mint_common)
+target_link_libraries(mint_roomba PUBLIC mint_common PRIVATE PkgConfig::SERIALPORT)
 
 mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS mint_roomba)
