@@ -25,6 +25,9 @@ pkg_check_modules(CPPUNIT REQUIRED IMPORTED_TARGET cppunit)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
 
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
 enable_testing()
 
 # One CppUnit test executable per unit; registered with ctest.
@@ -38,9 +41,12 @@ function(mint_add_cppunit_test name)
   set_tests_properties(${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
+# Developers can leave modules out of a build while they are in pieces.
+set(MINT_SKIP_MODULES "" CACHE STRING "modules (directory names) to leave out of this build")
+
 add_subdirectory(common)
 foreach(module proto roomba tracker mobility-agent ns2-mint tests)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT module IN_LIST MINT_SKIP_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()

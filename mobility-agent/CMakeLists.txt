@@ -1,5 +1,14 @@
+add_library(mint_agent STATIC
+  testbed_config.cc
+  kinematic_testbed.cc
+  agent_factory.cc)
+target_link_libraries(mint_agent PUBLIC mint_common yaml-cpp)
+
 foreach(sub planning)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT sub IN_LIST MINT_SKIP_MODULES)
     add_subdirectory(${sub})
   endif()
 endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+  add_subdirectory(tests)
+endif()

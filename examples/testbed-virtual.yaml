@@ -1,0 +1,17 @@
+# The embedded virtual testbed: the thesis' 10 ft x 12 ft arena under a 2 x 2
+# grid of overhead cameras, Roombas on virtual serial links.
+arena:   {width_in: 144, height_in: 120}          # x: 12 ft, y: 10 ft
+scale:   {sim_m_per_arena_in: 8.0, origin_sim_m: [0, 0]}   # 1152 m x 960 m in ns
+cycle_ms: 50                                      # one tracking/control tick
+default_speed_mm_s: 200
+cameras:                                          # 640x480 at 8.89 px/in, overlapping
+  - {id: cam0, source: virtual, size: [640, 480], center_in: [36, 30]}
+  - {id: cam1, source: virtual, size: [640, 480], center_in: [108, 30]}
+  - {id: cam2, source: virtual, size: [640, 480], center_in: [36, 90]}
+  - {id: cam3, source: virtual, size: [640, 480], center_in: [108, 90]}
+robots:
+  - {id: r0, tag: "builtin:0", tag_in: 8, link: virtual, protocol: sci, start: [11, 14, 0]}
+  - {id: r1, tag: "builtin:1", tag_in: 8, link: virtual, protocol: oi,  start: [120, 60, 90]}
+obstacles:
+  - {polygon_in: [[62, 50], [82, 50], [82, 66], [62, 66]]}   # a box in the middle
+seed: 1

@@ -1,0 +1,51 @@
+#pragma once
+// The simplest virtual testbed: ideal differential-drive robots that turn in
+// place, then drive straight to the target at the requested speed. Poses are
+// the model's own state and are labelled "ground-truth" — no tracker is
+// involved. Useful as a reference and for scripts that only need motion.
+#include <map>
+#include <optional>
+#include <string>
+
+#include "mobility-agent/agent.hpp"
+#include "mobility-agent/testbed_config.hpp"
+
+namespace mint::agent {
+
+class KinematicTestbed final : public MobilityAgent {
+ public:
+  explicit KinematicTestbed(const TestbedConfig& config);
+
+  void submit(const MoveRequest& request) override;
+  StepReport advance_to(double t_s) override;
+  std::optional<PoseReport> last_pose(const std::string& robot) const override;
+  bool busy() const override;
+  std::string pose_source() const override { return "ground-truth"; }
+
+  // Half the Roomba's 258 mm wheel base: turning in place at wheel speed v
+  // gives an angular rate of v / kHalfWheelBaseMm rad/s.
+  static constexpr double kHalfWheelBaseMm = 129.0;
+  static constexpr double kIntegrationStepS = 0.005;
+
+ private:
+  struct Move {
+    MoveRequest request;
+    bool turning = true;
+    double path_in = 0.0;
+  };
+  struct Robot {
+    RobotConfig config;
+    Pose2 pose;
+    std::optional<Move> move;
+    bool report_pending = true;  // report once after stopping, and at start
+  };
+
+  // Advances one robot by dt; returns an outcome when its move finishes.
+  std::optional<MoveOutcome> integrate(Robot& robot, double dt, double t_end);
+
+  std::map<std::string, Robot> robots_;
+  double now_s_ = 0.0;
+  StepReport pending_;  // what submit() produced (e.g. superseded outcomes)
+};
+
+}  // namespace mint::agent

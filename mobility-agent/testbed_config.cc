@@ -1,0 +1,231 @@
+#include "mobility-agent/testbed_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+namespace mint::agent {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every error names the file, the line and the field.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& what) const {
+    std::ostringstream msg;
+    msg << file_;
+    if (at.IsDefined() && at.Mark().line >= 0) msg << ":" << at.Mark().line + 1;
+    msg << ": " << what;
+    throw TestbedError(msg.str());
+  }
+
+  double number(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field + " must be a number");
+    try {
+      const double v = node.as<double>();
+      if (!std::isfinite(v)) fail(node, field + " must be a finite number, not '" + node.Scalar() + "'");
+      return v;
+    } catch (const YAML::BadConversion&) {
+      fail(node, field + " must be a number, not '" + node.Scalar() + "'");
+    }
+  }
+
+  double positive(const YAML::Node& node, const std::string& field) const {
+    const double v = number(node, field);
+    if (v <= 0) fail(node, field + " must be positive, not " + node.Scalar());
+    return v;
+  }
+
+  std::string text(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar() || node.Scalar().empty()) fail(node, field + " must be a non-empty string");
+    return node.Scalar();
+  }
+
+  Point2 point(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 2) fail(node, field + " must be a pair [x, y]");
+    return {number(node[0], field + "[0]"), number(node[1], field + "[1]")};
+  }
+
+  void only_keys(const YAML::Node& map, const std::set<std::string>& known, const std::string& where) const {
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (!known.count(key)) fail(kv.first, "unknown field '" + key + "' in " + where);
+    }
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+std::string resolve(const fs::path& base_dir, const std::string& p) {
+  if (p.empty() || p.rfind("builtin:", 0) == 0 || fs::path(p).is_absolute() || p.rfind("/dev/", 0) == 0) return p;
+  return (base_dir / p).lexically_normal().string();
+}
+
+CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
+  if (!n.IsMap()) r.fail(n, "each camera must be a mapping");
+  r.only_keys(n, {"id", "source", "size", "center_in", "px_per_in", "yaw_deg", "tilt_deg", "calibration", "homography"},
+              "a camera");
+  CameraConfig c;
+  c.line = n.Mark().line + 1;
+  c.id = r.text(n["id"], "camera id");
+  if (n["source"]) c.source = r.text(n["source"], "camera " + c.id + " source");
+  if (c.source != "virtual" && c.source.rfind("/dev/", 0) != 0) c.source = resolve(dir, c.source);
+  if (n["size"]) {
+    const auto& s = n["size"];
+    if (!s.IsSequence() || s.size() != 2) r.fail(s, "camera " + c.id + " size must be [width, height]");
+    c.width_px = static_cast<int>(r.positive(s[0], "camera " + c.id + " width"));
+    c.height_px = static_cast<int>(r.positive(s[1], "camera " + c.id + " height"));
+  }
+  c.center_in = n["center_in"] ? r.point(n["center_in"], "camera " + c.id + " center_in")
+                               : Point2{tb.width_in / 2, tb.height_in / 2};
+  if (n["px_per_in"]) c.px_per_in = r.positive(n["px_per_in"], "camera " + c.id + " px_per_in");
+  if (n["yaw_deg"]) c.yaw_deg = r.number(n["yaw_deg"], "camera " + c.id + " yaw_deg");
+  if (n["tilt_deg"]) c.tilt_deg = r.number(n["tilt_deg"], "camera " + c.id + " tilt_deg");
+  if (n["calibration"]) c.calibration_file = resolve(dir, r.text(n["calibration"], "camera " + c.id + " calibration"));
+  if (n["homography"]) {
+    const auto& h = n["homography"];
+    if (!h.IsSequence() || h.size() != 9) r.fail(h, "camera " + c.id + " homography must list 9 numbers (row-major 3x3)");
+    std::array<double, 9> m{};
+    for (size_t i = 0; i < 9; ++i) m[i] = r.number(h[i], "camera " + c.id + " homography");
+    c.homography = m;
+  }
+  if (c.source != "virtual" && c.calibration_file.empty() && !c.homography)
+    r.fail(n, "camera " + c.id + " is a real camera (" + c.source +
+                  ") and needs a calibration file or homography (run ./mint calibrate)");
+  return c;
+}
+
+RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
+  if (!n.IsMap()) r.fail(n, "each robot must be a mapping");
+  r.only_keys(n, {"id", "tag", "tag_in", "radius_in", "link", "protocol", "baud", "start", "max_speed_mm_s"}, "a robot");
+  RobotConfig rc;
+  rc.line = n.Mark().line + 1;
+  rc.id = r.text(n["id"], "robot id");
+  const std::string who = "robot " + rc.id;
+  rc.tag = n["tag"] ? resolve(dir, r.text(n["tag"], who + " tag")) : "builtin:" + std::to_string(tb.robots.size());
+  if (rc.tag.rfind("builtin:", 0) != 0 && !fs::exists(rc.tag)) r.fail(n["tag"], who + " tag image " + rc.tag + " does not exist");
+  if (n["tag_in"]) rc.tag_in = r.positive(n["tag_in"], who + " tag_in");
+  if (n["radius_in"]) rc.radius_in = r.positive(n["radius_in"], who + " radius_in");
+  if (n["link"]) rc.link = r.text(n["link"], who + " link");
+  if (n["protocol"]) {
+    rc.protocol = r.text(n["protocol"], who + " protocol");
+    if (rc.protocol != "sci" && rc.protocol != "oi") r.fail(n["protocol"], who + " protocol must be sci or oi, not " + rc.protocol);
+  }
+  if (n["baud"]) rc.baud = static_cast<int>(r.positive(n["baud"], who + " baud"));
+  if (n["max_speed_mm_s"]) {
+    rc.max_speed_mm_s = r.positive(n["max_speed_mm_s"], who + " max_speed_mm_s");
+    if (rc.max_speed_mm_s > 500) r.fail(n["max_speed_mm_s"], who + " max_speed_mm_s exceeds the Roomba's 500 mm/s");
+  }
+  if (n["start"]) {
+    const auto& s = n["start"];
+    if (!s.IsSequence() || (s.size() != 2 && s.size() != 3)) r.fail(s, who + " start must be [x_in, y_in] or [x_in, y_in, heading_deg]");
+    rc.start = {r.number(s[0], who + " start x"), r.number(s[1], who + " start y"),
+                s.size() == 3 ? r.number(s[2], who + " start heading") * kPi / 180.0 : 0.0};
+    if (rc.start.x < rc.radius_in || rc.start.x > tb.width_in - rc.radius_in || rc.start.y < rc.radius_in ||
+        rc.start.y > tb.height_in - rc.radius_in)
+      r.fail(s, who + " start is outside the arena (the robot's body must fit inside)");
+    for (const auto& ob : tb.obstacles)
+      if (inside(ob, {rc.start.x, rc.start.y})) r.fail(s, who + " starts inside an obstacle");
+  } else if (rc.link == "virtual") {
+    r.fail(n, who + " is virtual and needs a start position [x_in, y_in, heading_deg]");
+  }
+  (void)dir;
+  return rc;
+}
+
+}  // namespace
+
+const RobotConfig* TestbedConfig::find_robot(const std::string& id) const {
+  for (const auto& r : robots)
+    if (r.id == id) return &r;
+  return nullptr;
+}
+
+TestbedConfig load_testbed(const std::string& path) {
+  if (!fs::exists(path)) throw TestbedError("testbed file " + path + " does not exist");
+  const fs::path abs = fs::absolute(path).lexically_normal();
+  Reader r(abs.string());
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(abs.string());
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream msg;
+    msg << abs.string() << ":" << e.mark.line + 1 << ": malformed YAML: " << e.msg;
+    throw TestbedError(msg.str());
+  } catch (const YAML::Exception& e) {
+    throw TestbedError(abs.string() + ": cannot read: " + e.what());
+  }
+  if (!root.IsMap()) throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
+  r.only_keys(root, {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
+                     "pose_source", "seed"},
+              "the testbed file");
+
+  TestbedConfig tb;
+  tb.file = abs.string();
+  const fs::path dir = abs.parent_path();
+
+  const auto& arena = root["arena"];
+  if (!arena) r.fail(root, "missing 'arena: {width_in, height_in}'");
+  r.only_keys(arena, {"width_in", "height_in"}, "arena");
+  tb.width_in = r.positive(arena["width_in"], "arena width_in");
+  tb.height_in = r.positive(arena["height_in"], "arena height_in");
+
+  if (const auto& s = root["scale"]) {
+    r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m"}, "scale");
+    if (s["sim_m_per_arena_in"]) tb.scale.sim_m_per_arena_in = r.positive(s["sim_m_per_arena_in"], "scale sim_m_per_arena_in");
+    if (s["origin_sim_m"]) tb.scale.origin_sim_m = r.point(s["origin_sim_m"], "scale origin_sim_m");
+  }
+  if (root["cycle_ms"]) {
+    tb.cycle_s = r.positive(root["cycle_ms"], "cycle_ms") / 1000.0;
+    if (tb.cycle_s < 0.005 || tb.cycle_s > 1.0) r.fail(root["cycle_ms"], "cycle_ms must be between 5 and 1000");
+  }
+  if (root["default_speed_mm_s"]) {
+    tb.default_speed_mm_s = r.positive(root["default_speed_mm_s"], "default_speed_mm_s");
+    if (tb.default_speed_mm_s > 500) r.fail(root["default_speed_mm_s"], "default_speed_mm_s exceeds the Roomba's 500 mm/s");
+  }
+  if (const auto& obs = root["obstacles"]) {
+    if (!obs.IsSequence()) r.fail(obs, "obstacles must be a list of {polygon_in: [[x, y], ...]}");
+    for (const auto& o : obs) {
+      r.only_keys(o, {"polygon_in"}, "an obstacle");
+      const auto& poly = o["polygon_in"];
+      if (!poly.IsSequence() || poly.size() < 3) r.fail(o, "an obstacle polygon_in needs at least 3 points");
+      Polygon p;
+      for (const auto& pt : poly) p.push_back(r.point(pt, "obstacle point"));
+      tb.obstacles.push_back(p);
+    }
+  }
+  if (const auto& cams = root["cameras"]) {
+    if (!cams.IsSequence()) r.fail(cams, "cameras must be a list");
+    std::set<std::string> ids;
+    for (const auto& c : cams) {
+      tb.cameras.push_back(parse_camera(r, c, dir, tb));
+      if (!ids.insert(tb.cameras.back().id).second) r.fail(c, "camera id " + tb.cameras.back().id + " is used twice");
+    }
+  }
+  const auto& robots = root["robots"];
+  if (!robots || !robots.IsSequence() || robots.size() == 0) r.fail(root, "the testbed needs a non-empty 'robots' list");
+  for (const auto& rb : robots) {
+    RobotConfig rc = parse_robot(r, rb, dir, tb);
+    if (tb.find_robot(rc.id)) r.fail(rb, "robot id " + rc.id + " is used twice");
+    tb.robots.push_back(rc);
+  }
+  if (root["agent"]) tb.agent = r.text(root["agent"], "agent");
+  if (root["pose_source"]) {
+    tb.pose_source = r.text(root["pose_source"], "pose_source");
+    if (tb.pose_source != "ground-truth" && tb.pose_source != "sift")
+      r.fail(root["pose_source"], "pose_source must be ground-truth or sift, not " + tb.pose_source);
+  }
+  if (root["seed"]) tb.seed = static_cast<unsigned>(r.number(root["seed"], "seed"));
+  return tb;
+}
+
+}  // namespace mint::agent

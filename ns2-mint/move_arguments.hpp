@@ -1,0 +1,33 @@
+#pragma once
+// Checking of the values a script passes to the mint-* commands. Every
+// rejection is an ArgumentError whose message names the argument and why;
+// nothing is clamped silently.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mint/geometry.hpp"
+#include "mobility-agent/testbed_config.hpp"
+#include "ns2-mint/coordinates.hpp"
+
+namespace mint::ns2 {
+
+class ArgumentError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// A finite number written in full (no trailing garbage, no NaN/inf).
+double parse_number(const std::string& text, const std::string& what);
+
+struct MoveTarget {
+  Point2 target_in;
+  double speed_mm_s = 0.0;
+};
+
+// `mint-move x y ?speed?` (simulation metres, m/s) for the given robot.
+MoveTarget check_move(const std::vector<std::string>& args, const agent::TestbedConfig& testbed,
+                      const agent::RobotConfig& robot, const CoordinateMap& map);
+
+}  // namespace mint::ns2

@@ -1,0 +1,162 @@
+// The ns-2 side of MiNT: the MintTestbed TclObject behind the mint-* Tcl
+// commands (tcl/mint.tcl). It owns the Session (testbed + agent) and the
+// lockstep tick: one scheduler event per tracking cycle advances the testbed
+// to the simulation clock, places each MobileNode where its robot was seen,
+// and runs arrival callbacks. Modelled on mobilenode.cc's command().
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mobilenode.h"
+#include "scheduler.h"
+#include "tclcl.h"
+
+#include "mobility-agent/agent_factory.hpp"
+#include "ns2-mint/session.hpp"
+
+namespace {
+
+using mint::ns2::ArgumentError;
+
+class MintTestbed : public TclObject, public Handler {
+ public:
+  int command(int argc, const char* const* argv) override;
+  void handle(Event*) override;
+
+ private:
+  int fail(const std::string& command, const std::string& message);
+  MobileNode* mobile_node(const char* name, const std::string& command);
+  void apply(const mint::ns2::TickResult& result);
+  void schedule_tick(double now);
+
+  std::unique_ptr<mint::ns2::Session> session_;
+  std::map<int, MobileNode*> nodes_;
+  Event tick_event_;
+  bool tick_scheduled_ = false;
+};
+
+class MintTestbedClass : public TclClass {
+ public:
+  MintTestbedClass() : TclClass("MintTestbed") {}
+  TclObject* create(int, const char* const*) override { return new MintTestbed; }
+} class_mint_testbed;
+
+int MintTestbed::fail(const std::string& command, const std::string& message) {
+  Tcl& tcl = Tcl::instance();
+  const std::string text = command + ": " + message;
+  Tcl_SetObjResult(tcl.interp(), Tcl_NewStringObj(text.c_str(), -1));
+  return TCL_ERROR;
+}
+
+MobileNode* MintTestbed::mobile_node(const char* name, const std::string& command) {
+  TclObject* object = TclObject::lookup(name);
+  if (!object) throw ArgumentError("\"" + std::string(name) + "\" is not an ns object");
+  auto* node = dynamic_cast<MobileNode*>(object);
+  if (!node)
+    throw ArgumentError("node " + std::string(name) +
+                        " is not a MobileNode (create it after \"$ns node-config -adhocRouting ...\")");
+  (void)command;
+  return node;
+}
+
+void MintTestbed::apply(const mint::ns2::TickResult& result) {
+  for (const auto& u : result.updates) {
+    auto it = nodes_.find(u.node);
+    if (it != nodes_.end())
+      it->second->set_tracked_position(u.x_m, u.y_m, u.heading_rad, u.vx_m_s, u.vy_m_s, session_->cycle_s());
+  }
+  Tcl& tcl = Tcl::instance();
+  for (const auto& cb : result.callbacks) {
+    std::vector<const char*> argv;
+    for (const auto& a : cb.args) argv.push_back(a.c_str());
+    char* merged = Tcl_Merge(static_cast<int>(argv.size()), argv.data());
+    const std::string script = cb.script + " " + merged;
+    Tcl_Free(merged);
+    tcl.eval(script.c_str());  // an error here ends the run, as for $ns at
+  }
+}
+
+void MintTestbed::schedule_tick(double now) {
+  if (tick_scheduled_) return;
+  const double cycle = session_->cycle_s();
+  // Ticks sit on the cycle grid, strictly after now.
+  double next = (std::floor(now / cycle + 1e-9) + 1.0) * cycle;
+  Scheduler::instance().schedule(this, &tick_event_, next - now);
+  tick_scheduled_ = true;
+}
+
+void MintTestbed::handle(Event*) {
+  tick_scheduled_ = false;
+  const double now = Scheduler::instance().clock();
+  apply(session_->tick(now));
+  if (session_->busy()) schedule_tick(now);
+}
+
+int MintTestbed::command(int argc, const char* const* argv) {
+  const std::string cmd = argc > 1 ? argv[1] : "";
+  const double now = Scheduler::instance().clock();
+  try {
+    if (cmd == "load") {
+      if (argc != 3 && argc != 4) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
+      if (session_) return fail("mint-testbed", "a testbed is already loaded");
+      auto testbed = mint::agent::load_testbed(argv[2]);
+      auto agent = mint::agent::make_agent(testbed);
+      std::string log_path = argc == 4 ? argv[3] : "mint.jsonl";
+      auto log = std::make_unique<std::ofstream>(log_path);
+      if (!*log) return fail("mint-testbed", "cannot write " + log_path);
+      session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log));
+      return TCL_OK;
+    }
+    if (!session_) return fail("mint-" + cmd, "no testbed loaded: call \"mint-testbed FILE\" first");
+    if (cmd == "attach") {
+      if (argc != 4) return fail("mint-attach", "wrong # args: should be \"$node mint-attach ROBOT\"");
+      MobileNode* node = mobile_node(argv[2], "mint-attach");
+      const auto update = session_->attach(node->nodeid(), argv[3], now);
+      nodes_[node->nodeid()] = node;
+      node->set_tracked_position(update.x_m, update.y_m, update.heading_rad, 0.0, 0.0, session_->cycle_s());
+      return TCL_OK;
+    }
+    if (cmd == "move") {
+      if (argc < 3) return fail("mint-move", "wrong # args: should be \"$node mint-move x y ?speed?\"");
+      MobileNode* node = mobile_node(argv[2], "mint-move");
+      const std::vector<std::string> args(argv + 3, argv + argc);
+      // Catch the world up to now before the new request takes effect.
+      if (session_->busy()) apply(session_->tick(now));
+      const auto id = session_->move(node->nodeid(), args, now);
+      schedule_tick(now);
+      Tcl::instance().resultf("%ld", id);
+      return TCL_OK;
+    }
+    if (cmd == "on-arrival") {
+      if (argc != 4) return fail("mint-on-arrival", "wrong # args: should be \"$node mint-on-arrival SCRIPT\"");
+      session_->on_arrival(mobile_node(argv[2], "mint-on-arrival")->nodeid(), argv[3]);
+      return TCL_OK;
+    }
+    if (cmd == "position") {
+      if (argc != 3) return fail("mint-position", "wrong # args: should be \"$node mint-position\"");
+      const std::string pos = session_->position(mobile_node(argv[2], "mint-position")->nodeid());
+      Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(pos.c_str(), -1));
+      return TCL_OK;
+    }
+    if (cmd == "robot") {
+      if (argc != 3) return fail("mint-robot", "wrong # args: should be \"$node mint-robot\"");
+      const std::string& robot = session_->robot_of(mobile_node(argv[2], "mint-robot")->nodeid());
+      Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(robot.c_str(), -1));
+      return TCL_OK;
+    }
+    if (cmd == "cycle") {
+      Tcl::instance().resultf("%.6f", session_->cycle_s());
+      return TCL_OK;
+    }
+  } catch (const mint::agent::TestbedError& e) {
+    return fail("mint-testbed", e.what());
+  } catch (const std::exception& e) {
+    return fail(cmd == "load" ? "mint-testbed" : "mint-" + cmd, e.what());
+  }
+  return TclObject::command(argc, argv);
+}
+
+}  // namespace

@@ -1,0 +1,76 @@
+#pragma once
+// What one `mint-testbed FILE` call sets up, independent of ns-2's classes so
+// it can be unit-tested: the testbed, its mobility agent, which node rides
+// which robot, pending arrival callbacks, and the mint.jsonl log. The ns-2
+// layer (ns/mint_testbed.cc) turns its results into MobileNode updates and
+// Tcl callbacks.
+#include <map>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/agent.hpp"
+#include "mobility-agent/testbed_config.hpp"
+#include "ns2-mint/coordinates.hpp"
+#include "ns2-mint/move_arguments.hpp"
+
+namespace mint::ns2 {
+
+// Where to put a node, in simulation coordinates.
+struct NodeUpdate {
+  int node = 0;
+  double x_m = 0, y_m = 0;
+  double heading_rad = 0;
+  double vx_m_s = 0, vy_m_s = 0;  // measured velocity, for extrapolation until the next tick
+};
+
+// An arrival callback to run: the node's script with these arguments appended
+// (request id, result "arrived" or the failure reason, x and y in metres).
+struct ArrivalCallback {
+  int node = 0;
+  std::string script;
+  std::vector<std::string> args;
+};
+
+struct TickResult {
+  std::vector<NodeUpdate> updates;
+  std::vector<ArrivalCallback> callbacks;
+};
+
+class Session {
+ public:
+  // log may be null (no mint.jsonl).
+  Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent, std::unique_ptr<std::ostream> log);
+
+  const agent::TestbedConfig& testbed() const { return testbed_; }
+  const CoordinateMap& map() const { return map_; }
+  double cycle_s() const { return testbed_.cycle_s; }
+
+  // Binds a node to a robot; returns where the node is now (the robot's pose).
+  NodeUpdate attach(int node, const std::string& robot, double now_s);
+  agent::RequestId move(int node, const std::vector<std::string>& args, double now_s);
+  void on_arrival(int node, const std::string& script);
+  // "x y heading_deg" of the node's robot, in simulation metres / degrees.
+  std::string position(int node) const;
+  const std::string& robot_of(int node) const;
+
+  // One lockstep tick: advance the testbed to now_s and collect its reports.
+  TickResult tick(double now_s);
+  bool busy() const { return agent_->busy(); }
+
+ private:
+  void log_line(const std::string& json);
+  int node_of(const std::string& robot) const;
+
+  agent::TestbedConfig testbed_;
+  CoordinateMap map_;
+  std::unique_ptr<agent::MobilityAgent> agent_;
+  std::unique_ptr<std::ostream> log_;
+  std::map<int, std::string> robot_by_node_;
+  std::map<int, std::string> arrival_script_;
+  std::map<std::string, agent::PoseReport> last_pose_;  // previous report, for velocity
+  agent::RequestId next_request_ = 1;
+};
+
+}  // namespace mint::ns2

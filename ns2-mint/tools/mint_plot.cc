@@ -1,0 +1,153 @@
+// mint-plot: draws an experiment's mint.jsonl as trajectories.png — the arena
+// and its obstacles, each robot's requested moves (thin dashed lines from
+// where the robot was to the target, X at the target) and its tracked path
+// (solid), with start (circle) and end (filled disc) marked.
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kPxPerIn = 6.0;
+constexpr int kMargin = 60;
+
+struct RobotTrack {
+  std::vector<cv::Point2d> tracked;
+  std::vector<std::pair<cv::Point2d, cv::Point2d>> requested;  // from, to
+  double radius_in = 6.7;
+};
+
+const cv::Scalar kPalette[] = {{200, 80, 20}, {30, 30, 220}, {40, 160, 40}, {180, 40, 180},
+                               {0, 140, 220}, {140, 140, 0}, {90, 60, 160}, {60, 120, 200}};
+
+class Canvas {
+ public:
+  Canvas(double width_in, double height_in)
+      : height_in_(height_in),
+        image_(static_cast<int>(height_in * kPxPerIn) + 2 * kMargin, static_cast<int>(width_in * kPxPerIn) + 2 * kMargin,
+               CV_8UC3, cv::Scalar(255, 255, 255)) {}
+  // Arena y points up; image rows go down.
+  cv::Point px(const cv::Point2d& in) const {
+    return {static_cast<int>(std::lround(kMargin + in.x * kPxPerIn)),
+            static_cast<int>(std::lround(kMargin + (height_in_ - in.y) * kPxPerIn))};
+  }
+  cv::Mat& image() { return image_; }
+
+ private:
+  double height_in_;
+  cv::Mat image_;
+};
+
+void dashed_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& color) {
+  const double len = cv::norm(b - a);
+  const int dashes = std::max(1, static_cast<int>(len / 8));
+  for (int i = 0; i < dashes; i += 2) {
+    const cv::Point p = a + (b - a) * (static_cast<double>(i) / dashes);
+    const cv::Point q = a + (b - a) * (static_cast<double>(std::min(i + 1, dashes)) / dashes);
+    cv::line(img, p, q, color, 1, cv::LINE_AA);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3 || std::string(argv[1]) == "--help") {
+    std::cerr << "usage: mint-plot MINT.jsonl OUT.png\n"
+                 "Draws the arena with each robot's requested (dashed) and tracked (solid) paths.\n";
+    return argc == 2 ? 0 : 2;
+  }
+  std::ifstream in(argv[1]);
+  if (!in) {
+    std::cerr << "mint-plot: cannot read " << argv[1] << "\n";
+    return 1;
+  }
+  json header;
+  std::map<std::string, RobotTrack> robots;
+  std::vector<std::string> order;
+  std::string line;
+  int line_no = 0;
+  double t_end = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    json rec;
+    try {
+      rec = json::parse(line);
+    } catch (const json::exception& e) {
+      std::cerr << "mint-plot: " << argv[1] << ":" << line_no << ": not JSON (" << e.what() << "), skipped\n";
+      continue;
+    }
+    const std::string type = rec.value("type", "");
+    t_end = std::max(t_end, rec.value("t", 0.0));
+    if (type == "testbed") {
+      header = rec;
+      for (const auto& r : rec["robots"]) {
+        const std::string id = r["id"];
+        order.push_back(id);
+        robots[id].radius_in = r.value("radius_in", 6.7);
+        robots[id].tracked.push_back({r["start"][0].get<double>(), r["start"][1].get<double>()});
+      }
+    } else if (type == "pose") {
+      robots[rec["robot"]].tracked.push_back({rec["x_in"].get<double>(), rec["y_in"].get<double>()});
+    } else if (type == "request") {
+      auto& r = robots[rec["robot"]];
+      const cv::Point2d from = r.tracked.empty() ? cv::Point2d() : r.tracked.back();
+      r.requested.push_back({from, {rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()}});
+    }
+  }
+  if (header.is_null()) {
+    std::cerr << "mint-plot: " << argv[1] << " has no testbed header line\n";
+    return 1;
+  }
+  const double w = header["arena"]["width_in"], h = header["arena"]["height_in"];
+  Canvas canvas(w, h);
+  cv::Mat& img = canvas.image();
+
+  // Grid every foot, arena border, obstacles.
+  for (double x = 0; x <= w + 1e-9; x += 12)
+    cv::line(img, canvas.px({x, 0}), canvas.px({x, h}), {235, 235, 235}, 1);
+  for (double y = 0; y <= h + 1e-9; y += 12)
+    cv::line(img, canvas.px({0, y}), canvas.px({w, y}), {235, 235, 235}, 1);
+  cv::rectangle(img, canvas.px({0, h}), canvas.px({w, 0}), {0, 0, 0}, 2);
+  for (const auto& poly : header["obstacles"]) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : poly) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
+    cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, {170, 170, 170}, cv::LINE_AA);
+  }
+
+  int index = 0;
+  for (const auto& id : order) {
+    const RobotTrack& r = robots[id];
+    const cv::Scalar color = kPalette[index++ % (sizeof(kPalette) / sizeof(kPalette[0]))];
+    for (const auto& [from, to] : r.requested) {
+      dashed_line(img, canvas.px(from), canvas.px(to), color);
+      const cv::Point t = canvas.px(to);
+      cv::drawMarker(img, t, color, cv::MARKER_TILTED_CROSS, 12, 2, cv::LINE_AA);
+    }
+    std::vector<cv::Point> path;
+    for (const auto& p : r.tracked) path.push_back(canvas.px(p));
+    if (path.size() > 1) cv::polylines(img, path, false, color, 2, cv::LINE_AA);
+    if (!path.empty()) {
+      cv::circle(img, path.front(), static_cast<int>(r.radius_in * kPxPerIn), color, 1, cv::LINE_AA);
+      cv::circle(img, path.back(), 5, color, cv::FILLED, cv::LINE_AA);
+      cv::putText(img, id, path.back() + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5, color, 1, cv::LINE_AA);
+    }
+  }
+  char title[256];
+  std::snprintf(title, sizeof(title), "%.0f x %.0f in arena, 1 ft grid, %.1f s; dashed: requested, solid: tracked (%s)",
+                w, h, t_end, header.value("pose_source", "?").c_str());
+  cv::putText(img, title, {kMargin, kMargin / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  if (!cv::imwrite(argv[2], img)) {
+    std::cerr << "mint-plot: cannot write " << argv[2] << "\n";
+    return 1;
+  }
+  return 0;
+}
