@@ -1,0 +1,12 @@
+# mint_planning: path planning (visibility graph over inflated obstacles),
+# time parameterization, multi-robot conflict resolution, safety filter.
+add_library(mint_planning STATIC
+  convex_geometry.cc
+  path_planner.cc
+  trajectory.cc
+  multi_robot.cc
+  safety_filter.cc)
+target_link_libraries(mint_planning PUBLIC mint_common Eigen3::Eigen)
+
+mint_add_cppunit_test(test_planning_convex_geometry SOURCES tests/test_convex_geometry.cc LIBS mint_planning)
+mint_add_cppunit_test(test_planning_path_planner SOURCES tests/test_path_planner.cc LIBS mint_planning)

@@ -1,0 +1,404 @@
+#include "mobility-agent/planning/multi_robot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace mint::agent::planning {
+
+namespace {
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, format, a, b, c, d);
+  return buf;
+}
+
+std::string point_text(const Point2& p) { return fmt("(%.1f, %.1f)", p.x, p.y); }
+
+// Extra clearance (in) kept from another robot's sweep when choosing where to wait.
+constexpr double kSweepSlack = 0.5;
+// Resolution (in) of the backward search for a pause point.
+constexpr double kPauseSearchStep = 0.5;
+
+}  // namespace
+
+void MultiRobotConfig::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string("multi-robot config ") + name + " must be a positive number");
+  };
+  positive(collision_threshold_in, "collision_threshold_in");
+  positive(lookahead_s, "lookahead_s");
+  positive(sample_dt_s, "sample_dt_s");
+  positive(wait_step_s, "wait_step_s");
+  positive(max_wait_s, "max_wait_s");
+  if (max_rounds_per_robot < 1 || max_restarts < 0)
+    throw std::invalid_argument("multi-robot config max_rounds_per_robot must be >= 1 and max_restarts >= 0");
+}
+
+const RobotSchedule* MultiRobotPlan::find(const std::string& id) const {
+  for (const RobotSchedule& r : robots)
+    if (r.id == id) return &r;
+  return nullptr;
+}
+
+std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory& b, double t0, double t1,
+                                          double threshold, double dt) {
+  // Between samples the centres approach by at most (va + vb) * dt / 2.
+  const double limit = threshold + 0.5 * dt * (a.max_speed_in_s() + b.max_speed_in_s());
+  // After both robots have stopped for good nothing changes: one last sample.
+  const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
+  for (double t = t0;; t += dt) {
+    const double tt = std::min(t, stop);
+    if (distance(a.pose_at(tt), b.pose_at(tt)) < limit) return tt;
+    if (tt >= stop) break;
+  }
+  return std::nullopt;
+}
+
+double min_separation(const Trajectory& a, const Trajectory& b, double t0, double t1, double dt) {
+  double best = std::numeric_limits<double>::infinity();
+  const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
+  for (double t = t0;; t += dt) {
+    const double tt = std::min(t, stop);
+    best = std::min(best, distance(a.pose_at(tt), b.pose_at(tt)));
+    if (tt >= stop) break;
+  }
+  return best;
+}
+
+struct MultiRobotPlanner::Planned {
+  const RobotTask* task = nullptr;
+  Route route;
+  Trajectory trajectory;
+};
+
+struct MultiRobotPlanner::Outcome {
+  enum Kind { ok, failed, needs_delay } kind = failed;
+  RobotSchedule schedule;
+  std::vector<AgentEvent> events;
+  std::string delay_robot;  // needs_delay: who should wait at its start
+  double delay_s = 0.0;
+};
+
+MultiRobotPlanner::MultiRobotPlanner(const PathPlanner& planner, MultiRobotConfig config)
+    : planner_(planner), config_(config) {
+  config_.validate();
+}
+
+double MultiRobotPlanner::sampling_buffer(const Trajectory& a, const Trajectory& b) const {
+  return 0.5 * config_.sample_dt_s * (a.max_speed_in_s() + b.max_speed_in_s());
+}
+
+std::optional<double> MultiRobotPlanner::find_wait(const RobotTask& task, const Route& route, double at_arc,
+                                                   const Planned& other, double now_s) const {
+  const double horizon = now_s + config_.lookahead_s;
+  auto clear_with = [&](double wait) {
+    Route r = route;
+    r.pauses.push_back({at_arc, wait, ""});
+    const Trajectory t = Trajectory::from_route(task.pose, r, task.limits, now_s);
+    return !first_conflict_time(t, other.trajectory, now_s, horizon, config_.collision_threshold_in,
+                                config_.sample_dt_s);
+  };
+  // Waiting longer than until the other robot has stopped cannot help against it.
+  const double useful = std::min(config_.max_wait_s, other.trajectory.end_s() - now_s + 2.0 * config_.wait_step_s);
+  // Coarse scan, then refine downwards to the shortest wait on the grid.
+  const double coarse = 4.0 * config_.wait_step_s;
+  for (double w = coarse; w <= useful + coarse; w += coarse) {
+    if (!clear_with(w)) continue;
+    double best = w;
+    for (double f = w - config_.wait_step_s; f > 0.0 && f > w - coarse + 1e-9; f -= config_.wait_step_s) {
+      if (!clear_with(f)) break;
+      best = f;
+    }
+    return best;
+  }
+  return std::nullopt;
+}
+
+MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task, const std::vector<Planned>& higher,
+                                                           double delay_s,
+                                                           const std::vector<ConvexRegion>& static_regions,
+                                                           double now_s) const {
+  Outcome out;
+  RobotSchedule& sched = out.schedule;
+  sched.id = task.id;
+  sched.moving = true;
+  const Point2 start{task.pose.x, task.pose.y};
+  const Point2 goal = *task.goal;
+  const double thr = config_.collision_threshold_in;
+  const int segments = planner_.config().circle_segments;
+  auto event = [&](const std::string& kind, const std::string& detail) {
+    out.events.push_back({now_s, task.id, kind, detail});
+  };
+  auto fail = [&](PathStatus status, const std::string& why) {
+    out.kind = Outcome::failed;
+    sched.ok = false;
+    sched.path_status = status;
+    sched.failure = why;
+    return out;
+  };
+
+  std::vector<ConvexRegion> avoid = static_regions;
+  PathResult path = planner_.plan(start, goal, avoid);
+  if (!path.ok()) return fail(path.status, path.reason);
+  sched.shortest_path_in = path.length_in;
+
+  Route route;
+  route.waypoints = path.waypoints;
+  std::vector<Pause> base_pauses;  // survive re-routing (they are at the start)
+  if (delay_s > 0.0) base_pauses.push_back({0.0, delay_s, "wait at start for a lower-priority robot to step aside"});
+  route.pauses = base_pauses;
+
+  std::set<std::string> detoured;  // robots whose parking spot we route around
+  bool sidestepped = false;
+  const double horizon = now_s + config_.lookahead_s;
+
+  for (int round = 0; round < config_.max_rounds_per_robot; ++round) {
+    const Trajectory traj = Trajectory::from_route(task.pose, route, task.limits, now_s);
+    // Earliest conflict with any higher-priority robot.
+    const Planned* other = nullptr;
+    double t_conflict = std::numeric_limits<double>::infinity();
+    for (const Planned& h : higher) {
+      const auto t = first_conflict_time(traj, h.trajectory, now_s, horizon, thr, config_.sample_dt_s);
+      if (t && *t < t_conflict) {
+        t_conflict = *t;
+        other = &h;
+      }
+    }
+    if (!other) {
+      sched.route = route;
+      sched.trajectory = traj;
+      out.kind = Outcome::ok;
+      event("plan", fmt("path %.1f in (shortest %.1f in), arrives at t=%.2f s", route.length_in(),
+                        sched.shortest_path_in, traj.end_s()) +
+                        (route.pauses.empty() ? "" : ", " + std::to_string(route.pauses.size()) + " pause(s)"));
+      return out;
+    }
+    const std::string& other_id = other->task->id;
+    const double buffer = sampling_buffer(traj, other->trajectory);
+    const double sep = distance(traj.pose_at(t_conflict), other->trajectory.pose_at(t_conflict));
+    const std::string why = fmt("predicted separation %.1f in < %.1f in at t=%.2f s", sep, thr, t_conflict);
+
+    auto detour_around_parked_other = [&]() -> std::optional<Outcome> {
+      const Point2 parked{other->trajectory.final_pose().x, other->trajectory.final_pose().y};
+      if (distance(parked, goal) < thr + buffer)
+        return fail(PathStatus::target_in_obstacle,
+                    "target " + point_text(goal) + " is within the collision threshold of robot " + other_id +
+                        "'s target " + point_text(parked));
+      detoured.insert(other_id);
+      avoid.push_back(disc_region(parked, thr + buffer, segments, "robot " + other_id + " (at its target)"));
+      PathResult detour = planner_.plan(start, goal, avoid);
+      if (!detour.ok()) return fail(detour.status, detour.reason);
+      route.waypoints = detour.waypoints;
+      route.pauses = base_pauses;
+      sidestepped = false;
+      event("replan", "detour around robot " + other_id + " parked at its target " + point_text(parked) + " (" +
+                          why + ")");
+      return std::nullopt;
+    };
+
+    if (t_conflict >= other->trajectory.end_s() && !detoured.count(other_id)) {
+      // The other robot is already parked at its target: waiting cannot help.
+      if (auto failed = detour_around_parked_other()) return *failed;
+      continue;
+    }
+
+    // Latest point before the conflict that is off the other's whole sweep:
+    // waiting there is safe however long the other takes.
+    const double clear = thr + buffer + kSweepSlack;
+    std::vector<Point2> sweep = other->route.waypoints;
+    sweep.insert(sweep.begin(), Point2{other->task->pose.x, other->task->pose.y});
+    const double s_conflict = traj.arc_at(t_conflict);
+    std::optional<double> pause_arc;
+    for (double s = s_conflict;; s -= kPauseSearchStep) {
+      const double ss = std::max(0.0, s);
+      if (distance_to_polyline(route.point_at_arc(ss), sweep) >= clear) {
+        pause_arc = ss;
+        break;
+      }
+      if (ss <= 0.0) break;
+    }
+    if (pause_arc) {
+      if (const auto wait = find_wait(task, route, *pause_arc, *other, now_s)) {
+        const Point2 at = route.point_at_arc(*pause_arc);
+        route.pauses.push_back({*pause_arc, *wait, "yield to robot " + other_id + ": " + why});
+        event("pause", fmt("will stop at (%.1f, %.1f) for %.2f s to let ", at.x, at.y, *wait) + "robot " + other_id +
+                           " pass (" + why + ")");
+        continue;
+      }
+      if (!detoured.count(other_id)) {
+        if (auto failed = detour_around_parked_other()) return *failed;
+        continue;
+      }
+    }
+
+    // Step aside: the nearest point off every higher-priority robot's sweep.
+    std::optional<Point2> refuge;
+    if (!sidestepped) {
+      std::vector<ConvexRegion> sweeps = avoid;
+      for (const Planned& h : higher) {
+        Point2 prev{h.task->pose.x, h.task->pose.y};
+        for (const Point2& w : h.route.waypoints) {
+          sweeps.push_back(capsule_region(prev, w, clear, segments, "sweep of robot " + h.task->id));
+          prev = w;
+        }
+      }
+      refuge = planner_.nearest_free_point(start, sweeps);
+      if (refuge && distance(*refuge, start) > kBoundaryEps) {
+        PathResult onward = planner_.plan(*refuge, goal, avoid);
+        if (onward.ok()) {
+          Route aside;
+          aside.waypoints = {start, *refuge};
+          aside.waypoints.insert(aside.waypoints.end(), onward.waypoints.begin() + 1, onward.waypoints.end());
+          aside.pauses = base_pauses;
+          const double refuge_arc = distance(start, *refuge);
+          sidestepped = true;
+          if (const auto wait = find_wait(task, aside, refuge_arc, *other, now_s)) {
+            aside.pauses.push_back({refuge_arc, *wait, "stepped aside for robot " + other_id + ": " + why});
+            route = aside;
+            event("replan", "step aside to " + point_text(*refuge) + fmt(" and wait %.2f s for ", *wait) + "robot " +
+                                other_id + " to pass (" + why + ")");
+            continue;
+          }
+          // Not even stepping aside works unless the other robot waits for us.
+          const Trajectory t_aside = Trajectory::from_route(task.pose, aside, task.limits, now_s);
+          out.kind = Outcome::needs_delay;
+          out.delay_robot = other_id;
+          out.delay_s = std::max(config_.wait_step_s, t_aside.time_at_arc(refuge_arc) - now_s);
+          return out;
+        }
+      }
+    }
+    out.kind = Outcome::needs_delay;
+    out.delay_robot = other_id;
+    out.delay_s = 4.0 * config_.wait_step_s;
+    return out;
+  }
+  return fail(PathStatus::unreachable, "no conflict-free schedule found after " +
+                                           std::to_string(config_.max_rounds_per_robot) + " resolution rounds");
+}
+
+MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, double now_s) const {
+  {
+    std::set<std::string> ids;
+    for (const RobotTask& t : tasks) {
+      if (t.id.empty()) throw std::invalid_argument("robot task with an empty id");
+      if (!ids.insert(t.id).second) throw std::invalid_argument("duplicate robot id '" + t.id + "' in plan request");
+    }
+  }
+  const double thr = config_.collision_threshold_in;
+  const int segments = planner_.config().circle_segments;
+  std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
+  std::map<std::string, PathStatus> failed_status;
+
+  std::vector<size_t> order;
+  for (size_t i = 0; i < tasks.size(); ++i)
+    if (tasks[i].goal) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&tasks](size_t a, size_t b) {
+    return tasks[a].priority != tasks[b].priority ? tasks[a].priority < tasks[b].priority : tasks[a].id < tasks[b].id;
+  });
+
+  // Each pass either succeeds or marks one more robot as failed (it then
+  // stays put and becomes an obstacle), so this terminates.
+  for (;;) {
+    auto is_static = [&](const RobotTask& t) { return !t.goal || failed.count(t.id); };
+    std::vector<ConvexRegion> static_regions;
+    for (const RobotTask& t : tasks) {
+      if (is_static(t))
+        static_regions.push_back(disc_region({t.pose.x, t.pose.y}, thr + 0.01, segments, "robot " + t.id));
+    }
+    bool new_failure = false;
+    for (size_t k : order) {
+      const RobotTask& t = tasks[k];
+      if (failed.count(t.id)) continue;
+      for (const RobotTask& s : tasks) {
+        if (is_static(s) && s.id != t.id && distance(Point2{s.pose.x, s.pose.y}, *t.goal) < thr) {
+          failed[t.id] = "target " + point_text(*t.goal) + " is occupied by robot " + s.id +
+                         " (parked); move it first";
+          failed_status[t.id] = PathStatus::target_in_obstacle;
+          new_failure = true;
+          break;
+        }
+      }
+      if (new_failure) break;
+    }
+    if (new_failure) continue;
+
+    std::map<std::string, double> delays;
+    std::vector<Planned> planned;
+    std::vector<Outcome> outcomes;
+    int restarts = 0;
+    bool restart = true;
+    while (restart && !new_failure) {
+      restart = false;
+      planned.clear();
+      outcomes.clear();
+      for (size_t k : order) {
+        const RobotTask& t = tasks[k];
+        if (failed.count(t.id)) continue;
+        Outcome o = schedule_one(t, planned, delays[t.id], static_regions, now_s);
+        if (o.kind == Outcome::needs_delay && restarts < config_.max_restarts) {
+          delays[o.delay_robot] += o.delay_s;
+          ++restarts;
+          restart = true;
+          break;
+        }
+        if (o.kind != Outcome::ok) {
+          failed[t.id] = o.kind == Outcome::failed ? o.schedule.failure
+                                                   : "no conflict-free schedule with robot " + o.delay_robot +
+                                                         " within the lookahead";
+          failed_status[t.id] = o.kind == Outcome::failed ? o.schedule.path_status : PathStatus::unreachable;
+          new_failure = true;
+          break;
+        }
+        planned.push_back({&t, o.schedule.route, o.schedule.trajectory});
+        outcomes.push_back(std::move(o));
+      }
+    }
+    if (new_failure) continue;
+
+    MultiRobotPlan result;
+    for (const RobotTask& t : tasks) {
+      RobotSchedule s;
+      s.id = t.id;
+      s.moving = t.goal.has_value();
+      s.route.waypoints = {{t.pose.x, t.pose.y}};
+      s.trajectory = Trajectory::stationary(t.pose, now_s);
+      if (auto f = failed.find(t.id); f != failed.end()) {
+        s.ok = false;
+        s.failure = f->second;
+        s.path_status = failed_status[t.id];
+        result.events.push_back({now_s, t.id, "fault", "not moving: " + f->second});
+      }
+      result.robots.push_back(std::move(s));
+    }
+    for (Outcome& o : outcomes) {
+      for (RobotSchedule& s : result.robots) {
+        if (s.id == o.schedule.id) s = std::move(o.schedule);
+      }
+      result.events.insert(result.events.end(), o.events.begin(), o.events.end());
+    }
+    for (const auto& [id, d] : delays) {
+      if (d > 0.0) result.events.push_back({now_s, id, "pause", fmt("will wait %.2f s at its start so a lower-priority robot can step aside", d)});
+    }
+    result.min_separation_in = std::numeric_limits<double>::infinity();
+    result.end_s = now_s;
+    for (size_t i = 0; i < result.robots.size(); ++i) {
+      result.end_s = std::max(result.end_s, result.robots[i].trajectory.end_s());
+      for (size_t j = i + 1; j < result.robots.size(); ++j) {
+        result.min_separation_in =
+            std::min(result.min_separation_in, min_separation(result.robots[i].trajectory, result.robots[j].trajectory,
+                                                              now_s, now_s + config_.lookahead_s, config_.sample_dt_s));
+      }
+    }
+    return result;
+  }
+}
+
+}  // namespace mint::agent::planning

@@ -1,0 +1,92 @@
+#pragma once
+// Multi-robot planning ahead: every moving robot gets a shortest path and a
+// timed step schedule; pairs are checked over a lookahead horizon and a
+// predicted conflict is resolved by pausing the lower-priority robot at a
+// precomputed point before it (off the other's sweep) until the other has
+// passed. When no such point exists (head-on swaps, a robot starting on the
+// other's path) the lower-priority robot steps aside to the nearest point
+// off the other's sweep; if even that is too late, the higher-priority robot
+// waits at its start until the other has stepped aside. A robot that will
+// be parked on the path at its goal is detoured around.
+//
+// Static robots (no goal) are obstacles: discs of the collision threshold.
+// Policy for a target occupied by a static robot: the request fails with
+// reason "target occupied by robot X" — the caller decides whether to move X
+// first (moving robots from the same plan are never treated that way: they
+// leave in time, which the schedule guarantees).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/agent.hpp"
+#include "mobility-agent/planning/path_planner.hpp"
+#include "mobility-agent/planning/trajectory.hpp"
+
+namespace mint::agent::planning {
+
+struct RobotTask {
+  std::string id;
+  Pose2 pose;                  // current (tracked) pose
+  std::optional<Point2> goal;  // none: the robot stays put and is an obstacle
+  MotionLimits limits;         // per robot; max_speed_mm_s is the request's cruise speed
+  int priority = 0;            // smaller plans first (keeps its path); ties by id
+};
+
+struct MultiRobotConfig {
+  double collision_threshold_in = 14.4;  // min centre distance: robot diameter + margin
+  double lookahead_s = 120.0;            // conflicts beyond this are left to a later replan
+  double sample_dt_s = 0.05;             // conflict-check sampling (gap covered by a buffer)
+  double wait_step_s = 0.25;             // granularity of pause lengths
+  double max_wait_s = 120.0;
+  int max_rounds_per_robot = 60;
+  int max_restarts = 24;                 // re-plans after asking a robot to wait at its start
+  void validate() const;                 // throws std::invalid_argument naming the field
+};
+
+struct RobotSchedule {
+  std::string id;
+  bool moving = false;   // had a goal
+  bool ok = true;        // false: not planned (see failure); it stays where it is
+  PathStatus path_status = PathStatus::ok;
+  std::string failure;
+  Route route;            // waypoints + pauses
+  Trajectory trajectory;  // timed steps; stationary for static/failed robots
+  double shortest_path_in = 0.0;  // shortest static-obstacle path, for excess figures
+};
+
+struct MultiRobotPlan {
+  std::vector<RobotSchedule> robots;  // in the order of the input tasks
+  std::vector<AgentEvent> events;     // plan / pause / replan / fault, with reasons
+  double min_separation_in = 0.0;     // predicted minimum over all pairs and the horizon
+  double end_s = 0.0;                 // when the last robot arrives
+  const RobotSchedule* find(const std::string& id) const;
+};
+
+// Earliest sampled time in [t0, t1] at which the two robots' centres come
+// closer than `threshold` plus a buffer that covers motion between samples.
+std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory& b, double t0, double t1,
+                                          double threshold, double dt);
+double min_separation(const Trajectory& a, const Trajectory& b, double t0, double t1, double dt);
+
+class MultiRobotPlanner {
+ public:
+  MultiRobotPlanner(const PathPlanner& planner, MultiRobotConfig config);
+  // Plans all robots from their poses at now_s. Never throws for bad tasks:
+  // each robot's failure is reported in its schedule and as a "fault" event.
+  // Throws std::invalid_argument for duplicate or empty robot ids.
+  MultiRobotPlan plan(const std::vector<RobotTask>& tasks, double now_s) const;
+
+ private:
+  struct Planned;
+  struct Outcome;
+  Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s,
+                       const std::vector<ConvexRegion>& static_regions, double now_s) const;
+  std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc,
+                                  const Planned& other, double now_s) const;
+  double sampling_buffer(const Trajectory& a, const Trajectory& b) const;
+
+  const PathPlanner& planner_;
+  MultiRobotConfig config_;
+};
+
+}  // namespace mint::agent::planning

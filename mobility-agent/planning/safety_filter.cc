@@ -1,0 +1,219 @@
+#include "mobility-agent/planning/safety_filter.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mint::agent::planning {
+
+void SafetyFilterConfig::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw std::invalid_argument(std::string("safety filter ") + name + " must be a positive number");
+  };
+  positive(min_separation_in, "min_separation_in");
+  positive(arena.width_in, "arena width");
+  positive(arena.height_in, "arena height");
+  positive(dt_s, "dt_s");
+  positive(kappa, "kappa");
+  positive(lookahead_in, "lookahead_in");
+  positive(max_speed_in_s, "max_speed_in_s");
+  positive(max_turn_rate_rad_s, "max_turn_rate_rad_s");
+  positive(tolerance, "tolerance");
+  if (kappa > 1.0) throw std::invalid_argument("safety filter kappa must be at most 1");
+  if (!(wall_clearance_in >= 0.0)) throw std::invalid_argument("safety filter wall_clearance_in must be >= 0");
+  if (max_sweeps < 1) throw std::invalid_argument("safety filter max_sweeps must be >= 1");
+}
+
+struct SafetyFilter::Solution {
+  Eigen::VectorXd u;
+  bool feasible = false;
+  int sweeps = 0;
+};
+
+SafetyFilter::SafetyFilter(SafetyFilterConfig config) : config_(config) { config_.validate(); }
+
+SafetyFilter::Solution SafetyFilter::solve(const std::vector<Point2>& pts, const std::vector<Point2>& desired,
+                                           double separation, double wall, const std::vector<double>* headings) const {
+  const size_t n = pts.size();
+  const double dt = config_.dt_s, kappa = config_.kappa;
+  std::vector<Eigen::VectorXd> rows;
+  std::vector<double> bounds;
+  auto add = [&](Eigen::VectorXd g, double h) {
+    rows.push_back(std::move(g));
+    bounds.push_back(h);
+  };
+  const Eigen::Index dim = static_cast<Eigen::Index>(2 * n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Index xi = static_cast<Eigen::Index>(2 * i);
+    for (size_t j = i + 1; j < n; ++j) {
+      const Eigen::Index xj = static_cast<Eigen::Index>(2 * j);
+      double dx = pts[i].x - pts[j].x, dy = pts[i].y - pts[j].y;
+      double d = std::hypot(dx, dy);
+      if (d < 1e-9) {  // coincident: pick a fixed direction, deterministic
+        dx = 1.0;
+        dy = 0.0;
+        d = 0.0;
+      } else {
+        dx /= d;
+        dy /= d;
+      }
+      // n.(u_i - u_j) >= -kappa (d - D) / dt   <=>   -n.u_i + n.u_j <= kappa (d - D) / dt
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+      g(xi) = -dx;
+      g(xi + 1) = -dy;
+      g(xj) = dx;
+      g(xj + 1) = dy;
+      add(std::move(g), kappa * (d - separation) / dt);
+    }
+    const double lo_x = wall, lo_y = wall, hi_x = config_.arena.width_in - wall, hi_y = config_.arena.height_in - wall;
+    auto unit = [&](Eigen::Index k, double s) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+      g(k) = s;
+      return g;
+    };
+    add(unit(xi, -1.0), kappa * (pts[i].x - lo_x) / dt);
+    add(unit(xi, 1.0), kappa * (hi_x - pts[i].x) / dt);
+    add(unit(xi + 1, -1.0), kappa * (pts[i].y - lo_y) / dt);
+    add(unit(xi + 1, 1.0), kappa * (hi_y - pts[i].y) / dt);
+    if (headings) {
+      // v = h.u and omega = (h_perp.u) / lookahead within their limits.
+      const double c = std::cos((*headings)[i]), s = std::sin((*headings)[i]);
+      const double lat = config_.lookahead_in * config_.max_turn_rate_rad_s;
+      for (double sign : {1.0, -1.0}) {
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+        g(xi) = sign * c;
+        g(xi + 1) = sign * s;
+        add(g, config_.max_speed_in_s);
+        Eigen::VectorXd q = Eigen::VectorXd::Zero(dim);
+        q(xi) = -sign * s;
+        q(xi + 1) = sign * c;
+        add(q, lat);
+      }
+    } else {
+      // |u| <= vmax via an inscribed octagon.
+      const double r = config_.max_speed_in_s * std::cos(kPi / 8.0);
+      for (int k = 0; k < 8; ++k) {
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+        g(xi) = std::cos(k * kPi / 4.0);
+        g(xi + 1) = std::sin(k * kPi / 4.0);
+        add(std::move(g), r);
+      }
+    }
+  }
+
+  Eigen::VectorXd u_des(dim);
+  for (size_t i = 0; i < n; ++i) {
+    u_des(static_cast<Eigen::Index>(2 * i)) = desired[i].x;
+    u_des(static_cast<Eigen::Index>(2 * i + 1)) = desired[i].y;
+  }
+  // Hildreth: coordinate ascent on the dual of min 1/2 |u - u_des|^2, G u <= h;
+  // u = u_des - G^T lambda, lambda >= 0.
+  Solution sol;
+  sol.u = u_des;
+  std::vector<double> lambda(rows.size(), 0.0);
+  std::vector<double> norm2(rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) norm2[k] = rows[k].squaredNorm();
+  for (sol.sweeps = 1; sol.sweeps <= config_.max_sweeps; ++sol.sweeps) {
+    double biggest = 0.0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double step = std::max(-lambda[k], (rows[k].dot(sol.u) - bounds[k]) / norm2[k]);
+      if (step == 0.0) continue;
+      lambda[k] += step;
+      sol.u -= step * rows[k];
+      biggest = std::max(biggest, std::abs(step) * std::sqrt(norm2[k]));
+    }
+    if (biggest < 0.1 * config_.tolerance) break;
+  }
+  sol.sweeps = std::min(sol.sweeps, config_.max_sweeps);
+  sol.feasible = true;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    if (rows[k].dot(sol.u) - bounds[k] > config_.tolerance * std::sqrt(norm2[k])) sol.feasible = false;
+  }
+  return sol;
+}
+
+namespace {
+
+void check_finite(const std::vector<Point2>& v, const char* what) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i].x) || !std::isfinite(v[i].y))
+      throw std::invalid_argument(std::string("safety filter: ") + what + " of robot " + std::to_string(i) +
+                                  " is not finite");
+  }
+}
+
+}  // namespace
+
+PlanarFilterResult SafetyFilter::filter_planar(const std::vector<Point2>& positions,
+                                               const std::vector<Point2>& desired) const {
+  if (positions.size() != desired.size())
+    throw std::invalid_argument("safety filter: " + std::to_string(positions.size()) + " positions but " +
+                                std::to_string(desired.size()) + " desired velocities");
+  check_finite(positions, "position");
+  check_finite(desired, "desired velocity");
+  PlanarFilterResult out;
+  if (positions.empty()) return out;
+  const Solution sol = solve(positions, desired, config_.min_separation_in, config_.wall_clearance_in, nullptr);
+  out.sweeps = sol.sweeps;
+  out.velocities.resize(positions.size());
+  out.modified.resize(positions.size());
+  if (!sol.feasible) {
+    out.stopped = true;
+    out.reason = "no velocities keep every pair apart and inside the arena: stopping all robots";
+    for (size_t i = 0; i < positions.size(); ++i) out.modified[i] = desired[i].x != 0.0 || desired[i].y != 0.0;
+    return out;
+  }
+  for (size_t i = 0; i < positions.size(); ++i) {
+    out.velocities[i] = {sol.u(static_cast<Eigen::Index>(2 * i)), sol.u(static_cast<Eigen::Index>(2 * i + 1))};
+    out.modified[i] = distance(out.velocities[i], desired[i]) > 1e-6;
+  }
+  return out;
+}
+
+UnicycleFilterResult SafetyFilter::filter_unicycle(const std::vector<Pose2>& poses,
+                                                   const std::vector<Velocity>& desired) const {
+  if (poses.size() != desired.size())
+    throw std::invalid_argument("safety filter: " + std::to_string(poses.size()) + " poses but " +
+                                std::to_string(desired.size()) + " desired commands");
+  const double l = config_.lookahead_in;
+  std::vector<Point2> points, planar;
+  std::vector<double> headings;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const Pose2& p = poses[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.theta) || !std::isfinite(desired[i].v_in_s) ||
+        !std::isfinite(desired[i].omega_rad_s))
+      throw std::invalid_argument("safety filter: pose or command of robot " + std::to_string(i) + " is not finite");
+    const double c = std::cos(p.theta), s = std::sin(p.theta);
+    points.push_back({p.x + l * c, p.y + l * s});
+    // Control point velocity: R(theta) [v, l * omega].
+    planar.push_back({c * desired[i].v_in_s - s * l * desired[i].omega_rad_s,
+                      s * desired[i].v_in_s + c * l * desired[i].omega_rad_s});
+    headings.push_back(p.theta);
+  }
+  UnicycleFilterResult out;
+  if (poses.empty()) return out;
+  const Solution sol = solve(points, planar, config_.min_separation_in + 2.0 * l, config_.wall_clearance_in + l,
+                             &headings);
+  out.sweeps = sol.sweeps;
+  out.commands.resize(poses.size());
+  out.modified.resize(poses.size());
+  if (!sol.feasible) {
+    out.stopped = true;
+    out.reason = "no commands keep every pair apart and inside the arena: stopping all robots";
+    for (size_t i = 0; i < poses.size(); ++i)
+      out.modified[i] = desired[i].v_in_s != 0.0 || desired[i].omega_rad_s != 0.0;
+    return out;
+  }
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const double c = std::cos(headings[i]), s = std::sin(headings[i]);
+    const double ux = sol.u(static_cast<Eigen::Index>(2 * i)), uy = sol.u(static_cast<Eigen::Index>(2 * i + 1));
+    out.commands[i] = {c * ux + s * uy, (-s * ux + c * uy) / l};
+    out.modified[i] = std::abs(out.commands[i].v_in_s - desired[i].v_in_s) > 1e-6 ||
+                      std::abs(out.commands[i].omega_rad_s - desired[i].omega_rad_s) > 1e-6;
+  }
+  return out;
+}
+
+}  // namespace mint::agent::planning
