@@ -1,0 +1,10 @@
+add_library(mint_calibrate STATIC calibration.cc coverage.cc marker_floor.cc testbed_writer.cc)
+target_link_libraries(mint_calibrate PUBLIC mint_common ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
+target_include_directories(mint_calibrate PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+add_executable(mint-calibrate mint_calibrate_main.cc)
+target_link_libraries(mint-calibrate PRIVATE mint_calibrate)
+
+mint_add_cppunit_test(tracker_calibrate_test
+  SOURCES tests/calibration_test.cc tests/coverage_test.cc
+  LIBS mint_calibrate)

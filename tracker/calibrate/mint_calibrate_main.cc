@@ -1,0 +1,200 @@
+// mint-calibrate: camera homographies from floor-marker images, reprojection
+// error, footprint drawing, coverage gaps, and the testbed cameras section.
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "tracker/calibrate/calibration.hpp"
+#include "tracker/calibrate/coverage.hpp"
+#include "tracker/calibrate/marker_floor.hpp"
+#include "tracker/calibrate/testbed_writer.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: mint-calibrate --markers LAYOUT.yml --camera ID=IMAGE [--camera ID=IMAGE ...] [options]
+
+Fits each camera's mapping image pixels -> arena inches from images of ArUco
+markers lying on the floor at known positions, reports the reprojection
+error, draws every footprint over the arena, finds coverage gaps and writes
+the cameras section of the testbed file.
+
+  --markers FILE       marker layout (YAML): dictionary + id -> arena corners
+  --camera ID=IMAGE    a calibration image of camera ID (repeat for more images
+                       of the same camera, or for other cameras)
+  --source ID=SOURCE   what the testbed file names as ID's source (default virtual)
+  --arena WxH          arena size in inches (default 144x120)
+  --distortion         also fit radial lens distortion (k1, k2)
+  --ransac-px PX       outlier threshold in pixels (default 3)
+  --grid IN            coverage sampling step in inches (default 1)
+  --margin IN          count a point covered only this far inside a footprint (default 0)
+  --out FILE           write the cameras section here (default: stdout)
+  --png FILE           draw footprints and gaps into this PNG
+  --fail-on-gap        exit with status 4 when the coverage check finds a gap
+  --print-floor FILE   instead: draw the layout's markers as a floor image (PNG)
+  --floor-ppi N        resolution of --print-floor (default 20 px/in)
+  --help               this text
+
+Exit status: 0 ok, 1 calibration failed, 2 bad arguments, 4 gap found (--fail-on-gap).
+)";
+
+struct Args {
+  std::string markers, out, png, print_floor;
+  std::vector<std::pair<std::string, std::string>> images;  // camera id, file
+  std::map<std::string, std::string> sources;
+  double width_in = 144, height_in = 120, floor_ppi = 20;
+  mint::calib::CalibrationOptions calibration;
+  mint::calib::CoverageOptions coverage;
+  bool fail_on_gap = false;
+};
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+double parse_number(const std::string& flag, const std::string& text) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  throw UsageError(flag + ": '" + text + "' is not a number");
+}
+
+std::pair<std::string, std::string> parse_pair(const std::string& flag, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw UsageError(flag + ": expected ID=VALUE, got '" + text + "'");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+Args parse_args(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw UsageError(flag + " needs a value");
+      return argv[++i];
+    };
+    if (flag == "--help" || flag == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (flag == "--markers") {
+      a.markers = value();
+    } else if (flag == "--camera") {
+      a.images.push_back(parse_pair(flag, value()));
+    } else if (flag == "--source") {
+      a.sources.insert(parse_pair(flag, value()));
+    } else if (flag == "--arena") {
+      const std::string v = value();
+      const auto x = v.find('x');
+      if (x == std::string::npos) throw UsageError("--arena: expected WxH in inches, got '" + v + "'");
+      a.width_in = parse_number(flag, v.substr(0, x));
+      a.height_in = parse_number(flag, v.substr(x + 1));
+      if (!(a.width_in > 0) || !(a.height_in > 0)) throw UsageError("--arena: sizes must be positive");
+    } else if (flag == "--distortion") {
+      a.calibration.fit_distortion = true;
+    } else if (flag == "--ransac-px") {
+      a.calibration.ransac_threshold_px = parse_number(flag, value());
+      if (!(a.calibration.ransac_threshold_px > 0)) throw UsageError("--ransac-px must be positive");
+    } else if (flag == "--grid") {
+      a.coverage.grid_in = parse_number(flag, value());
+      if (!(a.coverage.grid_in > 0)) throw UsageError("--grid must be positive");
+    } else if (flag == "--margin") {
+      a.coverage.margin_in = parse_number(flag, value());
+      if (a.coverage.margin_in < 0) throw UsageError("--margin must be >= 0");
+    } else if (flag == "--out") {
+      a.out = value();
+    } else if (flag == "--png") {
+      a.png = value();
+    } else if (flag == "--fail-on-gap") {
+      a.fail_on_gap = true;
+    } else if (flag == "--print-floor") {
+      a.print_floor = value();
+    } else if (flag == "--floor-ppi") {
+      a.floor_ppi = parse_number(flag, value());
+      if (!(a.floor_ppi > 0)) throw UsageError("--floor-ppi must be positive");
+    } else {
+      throw UsageError("unknown option '" + flag + "' (see --help)");
+    }
+  }
+  if (a.markers.empty()) throw UsageError("--markers is required");
+  if (a.print_floor.empty() && a.images.empty()) throw UsageError("at least one --camera ID=IMAGE is required");
+  for (const auto& [id, src] : a.sources) {
+    bool known = false;
+    for (const auto& img : a.images) known = known || img.first == id;
+    if (!known) throw UsageError("--source names camera '" + id + "' that has no --camera image");
+  }
+  return a;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  try {
+    args = parse_args(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "mint-calibrate: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    const auto layout = mint::calib::load_marker_layout(args.markers);
+    if (!args.print_floor.empty()) {
+      const cv::Mat floor = mint::calib::draw_marker_floor(layout, args.width_in, args.height_in, args.floor_ppi);
+      if (!cv::imwrite(args.print_floor, floor))
+        throw mint::calib::CalibrationError(args.print_floor + ": cannot write image");
+      std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x"
+                << floor.rows << " px, " << args.floor_ppi << " px/in)\n";
+      return 0;
+    }
+    // Group images by camera, keeping first-mention order.
+    std::vector<std::string> order;
+    std::map<std::string, std::vector<cv::Mat>> images;
+    for (const auto& [id, file] : args.images) {
+      cv::Mat img = cv::imread(file, cv::IMREAD_GRAYSCALE);
+      if (img.empty()) throw mint::calib::CalibrationError(file + ": cannot read image (camera " + id + ")");
+      if (!images.count(id)) order.push_back(id);
+      images[id].push_back(img);
+    }
+    std::vector<mint::calib::CameraCalibration> cameras;
+    int failures = 0;
+    std::printf("%-10s %8s %8s %10s %10s %10s\n", "camera", "markers", "corners", "rms_px", "max_px", "rms_in");
+    for (const auto& id : order) {
+      try {
+        auto cal = mint::calib::calibrate_camera(id, images[id], layout, args.calibration);
+        const auto src = args.sources.find(id);
+        cal.source = src == args.sources.end() ? "virtual" : src->second;
+        std::printf("%-10s %8d %8d %10.3f %10.3f %10.4f\n", id.c_str(), cal.markers_seen, cal.corners_used,
+                    cal.rms_reprojection_px, cal.max_reprojection_px, cal.rms_error_in);
+        if (cal.corners_rejected > 0)
+          std::printf("           (%d corner(s) rejected as outliers)\n", cal.corners_rejected);
+        cameras.push_back(std::move(cal));
+      } catch (const mint::calib::CalibrationError& e) {
+        std::fprintf(stderr, "mint-calibrate: %s\n", e.what());
+        ++failures;
+      }
+    }
+    if (failures > 0) return 1;
+    const auto report = mint::calib::check_coverage(cameras, args.width_in, args.height_in, args.coverage);
+    std::printf("coverage: %.1f%% of the arena, %.1f%% seen by 2+ cameras\n", 100 * report.covered_fraction,
+                100 * report.overlap_fraction);
+    std::fputs(mint::calib::describe_gaps(report).c_str(), stdout);
+    if (!args.png.empty()) {
+      if (!cv::imwrite(args.png, mint::calib::draw_coverage(report)))
+        throw mint::calib::CalibrationError(args.png + ": cannot write image");
+    }
+    if (args.out.empty())
+      std::fputs(mint::calib::cameras_yaml(cameras).c_str(), stdout);
+    else
+      mint::calib::write_cameras_yaml(cameras, args.out);
+    return args.fail_on_gap && !report.gaps.empty() ? 4 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mint-calibrate: " << e.what() << "\n";
+    return 1;
+  }
+}
