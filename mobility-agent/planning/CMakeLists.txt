@@ -10,3 +10,4 @@ target_link_libraries(mint_planning PUBLIC mint_common Eigen3::Eigen)
 
 mint_add_cppunit_test(test_planning_convex_geometry SOURCES tests/test_convex_geometry.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_path_planner SOURCES tests/test_path_planner.cc LIBS mint_planning)
+mint_add_cppunit_test(test_planning_trajectory SOURCES tests/test_trajectory.cc LIBS mint_planning)
