@@ -1,0 +1,173 @@
+// Timing and accuracy probe of the SIFT tracker on the virtual testbed
+// (4 cameras 640x480 at 8.89 px/in over a 12 x 10 ft arena, 6 robots, every
+// degradation on). A measurement tool, not a test: prints figures only.
+//   mint-tracker-timing [--seed N] [--clean] [--cycles N] [--threads N]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+
+#include "tracker/robot_top.hpp"
+#include "tracker/tracker.hpp"
+#include "tracker/virtual_camera.hpp"
+
+using namespace mint;
+using namespace mint::tracker;
+
+namespace {
+
+struct Errors {
+  std::vector<double> pos, ori;
+  int lost = 0;
+  void add(const Pose2& truth, const RobotTrack& t) {
+    if (t.lost) {
+      ++lost;
+      return;
+    }
+    pos.push_back(distance(truth, t.pose));
+    ori.push_back(std::abs(wrap_angle(truth.theta - t.pose.theta)) * 180 / kPi);
+  }
+  static double mean(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / v.size();
+  }
+  static double p95(std::vector<double> v) {
+    if (v.empty()) return NAN;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(0.95 * v.size()))];
+  }
+  void print(const char* name) const {
+    std::printf("%-28s n=%4zu lost=%3d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg\n", name, pos.size(), lost, mean(pos),
+                p95(pos), mean(ori), p95(ori));
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  unsigned seed = 1;
+  bool clean = false;
+  int cycles = 40;
+  int threads = -1;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = static_cast<unsigned>(std::stoul(argv[++i]));
+    else if (!std::strcmp(argv[i], "--clean")) clean = true;
+    else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc) cycles = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (threads >= 0) cv::setNumThreads(threads);
+  std::printf("OpenCV threads: %d\n", cv::getNumThreads());
+
+  const double ppi = 8.89, tag_in = 8.0;
+  Scene scene(144, 120, {}, seed);
+  const int n_robots = 6;
+  std::vector<std::string> specs;
+  for (int i = 0; i < n_robots; ++i) specs.push_back("builtin:" + std::to_string(i));
+  // 2x2 cameras overlapping by ~2 in; the corner of all four is at (71, 54).
+  const Point2 centres[4] = {{35, 27}, {107, 27}, {35, 81}, {107, 81}};
+  std::vector<std::shared_ptr<VirtualCamera>> cams;
+  std::vector<TrackerCamera> tcams;
+  for (int c = 0; c < 4; ++c) {
+    CameraPose pose;
+    pose.center_in = centres[c];
+    pose.px_per_in = ppi;
+    VirtualCameraConfig cfg;
+    cfg.id = "cam" + std::to_string(c);
+    cfg.image_to_arena = homography_from_pose(pose);
+    if (clean) cfg.render = clean_render_options();
+    cams.push_back(std::make_shared<VirtualCamera>(cfg, scene, seed * 100 + c));
+    tcams.push_back({CameraModel(cfg.id, cfg.size, cfg.image_to_arena), cams.back()});
+  }
+  // Robots: one inside a camera, on a vertical seam, on a horizontal seam, at the 4-corner, two more.
+  const Pose2 starts[n_robots] = {{30, 25, 0.3}, {71, 30, 1.2}, {110, 54, -0.7}, {71, 54, 2.5}, {40, 85, -2.0}, {105, 88, 0.9}};
+  for (int i = 0; i < n_robots; ++i) scene.add_robot("r" + std::to_string(i), load_tag_image(specs[i]), tag_in, i, starts[i]);
+
+  auto t0 = std::chrono::steady_clock::now();
+  TagTrainingOptions topt;
+  topt.px_per_in = ppi;
+  TagLibrary lib(specs, tag_in, topt);
+  const double train_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  size_t desc = 0;
+  for (const auto& t : lib.tags()) desc += t.descriptors.rows;
+  std::printf("training: %d tags in %.0f ms, %.0f descriptors/tag\n", n_robots, train_ms, double(desc) / n_robots);
+
+  std::vector<TrackedRobot> robots;
+  for (int i = 0; i < n_robots; ++i) robots.push_back({"r" + std::to_string(i), specs[i]});
+  Tracker tracker(tcams, lib, robots);
+
+  // Full scans.
+  {
+    Errors e;
+    double cap = 0, proc = 0;
+    const int scans = 3;
+    for (int k = 0; k < scans; ++k) {
+      tracker.reset();
+      const auto tracks = tracker.track(k * 0.05, {});
+      cap += tracker.last_cycle().capture_ms;
+      proc += tracker.last_cycle().process_ms;
+      for (int i = 0; i < n_robots; ++i) e.add(scene.robots()[i].pose, tracks[i]);
+    }
+    std::printf("full scan (4 cameras): process %.1f ms, render %.1f ms per scan\n", proc / scans, cap / scans);
+    e.print("full scan poses");
+  }
+
+  // Predictive: k moving robots at up to 500 mm/s, predictions off by ~0.5 in.
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> perr(0.0, 0.5);
+  const double speed = 500.0 / kMmPerInch;  // in/s
+  for (int k = 1; k <= 4; ++k) {
+    Errors e;
+    double proc = 0, cap = 0;
+    int n = 0;
+    // Start every robot where it is, found by a full scan.
+    for (int i = 0; i < n_robots; ++i) scene.set_robot_state("r" + std::to_string(i), starts[i]);
+    tracker.reset();
+    double t = 100.0 * k;
+    tracker.track(t, {});
+    for (int cyc = 0; cyc < cycles; ++cyc) {
+      t += 0.05;
+      std::vector<Prediction> preds;
+      for (int i = 0; i < n_robots; ++i) {
+        const std::string id = "r" + std::to_string(i);
+        Pose2 p = scene.robot(id).pose;
+        Point2 v{0, 0};
+        double omega = 0;
+        if (i < k) {
+          // Back and forth around the start so the robot stays where its case is.
+          const double phase = std::sin(2 * kPi * (t - 100.0 * k) / 4.0);
+          const double heading = starts[i].theta;
+          const double sp = speed * phase;
+          v = {sp * std::cos(heading), sp * std::sin(heading)};
+          p.x += v.x * 0.05, p.y += v.y * 0.05;
+          omega = 0.4 * phase;
+          p.theta = wrap_angle(p.theta + omega * 0.05);
+        }
+        scene.set_robot_state(id, p, v, omega);
+        Pose2 guess{p.x + perr(rng), p.y + perr(rng), p.theta + 0.02 * perr(rng)};
+        preds.push_back({id, guess, v, i < k});
+      }
+      const auto tracks = tracker.track(t, preds);
+      proc += tracker.last_cycle().process_ms;
+      cap += tracker.last_cycle().capture_ms;
+      ++n;
+      for (int i = 0; i < k; ++i) e.add(scene.robots()[i].pose, tracks[i]);
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "predictive %d moving", k);
+    std::printf("%-28s process %.2f ms/cycle (%.2f ms/node), render %.2f ms/cycle\n", name, proc / n, proc / n / k, cap / n);
+    e.print(name);
+  }
+  return 0;
+}

@@ -1,0 +1,328 @@
+#include "tracker/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <map>
+#include <set>
+
+#include <opencv2/core/utility.hpp>
+
+namespace mint::tracker {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string pose_text(const Pose2& p) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "(%.1f, %.1f)", p.x, p.y);
+  return buf;
+}
+
+}  // namespace
+
+template <class F>
+void Tracker::for_each_index(size_t n, F&& f) const {
+  std::vector<std::exception_ptr> errors(n);
+  auto guarded = [&](size_t i) {
+    try {
+      f(i);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  };
+  if (options_.parallel && n > 1) {
+    cv::parallel_for_(
+        cv::Range(0, static_cast<int>(n)),
+        [&](const cv::Range& r) {
+          for (int i = r.start; i < r.end; ++i) guarded(static_cast<size_t>(i));
+        },
+        static_cast<double>(n));
+  } else {
+    for (size_t i = 0; i < n; ++i) guarded(i);
+  }
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options)
+    : cameras_(std::move(cameras)), tags_(std::move(tags)), options_(options) {
+  if (cameras_.empty()) throw TrackerError("tracker: no cameras");
+  std::set<std::string> ids;
+  for (const auto& c : cameras_) {
+    if (!c.source) throw TrackerError("tracker: camera '" + c.model.id() + "' has no frame source");
+    if (c.source->size() != c.model.size())
+      throw TrackerError("tracker: camera '" + c.model.id() + "' delivers " + std::to_string(c.source->size().width) + "x" +
+                         std::to_string(c.source->size().height) + " frames but is calibrated for " +
+                         std::to_string(c.model.size().width) + "x" + std::to_string(c.model.size().height));
+    if (!ids.insert(c.model.id()).second) throw TrackerError("tracker: camera '" + c.model.id() + "' listed twice");
+  }
+  ids.clear();
+  for (auto& r : robots) {
+    if (!ids.insert(r.id).second) throw TrackerError("tracker: robot '" + r.id + "' listed twice");
+    if (!tags_.contains(r.tag_id)) throw TrackerError("tracker: robot '" + r.id + "' carries unknown tag '" + r.tag_id + "'");
+    RobotState s;
+    s.robot = r;
+    s.last.robot_id = r.id;
+    s.last.reason = "not yet found";
+    robots_.push_back(std::move(s));
+  }
+  if (options_.max_cameras_per_node < 1) throw TrackerError("tracker: max_cameras_per_node must be >= 1");
+}
+
+void Tracker::reset() {
+  for (auto& r : robots_) {
+    r.known = false;
+    r.last.lost = true;
+    r.last.reason = "reset";
+  }
+  last_full_scan_s_ = -1e300;
+}
+
+std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in) const {
+  // The tag may be at any heading: its circumcircle, plus the prediction margin.
+  const double radius = edge_in * std::sqrt(0.5) + options_.roi_margin_in;
+  std::vector<RoiJob> jobs;
+  for (size_t c = 0; c < cameras_.size(); ++c) {
+    const cv::Rect r = cameras_[c].model.roi_for_disc({predicted.x, predicted.y}, radius);
+    if (r.width >= options_.min_roi_px && r.height >= options_.min_roi_px) jobs.push_back({c, r});
+  }
+  // Up to N cameras, those seeing most of the node first.
+  std::stable_sort(jobs.begin(), jobs.end(), [](const RoiJob& a, const RoiJob& b) { return a.rect.area() > b.rect.area(); });
+  if (jobs.size() > static_cast<size_t>(options_.max_cameras_per_node)) jobs.resize(options_.max_cameras_per_node);
+  return jobs;
+}
+
+void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
+  std::vector<size_t> wanted;
+  for (size_t c = 0; c < captures.size(); ++c)
+    if (captures[c].wanted) wanted.push_back(c);
+  for_each_index(wanted.size(), [&](size_t k) {
+    CameraCapture& cap = captures[wanted[k]];
+    try {
+      cap.frame = cameras_[wanted[k]].source->capture(t_s, cap.rects);
+      if (cap.frame.size != cameras_[wanted[k]].model.size())
+        throw FrameSourceError("camera '" + cameras_[wanted[k]].model.id() + "': frame size changed to " +
+                               std::to_string(cap.frame.size.width) + "x" + std::to_string(cap.frame.size.height));
+      for (size_t i = 0; i < cap.frame.images.size(); ++i)
+        if (i >= cap.frame.rois.size() || cap.frame.images[i].size() != cap.frame.rois[i].size() || cap.frame.images[i].empty())
+          throw FrameSourceError("camera '" + cameras_[wanted[k]].model.id() + "': delivered an ROI of the wrong size");
+      cap.ok = true;
+    } catch (const std::exception& e) {
+      cap.ok = false;
+      cap.error = e.what();
+    }
+  });
+  int ok = 0;
+  std::string all;
+  for (size_t c : wanted) {
+    if (captures[c].ok) {
+      ++ok;
+      ++stats_.cameras_captured;
+    } else {
+      stats_.camera_errors.push_back(captures[c].error);
+      all += (all.empty() ? "" : "; ") + captures[c].error;
+    }
+  }
+  if (!wanted.empty() && ok == 0) throw TrackerError("tracker: no camera delivered a frame: " + all);
+}
+
+void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
+                        std::vector<bool>& ok) {
+  std::vector<std::string> tag_ids;
+  for (size_t r : robots) tag_ids.push_back(robots_[r].robot.tag_id);
+  // Per camera: whole-frame SIFT, matched against every lost robot's tag at once.
+  std::vector<std::vector<TagMatches>> per_camera(cameras_.size());
+  for_each_index(cameras_.size(), [&](size_t c) {
+    if (!captures[c].ok || captures[c].frame.images.empty()) return;
+    const Features f = detect_sift(captures[c].frame.images[0], cv::Point2f(0, 0), options_.full_scan_sift);
+    MatchOptions mo = options_.match;
+    per_camera[c] = match_features(f, tag_ids, tags_, mo);
+  });
+  // Coarser features when the frame was downscaled: widen the inlier band.
+  PoseFitOptions fo = options_.fit;
+  fo.inlier_tolerance_in /= std::min(1.0, options_.full_scan_sift.roi_scale);
+  found.assign(robots.size(), Pose2{});
+  ok.assign(robots.size(), false);
+  for (size_t k = 0; k < robots.size(); ++k) {
+    std::vector<cv::Point2f> tag_pts;
+    std::vector<cv::Point2d> arena_pts;
+    for (size_t c = 0; c < cameras_.size(); ++c) {
+      if (per_camera[c].size() <= k) continue;
+      const auto& pairs = per_camera[c][k].pairs;
+      std::vector<cv::Point2f> img;
+      for (const auto& p : pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
+      const auto arena = cameras_[c].model.image_to_arena(img);
+      arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
+    }
+    const PoseFit fit = fit_tag_pose(tag_pts, arena_pts, fo);
+    if (fit.ok) found[k] = fit.pose, ok[k] = true;
+  }
+}
+
+RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
+                            double t_s) const {
+  const RobotState& state = robots_[robot];
+  RobotTrack track;
+  track.robot_id = state.robot.id;
+  std::vector<cv::Point2f> tag_pts;
+  std::vector<cv::Point2d> arena_pts;
+  std::vector<size_t> camera_of;
+  std::string failures;
+  for (const auto& job : jobs) {
+    const CameraCapture& cap = captures[job.camera];
+    if (!cap.ok) {
+      failures += (failures.empty() ? "" : "; ") + cap.error;
+      continue;
+    }
+    // The pixels of this ROI: a captured ROI (or full frame) that contains it.
+    cv::Mat pixels;
+    for (size_t i = 0; i < cap.frame.rois.size(); ++i)
+      if ((job.rect & cap.frame.rois[i]) == job.rect) {
+        pixels = cap.frame.images[i](job.rect - cap.frame.rois[i].tl());
+        break;
+      }
+    if (pixels.empty()) continue;
+    const auto matches = match_features_in_rois({pixels}, {RoiRequest{job.rect, {state.robot.tag_id}}}, tags_, options_.match);
+    std::vector<cv::Point2f> img;
+    for (const auto& p : matches[0][0].pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
+    const auto arena = cameras_[job.camera].model.image_to_arena(img);
+    arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
+    camera_of.insert(camera_of.end(), img.size(), job.camera);
+  }
+  track.features = static_cast<int>(tag_pts.size());
+  const PoseFit fit = fit_tag_pose(tag_pts, arena_pts, options_.fit);
+  track.inliers = fit.inliers;
+  if (!fit.ok) {
+    track.lost = true;
+    track.reason = fit.reason + (failures.empty() ? "" : " (camera failures: " + failures + ")");
+    return track;
+  }
+  track.lost = false;
+  track.measured = true;
+  track.measured_at_s = t_s;
+  track.pose = fit.pose;
+  track.covariance = fit.covariance;
+  track.error_in = std::sqrt(fit.covariance(0, 0) + fit.covariance(1, 1));
+  track.error_deg = std::sqrt(fit.covariance(2, 2)) * 180.0 / kPi;
+  std::vector<bool> used(cameras_.size(), false);
+  for (size_t i = 0; i < camera_of.size(); ++i)
+    if (fit.inlier_mask[i]) used[camera_of[i]] = true;
+  for (size_t c = 0; c < cameras_.size(); ++c)
+    if (used[c]) track.cameras.push_back(cameras_[c].model.id());
+  return track;
+}
+
+std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>& predictions) {
+  const auto t_start = std::chrono::steady_clock::now();
+  stats_ = CycleStats{};
+  std::vector<const Prediction*> pred(robots_.size(), nullptr);
+  for (const auto& p : predictions) {
+    size_t k = 0;
+    while (k < robots_.size() && robots_[k].robot.id != p.robot_id) ++k;
+    if (k == robots_.size()) throw TrackerError("tracker: prediction for unknown robot '" + p.robot_id + "'");
+    if (!std::isfinite(p.pose.x) || !std::isfinite(p.pose.y) || !std::isfinite(p.pose.theta))
+      throw TrackerError("tracker: prediction for robot '" + p.robot_id + "' is not finite");
+    pred[k] = &p;
+  }
+
+  // Who is measured this cycle, and how.
+  std::vector<size_t> scan_robots, roi_robots;
+  for (size_t k = 0; k < robots_.size(); ++k) {
+    const RobotState& s = robots_[k];
+    if (!s.known) {
+      scan_robots.push_back(k);
+      continue;
+    }
+    const bool moving = pred[k] && pred[k]->moving;
+    if (moving || t_s - s.last.measured_at_s >= options_.static_rescan_s - 1e-9) roi_robots.push_back(k);
+  }
+  const bool do_full_scan = !scan_robots.empty() && t_s - last_full_scan_s_ >= options_.full_scan_retry_s - 1e-9;
+  stats_.full_scan = do_full_scan;
+
+  std::map<size_t, std::vector<RoiJob>> jobs;
+  std::vector<RobotTrack> result(robots_.size());
+  for (size_t k : roi_robots) {
+    const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
+    jobs[k] = rois_for(at, tags_.at(robots_[k].robot.tag_id).edge_in);
+  }
+
+  std::vector<CameraCapture> captures(cameras_.size());
+  if (do_full_scan) {
+    for (auto& c : captures) c.wanted = true;
+  } else {
+    for (const auto& [k, js] : jobs)
+      for (const auto& j : js) captures[j.camera].wanted = true, captures[j.camera].rects.push_back(j.rect);
+  }
+  for (const auto& c : captures) stats_.rois += static_cast<int>(c.rects.size());
+  const auto t_capture = std::chrono::steady_clock::now();
+  capture_all(t_s, captures);
+  stats_.capture_ms = ms_since(t_capture);
+
+  const auto t_process = std::chrono::steady_clock::now();
+  std::vector<std::string> scan_failure(robots_.size());
+  if (do_full_scan) {
+    last_full_scan_s_ = t_s;
+    std::vector<Pose2> found;
+    std::vector<bool> ok;
+    full_scan(captures, scan_robots, found, ok);
+    for (size_t i = 0; i < scan_robots.size(); ++i) {
+      if (ok[i]) {
+        // Refine from the full frame's pixels exactly as a predictive cycle would.
+        jobs[scan_robots[i]] = rois_for(found[i], tags_.at(robots_[scan_robots[i]].robot.tag_id).edge_in);
+        roi_robots.push_back(scan_robots[i]);
+      } else {
+        scan_failure[scan_robots[i]] = "not found in a full scan of every camera";
+      }
+    }
+  }
+
+  std::vector<size_t> measured(roi_robots.begin(), roi_robots.end());
+  std::sort(measured.begin(), measured.end());
+  for_each_index(measured.size(), [&](size_t i) {
+    const size_t k = measured[i];
+    const auto& js = jobs[k];
+    if (js.empty()) {
+      RobotTrack t;
+      t.robot_id = robots_[k].robot.id;
+      t.reason = "predicted pose " + pose_text(pred[k] ? pred[k]->pose : robots_[k].last.pose) + " is outside every camera";
+      result[k] = t;
+      return;
+    }
+    result[k] = measure(k, js, captures, t_s);
+  });
+  stats_.process_ms = ms_since(t_process);
+
+  std::vector<bool> is_measured(robots_.size(), false);
+  for (size_t k : measured) is_measured[k] = true;
+  for (size_t k = 0; k < robots_.size(); ++k) {
+    RobotState& s = robots_[k];
+    if (is_measured[k]) {
+      ++stats_.nodes_measured;
+      if (result[k].lost) {
+        // Keep the last good pose for the caller's information; flag the loss.
+        if (s.known) result[k].pose = s.last.pose, result[k].measured_at_s = s.last.measured_at_s;
+        s.known = false;
+      } else {
+        s.known = true;
+      }
+      s.last = result[k];
+    } else {
+      // Not due (static between rescans) or lost awaiting a full scan.
+      result[k] = s.last;
+      result[k].measured = false;
+      if (!s.known) {
+        result[k].lost = true;
+        if (!scan_failure[k].empty()) result[k].reason = scan_failure[k];
+        s.last.reason = result[k].reason;
+      }
+    }
+  }
+  (void)t_start;
+  return result;
+}
+
+}  // namespace mint::tracker

@@ -1,0 +1,160 @@
+#pragma once
+// The SIFT tag tracker: full scan of every camera at start-up and after a
+// loss, then predictive node-based tracking (thesis 5.1.4, 5.2, 6.3):
+// each moving node's predicted pose -> its ROI in every camera that sees it
+// (up to four, across seams) -> SIFT on those ROIs only -> features mapped to
+// arena inches and pooled -> robust similarity fit -> pose, covariance,
+// inliers, cameras used; too few inliers -> lost (never a wrong pose).
+// Static nodes are re-measured at a lower rate; cameras with no ROI in a
+// cycle are not captured at all. Nodes are processed in parallel (one
+// OpenCV worker each; a lone node gets OpenCV's internal threads), and the
+// results do not depend on thread timing.
+//
+// How the agent drives it in virtual time (one 50 ms tick):
+//
+//   // set-up (once)
+//   Scene scene(144, 120, obstacles, seed);                  // owned by the virtual testbed
+//   scene.add_robot("r0", load_tag_image("builtin:0"), 8.0, 0, start_pose);
+//   auto cam = std::make_shared<VirtualCamera>(VirtualCameraConfig{"cam0", {640, 480},
+//                   homography_from_pose(pose0)}, scene, seed);   // the TRUE geometry
+//   TagLibrary tags({"builtin:0", ...}, 8.0);                 // trained at the cameras' px/in
+//   Tracker tracker({{CameraModel("cam0", {640, 480}, H0_calibrated), cam}, ...},
+//                   tags, {{"r0", "builtin:0"}, ...});
+//   // every tick at virtual time t
+//   scene.set_robot_state("r0", true_pose, true_velocity, true_omega);  // ground truth -> renderer only
+//   std::vector<RobotTrack> tracks = tracker.track(t, {{"r0", planned_pose, planned_velocity, moving}, ...});
+//   // tracks[i]: lost? pose, covariance, error_in, inliers, cameras
+//
+// The camera models given to the Tracker are what calibration found (or,
+// first, the configured homography); the VirtualCamera keeps the truth.
+// Not thread-safe: one track() at a time, and the Scene must not change
+// during it.
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tracker/camera_model.hpp"
+#include "tracker/frame_source.hpp"
+#include "tracker/pose_fit.hpp"
+#include "tracker/sift_features.hpp"
+#include "tracker/tags.hpp"
+
+namespace mint::tracker {
+
+class TrackerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct TrackerCamera {
+  CameraModel model;                    // geometry the tracker believes (calibrated)
+  std::shared_ptr<FrameSource> source;  // where its pixels come from
+};
+
+struct TrackedRobot {
+  std::string id;
+  std::string tag_id;  // a tag of the TagLibrary
+};
+
+// The agent's expectation for one robot this cycle (planned / odometry pose
+// at the cycle's time, and its velocity). Robots without a prediction are
+// treated as static at their last tracked pose.
+struct Prediction {
+  std::string robot_id;
+  Pose2 pose;
+  Point2 velocity_in_s;
+  bool moving = true;
+};
+
+struct RobotTrack {
+  std::string robot_id;
+  bool lost = true;          // no trustworthy pose (pose then holds the last good one, if any)
+  bool measured = false;     // measured this cycle (static nodes between rescans: false)
+  double measured_at_s = -1; // time of the measurement `pose` comes from
+  Pose2 pose;                // arena inches, radians
+  cv::Matx33d covariance = cv::Matx33d::zeros();  // (x, y, theta)
+  double error_in = 0.0;     // 1-sigma position error estimate
+  double error_deg = 0.0;    // 1-sigma heading error estimate
+  int features = 0;          // matched features pooled from all cameras
+  int inliers = 0;
+  std::vector<std::string> cameras;  // cameras that contributed inliers
+  std::string reason;        // why lost
+};
+
+struct TrackerOptions {
+  double roi_margin_in = 2.5;      // prediction error allowed around the tag's circumcircle
+  double static_rescan_s = 1.0;    // how often a static node is re-measured
+  double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
+  int max_cameras_per_node = 4;
+  int min_roi_px = 16;             // narrower ROIs (a sliver at an image edge) are skipped
+  MatchOptions match;              // ROI SIFT and matching
+  SiftOptions full_scan_sift;      // whole-frame SIFT of a full scan
+  PoseFitOptions fit;
+  bool parallel = true;            // nodes (and cameras) on OpenCV's worker threads
+};
+
+struct CycleStats {
+  bool full_scan = false;
+  int cameras_captured = 0;
+  int rois = 0;
+  int nodes_measured = 0;
+  double capture_ms = 0;   // getting pixels (rendering, for virtual cameras)
+  double process_ms = 0;   // SIFT, matching, fusion: the tracker's own cost
+  std::vector<std::string> camera_errors;  // cameras that failed this cycle
+};
+
+class Tracker {
+ public:
+  // Throws TrackerError naming the camera/robot/tag for: no cameras, a
+  // camera without a source, a source whose frame size differs from its
+  // model, duplicate ids, a robot whose tag is not in the library.
+  Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options = {});
+
+  // One tracking cycle at time t (injected clock). Returns one track per
+  // robot, in construction order. A camera that fails is listed in
+  // last_cycle().camera_errors and its nodes are tracked from the others;
+  // throws TrackerError (with every camera's message) only if every camera
+  // asked for a frame failed. Unknown robot ids in predictions: TrackerError.
+  std::vector<RobotTrack> track(double t_s, const std::vector<Prediction>& predictions);
+
+  const CycleStats& last_cycle() const { return stats_; }
+  // Forget every pose: the next cycle is a full scan.
+  void reset();
+
+ private:
+  struct RobotState {
+    TrackedRobot robot;
+    RobotTrack last;
+    bool known = false;
+  };
+  struct RoiJob {
+    size_t camera;
+    cv::Rect rect;
+  };
+  struct CameraCapture {
+    bool wanted = false;
+    bool ok = false;
+    std::string error;
+    Frame frame;
+    std::vector<cv::Rect> rects;
+  };
+
+  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in) const;
+  void capture_all(double t_s, std::vector<CameraCapture>& captures);
+  void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
+                 std::vector<bool>& ok);
+  RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures, double t_s) const;
+  template <class F>
+  void for_each_index(size_t n, F&& f) const;
+
+  std::vector<TrackerCamera> cameras_;
+  TagLibrary tags_;
+  std::vector<RobotState> robots_;
+  TrackerOptions options_;
+  double last_full_scan_s_ = -1e300;
+  CycleStats stats_;
+};
+
+}  // namespace mint::tracker
