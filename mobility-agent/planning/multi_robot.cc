@@ -251,27 +251,40 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       }
       refuge = planner_.nearest_free_point(start, sweeps);
       if (refuge && distance(*refuge, start) > kBoundaryEps) {
-        PathResult onward = planner_.plan(*refuge, goal, avoid);
+        // Going on from the refuge, also keep clear of where the others park.
+        std::vector<ConvexRegion> onward_avoid = avoid;
+        for (const Planned& h : higher) {
+          const Point2 parked{h.trajectory.final_pose().x, h.trajectory.final_pose().y};
+          if (!detoured.count(h.task->id) && distance(parked, goal) >= thr + buffer)
+            onward_avoid.push_back(
+                disc_region(parked, thr + buffer, segments, "robot " + h.task->id + " (at its target)"));
+        }
+        PathResult onward = planner_.plan(*refuge, goal, onward_avoid);
+        if (onward.ok()) {
+          avoid = onward_avoid;
+        } else {
+          onward = planner_.plan(*refuge, goal, avoid);
+        }
         if (onward.ok()) {
           Route aside;
           aside.waypoints = {start, *refuge};
           aside.waypoints.insert(aside.waypoints.end(), onward.waypoints.begin() + 1, onward.waypoints.end());
           aside.pauses = base_pauses;
-          const double refuge_arc = distance(start, *refuge);
           sidestepped = true;
-          if (const auto wait = find_wait(task, aside, refuge_arc, *other, now_s)) {
-            aside.pauses.push_back({refuge_arc, *wait, "stepped aside for robot " + other_id + ": " + why});
-            route = aside;
-            event("replan", "step aside to " + point_text(*refuge) + fmt(" and wait %.2f s for ", *wait) + "robot " +
-                                other_id + " to pass (" + why + ")");
-            continue;
-          }
-          // Not even stepping aside works unless the other robot waits for us.
+          // Stepping aside only helps if it is done before anyone arrives.
           const Trajectory t_aside = Trajectory::from_route(task.pose, aside, task.limits, now_s);
-          out.kind = Outcome::needs_delay;
-          out.delay_robot = other_id;
-          out.delay_s = std::max(config_.wait_step_s, t_aside.time_at_arc(refuge_arc) - now_s);
-          return out;
+          const double at_refuge = t_aside.time_at_arc(distance(start, *refuge));
+          for (const Planned& h : higher) {
+            if (first_conflict_time(t_aside, h.trajectory, now_s, at_refuge, thr, config_.sample_dt_s)) {
+              out.kind = Outcome::needs_delay;
+              out.delay_robot = h.task->id;
+              out.delay_s = std::max(config_.wait_step_s, at_refuge - now_s);
+              return out;
+            }
+          }
+          route = aside;
+          event("replan", "step aside to " + point_text(*refuge) + " to let robot " + other_id + " pass (" + why + ")");
+          continue;
         }
       }
     }
