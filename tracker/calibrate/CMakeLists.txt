@@ -1,5 +1,5 @@
 add_library(mint_calibrate STATIC calibration.cc coverage.cc marker_floor.cc testbed_writer.cc)
-target_link_libraries(mint_calibrate PUBLIC mint_common ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
+target_link_libraries(mint_calibrate PUBLIC mint_tracker mint_common ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
 target_include_directories(mint_calibrate PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(mint-calibrate mint_calibrate_main.cc)

@@ -31,7 +31,9 @@ the cameras section of the testbed file.
   --ransac-px PX       outlier threshold in pixels (default 3)
   --grid IN            coverage sampling step in inches (default 1)
   --margin IN          count a point covered only this far inside a footprint (default 0)
-  --out FILE           write the cameras section here (default: stdout)
+  --out DIR            write DIR/<id>.calib.yml per camera and DIR/cameras.yml,
+                       the testbed's cameras section referring to them
+                       (default: print the calibration files to stdout)
   --png FILE           draw footprints and gaps into this PNG
   --fail-on-gap        exit with status 4 when the coverage check finds a gap
   --print-floor FILE   instead: draw the layout's markers as a floor image (PNG)
@@ -188,10 +190,12 @@ int main(int argc, char** argv) {
       if (!cv::imwrite(args.png, mint::calib::draw_coverage(report)))
         throw mint::calib::CalibrationError(args.png + ": cannot write image");
     }
-    if (args.out.empty())
-      std::fputs(mint::calib::cameras_yaml(cameras).c_str(), stdout);
-    else
-      mint::calib::write_cameras_yaml(cameras, args.out);
+    if (args.out.empty()) {
+      for (const auto& cam : cameras) std::printf("---\n%s", mint::calib::calibration_file_yaml(cam).c_str());
+    } else {
+      const std::string section = mint::calib::write_testbed_cameras(cameras, args.out);
+      std::printf("wrote %s and %zu calibration file(s)\n", section.c_str(), cameras.size());
+    }
     return args.fail_on_gap && !report.gaps.empty() ? 4 : 0;
   } catch (const std::exception& e) {
     std::cerr << "mint-calibrate: " << e.what() << "\n";

@@ -60,7 +60,7 @@ class CalibrationTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(empty_image_is_an_error);
   CPPUNIT_TEST(layout_file_errors_name_the_line);
   CPPUNIT_TEST(layout_file_round_trip);
-  CPPUNIT_TEST(cameras_yaml_holds_the_homography);
+  CPPUNIT_TEST(calibration_file_round_trip_and_section);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -178,20 +178,32 @@ class CalibrationTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(4.0, layout.corners_in.at(6)[1].x, 1e-9);
   }
 
-  void cameras_yaml_holds_the_homography() {
+  void calibration_file_round_trip_and_section() {
     CameraCalibration cal;
     cal.camera_id = "cam2";
     cal.source = "/dev/video2";
     cal.image_size = kSize;
     cal.image_to_arena = cv::Matx33d(0.1125, 0.001, 3.5, -0.002, -0.1125, 80.25, 1e-6, 0, 1);
-    const YAML::Node doc = YAML::Load(cameras_yaml({cal}));
-    const YAML::Node cam = doc["cameras"][0];
+    cal.distortion = LensDistortion{cv::Matx33d(576, 0, 319.5, 0, 576, 239.5, 0, 0, 1), -0.1, 0.01};
+    const std::string dir = "/tmp/mint_calib_test_out";
+    const std::string section = write_testbed_cameras({cal}, dir);
+    const CameraCalibration back = load_calibration_file(dir + "/cam2.calib.yml");
+    for (int i = 0; i < 9; ++i)
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(cal.image_to_arena(i / 3, i % 3), back.image_to_arena(i / 3, i % 3), 1e-12);
+    CPPUNIT_ASSERT(back.distortion.has_value());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(-0.1, back.distortion->k1, 1e-12);
+    const YAML::Node cam = YAML::LoadFile(section)["cameras"][0];
     CPPUNIT_ASSERT_EQUAL(std::string("cam2"), cam["id"].as<std::string>());
     CPPUNIT_ASSERT_EQUAL(std::string("/dev/video2"), cam["source"].as<std::string>());
     CPPUNIT_ASSERT_EQUAL(640, cam["size"][0].as<int>());
-    for (int i = 0; i < 9; ++i)
-      CPPUNIT_ASSERT_DOUBLES_EQUAL(cal.image_to_arena(i / 3, i % 3), cam["homography"][i].as<double>(), 1e-12);
-    CPPUNIT_ASSERT(!cam["distortion"]);
+    CPPUNIT_ASSERT_EQUAL(std::string("cam2.calib.yml"), cam["calibration"].as<std::string>());
+    // The tracker's camera model maps pixels the same way as the calibration.
+    const tracker::CameraModel model = to_camera_model(back);
+    const Point2 a = model.image_to_arena(cv::Point2d(500, 100));
+    const Point2 b = back.to_arena({500, 100});
+    CPPUNIT_ASSERT(distance(a, b) < 1e-6);
+    CPPUNIT_ASSERT_THROW(load_calibration_file(write_temp("badcal.yml", "size: [640, 480]\nhomography: [1, 2]\n")),
+                         CalibrationError);
   }
 };
 
