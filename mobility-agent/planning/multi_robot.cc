@@ -298,13 +298,56 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
 }
 
 MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, double now_s) const {
-  {
-    std::set<std::string> ids;
-    for (const RobotTask& t : tasks) {
-      if (t.id.empty()) throw std::invalid_argument("robot task with an empty id");
-      if (!ids.insert(t.id).second) throw std::invalid_argument("duplicate robot id '" + t.id + "' in plan request");
+  std::set<std::string> ids;
+  for (const RobotTask& t : tasks) {
+    if (t.id.empty()) throw std::invalid_argument("robot task with an empty id");
+    if (!ids.insert(t.id).second) throw std::invalid_argument("duplicate robot id '" + t.id + "' in plan request");
+  }
+  if (!config_.move_parked_robots_off_targets) return plan_tasks(tasks, now_s);
+
+  // Parked robots sitting on a target get a move of their own to the nearest
+  // spot off that robot's path and target; they go first.
+  const double thr = config_.collision_threshold_in;
+  const int segments = planner_.config().circle_segments;
+  const double clear = thr + kSweepSlack + 0.5 * config_.sample_dt_s * 2.0 * (500.0 / kMmPerInch);
+  std::vector<RobotTask> work = tasks;
+  std::map<std::string, std::string> moved_for;
+  std::vector<AgentEvent> events;
+  int first_priority = 0;
+  for (const RobotTask& t : tasks) first_priority = std::min(first_priority, t.priority);
+  for (size_t k = 0; k < work.size(); ++k) {
+    if (!tasks[k].goal) continue;
+    const Point2 goal = *tasks[k].goal;
+    for (size_t s = 0; s < work.size(); ++s) {
+      if (work[s].goal || distance(Point2{work[s].pose.x, work[s].pose.y}, goal) >= thr) continue;
+      std::vector<ConvexRegion> others;
+      for (size_t o = 0; o < work.size(); ++o) {
+        if (o != s && o != k && !work[o].goal)
+          others.push_back(disc_region({work[o].pose.x, work[o].pose.y}, thr + 0.01, segments, "robot " + work[o].id));
+      }
+      const PathResult path = planner_.plan({tasks[k].pose.x, tasks[k].pose.y}, goal, others);
+      if (!path.ok()) continue;  // the requester fails on its own account
+      std::vector<ConvexRegion> keep_off = others;
+      for (size_t i = 1; i < path.waypoints.size(); ++i)
+        keep_off.push_back(capsule_region(path.waypoints[i - 1], path.waypoints[i], clear, segments, "path"));
+      const auto spot = planner_.nearest_free_point({work[s].pose.x, work[s].pose.y}, keep_off);
+      if (!spot) continue;
+      work[s].goal = *spot;
+      work[s].priority = first_priority - 1;
+      moved_for[work[s].id] = tasks[k].id;
+      events.push_back({now_s, work[s].id, "replan",
+                        "parked on robot " + tasks[k].id + "'s target: moving it aside to " + point_text(*spot)});
     }
   }
+  MultiRobotPlan result = plan_tasks(work, now_s);
+  for (RobotSchedule& r : result.robots) {
+    if (auto m = moved_for.find(r.id); m != moved_for.end()) r.moved_aside_for = m->second;
+  }
+  result.events.insert(result.events.begin(), events.begin(), events.end());
+  return result;
+}
+
+MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const {
   const double thr = config_.collision_threshold_in;
   const int segments = planner_.config().circle_segments;
   std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)

@@ -10,10 +10,14 @@
 // be parked on the path at its goal is detoured around.
 //
 // Static robots (no goal) are obstacles: discs of the collision threshold.
-// Policy for a target occupied by a static robot: the request fails with
-// reason "target occupied by robot X" — the caller decides whether to move X
-// first (moving robots from the same plan are never treated that way: they
-// leave in time, which the schedule guarantees).
+// A static robot parked ON another robot's target is moved aside (default):
+// it gets its own schedule to the nearest free spot off the requester's path
+// and target, planned first, and RobotSchedule::moved_aside_for names the
+// requester (the controller executes it like any other move). With
+// move_parked_robots_off_targets = false, or if there is no room, the
+// request fails with reason "target ... is occupied by robot X". Moving
+// robots whose start is another's target are never a problem: the schedule
+// makes them leave in time.
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +44,7 @@ struct MultiRobotConfig {
   double max_wait_s = 120.0;
   int max_rounds_per_robot = 60;
   int max_restarts = 24;                 // re-plans after asking a robot to wait at its start
+  bool move_parked_robots_off_targets = true;
   void validate() const;                 // throws std::invalid_argument naming the field
 };
 
@@ -52,6 +57,7 @@ struct RobotSchedule {
   Route route;            // waypoints + pauses
   Trajectory trajectory;  // timed steps; stationary for static/failed robots
   double shortest_path_in = 0.0;  // shortest static-obstacle path, for excess figures
+  std::string moved_aside_for;    // set if this parked robot is moved off that robot's target
 };
 
 struct MultiRobotPlan {
@@ -81,6 +87,7 @@ class MultiRobotPlanner {
   struct Outcome;
   Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s,
                        const std::vector<ConvexRegion>& static_regions, double now_s) const;
+  MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const;
   std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc,
                                   const Planned& other, double now_s) const;
   double sampling_buffer(const Trajectory& a, const Trajectory& b) const;

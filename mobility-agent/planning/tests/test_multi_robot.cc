@@ -3,9 +3,7 @@
 // centres must never come closer than the collision threshold.
 #include <cppunit/extensions/HelperMacros.h>
 
-#include <chrono>
 #include <cmath>
-#include <iostream>
 
 #include "mobility-agent/planning/multi_robot.hpp"
 #include "mobility-agent/planning/tests/planning_test_support.hpp"
@@ -87,7 +85,8 @@ class MultiRobotTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(head_on_swap_steps_aside);
   CPPUNIT_TEST(short_swap_needs_the_other_to_wait);
   CPPUNIT_TEST(parked_robot_in_the_path_is_detoured);
-  CPPUNIT_TEST(parked_robot_on_the_target_fails_with_reason);
+  CPPUNIT_TEST(parked_robot_on_the_target_is_moved_aside);
+  CPPUNIT_TEST(parked_robot_on_the_target_fails_with_reason_when_not_movable);
   CPPUNIT_TEST(ring_of_four_rotates_without_deadlock);
   CPPUNIT_TEST(planning_is_deterministic);
   CPPUNIT_TEST(robot_that_cannot_be_planned_stays_put_as_obstacle);
@@ -148,9 +147,24 @@ class MultiRobotTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!plan.find("r1")->moving);
   }
 
-  void parked_robot_on_the_target_fails_with_reason() {
+  void parked_robot_on_the_target_is_moved_aside() {
     PathPlanner planner({144, 120}, {}, planner_config());
-    MultiRobotPlanner multi(planner, multi_config());
+    MultiRobotPlan plan;
+    std::vector<RobotTask> tasks = {moving("r0", {20, 60, 0}, {100, 60}), parked("r1", {104, 60, 0})};
+    const SimResult sim = plan_and_simulate(planner, tasks, &plan);
+    const RobotSchedule* r1 = plan.find("r1");
+    CPPUNIT_ASSERT(r1->ok);
+    CPPUNIT_ASSERT_EQUAL(std::string("r0"), r1->moved_aside_for);
+    CPPUNIT_ASSERT(has_event(plan, "r1", "replan"));
+    // r1 ends off r0's target; r0 arrived (checked by plan_and_simulate).
+    CPPUNIT_ASSERT(distance(Point2{sim.final_poses[1].x, sim.final_poses[1].y}, {100, 60}) >= kThreshold);
+  }
+
+  void parked_robot_on_the_target_fails_with_reason_when_not_movable() {
+    PathPlanner planner({144, 120}, {}, planner_config());
+    MultiRobotConfig c = multi_config();
+    c.move_parked_robots_off_targets = false;
+    MultiRobotPlanner multi(planner, c);
     const MultiRobotPlan plan = multi.plan({moving("r0", {20, 60, 0}, {100, 60}), parked("r1", {104, 60, 0})}, 0.0);
     const RobotSchedule* r0 = plan.find("r0");
     CPPUNIT_ASSERT(!r0->ok);
@@ -170,9 +184,7 @@ class MultiRobotTest : public CppUnit::TestFixture {
       tasks.push_back(moving("r" + std::to_string(i), {p[i].x, p[i].y, heading(next, p[i])}, next));
     }
     MultiRobotPlan plan;
-    const auto t0 = std::chrono::steady_clock::now();
     plan_and_simulate(planner, tasks, &plan);
-    (void)t0;
   }
 
   void planning_is_deterministic() {
