@@ -13,3 +13,7 @@ mint_add_cppunit_test(test_planning_path_planner SOURCES tests/test_path_planner
 mint_add_cppunit_test(test_planning_trajectory SOURCES tests/test_trajectory.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_multi_robot SOURCES tests/test_multi_robot.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_safety_filter SOURCES tests/test_safety_filter.cc LIBS mint_planning)
+
+# Benchmark (not a test): path excess and runtime per plan.
+add_executable(mint_planning_bench bench/planning_bench.cc)
+target_link_libraries(mint_planning_bench PRIVATE mint_planning)

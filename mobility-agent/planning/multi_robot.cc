@@ -250,7 +250,13 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
         }
       }
       refuge = planner_.nearest_free_point(start, sweeps);
-      if (refuge && distance(*refuge, start) > kBoundaryEps) {
+      // The way out is a straight line: it must not cross a parked robot or obstacle.
+      bool way_out_clear = refuge.has_value();
+      for (size_t i = 0; way_out_clear && i < avoid.size(); ++i)
+        way_out_clear = !segment_crosses_interior(avoid[i], start, *refuge);
+      for (size_t i = 0; way_out_clear && i < planner_.static_regions().size(); ++i)
+        way_out_clear = !segment_crosses_interior(planner_.static_regions()[i], start, *refuge);
+      if (way_out_clear && distance(*refuge, start) > kBoundaryEps) {
         // Going on from the refuge, also keep clear of where the others park.
         std::vector<ConvexRegion> onward_avoid = avoid;
         for (const Planned& h : higher) {
@@ -387,6 +393,7 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
     if (new_failure) continue;
 
     std::map<std::string, double> delays;
+    std::set<std::pair<std::string, std::string>> swapped;  // (robot, the one it was moved ahead of)
     std::vector<Planned> planned;
     std::vector<Outcome> outcomes;
     int restarts = 0;
@@ -400,9 +407,18 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
         if (failed.count(t.id)) continue;
         Outcome o = schedule_one(t, planned, delays[t.id], static_regions, now_s);
         if (o.kind == Outcome::needs_delay && restarts < config_.max_restarts) {
-          delays[o.delay_robot] += o.delay_s;
           ++restarts;
           restart = true;
+          // First let this robot plan before the one it cannot get around;
+          // if that was tried already, make the other wait at its start.
+          if (swapped.insert({t.id, o.delay_robot}).second) {
+            const auto me = std::find(order.begin(), order.end(), k);
+            const auto it = std::find_if(order.begin(), order.end(),
+                                         [&](size_t i) { return tasks[i].id == o.delay_robot; });
+            if (it < me) std::rotate(it, me, me + 1);
+          } else {
+            delays[o.delay_robot] += o.delay_s;
+          }
           break;
         }
         if (o.kind != Outcome::ok) {

@@ -38,7 +38,7 @@ struct RobotTask {
 
 struct MultiRobotConfig {
   double collision_threshold_in = 14.4;  // min centre distance: robot diameter + margin
-  double lookahead_s = 120.0;            // conflicts beyond this are left to a later replan
+  double lookahead_s = 300.0;            // conflicts beyond this are left to a later replan
   double sample_dt_s = 0.05;             // conflict-check sampling (gap covered by a buffer)
   double wait_step_s = 0.25;             // granularity of pause lengths
   double max_wait_s = 120.0;
