@@ -11,7 +11,7 @@ cameras:                                          # 640x480 at 8.89 px/in, overl
   - {id: cam3, source: virtual, size: [640, 480], center_in: [108, 90]}
 robots:
   - {id: r0, tag: "builtin:0", tag_in: 8, link: virtual, protocol: sci, start: [11, 14, 0]}
-  - {id: r1, tag: "builtin:1", tag_in: 8, link: virtual, protocol: oi,  start: [120, 60, 90]}
+  - {id: r1, tag: "builtin:1", tag_in: 8, link: virtual, protocol: oi,  start: [100, 60, 90]}
 obstacles:
   - {polygon_in: [[62, 50], [82, 50], [82, 66], [62, 66]]}   # a box in the middle
 seed: 1

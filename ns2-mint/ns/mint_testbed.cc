@@ -124,7 +124,7 @@ int MintTestbed::command(int argc, const char* const* argv) {
       MobileNode* node = mobile_node(argv[2], "mint-move");
       const std::vector<std::string> args(argv + 3, argv + argc);
       // Catch the world up to now before the new request takes effect.
-      if (session_->busy()) apply(session_->tick(now));
+      apply(session_->tick(now));
       const auto id = session_->move(node->nodeid(), args, now);
       schedule_tick(now);
       Tcl::instance().resultf("%ld", id);
