@@ -79,7 +79,7 @@ struct MultiRobotPlanner::Planned {
 };
 
 struct MultiRobotPlanner::Outcome {
-  enum Kind { ok, failed, needs_delay } kind = failed;
+  enum Kind { ok, failed, needs_delay, needs_swap } kind = failed;
   RobotSchedule schedule;
   std::vector<AgentEvent> events;
   std::string delay_robot;  // needs_delay: who should wait at its start
@@ -122,7 +122,7 @@ std::optional<double> MultiRobotPlanner::find_wait(const RobotTask& task, const 
 }
 
 MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task, const std::vector<Planned>& higher,
-                                                           double delay_s,
+                                                           double delay_s, const Swaps& swapped,
                                                            const std::vector<ConvexRegion>& static_regions,
                                                            double now_s) const {
   Outcome out;
@@ -205,6 +205,13 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
 
     if (t_conflict >= other->trajectory.end_s() && !detoured.count(other_id)) {
       // The other robot is already parked at its target: waiting cannot help.
+      // Going first (passing before it parks) keeps the shortest path; if
+      // that was tried, detour around its parking spot.
+      if (!swapped.count({task.id, other_id})) {
+        out.kind = Outcome::needs_swap;
+        out.delay_robot = other_id;
+        return out;
+      }
       if (auto failed = detour_around_parked_other()) return *failed;
       continue;
     }
@@ -224,18 +231,30 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       }
       if (ss <= 0.0) break;
     }
-    if (pause_arc) {
-      if (const auto wait = find_wait(task, route, *pause_arc, *other, now_s)) {
-        const Point2 at = route.point_at_arc(*pause_arc);
-        route.pauses.push_back({*pause_arc, *wait, "yield to robot " + other_id + ": " + why});
+    // Candidates: the latest point off the sweep first; then points on it at
+    // growing distances before the conflict (safe if the timing works out,
+    // which find_wait checks against the other's whole trajectory).
+    std::vector<double> candidates;
+    if (pause_arc) candidates.push_back(*pause_arc);
+    for (double back = 0.0; s_conflict - back > 0.0; back = back == 0.0 ? 2.0 : 2.0 * back) {
+      if (!pause_arc || s_conflict - back < *pause_arc) candidates.push_back(s_conflict - back);
+    }
+    candidates.push_back(0.0);
+    bool paused = false;
+    for (double at_arc : candidates) {
+      if (const auto wait = find_wait(task, route, at_arc, *other, now_s)) {
+        const Point2 at = route.point_at_arc(at_arc);
+        route.pauses.push_back({at_arc, *wait, "yield to robot " + other_id + ": " + why});
         event("pause", fmt("will stop at (%.1f, %.1f) for %.2f s to let ", at.x, at.y, *wait) + "robot " + other_id +
                            " pass (" + why + ")");
-        continue;
+        paused = true;
+        break;
       }
-      if (!detoured.count(other_id)) {
-        if (auto failed = detour_around_parked_other()) return *failed;
-        continue;
-      }
+    }
+    if (paused) continue;
+    if (pause_arc && !detoured.count(other_id)) {
+      if (auto failed = detour_around_parked_other()) return *failed;
+      continue;
     }
 
     // Step aside: the nearest point off every higher-priority robot's sweep.
@@ -393,45 +412,60 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
     if (new_failure) continue;
 
     std::map<std::string, double> delays;
-    std::set<std::pair<std::string, std::string>> swapped;  // (robot, the one it was moved ahead of)
+    Swaps swapped;  // (robot, the one it was moved ahead of)
     std::vector<Planned> planned;
     std::vector<Outcome> outcomes;
+    std::vector<size_t> planned_at;  // position in `order` of each planned robot
     int restarts = 0;
-    bool restart = true;
-    while (restart && !new_failure) {
-      restart = false;
-      planned.clear();
-      outcomes.clear();
-      for (size_t k : order) {
-        const RobotTask& t = tasks[k];
-        if (failed.count(t.id)) continue;
-        Outcome o = schedule_one(t, planned, delays[t.id], static_regions, now_s);
-        if (o.kind == Outcome::needs_delay && restarts < config_.max_restarts) {
-          ++restarts;
-          restart = true;
-          // First let this robot plan before the one it cannot get around;
-          // if that was tried already, make the other wait at its start.
-          if (swapped.insert({t.id, o.delay_robot}).second) {
-            const auto me = std::find(order.begin(), order.end(), k);
-            const auto it = std::find_if(order.begin(), order.end(),
-                                         [&](size_t i) { return tasks[i].id == o.delay_robot; });
-            if (it < me) std::rotate(it, me, me + 1);
-          } else {
-            delays[o.delay_robot] += o.delay_s;
-          }
-          break;
-        }
-        if (o.kind != Outcome::ok) {
-          failed[t.id] = o.kind == Outcome::failed ? o.schedule.failure
-                                                   : "no conflict-free schedule with robot " + o.delay_robot +
-                                                         " within the lookahead";
-          failed_status[t.id] = o.kind == Outcome::failed ? o.schedule.path_status : PathStatus::unreachable;
-          new_failure = true;
-          break;
-        }
-        planned.push_back({&t, o.schedule.route, o.schedule.trajectory});
-        outcomes.push_back(std::move(o));
+    for (size_t pos = 0; pos < order.size() && !new_failure;) {
+      const size_t k = order[pos];
+      const RobotTask& t = tasks[k];
+      if (failed.count(t.id)) {
+        ++pos;
+        continue;
       }
+      Outcome o = schedule_one(t, planned, delays[t.id], swapped, static_regions, now_s);
+      if (restarts >= config_.max_restarts) {
+        // Out of re-plans: detour around parked robots instead of reordering.
+        Swaps no_more = swapped;
+        while (o.kind == Outcome::needs_swap && no_more.insert({t.id, o.delay_robot}).second)
+          o = schedule_one(t, planned, delays[t.id], no_more, static_regions, now_s);
+      }
+      const bool wants_help = o.kind == Outcome::needs_delay || o.kind == Outcome::needs_swap;
+      if (wants_help && restarts < config_.max_restarts) {
+        ++restarts;
+        const size_t other_pos = static_cast<size_t>(
+            std::find_if(order.begin(), order.end(), [&](size_t i) { return tasks[i].id == o.delay_robot; }) -
+            order.begin());
+        // First let this robot plan before the one it cannot get around;
+        // if that was tried already, make the other wait at its start.
+        if (swapped.insert({t.id, o.delay_robot}).second) {
+          std::rotate(order.begin() + static_cast<long>(other_pos), order.begin() + static_cast<long>(pos),
+                      order.begin() + static_cast<long>(pos) + 1);
+        } else {
+          delays[o.delay_robot] += o.delay_s;
+        }
+        // Robots planned before the changed one keep their schedules.
+        while (!planned_at.empty() && planned_at.back() >= other_pos) {
+          planned_at.pop_back();
+          planned.pop_back();
+          outcomes.pop_back();
+        }
+        pos = other_pos;
+        continue;
+      }
+      if (o.kind != Outcome::ok) {
+        failed[t.id] = o.kind == Outcome::failed
+                           ? o.schedule.failure
+                           : "no conflict-free schedule with robot " + o.delay_robot + " within the lookahead";
+        failed_status[t.id] = o.kind == Outcome::failed ? o.schedule.path_status : PathStatus::unreachable;
+        new_failure = true;
+        break;
+      }
+      planned.push_back({&t, o.schedule.route, o.schedule.trajectory});
+      outcomes.push_back(std::move(o));
+      planned_at.push_back(pos);
+      ++pos;
     }
     if (new_failure) continue;
 

@@ -19,6 +19,7 @@
 // robots whose start is another's target are never a problem: the schedule
 // makes them leave in time.
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -85,7 +86,8 @@ class MultiRobotPlanner {
  private:
   struct Planned;
   struct Outcome;
-  Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s,
+  using Swaps = std::set<std::pair<std::string, std::string>>;
+  Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s, const Swaps& swapped,
                        const std::vector<ConvexRegion>& static_regions, double now_s) const;
   MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const;
   std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc,

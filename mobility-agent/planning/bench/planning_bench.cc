@@ -42,7 +42,7 @@ void detour_excess() {
 struct Totals {
   int scenarios = 0, robots = 0, failed = 0, collisions = 0, not_arrived = 0;
   double min_sep = 1e9, excess_sum = 0.0, plan_ms_sum = 0.0, plan_ms_max = 0.0, time_to_goal_sum = 0.0;
-  int excess_n = 0, pauses = 0;
+  int excess_n = 0, pauses = 0, sidesteps = 0, detours = 0, moved_aside = 0;
 };
 
 void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
@@ -71,7 +71,15 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
       return false;
     };
     bool placed = true;
-    for (int i = 0; i < n_robots && placed; ++i) placed = pick(starts) && pick(goals);
+    for (int i = 0; i < n_robots && placed; ++i) {
+      placed = pick(starts) && pick(goals);
+      // Only solvable scenarios: every goal reachable from its start among the obstacles.
+      if (placed && !planner.plan(starts.back(), goals.back()).ok()) {
+        starts.pop_back();
+        goals.pop_back();
+        --i;
+      }
+    }
     if (!placed) continue;
     std::vector<RobotTask> tasks;
     for (int i = 0; i < n_robots; ++i) {
@@ -92,6 +100,12 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
     for (size_t i = 0; i < tasks.size(); ++i) {
       trajs.push_back(&plan.robots[i].trajectory);
       poses.push_back(tasks[i].pose);
+    }
+    for (const auto& e : plan.events) {
+      if (e.kind != "replan") continue;
+      if (e.detail.rfind("step aside", 0) == 0) ++tot->sidesteps;
+      if (e.detail.rfind("detour", 0) == 0) ++tot->detours;
+      if (e.detail.rfind("parked on", 0) == 0) ++tot->moved_aside;
     }
     const auto sim = testing::simulate(trajs, poses, 0.0, plan.end_s + 0.5, 144, 120, 0.01);
     ++tot->scenarios;
@@ -151,8 +165,8 @@ int main(int argc, char** argv) {
     const int moved = t.robots - t.failed;
     std::printf(
         "%2d robots, %d scenarios: failed %d/%d, not arrived %d, collisions %d, min separation %.2f in, "
-        "pauses %d, mean path excess over own shortest %.2f %%, mean time to goal %.1f s, plan %.1f ms mean / %.1f ms max\n",
-        n, t.scenarios, t.failed, t.robots, t.not_arrived, t.collisions, t.min_sep, t.pauses,
+        "pauses %d, sidesteps %d, detours around parked %d, moved aside %d, mean path excess over own shortest %.2f %%, mean time to goal %.1f s, plan %.1f ms mean / %.1f ms max\n",
+        n, t.scenarios, t.failed, t.robots, t.not_arrived, t.collisions, t.min_sep, t.pauses, t.sidesteps, t.detours, t.moved_aside,
         t.excess_n ? t.excess_sum / t.excess_n : 0.0, moved ? t.time_to_goal_sum / moved : 0.0,
         t.scenarios ? t.plan_ms_sum / t.scenarios : 0.0, t.plan_ms_max);
   }
