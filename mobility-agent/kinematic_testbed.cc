@@ -41,6 +41,10 @@ std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, 
       return integrate(robot, dt, t_end);
     }
     const double heading_error = wrap_angle(std::atan2(dy, dx) - robot.pose.theta);
+    if (std::fabs(heading_error) < 1e-12) {
+      move.turning = false;
+      return integrate(robot, dt, t_end);
+    }
     const double max_turn = move.request.speed_mm_s / kHalfWheelBaseMm * dt;
     if (std::fabs(heading_error) <= max_turn) {
       robot.pose.theta = wrap_angle(robot.pose.theta + heading_error);

@@ -1,0 +1,3 @@
+mint_add_cppunit_test(test_testbed_config SOURCES test_testbed_config.cc LIBS mint_agent)
+target_compile_definitions(test_testbed_config PRIVATE MINT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+mint_add_cppunit_test(test_kinematic_testbed SOURCES test_kinematic_testbed.cc LIBS mint_agent)

@@ -1,0 +1,145 @@
+// The testbed file: the shipped example loads; every malformed file is
+// rejected with the file, the line and the field named.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "mobility-agent/testbed_config.hpp"
+
+using mint::agent::load_testbed;
+using mint::agent::TestbedError;
+
+namespace {
+
+// A testbed file in a fresh temporary directory.
+class TempTestbed {
+ public:
+  explicit TempTestbed(const std::string& text) {
+    char dir[] = "/tmp/mint-testbed-XXXXXX";
+    dir_ = mkdtemp(dir);
+    path_ = dir_ + "/testbed.yaml";
+    std::ofstream(path_) << text;
+  }
+  ~TempTestbed() {
+    std::remove(path_.c_str());
+    rmdir(dir_.c_str());
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string dir_, path_;
+};
+
+const char* kMinimal =
+    "arena: {width_in: 144, height_in: 120}\n"
+    "robots:\n"
+    "  - {id: r0, link: virtual, start: [24, 24, 90]}\n";
+
+std::string error_of(const std::string& text) {
+  TempTestbed tb(text);
+  try {
+    load_testbed(tb.path());
+  } catch (const TestbedError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+
+}  // namespace
+
+class TestbedConfigTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(TestbedConfigTest);
+  CPPUNIT_TEST(example_loads);
+  CPPUNIT_TEST(defaults_and_units);
+  CPPUNIT_TEST(missing_file);
+  CPPUNIT_TEST(malformed_yaml_names_line);
+  CPPUNIT_TEST(bad_number_names_field_and_line);
+  CPPUNIT_TEST(unknown_field);
+  CPPUNIT_TEST(robot_outside_arena);
+  CPPUNIT_TEST(robot_in_obstacle);
+  CPPUNIT_TEST(duplicate_robot);
+  CPPUNIT_TEST(real_camera_needs_calibration);
+  CPPUNIT_TEST(over_limit_speed);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void example_loads() {
+    const auto tb = load_testbed(MINT_EXAMPLES_DIR "/testbed-virtual.yaml");
+    CPPUNIT_ASSERT_EQUAL(144.0, tb.width_in);
+    CPPUNIT_ASSERT_EQUAL(120.0, tb.height_in);
+    CPPUNIT_ASSERT_EQUAL(size_t(4), tb.cameras.size());
+    CPPUNIT_ASSERT(tb.find_robot("r0") != nullptr);
+    CPPUNIT_ASSERT(tb.find_robot("nope") == nullptr);
+    CPPUNIT_ASSERT_EQUAL(size_t(1), tb.obstacles.size());
+  }
+
+  void defaults_and_units() {
+    TempTestbed f(kMinimal);
+    const auto tb = load_testbed(f.path());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.05, tb.cycle_s, 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(8.0, tb.scale.sim_m_per_arena_in, 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(3.14159265 / 2, tb.robots[0].start.theta, 1e-6);  // degrees in the file
+    CPPUNIT_ASSERT_EQUAL(std::string("builtin:0"), tb.robots[0].tag);
+    CPPUNIT_ASSERT_EQUAL(std::string("embedded"), tb.agent);
+  }
+
+  void missing_file() {
+    try {
+      load_testbed("/nonexistent/testbed.yaml");
+      CPPUNIT_FAIL("no error");
+    } catch (const TestbedError& e) {
+      CPPUNIT_ASSERT(contains(e.what(), "/nonexistent/testbed.yaml does not exist"));
+    }
+  }
+
+  void malformed_yaml_names_line() {
+    const std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n  - {id: r0, start: [1, 2\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:"));
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "malformed YAML"));
+  }
+
+  void bad_number_names_field_and_line() {
+    const std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\ncycle_ms: fast\nrobots:\n  - {id: r0, start: [24, 24, 0]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: cycle_ms must be a number, not 'fast'"));
+  }
+
+  void unknown_field() {
+    const std::string e = error_of(std::string(kMinimal) + "camras: []\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: unknown field 'camras'"));
+  }
+
+  void robot_outside_arena() {
+    const std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n  - {id: r0, start: [2, 24, 0]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":3: robot r0 start is outside the arena"));
+  }
+
+  void robot_in_obstacle() {
+    const std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\nobstacles:\n  - {polygon_in: [[10, 10], [40, 10], [40, 40]]}\n"
+        "robots:\n  - {id: r0, start: [35, 20, 0]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "robot r0 starts inside an obstacle"));
+  }
+
+  void duplicate_robot() {
+    const std::string e = error_of(std::string(kMinimal) + "  - {id: r0, start: [60, 60, 0]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot id r0 is used twice"));
+  }
+
+  void real_camera_needs_calibration() {
+    const std::string e = error_of(std::string(kMinimal) + "cameras:\n  - {id: c0, source: /dev/video0}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "camera c0 is a real camera (/dev/video0) and needs a calibration"));
+  }
+
+  void over_limit_speed() {
+    const std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
+                                   "  - {id: r0, start: [24, 24, 0], max_speed_mm_s: 700}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "exceeds the Roomba's 500 mm/s"));
+  }
+};
+CPPUNIT_TEST_SUITE_REGISTRATION(TestbedConfigTest);

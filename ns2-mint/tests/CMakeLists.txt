@@ -1,0 +1,3 @@
+mint_add_cppunit_test(test_coordinates SOURCES test_coordinates.cc LIBS mint_ns2core)
+mint_add_cppunit_test(test_move_arguments SOURCES test_move_arguments.cc LIBS mint_ns2core)
+mint_add_cppunit_test(test_session SOURCES test_session.cc LIBS mint_ns2core)

@@ -1,0 +1,135 @@
+// The ns-independent session: binding nodes to robots, moves, the lockstep
+// tick's node updates and arrival callbacks, and the mint.jsonl records.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <sstream>
+
+#include "mobility-agent/kinematic_testbed.hpp"
+#include "ns2-mint/session.hpp"
+
+using namespace mint;
+using namespace mint::ns2;
+using nlohmann::json;
+
+namespace {
+
+agent::TestbedConfig testbed() {
+  agent::TestbedConfig tb;
+  tb.file = "/tmp/testbed.yaml";
+  tb.width_in = 144;
+  tb.height_in = 120;
+  for (const char* id : {"r0", "r1"}) {
+    agent::RobotConfig r;
+    r.id = id;
+    r.start = {id[1] == '0' ? 20.0 : 100.0, 20, 0};
+    tb.robots.push_back(r);
+  }
+  return tb;
+}
+
+struct Fixture {
+  std::ostringstream* log = new std::ostringstream;  // owned by the session
+  Session session{testbed(), std::make_unique<agent::KinematicTestbed>(testbed()), std::unique_ptr<std::ostream>(log)};
+
+  std::vector<json> records(const std::string& type) const {
+    std::vector<json> out;
+    std::istringstream in(log->str());
+    std::string line;
+    while (std::getline(in, line)) {
+      json j = json::parse(line);
+      if (j["type"] == type) out.push_back(j);
+    }
+    return out;
+  }
+};
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ArgumentError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+class SessionTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(SessionTest);
+  CPPUNIT_TEST(header_describes_testbed);
+  CPPUNIT_TEST(attach_places_node_at_robot);
+  CPPUNIT_TEST(move_tick_and_arrival_callback);
+  CPPUNIT_TEST(binding_errors);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void header_describes_testbed() {
+    Fixture f;
+    const auto header = f.records("testbed");
+    CPPUNIT_ASSERT_EQUAL(size_t(1), header.size());
+    CPPUNIT_ASSERT_EQUAL(144.0, header[0]["arena"]["width_in"].get<double>());
+    CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), header[0]["pose_source"].get<std::string>());
+    CPPUNIT_ASSERT_EQUAL(size_t(2), header[0]["robots"].size());
+  }
+
+  void attach_places_node_at_robot() {
+    Fixture f;
+    const NodeUpdate u = f.session.attach(3, "r1", 0.0);
+    CPPUNIT_ASSERT_EQUAL(3, u.node);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(800.0, u.x_m, 1e-9);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(160.0, u.y_m, 1e-9);
+    CPPUNIT_ASSERT_EQUAL(std::string("800 160 0"), f.session.position(3));
+    CPPUNIT_ASSERT_EQUAL(std::string("r1"), f.session.robot_of(3));
+  }
+
+  void move_tick_and_arrival_callback() {
+    Fixture f;
+    f.session.attach(0, "r0", 0.0);
+    f.session.on_arrival(0, "done");
+    const auto id = f.session.move(0, {"400", "160", "80"}, 0.0);  // 30 in at 10 in/s (254 mm/s)
+    CPPUNIT_ASSERT_EQUAL(agent::RequestId(1), id);
+    CPPUNIT_ASSERT_EQUAL(agent::RequestId(2), f.session.move(0, {"400", "160", "80"}, 0.0));
+    std::vector<ArrivalCallback> callbacks;
+    double t = 0;
+    NodeUpdate last;
+    while (callbacks.size() < 2 && t < 10) {
+      t += 0.05;
+      const TickResult r = f.session.tick(t);
+      if (!r.updates.empty()) last = r.updates.back();
+      if (t > 1.0 && t < 2.0 && !r.updates.empty()) CPPUNIT_ASSERT_DOUBLES_EQUAL(80.0, r.updates.back().vx_m_s, 1e-6);
+      callbacks.insert(callbacks.end(), r.callbacks.begin(), r.callbacks.end());
+    }
+    // Request 1 was superseded by request 2, which arrived after 3 s.
+    CPPUNIT_ASSERT_EQUAL(size_t(2), callbacks.size());
+    CPPUNIT_ASSERT_EQUAL(std::string("1"), callbacks[0].args[0]);
+    CPPUNIT_ASSERT_EQUAL(std::string("superseded"), callbacks[0].args[1]);
+    CPPUNIT_ASSERT_EQUAL(std::string("done"), callbacks[1].script);
+    CPPUNIT_ASSERT(callbacks[1].args == (std::vector<std::string>{"2", "arrived", "400", "160"}));
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(3.0, t, 0.051);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(400.0, last.x_m, 1e-9);
+    const auto poses = f.records("pose");
+    CPPUNIT_ASSERT(poses.size() >= 59);
+    CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), poses.back()["source"].get<std::string>());
+    CPPUNIT_ASSERT_EQUAL(size_t(2), f.records("request").size());
+    const auto outcomes = f.records("outcome");
+    CPPUNIT_ASSERT_EQUAL(size_t(2), outcomes.size());
+    CPPUNIT_ASSERT(outcomes[1]["arrived"].get<bool>());
+  }
+
+  void binding_errors() {
+    Fixture f;
+    CPPUNIT_ASSERT_EQUAL(std::string("node 0 has no robot: call \"$node mint-attach ROBOT\" first"),
+                         error_of([&] { f.session.move(0, {"100", "100"}, 0.0); }));
+    CPPUNIT_ASSERT_EQUAL(std::string("unknown robot \"r7\": the testbed /tmp/testbed.yaml has r0, r1"),
+                         error_of([&] { f.session.attach(0, "r7", 0.0); }));
+    f.session.attach(0, "r0", 0.0);
+    CPPUNIT_ASSERT_EQUAL(std::string("robot r0 already carries node 0"),
+                         error_of([&] { f.session.attach(1, "r0", 0.0); }));
+    CPPUNIT_ASSERT_EQUAL(std::string("node 5 has no robot: call \"$node mint-attach ROBOT\" first"),
+                         error_of([&] { f.session.on_arrival(5, "x"); }));
+  }
+};
+CPPUNIT_TEST_SUITE_REGISTRATION(SessionTest);
