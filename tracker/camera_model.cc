@@ -43,20 +43,28 @@ CameraModel::CameraModel(std::string id, cv::Size size, const cv::Matx33d& image
   visible_sign_ = back[2] >= 0 ? 1.0 : -1.0;
 }
 
-std::vector<cv::Point2d> CameraModel::image_to_arena(const std::vector<cv::Point2f>& px) const {
-  std::vector<cv::Point2d> ideal(px.begin(), px.end());
-  if (lens_ && !px.empty()) {
-    std::vector<cv::Point2d> und;
-    cv::undistortPoints(ideal, und, lens_k_, lens_d_, cv::noArray(), lens_k_);
-    ideal.swap(und);
-  }
+std::vector<cv::Point2d> undistort_image_points(const std::vector<cv::Point2d>& px, const LensDistortion& lens) {
+  std::vector<cv::Point2d> out;
+  if (px.empty()) return out;
+  // Enough iterations to converge in the image corners of a strong barrel lens.
+  cv::undistortPoints(px, out, cv::Mat(lens.camera_matrix), lens.coefficients, cv::noArray(), cv::Mat(lens.camera_matrix),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 40, 1e-10));
+  return out;
+}
+
+std::vector<cv::Point2d> CameraModel::image_to_arena(const std::vector<cv::Point2d>& px) const {
+  const std::vector<cv::Point2d> ideal = lens_ ? undistort_image_points(px, *lens_) : px;
   std::vector<cv::Point2d> out;
   if (!ideal.empty()) cv::perspectiveTransform(ideal, out, cv::Mat(h_));
   return out;
 }
 
+std::vector<cv::Point2d> CameraModel::image_to_arena(const std::vector<cv::Point2f>& px) const {
+  return image_to_arena(std::vector<cv::Point2d>(px.begin(), px.end()));
+}
+
 Point2 CameraModel::image_to_arena(cv::Point2d px) const {
-  const auto v = image_to_arena(std::vector<cv::Point2f>{cv::Point2f(static_cast<float>(px.x), static_cast<float>(px.y))});
+  const auto v = image_to_arena(std::vector<cv::Point2d>{px});
   return {v[0].x, v[0].y};
 }
 

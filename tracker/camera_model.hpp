@@ -39,6 +39,7 @@ class CameraModel {
 
   // Captured (distorted) pixels -> arena inches.
   std::vector<cv::Point2d> image_to_arena(const std::vector<cv::Point2f>& px) const;
+  std::vector<cv::Point2d> image_to_arena(const std::vector<cv::Point2d>& px) const;
   Point2 image_to_arena(cv::Point2d px) const;
   // Arena inches -> captured pixels; nullopt for a point the camera cannot
   // image (behind it / beyond its horizon). Not clipped to the image.
@@ -64,6 +65,10 @@ class CameraModel {
   std::optional<LensDistortion> lens_;
   cv::Mat lens_k_, lens_d_;
 };
+
+// Captured (distorted) pixels -> undistorted pixels (cv::undistortPoints,
+// iterated to convergence).
+std::vector<cv::Point2d> undistort_image_points(const std::vector<cv::Point2d>& px, const LensDistortion& lens);
 
 // Where a virtual (or planned) camera hangs: the arena point under the image
 // centre, ground resolution there, rotation about the optical axis, and a

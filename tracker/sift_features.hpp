@@ -13,15 +13,16 @@
 namespace mint::tracker {
 
 struct SiftOptions {
-  int max_features = 0;          // 0 = all; otherwise the strongest N
-  double contrast_threshold = 0.03;
-  double roi_scale = 1.0;        // ROIs are resampled by this factor before SIFT
+  int max_features = 80;         // strongest N (0 = all): enough for a tag, bounded cost
+  double contrast_threshold = 0.04;
+  double roi_scale = 0.75;       // images are resampled by this factor before SIFT;
+                                 // tags must be trained at camera px/in x roi_scale
 };
 
 struct Features {
   std::vector<cv::Point2f> points;  // image px (bias-corrected, in the input's frame)
   std::vector<float> responses;
-  cv::Mat descriptors;              // CV_32F
+  cv::Mat descriptors;              // CV_8U (SIFT values are 0..255)
 };
 
 // Detects SIFT features in a grayscale or BGR image. `origin` is added to the

@@ -94,8 +94,11 @@ TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, 
   model.id = id;
   model.edge_in = edge_in;
   model.image = image.clone();
+  model.trained_px_per_in = options.px_per_in;
   // Square tags are printed square whatever the image's aspect ratio.
   std::vector<cv::Mat> rows;
+  // Distinct feature locations away from the tag's outline (which any square has).
+  std::vector<cv::Point2f> interior;
   for (double scale : options.scales) {
     const int n = std::max(16, cvRound(edge_in * options.px_per_in * scale));
     const double px_per_in = n / edge_in;
@@ -108,20 +111,42 @@ TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, 
     for (double sigma : options.blur_sigmas) {
       cv::Mat view = canvas;
       if (sigma > 0) cv::GaussianBlur(canvas, view, cv::Size(), sigma);
-      const Features f = detect_sift(view);
+      SiftOptions all_features;  // training keeps every feature, at the image's own scale
+      all_features.max_features = 0;
+      all_features.contrast_threshold = 0.03;
+      all_features.roi_scale = 1.0;
+      const Features f = detect_sift(view, cv::Point2f(0, 0), all_features);
       for (size_t i = 0; i < f.points.size(); ++i) {
         const cv::Point2f t((f.points[i].x - c) / px_per_in, -(f.points[i].y - c) / px_per_in);
         if (std::abs(t.x) > edge_in / 2 + 0.3 || std::abs(t.y) > edge_in / 2 + 0.3) continue;
         model.points_in.push_back(t);
         rows.push_back(f.descriptors.row(static_cast<int>(i)));
+        if (std::abs(t.x) < edge_in / 2 - 0.7 && std::abs(t.y) < edge_in / 2 - 0.7) {
+          bool seen = false;
+          for (const auto& q : interior)
+            if (std::hypot(q.x - t.x, q.y - t.y) < 0.3) seen = true;
+          if (!seen) interior.push_back(t);
+        }
       }
     }
   }
-  if (rows.size() < 10)
-    throw TagError("tag '" + id + "' has only " + std::to_string(rows.size()) +
-                   " SIFT features at camera scale; it needs more texture (or a larger tag)");
+  if (interior.size() < 12)
+    throw TagError("tag '" + id + "' has only " + std::to_string(interior.size()) +
+                   " distinct SIFT features inside its outline at camera scale; it needs more texture (or a larger tag)");
   cv::vconcat(rows, model.descriptors);
   return model;
+}
+
+TagTrainingOptions training_for(double camera_px_per_in, double roi_scale) {
+  TagTrainingOptions o;
+  o.px_per_in = camera_px_per_in * roi_scale;
+  return o;
+}
+
+TagLibrary TagLibrary::retrained(const TagTrainingOptions& options) const {
+  TagLibrary out;
+  for (const auto& t : tags_) out.add(train_tag(t.id, t.image, t.edge_in, options));
+  return out;
 }
 
 TagLibrary::TagLibrary(const std::vector<std::string>& specs, double edge_in, const TagTrainingOptions& options) {

@@ -30,18 +30,25 @@ cv::Mat make_builtin_tag(int n, int size_px = 512);
 cv::Mat load_tag_image(const std::string& spec);
 
 struct TagTrainingOptions {
-  double px_per_in = 8.89;                       // ground resolution of the cameras
-  std::vector<double> scales{1.0, 1.12, 1.25};   // apparent size and slightly above
-  std::vector<double> blur_sigmas{0.0, 1.0, 1.7};  // px at the apparent size
+  // Apparent resolution of the tag as SIFT will see it: the cameras' ground
+  // resolution times SiftOptions::roi_scale (see training_for()).
+  double px_per_in = 8.89 * 0.75;
+  std::vector<double> scales{1.0, 1.15, 1.3};    // apparent size and slightly above
+  std::vector<double> blur_sigmas{0.0, 1.3};     // px at the apparent size
 };
+
+// Training that matches features detected with `roi_scale` on cameras of
+// `camera_px_per_in` ground resolution.
+TagTrainingOptions training_for(double camera_px_per_in, double roi_scale);
 
 // One tag's training set: keypoints in tag inches plus SIFT descriptors.
 struct TagModel {
   std::string id;           // the spec it was made from, e.g. "builtin:3"
   double edge_in = 8.0;     // printed edge length
+  double trained_px_per_in = 0.0;
   cv::Mat image;            // CV_8UC1 source image (for rendering)
   std::vector<cv::Point2f> points_in;  // tag coordinates of each descriptor row
-  cv::Mat descriptors;      // CV_32F, one row per point
+  cv::Mat descriptors;      // CV_8U, one row per point
 };
 
 TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in,
@@ -59,6 +66,8 @@ class TagLibrary {
   bool contains(const std::string& id) const { return index_.count(id) != 0; }
   const std::vector<TagModel>& tags() const { return tags_; }
   size_t size() const { return tags_.size(); }
+  // The same tags (images, ids, edge lengths) trained with other options.
+  TagLibrary retrained(const TagTrainingOptions& options) const;
 
  private:
   std::vector<TagModel> tags_;

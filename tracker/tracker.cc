@@ -71,6 +71,22 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     robots_.push_back(std::move(s));
   }
   if (options_.max_cameras_per_node < 1) throw TrackerError("tracker: max_cameras_per_node must be >= 1");
+  // Train the tags at the scale SIFT will see them.
+  double ppi = 0;
+  for (const auto& c : cameras_) {
+    const cv::Size s = c.model.size();
+    ppi += c.model.px_per_in_at(c.model.image_to_arena(cv::Point2d((s.width - 1) / 2.0, (s.height - 1) / 2.0)));
+  }
+  ppi /= static_cast<double>(cameras_.size());
+  if (!(ppi > 0.5)) throw TrackerError("tracker: cameras' ground resolution cannot be determined from their homographies");
+  auto needs = [&](const TagLibrary& lib, double want) {
+    for (const auto& t : lib.tags())
+      if (std::abs(t.trained_px_per_in - want) > 0.03 * want) return true;
+    return false;
+  };
+  const TagTrainingOptions roi_training = training_for(ppi, options_.match.sift.roi_scale);
+  if (needs(tags_, roi_training.px_per_in)) tags_ = tags_.retrained(roi_training);
+  scan_tags_ = tags_.retrained(training_for(ppi, options_.full_scan_sift.roi_scale));
 }
 
 void Tracker::reset() {
@@ -82,9 +98,9 @@ void Tracker::reset() {
   last_full_scan_s_ = -1e300;
 }
 
-std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in) const {
+std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in) const {
   // The tag may be at any heading: its circumcircle, plus the prediction margin.
-  const double radius = edge_in * std::sqrt(0.5) + options_.roi_margin_in;
+  const double radius = edge_in * std::sqrt(0.5) + margin_in;
   std::vector<RoiJob> jobs;
   for (size_t c = 0; c < cameras_.size(); ++c) {
     const cv::Rect r = cameras_[c].model.roi_for_disc({predicted.x, predicted.y}, radius);
@@ -94,6 +110,17 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
   std::stable_sort(jobs.begin(), jobs.end(), [](const RoiJob& a, const RoiJob& b) { return a.rect.area() > b.rect.area(); });
   if (jobs.size() > static_cast<size_t>(options_.max_cameras_per_node)) jobs.resize(options_.max_cameras_per_node);
   return jobs;
+}
+
+std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id, const Pose2& predicted) const {
+  for (const auto& r : robots_)
+    if (r.robot.id == robot_id) {
+      std::vector<PlannedRoi> out;
+      for (const auto& j : rois_for(predicted, tags_.at(r.robot.tag_id).edge_in, options_.roi_margin_in))
+        out.push_back({cameras_[j.camera].model.id(), j.rect});
+      return out;
+    }
+  throw TrackerError("tracker: unknown robot '" + robot_id + "'");
 }
 
 void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
@@ -140,7 +167,7 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
     if (!captures[c].ok || captures[c].frame.images.empty()) return;
     const Features f = detect_sift(captures[c].frame.images[0], cv::Point2f(0, 0), options_.full_scan_sift);
     MatchOptions mo = options_.match;
-    per_camera[c] = match_features(f, tag_ids, tags_, mo);
+    per_camera[c] = match_features(f, tag_ids, scan_tags_, mo);
   });
   // Coarser features when the frame was downscaled: widen the inlier band.
   PoseFitOptions fo = options_.fit;
@@ -243,12 +270,21 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   const bool do_full_scan = !scan_robots.empty() && t_s - last_full_scan_s_ >= options_.full_scan_retry_s - 1e-9;
   stats_.full_scan = do_full_scan;
 
+  auto edge_of = [&](size_t k) { return tags_.at(robots_[k].robot.tag_id).edge_in; };
   std::map<size_t, std::vector<RoiJob>> jobs;
   std::vector<RobotTrack> result(robots_.size());
   for (size_t k : roi_robots) {
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
-    jobs[k] = rois_for(at, tags_.at(robots_[k].robot.tag_id).edge_in);
+    jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in);
   }
+  // A lost robot the caller still has a prediction for (odometry, plan) is
+  // looked for around it, wider, between full scans.
+  if (!do_full_scan)
+    for (size_t k : scan_robots)
+      if (pred[k]) {
+        jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+        roi_robots.push_back(k);
+      }
 
   std::vector<CameraCapture> captures(cameras_.size());
   if (do_full_scan) {
@@ -270,10 +306,16 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     std::vector<bool> ok;
     full_scan(captures, scan_robots, found, ok);
     for (size_t i = 0; i < scan_robots.size(); ++i) {
+      const size_t k = scan_robots[i];
       if (ok[i]) {
         // Refine from the full frame's pixels exactly as a predictive cycle would.
-        jobs[scan_robots[i]] = rois_for(found[i], tags_.at(robots_[scan_robots[i]].robot.tag_id).edge_in);
-        roi_robots.push_back(scan_robots[i]);
+        jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in);
+        roi_robots.push_back(k);
+      } else if (pred[k]) {
+        // Too little of it in any one downscaled frame (a 4-camera corner):
+        // full-resolution ROIs around the caller's prediction.
+        jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+        roi_robots.push_back(k);
       } else {
         scan_failure[scan_robots[i]] = "not found in a full scan of every camera";
       }

@@ -85,12 +85,13 @@ struct RobotTrack {
 
 struct TrackerOptions {
   double roi_margin_in = 2.5;      // prediction error allowed around the tag's circumcircle
+  double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   double static_rescan_s = 1.0;    // how often a static node is re-measured
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
   int max_cameras_per_node = 4;
   int min_roi_px = 16;             // narrower ROIs (a sliver at an image edge) are skipped
   MatchOptions match;              // ROI SIFT and matching
-  SiftOptions full_scan_sift;      // whole-frame SIFT of a full scan
+  SiftOptions full_scan_sift{1500, 0.04, 0.5};  // whole-frame SIFT of a full scan (coarse, then refined)
   PoseFitOptions fit;
   bool parallel = true;            // nodes (and cameras) on OpenCV's worker threads
 };
@@ -107,6 +108,8 @@ struct CycleStats {
 
 class Tracker {
  public:
+  // `tags` are retrained here for the cameras' ground resolution and both
+  // SIFT scales (ROI, full scan) when they were trained for another.
   // Throws TrackerError naming the camera/robot/tag for: no cameras, a
   // camera without a source, a source whose frame size differs from its
   // model, duplicate ids, a robot whose tag is not in the library.
@@ -120,6 +123,15 @@ class Tracker {
   std::vector<RobotTrack> track(double t_s, const std::vector<Prediction>& predictions);
 
   const CycleStats& last_cycle() const { return stats_; }
+
+  // The ROIs a predictive cycle would search for `robot_id` predicted at
+  // `predicted` (camera id + rectangle, largest first). Throws TrackerError
+  // for an unknown robot.
+  struct PlannedRoi {
+    std::string camera_id;
+    cv::Rect rect;
+  };
+  std::vector<PlannedRoi> plan_rois(const std::string& robot_id, const Pose2& predicted) const;
   // Forget every pose: the next cycle is a full scan.
   void reset();
 
@@ -141,7 +153,7 @@ class Tracker {
     std::vector<cv::Rect> rects;
   };
 
-  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in) const;
+  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in) const;
   void capture_all(double t_s, std::vector<CameraCapture>& captures);
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok);
@@ -150,7 +162,8 @@ class Tracker {
   void for_each_index(size_t n, F&& f) const;
 
   std::vector<TrackerCamera> cameras_;
-  TagLibrary tags_;
+  TagLibrary tags_;        // trained for ROI SIFT (options_.match.sift.roi_scale)
+  TagLibrary scan_tags_;   // trained for full-frame SIFT (options_.full_scan_sift.roi_scale)
   std::vector<RobotState> robots_;
   TrackerOptions options_;
   double last_full_scan_s_ = -1e300;

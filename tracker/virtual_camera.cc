@@ -61,9 +61,7 @@ VirtualCamera::VirtualCamera(VirtualCameraConfig config, const Scene& scene, uin
     grid.reserve(static_cast<size_t>(w) * h);
     for (int j = 0; j < h; ++j)
       for (int i = 0; i < w; ++i) grid.emplace_back(i - 1, j - 1);
-    std::vector<cv::Point2d> ideal;
-    cv::undistortPoints(grid, ideal, cv::Mat(config_.lens->camera_matrix), config_.lens->coefficients, cv::noArray(),
-                        cv::Mat(config_.lens->camera_matrix));
+    const std::vector<cv::Point2d> ideal = undistort_image_points(grid, *config_.lens);
     ideal_map_ = cv::Mat(ideal, true).reshape(2, h);
   }
 }

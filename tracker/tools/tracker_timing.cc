@@ -55,11 +55,13 @@ struct Errors {
 int main(int argc, char** argv) {
   unsigned seed = 1;
   bool clean = false;
+  bool verbose = false;
   int cycles = 40;
   int threads = -1;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = static_cast<unsigned>(std::stoul(argv[++i]));
     else if (!std::strcmp(argv[i], "--clean")) clean = true;
+    else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc) cycles = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
     else {
@@ -69,6 +71,11 @@ int main(int argc, char** argv) {
   }
   if (threads >= 0) cv::setNumThreads(threads);
   std::printf("OpenCV threads: %d\n", cv::getNumThreads());
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    char buf[64] = {0};
+    if (std::fgets(buf, sizeof buf, f)) std::printf("load average at start: %s", buf);
+    std::fclose(f);
+  }
 
   const double ppi = 8.89, tag_in = 8.0;
   Scene scene(144, 120, {}, seed);
@@ -95,9 +102,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < n_robots; ++i) scene.add_robot("r" + std::to_string(i), load_tag_image(specs[i]), tag_in, i, starts[i]);
 
   auto t0 = std::chrono::steady_clock::now();
-  TagTrainingOptions topt;
-  topt.px_per_in = ppi;
-  TagLibrary lib(specs, tag_in, topt);
+  TagLibrary lib(specs, tag_in, training_for(ppi, SiftOptions{}.roi_scale));
   const double train_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   size_t desc = 0;
   for (const auto& t : lib.tags()) desc += t.descriptors.rows;
@@ -106,6 +111,35 @@ int main(int argc, char** argv) {
   std::vector<TrackedRobot> robots;
   for (int i = 0; i < n_robots; ++i) robots.push_back({"r" + std::to_string(i), specs[i]});
   Tracker tracker(tcams, lib, robots);
+
+  // Cost breakdown of one node's ROI in one camera.
+  {
+    const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + 2.5);
+    const Frame f = cams[0]->capture(0.0, {roi});
+    struct Cfg { double scale; int maxf; double contrast; };
+    for (const Cfg& cfg : {Cfg{1.0, 0, 0.03}, Cfg{0.75, 0, 0.03}, Cfg{1.0, 80, 0.04}, Cfg{0.75, 80, 0.04}, Cfg{0.75, 60, 0.04}}) {
+      SiftOptions so;
+      so.roi_scale = cfg.scale;
+      so.max_features = cfg.maxf;
+      so.contrast_threshold = cfg.contrast;
+      const double scale = cfg.scale;
+      const int reps = 20;
+      auto a = std::chrono::steady_clock::now();
+      Features feats;
+      for (int r = 0; r < reps; ++r) feats = detect_sift(f.images[0], roi.tl(), so);
+      auto b = std::chrono::steady_clock::now();
+      const double sift_ms = std::chrono::duration<double, std::milli>(b - a).count() / reps;
+      std::vector<TagMatches> m;
+      const TagLibrary scaled = lib.retrained(training_for(ppi, scale));
+      b = std::chrono::steady_clock::now();
+      for (int r = 0; r < reps; ++r) m = match_features(feats, {specs[0]}, scaled);
+      auto c = std::chrono::steady_clock::now();
+      std::printf("maxf %d contrast %.2f ", cfg.maxf, cfg.contrast);
+      std::printf("ROI %dx%d scale %.2f: SIFT %.2f ms (%zu features), match %.2f ms (%zu pairs)\n", roi.width, roi.height, scale,
+                  sift_ms, feats.points.size(),
+                  std::chrono::duration<double, std::milli>(c - b).count() / reps, m[0].pairs.size());
+    }
+  }
 
   // Full scans.
   {
@@ -117,7 +151,10 @@ int main(int argc, char** argv) {
       const auto tracks = tracker.track(k * 0.05, {});
       cap += tracker.last_cycle().capture_ms;
       proc += tracker.last_cycle().process_ms;
-      for (int i = 0; i < n_robots; ++i) e.add(scene.robots()[i].pose, tracks[i]);
+      for (int i = 0; i < n_robots; ++i) {
+        e.add(scene.robots()[i].pose, tracks[i]);
+        if (tracks[i].lost && verbose) std::printf("  full scan r%d lost: %s\n", i, tracks[i].reason.c_str());
+      }
     }
     std::printf("full scan (4 cameras): process %.1f ms, render %.1f ms per scan\n", proc / scans, cap / scans);
     e.print("full scan poses");
@@ -131,6 +168,7 @@ int main(int argc, char** argv) {
     Errors e;
     double proc = 0, cap = 0;
     int n = 0;
+    std::vector<double> cycle_ms;
     // Start every robot where it is, found by a full scan.
     for (int i = 0; i < n_robots; ++i) scene.set_robot_state("r" + std::to_string(i), starts[i]);
     tracker.reset();
@@ -162,11 +200,19 @@ int main(int argc, char** argv) {
       proc += tracker.last_cycle().process_ms;
       cap += tracker.last_cycle().capture_ms;
       ++n;
-      for (int i = 0; i < k; ++i) e.add(scene.robots()[i].pose, tracks[i]);
+      for (int i = 0; i < k; ++i) {
+        e.add(scene.robots()[i].pose, tracks[i]);
+        if (tracks[i].lost && verbose)
+          std::printf("  t=%.2f r%d lost: %s (features %d)\n", t, i, tracks[i].reason.c_str(), tracks[i].features);
+      }
+      cycle_ms.push_back(tracker.last_cycle().process_ms);
     }
     char name[64];
     std::snprintf(name, sizeof name, "predictive %d moving", k);
-    std::printf("%-28s process %.2f ms/cycle (%.2f ms/node), render %.2f ms/cycle\n", name, proc / n, proc / n / k, cap / n);
+    std::sort(cycle_ms.begin(), cycle_ms.end());
+    const double median = cycle_ms[cycle_ms.size() / 2];
+    std::printf("%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node), render %.2f ms/cycle\n", name, proc / n,
+                median, median / k, cap / n);
     e.print(name);
   }
   return 0;

@@ -1,0 +1,135 @@
+// mint-camera-server: serves ROI-tracking requests for the cameras of a
+// testbed file over ZeroMQ REQ/REP (mint.v1 protobuf).
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/testbed_config.hpp"
+#include "tracker/server/testbed_cameras.hpp"
+#include "tracker/server/zmq_transport.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: mint-camera-server --testbed FILE [options]
+       mint-camera-server --gen-curve-keys PREFIX
+
+Owns the cameras of a testbed file and answers ROI-tracking requests
+(mint.v1.CameraRequest over ZeroMQ REQ/REP): for each ROI, the SIFT features
+matched to the requested tags, as pairs of image pixels and tag inches.
+
+  --testbed FILE         testbed file (cameras, robots and their tags)
+  --cameras ID,ID,...    serve only these cameras (default: all)
+  --bind ENDPOINT        default tcp://127.0.0.1:5560; a non-loopback address
+                         requires --curve-secret (and clients need the public key)
+  --curve-public FILE    this server's CURVE public key (Z85, first line)
+  --curve-secret FILE    this server's CURVE secret key (Z85, first line)
+  --gen-curve-keys P     write a new key pair to P.public and P.secret, then exit
+  --server-id NAME       name in replies and log lines (default camera-server)
+  --max-request-bytes N  larger requests get an OVERSIZED error reply (default 65536)
+  --help                 this text
+
+Virtual cameras render the testbed's robots standing at their start poses.
+Stops on SIGINT/SIGTERM.
+)";
+
+volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
+void on_signal(int) { g_stop_signal = 1; }
+
+std::vector<std::string> split_ids(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void write_key(const std::string& path, const std::string& key) {
+  std::ofstream f(path);
+  if (!f || !(f << key << "\n")) throw std::runtime_error(path + ": cannot write key file");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string testbed_file, cameras, bind = mint::camsrv::kDefaultEndpoint, curve_public, curve_secret, gen_keys;
+  mint::camsrv::ServiceOptions service_options;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string flag = argv[i];
+      const auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
+        return argv[++i];
+      };
+      if (flag == "--help" || flag == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else if (flag == "--testbed") {
+        testbed_file = value();
+      } else if (flag == "--cameras") {
+        cameras = value();
+      } else if (flag == "--bind") {
+        bind = value();
+      } else if (flag == "--curve-public") {
+        curve_public = value();
+      } else if (flag == "--curve-secret") {
+        curve_secret = value();
+      } else if (flag == "--gen-curve-keys") {
+        gen_keys = value();
+      } else if (flag == "--server-id") {
+        service_options.server_id = value();
+      } else if (flag == "--max-request-bytes") {
+        const std::string v = value();
+        size_t used = 0;
+        const long long n = std::stoll(v, &used);
+        if (used != v.size() || n <= 0) throw std::invalid_argument("--max-request-bytes: '" + v + "' is not a positive integer");
+        service_options.max_request_bytes = static_cast<size_t>(n);
+      } else {
+        throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
+      }
+    }
+    if (gen_keys.empty() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
+    if (curve_public.empty() != curve_secret.empty())
+      throw std::invalid_argument("--curve-public and --curve-secret go together");
+  } catch (const std::exception& e) {
+    std::cerr << "mint-camera-server: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    if (!gen_keys.empty()) {
+      const auto keys = mint::camsrv::generate_curve_keypair();
+      write_key(gen_keys + ".public", keys.public_z85);
+      write_key(gen_keys + ".secret", keys.secret_z85);
+      std::cout << "wrote " << gen_keys << ".public and " << gen_keys << ".secret\n";
+      return 0;
+    }
+    const auto testbed = mint::agent::load_testbed(testbed_file);
+    auto owned = mint::camsrv::open_testbed_cameras(testbed, split_ids(cameras));
+    std::string served;
+    for (const auto& c : owned.cameras) served += (served.empty() ? "" : ",") + c.model.id();
+    mint::camsrv::CameraService service(std::move(owned.cameras), std::move(owned.tags), service_options);
+
+    mint::camsrv::ServerTransportOptions transport;
+    transport.endpoint = bind;
+    if (!curve_secret.empty())
+      transport.curve = mint::camsrv::CurveKeyPair{mint::camsrv::read_curve_key(curve_public),
+                                                   mint::camsrv::read_curve_key(curve_secret)};
+    mint::camsrv::ZmqCameraServer server(service, transport);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::cerr << service_options.server_id << ": serving cameras " << served << " on " << server.endpoint()
+              << (transport.curve ? " (CURVE)" : "") << "\n";
+    while (!g_stop_signal) server.serve_one(100);
+    std::cerr << service_options.server_id << ": stopped\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mint-camera-server: " << e.what() << "\n";
+    return 1;
+  }
+}

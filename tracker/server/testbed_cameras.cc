@@ -1,0 +1,84 @@
+#include "tracker/server/testbed_cameras.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/virtual_camera.hpp"
+
+namespace mint::camsrv {
+
+TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const std::vector<std::string>& only) {
+  for (const auto& id : only) {
+    const bool known = std::any_of(testbed.cameras.begin(), testbed.cameras.end(),
+                                   [&](const agent::CameraConfig& c) { return c.id == id; });
+    if (!known) throw std::runtime_error(testbed.file + ": no camera '" + id + "'");
+  }
+  TestbedCameras out;
+  std::vector<const agent::CameraConfig*> chosen;
+  for (const auto& c : testbed.cameras)
+    if (only.empty() || std::find(only.begin(), only.end(), c.id) != only.end()) chosen.push_back(&c);
+  if (chosen.empty()) throw std::runtime_error(testbed.file + ": no cameras to serve");
+  if (testbed.robots.empty()) throw std::runtime_error(testbed.file + ": no robots, so no tags to track");
+
+  const bool any_virtual = std::any_of(chosen.begin(), chosen.end(), [](auto* c) { return c->source == "virtual"; });
+  if (any_virtual) {
+    out.scene = std::make_unique<tracker::Scene>(testbed.width_in, testbed.height_in, testbed.obstacles, testbed.seed);
+    for (size_t i = 0; i < testbed.robots.size(); ++i) {
+      const auto& r = testbed.robots[i];
+      out.scene->add_robot(r.id, tracker::load_tag_image(r.tag), r.tag_in, static_cast<int>(i), r.start);
+    }
+  }
+  double ppi_sum = 0;
+  for (size_t k = 0; k < chosen.size(); ++k) {
+    const agent::CameraConfig& c = *chosen[k];
+    const cv::Size size(c.width_px, c.height_px);
+    tracker::CameraPose pose;
+    pose.center_in = c.center_in;
+    pose.px_per_in = c.px_per_in;
+    pose.yaw_deg = c.yaw_deg;
+    pose.tilt_deg = c.tilt_deg;
+    pose.size = size;
+    std::optional<tracker::CameraModel> model;
+    if (!c.calibration_file.empty()) {
+      calib::CameraCalibration cal = calib::load_calibration_file(c.calibration_file);
+      cal.camera_id = c.id;
+      if (cal.image_size != size)
+        throw std::runtime_error(c.calibration_file + ": calibrated for " + std::to_string(cal.image_size.width) + "x" +
+                                 std::to_string(cal.image_size.height) + " but camera " + c.id + " is " +
+                                 std::to_string(size.width) + "x" + std::to_string(size.height));
+      model = calib::to_camera_model(cal);
+    } else if (c.homography) {
+      const auto& h = *c.homography;
+      model = tracker::CameraModel(c.id, size, cv::Matx33d(h.data()));
+    } else {
+      model = tracker::CameraModel(c.id, size, tracker::homography_from_pose(pose));
+    }
+    std::shared_ptr<tracker::FrameSource> source;
+    if (c.source == "virtual") {
+      tracker::VirtualCameraConfig vc;
+      vc.id = c.id;
+      vc.size = size;
+      vc.image_to_arena = tracker::homography_from_pose(pose);  // the truth the renderer uses
+      source = std::make_shared<tracker::VirtualCamera>(vc, *out.scene, testbed.seed * 100 + k);
+    } else {
+      source = tracker::open_capture_source(c.id, c.source, size);
+    }
+    ppi_sum += model->px_per_in_at(model->image_to_arena(cv::Point2d(0.5 * (size.width - 1), 0.5 * (size.height - 1))));
+    out.cameras.push_back({std::move(*model), std::move(source)});
+  }
+  // One library trained at the cameras' mean ground resolution.
+  std::vector<std::string> specs;
+  double tag_in = testbed.robots.front().tag_in;
+  for (const auto& r : testbed.robots) {
+    if (std::abs(r.tag_in - tag_in) > 1e-9)
+      throw std::runtime_error(testbed.file + ": robot " + r.id + " has a " + std::to_string(r.tag_in) +
+                               " in tag but others " + std::to_string(tag_in) + " in; one tag size per server");
+    if (std::find(specs.begin(), specs.end(), r.tag) == specs.end()) specs.push_back(r.tag);
+  }
+  const double ppi = ppi_sum / out.cameras.size();
+  out.tags = tracker::TagLibrary(specs, tag_in, tracker::training_for(ppi, tracker::MatchOptions{}.sift.roi_scale));
+  return out;
+}
+
+}  // namespace mint::camsrv

@@ -1,0 +1,311 @@
+#include "tracker/server/zmq_transport.hpp"
+
+#include <chrono>
+#include <fstream>
+#include <regex>
+#include <stdexcept>
+
+namespace mint::camsrv {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void apply_server_curve(zmq::socket_t& s, const CurveKeyPair& keys) {
+  s.set(zmq::sockopt::curve_server, 1);
+  s.set(zmq::sockopt::curve_secretkey, keys.secret_z85);
+}
+
+}  // namespace
+
+CurveKeyPair generate_curve_keypair() {
+  char pub[41] = {}, sec[41] = {};
+  if (zmq_curve_keypair(pub, sec) != 0)
+    throw std::runtime_error("cannot generate CURVE keys (libzmq built without CURVE support?)");
+  return {pub, sec};
+}
+
+std::string read_curve_key(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot read CURVE key file");
+  std::string key;
+  std::getline(f, key);
+  while (!key.empty() && (key.back() == '\r' || key.back() == ' ')) key.pop_back();
+  if (key.size() != 40) throw std::runtime_error(path + ": expected a 40-character Z85 CURVE key on the first line");
+  return key;
+}
+
+bool is_loopback_endpoint(const std::string& endpoint) {
+  if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
+  static const std::regex loopback(R"(^tcp://(127\.\d{1,3}\.\d{1,3}\.\d{1,3}|localhost|\[::1\]):(\d+|\*)$)");
+  return std::regex_match(endpoint, loopback);
+}
+
+// ---- server -----------------------------------------------------------------
+
+ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context)
+    : service_(service) {
+  if (!context) {
+    own_context_ = std::make_unique<zmq::context_t>(1);
+    context = own_context_.get();
+  }
+  if (!is_loopback_endpoint(options.endpoint) && !options.curve)
+    throw std::runtime_error("refusing to bind " + options.endpoint +
+                             " without CURVE keys: only loopback addresses may be served unencrypted");
+  socket_ = zmq::socket_t(*context, zmq::socket_type::rep);
+  socket_.set(zmq::sockopt::linger, 0);
+  socket_.set(zmq::sockopt::maxmsgsize, options.hard_max_message_bytes);
+  if (options.curve) apply_server_curve(socket_, *options.curve);
+  try {
+    socket_.bind(options.endpoint);
+  } catch (const zmq::error_t& e) {
+    throw std::runtime_error("cannot bind " + options.endpoint + ": " + e.what());
+  }
+  endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
+}
+
+bool ZmqCameraServer::serve_one(int timeout_ms) {
+  zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
+  zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
+  if (!(item.revents & ZMQ_POLLIN)) return false;
+  zmq::message_t request;
+  if (!socket_.recv(request, zmq::recv_flags::none)) return false;
+  // A multipart request is not a CameraRequest: drain it and say so.
+  bool multipart = false;
+  while (socket_.get(zmq::sockopt::rcvmore)) {
+    zmq::message_t extra;
+    (void)socket_.recv(extra, zmq::recv_flags::none);
+    multipart = true;
+  }
+  std::string reply;
+  if (multipart) {
+    mint::v1::CameraReply r;
+    r.set_schema_version(kSchemaVersion);
+    r.set_server_id(service_.options().server_id);
+    set_error(*r.mutable_error(), mint::v1::Error::MALFORMED, "multipart message: expected one CameraRequest frame");
+    r.SerializeToString(&reply);
+  } else {
+    reply = service_.handle(request.data(), request.size());
+  }
+  socket_.send(zmq::buffer(reply), zmq::send_flags::none);
+  return true;
+}
+
+void ZmqCameraServer::serve(const std::atomic<bool>& stop) {
+  while (!stop.load()) serve_one(100);
+}
+
+// ---- client pool --------------------------------------------------------------
+
+struct CameraClientPool::Connection {
+  zmq::socket_t socket;
+};
+
+CameraClientPool::CameraClientPool(std::vector<ServerAddress> servers, ClientOptions options, zmq::context_t* context)
+    : servers_(std::move(servers)), options_(std::move(options)), context_(context) {
+  if (servers_.empty()) throw std::invalid_argument("camera client pool: no servers");
+  if (!context_) {
+    own_context_ = std::make_unique<zmq::context_t>(1);
+    context_ = own_context_.get();
+  }
+  for (const auto& s : servers_) {
+    if (!s.server_public_z85.empty() && s.server_public_z85.size() != 40)
+      throw std::invalid_argument("camera client pool: server key of " + s.endpoint + " is not a 40-character Z85 key");
+    if (!s.server_public_z85.empty() && !options_.curve) options_.curve = generate_curve_keypair();
+  }
+  connections_.resize(servers_.size());
+  described_.assign(servers_.size(), false);
+}
+
+CameraClientPool::~CameraClientPool() = default;
+
+std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
+    const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures) {
+  std::vector<std::optional<mint::v1::CameraReply>> replies(servers_.size());
+  std::vector<size_t> waiting;
+  for (const auto& [i, request] : requests) {
+    // A fresh REQ socket per server that lost a previous round ("lazy pirate"):
+    // a REQ socket that never got its reply cannot send again.
+    if (!connections_[i]) {
+      auto c = std::make_unique<Connection>();
+      c->socket = zmq::socket_t(*context_, zmq::socket_type::req);
+      c->socket.set(zmq::sockopt::linger, 0);
+      c->socket.set(zmq::sockopt::maxmsgsize, options_.max_reply_bytes);
+      if (!servers_[i].server_public_z85.empty()) {
+        c->socket.set(zmq::sockopt::curve_serverkey, servers_[i].server_public_z85);
+        c->socket.set(zmq::sockopt::curve_publickey, options_.curve->public_z85);
+        c->socket.set(zmq::sockopt::curve_secretkey, options_.curve->secret_z85);
+      }
+      try {
+        c->socket.connect(servers_[i].endpoint);
+      } catch (const zmq::error_t& e) {
+        failures[i] = servers_[i].endpoint + ": cannot connect: " + e.what();
+        continue;
+      }
+      connections_[i] = std::move(c);
+    }
+    std::string bytes;
+    request.SerializeToString(&bytes);
+    if (!connections_[i]->socket.send(zmq::buffer(bytes), zmq::send_flags::dontwait)) {
+      failures[i] = servers_[i].endpoint + ": not connected (send would block)";
+      connections_[i].reset();
+      continue;
+    }
+    waiting.push_back(i);
+  }
+  const auto deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
+  while (!waiting.empty()) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    if (left.count() <= 0) break;
+    std::vector<zmq::pollitem_t> items;
+    for (size_t i : waiting) items.push_back({static_cast<void*>(connections_[i]->socket), 0, ZMQ_POLLIN, 0});
+    zmq::poll(items.data(), items.size(), left);
+    std::vector<size_t> still;
+    for (size_t k = 0; k < waiting.size(); ++k) {
+      const size_t i = waiting[k];
+      if (!(items[k].revents & ZMQ_POLLIN)) {
+        still.push_back(i);
+        continue;
+      }
+      zmq::message_t msg;
+      (void)connections_[i]->socket.recv(msg, zmq::recv_flags::none);
+      mint::v1::CameraReply reply;
+      if (!reply.ParseFromArray(msg.data(), static_cast<int>(msg.size()))) {
+        failures[i] = servers_[i].endpoint + ": reply is not a mint.v1.CameraReply";
+      } else if (reply.schema_version() != kSchemaVersion) {
+        failures[i] = servers_[i].endpoint + ": reply speaks schema version " + std::to_string(reply.schema_version());
+      } else if (reply.request_id() != requests.at(i).request_id()) {
+        failures[i] = servers_[i].endpoint + ": reply to another request";
+        connections_[i].reset();
+      } else if (reply.has_error() && reply.error().code() != mint::v1::Error::OK) {
+        failures[i] = servers_[i].endpoint + ": " + reply.error().message();
+      } else {
+        replies[i] = std::move(reply);
+      }
+    }
+    waiting = std::move(still);
+  }
+  for (size_t i : waiting) {
+    failures[i] = servers_[i].endpoint + ": no reply within " + std::to_string(options_.timeout_ms) + " ms";
+    connections_[i].reset();
+  }
+  return replies;
+}
+
+std::vector<std::string> CameraClientPool::discover() {
+  std::map<size_t, mint::v1::CameraRequest> requests;
+  for (size_t i = 0; i < servers_.size(); ++i) {
+    if (described_[i]) continue;
+    mint::v1::CameraRequest r;
+    r.set_schema_version(kSchemaVersion);
+    r.set_request_id(next_request_id_++);
+    r.mutable_describe();
+    requests[i] = r;
+  }
+  std::map<size_t, std::string> failures;
+  const auto replies = round_trip(requests, failures);
+  for (size_t i = 0; i < replies.size(); ++i) {
+    if (!replies[i] || !replies[i]->has_describe()) continue;
+    for (const auto& d : replies[i]->describe().cameras()) {
+      bool duplicate = false;
+      for (const auto& known : cameras_) duplicate = duplicate || known.camera_id == d.camera_id();
+      if (duplicate) {
+        failures[i] = servers_[i].endpoint + ": camera " + d.camera_id() + " is already served by another server";
+        continue;
+      }
+      RemoteCamera cam;
+      cam.camera_id = d.camera_id();
+      cam.size = {d.width(), d.height()};
+      if (d.image_to_arena_size() == 9)
+        for (int k = 0; k < 9; ++k) cam.image_to_arena(k / 3, k % 3) = d.image_to_arena(k);
+      cam.server = i;
+      cameras_.push_back(cam);
+    }
+    described_[i] = true;
+  }
+  std::vector<std::string> out;
+  for (const auto& [i, why] : failures) out.push_back(why);
+  return out;
+}
+
+PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois) {
+  PoolReply out;
+  bool all_described = true;
+  for (bool d : described_) all_described = all_described && d;
+  if (!all_described) {
+    const auto failed = discover();
+    out.failed_servers.insert(out.failed_servers.end(), failed.begin(), failed.end());
+  }
+  out.results.resize(rois.size());
+  std::map<size_t, mint::v1::CameraRequest> requests;
+  std::map<std::pair<size_t, uint32_t>, std::vector<size_t>> slot;  // (server, wire roi id) -> result index
+  for (size_t k = 0; k < rois.size(); ++k) {
+    const CameraRoi& roi = rois[k];
+    RoiMatches& res = out.results[k];
+    res.roi_id = roi.roi_id;
+    res.camera_id = roi.camera_id;
+    const RemoteCamera* cam = nullptr;
+    for (const auto& c : cameras_)
+      if (c.camera_id == roi.camera_id) cam = &c;
+    if (!cam) {
+      res.error = "no reachable server owns camera " + roi.camera_id;
+      continue;
+    }
+    auto& request = requests[cam->server];
+    if (request.request_id() == 0) {
+      request.set_schema_version(kSchemaVersion);
+      request.set_request_id(next_request_id_++);
+      request.mutable_track()->set_frame_id(frame_id);
+      request.mutable_track()->set_frame_time_s(frame_time_s);
+    }
+    auto* wire = request.mutable_track()->add_rois();
+    const uint32_t wire_id = static_cast<uint32_t>(request.track().rois_size() - 1);  // unique per request
+    wire->set_roi_id(wire_id);
+    wire->set_camera_id(roi.camera_id);
+    wire->set_x(roi.rect.x);
+    wire->set_y(roi.rect.y);
+    wire->set_width(roi.rect.width);
+    wire->set_height(roi.rect.height);
+    for (const auto& t : roi.tag_ids) wire->add_tag_ids(t);
+    slot[{cam->server, wire_id}].push_back(k);
+    res.error = "no reply";  // until one arrives
+  }
+  std::map<size_t, std::string> failures;
+  const auto replies = round_trip(requests, failures);
+  for (const auto& [server, why] : failures) out.failed_servers.push_back(why);
+  for (auto& [key, indices] : slot) {
+    const auto& reply = replies[key.first];
+    for (size_t k : indices) {
+      if (!reply || !reply->has_track()) {
+        const auto f = failures.find(key.first);
+        out.results[k].error = f != failures.end() ? f->second : "server sent no track reply";
+      }
+    }
+  }
+  for (size_t server = 0; server < replies.size(); ++server) {
+    if (!replies[server] || !replies[server]->has_track()) continue;
+    for (const auto& r : replies[server]->track().results()) {
+      const auto it = slot.find({server, r.roi_id()});
+      if (it == slot.end()) continue;  // a result for an ROI we did not ask about
+      for (size_t k : it->second) {
+        RoiMatches& res = out.results[k];
+        res.server_ms = r.process_ms();
+        if (r.has_error() && r.error().code() != mint::v1::Error::OK) {
+          res.error = r.error().message();
+          continue;
+        }
+        res.ok = true;
+        res.error.clear();
+        for (const auto& m : r.matches()) {
+          tracker::TagMatches tm;
+          tm.tag_id = m.tag_id();
+          for (const auto& p : m.pairs())
+            tm.pairs.push_back({cv::Point2f(p.image_x(), p.image_y()), cv::Point2f(p.tag_x(), p.tag_y()), p.response()});
+          res.matches.push_back(std::move(tm));
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace mint::camsrv
