@@ -95,10 +95,13 @@ NodeUpdate Session::attach(int node, const std::string& robot, double now_s) {
   return NodeUpdate{node, sim.x, sim.y, p.theta, 0.0, 0.0};
 }
 
+MoveTarget Session::check_move(int node, const std::vector<std::string>& args) const {
+  return ns2::check_move(args, testbed_, *testbed_.find_robot(robot_of(node)), map_);
+}
+
 agent::RequestId Session::move(int node, const std::vector<std::string>& args, double now_s) {
   const std::string& robot = robot_of(node);
-  const agent::RobotConfig& rc = *testbed_.find_robot(robot);
-  const MoveTarget target = check_move(args, testbed_, rc, map_);
+  const MoveTarget target = check_move(node, args);
   agent::MoveRequest request{next_request_, robot, target.target_in, target.speed_mm_s, now_s};
   try {
     agent_->submit(request);

@@ -50,6 +50,8 @@ class Session {
   // Binds a node to a robot; returns where the node is now (the robot's pose).
   NodeUpdate attach(int node, const std::string& robot, double now_s);
   agent::RequestId move(int node, const std::vector<std::string>& args, double now_s);
+  // The checks of move() without moving (throws ArgumentError).
+  MoveTarget check_move(int node, const std::vector<std::string>& args) const;
   void on_arrival(int node, const std::string& script);
   // "x y heading_deg" of the node's robot, in simulation metres / degrees.
   std::string position(int node) const;

@@ -130,6 +130,12 @@ int MintTestbed::command(int argc, const char* const* argv) {
       Tcl::instance().resultf("%ld", id);
       return TCL_OK;
     }
+    if (cmd == "check-move") {  // validation only, for mint-replay
+      if (argc < 3) return fail("mint-move", "wrong # args: should be \"$node mint-move x y ?speed?\"");
+      MobileNode* node = mobile_node(argv[2], "mint-move");
+      session_->check_move(node->nodeid(), std::vector<std::string>(argv + 3, argv + argc));
+      return TCL_OK;
+    }
     if (cmd == "on-arrival") {
       if (argc != 4) return fail("mint-on-arrival", "wrong # args: should be \"$node mint-on-arrival SCRIPT\"");
       session_->on_arrival(mobile_node(argv[2], "mint-on-arrival")->nodeid(), argv[3]);
@@ -154,7 +160,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
   } catch (const mint::agent::TestbedError& e) {
     return fail("mint-testbed", e.what());
   } catch (const std::exception& e) {
-    return fail(cmd == "load" ? "mint-testbed" : "mint-" + cmd, e.what());
+    const std::string tcl_command = cmd == "load" ? "mint-testbed" : cmd == "check-move" ? "mint-move" : "mint-" + cmd;
+    return fail(tcl_command, e.what());
   }
   return TclObject::command(argc, argv);
 }
