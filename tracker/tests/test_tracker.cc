@@ -1,0 +1,211 @@
+// Tracker on rendered frames (every degradation on): poses within tolerance
+// in one camera, across a seam and at a 4-camera corner; predictive cycles
+// follow a moving robot; planned ROIs cover the node; too few inliers ->
+// lost (never a wrong pose); failing cameras and bad set-ups are clear errors.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <cmath>
+#include <memory>
+
+#include "tracker/tracker.hpp"
+#include "tracker/virtual_camera.hpp"
+
+using namespace mint;
+using namespace mint::tracker;
+
+namespace {
+
+// Thesis set-up: 640x480 cameras at 8.89 px/in in a 2x2 grid whose images
+// meet without overlap at x = 71 and y = 54.
+const Point2 kCentres[4] = {{35, 27}, {107, 27}, {35, 81}, {107, 81}};
+const Pose2 kSingle{28, 24, 0.4};   // only cam0
+const Pose2 kSeam{71, 30, 1.9};     // cam0 | cam1
+const Pose2 kCorner{71, 54, -2.3};  // all four
+constexpr double kPosTolIn = 0.06, kOriTolDeg = 0.35;
+
+}  // namespace
+
+class TrackerTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(TrackerTest);
+  CPPUNIT_TEST(full_scan_finds_single_seam_and_corner_robots);
+  CPPUNIT_TEST(predictive_cycles_follow_a_robot_across_a_seam);
+  CPPUNIT_TEST(planned_rois_cover_the_node);
+  CPPUNIT_TEST(too_few_inliers_is_lost_not_a_wrong_pose);
+  CPPUNIT_TEST(failing_cameras_are_reported_by_name);
+  CPPUNIT_TEST(bad_setups_are_rejected);
+  CPPUNIT_TEST_SUITE_END();
+
+  std::unique_ptr<Scene> scene_;
+  std::vector<std::shared_ptr<VirtualCamera>> cams_;
+  std::unique_ptr<Tracker> tracker_;
+
+  std::vector<TrackerCamera> tracker_cameras() const {
+    std::vector<TrackerCamera> out;
+    for (const auto& c : cams_) out.push_back({c->true_model(), c});
+    return out;
+  }
+
+  static void check_pose(const Pose2& truth, const RobotTrack& t, const char* what) {
+    CPPUNIT_ASSERT_MESSAGE(std::string(what) + ": " + t.reason, !t.lost);
+    CPPUNIT_ASSERT_MESSAGE(std::string(what) + " position error " + std::to_string(distance(truth, t.pose)),
+                           distance(truth, t.pose) < kPosTolIn);
+    const double ori = std::abs(wrap_angle(truth.theta - t.pose.theta)) * 180 / kPi;
+    CPPUNIT_ASSERT_MESSAGE(std::string(what) + " heading error " + std::to_string(ori), ori < kOriTolDeg);
+    CPPUNIT_ASSERT(t.error_in > 0 && t.error_in < 0.1);
+  }
+
+  std::vector<Prediction> predictions(double off_in = 0.0) const {
+    std::vector<Prediction> p;
+    for (const auto& r : scene_->robots()) {
+      const bool moving = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0;
+      p.push_back({r.id, {r.pose.x + off_in, r.pose.y - off_in, r.pose.theta}, r.velocity_in_s, moving});
+    }
+    return p;
+  }
+
+ public:
+  void setUp() override {
+    scene_ = std::make_unique<Scene>(144, 120, std::vector<Polygon>{}, 7);
+    scene_->add_robot("single", make_builtin_tag(3), 8.0, 0, kSingle);
+    scene_->add_robot("seam", make_builtin_tag(4), 8.0, 1, kSeam);
+    scene_->add_robot("corner", make_builtin_tag(5), 8.0, 2, kCorner);
+    cams_.clear();
+    for (int c = 0; c < 4; ++c) {
+      CameraPose pose;
+      pose.center_in = kCentres[c];
+      VirtualCameraConfig cfg;
+      cfg.id = "cam" + std::to_string(c);
+      cfg.image_to_arena = homography_from_pose(pose);
+      cams_.push_back(std::make_shared<VirtualCamera>(cfg, *scene_, 40 + c));
+    }
+    tracker_ = std::make_unique<Tracker>(tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
+                                         std::vector<TrackedRobot>{{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}});
+  }
+
+  void full_scan_finds_single_seam_and_corner_robots() {
+    const auto tracks = tracker_->track(0.0, predictions(1.0));
+    CPPUNIT_ASSERT(tracker_->last_cycle().full_scan);
+    check_pose(kSingle, tracks[0], "single camera");
+    check_pose(kSeam, tracks[1], "seam");
+    check_pose(kCorner, tracks[2], "corner");
+    CPPUNIT_ASSERT_EQUAL(static_cast<size_t>(1), tracks[0].cameras.size());
+    CPPUNIT_ASSERT_EQUAL(static_cast<size_t>(2), tracks[1].cameras.size());
+    CPPUNIT_ASSERT(tracks[2].cameras.size() >= 3);
+    // Next cycle, nothing moves: nothing is due, no camera is captured.
+    tracker_->track(0.05, predictions());
+    CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
+    CPPUNIT_ASSERT_EQUAL(0, tracker_->last_cycle().cameras_captured);
+  }
+
+  void predictive_cycles_follow_a_robot_across_a_seam() {
+    tracker_->track(0.0, predictions());
+    const double v = 500.0 / kMmPerInch;  // 500 mm/s along +x, through the seam at x = 71
+    Pose2 p{67, 40, 0.1};
+    for (int k = 1; k <= 8; ++k) {
+      p.x += v * 0.05;
+      p.theta += 0.02;
+      scene_->set_robot_state("seam", p, {v, 0}, 0.4);
+      const auto tracks = tracker_->track(0.05 * k, predictions(0.5));
+      CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
+      CPPUNIT_ASSERT(tracks[1].measured);
+      check_pose(p, tracks[1], "moving across the seam");
+      // Only the cameras that see the moving node are captured.
+      CPPUNIT_ASSERT(tracker_->last_cycle().cameras_captured <= 2);
+    }
+  }
+
+  void planned_rois_cover_the_node() {
+    // Predicted 2 in off: every corner of the tag still falls inside an ROI
+    // of each camera that images it.
+    const Pose2 truth = kCorner;
+    const auto rois = tracker_->plan_rois("corner", {truth.x + 1.5, truth.y - 1.3, truth.theta});
+    CPPUNIT_ASSERT_EQUAL(static_cast<size_t>(4), rois.size());
+    for (const auto& cam : cams_) {
+      const cv::Rect* roi = nullptr;
+      for (const auto& r : rois)
+        if (r.camera_id == cam->id()) roi = &r.rect;
+      for (double cx : {-4.0, 4.0})
+        for (double cy : {-4.0, 4.0}) {
+          const double c = std::cos(truth.theta), s = std::sin(truth.theta);
+          const Point2 corner{truth.x + c * cx - s * cy, truth.y + s * cx + c * cy};
+          if (!cam->true_model().sees(corner)) continue;
+          const auto px = cam->true_model().arena_to_image(corner);
+          CPPUNIT_ASSERT(roi != nullptr);
+          CPPUNIT_ASSERT(roi->contains(cv::Point(cvRound(px->x), cvRound(px->y))));
+        }
+    }
+    CPPUNIT_ASSERT_THROW(tracker_->plan_rois("nobody", truth), TrackerError);
+  }
+
+  void too_few_inliers_is_lost_not_a_wrong_pose() {
+    tracker_->track(0.0, predictions());
+    // The single-camera robot is lifted off the arena; the agent still
+    // predicts it where another robot's tag now is: lost, not that pose.
+    scene_->set_robot_present("single", false);
+    auto preds = predictions();
+    preds[0].pose = kSeam;
+    preds[0].moving = true;
+    const auto tracks = tracker_->track(0.05, preds);
+    CPPUNIT_ASSERT(tracks[0].lost);
+    CPPUNIT_ASSERT(!tracks[0].measured);
+    CPPUNIT_ASSERT(!tracks[0].reason.empty());
+    CPPUNIT_ASSERT(distance(tracks[0].pose, kSeam) > 10);  // the last good pose, flagged lost
+    // A tag mostly covered by an occluder: lost as well.
+    scene_->occluders.push_back({{{63, 22}, {80, 22}, {80, 37.5}, {63, 37.5}}, {40, 40, 40}});
+    preds = predictions();
+    preds[1].moving = true;
+    const auto t2 = tracker_->track(0.10, preds);
+    CPPUNIT_ASSERT(t2[1].lost);
+    CPPUNIT_ASSERT(t2[1].reason.find("inliers") != std::string::npos || t2[1].reason.find("features") != std::string::npos);
+  }
+
+  void failing_cameras_are_reported_by_name() {
+    tracker_->track(0.0, predictions());
+    cams_[0]->set_connected(false);
+    auto preds = predictions();
+    for (auto& p : preds) p.moving = true;
+    const auto tracks = tracker_->track(0.05, preds);
+    const auto& errors = tracker_->last_cycle().camera_errors;
+    CPPUNIT_ASSERT_EQUAL(static_cast<size_t>(1), errors.size());
+    CPPUNIT_ASSERT(errors[0].find("cam0") != std::string::npos);
+    CPPUNIT_ASSERT(tracks[0].lost);  // seen by cam0 only
+    CPPUNIT_ASSERT(tracks[0].reason.find("cam0") != std::string::npos);
+    CPPUNIT_ASSERT(!tracks[2].lost);  // the corner robot: three cameras remain
+    for (auto& c : cams_) c->set_connected(false);
+    try {
+      tracker_->track(0.10, preds);
+      CPPUNIT_FAIL("tracking without any camera succeeded");
+    } catch (const TrackerError& e) {
+      const std::string m = e.what();
+      CPPUNIT_ASSERT(m.find("cam1") != std::string::npos && m.find("cam3") != std::string::npos);
+    }
+  }
+
+  void bad_setups_are_rejected() {
+    auto message = [&](std::vector<TrackerCamera> cams, std::vector<TrackedRobot> robots) {
+      try {
+        Tracker t(std::move(cams), TagLibrary({"builtin:3"}, 8.0), std::move(robots));
+      } catch (const TrackerError& e) {
+        return std::string(e.what());
+      }
+      return std::string("accepted");
+    };
+    // A camera delivering 320x240 frames where 640x480 were calibrated.
+    VirtualCameraConfig small;
+    small.id = "cam-small";
+    small.size = {320, 240};
+    CameraPose pose;
+    pose.size = small.size;
+    small.image_to_arena = homography_from_pose(pose);
+    auto cam = std::make_shared<VirtualCamera>(small, *scene_, 1);
+    const CameraModel model("cam-small", {640, 480}, homography_from_pose(CameraPose{}));
+    const std::string m1 = message({{model, cam}}, {{"single", "builtin:3"}});
+    CPPUNIT_ASSERT_MESSAGE(m1, m1.find("cam-small") != std::string::npos && m1.find("320x240") != std::string::npos);
+    const std::string m2 = message({{cams_[0]->true_model(), cams_[0]}}, {{"single", "builtin:9"}});
+    CPPUNIT_ASSERT_MESSAGE(m2, m2.find("builtin:9") != std::string::npos);
+    CPPUNIT_ASSERT(message({}, {}).find("no cameras") != std::string::npos);
+    CPPUNIT_ASSERT_THROW(tracker_->track(0, {{"ghost", {}, {}, true}}), TrackerError);
+  }
+};
+
+CPPUNIT_TEST_SUITE_REGISTRATION(TrackerTest);
