@@ -1,5 +1,6 @@
 #include "tracker/server/zmq_transport.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <fstream>
 #include <regex>
@@ -65,7 +66,12 @@ ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions 
 
 bool ZmqCameraServer::serve_one(int timeout_ms) {
   zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
-  zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
+  try {
+    zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
+  } catch (const zmq::error_t& e) {
+    if (e.num() == EINTR) return false;  // a signal: let the caller check its stop flag
+    throw;
+  }
   if (!(item.revents & ZMQ_POLLIN)) return false;
   zmq::message_t request;
   if (!socket_.recv(request, zmq::recv_flags::none)) return false;
@@ -158,7 +164,12 @@ std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
     if (left.count() <= 0) break;
     std::vector<zmq::pollitem_t> items;
     for (size_t i : waiting) items.push_back({static_cast<void*>(connections_[i]->socket), 0, ZMQ_POLLIN, 0});
-    zmq::poll(items.data(), items.size(), left);
+    try {
+      zmq::poll(items.data(), items.size(), left);
+    } catch (const zmq::error_t& e) {
+      if (e.num() != EINTR) throw;
+      continue;  // interrupted by a signal: poll again until the deadline
+    }
     std::vector<size_t> still;
     for (size_t k = 0; k < waiting.size(); ++k) {
       const size_t i = waiting[k];
