@@ -17,6 +17,7 @@ void MotionLimits::validate() const {
       throw std::invalid_argument(std::string("motion limit ") + name + " must be a positive number");
   };
   positive(accel_mm_s2, "accel_mm_s2");
+  positive(decel_mm_s2, "decel_mm_s2");
   positive(max_speed_mm_s, "max_speed_mm_s");
   positive(rotate_speed_mm_s, "rotate_speed_mm_s");
   positive(wheelbase_mm, "wheelbase_mm");
@@ -31,39 +32,34 @@ const char* to_string(StepKind kind) {
   return "unknown";
 }
 
-SpeedProfile SpeedProfile::make(double distance, double max_speed, double accel) {
+SpeedProfile SpeedProfile::make(double distance, double max_speed, double accel, double decel) {
   SpeedProfile p;
   p.distance = distance;
   p.accel = accel;
-  // Full trapezoid if the ramps fit, else a triangle peaking below max_speed.
-  const double ramp_distance = max_speed * max_speed / accel;  // both ramps together
-  if (ramp_distance <= distance) {
-    p.peak = max_speed;
-    p.ramp_s = max_speed / accel;
-    p.cruise_s = (distance - ramp_distance) / max_speed;
-  } else {
-    p.peak = std::sqrt(distance * accel);
-    p.ramp_s = p.peak / accel;
-    p.cruise_s = 0.0;
-  }
+  p.decel = decel;
+  // Full trapezoid if both ramps fit, else a triangle peaking below max_speed.
+  const double ramps = 0.5 * max_speed * max_speed * (1.0 / accel + 1.0 / decel);
+  p.peak = ramps <= distance ? max_speed : std::sqrt(2.0 * distance * accel * decel / (accel + decel));
+  p.up_s = p.peak / accel;
+  p.down_s = p.peak / decel;
+  p.cruise_s = ramps <= distance ? (distance - ramps) / max_speed : 0.0;
   return p;
 }
 
 double SpeedProfile::position_at(double t) const {
   if (t <= 0.0) return 0.0;
   if (t >= duration()) return distance;
-  if (t < ramp_s) return 0.5 * accel * t * t;
-  const double ramp_d = 0.5 * accel * ramp_s * ramp_s;
-  if (t < ramp_s + cruise_s) return ramp_d + peak * (t - ramp_s);
+  if (t < up_s) return 0.5 * accel * t * t;
+  if (t < up_s + cruise_s) return 0.5 * peak * up_s + peak * (t - up_s);
   const double left = duration() - t;
-  return distance - 0.5 * accel * left * left;
+  return distance - 0.5 * decel * left * left;
 }
 
 double SpeedProfile::speed_at(double t) const {
   if (t <= 0.0 || t >= duration()) return 0.0;
-  if (t < ramp_s) return accel * t;
-  if (t < ramp_s + cruise_s) return peak;
-  return accel * (duration() - t);
+  if (t < up_s) return accel * t;
+  if (t < up_s + cruise_s) return peak;
+  return decel * (duration() - t);
 }
 
 double Route::length_in() const {
@@ -98,6 +94,7 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
   limits.validate();
   if (route.waypoints.empty()) throw std::invalid_argument("route has no waypoints");
   const double accel = limits.accel_mm_s2 / kMmPerInch;
+  const double decel = limits.decel_mm_s2 / kMmPerInch;
   const double vmax = limits.max_speed_mm_s / kMmPerInch;
   const double vrot = limits.rotate_speed_mm_s / kMmPerInch;
   const double half_base = 0.5 * limits.wheelbase_mm / kMmPerInch;
@@ -136,7 +133,7 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
     Step s;
     s.kind = StepKind::translate;
     s.amount = length;
-    s.profile = SpeedProfile::make(length, vmax, accel);
+    s.profile = SpeedProfile::make(length, vmax, accel, decel);
     s.duration_s = s.profile.duration();
     s.from = pose;
     pose.x += length * std::cos(pose.theta);
@@ -158,7 +155,7 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
       Step s;
       s.kind = StepKind::rotate;
       s.amount = turn;
-      s.profile = SpeedProfile::make(std::abs(turn) * half_base, vrot, accel);
+      s.profile = SpeedProfile::make(std::abs(turn) * half_base, vrot, accel, decel);
       s.duration_s = s.profile.duration();
       s.from = pose;
       pose.theta = wrap_angle(pose.theta + turn);

@@ -12,7 +12,9 @@
 namespace mint::agent::planning {
 
 struct MotionLimits {
-  double accel_mm_s2 = 250.0;       // wheel acceleration / deceleration
+  // Defaults follow roomba::DriverConfig: gentle start against wheel slip.
+  double accel_mm_s2 = 150.0;       // wheel acceleration (ramp up)
+  double decel_mm_s2 = 250.0;       // wheel deceleration (ramp down)
   double max_speed_mm_s = 200.0;    // cruise speed while driving straight
   double rotate_speed_mm_s = 100.0;  // wheel speed while turning in place
   double wheelbase_mm = 258.0;      // Roomba wheel separation (SCI spec)
@@ -20,17 +22,20 @@ struct MotionLimits {
   void validate() const;
 };
 
-// Trapezoidal (or triangular, for short moves) profile of a distance.
+// Trapezoidal (or triangular, for short moves) profile of a distance:
+// linear ramp up at `accel`, cruise at `peak`, linear ramp down at `decel`.
 struct SpeedProfile {
   double distance = 0.0;  // > 0, in the unit of the speeds
   double peak = 0.0;      // highest speed reached
   double accel = 0.0;
-  double ramp_s = 0.0;    // duration of each ramp
+  double decel = 0.0;
+  double up_s = 0.0;      // duration of the ramp up
   double cruise_s = 0.0;  // duration at peak speed
-  double duration() const { return 2.0 * ramp_s + cruise_s; }
+  double down_s = 0.0;    // duration of the ramp down
+  double duration() const { return up_s + cruise_s + down_s; }
   double position_at(double t) const;  // clamped to [0, duration]
   double speed_at(double t) const;
-  static SpeedProfile make(double distance, double max_speed, double accel);
+  static SpeedProfile make(double distance, double max_speed, double accel, double decel);
 };
 
 enum class StepKind { rotate, translate, wait };

@@ -16,7 +16,8 @@ namespace {
 
 MotionLimits limits() {
   MotionLimits m;
-  m.accel_mm_s2 = 250.0;
+  m.accel_mm_s2 = 150.0;
+  m.decel_mm_s2 = 250.0;
   m.max_speed_mm_s = 200.0;
   m.rotate_speed_mm_s = 100.0;
   return m;
@@ -37,38 +38,45 @@ class TrajectoryTest : public CppUnit::TestFixture {
 
  public:
   void trapezoid_respects_speed_and_accel_and_ramps_linearly() {
-    const double vmax = 200.0 / kMmPerInch, accel = 250.0 / kMmPerInch;
-    const SpeedProfile p = SpeedProfile::make(50.0, vmax, accel);
+    const double vmax = 200.0 / kMmPerInch, accel = 150.0 / kMmPerInch, decel = 250.0 / kMmPerInch;
+    const SpeedProfile p = SpeedProfile::make(50.0, vmax, accel, decel);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(vmax, p.peak, 1e-12);
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(vmax / accel, p.ramp_s, 1e-12);  // 0.8 s ramps
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(vmax / accel, p.up_s, 1e-12);    // gentle start: 1.33 s
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(vmax / decel, p.down_s, 1e-12);  // firmer stop: 0.8 s
     CPPUNIT_ASSERT(p.cruise_s > 0.0);
     const double dt = 1e-3;
     double prev_v = 0.0, prev_s = 0.0;
     for (double t = dt; t <= p.duration() + dt; t += dt) {
       const double v = p.speed_at(t), s = p.position_at(t);
       CPPUNIT_ASSERT(v <= vmax + 1e-12);
-      CPPUNIT_ASSERT(std::abs(v - prev_v) <= accel * dt + 1e-9);  // |dv/dt| <= accel
-      CPPUNIT_ASSERT(s + 1e-12 >= prev_s);                          // never backwards
-      CPPUNIT_ASSERT(std::abs((s - prev_s) / dt - 0.5 * (v + prev_v)) < accel * dt);  // position integrates speed
+      if (v >= prev_v) {
+        CPPUNIT_ASSERT(v - prev_v <= accel * dt + 1e-9);  // ramp up no faster than accel
+      } else {
+        CPPUNIT_ASSERT(prev_v - v <= decel * dt + 1e-9);  // ramp down no faster than decel
+      }
+      CPPUNIT_ASSERT(s + 1e-12 >= prev_s);  // never backwards
+      CPPUNIT_ASSERT(std::abs((s - prev_s) / dt - 0.5 * (v + prev_v)) < decel * dt);  // position integrates speed
       prev_v = v;
       prev_s = s;
     }
-    // Ramp shape: linear up, flat, linear down, symmetric.
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.5 * vmax, p.speed_at(0.5 * p.ramp_s), 1e-9);
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(vmax, p.speed_at(p.ramp_s + 0.5 * p.cruise_s), 1e-12);
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.5 * vmax, p.speed_at(p.duration() - 0.5 * p.ramp_s), 1e-9);
+    // Ramp shape: linear up, flat, linear down.
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.5 * vmax, p.speed_at(0.5 * p.up_s), 1e-9);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.25 * vmax, p.speed_at(0.25 * p.up_s), 1e-9);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(vmax, p.speed_at(p.up_s + 0.5 * p.cruise_s), 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.5 * vmax, p.speed_at(p.duration() - 0.5 * p.down_s), 1e-9);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(50.0, p.position_at(p.duration()), 1e-12);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, p.speed_at(p.duration()), 1e-12);
   }
 
   void short_move_is_a_triangle_below_max_speed() {
-    const double vmax = 200.0 / kMmPerInch, accel = 250.0 / kMmPerInch;
-    const SpeedProfile p = SpeedProfile::make(2.0, vmax, accel);
+    const double vmax = 200.0 / kMmPerInch, accel = 150.0 / kMmPerInch, decel = 250.0 / kMmPerInch;
+    const SpeedProfile p = SpeedProfile::make(2.0, vmax, accel, decel);
     CPPUNIT_ASSERT(p.peak < vmax);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, p.cruise_s, 1e-12);
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(std::sqrt(2.0 * accel), p.peak, 1e-12);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(2.0, p.position_at(p.duration()), 1e-12);
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(1.0, p.position_at(p.ramp_s), 1e-12);  // half way at the peak
+    // Peak reached where the ramp-up and ramp-down distances add up to the move.
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(2.0, 0.5 * p.peak * p.peak * (1.0 / accel + 1.0 / decel), 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(p.peak, p.speed_at(p.up_s), 1e-9);
   }
 
   void segments_become_turn_then_drive() {
