@@ -8,9 +8,16 @@ add_library(mint_roomba STATIC
   codec.cc
   fd_transport.cc
   serial_transport.cc
+  virtual_roomba.cc
+  driver.cc
+  lockstep.cc
 )
 target_link_libraries(mint_roomba PUBLIC mint_common PRIVATE PkgConfig::SERIALPORT)
 
 mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS mint_roomba)
+
+# Benchmark (not a test): Table 4 open loop vs the driver's correction.
+add_executable(mint-bench-roomba bench/roomba_bench.cc)
+target_link_libraries(mint-bench-roomba PRIVATE mint_roomba nlohmann_json::nlohmann_json)

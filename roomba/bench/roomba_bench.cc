@@ -1,0 +1,218 @@
+// mint-bench-roomba: the thesis' Table 4 on the virtual Roomba.
+//  1. Open loop: DRIVE straight at 100 / 200 mm/s for 2000 / 2400 / 4100 /
+//     5200 ms with a hard start and stop, then measure how far the robot
+//     really went (ground truth), as the thesis did.
+//  2. Corrected: the same targets through the Driver (odometry only, no
+//     camera): gentle ramp, closed loop on odometry, ramp-down.
+// Prints a table and writes the figures as JSON (--json FILE).
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "roomba/codec.hpp"
+#include "roomba/fd_transport.hpp"
+#include "roomba/lockstep.hpp"
+
+using namespace mint;
+using namespace mint::roomba;
+
+namespace {
+
+struct Row {
+  int velocity_mm_s;
+  int duration_ms;
+  double thesis_moved_in;  // Table 4
+};
+const std::vector<Row> kTable4 = {{100, 2000, 7.5},  {100, 2400, 9.0},  {100, 4100, 15.0}, {100, 5200, 17.5},
+                                  {200, 2000, 12.0}, {200, 2400, 16.0}, {200, 4100, 25.0}, {200, 5200, 29.0}};
+
+double commanded_in(const Row& r) { return r.velocity_mm_s * r.duration_ms / 1000.0 / kMmPerInch; }
+
+// Hard start, hard stop, raw bytes over a socketpair: what the thesis' noded did.
+double open_loop_moved(const Row& row, Protocol protocol, unsigned seed) {
+  VirtualClock clock;
+  auto [robot_end, client] = FdTransport::socket_pair("bench");
+  VirtualRoombaConfig cfg;
+  cfg.protocol = protocol;
+  cfg.seed = seed;
+  VirtualRoomba robot(clock, std::move(robot_end), cfg);
+  auto send = [&](const Bytes& b) { client->write_some(b.data(), b.size()); };
+  auto run_until = [&](double t) {
+    while (clock.now() < t - 1e-9) {
+      clock.advance_to(std::min(t, clock.now() + 0.005));
+      robot.service();
+      std::uint8_t sink[256];
+      while (client->read_some(sink, sizeof sink) > 0) {
+      }
+    }
+  };
+  send(cmd::start());
+  run_until(0.05);
+  send(protocol == Protocol::Sci ? cmd::control() : cmd::safe());
+  run_until(0.1);
+  const Pose2 start = robot.true_pose();
+  send(cmd::drive_straight(row.velocity_mm_s));
+  run_until(0.1 + row.duration_ms / 1000.0);
+  send(cmd::drive_straight(0));
+  run_until(0.1 + row.duration_ms / 1000.0 + 1.0);
+  return distance(start, robot.true_pose());
+}
+
+struct Corrected {
+  double error_in;      // true final position vs target
+  double odometry_in;   // what the driver believed vs target
+  double time_s;
+  bool completed;
+};
+
+// `tyre_errors` false: the same robot with nominal wheel diameters and
+// wheelbase, i.e. without the one error odometry cannot see at all.
+Corrected corrected_move(const Row& row, Protocol protocol, unsigned seed, bool tyre_errors) {
+  VirtualClock clock;
+  VirtualRoombaConfig rcfg;
+  rcfg.seed = seed;
+  rcfg.start = {24, 24, 0.3};
+  if (!tyre_errors) rcfg.noise.wheel_diameter_sigma = rcfg.noise.wheelbase_sigma = 0;
+  DriverConfig dcfg;
+  dcfg.protocol = protocol;
+  dcfg.initial_pose = rcfg.start;
+  VirtualRobotLink link(clock, rcfg, dcfg);
+  link.advance_to(0.3);  // handshake
+  const double d = commanded_in(row);
+  const Pose2 target{rcfg.start.x + d * std::cos(rcfg.start.theta), rcfg.start.y + d * std::sin(rcfg.start.theta), 0};
+  const double t0 = clock.now();
+  link.driver().enqueue_translate(d, row.velocity_mm_s);
+  bool completed = false;
+  for (double t = t0; t < t0 + 60.0; ) {
+    t += 0.05;
+    link.advance_to(t);
+    for (const StepEvent& e : link.driver().drain_events())
+      if (e.kind == StepEvent::Kind::Completed) completed = true;
+    if (completed || link.driver().state() == DriverState::Failed) break;
+  }
+  const double elapsed = clock.now() - t0;
+  link.advance_to(clock.now() + 0.5);  // anything still rolling?
+  return {distance(link.robot().true_pose(), target), distance(link.driver().pose(), target), elapsed, completed};
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / static_cast<double>(v.size());
+}
+
+void usage() {
+  std::cout << "usage: mint-bench-roomba [--json FILE] [--seeds N]\n"
+               "  Table 4 of the thesis on the virtual Roomba: open-loop straight moves at\n"
+               "  100/200 mm/s for 2000/2400/4100/5200 ms, then the same targets through the\n"
+               "  driver's odometry correction and ramping (SCI and OI robots).\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path;
+  int seeds = 10;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else if (a == "--json" && i + 1 < argc) {
+      json_path = argv[++i];
+    } else if (a == "--seeds" && i + 1 < argc) {
+      try {
+        seeds = std::stoi(argv[++i]);
+      } catch (const std::exception&) {
+        seeds = 0;
+      }
+      if (seeds < 1 || seeds > 1000) {
+        std::cerr << "mint-bench-roomba: --seeds needs a number in 1..1000, got '" << argv[i] << "'\n";
+        return 2;
+      }
+    } else {
+      std::cerr << "mint-bench-roomba: unknown argument '" << a << "'\n";
+      usage();
+      return 2;
+    }
+  }
+
+  nlohmann::json out;
+  out["open_loop"] = nlohmann::json::array();
+  std::vector<double> all_err, err_200, err_100, nominal_tyre_err_200;
+  nlohmann::json corrected_rows = nlohmann::json::array();
+  std::printf("%-6s %-6s %-9s | %-9s %-9s | %-9s %-9s | %-20s %-9s\n", "mm/s", "ms", "cmd in", "thesis", "thesis",
+              "sim", "sim", "corrected err (in)", "time");
+  std::printf("%-6s %-6s %-9s | %-9s %-9s | %-9s %-9s | %-9s %-10s %-9s\n", "", "", "", "moved", "lost", "moved",
+              "lost", "mean", "max", "s");
+  for (const Row& row : kTable4) {
+    std::vector<double> moved, err;
+    std::vector<double> times;
+    int incomplete = 0;
+    for (Protocol p : {Protocol::Sci, Protocol::Oi}) {
+      for (int s = 1; s <= seeds; ++s) {
+        const unsigned seed = static_cast<unsigned>(s * 7919 + row.duration_ms + row.velocity_mm_s);
+        moved.push_back(open_loop_moved(row, p, seed));
+        const Corrected c = corrected_move(row, p, seed, true);
+        if (row.velocity_mm_s == 200) nominal_tyre_err_200.push_back(corrected_move(row, p, seed, false).error_in);
+        err.push_back(c.error_in);
+        times.push_back(c.time_s);
+        if (!c.completed) ++incomplete;
+        corrected_rows.push_back({{"protocol", to_string(p)}, {"velocity_mm_s", row.velocity_mm_s},
+                                  {"duration_ms", row.duration_ms}, {"seed", seed}, {"err_in", c.error_in},
+                                  {"odometry_err_in", c.odometry_in}, {"time_s", c.time_s},
+                                  {"completed", c.completed}});
+      }
+    }
+    const double cmd_in = commanded_in(row);
+    const double moved_in = mean(moved);
+    out["open_loop"].push_back({{"velocity_mm_s", row.velocity_mm_s}, {"duration_ms", row.duration_ms},
+                                {"commanded_in", cmd_in}, {"moved_in", moved_in},
+                                {"thesis_moved_in", row.thesis_moved_in},
+                                {"moved_in_min", *std::min_element(moved.begin(), moved.end())},
+                                {"moved_in_max", *std::max_element(moved.begin(), moved.end())}});
+    all_err.insert(all_err.end(), err.begin(), err.end());
+    (row.velocity_mm_s == 200 ? err_200 : err_100).insert((row.velocity_mm_s == 200 ? err_200 : err_100).end(),
+                                                         err.begin(), err.end());
+    std::printf("%-6d %-6d %-9.2f | %-9.2f %-9.2f | %-9.2f %-9.2f | %-9.3f %-10.3f %-9.2f%s\n", row.velocity_mm_s,
+                row.duration_ms, cmd_in, row.thesis_moved_in, cmd_in - row.thesis_moved_in, moved_in,
+                cmd_in - moved_in, mean(err), *std::max_element(err.begin(), err.end()), mean(times),
+                incomplete ? "  (some steps did not complete)" : "");
+  }
+  const auto max_of = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  out["corrected"] = {{"mean_err_in", mean(all_err)},
+                      {"max_err_in", max_of(all_err)},
+                      {"mean_err_in_200", mean(err_200)},
+                      {"max_err_in_200", max_of(err_200)},
+                      {"mean_err_in_100", mean(err_100)},
+                      {"max_err_in_100", max_of(err_100)},
+                      {"goal_in", 0.5},
+                      {"mean_err_in_200_nominal_tyres", mean(nominal_tyre_err_200)},
+                      {"max_err_in_200_nominal_tyres", max_of(nominal_tyre_err_200)},
+                      {"runs", corrected_rows}};
+  out["seeds_per_row_and_protocol"] = seeds;
+  std::printf("\ncorrected placement error (odometry only), %d seeds x SCI+OI per row:\n", seeds);
+  std::printf("  all:      mean %.3f in, max %.3f in\n", mean(all_err), max_of(all_err));
+  std::printf("  200 mm/s: mean %.3f in, max %.3f in   (goal <= 0.5 in: %s)\n", mean(err_200), max_of(err_200),
+              max_of(err_200) <= 0.5 ? "met" : "NOT met");
+  std::printf("  100 mm/s: mean %.3f in, max %.3f in\n", mean(err_100), max_of(err_100));
+  std::printf("  200 mm/s with nominal tyres (no wheel diameter / wheelbase error, which odometry\n"
+              "  cannot see): mean %.3f in, max %.3f in\n",
+              mean(nominal_tyre_err_200), max_of(nominal_tyre_err_200));
+  if (!json_path.empty()) {
+    std::ofstream f(json_path);
+    if (!f) {
+      std::cerr << "mint-bench-roomba: cannot write " << json_path << "\n";
+      return 1;
+    }
+    f << out.dump(2) << "\n";
+  }
+  return 0;
+}
