@@ -37,8 +37,9 @@ void MultiRobotConfig::validate() const {
   positive(sample_dt_s, "sample_dt_s");
   positive(wait_step_s, "wait_step_s");
   positive(max_wait_s, "max_wait_s");
-  if (max_rounds_per_robot < 1 || max_restarts < 0)
-    throw std::invalid_argument("multi-robot config max_rounds_per_robot must be >= 1 and max_restarts >= 0");
+  if (max_rounds_per_robot < 1 || max_restarts_per_robot < 0)
+    throw std::invalid_argument(
+        "multi-robot config max_rounds_per_robot must be >= 1 and max_restarts_per_robot >= 0");
 }
 
 const RobotSchedule* MultiRobotPlan::find(const std::string& id) const {
@@ -50,24 +51,33 @@ const RobotSchedule* MultiRobotPlan::find(const std::string& id) const {
 std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory& b, double t0, double t1,
                                           double threshold, double dt) {
   // Between samples the centres approach by at most (va + vb) * dt / 2.
-  const double limit = threshold + 0.5 * dt * (a.max_speed_in_s() + b.max_speed_in_s());
+  const double closing = a.max_speed_in_s() + b.max_speed_in_s();
+  const double limit = threshold + 0.5 * dt * closing;
   // After both robots have stopped for good nothing changes: one last sample.
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
-  for (double t = t0;; t += dt) {
+  for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    if (distance(a.pose_at(tt), b.pose_at(tt)) < limit) return tt;
+    const double d = distance(a.pose_at(tt), b.pose_at(tt));
+    if (d < limit) return tt;
     if (tt >= stop) break;
+    // They cannot close the gap above the limit faster than `closing`.
+    t = tt + std::max(dt, closing > 0.0 ? (d - limit) / closing : stop - tt);
   }
   return std::nullopt;
 }
 
 double min_separation(const Trajectory& a, const Trajectory& b, double t0, double t1, double dt) {
+  const double closing = a.max_speed_in_s() + b.max_speed_in_s();
   double best = std::numeric_limits<double>::infinity();
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
-  for (double t = t0;; t += dt) {
+  for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    best = std::min(best, distance(a.pose_at(tt), b.pose_at(tt)));
+    const double d = distance(a.pose_at(tt), b.pose_at(tt));
+    best = std::min(best, d);
     if (tt >= stop) break;
+    // Skip what cannot get below the best so far (minus the sampling slack).
+    const double slack = d - best + 0.5 * dt * closing;
+    t = tt + std::max(dt, closing > 0.0 ? (slack - 0.5 * dt * closing) / closing : stop - tt);
   }
   return best;
 }
@@ -122,7 +132,7 @@ std::optional<double> MultiRobotPlanner::find_wait(const RobotTask& task, const 
 }
 
 MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task, const std::vector<Planned>& higher,
-                                                           double delay_s, const Swaps& swapped,
+                                                           double delay_s, const Swaps& swapped, bool reorder_first,
                                                            const std::vector<ConvexRegion>& static_regions,
                                                            double now_s) const {
   Outcome out;
@@ -257,6 +267,12 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       continue;
     }
 
+    // Planning this robot first may let both keep their paths.
+    if (reorder_first && !swapped.count({task.id, other_id})) {
+      out.kind = Outcome::needs_swap;
+      out.delay_robot = other_id;
+      return out;
+    }
     // Step aside: the nearest point off every higher-priority robot's sweep.
     std::optional<Point2> refuge;
     if (!sidestepped) {
@@ -373,6 +389,24 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
 }
 
 MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const {
+  // Two strategies for a robot that cannot wait its way past another: plan
+  // it ahead of the other first (keeps paths short), or step aside at once
+  // (robust in crowds). The first is tried first; the second only if the
+  // first leaves robots unplanned, and the better result is kept.
+  MultiRobotPlan reordered = plan_tasks(tasks, now_s, true);
+  auto failures = [](const MultiRobotPlan& p) {
+    int n = 0;
+    for (const RobotSchedule& r : p.robots) n += r.moving && !r.ok;
+    return n;
+  };
+  const int first_failures = failures(reordered);
+  if (first_failures == 0) return reordered;
+  MultiRobotPlan stepped = plan_tasks(tasks, now_s, false);
+  return failures(stepped) < first_failures ? stepped : reordered;
+}
+
+MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s,
+                                             bool reorder_first) const {
   const double thr = config_.collision_threshold_in;
   const int segments = planner_.config().circle_segments;
   std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
@@ -381,9 +415,25 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
   std::vector<size_t> order;
   for (size_t i = 0; i < tasks.size(); ++i)
     if (tasks[i].goal) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&tasks](size_t a, size_t b) {
-    return tasks[a].priority != tasks[b].priority ? tasks[a].priority < tasks[b].priority : tasks[a].id < tasks[b].id;
+  // Blocking score: +1 per other robot whose straight route passes near my
+  // target (I should park late), -1 per one passing near my start (I should leave early).
+  std::vector<int> score(tasks.size(), 0);
+  if (config_.order_by_blocking) {
+    for (size_t a : order) {
+      for (size_t b : order) {
+        if (a == b) continue;
+        const std::vector<Point2> route_b{{tasks[b].pose.x, tasks[b].pose.y}, *tasks[b].goal};
+        if (distance_to_polyline(*tasks[a].goal, route_b) < thr) ++score[a];
+        if (distance_to_polyline({tasks[a].pose.x, tasks[a].pose.y}, route_b) < thr) --score[a];
+      }
+    }
+  }
+  std::sort(order.begin(), order.end(), [&tasks, &score](size_t a, size_t b) {
+    if (tasks[a].priority != tasks[b].priority) return tasks[a].priority < tasks[b].priority;
+    if (score[a] != score[b]) return score[a] < score[b];
+    return tasks[a].id < tasks[b].id;
   });
+  const int max_restarts = config_.max_restarts_per_robot * static_cast<int>(order.size());
 
   // Each pass either succeeds or marks one more robot as failed (it then
   // stays put and becomes an obstacle), so this terminates.
@@ -424,15 +474,15 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
         ++pos;
         continue;
       }
-      Outcome o = schedule_one(t, planned, delays[t.id], swapped, static_regions, now_s);
-      if (restarts >= config_.max_restarts) {
+      Outcome o = schedule_one(t, planned, delays[t.id], swapped, reorder_first, static_regions, now_s);
+      if (restarts >= max_restarts) {
         // Out of re-plans: detour around parked robots instead of reordering.
         Swaps no_more = swapped;
         while (o.kind == Outcome::needs_swap && no_more.insert({t.id, o.delay_robot}).second)
-          o = schedule_one(t, planned, delays[t.id], no_more, static_regions, now_s);
+          o = schedule_one(t, planned, delays[t.id], no_more, reorder_first, static_regions, now_s);
       }
       const bool wants_help = o.kind == Outcome::needs_delay || o.kind == Outcome::needs_swap;
-      if (wants_help && restarts < config_.max_restarts) {
+      if (wants_help && restarts < max_restarts) {
         ++restarts;
         const size_t other_pos = static_cast<size_t>(
             std::find_if(order.begin(), order.end(), [&](size_t i) { return tasks[i].id == o.delay_robot; }) -

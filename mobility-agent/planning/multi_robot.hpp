@@ -34,7 +34,7 @@ struct RobotTask {
   Pose2 pose;                  // current (tracked) pose
   std::optional<Point2> goal;  // none: the robot stays put and is an obstacle
   MotionLimits limits;         // per robot; max_speed_mm_s is the request's cruise speed
-  int priority = 0;            // smaller plans first (keeps its path); ties by id
+  int priority = 0;            // smaller plans first (keeps its path); ties: see order_by_blocking, then id
 };
 
 struct MultiRobotConfig {
@@ -44,7 +44,10 @@ struct MultiRobotConfig {
   double wait_step_s = 0.25;             // granularity of pause lengths
   double max_wait_s = 120.0;
   int max_rounds_per_robot = 60;
-  int max_restarts = 24;                 // re-plans after asking a robot to wait at its start
+  int max_restarts_per_robot = 6;        // re-plans (reorderings, start delays) per moving robot
+  // Among equal priorities, plan first the robots that stand on others' way
+  // and last those whose targets are on others' way (fewer pauses and detours).
+  bool order_by_blocking = true;
   bool move_parked_robots_off_targets = true;
   void validate() const;                 // throws std::invalid_argument naming the field
 };
@@ -88,8 +91,10 @@ class MultiRobotPlanner {
   struct Outcome;
   using Swaps = std::set<std::pair<std::string, std::string>>;
   Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s, const Swaps& swapped,
+                       bool reorder_first,
                        const std::vector<ConvexRegion>& static_regions, double now_s) const;
   MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const;
+  MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first) const;
   std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc,
                                   const Planned& other, double now_s) const;
   double sampling_buffer(const Trajectory& a, const Trajectory& b) const;
