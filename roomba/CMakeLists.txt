@@ -21,3 +21,5 @@ mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS
 # Benchmark (not a test): Table 4 open loop vs the driver's correction.
 add_executable(mint-bench-roomba bench/roomba_bench.cc)
 target_link_libraries(mint-bench-roomba PRIVATE mint_roomba nlohmann_json::nlohmann_json)
+mint_add_cppunit_test(roomba_virtual_roomba_test SOURCES tests/virtual_roomba_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_driver_test SOURCES tests/driver_test.cc LIBS mint_roomba)

@@ -54,7 +54,12 @@ Driver::Driver(const Clock& clock, std::unique_ptr<Transport> link, DriverConfig
       geometry_(geometry_of(config.protocol)),
       pose_(config.initial_pose),
       ref_(config.initial_pose),
-      speed_limit_(config.max_speed_mm_s) {
+      speed_limit_(config.max_speed_mm_s),
+      // SCI reports the angle in whole mm of wheel difference: a tolerance
+      // below that resolution could never be met.
+      angle_tolerance_(config.protocol == Protocol::Sci
+                           ? std::max(config.angle_tolerance_rad, 0.6 * 2.0 / geometry_of(Protocol::Sci).wheelbase_mm)
+                           : config.angle_tolerance_rad) {
   if (!link_) throw std::invalid_argument("roomba driver: no link");
   if (!(config_.poll_period_s > 0) || !(config_.reply_timeout_s > 0) || !(config_.controller_timeout_s > 0))
     throw std::invalid_argument("roomba driver: poll period and timeouts must be > 0");
@@ -401,7 +406,7 @@ void Driver::control(double now) {
       return;
     }
     const double residual = step_residual(s, nullptr);
-    const double tolerance = s.rotate ? config_.angle_tolerance_rad : config_.position_tolerance_in;
+    const double tolerance = s.rotate ? angle_tolerance_ : config_.position_tolerance_in;
     if (std::abs(residual) > 2 * tolerance && settle_retries_ < kMaxSettleRetries) {
       ++settle_retries_;  // coasted off the target: creep back
       phase_ = Phase::Run;
@@ -447,9 +452,12 @@ void Driver::control(double now) {
     return;
   }
 
+  // Stop at the sample nearest the target: within tolerance, or closer
+  // than half of what the next period would cover.
+  const double travel_next_mm = std::abs(cmd_speed_) * config_.poll_period_s;
   if (s.rotate) {
     const double error = wrap_angle(s.goal.theta - pose_.theta);
-    if (std::abs(error) < config_.angle_tolerance_rad) return begin_settle();
+    if (std::abs(error) < std::max(angle_tolerance_, 0.5 * travel_next_mm / half_base)) return begin_settle();
     const double direction = sign_of(error);
     const double v = profile(std::abs(error) * half_base, direction);
     cmd_speed_ = direction * v;
@@ -459,7 +467,8 @@ void Driver::control(double now) {
 
   double lateral = 0;
   const double remaining_in = step_residual(s, &lateral);
-  if (std::abs(remaining_in) < config_.position_tolerance_in) return begin_settle();
+  if (std::abs(remaining_in) * kMmPerInch < std::max(config_.position_tolerance_in * kMmPerInch, 0.5 * travel_next_mm))
+    return begin_settle();
   const double direction = sign_of(s.amount) * sign_of(remaining_in);  // +1: forward along the heading
   const double remaining_mm = std::abs(remaining_in) * kMmPerInch;
   const double v = profile(remaining_mm, direction);

@@ -57,7 +57,7 @@ struct DriverConfig {
   double min_speed_mm_s = 20.0;    // slowest commanded speed (the robot ignores |v| <= 10)
   double max_speed_mm_s = 500.0;
   double position_tolerance_in = 0.04;
-  double angle_tolerance_rad = 0.003;
+  double angle_tolerance_rad = 0.003;   // SCI: at least 0.6 of its angle resolution (0.0047 rad)
   double max_turn_rate_rad_s = 0.35;   // steering authority while translating
   double heading_gain_per_s = 2.0;     // heading error -> turn rate
   double cross_track_gain_per_in = 0.3;  // lateral offset -> heading correction (rad per inch, atan-limited)
@@ -191,6 +191,7 @@ class Driver {
   bool stop_requested_ = false;   // ramped stop in progress (pause / cancel)
   bool cancel_after_stop_ = false;
   double speed_limit_;
+  double angle_tolerance_;  // effective (protocol resolution)
 
   double cmd_left_ = 0, cmd_right_ = 0;  // last commanded wheel speeds
   double cmd_speed_ = 0;                 // signed travel / wheel speed magnitude of the ramp
