@@ -44,7 +44,7 @@ struct MultiRobotConfig {
   double wait_step_s = 0.25;             // granularity of pause lengths
   double max_wait_s = 120.0;
   int max_rounds_per_robot = 60;
-  int max_restarts_per_robot = 6;        // re-plans (reorderings, start delays) per moving robot
+  int max_restarts_per_robot = 3;        // re-plans (reorderings, start delays) per moving robot
   // Among equal priorities, plan first the robots that stand on others' way
   // and last those whose targets are on others' way (fewer pauses and detours).
   bool order_by_blocking = true;
