@@ -91,6 +91,8 @@ class MultiRobotTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(planning_is_deterministic);
   CPPUNIT_TEST(robot_that_cannot_be_planned_stays_put_as_obstacle);
   CPPUNIT_TEST(duplicate_ids_are_rejected);
+  CPPUNIT_TEST(degenerate_requests_are_handled);
+  CPPUNIT_TEST(schedule_steps_carry_pause_reasons);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -217,6 +219,41 @@ class MultiRobotTest : public CppUnit::TestFixture {
     PathPlanner planner({144, 120}, {}, planner_config());
     MultiRobotPlanner multi(planner, multi_config());
     CPPUNIT_ASSERT_THROW(multi.plan({parked("r0", {20, 20, 0}), parked("r0", {50, 50, 0})}, 0.0), std::invalid_argument);
+  }
+
+  void degenerate_requests_are_handled() {
+    PathPlanner planner({144, 120}, {}, planner_config());
+    MultiRobotPlanner multi(planner, multi_config());
+    const MultiRobotPlan none = multi.plan({}, 0.0);
+    CPPUNIT_ASSERT(none.robots.empty());
+    // Already at the target: nothing to do, arrives at once.
+    const MultiRobotPlan here = multi.plan({moving("r0", {50, 50, 1.0}, {50, 50})}, 7.0);
+    CPPUNIT_ASSERT(here.robots[0].ok);
+    CPPUNIT_ASSERT(here.robots[0].trajectory.steps().empty());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(7.0, here.robots[0].trajectory.end_s(), 1e-12);
+    // A start outside the arena fails that robot only, with the reason.
+    const MultiRobotPlan out = multi.plan({moving("r0", {-5, 50, 0}, {50, 50}), moving("r1", {20, 100, 0}, {120, 100})}, 0.0);
+    CPPUNIT_ASSERT(!out.robots[0].ok);
+    CPPUNIT_ASSERT(out.robots[0].path_status == PathStatus::start_outside_arena);
+    CPPUNIT_ASSERT(out.robots[1].ok);
+  }
+
+  void schedule_steps_carry_pause_reasons() {
+    PathPlanner planner({144, 120}, {}, planner_config());
+    MultiRobotPlanner multi(planner, multi_config());
+    const MultiRobotPlan plan = multi.plan({moving("r0", {22, 60, 0}, {122, 60}), moving("r1", {72, 10, kPi / 2}, {72, 110})}, 0.0);
+    const RobotSchedule* r1 = plan.find("r1");
+    bool found = false;
+    for (const Step& s : r1->trajectory.steps()) {
+      if (s.kind != StepKind::wait) continue;
+      found = true;
+      CPPUNIT_ASSERT(s.reason.find("yield to robot r0") != std::string::npos);
+      CPPUNIT_ASSERT(s.duration_s > 0.0);
+      // While r1 waits, r0 is what passes by: its path crosses r1's at x = 72.
+      const Pose2 r0_mid = plan.find("r0")->trajectory.pose_at(s.t_start_s + 0.5 * s.duration_s);
+      CPPUNIT_ASSERT(std::abs(r0_mid.x - 72.0) < 40.0);
+    }
+    CPPUNIT_ASSERT(found);
   }
 };
 
