@@ -47,6 +47,9 @@ Scene::Scene(double width_in, double height_in, std::vector<Polygon> obstacles, 
     const int g = rng.uniform(90, 130);
     cv::line(floor_, a, b, cv::Scalar(g, g, g + 5), rng.uniform(1, 4), cv::LINE_AA);
   }
+  // Cameras sample the floor once per pixel (~9 px/in): keep it free of
+  // detail finer than they can resolve.
+  cv::GaussianBlur(floor_, floor_, cv::Size(), 0.8);
   auto to_px = [&](const Point2& p) {
     return cv::Point(cvRound(p.x * kFloorPxPerIn * 16), cvRound((height_in_ - p.y) * kFloorPxPerIn * 16));
   };

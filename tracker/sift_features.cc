@@ -31,8 +31,7 @@ Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions
     gray = image;
   const double s = options.roi_scale;
   if (s != 1.0) cv::resize(gray, gray, cv::Size(), s, s, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  // 8-bit descriptors: the same values SIFT rounds anyway, matched with integer SIMD.
-  auto sift = cv::SIFT::create(options.max_features, 3, options.contrast_threshold, 10.0, 1.6, CV_8U);
+  auto sift = cv::SIFT::create(options.max_features, 3, options.contrast_threshold, 10.0, 1.6, CV_32F);
   std::vector<cv::KeyPoint> keypoints;
   Features out;
   sift->detectAndCompute(gray, cv::noArray(), keypoints, out.descriptors);
@@ -76,36 +75,28 @@ std::vector<TagMatches> match_features(const Features& features, const std::vect
     row_tag.insert(row_tag.end(), tags[k]->points_in.size(), static_cast<int>(k));
     row_point.insert(row_point.end(), tags[k]->points_in.begin(), tags[k]->points_in.end());
   }
-  // All squared distances at once: |q|^2 + |t|^2 - 2 q.t (one GEMM).
-  cv::Mat q32, t32;
-  features.descriptors.convertTo(q32, CV_32F);
-  train.convertTo(t32, CV_32F);
-  cv::Mat cross;
-  cv::gemm(q32, t32, -2.0, cv::noArray(), 0.0, cross, cv::GEMM_2_T);
-  cv::Mat tn;
-  cv::reduce(t32.mul(t32), tn, 1, cv::REDUCE_SUM, CV_32F);
-  const float* tnorm = tn.ptr<float>(0);
+  // All squared distances at once (float SIMD: OpenCV 4.6's 8-bit path is
+  // several times slower), then best and rival per row.
+  cv::Mat dist;
+  cv::batchDistance(features.descriptors, train, dist, CV_32F, cv::noArray(), cv::NORM_L2SQR);
   const double same2 = options.same_point_in * options.same_point_in;
   const double ratio2 = static_cast<double>(options.ratio) * options.ratio;
-  for (int i = 0; i < cross.rows; ++i) {
-    const float* row = cross.ptr<float>(i);
+  for (int i = 0; i < dist.rows; ++i) {
+    const float* row = dist.ptr<float>(i);
     // Best match, then the best one that is a different tag point (the
     // scale/blur variants of the best point do not count as rivals).
     int best = 0;
-    for (int j = 1; j < cross.cols; ++j)
-      if (row[j] + tnorm[j] < row[best] + tnorm[best]) best = j;
+    for (int j = 1; j < dist.cols; ++j)
+      if (row[j] < row[best]) best = j;
     const int t0 = row_tag[best];
     const cv::Point2f p0 = row_point[best];
     double second = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < cross.cols; ++j) {
+    for (int j = 0; j < dist.cols; ++j) {
+      if (row[j] >= second) continue;
       const cv::Point2f dp = row_point[j] - p0;
-      if (row_tag[j] != t0 || dp.dot(dp) > same2) second = std::min(second, static_cast<double>(row[j] + tnorm[j]));
+      if (row_tag[j] != t0 || dp.dot(dp) > same2) second = row[j];
     }
-    const float* qrow = q32.ptr<float>(i);
-    double qn = 0;
-    for (int k = 0; k < q32.cols; ++k) qn += static_cast<double>(qrow[k]) * qrow[k];
-    const double d0 = qn + row[best] + tnorm[best];
-    second += qn;
+    const double d0 = row[best];
     if (!(d0 < ratio2 * second)) continue;  // squared distances
     result[t0].pairs.push_back({features.points[i], p0, features.responses[i]});
   }

@@ -22,7 +22,7 @@ struct SiftOptions {
 struct Features {
   std::vector<cv::Point2f> points;  // image px (bias-corrected, in the input's frame)
   std::vector<float> responses;
-  cv::Mat descriptors;              // CV_8U (SIFT values are 0..255)
+  cv::Mat descriptors;              // CV_32F
 };
 
 // Detects SIFT features in a grayscale or BGR image. `origin` is added to the

@@ -48,7 +48,7 @@ struct TagModel {
   double trained_px_per_in = 0.0;
   cv::Mat image;            // CV_8UC1 source image (for rendering)
   std::vector<cv::Point2f> points_in;  // tag coordinates of each descriptor row
-  cv::Mat descriptors;      // CV_8U, one row per point
+  cv::Mat descriptors;      // CV_32F, one row per point
 };
 
 TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in,

@@ -6,11 +6,19 @@
 #include <map>
 #include <set>
 
+#include <time.h>
+
 #include <opencv2/core/utility.hpp>
 
 namespace mint::tracker {
 
 namespace {
+
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -299,6 +307,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   stats_.capture_ms = ms_since(t_capture);
 
   const auto t_process = std::chrono::steady_clock::now();
+  const double cpu0 = process_cpu_ms();
   std::vector<std::string> scan_failure(robots_.size());
   if (do_full_scan) {
     last_full_scan_s_ = t_s;
@@ -337,6 +346,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     result[k] = measure(k, js, captures, t_s);
   });
   stats_.process_ms = ms_since(t_process);
+  stats_.process_cpu_ms = process_cpu_ms() - cpu0;
 
   std::vector<bool> is_measured(robots_.size(), false);
   for (size_t k : measured) is_measured[k] = true;

@@ -84,7 +84,7 @@ struct RobotTrack {
 };
 
 struct TrackerOptions {
-  double roi_margin_in = 2.5;      // prediction error allowed around the tag's circumcircle
+  double roi_margin_in = 1.5;      // prediction error allowed around the tag's circumcircle
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   double static_rescan_s = 1.0;    // how often a static node is re-measured
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
@@ -102,7 +102,8 @@ struct CycleStats {
   int rois = 0;
   int nodes_measured = 0;
   double capture_ms = 0;   // getting pixels (rendering, for virtual cameras)
-  double process_ms = 0;   // SIFT, matching, fusion: the tracker's own cost
+  double process_ms = 0;   // SIFT, matching, fusion: the tracker's own cost (wall)
+  double process_cpu_ms = 0;  // the same in CPU time of all threads (robust to a loaded machine)
   std::vector<std::string> camera_errors;  // cameras that failed this cycle
 };
 

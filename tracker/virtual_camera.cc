@@ -22,12 +22,26 @@ uint64_t splitmix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// Standard normal sample that depends only on the key (Box-Muller).
-double hashed_gaussian(uint64_t key) {
-  const uint64_t h = splitmix64(key);
-  const double u1 = ((h >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-  const double u2 = (splitmix64(h) >> 11) * (1.0 / 9007199254740992.0);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+// 4096 standard normal quantiles: a hash picks one per pixel and channel,
+// so the noise depends only on (seed, time, pixel), cheaply.
+struct NormalTable {
+  float v[4096];
+  NormalTable() {
+    for (int i = 0; i < 4096; ++i) {
+      // Inverse CDF by bisection on erfc: exact enough, computed once.
+      const double p = (i + 0.5) / 4096.0;
+      double lo = -6, hi = 6;
+      for (int k = 0; k < 60; ++k) {
+        const double mid = (lo + hi) / 2;
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      v[i] = static_cast<float>((lo + hi) / 2);
+    }
+  }
+};
+const NormalTable& normal_table() {
+  static const NormalTable table;  // immutable after construction
+  return table;
 }
 
 void validate(const RenderOptions& o, const std::string& id) {
@@ -102,17 +116,20 @@ cv::Mat VirtualCamera::arena_grid(const cv::Rect& region, int ss) const {
 cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
   const RenderOptions& o = config_.render;
   const int ss = o.supersample;
-  const cv::Mat arena = arena_grid(region, ss);
+  const cv::Mat arena = arena_grid(region, 1);
 
-  // Floor (obstacles are painted into it).
+  // Floor (obstacles painted in) at one sample per pixel: its texture is
+  // smooth at camera scale; edges that need anti-aliasing are the robots'.
   const double fppi = Scene::kFloorPxPerIn;
+  const cv::Matx23d to_floor(fppi, 0, -0.5, 0, -fppi, scene_.height_in() * fppi - 0.5);
   cv::Mat floor_map;
-  cv::transform(arena, floor_map, cv::Matx23d(fppi, 0, -0.5, 0, -fppi, scene_.height_in() * fppi - 0.5));
-  cv::Mat floor8, img;
+  cv::transform(arena, floor_map, to_floor);
+  cv::Mat floor8, out;
   cv::remap(scene_.floor_bgr(), floor8, floor_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(35, 35, 38));
-  floor8.convertTo(img, CV_32FC3);
+  floor8.convertTo(out, CV_32FC3);
 
-  // Robots, each averaged over sub-exposures along its motion.
+  // Robots: supersampled over their bounding box, averaged over sub-exposures
+  // along their motion, then box-filtered down and composited.
   const double tppi = Scene::kRobotTexturePxPerIn;
   for (const auto& robot : scene_.robots()) {
     if (!robot.present || robot.top_bgra.empty()) continue;
@@ -120,11 +137,10 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
     const double travel_in = o.exposure_s * (speed + std::abs(robot.omega_rad_s) * robot_top::kDiscRadiusIn);
     const cv::Rect box = model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
     if (box.empty()) continue;
-    const cv::Rect sub((box.x - region.x) * ss, (box.y - region.y) * ss, box.width * ss, box.height * ss);
+    const cv::Mat arena_ss = arena_grid(box, ss);
     const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
     const int steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * ss)), 1, 12);
-    const cv::Mat arena_sub = arena(sub);
-    cv::Mat acc_alpha = cv::Mat::zeros(sub.size(), CV_32FC1), acc_colour = cv::Mat::zeros(sub.size(), CV_32FC3);
+    cv::Mat acc(arena_ss.size(), CV_32FC4, cv::Scalar::all(0));  // premultiplied colour + coverage
     const double c = (robot.top_bgra.cols - 1) / 2.0;
     for (int k = 0; k < steps; ++k) {
       const double dt = o.exposure_s * ((k + 0.5) / steps - 0.5);
@@ -135,54 +151,62 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
       const cv::Matx23d m(tppi * ct, tppi * st, c - tppi * (ct * px + st * py),
                           tppi * st, -tppi * ct, c - tppi * (st * px - ct * py));
       cv::Mat tex_map, sample;
-      cv::transform(arena_sub, tex_map, m);
+      cv::transform(arena_ss, tex_map, m);
       cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0, 0));
-      for (int j = 0; j < sub.height; ++j) {
-        const auto* s = sample.ptr<cv::Vec4b>(j);
-        auto* a = acc_alpha.ptr<float>(j);
-        auto* col = acc_colour.ptr<cv::Vec3f>(j);
-        for (int i = 0; i < sub.width; ++i) {
-          if (!s[i][3]) continue;
-          const float al = s[i][3] * (1.0f / 255.0f);
-          a[i] += al;
-          col[i] += cv::Vec3f(s[i][0], s[i][1], s[i][2]) * al;
+      for (int j = 0; j < sample.rows; ++j) {
+        const auto* sp = sample.ptr<cv::Vec4b>(j);
+        auto* ap = acc.ptr<cv::Vec4f>(j);
+        for (int i = 0; i < sample.cols; ++i) {
+          if (!sp[i][3]) continue;
+          const float al = sp[i][3] * (1.0f / 255.0f);
+          ap[i] += cv::Vec4f(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, al);
         }
       }
     }
+    cv::Mat small;
+    if (ss > 1)
+      cv::resize(acc, small, box.size(), 0, 0, cv::INTER_AREA);  // exact box average of ss x ss samples
+    else
+      small = acc;
     const float inv_steps = 1.0f / steps;
-    cv::Mat img_sub = img(sub);
-    for (int j = 0; j < sub.height; ++j) {
-      const auto* a = acc_alpha.ptr<float>(j);
-      const auto* col = acc_colour.ptr<cv::Vec3f>(j);
-      auto* p = img_sub.ptr<cv::Vec3f>(j);
-      for (int i = 0; i < sub.width; ++i) {
-        if (a[i] == 0) continue;
-        const float al = a[i] * inv_steps;
-        p[i] = p[i] * (1.0f - al) + col[i] * inv_steps;
+    cv::Mat dst = out(box - region.tl());
+    for (int j = 0; j < dst.rows; ++j) {
+      const auto* ap = small.ptr<cv::Vec4f>(j);
+      auto* p = dst.ptr<cv::Vec3f>(j);
+      for (int i = 0; i < dst.cols; ++i) {
+        const float al = ap[i][3] * inv_steps;
+        if (al <= 0) continue;
+        p[i] = p[i] * (1.0f - al) + cv::Vec3f(ap[i][0], ap[i][1], ap[i][2]) * inv_steps;
       }
     }
   }
 
-  // Occluders, projected through the same camera.
+  // Occluders, projected through the same camera, anti-aliased coverage.
   for (const auto& occ : scene_.occluders) {
     std::vector<cv::Point> pts;
     for (const auto& v : occ.polygon_in) {
       const auto q = model_.arena_to_image(v);
       if (!q) continue;
-      pts.emplace_back(cvRound(((q->x - (region.x - 0.5)) * ss - 0.5) * 16), cvRound(((q->y - (region.y - 0.5)) * ss - 0.5) * 16));
+      pts.emplace_back(cvRound((q->x - region.x) * 16), cvRound((q->y - region.y) * 16));
     }
-    if (pts.size() >= 3) cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, occ.bgr, cv::LINE_8, 4);
+    if (pts.size() < 3) continue;
+    cv::Mat cover(region.size(), CV_8UC1, cv::Scalar(0));
+    cv::fillPoly(cover, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255), cv::LINE_AA, 4);
+    const cv::Vec3f colour(static_cast<float>(occ.bgr[0]), static_cast<float>(occ.bgr[1]), static_cast<float>(occ.bgr[2]));
+    for (int j = 0; j < out.rows; ++j) {
+      const auto* cp = cover.ptr<uchar>(j);
+      auto* p = out.ptr<cv::Vec3f>(j);
+      for (int i = 0; i < out.cols; ++i)
+        if (cp[i]) {
+          const float al = cp[i] * (1.0f / 255.0f);
+          p[i] = p[i] * (1.0f - al) + colour * al;
+        }
+    }
   }
-
-  cv::Mat out;
-  if (ss > 1)
-    cv::resize(img, out, region.size(), 0, 0, cv::INTER_AREA);  // exact box average of ss x ss samples
-  else
-    out = img;
 
   // Lighting: vignetting of the lens, the scene's pool of light and its gain over time.
   if (o.lighting || o.vignetting > 0) {
-    const cv::Mat arena1 = o.lighting ? arena_grid(region, 1) : cv::Mat();
+    const cv::Mat& arena1 = arena;
     const Lighting& l = scene_.lighting;
     const double g0 = o.lighting ? l.gain_at(t_s) : 1.0;
     const double cx = (config_.size.width - 1) / 2.0, cy = (config_.size.height - 1) / 2.0, r2max = cx * cx + cy * cy;
@@ -205,11 +229,15 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
   if (o.blur_sigma > 0) cv::GaussianBlur(out, out, cv::Size(), o.blur_sigma, o.blur_sigma, cv::BORDER_REFLECT_101);
   if (o.noise_sigma > 0) {
     const uint64_t frame_key = splitmix64(seed_ ^ splitmix64(static_cast<uint64_t>(std::llround(t_s * 1e6))));
+    const float* table = normal_table().v;
+    const float sigma = static_cast<float>(o.noise_sigma);
     for (int j = 0; j < out.rows; ++j) {
       auto* p = out.ptr<cv::Vec3f>(j);
       for (int i = 0; i < out.cols; ++i) {
-        const uint64_t pix = frame_key ^ (static_cast<uint64_t>(region.y + j) * 65536u + static_cast<uint64_t>(region.x + i)) * 4u;
-        for (int ch = 0; ch < 3; ++ch) p[i][ch] += static_cast<float>(o.noise_sigma * hashed_gaussian(pix + ch));
+        const uint64_t h = splitmix64(frame_key ^ (static_cast<uint64_t>(region.y + j) * 65536u + static_cast<uint64_t>(region.x + i)));
+        p[i][0] += sigma * table[h & 4095];
+        p[i][1] += sigma * table[(h >> 12) & 4095];
+        p[i][2] += sigma * table[(h >> 24) & 4095];
       }
     }
   }

@@ -56,16 +56,23 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   bool clean = false;
   bool verbose = false;
+  bool serial = false;
+  double roi_scale = -1, margin = -1;
+  int max_features = -1;
   int cycles = 40;
   int threads = -1;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = static_cast<unsigned>(std::stoul(argv[++i]));
     else if (!std::strcmp(argv[i], "--clean")) clean = true;
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
+    else if (!std::strcmp(argv[i], "--serial")) serial = true;
+    else if (!std::strcmp(argv[i], "--roi-scale") && i + 1 < argc) roi_scale = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-features") && i + 1 < argc) max_features = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc) cycles = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N]\n", argv[0]);
       return 2;
     }
   }
@@ -110,20 +117,25 @@ int main(int argc, char** argv) {
 
   std::vector<TrackedRobot> robots;
   for (int i = 0; i < n_robots; ++i) robots.push_back({"r" + std::to_string(i), specs[i]});
-  Tracker tracker(tcams, lib, robots);
+  TrackerOptions topts;
+  topts.parallel = !serial;
+  if (roi_scale > 0) topts.match.sift.roi_scale = roi_scale;
+  if (max_features >= 0) topts.match.sift.max_features = max_features;
+  if (margin >= 0) topts.roi_margin_in = margin;
+  Tracker tracker(tcams, lib, robots, topts);
 
   // Cost breakdown of one node's ROI in one camera.
   {
-    const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + 2.5);
+    const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + TrackerOptions{}.roi_margin_in);
     const Frame f = cams[0]->capture(0.0, {roi});
     struct Cfg { double scale; int maxf; double contrast; };
-    for (const Cfg& cfg : {Cfg{1.0, 0, 0.03}, Cfg{0.75, 0, 0.03}, Cfg{1.0, 80, 0.04}, Cfg{0.75, 80, 0.04}, Cfg{0.75, 60, 0.04}}) {
+    for (const Cfg& cfg : {Cfg{1.0, 80, 0.04}, Cfg{0.75, 80, 0.04}, Cfg{0.75, 60, 0.04}, Cfg{0.75, 40, 0.04}, Cfg{0.6, 60, 0.04}}) {
       SiftOptions so;
       so.roi_scale = cfg.scale;
       so.max_features = cfg.maxf;
       so.contrast_threshold = cfg.contrast;
       const double scale = cfg.scale;
-      const int reps = 20;
+      const int reps = 40;
       auto a = std::chrono::steady_clock::now();
       Features feats;
       for (int r = 0; r < reps; ++r) feats = detect_sift(f.images[0], roi.tl(), so);
@@ -141,22 +153,49 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Rendering cost by stage (full frame of cam0 and one node's ROI).
+  {
+    const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + 2.5);
+    const RenderOptions base = cams[0]->options();
+    struct Variant { const char* name; RenderOptions o; };
+    std::vector<Variant> variants;
+    variants.push_back({"all degradations", base});
+    RenderOptions o = base; o.noise_sigma = 0; variants.push_back({"- noise", o});
+    o.jpeg_quality = 0; variants.push_back({"- noise - jpeg", o});
+    o.lighting = false; o.vignetting = 0; variants.push_back({"- noise - jpeg - light", o});
+    o.blur_sigma = 0; o.exposure_s = 0; variants.push_back({"- all but supersampling", o});
+    o.supersample = 1; variants.push_back({"bare, no supersampling", o});
+    for (const auto& v : variants) {
+      cams[0]->set_options(v.o);
+      auto a = std::chrono::steady_clock::now();
+      cams[0]->capture(0.0, {});
+      auto b = std::chrono::steady_clock::now();
+      for (int r = 0; r < 5; ++r) cams[0]->capture(0.0, {roi});
+      auto c = std::chrono::steady_clock::now();
+      std::printf("render %-26s full %.1f ms, ROI %.2f ms\n", v.name, std::chrono::duration<double, std::milli>(b - a).count(),
+                  std::chrono::duration<double, std::milli>(c - b).count() / 5);
+    }
+    cams[0]->set_options(base);
+  }
+
   // Full scans.
   {
     Errors e;
-    double cap = 0, proc = 0;
+    double cap = 0, proc = 0, cpu = 0;
     const int scans = 3;
     for (int k = 0; k < scans; ++k) {
       tracker.reset();
       const auto tracks = tracker.track(k * 0.05, {});
       cap += tracker.last_cycle().capture_ms;
       proc += tracker.last_cycle().process_ms;
+      cpu += tracker.last_cycle().process_cpu_ms;
       for (int i = 0; i < n_robots; ++i) {
         e.add(scene.robots()[i].pose, tracks[i]);
         if (tracks[i].lost && verbose) std::printf("  full scan r%d lost: %s\n", i, tracks[i].reason.c_str());
       }
     }
-    std::printf("full scan (4 cameras): process %.1f ms, render %.1f ms per scan\n", proc / scans, cap / scans);
+    std::printf("full scan (4 cameras): process %.1f ms (CPU %.1f ms), render %.1f ms per scan\n", proc / scans, cpu / scans,
+                cap / scans);
     e.print("full scan poses");
   }
 
@@ -168,7 +207,7 @@ int main(int argc, char** argv) {
     Errors e;
     double proc = 0, cap = 0;
     int n = 0;
-    std::vector<double> cycle_ms;
+    std::vector<double> cycle_ms, cycle_cpu;
     // Start every robot where it is, found by a full scan.
     for (int i = 0; i < n_robots; ++i) scene.set_robot_state("r" + std::to_string(i), starts[i]);
     tracker.reset();
@@ -206,13 +245,16 @@ int main(int argc, char** argv) {
           std::printf("  t=%.2f r%d lost: %s (features %d)\n", t, i, tracks[i].reason.c_str(), tracks[i].features);
       }
       cycle_ms.push_back(tracker.last_cycle().process_ms);
+      cycle_cpu.push_back(tracker.last_cycle().process_cpu_ms);
     }
     char name[64];
     std::snprintf(name, sizeof name, "predictive %d moving", k);
     std::sort(cycle_ms.begin(), cycle_ms.end());
     const double median = cycle_ms[cycle_ms.size() / 2];
-    std::printf("%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node), render %.2f ms/cycle\n", name, proc / n,
-                median, median / k, cap / n);
+    std::sort(cycle_cpu.begin(), cycle_cpu.end());
+    const double median_cpu = cycle_cpu[cycle_cpu.size() / 2];
+    std::printf("%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node; CPU %.2f ms/node), render %.2f ms/cycle\n",
+                name, proc / n, median, median / k, median_cpu / k, cap / n);
     e.print(name);
   }
   return 0;
