@@ -204,7 +204,16 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       detoured.insert(other_id);
       avoid.push_back(disc_region(parked, thr + buffer, segments, "robot " + other_id + " (at its target)"));
       PathResult detour = planner_.plan(start, goal, avoid);
-      if (!detour.ok()) return fail(detour.status, detour.reason);
+      if (!detour.ok()) {
+        // No way around its parking spot: it has to arrive after we passed
+        // (the planner re-plans with it waiting at its start, within budget).
+        out.kind = Outcome::needs_delay;
+        out.delay_robot = other_id;
+        out.delay_s = std::max(config_.wait_step_s, traj.end_s() - now_s);
+        out.schedule.failure = "no way to target " + point_text(goal) + " around robot " + other_id +
+                               " parked at its target " + point_text(parked) + ": " + detour.reason;
+        return out;
+      }
       route.waypoints = detour.waypoints;
       route.pauses = base_pauses;
       sidestepped = false;
@@ -505,7 +514,7 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
         continue;
       }
       if (o.kind != Outcome::ok) {
-        failed[t.id] = o.kind == Outcome::failed
+        failed[t.id] = o.kind == Outcome::failed || !o.schedule.failure.empty()
                            ? o.schedule.failure
                            : "no conflict-free schedule with robot " + o.delay_robot + " within the lookahead";
         failed_status[t.id] = o.kind == Outcome::failed ? o.schedule.path_status : PathStatus::unreachable;
