@@ -10,6 +10,7 @@ namespace {
 
 constexpr double kModeChangeGapS = 0.020;  // [SCI p.3]
 constexpr double kBatteryCapacityMah = 2700.0;
+constexpr std::size_t kMaxPendingCommands = 1024;  // parsed, waiting behind a mode change
 
 bool is_mode_change(Protocol p, std::uint8_t opcode) {
   switch (opcode) {
@@ -106,7 +107,13 @@ void VirtualRoomba::service() {
       std::vector<ParsedCommand> parsed;
       std::uint8_t buf[512];
       for (std::size_t got; (got = link_->read_some(buf, sizeof buf)) > 0;) parser_.feed(buf, got, parsed);
-      for (ParsedCommand& c : parsed) deferred_.push_back(std::move(c));
+      for (ParsedCommand& c : parsed) {
+        if (deferred_.size() >= kMaxPendingCommands) {
+          ++stats_.overrun_commands;  // like a UART FIFO overrun: dropped
+          continue;
+        }
+        deferred_.push_back(std::move(c));
+      }
     } catch (const TransportError& e) {
       link_error_ = e.what();
       link_.reset();
@@ -259,6 +266,8 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
   }
   const Protocol p = config_.protocol;
   const double now = clock_.now();
+  const Mode before = mode_;
+  const int baud_before = baud_;
   switch (c.opcode) {
     case op::kStart: change_mode(Mode::Passive); break;
     case op::kReset: case op::kStop: change_mode(Mode::Off); break;
@@ -293,9 +302,20 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
       break;
     }
     case op::kStream: {
-      stream_ids_.clear();
+      std::vector<std::uint8_t> ids;
+      std::size_t payload = 0;
       for (std::size_t i = 1; i < c.data.size(); ++i)
-        if (is_valid_packet(p, c.data[i])) stream_ids_.push_back(c.data[i]);
+        if (is_valid_packet(p, c.data[i])) {
+          ids.push_back(c.data[i]);
+          payload += 1 + static_cast<std::size_t>(packet_size(p, c.data[i]));
+        }
+      // What fits in one 15 ms period at the current baud [OI600 p.22]:
+      // 86 bytes at 57600, 172 at 115200. A longer request is refused.
+      if (payload > static_cast<std::size_t>(baud_ / 10 * config_.sensor_update_period_s)) {
+        ++stats_.invalid_commands;
+        break;
+      }
+      stream_ids_ = std::move(ids);
       stream_paused_ = false;
       next_stream_s_ = now + config_.sensor_update_period_s;
       break;
@@ -306,7 +326,8 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
       break;
     default: break;  // accepted, no effect on what the simulation models (LEDs, motors, schedule...)
   }
-  if (is_mode_change(p, c.opcode)) last_mode_change_s_ = now;
+  // Only a real change keeps the robot busy (a START in passive does not).
+  if (is_mode_change(p, c.opcode) && (mode_ != before || baud_ != baud_before)) last_mode_change_s_ = now;
 }
 
 void VirtualRoomba::queue_reply(std::vector<std::uint8_t> ids, std::size_t reply_bytes) {

@@ -118,6 +118,7 @@ class VirtualRoomba {
     long commands = 0;          // complete commands executed or ignored
     long ignored_in_mode = 0;   // rejected by the mode rules
     long deferred_mode_changes = 0;  // waits for the 20 ms after a mode change
+    long overrun_commands = 0;       // dropped: too many waiting
     long unknown_bytes = 0;
     long invalid_commands = 0;
     long replies = 0;
