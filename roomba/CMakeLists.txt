@@ -25,3 +25,7 @@ mint_add_cppunit_test(roomba_virtual_roomba_test SOURCES tests/virtual_roomba_te
 mint_add_cppunit_test(roomba_driver_test SOURCES tests/driver_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_lockstep_test SOURCES tests/lockstep_test.cc LIBS mint_roomba Threads::Threads)
 mint_add_cppunit_test(roomba_fuzz_test SOURCES tests/fuzz_test.cc LIBS mint_roomba)
+
+# The virtual Roomba as a tool: a pty on the wall clock.
+add_executable(mint-roomba-sim tools/roomba_sim_main.cc)
+target_link_libraries(mint-roomba-sim PRIVATE mint_roomba)
