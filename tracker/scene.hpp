@@ -35,7 +35,7 @@ struct Occluder {
 // light in the arena, and per-camera vignetting (in the camera options).
 struct Lighting {
   double gain = 1.0;
-  double flicker_amplitude = 0.0;   // relative, sinusoidal
+  double flicker_amplitude = 0.06;  // relative, sinusoidal (mains/daylight drift)
   double flicker_period_s = 7.0;
   Point2 spot_in{72, 60};
   double spot_gain = 0.25;          // relative brightening at the spot centre

@@ -100,6 +100,7 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
 void Tracker::reset() {
   for (auto& r : robots_) {
     r.known = false;
+    r.failed_searches = 0;
     r.last.lost = true;
     r.last.reason = "reset";
   }
@@ -264,12 +265,17 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     pred[k] = &p;
   }
 
-  // Who is measured this cycle, and how.
-  std::vector<size_t> scan_robots, roi_robots;
+  // Who is measured this cycle, and how: known robots from their prediction;
+  // lost ones first searched (wider) around the caller's prediction, then by
+  // full scans of every camera.
+  std::vector<size_t> scan_robots, roi_robots, search_robots;
   for (size_t k = 0; k < robots_.size(); ++k) {
     const RobotState& s = robots_[k];
     if (!s.known) {
-      scan_robots.push_back(k);
+      if (pred[k] && s.failed_searches < options_.lost_searches_before_scan)
+        search_robots.push_back(k);
+      else
+        scan_robots.push_back(k);
       continue;
     }
     const bool moving = pred[k] && pred[k]->moving;
@@ -285,8 +291,12 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
     jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in);
   }
-  // A lost robot the caller still has a prediction for (odometry, plan) is
-  // looked for around it, wider, between full scans.
+  for (size_t k : search_robots) {
+    jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+    roi_robots.push_back(k);
+  }
+  // Between full scans, robots waiting for one are still looked for around
+  // a prediction if there is one.
   if (!do_full_scan)
     for (size_t k : scan_robots)
       if (pred[k]) {
@@ -356,10 +366,12 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
       ++stats_.nodes_measured;
       if (result[k].lost) {
         // Keep the last good pose for the caller's information; flag the loss.
-        if (s.known) result[k].pose = s.last.pose, result[k].measured_at_s = s.last.measured_at_s;
+        result[k].pose = s.last.pose, result[k].measured_at_s = s.last.measured_at_s;
+        if (!s.known) ++s.failed_searches;
         s.known = false;
       } else {
         s.known = true;
+        s.failed_searches = 0;
       }
       s.last = result[k];
     } else {

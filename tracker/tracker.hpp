@@ -86,6 +86,7 @@ struct RobotTrack {
 struct TrackerOptions {
   double roi_margin_in = 1.5;      // prediction error allowed around the tag's circumcircle
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
+  int lost_searches_before_scan = 0;   // cheap searches around the prediction before a full scan (0: scan at once)
   double static_rescan_s = 1.0;    // how often a static node is re-measured
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
   int max_cameras_per_node = 4;
@@ -141,6 +142,7 @@ class Tracker {
     TrackedRobot robot;
     RobotTrack last;
     bool known = false;
+    int failed_searches = 0;  // consecutive failed searches around a prediction while lost
   };
   struct RoiJob {
     size_t camera;

@@ -33,6 +33,8 @@ class TrackerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(too_few_inliers_is_lost_not_a_wrong_pose);
   CPPUNIT_TEST(failing_cameras_are_reported_by_name);
   CPPUNIT_TEST(bad_setups_are_rejected);
+  CPPUNIT_TEST(rotated_tilted_camera_with_lens);
+  CPPUNIT_TEST(results_do_not_depend_on_threads);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<Scene> scene_;
@@ -205,6 +207,52 @@ class TrackerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(m2, m2.find("builtin:9") != std::string::npos);
     CPPUNIT_ASSERT(message({}, {}).find("no cameras") != std::string::npos);
     CPPUNIT_ASSERT_THROW(tracker_->track(0, {{"ghost", {}, {}, true}}), TrackerError);
+  }
+
+  void rotated_tilted_camera_with_lens() {
+    // One camera turned 30 deg, tilted 8 deg, with a barrel lens; the tracker
+    // knows the lens (as calibration would give it).
+    Scene scene(144, 120, {}, 3);
+    const Pose2 truth{60.4, 50.2, 0.77};
+    scene.add_robot("r", make_builtin_tag(6), 8.0, 0, truth);
+    CameraPose pose;
+    pose.center_in = {58, 48};
+    pose.yaw_deg = 30;
+    pose.tilt_deg = 8;
+    VirtualCameraConfig cfg;
+    cfg.id = "tilted";
+    cfg.image_to_arena = homography_from_pose(pose);
+    LensDistortion lens;
+    lens.camera_matrix = cv::Matx33d(640, 0, 319.5, 0, 640, 239.5, 0, 0, 1);
+    lens.coefficients = {-0.18, 0.05, 0, 0, 0};
+    cfg.lens = lens;
+    auto cam = std::make_shared<VirtualCamera>(cfg, scene, 5);
+    Tracker tracker({{cam->true_model(), cam}}, TagLibrary({"builtin:6"}, 8.0), {{"r", "builtin:6"}});
+    auto tracks = tracker.track(0, {{"r", {truth.x + 1, truth.y, truth.theta}, {}, false}});
+    check_pose(truth, tracks[0], "tilted camera, full scan");
+    tracks = tracker.track(0.05, {{"r", {truth.x - 0.8, truth.y + 0.6, truth.theta}, {}, true}});
+    check_pose(truth, tracks[0], "tilted camera, predictive");
+  }
+
+  void results_do_not_depend_on_threads() {
+    std::vector<RobotTrack> runs[2];
+    for (int k = 0; k < 2; ++k) {
+      TrackerOptions o;
+      o.parallel = k == 0;
+      Tracker t(tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
+                {{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}}, o);
+      t.track(0.0, predictions());
+      auto preds = predictions(0.7);
+      for (auto& p : preds) p.moving = true;
+      runs[k] = t.track(0.05, preds);
+    }
+    for (size_t i = 0; i < runs[0].size(); ++i) {
+      CPPUNIT_ASSERT(!runs[0][i].lost);
+      CPPUNIT_ASSERT_EQUAL(runs[0][i].pose.x, runs[1][i].pose.x);
+      CPPUNIT_ASSERT_EQUAL(runs[0][i].pose.y, runs[1][i].pose.y);
+      CPPUNIT_ASSERT_EQUAL(runs[0][i].pose.theta, runs[1][i].pose.theta);
+      CPPUNIT_ASSERT_EQUAL(runs[0][i].inliers, runs[1][i].inliers);
+    }
   }
 };
 
