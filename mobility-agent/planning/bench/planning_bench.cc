@@ -42,6 +42,7 @@ void detour_excess() {
 struct Totals {
   int scenarios = 0, robots = 0, failed = 0, collisions = 0, not_arrived = 0;
   double min_sep = 1e9, excess_sum = 0.0, plan_ms_sum = 0.0, plan_ms_max = 0.0, time_to_goal_sum = 0.0;
+  double route_sum = 0.0, shortest_sum = 0.0;
   int excess_n = 0, pauses = 0, sidesteps = 0, detours = 0, moved_aside = 0;
 };
 
@@ -136,6 +137,8 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
       if (distance(Point2{sim.final_poses[i].x, sim.final_poses[i].y}, *tasks[i].goal) > 0.1) ++tot->not_arrived;
       if (s.shortest_path_in > 1e-9) {
         tot->excess_sum += 100.0 * (s.route.length_in() / s.shortest_path_in - 1.0);
+        tot->route_sum += s.route.length_in();
+        tot->shortest_sum += s.shortest_path_in;
         ++tot->excess_n;
       }
       tot->time_to_goal_sum += s.trajectory.end_s();
@@ -165,9 +168,9 @@ int main(int argc, char** argv) {
     const int moved = t.robots - t.failed;
     std::printf(
         "%2d robots, %d scenarios: failed %d/%d, not arrived %d, collisions %d, min separation %.2f in, "
-        "pauses %d, sidesteps %d, detours around parked %d, moved aside %d, mean path excess over own shortest %.2f %%, mean time to goal %.1f s, plan %.1f ms mean / %.1f ms max\n",
+        "pauses %d, sidesteps %d, detours around parked %d, moved aside %d, path excess over own shortest: mean %.2f %%, total %.2f %%, mean time to goal %.1f s, plan %.1f ms mean / %.1f ms max\n",
         n, t.scenarios, t.failed, t.robots, t.not_arrived, t.collisions, t.min_sep, t.pauses, t.sidesteps, t.detours, t.moved_aside,
-        t.excess_n ? t.excess_sum / t.excess_n : 0.0, moved ? t.time_to_goal_sum / moved : 0.0,
+        t.excess_n ? t.excess_sum / t.excess_n : 0.0, t.shortest_sum > 0 ? 100.0 * (t.route_sum / t.shortest_sum - 1.0) : 0.0, moved ? t.time_to_goal_sum / moved : 0.0,
         t.scenarios ? t.plan_ms_sum / t.scenarios : 0.0, t.plan_ms_max);
   }
   return 0;
