@@ -103,6 +103,7 @@ void Driver::set_speed_limit(double mm_s) {
 }
 
 void Driver::reset_pose(const Pose2& p) {
+  if (!steps_.empty() && steps_.front().started) steps_.front().remaining_turn -= wrap_angle(p.theta - pose_.theta);
   pose_ = p;
   if (steps_.empty() || !steps_.front().started) ref_ = p;
 }
@@ -320,6 +321,7 @@ void Driver::on_reply(double now, const std::uint8_t* data, std::size_t n) {
 }
 
 void Driver::integrate(double distance_mm, double dtheta_rad) {
+  if (!steps_.empty() && steps_.front().started) steps_.front().remaining_turn -= dtheta_rad;
   const double mid = pose_.theta + dtheta_rad / 2.0;
   pose_.x += distance_mm * std::cos(mid) / kMmPerInch;
   pose_.y += distance_mm * std::sin(mid) / kMmPerInch;
@@ -329,7 +331,7 @@ void Driver::integrate(double distance_mm, double dtheta_rad) {
 double Driver::step_residual(const ActiveStep& s, double* lateral) const {
   if (s.rotate) {
     if (lateral) *lateral = 0;
-    return wrap_angle(s.goal.theta - pose_.theta);
+    return s.remaining_turn;
   }
   const double ux = std::cos(s.goal.theta), uy = std::sin(s.goal.theta);
   const double dx = s.goal.x - pose_.x, dy = s.goal.y - pose_.y;
@@ -342,6 +344,9 @@ void Driver::start_step(double now, ActiveStep& s) {
   s.goal = ref_;
   if (s.rotate) {
     s.goal.theta = wrap_angle(ref_.theta + s.amount);
+    // Turn the full amount (also beyond half a turn), plus what the
+    // previous steps left over.
+    s.remaining_turn = s.amount + wrap_angle(ref_.theta - pose_.theta);
   } else {
     s.goal.x += s.amount * std::cos(ref_.theta);
     s.goal.y += s.amount * std::sin(ref_.theta);
@@ -455,10 +460,27 @@ void Driver::control(double now) {
   // Stop at the sample nearest the target: within tolerance, or closer
   // than half of what the next period would cover.
   const double travel_next_mm = std::abs(cmd_speed_) * config_.poll_period_s;
+  // Asked to go the other way while moving: slow down first, no slamming
+  // into reverse.
+  auto reversing = [&](double direction) {
+    if (cmd_speed_ * direction >= 0 || std::abs(cmd_speed_) <= config_.min_speed_mm_s) return false;
+    const double v = std::abs(cmd_speed_) - config_.decel_mm_s2 * dt;
+    if (v < config_.min_speed_mm_s) {
+      command_wheels(now, 0, 0);
+      cmd_speed_ = 0;
+      return true;
+    }
+    const double scale = v / std::abs(cmd_speed_);
+    cmd_speed_ *= scale;
+    command_wheels(now, cmd_left_ * scale, cmd_right_ * scale);
+    return true;
+  };
+
   if (s.rotate) {
-    const double error = wrap_angle(s.goal.theta - pose_.theta);
+    const double error = s.remaining_turn;
     if (std::abs(error) < std::max(angle_tolerance_, 0.5 * travel_next_mm / half_base)) return begin_settle();
     const double direction = sign_of(error);
+    if (reversing(direction)) return;
     const double v = profile(std::abs(error) * half_base, direction);
     cmd_speed_ = direction * v;
     command_wheels(now, -cmd_speed_, cmd_speed_);
@@ -470,6 +492,7 @@ void Driver::control(double now) {
   if (std::abs(remaining_in) * kMmPerInch < std::max(config_.position_tolerance_in * kMmPerInch, 0.5 * travel_next_mm))
     return begin_settle();
   const double direction = sign_of(s.amount) * sign_of(remaining_in);  // +1: forward along the heading
+  if (reversing(direction)) return;
   const double remaining_mm = std::abs(remaining_in) * kMmPerInch;
   const double v = profile(remaining_mm, direction);
   cmd_speed_ = direction * v;

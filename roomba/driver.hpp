@@ -102,8 +102,9 @@ class Driver {
 
   // Queues a step; throws std::invalid_argument for a non-finite amount or a
   // speed outside (0, 500] mm/s. In the Failed state the step fails at once
-  // (a Failed event). Positive angles turn counter-clockwise; negative
-  // distances drive backwards.
+  // (a Failed event). Positive angles turn counter-clockwise (the whole
+  // amount, also beyond half a turn); negative distances drive backwards.
+  // For a rotation the speed is the wheel speed.
   StepId enqueue_rotate(double radians, double speed_mm_s);
   StepId enqueue_translate(double inches, double speed_mm_s);
 
@@ -150,6 +151,7 @@ class Driver {
     double speed_mm_s;
     bool started = false;
     Pose2 goal;  // where the step should leave the robot (absolute)
+    double remaining_turn = 0;  // rotate: radians still to turn (odometry)
   };
   enum class Phase { Run, Settle };
 

@@ -75,6 +75,8 @@ class DriverTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(bump_fails_forward_step_only);
   CPPUNIT_TEST(wheel_drop_fails_driver);
   CPPUNIT_TEST(bad_steps_are_rejected);
+  CPPUNIT_TEST(full_turn_is_really_turned);
+  CPPUNIT_TEST(camera_fix_past_the_goal_slows_before_reversing);
   CPPUNIT_TEST_SUITE_END();
 
   void square_path(Protocol p) {
@@ -299,6 +301,32 @@ class DriverTest : public CppUnit::TestFixture {
       const std::string& why = r.driver().failure_reason();
       CPPUNIT_ASSERT_MESSAGE(why, why.find("wheel drop") != std::string::npos);
     }
+  }
+
+  void full_turn_is_really_turned() {
+    Rig r(Protocol::Oi);
+    r.driver().enqueue_rotate(2 * kPi, 129);  // wheel speed 129 on 235 mm: ~1.1 rad/s
+    const double t0 = r.clock.now();
+    r.run_until_idle();
+    CPPUNIT_ASSERT_EQUAL(1, r.count(StepEvent::Kind::Completed));
+    CPPUNIT_ASSERT(r.clock.now() - t0 > 2 * kPi / (129 / 117.5));  // not the zero-length short way
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, wrap_angle(r.robot().true_pose().theta), 0.01);
+  }
+
+  void camera_fix_past_the_goal_slows_before_reversing() {
+    Rig r(Protocol::Oi);
+    r.driver().enqueue_translate(30, 200);
+    r.run_for(3.0);
+    const double before = r.robot().commanded_left_mm_s();
+    CPPUNIT_ASSERT(before > 150);
+    Pose2 p = r.driver().pose();
+    p.x += 25;  // the camera says: already 5 in past the goal
+    r.driver().reset_pose(p);
+    r.link->advance_to(r.clock.now() + r.link->sub_step_s());
+    const double after = r.robot().commanded_left_mm_s();
+    CPPUNIT_ASSERT(after > 0 && after < before);  // braking, still forward
+    r.run_until_idle();
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(54.0, r.driver().pose().x, 0.1);  // came back to the goal
   }
 
   void bad_steps_are_rejected() {
