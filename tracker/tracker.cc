@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <time.h>
@@ -167,7 +168,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
 }
 
 void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
-                        std::vector<bool>& ok) {
+                        std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates) {
   std::vector<std::string> tag_ids;
   for (size_t r : robots) tag_ids.push_back(robots_[r].robot.tag_id);
   // Per camera: whole-frame SIFT, matched against every lost robot's tag at once.
@@ -183,6 +184,7 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
   fo.inlier_tolerance_in /= std::min(1.0, options_.full_scan_sift.roi_scale);
   found.assign(robots.size(), Pose2{});
   ok.assign(robots.size(), false);
+  candidates.assign(robots.size(), std::nullopt);
   for (size_t k = 0; k < robots.size(); ++k) {
     std::vector<cv::Point2f> tag_pts;
     std::vector<cv::Point2d> arena_pts;
@@ -195,7 +197,17 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
       arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
     }
     const PoseFit fit = fit_tag_pose(tag_pts, arena_pts, fo);
-    if (fit.ok) found[k] = fit.pose, ok[k] = true;
+    if (fit.ok) {
+      found[k] = fit.pose, ok[k] = true;
+    } else if (arena_pts.size() >= 4) {
+      // Too few for a pose (a tag split over four downscaled frames), but
+      // the matches say roughly where it is: the median of where they were seen.
+      std::vector<double> xs, ys;
+      for (const auto& p : arena_pts) xs.push_back(p.x), ys.push_back(p.y);
+      std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+      std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+      candidates[k] = Pose2{xs[xs.size() / 2], ys[ys.size() / 2], 0.0};
+    }
   }
 }
 
@@ -323,17 +335,19 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     last_full_scan_s_ = t_s;
     std::vector<Pose2> found;
     std::vector<bool> ok;
-    full_scan(captures, scan_robots, found, ok);
+    std::vector<std::optional<Pose2>> candidates;
+    full_scan(captures, scan_robots, found, ok, candidates);
     for (size_t i = 0; i < scan_robots.size(); ++i) {
       const size_t k = scan_robots[i];
       if (ok[i]) {
         // Refine from the full frame's pixels exactly as a predictive cycle would.
         jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in);
         roi_robots.push_back(k);
-      } else if (pred[k]) {
+      } else if (candidates[i] || pred[k]) {
         // Too little of it in any one downscaled frame (a 4-camera corner):
-        // full-resolution ROIs around the caller's prediction.
-        jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+        // full-resolution ROIs around where its matches were, or else around
+        // the caller's prediction.
+        jobs[k] = rois_for(candidates[i] ? *candidates[i] : pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
         roi_robots.push_back(k);
       } else {
         scan_failure[scan_robots[i]] = "not found in a full scan of every camera";

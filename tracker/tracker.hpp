@@ -31,6 +31,7 @@
 // during it.
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -159,7 +160,7 @@ class Tracker {
   std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in) const;
   void capture_all(double t_s, std::vector<CameraCapture>& captures);
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
-                 std::vector<bool>& ok);
+                 std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
   RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures, double t_s) const;
   template <class F>
   void for_each_index(size_t n, F&& f) const;

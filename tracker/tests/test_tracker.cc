@@ -97,6 +97,12 @@ class TrackerTest : public CppUnit::TestFixture {
     tracker_->track(0.05, predictions());
     CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
     CPPUNIT_ASSERT_EQUAL(0, tracker_->last_cycle().cameras_captured);
+    // Without any prediction at all, a full scan still finds all three.
+    tracker_->reset();
+    const auto blind = tracker_->track(0.10, {});
+    check_pose(kSingle, blind[0], "single camera, no prediction");
+    check_pose(kSeam, blind[1], "seam, no prediction");
+    check_pose(kCorner, blind[2], "corner, no prediction");
   }
 
   void predictive_cycles_follow_a_robot_across_a_seam() {

@@ -257,5 +257,61 @@ int main(int argc, char** argv) {
                 name, proc / n, median, median / k, median_cpu / k, cap / n);
     e.print(name);
   }
+  // 12 moving nodes under 10 cameras (5 x 2 grid, 360 x 108 in covered).
+  {
+    Scene big(360, 108, {}, seed + 1);
+    std::vector<std::shared_ptr<VirtualCamera>> bcams;
+    std::vector<TrackerCamera> btcams;
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 5; ++c) {
+        CameraPose pose;
+        pose.center_in = {35.0 + 72.0 * c, 27.0 + 54.0 * r};
+        VirtualCameraConfig cfg;
+        cfg.id = "cam" + std::to_string(r * 5 + c);
+        cfg.image_to_arena = homography_from_pose(pose);
+        if (clean) cfg.render = clean_render_options();
+        bcams.push_back(std::make_shared<VirtualCamera>(cfg, big, seed * 1000 + r * 5 + c));
+        btcams.push_back({CameraModel(cfg.id, cfg.size, cfg.image_to_arena), bcams.back()});
+      }
+    std::vector<std::string> bspecs;
+    std::vector<TrackedRobot> brobots;
+    std::vector<Pose2> bstarts;
+    std::uniform_real_distribution<double> ux(12, 348), uy(12, 96), ua(-kPi, kPi);
+    for (int i = 0; i < 12; ++i) {
+      bspecs.push_back("builtin:" + std::to_string(i));
+      Pose2 p{30.0 * i + 15, i % 2 ? 30.0 : 78.0, ua(rng)};
+      bstarts.push_back(p);
+      big.add_robot("b" + std::to_string(i), load_tag_image(bspecs[i]), tag_in, i, p);
+      brobots.push_back({"b" + std::to_string(i), bspecs[i]});
+    }
+    Tracker bt(btcams, TagLibrary(bspecs, tag_in, training_for(ppi, topts.match.sift.roi_scale)), brobots, topts);
+    std::vector<Prediction> preds;
+    for (int i = 0; i < 12; ++i) preds.push_back({"b" + std::to_string(i), bstarts[i], {}, false});
+    bt.track(0, preds);
+    Errors e;
+    std::vector<double> ms, cpu;
+    double t = 0;
+    for (int cyc = 0; cyc < cycles; ++cyc) {
+      t += 0.05;
+      preds.clear();
+      for (int i = 0; i < 12; ++i) {
+        const std::string id = "b" + std::to_string(i);
+        Pose2 p = big.robot(id).pose;
+        const double sp = speed * std::sin(2 * kPi * t / 4.0);
+        const Point2 v{sp * std::cos(bstarts[i].theta), sp * std::sin(bstarts[i].theta)};
+        p.x += v.x * 0.05, p.y += v.y * 0.05;
+        big.set_robot_state(id, p, v, 0);
+        preds.push_back({id, {p.x + perr(rng), p.y + perr(rng), p.theta}, v, true});
+      }
+      const auto tracks = bt.track(t, preds);
+      ms.push_back(bt.last_cycle().process_ms);
+      cpu.push_back(bt.last_cycle().process_cpu_ms);
+      for (int i = 0; i < 12; ++i) e.add(big.robots()[i].pose, tracks[i]);
+    }
+    std::sort(ms.begin(), ms.end());
+    std::sort(cpu.begin(), cpu.end());
+    std::printf("%-28s process median %.2f ms/cycle (CPU %.2f ms)\n", "12 moving, 10 cameras", ms[ms.size() / 2], cpu[cpu.size() / 2]);
+    e.print("12 moving, 10 cameras");
+  }
   return 0;
 }
