@@ -1,0 +1,571 @@
+// mint-bench-tracking: SIFT tag tracking against the MiNT-m colour-patch and
+// ArUco fiducial baselines on the same rendered frames of the thesis set-up
+// (4 cameras 640x480 at 8.89 px/in over a 12 x 10 ft arena, 6 robots), with
+// every degradation at once; cameras calibrated from rendered floor-marker
+// frames. Prints a table and writes the figures as JSON. A benchmark, not a
+// test: it measures, it asserts nothing.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include "tracker/baselines/baselines.hpp"
+#include "tracker/bench/bench_world.hpp"
+#include "tracker/tags.hpp"
+#include "tracker/tracker.hpp"
+
+using namespace mint;
+using namespace mint::bench;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: mint-bench-tracking [--json FILE] [--tags DIR] [--seed N] [--exposure-ms MS] [--cycles N]
+
+  --json FILE       write the figures here (JSON)
+  --tags DIR        use the image files of DIR (sorted by name) as the robots'
+                    tags instead of the generated ones (at least 6 images;
+                    the 12-node timing fills up with generated tags)
+  --seed N          scene, noise and prediction seed (default 1)
+  --exposure-ms MS  exposure for motion blur (default 10)
+  --cycles N        tracking cycles per case (default 40; 50 ms each)
+)";
+
+constexpr double kPxPerIn = 8.89;
+constexpr double kTagIn = 8.0;
+constexpr double kCycleS = 0.05;
+constexpr double kInPerMm = 1.0 / kMmPerInch;
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / v.size();
+}
+
+double p95(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t k = static_cast<size_t>(std::ceil(0.95 * v.size())) - 1;
+  return v[std::min(k, v.size() - 1)];
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Accuracy of one method: every (robot, cycle) is a sample; errors only of
+// the samples it reported a pose for.
+struct Stats {
+  std::vector<double> pos_in, ori_deg;
+  long samples = 0, detected = 0, id_swaps = 0;
+
+  void add(bool found, const Pose2& reported, size_t robot, const std::vector<Pose2>& truth) {
+    ++samples;
+    if (!found) return;
+    ++detected;
+    pos_in.push_back(distance(reported, truth[robot]));
+    ori_deg.push_back(std::abs(wrap_angle(reported.theta - truth[robot].theta)) * 180.0 / kPi);
+    // An identity swap: reported where another robot is, not where this one is.
+    const double own = distance(reported, truth[robot]);
+    for (size_t j = 0; j < truth.size(); ++j)
+      if (j != robot && distance(reported, truth[j]) < 4.0 && own > 4.0) {
+        ++id_swaps;
+        break;
+      }
+  }
+  void merge(const Stats& o) {
+    pos_in.insert(pos_in.end(), o.pos_in.begin(), o.pos_in.end());
+    ori_deg.insert(ori_deg.end(), o.ori_deg.begin(), o.ori_deg.end());
+    samples += o.samples, detected += o.detected, id_swaps += o.id_swaps;
+  }
+  json to_json() const {
+    return {{"mean_pos_err_in", mean(pos_in)},
+            {"p95_pos_err_in", p95(pos_in)},
+            {"mean_ori_err_deg", mean(ori_deg)},
+            {"p95_ori_err_deg", p95(ori_deg)},
+            {"detect_rate", samples ? double(detected) / samples : NAN},
+            {"id_swaps", id_swaps},
+            {"samples", samples}};
+  }
+};
+
+const char* kMethods[3] = {"sift", "color_blob", "fiducial"};
+
+struct CaseResult {
+  std::string name;
+  Stats methods[3];
+  std::vector<double> sift_process_ms, sift_capture_ms;
+  std::vector<double> colour_ms, fiducial_ms;
+};
+
+struct Case {
+  std::string name;
+  const CalibratedRig* rig;
+  std::vector<Path> paths;
+  tracker::RenderOptions render;
+  tracker::Lighting lighting;
+};
+
+std::vector<std::string> tag_specs_from(const std::string& dir) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) throw std::runtime_error("--tags " + dir + ": not a directory");
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (e.is_regular_file() && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".pgm" ||
+                                ext == ".ppm" || ext == ".tif" || ext == ".tiff"))
+      files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.size() < 6)
+    throw std::runtime_error("--tags " + dir + ": " + std::to_string(files.size()) +
+                             " image file(s), the benchmark needs one per robot (6)");
+  for (const auto& f : files) tracker::load_tag_image(f);  // fail early, naming an unreadable file
+  return files;
+}
+
+struct Bench {
+  unsigned seed = 1;
+  int cycles = 40;
+  std::vector<std::string> specs;     // at least 12
+  tracker::TagLibrary library;        // all specs, trained at the cameras' scale
+  std::mt19937 rng;
+
+  // Runs one case: SIFT (predictive, after a first full scan) and both
+  // baselines on the same frames of every cycle.
+  CaseResult run_case(const Case& c, double t0) {
+    CaseResult result;
+    result.name = c.name;
+    tracker::Scene scene(c.rig->rig.width_in, c.rig->rig.height_in, {}, seed);
+    scene.lighting = c.lighting;
+    std::vector<std::shared_ptr<tracker::VirtualCamera>> cams;
+    std::vector<tracker::TrackerCamera> tcams;
+    for (size_t k = 0; k < c.rig->truth.size(); ++k) {
+      tracker::VirtualCameraConfig cfg = c.rig->truth[k];
+      cfg.render = c.render;
+      cams.push_back(std::make_shared<tracker::VirtualCamera>(cfg, scene, seed * 1000 + k));
+      tcams.push_back({c.rig->models[k], cams.back()});
+    }
+    std::vector<tracker::TrackedRobot> robots;
+    std::vector<baselines::BaselineRobot> brobots;
+    for (size_t i = 0; i < c.paths.size(); ++i) {
+      const std::string id = "r" + std::to_string(i);
+      scene.add_robot(id, library.at(specs[i]).image, kTagIn, static_cast<int>(i), c.paths[i](t0).pose);
+      robots.push_back({id, specs[i]});
+      brobots.push_back({id, static_cast<int>(i)});
+    }
+    tracker::Tracker sift(tcams, library, robots);
+    baselines::ColorBlobTracker colour(brobots);
+    baselines::FiducialTracker fiducial(brobots);
+    std::normal_distribution<double> plan_err(0.0, 0.5);  // the agent's prediction: plan/odometry, off by ~0.5 in
+
+    for (int cycle = 0; cycle <= cycles; ++cycle) {
+      const double t = t0 + cycle * kCycleS;
+      std::vector<Pose2> truth;
+      std::vector<tracker::Prediction> predictions;
+      for (size_t i = 0; i < c.paths.size(); ++i) {
+        const PathState s = c.paths[i](t);
+        scene.set_robot_state(robots[i].id, s.pose, s.velocity_in_s, s.omega_rad_s);
+        truth.push_back(s.pose);
+        const Pose2 guess{s.pose.x + plan_err(rng), s.pose.y + plan_err(rng),
+                          wrap_angle(s.pose.theta + 0.02 * plan_err(rng))};
+        predictions.push_back({robots[i].id, guess, s.velocity_in_s, true});
+      }
+      // Cycle 0: the start-up full scan (timed separately), then predictive.
+      const auto tracks = sift.track(t, cycle == 0 ? std::vector<tracker::Prediction>{} : predictions);
+      if (cycle == 0) continue;
+      result.sift_process_ms.push_back(sift.last_cycle().process_ms);
+      result.sift_capture_ms.push_back(sift.last_cycle().capture_ms);
+      for (size_t i = 0; i < tracks.size(); ++i) result.methods[0].add(!tracks[i].lost, tracks[i].pose, i, truth);
+
+      // The baselines see whole frames of the same instant (the renderer's
+      // pixels depend only on seed, time, scene and pixel).
+      std::vector<baselines::CameraView> views;
+      for (size_t k = 0; k < cams.size(); ++k) views.push_back({&c.rig->models[k], cams[k]->capture(t, {}).images.at(0)});
+      auto a = std::chrono::steady_clock::now();
+      const auto cb = colour.track(views);
+      result.colour_ms.push_back(ms_since(a));
+      a = std::chrono::steady_clock::now();
+      const auto fd = fiducial.track(views);
+      result.fiducial_ms.push_back(ms_since(a));
+      for (size_t i = 0; i < cb.size(); ++i) result.methods[1].add(cb[i].found, cb[i].pose, i, truth);
+      for (size_t i = 0; i < fd.size(); ++i) result.methods[2].add(fd[i].found, fd[i].pose, i, truth);
+    }
+    return result;
+  }
+
+  // Per-cycle cost of predictive tracking of `paths.size()` moving nodes.
+  struct Timing {
+    double process_ms = NAN, capture_ms = NAN, detect_rate = NAN;
+  };
+  Timing time_predictive(const CalibratedRig& rig, const std::vector<Path>& paths, double t0) {
+    tracker::Scene scene(rig.rig.width_in, rig.rig.height_in, {}, seed + 7);
+    std::vector<tracker::TrackerCamera> tcams;
+    for (size_t k = 0; k < rig.truth.size(); ++k)
+      tcams.push_back({rig.models[k], std::make_shared<tracker::VirtualCamera>(rig.truth[k], scene, seed * 1000 + 500 + k)});
+    std::vector<tracker::TrackedRobot> robots;
+    for (size_t i = 0; i < paths.size(); ++i) {
+      robots.push_back({"r" + std::to_string(i), specs[i]});
+      scene.add_robot(robots.back().id, library.at(specs[i]).image, kTagIn, static_cast<int>(i % 8), paths[i](t0).pose);
+    }
+    tracker::Tracker sift(tcams, library, robots);
+    std::normal_distribution<double> plan_err(0.0, 0.5);
+    std::vector<double> proc, cap;
+    long seen = 0, samples = 0;
+    for (int cycle = 0; cycle <= cycles; ++cycle) {
+      const double t = t0 + cycle * kCycleS;
+      std::vector<tracker::Prediction> predictions;
+      for (size_t i = 0; i < paths.size(); ++i) {
+        const PathState s = paths[i](t);
+        scene.set_robot_state(robots[i].id, s.pose, s.velocity_in_s, s.omega_rad_s);
+        predictions.push_back({robots[i].id, {s.pose.x + plan_err(rng), s.pose.y + plan_err(rng), s.pose.theta},
+                               s.velocity_in_s, true});
+      }
+      const auto tracks = sift.track(t, cycle == 0 ? std::vector<tracker::Prediction>{} : predictions);
+      if (cycle == 0) continue;
+      proc.push_back(sift.last_cycle().process_ms);
+      cap.push_back(sift.last_cycle().capture_ms);
+      for (const auto& tr : tracks) seen += !tr.lost, ++samples;
+    }
+    return {mean(proc), mean(cap), samples ? double(seen) / samples : NAN};
+  }
+
+  // Full scan of every camera with 6 robots standing (start-up / after a loss).
+  std::pair<double, double> time_full_scan(const CalibratedRig& rig, const std::vector<Path>& paths, double t0) {
+    tracker::Scene scene(rig.rig.width_in, rig.rig.height_in, {}, seed + 9);
+    std::vector<tracker::TrackerCamera> tcams;
+    for (size_t k = 0; k < rig.truth.size(); ++k)
+      tcams.push_back({rig.models[k], std::make_shared<tracker::VirtualCamera>(rig.truth[k], scene, seed * 1000 + 900 + k)});
+    std::vector<tracker::TrackedRobot> robots;
+    for (size_t i = 0; i < paths.size(); ++i) {
+      robots.push_back({"r" + std::to_string(i), specs[i]});
+      scene.add_robot(robots.back().id, library.at(specs[i]).image, kTagIn, static_cast<int>(i), paths[i](t0).pose);
+    }
+    tracker::Tracker sift(tcams, library, robots);
+    std::vector<double> proc, cap;
+    for (int k = 0; k < 4; ++k) {
+      sift.reset();
+      sift.track(t0 + k * kCycleS, {});
+      if (k == 0) continue;  // warm-up
+      proc.push_back(sift.last_cycle().process_ms);
+      cap.push_back(sift.last_cycle().capture_ms);
+    }
+    return {mean(proc), mean(cap)};
+  }
+};
+
+Rig grid4() {
+  Rig r{"grid4", 144, 120, {}};
+  const Point2 centres[4] = {{35, 27}, {107, 27}, {35, 81}, {107, 81}};
+  for (const auto& c : centres) {
+    RigCamera cam;
+    cam.pose.center_in = c;
+    cam.pose.px_per_in = kPxPerIn;
+    cam.lens = tracker::LensDistortion{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.06, 0.01, 0, 0}};
+    r.cameras.push_back(cam);
+  }
+  return r;
+}
+
+Rig rotated4() {
+  Rig r{"rotated4", 144, 120, {}};
+  struct P {
+    Point2 c;
+    double yaw, tilt;
+  };
+  const P poses[4] = {{{36, 30}, 30, 6}, {{106, 28}, -25, 8}, {{38, 84}, 90, 0}, {{104, 86}, 180, 5}};
+  for (const auto& p : poses) {
+    RigCamera cam;
+    cam.pose.center_in = p.c;
+    cam.pose.px_per_in = kPxPerIn;
+    cam.pose.yaw_deg = p.yaw;
+    cam.pose.tilt_deg = p.tilt;
+    cam.lens = tracker::LensDistortion{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.05, 0.008, 0, 0}};
+    r.cameras.push_back(cam);
+  }
+  return r;
+}
+
+Rig grid10() {
+  Rig r{"grid10", 350, 108, {}};
+  for (int row = 0; row < 2; ++row)
+    for (int col = 0; col < 5; ++col) {
+      RigCamera cam;
+      cam.pose.center_in = {35.0 + 70.0 * col, 27.0 + 54.0 * row};
+      cam.pose.px_per_in = kPxPerIn;
+      cam.lens = tracker::LensDistortion{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.06, 0.01, 0, 0}};
+      r.cameras.push_back(cam);
+    }
+  return r;
+}
+
+double mm_s(double v) { return v * kInPerMm; }
+
+void print_stats_row(const std::string& label, const Stats& s) {
+  std::printf("  %-12s %9.4f %9.4f %9.3f %8.1f%% %6ld %7ld\n", label.c_str(), mean(s.pos_in), p95(s.pos_in),
+              mean(s.ori_deg), s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, s.samples);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path, tags_dir;
+  Bench bench;
+  double exposure_ms = 10.0;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string flag = argv[i];
+      const auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
+        return argv[++i];
+      };
+      const auto number = [&](const std::string& v) {
+        size_t used = 0;
+        const double x = std::stod(v, &used);
+        if (used != v.size()) throw std::invalid_argument(flag + ": '" + v + "' is not a number");
+        return x;
+      };
+      if (flag == "--help" || flag == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else if (flag == "--json") {
+        json_path = value();
+      } else if (flag == "--tags") {
+        tags_dir = value();
+      } else if (flag == "--seed") {
+        const double s = number(value());
+        if (s < 0 || s != std::floor(s)) throw std::invalid_argument("--seed must be a non-negative integer");
+        bench.seed = static_cast<unsigned>(s);
+      } else if (flag == "--exposure-ms") {
+        exposure_ms = number(value());
+        if (exposure_ms < 0 || exposure_ms > 100) throw std::invalid_argument("--exposure-ms must be in 0..100");
+      } else if (flag == "--cycles") {
+        const double n = number(value());
+        if (n < 1 || n > 10000 || n != std::floor(n)) throw std::invalid_argument("--cycles must be an integer 1..10000");
+        bench.cycles = static_cast<int>(n);
+      } else {
+        throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mint-bench-tracking: " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    const auto wall0 = std::chrono::steady_clock::now();
+    bench.rng.seed(bench.seed);
+    std::vector<std::string> user_tags;
+    if (!tags_dir.empty()) user_tags = tag_specs_from(tags_dir);
+    for (const auto& t : user_tags) bench.specs.push_back(t);
+    for (int n = 0; bench.specs.size() < 12 && n < tracker::kBuiltinTagCount; ++n) {
+      const std::string s = "builtin:" + std::to_string(n);
+      if (std::find(bench.specs.begin(), bench.specs.end(), s) == bench.specs.end()) bench.specs.push_back(s);
+    }
+    std::printf("mint-bench-tracking: seed %u, %d cycles per case, exposure %.1f ms, tags: %s\n", bench.seed,
+                bench.cycles, exposure_ms, tags_dir.empty() ? "generated (builtin:0..)" : tags_dir.c_str());
+    std::printf("OpenCV threads: %d", cv::getNumThreads());
+    if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+      char buf[64] = {0};
+      if (std::fgets(buf, sizeof buf, f)) std::printf(", load average at start: %s", buf);
+      std::fclose(f);
+    } else {
+      std::printf("\n");
+    }
+
+    auto a = std::chrono::steady_clock::now();
+    bench.library = tracker::TagLibrary(bench.specs, kTagIn,
+                                        tracker::training_for(kPxPerIn, tracker::TrackerOptions{}.match.sift.roi_scale));
+    std::printf("training: %zu tags in %.0f ms\n", bench.specs.size(), ms_since(a));
+
+    // Every degradation at once.
+    tracker::RenderOptions render;  // supersampled, noise, optical blur, vignetting, lighting, MJPEG
+    render.exposure_s = exposure_ms / 1000.0;
+    tracker::Lighting lighting;     // uneven (a pool of light) and changing (flicker)
+    lighting.flicker_amplitude = 0.1;
+    lighting.flicker_period_s = 3.0;
+
+    a = std::chrono::steady_clock::now();
+    const CalibratedRig rig_a = calibrate_rig(grid4(), render, bench.seed, 3, 4);
+    const CalibratedRig rig_b = calibrate_rig(rotated4(), render, bench.seed + 1, 3, 4);
+    const CalibratedRig rig_c = calibrate_rig(grid10(), render, bench.seed + 2, 2, 2);
+    std::printf("calibration from rendered marker frames: %.1f s\n", ms_since(a) / 1000);
+    json calibration_json = json::object();
+    std::printf("\n%-10s %-6s %8s %8s %8s %12s %12s\n", "rig", "camera", "markers", "rms_px", "max_px", "vs_truth_in",
+                "max_vs_truth");
+    for (const CalibratedRig* rig : {&rig_a, &rig_b, &rig_c}) {
+      json cams = json::array();
+      for (size_t k = 0; k < rig->calibration.size(); ++k) {
+        const auto& cal = rig->calibration[k];
+        std::printf("%-10s %-6s %8d %8.3f %8.3f %12.4f %12.4f\n", rig->rig.name.c_str(), cal.camera_id.c_str(),
+                    cal.markers_seen, cal.rms_reprojection_px, cal.max_reprojection_px, rig->mean_error_in[k],
+                    rig->max_error_in[k]);
+        cams.push_back({{"camera", cal.camera_id},
+                        {"markers", cal.markers_seen},
+                        {"rms_reprojection_px", cal.rms_reprojection_px},
+                        {"mean_error_vs_truth_in", rig->mean_error_in[k]},
+                        {"max_error_vs_truth_in", rig->max_error_in[k]}});
+      }
+      json gaps = json::array();
+      for (const auto& g : rig->coverage.gaps)
+        gaps.push_back({{"min_x_in", g.min_x_in}, {"max_x_in", g.max_x_in}, {"min_y_in", g.min_y_in},
+                        {"max_y_in", g.max_y_in}, {"area_in2", g.area_in2}});
+      std::printf("%-10s coverage %.1f%%, seams %.1f%%; %s", rig->rig.name.c_str(), 100 * rig->coverage.covered_fraction,
+                  100 * rig->coverage.overlap_fraction, calib::describe_gaps(rig->coverage).c_str());
+      calibration_json[rig->rig.name] = {{"cameras", cams}, {"covered_fraction", rig->coverage.covered_fraction},
+                                         {"gaps", gaps}};
+    }
+
+    // Robot peak speeds up to 500 mm/s.
+    const double v500 = mm_s(500), v450 = mm_s(450), v400 = mm_s(400), v350 = mm_s(350), v300 = mm_s(300),
+                 v250 = mm_s(250);
+    std::vector<Case> cases;
+    cases.push_back({"one_camera", &rig_a,
+                     {shuttle({24, 22}, 0.3, 6, v500, 0.0), circle({48, 34}, 6, v250, 1.0),
+                      shuttle({96, 20}, 2.0, 6, v450, 2.0), circle({120, 36}, 6, v300, 0.5),
+                      shuttle({30, 80}, -1.0, 6, v400, 1.5), shuttle({112, 86}, 1.2, 6, v350, 2.5)},
+                     render, lighting});
+    cases.push_back({"seam_2_cameras", &rig_a,
+                     {shuttle({71, 22}, 0.0, 7, v500, 0.0), circle({71, 86}, 6, v300, 1.0),
+                      shuttle({24, 54}, kPi / 2, 7, v450, 2.0), circle({118, 54}, 5, v250, 0.5),
+                      shuttle({45, 28}, 1.0, 5, v400, 1.5), shuttle({100, 82}, 2.5, 5, v350, 2.5)},
+                     render, lighting});
+    cases.push_back({"corner_4_cameras", &rig_a,
+                     {circle({71, 54}, 4, v300, 0.0), shuttle({50, 54}, kPi / 2, 5, v450, 1.0),
+                      shuttle({92, 54}, kPi / 2, 5, v500, 2.0), shuttle({71, 33}, 0.0, 5, v400, 0.5),
+                      shuttle({71, 76}, 0.0, 5, v350, 1.5), circle({30, 25}, 6, v250, 2.5)},
+                     render, lighting});
+    cases.push_back({"rotated_cameras", &rig_b,
+                     {shuttle({36, 30}, 0.5, 6, v500, 0.0), shuttle({72, 30}, 0.0, 5, v450, 1.0),
+                      circle({106, 28}, 5, v250, 2.0), shuttle({38, 84}, kPi / 2, 6, v400, 0.5),
+                      circle({104, 86}, 6, v300, 1.5), shuttle({22, 100}, 0.0, 4, v350, 2.5)},
+                     render, lighting});
+    tracker::Lighting changing = lighting;
+    changing.gain = 0.85;
+    changing.flicker_amplitude = 0.35;
+    changing.flicker_period_s = 1.2;
+    changing.spot_gain = 0.5;
+    changing.spot_in = {100, 40};
+    cases.push_back({"lighting_change", &rig_a,
+                     {shuttle({24, 22}, 1.3, 6, v450, 0.7), circle({48, 34}, 6, v300, 2.0),
+                      shuttle({96, 20}, 0.4, 6, v500, 1.1), circle({120, 36}, 6, v250, 0.2),
+                      shuttle({30, 80}, 0.2, 6, v350, 2.2), shuttle({112, 86}, -0.6, 6, v400, 0.9)},
+                     render, changing});
+    tracker::RenderOptions rough = render;
+    rough.noise_sigma = 7.0;
+    rough.blur_sigma = 1.4;
+    cases.push_back({"blur_noise", &rig_a,
+                     {shuttle({71, 22}, 0.2, 7, v450, 0.3), circle({71, 86}, 6, v250, 1.3),
+                      shuttle({24, 54}, 1.4, 7, v500, 2.3), circle({118, 54}, 5, v300, 0.8),
+                      shuttle({45, 28}, 2.2, 5, v350, 1.8), shuttle({100, 82}, -2.0, 5, v400, 2.8)},
+                     rough, lighting});
+
+    std::vector<CaseResult> results;
+    Stats totals[3];
+    std::vector<double> colour_ms, fiducial_ms;
+    for (size_t k = 0; k < cases.size(); ++k) {
+      a = std::chrono::steady_clock::now();
+      results.push_back(bench.run_case(cases[k], 100.0 * (k + 1)));
+      for (int m = 0; m < 3; ++m) totals[m].merge(results.back().methods[m]);
+      colour_ms.insert(colour_ms.end(), results.back().colour_ms.begin(), results.back().colour_ms.end());
+      fiducial_ms.insert(fiducial_ms.end(), results.back().fiducial_ms.begin(), results.back().fiducial_ms.end());
+      std::fprintf(stderr, "case %s: %.1f s\n", cases[k].name.c_str(), ms_since(a) / 1000);
+    }
+
+    std::printf("\naccuracy on the same frames (every degradation at once, robots at up to 500 mm/s)\n");
+    std::printf("  %-12s %9s %9s %9s %9s %6s %7s\n", "method", "mean_in", "p95_in", "mean_deg", "detect", "swaps",
+                "samples");
+    for (const auto& r : results) {
+      std::printf(" case %s\n", r.name.c_str());
+      for (int m = 0; m < 3; ++m) print_stats_row(kMethods[m], r.methods[m]);
+    }
+    std::printf(" all cases\n");
+    for (int m = 0; m < 3; ++m) print_stats_row(kMethods[m], totals[m]);
+
+    // Timing: the tracker's own per-cycle cost (rendering excluded; real
+    // cameras deliver frames without CPU cost to the tracker).
+    a = std::chrono::steady_clock::now();
+    const std::vector<Path> six = cases[0].paths;
+    const auto [full_scan_ms, full_scan_render_ms] = bench.time_full_scan(rig_a, six, 900.0);
+    std::map<int, Bench::Timing> predictive;
+    for (int k = 1; k <= 4; ++k)
+      predictive[k] = bench.time_predictive(rig_a, std::vector<Path>(six.begin(), six.begin() + k), 1000.0 + 100 * k);
+    std::vector<Path> twelve;
+    for (int i = 0; i < 12; ++i) {
+      const Point2 centre{35.0 + 70.0 * (i % 5) + (i >= 10 ? 20.0 : 0.0), i < 5 ? 24.0 : (i < 10 ? 84.0 : 54.0)};
+      twelve.push_back(i % 3 == 1 ? circle(centre, 5, v300, 0.4 * i) : shuttle(centre, 0.5 * i, 6, v500 - 10.0 * i, 0.3 * i));
+    }
+    const Bench::Timing twelve_timing = bench.time_predictive(rig_c, twelve, 2000.0);
+    std::fprintf(stderr, "timing: %.1f s\n", ms_since(a) / 1000);
+
+    std::printf("\ntiming (tracker process time per cycle; rendering reported apart)\n");
+    std::printf("  %-34s %9s %10s %9s %9s\n", "", "ms", "render_ms", "detect", "goal_ms");
+    std::printf("  %-34s %9.1f %10.1f %9s %9s\n", "full scan, 4 cameras, 6 robots", full_scan_ms, full_scan_render_ms, "",
+                "<= 100");
+    for (int k = 1; k <= 4; ++k) {
+      char label[64];
+      std::snprintf(label, sizeof label, "predictive, %d moving node(s)", k);
+      std::printf("  %-34s %9.2f %10.1f %8.1f%% %9s\n", label, predictive[k].process_ms, predictive[k].capture_ms,
+                  100 * predictive[k].detect_rate, k == 4 ? "<= 12" : "");
+    }
+    std::printf("  %-34s %9.2f %10.1f %8.1f%% %9s\n", "predictive, 12 nodes, 10 cameras", twelve_timing.process_ms,
+                twelve_timing.capture_ms, 100 * twelve_timing.detect_rate, "<= 40");
+    std::printf("  %-34s %9.1f\n", "colour-blob baseline (4 full frames)", mean(colour_ms));
+    std::printf("  %-34s %9.1f\n", "fiducial baseline (4 full frames)", mean(fiducial_ms));
+
+    const Stats& s = totals[0];
+    std::printf("\nSIFT against the goals\n");
+    std::printf("  mean position error %.4f in (goal <= 0.03), p95 %.4f in (<= 0.08), mean heading error %.3f deg (<= 0.2)\n",
+                mean(s.pos_in), p95(s.pos_in), mean(s.ori_deg));
+    std::printf("  detection %.2f%% (>= 99%%), identity swaps %ld (0); baselines' mean error: colour %.4f in, fiducial %.4f in\n",
+                s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, mean(totals[1].pos_in), mean(totals[2].pos_in));
+    std::printf("  predictive 4 nodes %.2f ms (<= 12, <= 3 per node: %.2f), full scan %.1f ms (<= 100), 12 nodes/10 cameras %.2f ms (<= 40)\n",
+                predictive[4].process_ms, predictive[4].process_ms / 4, full_scan_ms, twelve_timing.process_ms);
+
+    if (!json_path.empty()) {
+      json out;
+      for (int m = 0; m < 3; ++m) out["methods"][kMethods[m]] = totals[m].to_json();
+      out["full_scan_ms"] = full_scan_ms;
+      for (int k = 1; k <= 4; ++k) {
+        out["predictive_ms"][std::to_string(k)] = predictive[k].process_ms;
+        out["tracking_inputs_per_s"][std::to_string(k)] = 1000.0 / predictive[k].process_ms;
+      }
+      out["predictive_12_nodes_10_cams_ms"] = twelve_timing.process_ms;
+      for (const auto& r : results)
+        for (int m = 0; m < 3; ++m) out["cases"][r.name][kMethods[m]] = r.methods[m].to_json();
+      out["render_ms"] = {{"full_scan", full_scan_render_ms}, {"predictive_4", predictive[4].capture_ms}};
+      out["baseline_ms_per_cycle"] = {{"color_blob", mean(colour_ms)}, {"fiducial", mean(fiducial_ms)}};
+      out["calibration"] = calibration_json;
+      out["setup"] = {{"seed", bench.seed},
+                      {"cycles_per_case", bench.cycles},
+                      {"cycle_ms", kCycleS * 1000},
+                      {"exposure_ms", exposure_ms},
+                      {"px_per_in", kPxPerIn},
+                      {"tag_in", kTagIn},
+                      {"tags", std::vector<std::string>(bench.specs.begin(), bench.specs.begin() + 6)},
+                      {"opencv_threads", cv::getNumThreads()},
+                      {"tracking_inputs_per_s_is", "1000 / predictive_ms: pose updates per node per second"},
+                      {"wall_s", ms_since(wall0) / 1000}};
+      std::ofstream f(json_path);
+      if (!f) throw std::runtime_error(json_path + ": cannot write");
+      f << out.dump(2) << "\n";
+      std::printf("\nwrote %s\n", json_path.c_str());
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mint-bench-tracking: " << e.what() << "\n";
+    return 1;
+  }
+}
