@@ -100,11 +100,18 @@ bool CameraModel::sees(const Point2& p, double margin_px) const {
 
 cv::Rect CameraModel::roi_for_disc(const Point2& centre, double radius_in) const {
   constexpr int kSamples = 24;
+  std::vector<Point2> pts{centre};
+  for (int k = 0; k < kSamples; ++k) {
+    const double a = 2 * kPi * k / kSamples;
+    pts.push_back({centre.x + radius_in * std::cos(a), centre.y + radius_in * std::sin(a)});
+  }
+  return roi_for_points(pts);
+}
+
+cv::Rect CameraModel::roi_for_points(const std::vector<Point2>& points) const {
   double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
   int valid = 0;
-  for (int k = 0; k <= kSamples; ++k) {
-    const double a = 2 * kPi * k / kSamples;
-    const Point2 p = k == kSamples ? centre : Point2{centre.x + radius_in * std::cos(a), centre.y + radius_in * std::sin(a)};
+  for (const auto& p : points) {
     const auto q = arena_to_image(p);
     if (!q) continue;
     ++valid;
@@ -114,6 +121,7 @@ cv::Rect CameraModel::roi_for_disc(const Point2& centre, double radius_in) const
   // Pixel centres at integers: pixel i covers [i - 0.5, i + 0.5).
   const int ix0 = static_cast<int>(std::floor(std::max(x0, -1e6) + 0.5)), iy0 = static_cast<int>(std::floor(std::max(y0, -1e6) + 0.5));
   const int ix1 = static_cast<int>(std::floor(std::min(x1, 1e6) + 0.5)) + 1, iy1 = static_cast<int>(std::floor(std::min(y1, 1e6) + 0.5)) + 1;
+  if (ix1 <= ix0 || iy1 <= iy0) return {};
   const cv::Rect r(cv::Point(ix0, iy0), cv::Point(ix1, iy1));
   return r & cv::Rect(0, 0, size_.width, size_.height);
 }

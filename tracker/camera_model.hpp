@@ -51,6 +51,9 @@ class CameraModel {
   // Bounding rectangle (clipped to the image) of an arena disc; empty when
   // the camera does not see any of it.
   cv::Rect roi_for_disc(const Point2& centre, double radius_in) const;
+  // Bounding rectangle (clipped to the image) of arena points; empty when
+  // none of them can be imaged or the box misses the image.
+  cv::Rect roi_for_points(const std::vector<Point2>& points) const;
   // The arena polygon the image covers (its border, sampled along each edge).
   Polygon footprint(int samples_per_edge = 8) const;
   // Ground resolution (px per inch) around an arena point.

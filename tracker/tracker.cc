@@ -108,12 +108,29 @@ void Tracker::reset() {
   last_full_scan_s_ = -1e300;
 }
 
-std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in) const {
-  // The tag may be at any heading: its circumcircle, plus the prediction margin.
-  const double radius = edge_in * std::sqrt(0.5) + margin_in;
+std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in,
+                                               bool heading_known) const {
+  // Where the tag can be: its square at the predicted heading (and at the
+  // heading margin either side) grown by the position margin -- or, heading
+  // unknown, its circumcircle grown by the margin.
+  std::vector<Point2> outline;
+  if (heading_known) {
+    const double dh = options_.heading_margin_deg * kPi / 180.0;
+    for (double th : {predicted.theta - dh, predicted.theta, predicted.theta + dh})
+      for (double cx : {-0.5, 0.5})
+        for (double cy : {-0.5, 0.5}) {
+          const double c = std::cos(th), s = std::sin(th);
+          const Point2 corner{predicted.x + edge_in * (c * cx - s * cy), predicted.y + edge_in * (s * cx + c * cy)};
+          for (int k = 0; k < 8; ++k)
+            outline.push_back({corner.x + margin_in * std::cos(k * kPi / 4), corner.y + margin_in * std::sin(k * kPi / 4)});
+        }
+  } else {
+    const double radius = edge_in * std::sqrt(0.5) + margin_in;
+    for (int k = 0; k < 24; ++k) outline.push_back({predicted.x + radius * std::cos(k * kPi / 12), predicted.y + radius * std::sin(k * kPi / 12)});
+  }
   std::vector<RoiJob> jobs;
   for (size_t c = 0; c < cameras_.size(); ++c) {
-    const cv::Rect r = cameras_[c].model.roi_for_disc({predicted.x, predicted.y}, radius);
+    const cv::Rect r = cameras_[c].model.roi_for_points(outline);
     if (r.width >= options_.min_roi_px && r.height >= options_.min_roi_px) jobs.push_back({c, r});
   }
   // Up to N cameras, those seeing most of the node first.
@@ -126,7 +143,7 @@ std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id,
   for (const auto& r : robots_)
     if (r.robot.id == robot_id) {
       std::vector<PlannedRoi> out;
-      for (const auto& j : rois_for(predicted, tags_.at(r.robot.tag_id).edge_in, options_.roi_margin_in))
+      for (const auto& j : rois_for(predicted, tags_.at(r.robot.tag_id).edge_in, options_.roi_margin_in, true))
         out.push_back({cameras_[j.camera].model.id(), j.rect});
       return out;
     }
@@ -301,10 +318,10 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   std::vector<RobotTrack> result(robots_.size());
   for (size_t k : roi_robots) {
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
-    jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in);
+    jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in, true);
   }
   for (size_t k : search_robots) {
-    jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+    jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
     roi_robots.push_back(k);
   }
   // Between full scans, robots waiting for one are still looked for around
@@ -312,7 +329,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   if (!do_full_scan)
     for (size_t k : scan_robots)
       if (pred[k]) {
-        jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+        jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
         roi_robots.push_back(k);
       }
 
@@ -341,13 +358,13 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
       const size_t k = scan_robots[i];
       if (ok[i]) {
         // Refine from the full frame's pixels exactly as a predictive cycle would.
-        jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in);
+        jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in, true);
         roi_robots.push_back(k);
       } else if (candidates[i] || pred[k]) {
         // Too little of it in any one downscaled frame (a 4-camera corner):
         // full-resolution ROIs around where its matches were, or else around
         // the caller's prediction.
-        jobs[k] = rois_for(candidates[i] ? *candidates[i] : pred[k]->pose, edge_of(k), options_.lost_search_margin_in);
+        jobs[k] = rois_for(candidates[i] ? *candidates[i] : pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
         roi_robots.push_back(k);
       } else {
         scan_failure[scan_robots[i]] = "not found in a full scan of every camera";

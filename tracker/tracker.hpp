@@ -85,7 +85,8 @@ struct RobotTrack {
 };
 
 struct TrackerOptions {
-  double roi_margin_in = 1.5;      // prediction error allowed around the tag's circumcircle
+  double roi_margin_in = 1.5;      // position error allowed around the predicted tag square
+  double heading_margin_deg = 12;  // heading error allowed for it
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   int lost_searches_before_scan = 0;   // cheap searches around the prediction before a full scan (0: scan at once)
   double static_rescan_s = 1.0;    // how often a static node is re-measured
@@ -157,7 +158,9 @@ class Tracker {
     std::vector<cv::Rect> rects;
   };
 
-  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in) const;
+  // heading_known: the ROI follows the tag square at the predicted heading
+  // (+- heading_margin); otherwise its circumcircle.
+  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known) const;
   void capture_all(double t_s, std::vector<CameraCapture>& captures);
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);

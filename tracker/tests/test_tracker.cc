@@ -123,10 +123,10 @@ class TrackerTest : public CppUnit::TestFixture {
   }
 
   void planned_rois_cover_the_node() {
-    // Predicted 2 in off: every corner of the tag still falls inside an ROI
-    // of each camera that images it.
+    // Predicted off by the allowed margins (1.5 in, 12 deg): every corner of
+    // the tag still falls inside an ROI of each camera that images it.
     const Pose2 truth = kCorner;
-    const auto rois = tracker_->plan_rois("corner", {truth.x + 1.5, truth.y - 1.3, truth.theta});
+    const auto rois = tracker_->plan_rois("corner", {truth.x + 1.05, truth.y - 1.05, truth.theta + 0.2});
     CPPUNIT_ASSERT_EQUAL(static_cast<size_t>(4), rois.size());
     for (const auto& cam : cams_) {
       const cv::Rect* roi = nullptr;
