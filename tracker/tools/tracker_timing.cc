@@ -24,7 +24,7 @@ using namespace mint::tracker;
 namespace {
 
 struct Errors {
-  std::vector<double> pos, ori;
+  std::vector<double> pos, ori, est;
   int lost = 0;
   void add(const Pose2& truth, const RobotTrack& t) {
     if (t.lost) {
@@ -32,6 +32,7 @@ struct Errors {
       return;
     }
     pos.push_back(distance(truth, t.pose));
+    est.push_back(t.error_in);
     ori.push_back(std::abs(wrap_angle(truth.theta - t.pose.theta)) * 180 / kPi);
   }
   static double mean(const std::vector<double>& v) {
@@ -45,8 +46,8 @@ struct Errors {
     return v[std::min(v.size() - 1, static_cast<size_t>(0.95 * v.size()))];
   }
   void print(const char* name) const {
-    std::printf("%-28s n=%4zu lost=%3d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg\n", name, pos.size(), lost, mean(pos),
-                p95(pos), mean(ori), p95(ori));
+    std::printf("%-28s n=%4zu lost=%3d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg   (estimated 1-sigma %.4f in)\n",
+                name, pos.size(), lost, mean(pos), p95(pos), mean(ori), p95(ori), mean(est));
   }
 };
 
