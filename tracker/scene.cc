@@ -75,13 +75,13 @@ size_t Scene::add_robot(const std::string& id, const cv::Mat& tag_gray, double t
   return robots_.size() - 1;
 }
 
-SceneRobot& Scene::find(const std::string& id) {
-  for (auto& r : robots_)
+SceneRobot& Scene::find(const std::string& id) { return robots_[static_cast<size_t>(&robot(id) - robots_.data())]; }
+
+const SceneRobot& Scene::robot(const std::string& id) const {
+  for (const auto& r : robots_)
     if (r.id == id) return r;
   throw std::out_of_range("scene: no robot '" + id + "'");
 }
-
-const SceneRobot& Scene::robot(const std::string& id) const { return const_cast<Scene*>(this)->find(id); }
 
 void Scene::set_robot_state(const std::string& id, const Pose2& pose, Point2 velocity_in_s, double omega_rad_s) {
   SceneRobot& r = find(id);

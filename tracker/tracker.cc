@@ -282,7 +282,6 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
 }
 
 std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>& predictions) {
-  const auto t_start = std::chrono::steady_clock::now();
   stats_ = CycleStats{};
   std::vector<const Prediction*> pred(robots_.size(), nullptr);
   for (const auto& p : predictions) {
@@ -416,7 +415,6 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
       }
     }
   }
-  (void)t_start;
   return result;
 }
 
