@@ -110,7 +110,7 @@ std::optional<double> MultiRobotPlanner::find_wait(const RobotTask& task, const 
   const double horizon = now_s + config_.lookahead_s;
   auto clear_with = [&](double wait) {
     Route r = route;
-    r.pauses.push_back({at_arc, wait, ""});
+    r.pauses.push_back({at_arc, wait, "", "", 0.0});
     const Trajectory t = Trajectory::from_route(task.pose, r, task.limits, now_s);
     return !first_conflict_time(t, other.trajectory, now_s, horizon, config_.collision_threshold_in,
                                 config_.sample_dt_s);
@@ -162,7 +162,8 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
   Route route;
   route.waypoints = path.waypoints;
   std::vector<Pause> base_pauses;  // survive re-routing (they are at the start)
-  if (delay_s > 0.0) base_pauses.push_back({0.0, delay_s, "wait at start for a lower-priority robot to step aside"});
+  if (delay_s > 0.0)
+    base_pauses.push_back({0.0, delay_s, "wait at start for a lower-priority robot to step aside", "", 0.0});
   route.pauses = base_pauses;
 
   std::set<std::string> detoured;  // robots whose parking spot we route around
@@ -182,8 +183,19 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       }
     }
     if (!other) {
+      // Resume conditions in terms of the other robot's progress.
+      bool any = false;
+      for (const Step& st : traj.steps()) {
+        if (st.kind != StepKind::wait || st.pause_index < 0) continue;
+        Pause& p = route.pauses[static_cast<size_t>(st.pause_index)];
+        for (const Planned& h : higher) {
+          if (h.task->id != p.yield_to) continue;
+          p.until_other_arc_in = h.trajectory.arc_at(st.t_end_s());
+          any = true;
+        }
+      }
       sched.route = route;
-      sched.trajectory = traj;
+      sched.trajectory = any ? Trajectory::from_route(task.pose, route, task.limits, now_s) : traj;
       out.kind = Outcome::ok;
       event("plan", fmt("path %.1f in (shortest %.1f in), arrives at t=%.2f s", route.length_in(),
                         sched.shortest_path_in, traj.end_s()) +
@@ -263,7 +275,7 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
     for (double at_arc : candidates) {
       if (const auto wait = find_wait(task, route, at_arc, *other, now_s)) {
         const Point2 at = route.point_at_arc(at_arc);
-        route.pauses.push_back({at_arc, *wait, "yield to robot " + other_id + ": " + why});
+        route.pauses.push_back({at_arc, *wait, "yield to robot " + other_id + ": " + why, other_id, 0.0});
         event("pause", fmt("will stop at (%.1f, %.1f) for %.2f s to let ", at.x, at.y, *wait) + "robot " + other_id +
                            " pass (" + why + ")");
         paused = true;

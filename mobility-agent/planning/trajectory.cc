@@ -107,9 +107,10 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
   double t = t_start_s;
   double arc = 0.0;
 
-  std::vector<Pause> pauses = route.pauses;
+  std::vector<std::pair<Pause, int>> pauses;
+  for (size_t i = 0; i < route.pauses.size(); ++i) pauses.push_back({route.pauses[i], static_cast<int>(i)});
   std::stable_sort(pauses.begin(), pauses.end(),
-                   [](const Pause& a, const Pause& b) { return a.at_arc_in < b.at_arc_in; });
+                   [](const auto& a, const auto& b) { return a.first.at_arc_in < b.first.at_arc_in; });
   size_t next_pause = 0;
 
   auto push = [&traj, &t, &arc](Step s) {
@@ -119,13 +120,17 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
     if (s.kind == StepKind::translate) arc += s.amount;
     traj.steps_.push_back(std::move(s));
   };
-  auto wait_here = [&](const Pause& p) {
+  auto wait_here = [&](const std::pair<Pause, int>& indexed) {
+    const Pause& p = indexed.first;
     if (p.duration_s <= 0.0) return;
     Step s;
     s.kind = StepKind::wait;
     s.duration_s = p.duration_s;
     s.from = s.to = pose;
     s.reason = p.reason;
+    s.yield_to = p.yield_to;
+    s.until_other_arc_in = p.until_other_arc_in;
+    s.pause_index = indexed.second;
     push(std::move(s));
   };
   auto drive = [&](double length) {
@@ -147,7 +152,7 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
     const Point2& b = route.waypoints[i];
     const double seg = distance(a, b);
     // Pauses at (or before) this waypoint come before turning towards the next.
-    while (next_pause < pauses.size() && pauses[next_pause].at_arc_in <= arc + kMinDistance) wait_here(pauses[next_pause++]);
+    while (next_pause < pauses.size() && pauses[next_pause].first.at_arc_in <= arc + kMinDistance) wait_here(pauses[next_pause++]);
     if (seg <= kMinDistance) continue;
     const double heading = std::atan2(b.y - a.y, b.x - a.x);
     const double turn = wrap_angle(heading - pose.theta);
@@ -165,8 +170,8 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
     pose.theta = heading;
     const double seg_end = arc + seg;
     // A pause inside the segment splits the drive: stop there, wait, go on.
-    while (next_pause < pauses.size() && pauses[next_pause].at_arc_in < seg_end - kMinDistance) {
-      drive(pauses[next_pause].at_arc_in - arc);
+    while (next_pause < pauses.size() && pauses[next_pause].first.at_arc_in < seg_end - kMinDistance) {
+      drive(pauses[next_pause].first.at_arc_in - arc);
       wait_here(pauses[next_pause++]);
     }
     drive(seg_end - arc);

@@ -50,14 +50,23 @@ struct Step {
   double amount = 0.0;  // rotate: signed radians (CCW > 0); translate: inches; wait: 0
   SpeedProfile profile;  // rotate: wheel travel in inches; translate: inches
   std::string reason;    // wait: why the planner paused here
+  std::string yield_to;  // wait: the robot it waits for (see Pause)
+  double until_other_arc_in = 0.0;
+  int pause_index = -1;  // wait: index into Route::pauses
   double t_end_s() const { return t_start_s + duration_s; }
 };
 
 // Where along the route (arc length from its start) to stop, and for how long.
+// A pause that yields to another robot also says when it may end in terms of
+// that robot's progress, so execution can resume on what the tracker sees
+// rather than on the clock: resume once `yield_to` has driven
+// `until_other_arc_in` along its route (or has arrived).
 struct Pause {
   double at_arc_in = 0.0;
   double duration_s = 0.0;
   std::string reason;
+  std::string yield_to;            // robot id, empty if not waiting for anyone
+  double until_other_arc_in = 0.0;
 };
 
 struct Route {

@@ -249,6 +249,10 @@ class MultiRobotTest : public CppUnit::TestFixture {
       found = true;
       CPPUNIT_ASSERT(s.reason.find("yield to robot r0") != std::string::npos);
       CPPUNIT_ASSERT(s.duration_s > 0.0);
+      // Resume condition in the other's progress, for execution on tracked poses.
+      CPPUNIT_ASSERT_EQUAL(std::string("r0"), s.yield_to);
+      CPPUNIT_ASSERT(s.until_other_arc_in > 0.0);
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(plan.find("r0")->trajectory.arc_at(s.t_end_s()), s.until_other_arc_in, 1e-9);
       // While r1 waits, r0 is what passes by: its path crosses r1's at x = 72.
       const Pose2 r0_mid = plan.find("r0")->trajectory.pose_at(s.t_start_s + 0.5 * s.duration_s);
       CPPUNIT_ASSERT(std::abs(r0_mid.x - 72.0) < 40.0);

@@ -123,7 +123,7 @@ class TrajectoryTest : public CppUnit::TestFixture {
   void pause_inside_a_segment_stops_there() {
     Route r;
     r.waypoints = {{10, 10}, {70, 10}};
-    r.pauses = {{25.0, 3.0, "yield to robot r1"}};
+    r.pauses = {{25.0, 3.0, "yield to robot r1", "r1", 12.0}};
     const Trajectory t = Trajectory::from_route({10, 10, 0.0}, r, limits(), 0.0);
     const auto& s = t.steps();
     CPPUNIT_ASSERT_EQUAL(size_t{3}, s.size());
@@ -132,13 +132,16 @@ class TrajectoryTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(s[1].kind == StepKind::wait);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(3.0, s[1].duration_s, 1e-12);
     CPPUNIT_ASSERT_EQUAL(std::string("yield to robot r1"), s[1].reason);
+    CPPUNIT_ASSERT_EQUAL(std::string("r1"), s[1].yield_to);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(12.0, s[1].until_other_arc_in, 1e-12);
+    CPPUNIT_ASSERT_EQUAL(0, s[1].pause_index);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(35.0, s[1].from.x, 1e-9);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(35.0, s[2].amount, 1e-9);
     const double mid_wait = s[1].t_start_s + 1.5;
     CPPUNIT_ASSERT_DOUBLES_EQUAL(35.0, t.pose_at(mid_wait).x, 1e-9);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, t.command_at(mid_wait).v_in_s, 1e-12);
     // A pause at the start is a wait before anything moves.
-    r.pauses = {{0.0, 2.0, "let r0 go first"}};
+    r.pauses = {{0.0, 2.0, "let r0 go first", "", 0.0}};
     const Trajectory w = Trajectory::from_route({10, 10, 1.0}, r, limits(), 0.0);
     CPPUNIT_ASSERT(w.steps()[0].kind == StepKind::wait);
     CPPUNIT_ASSERT(w.steps()[1].kind == StepKind::rotate);
