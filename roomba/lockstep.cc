@@ -45,7 +45,7 @@ class CountingTransport final : public Transport {
   std::shared_ptr<VirtualRobotLink::Side> side_;
 };
 
-constexpr double kDeliveryTimeoutS = 1.0;  // wall clock; the kernel takes microseconds
+constexpr double kDeliveryTimeoutS = 5.0;  // wall clock; the kernel takes microseconds
 
 }  // namespace
 

@@ -351,6 +351,7 @@ SensorFrame VirtualRoomba::snapshot(const std::vector<std::uint8_t>& ids) {
           v = cliff_ ? 1 : 0;
           break;
         case pkt::kIrOpcode: v = p == Protocol::Sci ? 255 : 0; break;  // "no remote"
+        case pkt::kButtons: v = p == Protocol::Sci ? (buttons_ & 0x0F) : buttons_; break;
         case pkt::kDistance: v = read_and_clear(distance_acc_mm_, m); break;
         case pkt::kAngle: v = read_and_clear(angle_acc_, m); break;
         case pkt::kVoltage: v = static_cast<std::int32_t>(14400 + 2000 * charge_mah_ / kBatteryCapacityMah); break;

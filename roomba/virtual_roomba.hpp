@@ -108,6 +108,9 @@ class VirtualRoomba {
   void set_bumpers(bool left, bool right);
   void set_wheel_drop(bool dropped);  // e.g. lifted off the floor
   void set_cliff(bool cliff);
+  // Buttons held down, as the protocol's packet 18 encodes them (SCI: b0
+  // max, b1 clean, b2 spot, b3 power; 500/600: b0 clean, b1 spot, b2 dock, ...).
+  void set_buttons(std::uint8_t bits) { buttons_ = bits; }
 
   // Cuts the link (a pulled cable): the robot keeps moving as last told.
   void sever_link() { link_.reset(); }
@@ -175,6 +178,7 @@ class VirtualRoomba {
   double distance_acc_mm_ = 0, angle_acc_ = 0;  // since last read (angle in the protocol's unit)
   std::uint8_t bumps_drops_ = 0;
   bool cliff_ = false;
+  std::uint8_t buttons_ = 0;
   int requested_velocity_ = 0, requested_radius_ = 0;
   double charge_mah_ = 2500.0;
   std::uint8_t song_number_ = 0;

@@ -142,6 +142,10 @@ class LockstepTest : public CppUnit::TestFixture {
     DriverConfig dcfg;
     dcfg.protocol = Protocol::Oi;
     dcfg.initial_pose = rcfg.start;
+    // A loaded test machine may starve a thread for a while: this test is
+    // about real time working, not about latency.
+    dcfg.reply_timeout_s = 1.0;
+    dcfg.controller_timeout_s = 2.0;
     Driver driver(clock, open_serial(slave, 115200), dcfg);
     driver.enqueue_translate(4, 150);
     const double deadline = clock.now() + 10;

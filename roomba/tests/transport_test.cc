@@ -89,6 +89,8 @@ class TransportTest : public CppUnit::TestFixture {
     std::string slave;
     auto master = FdTransport::open_pty_master(slave);
     CPPUNIT_ASSERT_THROW(open_serial(slave, 14400), TransportError);  // termios has no 14400
+    // Why ptys go through termios: libserialport looks ports up in /sys and refuses them.
+    CPPUNIT_ASSERT_THROW(SerialTransport(slave, 57600), TransportError);
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(TransportTest);

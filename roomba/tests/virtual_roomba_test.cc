@@ -63,6 +63,7 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(oi_angle_degrees_and_encoders);
   CPPUNIT_TEST(replies_are_paced);
   CPPUNIT_TEST(oi_stream_frames);
+  CPPUNIT_TEST(oi_refuses_stream_longer_than_a_period);
   CPPUNIT_TEST(safe_mode_wheel_drop_stops);
   CPPUNIT_TEST(seeded_noise_is_deterministic_and_per_robot);
   CPPUNIT_TEST_SUITE_END();
@@ -193,12 +194,15 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
     Bytes r = b.take();
     CPPUNIT_ASSERT_EQUAL(std::size_t{6}, r.size());
     CPPUNIT_ASSERT_EQUAL(std::uint8_t{255}, r[0]);  // no remote
+    CPPUNIT_ASSERT_EQUAL(std::uint8_t{0}, r[1]);    // no buttons
     CPPUNIT_ASSERT_EQUAL(std::int16_t{0}, s16_at(r, 2));
     CPPUNIT_ASSERT_EQUAL(std::int16_t{50}, s16_at(r, 4));  // (R - L) / 2 = 50 mm
+    b.robot->set_buttons(0x02);  // clean
     b.send(cmd::sensors(Protocol::Sci, 2));  // cleared by the read
     b.run_for(0.05);
     r = b.take();
     CPPUNIT_ASSERT_EQUAL(std::int16_t{0}, s16_at(r, 4));
+    CPPUNIT_ASSERT_EQUAL(std::uint8_t{2}, r[1]);
     // Straight 500 mm/s for 70 s would be 35 m: distance saturates at 32767.
     b.send(cmd::drive_straight(500));
     b.run_for(70.0);
@@ -264,6 +268,19 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
     b.take();
     b.run_for(0.1);
     CPPUNIT_ASSERT(b.take().empty());
+  }
+
+  void oi_refuses_stream_longer_than_a_period() {
+    Bench b(Protocol::Oi);
+    b.send(cmd::start());
+    b.run_for(0.05);
+    b.send(cmd::stream({100, 100, 100}));  // 3 x 81 bytes > 172 bytes per 15 ms at 115200
+    b.run_for(0.1);
+    CPPUNIT_ASSERT(b.take().empty());
+    CPPUNIT_ASSERT_EQUAL(1L, b.robot->stats().invalid_commands);
+    b.send(cmd::stream({100, 100}));  // 162 bytes fit
+    b.run_for(0.1);
+    CPPUNIT_ASSERT(!b.take().empty());
   }
 
   void safe_mode_wheel_drop_stops() {
