@@ -108,8 +108,8 @@ void Tracker::reset() {
   last_full_scan_s_ = -1e300;
 }
 
-std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in,
-                                               bool heading_known) const {
+std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known,
+                                               Point2 velocity_in_s) const {
   // Where the tag can be: its square at the predicted heading (and at the
   // heading margin either side) grown by the position margin -- or, heading
   // unknown, its circumcircle grown by the margin.
@@ -127,6 +127,15 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
   } else {
     const double radius = edge_in * std::sqrt(0.5) + margin_in;
     for (int k = 0; k < 24; ++k) outline.push_back({predicted.x + radius * std::cos(k * kPi / 12), predicted.y + radius * std::sin(k * kPi / 12)});
+  }
+  // A timing error of the prediction moves the robot along its velocity.
+  const Point2 reach{velocity_in_s.x * options_.velocity_margin_s, velocity_in_s.y * options_.velocity_margin_s};
+  if (std::hypot(reach.x, reach.y) > 0.05) {
+    const size_t n = outline.size();
+    for (size_t i = 0; i < n; ++i) {
+      outline.push_back({outline[i].x + reach.x, outline[i].y + reach.y});
+      outline.push_back({outline[i].x - reach.x, outline[i].y - reach.y});
+    }
   }
   std::vector<RoiJob> jobs;
   for (size_t c = 0; c < cameras_.size(); ++c) {
@@ -317,7 +326,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   std::vector<RobotTrack> result(robots_.size());
   for (size_t k : roi_robots) {
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
-    jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in, true);
+    jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in, true, pred[k] ? pred[k]->velocity_in_s : Point2{});
   }
   for (size_t k : search_robots) {
     jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);

@@ -65,7 +65,7 @@ struct TrackedRobot {
 struct Prediction {
   std::string robot_id;
   Pose2 pose;
-  Point2 velocity_in_s;
+  Point2 velocity_in_s;  // widens the ROI along the motion (velocity_margin_s)
   bool moving = true;
 };
 
@@ -87,6 +87,7 @@ struct RobotTrack {
 struct TrackerOptions {
   double roi_margin_in = 1.5;      // position error allowed around the predicted tag square
   double heading_margin_deg = 12;  // heading error allowed for it
+  double velocity_margin_s = 0.03; // ROIs also reach this far along the predicted velocity (timing error)
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   int lost_searches_before_scan = 0;   // cheap searches around the prediction before a full scan (0: scan at once)
   double static_rescan_s = 1.0;    // how often a static node is re-measured
@@ -160,7 +161,8 @@ class Tracker {
 
   // heading_known: the ROI follows the tag square at the predicted heading
   // (+- heading_margin); otherwise its circumcircle.
-  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known) const;
+  std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known,
+                               Point2 velocity_in_s = {}) const;
   void capture_all(double t_s, std::vector<CameraCapture>& captures);
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
