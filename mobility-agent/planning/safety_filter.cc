@@ -22,6 +22,8 @@ void SafetyFilterConfig::validate() const {
   positive(max_turn_rate_rad_s, "max_turn_rate_rad_s");
   positive(tolerance, "tolerance");
   if (kappa > 1.0) throw std::invalid_argument("safety filter kappa must be at most 1");
+  if (!(latency_s >= 0.0) || !std::isfinite(latency_s))
+    throw std::invalid_argument("safety filter latency_s must be >= 0");
   if (!(wall_clearance_in >= 0.0)) throw std::invalid_argument("safety filter wall_clearance_in must be >= 0");
   if (max_sweeps < 1) throw std::invalid_argument("safety filter max_sweeps must be >= 1");
 }
@@ -146,15 +148,22 @@ void check_finite(const std::vector<Point2>& v, const char* what) {
 
 }  // namespace
 
-PlanarFilterResult SafetyFilter::filter_planar(const std::vector<Point2>& positions,
-                                               const std::vector<Point2>& desired) const {
-  if (positions.size() != desired.size())
-    throw std::invalid_argument("safety filter: " + std::to_string(positions.size()) + " positions but " +
-                                std::to_string(desired.size()) + " desired velocities");
-  check_finite(positions, "position");
+PlanarFilterResult SafetyFilter::filter_planar(const std::vector<Point2>& measured, const std::vector<Point2>& desired,
+                                               const std::vector<Point2>& current) const {
+  if (measured.size() != desired.size() || (!current.empty() && current.size() != measured.size()))
+    throw std::invalid_argument("safety filter: " + std::to_string(measured.size()) + " positions but " +
+                                std::to_string(desired.size()) + " desired and " + std::to_string(current.size()) +
+                                " current velocities");
+  check_finite(measured, "position");
   check_finite(desired, "desired velocity");
+  check_finite(current, "current velocity");
   PlanarFilterResult out;
-  if (positions.empty()) return out;
+  if (measured.empty()) return out;
+  std::vector<Point2> positions = measured;
+  for (size_t i = 0; i < current.size(); ++i) {
+    positions[i].x += config_.latency_s * current[i].x;
+    positions[i].y += config_.latency_s * current[i].y;
+  }
   const Solution sol = solve(positions, desired, config_.min_separation_in, config_.wall_clearance_in, nullptr);
   out.sweeps = sol.sweeps;
   out.velocities.resize(positions.size());
@@ -172,12 +181,30 @@ PlanarFilterResult SafetyFilter::filter_planar(const std::vector<Point2>& positi
   return out;
 }
 
-UnicycleFilterResult SafetyFilter::filter_unicycle(const std::vector<Pose2>& poses,
-                                                   const std::vector<Velocity>& desired) const {
-  if (poses.size() != desired.size())
-    throw std::invalid_argument("safety filter: " + std::to_string(poses.size()) + " poses but " +
-                                std::to_string(desired.size()) + " desired commands");
+UnicycleFilterResult SafetyFilter::filter_unicycle(const std::vector<Pose2>& measured,
+                                                   const std::vector<Velocity>& desired,
+                                                   const std::vector<Velocity>& current) const {
+  if (measured.size() != desired.size() || (!current.empty() && current.size() != measured.size()))
+    throw std::invalid_argument("safety filter: " + std::to_string(measured.size()) + " poses but " +
+                                std::to_string(desired.size()) + " desired and " + std::to_string(current.size()) +
+                                " current commands");
   const double l = config_.lookahead_in;
+  std::vector<Pose2> poses = measured;
+  for (size_t i = 0; i < current.size(); ++i) {
+    if (!std::isfinite(current[i].v_in_s) || !std::isfinite(current[i].omega_rad_s))
+      throw std::invalid_argument("safety filter: current command of robot " + std::to_string(i) + " is not finite");
+    // Exact unicycle motion over the latency at constant (v, omega).
+    const double w = current[i].omega_rad_s, v = current[i].v_in_s, t = config_.latency_s;
+    Pose2& p = poses[i];
+    if (std::abs(w) < 1e-9) {
+      p.x += v * t * std::cos(p.theta);
+      p.y += v * t * std::sin(p.theta);
+    } else {
+      p.x += v / w * (std::sin(p.theta + w * t) - std::sin(p.theta));
+      p.y -= v / w * (std::cos(p.theta + w * t) - std::cos(p.theta));
+      p.theta = wrap_angle(p.theta + w * t);
+    }
+  }
   std::vector<Point2> points, planar;
   std::vector<double> headings;
   for (size_t i = 0; i < poses.size(); ++i) {

@@ -40,6 +40,10 @@ struct SafetyFilterConfig {
   double max_turn_rate_rad_s = 3.8;  // Roomba: 500 mm/s wheel speed over half the wheelbase
   int max_sweeps = 2000;             // solver passes over all constraints
   double tolerance = 1e-7;           // feasibility tolerance (in/s)
+  // Delay between the poses' capture and the commands taking effect: with
+  // current velocities given, poses are first predicted this far ahead
+  // (the robots keep their current velocities until the new ones apply).
+  double latency_s = 0.0;
   void validate() const;             // throws std::invalid_argument naming the field
 };
 
@@ -64,9 +68,13 @@ class SafetyFilter {
   explicit SafetyFilter(SafetyFilterConfig config);
   // positions/desired velocities in inches and in/s; sizes must match
   // (std::invalid_argument otherwise, or on non-finite input).
-  PlanarFilterResult filter_planar(const std::vector<Point2>& positions, const std::vector<Point2>& desired) const;
+  // `current` (optional, else empty): the velocities the robots have now,
+  // used to predict the poses over `latency_s`.
+  PlanarFilterResult filter_planar(const std::vector<Point2>& positions, const std::vector<Point2>& desired,
+                                   const std::vector<Point2>& current = {}) const;
   // Poses and desired (v, omega); returns filtered (v, omega).
-  UnicycleFilterResult filter_unicycle(const std::vector<Pose2>& poses, const std::vector<Velocity>& desired) const;
+  UnicycleFilterResult filter_unicycle(const std::vector<Pose2>& poses, const std::vector<Velocity>& desired,
+                                       const std::vector<Velocity>& current = {}) const;
   const SafetyFilterConfig& config() const { return config_; }
 
  private:

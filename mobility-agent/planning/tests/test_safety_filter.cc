@@ -61,6 +61,7 @@ class SafetyFilterTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(safe_commands_are_left_alone);
   CPPUNIT_TEST(robot_is_kept_inside_the_arena);
   CPPUNIT_TEST(infeasible_state_stops_everyone);
+  CPPUNIT_TEST(latency_is_compensated_with_current_velocities);
   CPPUNIT_TEST(bad_input_is_rejected);
   CPPUNIT_TEST_SUITE_END();
 
@@ -148,10 +149,37 @@ class SafetyFilterTest : public CppUnit::TestFixture {
     for (const Point2& v : r.velocities) CPPUNIT_ASSERT(v.x == 0.0 && v.y == 0.0);
   }
 
+  void latency_is_compensated_with_current_velocities() {
+    // Commands take effect one period after the poses were captured.
+    SafetyFilterConfig c = config();
+    c.latency_s = c.dt_s;
+    c.kappa = 1.0;  // let the gap close as fast as allowed: latency would then bite
+    SafetyFilter f(c);
+    std::vector<Point2> pos{{40, 60}, {100, 60}};
+    const std::vector<Point2> desired{{18, 0}, {-18, 0}};
+    std::vector<Point2> applying{{0, 0}, {0, 0}};  // what the robots do during this period
+    double best = distance(pos[0], pos[1]);
+    for (double t = 0; t < 6.0; t += c.dt_s) {
+      const PlanarFilterResult r = f.filter_planar(pos, desired, applying);
+      CPPUNIT_ASSERT(!r.stopped);
+      for (int k = 0; k < 10; ++k) {
+        for (size_t i = 0; i < pos.size(); ++i) {
+          pos[i].x += 0.1 * c.dt_s * applying[i].x;
+          pos[i].y += 0.1 * c.dt_s * applying[i].y;
+        }
+        best = std::min(best, distance(pos[0], pos[1]));
+      }
+      applying = r.velocities;  // takes effect from the next period
+    }
+    CPPUNIT_ASSERT(best >= 14.4 - 1e-9);
+    CPPUNIT_ASSERT(best < 15.0);
+  }
+
   void bad_input_is_rejected() {
     SafetyFilter f(config());
     CPPUNIT_ASSERT_THROW(f.filter_planar({{1, 1}}, {}), std::invalid_argument);
     CPPUNIT_ASSERT_THROW(f.filter_planar({{NAN, 1}}, {{0, 0}}), std::invalid_argument);
+    CPPUNIT_ASSERT_THROW(f.filter_planar({{1, 1}}, {{0, 0}}, {{0, 0}, {1, 1}}), std::invalid_argument);
     SafetyFilterConfig c = config();
     c.kappa = 2.0;
     CPPUNIT_ASSERT_THROW(SafetyFilter{c}, std::invalid_argument);
