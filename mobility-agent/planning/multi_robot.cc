@@ -305,14 +305,28 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
           prev = w;
         }
       }
-      refuge = planner_.nearest_free_point(start, sweeps);
       // The way out is a straight line: it must not cross a parked robot or obstacle.
-      bool way_out_clear = refuge.has_value();
-      for (size_t i = 0; way_out_clear && i < avoid.size(); ++i)
-        way_out_clear = !segment_crosses_interior(avoid[i], start, *refuge);
-      for (size_t i = 0; way_out_clear && i < planner_.static_regions().size(); ++i)
-        way_out_clear = !segment_crosses_interior(planner_.static_regions()[i], start, *refuge);
-      if (way_out_clear && distance(*refuge, start) > kBoundaryEps) {
+      auto way_out_clear = [&](const Point2& q) {
+        for (const ConvexRegion& r : avoid)
+          if (segment_crosses_interior(r, start, q)) return false;
+        for (const ConvexRegion& r : planner_.static_regions())
+          if (segment_crosses_interior(r, start, q)) return false;
+        return distance(q, start) > kBoundaryEps;
+      };
+      // Candidates: the nearest points off the sweeps from the start and from
+      // a few points ahead on the path; the one adding the least way wins.
+      double best_cost = std::numeric_limits<double>::infinity();
+      for (double ahead : {0.0, 4.0, 8.0, 16.0, 32.0}) {
+        if (ahead > 0.0 && ahead > s_conflict) break;
+        const auto q = planner_.nearest_free_point(route.point_at_arc(ahead), sweeps);
+        if (!q || !way_out_clear(*q)) continue;
+        const double cost = distance(start, *q) + distance(*q, goal);
+        if (cost < best_cost - 1e-9) {
+          best_cost = cost;
+          refuge = q;
+        }
+      }
+      if (refuge) {
         // Going on from the refuge, also keep clear of where the others park.
         std::vector<ConvexRegion> onward_avoid = avoid;
         for (const Planned& h : higher) {
