@@ -1,8 +1,10 @@
 add_library(mint_agent STATIC
   testbed_config.cc
   kinematic_testbed.cc
+  controller.cc
+  virtual_testbed.cc
   agent_factory.cc)
-target_link_libraries(mint_agent PUBLIC mint_common yaml-cpp)
+target_link_libraries(mint_agent PUBLIC mint_common yaml-cpp mint_planning mint_roomba mint_tracker mint_calibrate)
 
 foreach(sub planning)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT sub IN_LIST MINT_SKIP_MODULES)

@@ -63,7 +63,10 @@ struct TestbedConfig {
   std::vector<RobotConfig> robots;
   std::vector<Polygon> obstacles;  // static, arena inches
   std::string agent = "embedded";  // or tcp://host:port
-  std::string pose_source = "ground-truth";  // what the embedded agent reports: "ground-truth" or "sift"
+  // What the embedded agent reports: "sift" (the closed loop: drivers,
+  // virtual Roombas, virtual cameras, tracker) or "ground-truth" (the
+  // kinematic model, no cameras).
+  std::string pose_source = "sift";
   unsigned seed = 1;
 
   const RobotConfig* find_robot(const std::string& id) const;

@@ -262,15 +262,17 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       }
       if (ss <= 0.0) break;
     }
-    // Candidates: the latest point off the sweep first; then points on it at
-    // growing distances before the conflict (safe if the timing works out,
-    // which find_wait checks against the other's whole trajectory).
+    // Without such a point, points on the sweep at growing distances before
+    // the conflict: safe if the timing works out, which find_wait checks
+    // against the other's whole trajectory.
     std::vector<double> candidates;
-    if (pause_arc) candidates.push_back(*pause_arc);
-    for (double back = 0.0; s_conflict - back > 0.0; back = back == 0.0 ? 2.0 : 2.0 * back) {
-      if (!pause_arc || s_conflict - back < *pause_arc) candidates.push_back(s_conflict - back);
+    if (pause_arc) {
+      candidates.push_back(*pause_arc);
+    } else {
+      for (double back = 0.0; s_conflict - back > 0.0; back = back == 0.0 ? 2.0 : 2.0 * back)
+        candidates.push_back(s_conflict - back);
+      candidates.push_back(0.0);
     }
-    candidates.push_back(0.0);
     bool paused = false;
     for (double at_arc : candidates) {
       if (const auto wait = find_wait(task, route, at_arc, *other, now_s)) {

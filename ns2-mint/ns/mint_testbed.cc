@@ -3,10 +3,12 @@
 // lockstep tick: one scheduler event per tracking cycle advances the testbed
 // to the simulation clock, places each MobileNode where its robot was seen,
 // and runs arrival callbacks. Modelled on mobilenode.cc's command().
+#include <cfenv>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,25 @@
 namespace {
 
 using mint::ns2::ArgumentError;
+
+// ns traps floating-point exceptions (tclAppInit.cc: divide by zero,
+// invalid, overflow); OpenCV and our numerics rely on IEEE semantics (inf,
+// NaN checks). Every call from ns into our code runs with the traps off and
+// ns's environment restored afterwards. Threads started inside (OpenCV's
+// workers) inherit the trap-free environment.
+class IeeeFloatingPoint {
+ public:
+  IeeeFloatingPoint() { std::feholdexcept(&saved_); }
+  ~IeeeFloatingPoint() {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    std::fesetenv(&saved_);
+  }
+  IeeeFloatingPoint(const IeeeFloatingPoint&) = delete;
+  IeeeFloatingPoint& operator=(const IeeeFloatingPoint&) = delete;
+
+ private:
+  std::fenv_t saved_;
+};
 
 class MintTestbed : public TclObject, public Handler {
  public:
@@ -91,13 +112,20 @@ void MintTestbed::schedule_tick(double now) {
 void MintTestbed::handle(Event*) {
   tick_scheduled_ = false;
   const double now = Scheduler::instance().clock();
-  apply(session_->tick(now));
+  mint::ns2::TickResult result;
+  {
+    IeeeFloatingPoint ieee;
+    result = session_->tick(now);
+  }
+  apply(result);
   if (session_->busy()) schedule_tick(now);
 }
 
 int MintTestbed::command(int argc, const char* const* argv) {
   const std::string cmd = argc > 1 ? argv[1] : "";
   const double now = Scheduler::instance().clock();
+  std::optional<IeeeFloatingPoint> ieee;
+  if (cmd != "move") ieee.emplace();  // move applies its results (MobileNode, Tcl) outside
   try {
     if (cmd == "load") {
       if (argc != 3 && argc != 4) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
@@ -124,8 +152,17 @@ int MintTestbed::command(int argc, const char* const* argv) {
       MobileNode* node = mobile_node(argv[2], "mint-move");
       const std::vector<std::string> args(argv + 3, argv + argc);
       // Catch the world up to now before the new request takes effect.
-      apply(session_->tick(now));
-      const auto id = session_->move(node->nodeid(), args, now);
+      mint::ns2::TickResult caught_up;
+      {
+        IeeeFloatingPoint ieee;
+        caught_up = session_->tick(now);
+      }
+      apply(caught_up);
+      mint::agent::RequestId id = 0;
+      {
+        IeeeFloatingPoint ieee;
+        id = session_->move(node->nodeid(), args, now);
+      }
       schedule_tick(now);
       Tcl::instance().resultf("%ld", id);
       return TCL_OK;

@@ -6,8 +6,9 @@ mint-testbed [file join [file dirname [info script]] testbed-test.yaml]
 $node_(0) mint-attach r0
 $node_(1) mint-attach r1
 
-check {[$node_(0) set X_] == 160.0 && [$node_(0) set Y_] == 160.0} "attach places node 0 at r0's start (160, 160) m"
-check {[lindex [$node_(1) mint-position] 2] == 180.0} "r1's heading"
+# Where the cameras see the robots (within 0.1 in = 0.8 m, 1 degree).
+check {hypot([$node_(0) set X_] - 160.0, [$node_(0) set Y_] - 160.0) < 0.8} "attach places node 0 at r0's start (160, 160) m: [$node_(0) set X_] [$node_(0) set Y_]"
+check {abs(abs([lindex [$node_(1) mint-position] 2]) - 180.0) < 1.0} "r1's heading: [$node_(1) mint-position]"
 
 set arrivals {}
 proc arrived {args} { global arrivals ns; lappend arrivals [concat [$ns now] $args] }
@@ -21,7 +22,8 @@ proc finish {} {
     check {[llength $arrivals] == 1} "one arrival callback, got: $arrivals"
     lassign [lindex $arrivals 0] t rid result x y
     check {$rid == $id && $result eq "arrived"} "callback arguments: $arrivals"
-    check {abs($t - 14.0) <= 0.2} "arrives about 12 s after 2.0 s, at $t"
+    # 12 s at cruise speed plus the driver's ramps (150 mm/s^2 up, 250 down).
+    check {$t >= 14.0 && $t <= 15.5} "arrives about 12.7 s after 2.0 s, at $t"
     check {hypot($x - 640, $y - 160) < 8.0} "within 1 in (8 m) of the target: ($x, $y)"
     lassign [$node_(0) mint-position] px py heading
     check {hypot($px - 640, $py - 160) < 8.0} "mint-position near the target: $px $py"
@@ -32,8 +34,9 @@ proc finish {} {
     check {[llength $moves] > 200} "M lines for node 0 while it moves ([llength $moves])"
     foreach m $moves {
         lassign $m mt mx my
-        if {$mt > 2.05 && $mt < 13.95} {
-            set expected [expr {160 + 40 * ($mt - 2.0)}]
+        # Cruise at 40 m/s after a 0.85 s ramp (which loses 17 m).
+        if {$mt > 3.0 && $mt < 14.0} {
+            set expected [expr {160 + 40 * ($mt - 2.0) - 17}]
             check {abs($mx - $expected) < 8.0} "M line at $mt: x $mx, expected about $expected"
         }
     }

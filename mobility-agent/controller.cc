@@ -1,0 +1,414 @@
+#include "mobility-agent/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace mint::agent {
+namespace {
+
+constexpr double kHalfWheelBaseMm = 129.0;
+constexpr double kMinRotateRad = 0.005;  // smaller heading changes are left to the translation's steering
+
+std::string fmt(double v, int precision = 2) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+std::string at(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ") in"; }
+
+double max_radius(const std::vector<ControlledRobot>& robots) {
+  double r = 0.0;
+  for (const auto& c : robots) r = std::max(r, c.config.radius_in);
+  return r;
+}
+
+planning::PlannerConfig planner_config(const std::vector<ControlledRobot>& robots, const ControllerConfig& c) {
+  planning::PlannerConfig p;
+  p.robot_radius_in = max_radius(robots);
+  p.margin_in = c.margin_in;
+  return p;
+}
+
+planning::MultiRobotConfig multi_config(const ControllerConfig& c) {
+  planning::MultiRobotConfig m;
+  m.collision_threshold_in = c.collision_threshold_in;
+  return m;
+}
+
+planning::SafetyFilterConfig safety_config(const TestbedConfig& tb, const std::vector<ControlledRobot>& robots,
+                                           const ControllerConfig& c) {
+  planning::SafetyFilterConfig s;
+  // Just above touching: the planner keeps the wider collision threshold;
+  // this filter only has to prevent contact when plans and reality disagree.
+  s.min_separation_in = 2.0 * max_radius(robots) + 0.3;
+  s.arena = {tb.width_in, tb.height_in};
+  s.wall_clearance_in = max_radius(robots) + 0.2;
+  s.dt_s = tb.cycle_s;
+  (void)c;
+  return s;
+}
+
+}  // namespace
+
+Controller::Controller(const TestbedConfig& testbed, std::vector<ControlledRobot> robots, ControllerConfig config)
+    : testbed_(testbed),
+      config_(config),
+      planner_({testbed.width_in, testbed.height_in}, testbed.obstacles, planner_config(robots, config)),
+      multi_planner_(planner_, multi_config(config)),
+      safety_(safety_config(testbed, robots, config)) {
+  for (auto& c : robots) robots_.push_back(Robot{c, std::nullopt, {}, std::nullopt, 0, false, false, 0.0});
+}
+
+Controller::Robot& Controller::robot(const std::string& id) {
+  for (auto& r : robots_)
+    if (r.controlled.config.id == id) return r;
+  throw std::invalid_argument("unknown robot '" + id + "'");
+}
+
+Pose2 Controller::current_pose(const Robot& r) const {
+  return r.pose ? r.pose->pose : r.controlled.driver->pose();
+}
+
+void Controller::submit(const MoveRequest& request, double now_s, StepReport& report) {
+  Robot& requester = robot(request.robot);
+  if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > requester.controlled.config.max_speed_mm_s)
+    throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is outside (0, " +
+                                fmt(requester.controlled.config.max_speed_mm_s) + "]");
+  if (requester.controlled.driver->state() == roomba::DriverState::Failed)
+    throw std::invalid_argument("robot " + request.robot + " has failed: " + requester.controlled.driver->failure_reason());
+
+  // Plan everyone (older requests first, so they keep their paths); commit
+  // only if the requester's plan works.
+  std::vector<planning::RobotTask> tasks;
+  for (const auto& r : robots_) {
+    planning::RobotTask task;
+    task.id = r.controlled.config.id;
+    task.pose = current_pose(r);
+    task.limits.rotate_speed_mm_s = config_.rotate_speed_mm_s;
+    if (&r == &requester) {
+      task.goal = request.target;
+      task.limits.max_speed_mm_s = request.speed_mm_s;
+      task.priority = static_cast<int>(request.id);
+    } else if (r.move) {
+      task.goal = r.move->request.target;
+      task.limits.max_speed_mm_s = r.move->request.speed_mm_s;
+      task.priority = static_cast<int>(r.move->request.id);
+    }
+    tasks.push_back(task);
+  }
+  const planning::MultiRobotPlan plan = multi_planner_.plan(tasks, now_s);
+  const planning::RobotSchedule* mine = plan.find(request.robot);
+  if (!mine || !mine->ok) throw std::invalid_argument(mine ? mine->failure : "no plan for robot " + request.robot);
+
+  if (requester.move) {
+    finish(requester, now_s, false, "superseded", report);
+  }
+  for (const auto& e : plan.events) report.events.push_back(e);
+  for (auto& r : robots_) {
+    const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
+    if (!s || !s->ok) continue;
+    const bool is_requester = &r == &requester;
+    const bool moved_aside = !s->moved_aside_for.empty() && !r.move;
+    if (!is_requester && !moved_aside) continue;  // others keep executing their plans
+    Move move;
+    if (is_requester) {
+      move.request = request;
+    } else {  // a parked robot moved off the requester's target: an internal move
+      const Pose2 aside = s->trajectory.final_pose();
+      move.request = MoveRequest{0, r.controlled.config.id, {aside.x, aside.y}, testbed_.default_speed_mm_s, now_s};
+      report.events.push_back({now_s, r.controlled.config.id, "plan",
+                               "moved aside for robot " + s->moved_aside_for + " to " + at(move.request.target)});
+    }
+    move.schedule = *s;
+    r.controlled.driver->cancel_all();
+    r.move = move;
+  }
+}
+
+std::vector<tracker::Prediction> Controller::predictions(double t_s) const {
+  std::vector<tracker::Prediction> out;
+  for (const auto& r : robots_) {
+    tracker::Prediction p;
+    p.robot_id = r.controlled.config.id;
+    // The driver's odometry, re-anchored to the camera every cycle and
+    // integrated up to t_s, is the best guess of where the robot is now.
+    p.pose = r.controlled.driver->pose();
+    p.velocity_in_s = r.velocity_in_s;
+    p.moving = r.move.has_value() || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
+    out.push_back(p);
+  }
+  (void)t_s;
+  return out;
+}
+
+void Controller::finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report) {
+  Move& m = *r.move;
+  if (m.request.id > 0) {
+    MoveOutcome o;
+    o.id = m.request.id;
+    o.robot = r.controlled.config.id;
+    o.t_s = now_s;
+    o.arrived = arrived;
+    o.reason = reason;
+    o.final_pose = current_pose(r);
+    o.path_in = m.path_in;
+    report.outcomes.push_back(o);
+  } else {
+    report.events.push_back({now_s, r.controlled.config.id, arrived ? "step" : "fault",
+                             std::string("moved aside: ") + reason});
+  }
+  if (!arrived && r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->cancel_all();
+  r.move.reset();
+}
+
+void Controller::feed(Robot& r, double now_s, StepReport& report) {
+  if (!r.move || r.lost || r.halted) return;
+  roomba::Driver& driver = *r.controlled.driver;
+  if (driver.state() == roomba::DriverState::Failed) {
+    finish(r, now_s, false, "robot failed: " + driver.failure_reason(), report);
+    return;
+  }
+  if (driver.state() != roomba::DriverState::Idle || driver.pending_steps() > 0) return;
+  if (!r.pose) return;  // not seen yet: wait for the camera
+  Move& m = *r.move;
+  if (m.wait_until_s > now_s) return;
+
+  const Pose2 here = r.pose->pose;
+  const auto& steps = m.schedule.trajectory.steps();
+  while (m.next_step < steps.size()) {
+    const planning::Step& s = steps[m.next_step];
+    if (s.kind == planning::StepKind::wait) {
+      if (m.wait_until_s < 0) {
+        m.wait_until_s = now_s + s.duration_s;
+        report.events.push_back({now_s, r.controlled.config.id, "pause", fmt(s.duration_s) + " s: " + s.reason});
+        return;
+      }
+      m.wait_until_s = -1;
+      ++m.next_step;
+      report.events.push_back({now_s, r.controlled.config.id, "resume", "after the planned pause"});
+      continue;
+    }
+    ++m.next_step;
+    if (s.kind == planning::StepKind::rotate) continue;  // folded into the translation below
+    // One segment, from where the camera sees the robot to the step's end.
+    const Point2 target{s.to.x, s.to.y};
+    const double d = std::hypot(target.x - here.x, target.y - here.y);
+    const double turn = wrap_angle(std::atan2(target.y - here.y, target.x - here.x) - here.theta);
+    if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.rotate_speed_mm_s);
+    driver.enqueue_translate(d, m.request.speed_mm_s);
+    report.events.push_back({now_s, r.controlled.config.id, "step",
+                             "rotate " + fmt(turn * 180.0 / kPi, 1) + " deg, translate " + fmt(d) + " in to " + at(target)});
+    return;
+  }
+
+  // Steps done: the camera decides whether the robot is there.
+  const Point2 goal = m.request.target;
+  const double err = std::hypot(goal.x - here.x, goal.y - here.y);
+  if (err <= config_.arrival_tolerance_in || m.corrections >= config_.max_corrections) {
+    finish(r, now_s, true, "arrived", report);
+    return;
+  }
+  ++m.corrections;
+  double turn = wrap_angle(std::atan2(goal.y - here.y, goal.x - here.x) - here.theta);
+  double d = err;
+  if (std::fabs(turn) > kPi / 2) {  // behind: back up rather than turn around
+    turn = wrap_angle(turn - kPi);
+    d = -err;
+  }
+  if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.correction_speed_mm_s);
+  driver.enqueue_translate(d, config_.correction_speed_mm_s);
+  report.events.push_back({now_s, r.controlled.config.id, "correct",
+                           "camera sees the robot " + fmt(err, 3) + " in from its target; correction " +
+                               std::to_string(m.corrections)});
+}
+
+void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report) {
+  const std::string& id = r.controlled.config.id;
+  if (track.measured && !track.lost) {
+    PoseReport p;
+    p.robot = id;
+    p.t_s = track.measured_at_s >= 0 ? track.measured_at_s : t_s;
+    p.pose = track.pose;
+    p.source = "sift";
+    p.error_in = track.error_in;
+    p.inliers = track.inliers;
+    p.cameras = static_cast<int>(track.cameras.size());
+    if (r.pose && p.t_s > r.pose->t_s) {
+      const double dt = p.t_s - r.pose->t_s;
+      r.velocity_in_s = {(p.pose.x - r.pose->pose.x) / dt, (p.pose.y - r.pose->pose.y) / dt};
+      if (r.move) r.move->path_in += distance(p.pose, r.pose->pose);
+    }
+    r.pose = p;
+    report.poses.push_back(p);
+    r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
+    r.unseen_cycles = 0;
+    if (r.lost) {
+      r.lost = false;
+      report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});
+      if (!r.halted) r.controlled.driver->resume();
+    }
+    return;
+  }
+  const bool expected = r.move.has_value() || track.lost;
+  if (!expected) return;  // a static robot between rescans
+  ++r.unseen_cycles;
+  if (!r.lost && r.unseen_cycles >= config_.lost_cycles) {
+    r.lost = true;
+    r.velocity_in_s = {};
+    r.controlled.driver->pause();
+    report.events.push_back({t_s, id, "lost",
+                             "no pose for " + std::to_string(r.unseen_cycles) + " cycles (" +
+                                 (track.reason.empty() ? "not found" : track.reason) + "): robot stopped"});
+  }
+}
+
+void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport& report) {
+  Move old = *r.move;
+  report.events.push_back({t_s, r.controlled.config.id, "replan", why});
+  r.move.reset();
+  r.controlled.driver->cancel_all();
+  try {
+    submit(old.request, t_s, report);
+    r.move->path_in = old.path_in;
+    r.move->corrections = old.corrections;
+  } catch (const std::invalid_argument& e) {
+    r.move = old;
+    finish(r, t_s, false, std::string("cannot re-plan: ") + e.what(), report);
+  }
+}
+
+void Controller::monitor_separation(double t_s, StepReport& report) {
+  const double h = config_.halt_horizon_s;
+  auto ahead = [&](const Robot& r) {
+    const Pose2 p = current_pose(r);
+    return Point2{p.x + r.velocity_in_s.x * h, p.y + r.velocity_in_s.y * h};
+  };
+  std::vector<bool> must_halt(robots_.size(), false);
+  std::vector<std::string> why(robots_.size());
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    const Robot& a = robots_[i];
+    if (!a.move || !a.pose) continue;
+    // Leaving the arena?
+    const Point2 pa = ahead(a);
+    const double r = a.controlled.config.radius_in;
+    if (pa.x < r || pa.y < r || pa.x > testbed_.width_in - r || pa.y > testbed_.height_in - r) {
+      must_halt[i] = true;
+      why[i] = "about to leave the arena at " + at(pa);
+    }
+    for (size_t j = 0; j < robots_.size(); ++j) {
+      if (i == j || !robots_[j].pose) continue;
+      const Robot& b = robots_[j];
+      const Pose2 qa = current_pose(a), qb = current_pose(b);
+      const double d_now = std::hypot(qa.x - qb.x, qa.y - qb.y);
+      const Point2 pb = ahead(b);
+      const double d_ahead = std::hypot(pa.x - pb.x, pa.y - pb.y);
+      // a closes in on b by its own motion
+      const double ux = (qb.x - qa.x) / std::max(d_now, 1e-9), uy = (qb.y - qa.y) / std::max(d_now, 1e-9);
+      const double closing = a.velocity_in_s.x * ux + a.velocity_in_s.y * uy;
+      if (std::min(d_now, d_ahead) < config_.collision_threshold_in && closing > 0.05) {
+        must_halt[i] = true;
+        why[i] = "predicted separation " + fmt(std::min(d_now, d_ahead)) + " in from robot " + b.controlled.config.id +
+                 " (threshold " + fmt(config_.collision_threshold_in) + " in)";
+      }
+    }
+  }
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    Robot& r = robots_[i];
+    const std::string& id = r.controlled.config.id;
+    if (must_halt[i] && !r.halted) {
+      r.halted = true;
+      r.halted_since_s = t_s;
+      r.controlled.driver->pause();
+      report.events.push_back({t_s, id, "halt", why[i]});
+    } else if (r.halted && !must_halt[i]) {
+      // Clear when nobody is within the threshold any more.
+      bool clear = true;
+      for (size_t j = 0; j < robots_.size(); ++j) {
+        if (i == j || !robots_[j].pose) continue;
+        if (distance(current_pose(r), current_pose(robots_[j])) < config_.collision_threshold_in) clear = false;
+      }
+      if (clear || t_s - r.halted_since_s > config_.replan_after_halt_s) {
+        r.halted = false;
+        if (!r.move) continue;
+        if (!clear) {
+          // Stuck: plan again from here around the others.
+          replan(r, t_s, "halted for " + fmt(t_s - r.halted_since_s) + " s", report);
+        } else {
+          if (!r.lost) r.controlled.driver->resume();
+          report.events.push_back({t_s, id, "resume", "separation restored"});
+        }
+      }
+    }
+  }
+}
+
+void Controller::apply_safety_filter() {
+  std::vector<Pose2> poses;
+  std::vector<planning::Velocity> desired;
+  for (const auto& r : robots_) {
+    const Pose2 p = current_pose(r);
+    poses.push_back(p);
+    const double v = r.velocity_in_s.x * std::cos(p.theta) + r.velocity_in_s.y * std::sin(p.theta);
+    desired.push_back({r.move ? v : 0.0, 0.0});
+  }
+  const auto result = safety_.filter_unicycle(poses, desired);
+  for (size_t i = 0; i < robots_.size(); ++i) {
+    roomba::Driver& driver = *robots_[i].controlled.driver;
+    double limit = robots_[i].controlled.config.max_speed_mm_s;
+    if (result.stopped && robots_[i].move) {
+      limit = 0.0;
+    } else if (result.modified[i] && robots_[i].move) {
+      const auto& c = result.commands[i];
+      limit = std::min(limit, std::fabs(c.v_in_s) * kMmPerInch + std::fabs(c.omega_rad_s) * kHalfWheelBaseMm);
+    }
+    if (std::fabs(driver.speed_limit() - limit) > 1e-9) driver.set_speed_limit(limit);
+  }
+}
+
+void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& tracks, StepReport& report) {
+  for (const auto& track : tracks) {
+    for (auto& r : robots_)
+      if (r.controlled.config.id == track.robot_id) observe(r, track, t_s, report);
+  }
+  for (auto& r : robots_) {
+    if (!r.move || r.lost || r.halted || !r.pose) continue;
+    // Off the plan? (only while translating: the plan's timing is not the robot's)
+    const Move& m = *r.move;
+    if (m.next_step > 0 && m.next_step <= m.schedule.trajectory.steps().size()) {
+      const planning::Step& s = m.schedule.trajectory.steps()[m.next_step - 1];
+      if (s.kind == planning::StepKind::translate) {
+        // Distance of the robot from the segment it is driving.
+        const double vx = s.to.x - s.from.x, vy = s.to.y - s.from.y;
+        const double len2 = vx * vx + vy * vy;
+        const Pose2 p = r.pose->pose;
+        double u = len2 > 0 ? ((p.x - s.from.x) * vx + (p.y - s.from.y) * vy) / len2 : 0.0;
+        u = std::clamp(u, 0.0, 1.0);
+        const double off = std::hypot(p.x - (s.from.x + u * vx), p.y - (s.from.y + u * vy));
+        if (off > config_.replan_deviation_in) replan(r, t_s, fmt(off) + " in off the planned segment", report);
+      }
+    }
+  }
+  monitor_separation(t_s, report);
+  apply_safety_filter();
+  for (auto& r : robots_) feed(r, t_s, report);
+}
+
+std::optional<PoseReport> Controller::last_pose(const std::string& id) const {
+  for (const auto& r : robots_)
+    if (r.controlled.config.id == id) {
+      if (r.pose) return r.pose;
+      return PoseReport{id, 0.0, r.controlled.config.start, "start", 0.0, 0, 0};
+    }
+  return std::nullopt;
+}
+
+bool Controller::busy() const {
+  return std::any_of(robots_.begin(), robots_.end(), [](const Robot& r) { return r.move.has_value(); });
+}
+
+}  // namespace mint::agent

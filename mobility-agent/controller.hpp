@@ -1,0 +1,112 @@
+#pragma once
+// The controller (thesis 5.3, 6.2-6.3): turns move requests into safe robot
+// motion and watches it through the tracker.
+//
+// * Planning ahead: every request re-plans all moving robots together
+//   (planning::MultiRobotPlanner: shortest obstacle-aware paths, pauses at
+//   precomputed points, detours around parked robots).
+// * Execution: each plan becomes rotate/translate steps for the robot's
+//   driver, fed segment by segment from the camera pose (so a segment starts
+//   from where the robot really is); planned waits are held here.
+// * Monitoring, every cycle: the tracked pose re-anchors the driver's
+//   odometry; a robot off its plan by more than replan_deviation_in is
+//   re-planned; a robot whose predicted separation from another falls below
+//   the collision threshold, or that is about to leave the arena, is halted;
+//   no pose for lost_cycles cycles stops the robot until it is seen again;
+//   under all of it, the safety filter caps each driver's speed.
+// * Arrival: the camera, not odometry, decides: a robot whose steps are done
+//   but that is farther than arrival_tolerance_in from its target gets a
+//   correction move (at most max_corrections).
+//
+// Everything it does is reported in the StepReport of the cycle.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/agent.hpp"
+#include "mobility-agent/planning/multi_robot.hpp"
+#include "mobility-agent/planning/path_planner.hpp"
+#include "mobility-agent/planning/safety_filter.hpp"
+#include "mobility-agent/testbed_config.hpp"
+#include "roomba/driver.hpp"
+#include "tracker/tracker.hpp"
+
+namespace mint::agent {
+
+struct ControllerConfig {
+  double margin_in = 1.0;                  // planning clearance beyond the robot radius
+  double collision_threshold_in = 14.4;    // centre distance: robot diameter + 1 in
+  double halt_horizon_s = 0.4;             // look this far ahead for the separation check
+  double replan_deviation_in = 3.0;        // tracked vs planned pose
+  double replan_after_halt_s = 1.5;        // a halt lasting longer triggers a re-plan
+  int lost_cycles = 6;                     // cycles without a pose before the robot stops
+  double arrival_tolerance_in = 0.1;
+  int max_corrections = 4;
+  double rotate_speed_mm_s = 100.0;
+  double correction_speed_mm_s = 50.0;
+};
+
+// One robot under control: its configuration and the driver that moves it.
+struct ControlledRobot {
+  RobotConfig config;
+  roomba::Driver* driver = nullptr;  // owned by the testbed
+};
+
+class Controller {
+ public:
+  Controller(const TestbedConfig& testbed, std::vector<ControlledRobot> robots, ControllerConfig config = {});
+
+  // Plans the request together with every other moving robot. Throws
+  // std::invalid_argument (user-facing message) for an unknown robot, or a
+  // target the planner cannot reach (with its reason); nothing changes then.
+  void submit(const MoveRequest& request, double now_s, StepReport& report);
+
+  // What the tracker should look for this cycle.
+  std::vector<tracker::Prediction> predictions(double t_s) const;
+
+  // One control cycle at t_s, after the robots advanced and the tracker ran.
+  void update(double t_s, const std::vector<tracker::RobotTrack>& tracks, StepReport& report);
+
+  std::optional<PoseReport> last_pose(const std::string& robot) const;
+  bool busy() const;
+
+ private:
+  struct Move {
+    MoveRequest request;
+    planning::RobotSchedule schedule;
+    size_t next_step = 0;        // into schedule.trajectory.steps()
+    double wait_until_s = -1.0;  // holding a planned pause
+    int corrections = 0;
+    double path_in = 0.0;
+  };
+  struct Robot {
+    ControlledRobot controlled;
+    std::optional<PoseReport> pose;  // last tracked
+    Point2 velocity_in_s;            // from the last two tracked poses
+    std::optional<Move> move;
+    int unseen_cycles = 0;
+    bool lost = false;
+    bool halted = false;
+    double halted_since_s = 0.0;
+  };
+
+  Robot& robot(const std::string& id);
+  Pose2 current_pose(const Robot& r) const;
+  void plan(double now_s, StepReport& report, const std::string& requester);
+  void feed(Robot& r, double now_s, StepReport& report);
+  void finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report);
+  void replan(Robot& r, double t_s, const std::string& why, StepReport& report);
+  void observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);
+  void monitor_separation(double t_s, StepReport& report);
+  void apply_safety_filter();
+
+  TestbedConfig testbed_;
+  ControllerConfig config_;
+  planning::PathPlanner planner_;
+  planning::MultiRobotPlanner multi_planner_;
+  planning::SafetyFilter safety_;
+  std::vector<Robot> robots_;
+};
+
+}  // namespace mint::agent

@@ -1,0 +1,173 @@
+#include "mobility-agent/virtual_testbed.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/camera_model.hpp"
+#include "tracker/tags.hpp"
+
+namespace mint::agent {
+namespace {
+
+std::string where(const TestbedConfig& tb, int line) { return tb.file + ":" + std::to_string(line) + ": "; }
+
+tracker::CameraPose camera_pose(const CameraConfig& c) {
+  tracker::CameraPose pose;
+  pose.center_in = c.center_in;
+  pose.px_per_in = c.px_per_in;
+  pose.yaw_deg = c.yaw_deg;
+  pose.tilt_deg = c.tilt_deg;
+  pose.size = {c.width_px, c.height_px};
+  return pose;
+}
+
+// What the tracker believes about a camera: its calibration file, an inline
+// homography, or (virtual cameras without either) the configured pose.
+tracker::CameraModel believed_model(const TestbedConfig& tb, const CameraConfig& c, const cv::Matx33d& configured) {
+  const cv::Size size{c.width_px, c.height_px};
+  if (!c.calibration_file.empty()) {
+    try {
+      return calib::to_camera_model(calib::load_calibration_file(c.calibration_file));
+    } catch (const std::exception& e) {
+      throw TestbedError(where(tb, c.line) + "camera " + c.id + " calibration: " + e.what());
+    }
+  }
+  if (c.homography) {
+    const auto& h = *c.homography;
+    return tracker::CameraModel(c.id, size, cv::Matx33d(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]));
+  }
+  return tracker::CameraModel(c.id, size, configured);
+}
+
+}  // namespace
+
+VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config)
+    : config_(config) {
+  if (config.cameras.empty()) throw TestbedError(config.file + ": the virtual testbed needs cameras (none configured)");
+  try {
+    scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);
+
+    // Robots: a virtual Roomba and its driver each, and the tag it carries.
+    tracker::TagLibrary tags;
+    std::vector<tracker::TrackedRobot> tracked;
+    std::vector<ControlledRobot> controlled;
+    for (size_t i = 0; i < config.robots.size(); ++i) {
+      const RobotConfig& rc = config.robots[i];
+      if (rc.link != "virtual")
+        throw TestbedError(where(config, rc.line) + "robot " + rc.id + " link " + rc.link +
+                           ": the virtual testbed drives virtual Roombas only");
+      roomba::VirtualRoombaConfig robot;
+      robot.protocol = rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci;
+      robot.start = rc.start;
+      robot.seed = config.seed * 1000 + static_cast<unsigned>(i);
+      robot.baud = rc.baud;
+      roomba::DriverConfig driver;
+      driver.protocol = robot.protocol;
+      driver.initial_pose = rc.start;
+      driver.max_speed_mm_s = rc.max_speed_mm_s;
+      links_.push_back(std::make_unique<roomba::VirtualRobotLink>(clock_, robot, driver));
+      link_ptrs_.push_back(links_.back().get());
+      previous_true_.push_back(rc.start);
+
+      cv::Mat tag;
+      try {
+        tag = tracker::load_tag_image(rc.tag);
+      } catch (const std::exception& e) {
+        throw TestbedError(where(config, rc.line) + "robot " + rc.id + " tag: " + e.what());
+      }
+      if (tags.contains(rc.tag))
+        throw TestbedError(where(config, rc.line) + "robot " + rc.id + " carries tag " + rc.tag +
+                           " like another robot: every robot needs its own tag");
+      scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);
+      tags.add(tracker::train_tag(rc.tag, tag, rc.tag_in));
+      tracked.push_back({rc.id, rc.tag});
+      controlled.push_back({rc, &links_.back()->driver()});
+    }
+
+    // Cameras: the renderer keeps the true geometry; the tracker gets what
+    // calibration (or the configuration) says.
+    std::vector<tracker::TrackerCamera> tracker_cameras;
+    for (size_t c = 0; c < config.cameras.size(); ++c) {
+      const CameraConfig& cc = config.cameras[c];
+      if (cc.source != "virtual")
+        throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source +
+                           ": the virtual testbed renders virtual cameras only");
+      tracker::VirtualCameraConfig vc;
+      vc.id = cc.id;
+      vc.size = {cc.width_px, cc.height_px};
+      vc.image_to_arena = tracker::homography_from_pose(camera_pose(cc));
+      cameras_.push_back(std::make_shared<tracker::VirtualCamera>(vc, *scene_, config.seed * 100 + c));
+      tracker_cameras.push_back({believed_model(config, cc, vc.image_to_arena), cameras_.back()});
+    }
+    tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked);
+    controller_ = std::make_unique<Controller>(config, controlled, controller_config);
+  } catch (const TestbedError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw TestbedError(config.file + ": cannot set up the virtual testbed: " + e.what());
+  }
+  // The first cycle is a full scan of every camera.
+  cycle(0.0, pending_);
+}
+
+VirtualTestbed::~VirtualTestbed() = default;
+
+size_t VirtualTestbed::index_of(const std::string& robot) const {
+  for (size_t i = 0; i < config_.robots.size(); ++i)
+    if (config_.robots[i].id == robot) return i;
+  throw std::invalid_argument("unknown robot '" + robot + "'");
+}
+
+void VirtualTestbed::submit(const MoveRequest& request) { controller_->submit(request, now_s_, pending_); }
+
+void VirtualTestbed::cycle(double t_s, StepReport& report) {
+  roomba::advance_lockstep(clock_, link_ptrs_, t_s, links_.front()->sub_step_s());
+  const double dt = t_s - now_s_;
+  for (size_t i = 0; i < links_.size(); ++i) {
+    const Pose2 truth = links_[i]->robot().true_pose();
+    Point2 v{};
+    double omega = 0.0;
+    if (dt > 1e-9) {
+      v = {(truth.x - previous_true_[i].x) / dt, (truth.y - previous_true_[i].y) / dt};
+      omega = wrap_angle(truth.theta - previous_true_[i].theta) / dt;
+    }
+    scene_->set_robot_state(config_.robots[i].id, truth, v, omega);
+    previous_true_[i] = truth;
+  }
+  std::vector<tracker::RobotTrack> tracks;
+  try {
+    tracks = tracker_->track(t_s, controller_->predictions(t_s));
+  } catch (const tracker::TrackerError& e) {
+    report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
+  }
+  for (const auto& failed : tracker_->last_cycle().camera_errors)
+    report.events.push_back({t_s, "", "fault", "camera: " + failed});
+  now_s_ = t_s;
+  controller_->update(t_s, tracks, report);
+}
+
+StepReport VirtualTestbed::advance_to(double t_s) {
+  StepReport report = std::move(pending_);
+  pending_ = StepReport{};
+  while (t_s > now_s_ + 1e-9) cycle(std::min(t_s, now_s_ + config_.cycle_s), report);
+  return report;
+}
+
+std::optional<PoseReport> VirtualTestbed::last_pose(const std::string& robot) const {
+  return controller_->last_pose(robot);
+}
+
+bool VirtualTestbed::busy() const { return controller_->busy(); }
+
+Pose2 VirtualTestbed::true_pose(const std::string& robot) const { return links_[index_of(robot)]->robot().true_pose(); }
+
+roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) { return *links_[index_of(robot)]; }
+
+tracker::VirtualCamera& VirtualTestbed::camera(const std::string& id) {
+  for (auto& c : cameras_)
+    if (c->id() == id) return *c;
+  throw std::invalid_argument("unknown camera '" + id + "'");
+}
+
+}  // namespace mint::agent

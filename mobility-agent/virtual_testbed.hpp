@@ -1,0 +1,65 @@
+#pragma once
+// The embedded virtual testbed, closed loop: virtual Roombas (roomba/)
+// speaking SCI/OI byte for byte to the real drivers over socketpairs,
+// virtual overhead cameras (tracker/) rendering the arena for the real SIFT
+// tracker, and the Controller in between. Only the photons and the motors
+// are simulated. Ground truth (the virtual Roombas' poses) reaches the
+// cameras' renderer and nothing else: poses reported upward are "sift".
+//
+// Virtual time: one injected clock; advance_to(T) runs tracking cycles of
+// cycle_s up to T. In each: the robots and drivers exchange bytes in
+// lockstep sub-steps, the scene takes the robots' true poses, the tracker
+// runs a predictive cycle, the controller updates.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mint/clock.hpp"
+#include "mobility-agent/agent.hpp"
+#include "mobility-agent/controller.hpp"
+#include "mobility-agent/testbed_config.hpp"
+#include "roomba/lockstep.hpp"
+#include "tracker/scene.hpp"
+#include "tracker/tracker.hpp"
+#include "tracker/virtual_camera.hpp"
+
+namespace mint::agent {
+
+class VirtualTestbed final : public MobilityAgent {
+ public:
+  // Throws TestbedError naming what the testbed file asks for that a virtual
+  // testbed cannot provide (a real camera or serial robot, a bad tag, ...).
+  explicit VirtualTestbed(const TestbedConfig& config, ControllerConfig controller = {});
+  ~VirtualTestbed() override;
+
+  void submit(const MoveRequest& request) override;
+  StepReport advance_to(double t_s) override;
+  std::optional<PoseReport> last_pose(const std::string& robot) const override;
+  bool busy() const override;
+  std::string pose_source() const override { return "sift"; }
+
+  // For tests and benchmarks (never for the controller): the true pose.
+  Pose2 true_pose(const std::string& robot) const;
+  roomba::VirtualRobotLink& link(const std::string& robot);
+  tracker::VirtualCamera& camera(const std::string& id);
+  tracker::Scene& scene() { return *scene_; }
+  const tracker::CycleStats& last_tracking_cycle() const { return tracker_->last_cycle(); }
+
+ private:
+  void cycle(double t_s, StepReport& report);
+  size_t index_of(const std::string& robot) const;
+
+  TestbedConfig config_;
+  VirtualClock clock_;
+  std::vector<std::unique_ptr<roomba::VirtualRobotLink>> links_;
+  std::vector<roomba::VirtualRobotLink*> link_ptrs_;
+  std::unique_ptr<tracker::Scene> scene_;
+  std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;
+  std::unique_ptr<tracker::Tracker> tracker_;
+  std::unique_ptr<Controller> controller_;
+  std::vector<Pose2> previous_true_;
+  double now_s_ = 0.0;
+  StepReport pending_;
+};
+
+}  // namespace mint::agent
