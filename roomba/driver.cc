@@ -73,6 +73,7 @@ Driver::~Driver() {
   if (!link_ || state_ == DriverState::Starting) return;
   try {  // stop, then passive: a passive robot ignores stray drive commands
     out_.clear();
+    if (streaming()) send(cmd::stream({}));
     send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
     send(cmd::start());
     link_->write_some(out_.data(), out_.size());
@@ -197,6 +198,9 @@ void Driver::poll() {
     if (state_ == DriverState::Failed) return;
     if (state_ == DriverState::Starting) {
       handshake_step(now);
+    } else if (streaming()) {
+      if (now - last_sample_s_ > config_.reply_timeout_s + kEps)
+        fail(now, "robot silent: no stream frame for " + seconds(now - last_sample_s_));
     } else if (request_outstanding_) {
       if (now - request_sent_s_ > config_.reply_timeout_s + kEps)
         fail(now, "robot silent: no answer to the sensor request for " + seconds(now - request_sent_s_));
@@ -229,7 +233,13 @@ void Driver::handshake_step(double now) {
   have_encoders_ = false;
   odometry_baseline_ = true;  // the first reply only sets the baseline
   cmd_left_ = cmd_right_ = 0;
-  send_request(now);
+  last_sample_s_ = now;
+  if (streaming()) {
+    stream_parser_ = StreamParser{};
+    send(cmd::stream(kOiPoll));
+  } else {
+    send_request(now);
+  }
 }
 
 void Driver::send_request(double now) {
@@ -242,6 +252,31 @@ void Driver::send_request(double now) {
 
 void Driver::read_link(double now) {
   std::uint8_t buf[256];
+  if (streaming()) {
+    std::vector<StreamParser::Event> frames;
+    for (std::size_t got; (got = link_->read_some(buf, sizeof buf)) > 0;) stream_parser_.feed(buf, got, frames);
+    double motion = 0;
+    bool fresh = false;
+    for (const StreamParser::Event& f : frames) {
+      if (!f.ok) {
+        ++counters_.corrupt_replies;
+        if (++corrupt_in_row_ >= config_.max_corrupt_replies) return fail(now, "robot stream is corrupt: " + f.error);
+        continue;
+      }
+      if (!f.frame.has(pkt::kLeftEncoder) || !f.frame.has(pkt::kRightEncoder)) continue;  // not our stream
+      corrupt_in_row_ = 0;
+      ++counters_.replies;
+      last_sample_s_ = now;
+      if (!apply_sample(now, f.frame)) return;
+      motion += last_motion_mm_;
+      fresh = true;
+    }
+    if (fresh) {
+      last_motion_mm_ = motion;
+      control(now);
+    }
+    return;
+  }
   for (std::size_t got; (got = link_->read_some(buf, sizeof buf)) > 0;) {
     if (!request_outstanding_) {
       counters_.stray_bytes += static_cast<long>(got);
@@ -254,21 +289,23 @@ void Driver::read_link(double now) {
     counters_.stray_bytes += static_cast<long>(in_.size() - expected_reply_);
     const Bytes reply(in_.begin(), in_.begin() + static_cast<std::ptrdiff_t>(expected_reply_));
     in_.clear();
-    on_reply(now, reply.data(), reply.size());
+    SensorFrame frame;
+    const bool sci = config_.protocol == Protocol::Sci;
+    const DecodeResult r = decode_reply(config_.protocol, sci ? kSciPoll : kOiPoll, reply.data(), reply.size(), frame);
+    if (!r) {
+      ++counters_.corrupt_replies;
+      if (++corrupt_in_row_ >= config_.max_corrupt_replies) fail(now, "robot replies are corrupt: " + r.error);
+      return;
+    }
+    corrupt_in_row_ = 0;
+    ++counters_.replies;
+    last_sample_s_ = now;
+    if (apply_sample(now, frame)) control(now);
   }
 }
 
-void Driver::on_reply(double now, const std::uint8_t* data, std::size_t n) {
+bool Driver::apply_sample(double now, const SensorFrame& frame) {
   const bool sci = config_.protocol == Protocol::Sci;
-  SensorFrame frame;
-  const DecodeResult r = decode_reply(config_.protocol, sci ? kSciPoll : kOiPoll, data, n, frame);
-  if (!r) {
-    ++counters_.corrupt_replies;
-    if (++corrupt_in_row_ >= config_.max_corrupt_replies) fail(now, "robot replies are corrupt: " + r.error);
-    return;
-  }
-  corrupt_in_row_ = 0;
-  ++counters_.replies;
   for (int id = kFirstSinglePacket; id <= kLastSinglePacket; ++id)
     if (auto v = frame.find(static_cast<std::uint8_t>(id))) sensors_.set(static_cast<std::uint8_t>(id), *v);
 
@@ -301,13 +338,21 @@ void Driver::on_reply(double now, const std::uint8_t* data, std::size_t n) {
   const std::int32_t bumps = frame.get_or(pkt::kBumpsWheelDrops, 0);
   const bool cliff = frame.get_or(pkt::kCliffLeft, 0) || frame.get_or(pkt::kCliffFrontLeft, 0) ||
                      frame.get_or(pkt::kCliffFrontRight, 0) || frame.get_or(pkt::kCliffRight, 0);
-  if (bumps & (kWheelDropLeft | kWheelDropRight | kWheelDropCaster)) return fail(now, "robot reports a wheel drop");
-  if (cliff) return fail(now, "robot reports a cliff");
+  if (bumps & (kWheelDropLeft | kWheelDropRight | kWheelDropCaster)) {
+    fail(now, "robot reports a wheel drop");
+    return false;
+  }
+  if (cliff) {
+    fail(now, "robot reports a cliff");
+    return false;
+  }
   if (!sci) {
     const Mode expected = config_.full_mode ? Mode::Full : Mode::Safe;
     const auto mode = static_cast<Mode>(frame.get_or(pkt::kOiMode, static_cast<int>(expected)));
-    if (mode != expected)
-      return fail(now, std::string("robot left ") + to_string(expected) + " mode (now " + to_string(mode) + ")");
+    if (mode != expected) {
+      fail(now, std::string("robot left ") + to_string(expected) + " mode (now " + to_string(mode) + ")");
+      return false;
+    }
   }
   if ((bumps & (kBumpLeft | kBumpRight)) && state_ == DriverState::Moving && !steps_.empty() &&
       steps_.front().started && !steps_.front().rotate && steps_.front().amount > 0) {
@@ -315,9 +360,9 @@ void Driver::on_reply(double now, const std::uint8_t* data, std::size_t n) {
     finish_step(now, StepEvent::Kind::Failed, "bumper pressed");
     cancel_queue(now, "bumper pressed");
     state_ = DriverState::Idle;
-    return;
+    return false;
   }
-  control(now);
+  return true;
 }
 
 void Driver::integrate(double distance_mm, double dtheta_rad) {
@@ -564,6 +609,7 @@ void Driver::fail(double now, const std::string& reason) {
     try {  // stop as far as the link still allows
       out_.clear();
       send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
+      if (streaming()) send(cmd::stream({}));
       link_->write_some(out_.data(), out_.size());
     } catch (const TransportError&) {
       link_.reset();

@@ -6,7 +6,7 @@
 // A queue of steps (rotate by an angle, translate by a distance, at a
 // speed), each executed with DRIVE (SCI) or DRIVE_DIRECT (OI) under closed
 // loop on the robot's odometry (SCI: distance/angle packets, radians =
-// 2*angle/258; OI: wheel encoders 43/44). Every step aims at where the
+// 2*angle/258; OI: wheel encoders 43/44, by QUERY_LIST or a stream). Every step aims at where the
 // previous steps *should* have left the robot, so the residual error of one
 // step is corrected in the next. Speed ramps up gently (the thesis measured
 // wheel slip on hard starts, Table 4) and down near the target so the robot
@@ -32,6 +32,7 @@
 
 #include "mint/clock.hpp"
 #include "mint/geometry.hpp"
+#include "roomba/codec.hpp"
 #include "roomba/sensors.hpp"
 #include "roomba/transport.hpp"
 #include "roomba/types.hpp"
@@ -43,6 +44,9 @@ using StepId = long;
 struct DriverConfig {
   Protocol protocol = Protocol::Sci;
   bool full_mode = false;  // safe mode (the robot stops itself on cliffs and wheel drops) unless set
+  // OI only: odometry from a sensor stream (a frame every 15 ms) instead of
+  // one QUERY_LIST per poll period.
+  bool oi_stream = false;
   Pose2 initial_pose;      // odometry starts here (arena inches / radians)
 
   double poll_period_s = 0.025;        // one sensor request and control update per period
@@ -158,7 +162,9 @@ class Driver {
   StepId enqueue(bool rotate, double amount, double speed_mm_s);
   void handshake_step(double now);
   void read_link(double now);
-  void on_reply(double now, const std::uint8_t* data, std::size_t n);
+  // Odometry and hazards of one sensor sample; false when it stopped the step.
+  bool apply_sample(double now, const SensorFrame& frame);
+  bool streaming() const { return config_.protocol == Protocol::Oi && config_.oi_stream; }
   void integrate(double distance_mm, double dtheta_rad);
   void control(double now);
   void start_step(double now, ActiveStep& s);
@@ -207,6 +213,8 @@ class Driver {
   bool request_outstanding_ = false;
   std::size_t expected_reply_ = 0;
   double request_sent_s_ = -1e9;
+  double last_sample_s_ = -1e9;  // last good reply or stream frame
+  StreamParser stream_parser_;
   double last_poll_s_ = -1;
   int corrupt_in_row_ = 0;
   bool have_encoders_ = false;

@@ -74,7 +74,7 @@ struct Corrected {
 
 // `tyre_errors` false: the same robot with nominal wheel diameters and
 // wheelbase, i.e. without the one error odometry cannot see at all.
-Corrected corrected_move(const Row& row, Protocol protocol, unsigned seed, bool tyre_errors) {
+Corrected corrected_move(const Row& row, Protocol protocol, bool oi_stream, unsigned seed, bool tyre_errors) {
   VirtualClock clock;
   VirtualRoombaConfig rcfg;
   rcfg.seed = seed;
@@ -82,6 +82,7 @@ Corrected corrected_move(const Row& row, Protocol protocol, unsigned seed, bool 
   if (!tyre_errors) rcfg.noise.wheel_diameter_sigma = rcfg.noise.wheelbase_sigma = 0;
   DriverConfig dcfg;
   dcfg.protocol = protocol;
+  dcfg.oi_stream = oi_stream;
   dcfg.initial_pose = rcfg.start;
   VirtualRobotLink link(clock, rcfg, dcfg);
   link.advance_to(0.3);  // handshake
@@ -112,7 +113,7 @@ void usage() {
   std::cout << "usage: mint-bench-roomba [--json FILE] [--seeds N]\n"
                "  Table 4 of the thesis on the virtual Roomba: open-loop straight moves at\n"
                "  100/200 mm/s for 2000/2400/4100/5200 ms, then the same targets through the\n"
-               "  driver's odometry correction and ramping (SCI and OI robots).\n";
+               "  driver's odometry correction and ramping (SCI, OI polled, OI streamed).\n";
 }
 
 }  // namespace
@@ -156,16 +157,19 @@ int main(int argc, char** argv) {
     std::vector<double> moved, err;
     std::vector<double> times;
     int incomplete = 0;
-    for (Protocol p : {Protocol::Sci, Protocol::Oi}) {
+    for (const char* variant : {"SCI", "OI", "OI stream"}) {
+      const Protocol p = variant[0] == 'S' ? Protocol::Sci : Protocol::Oi;
+      const bool stream = std::string(variant) == "OI stream";
       for (int s = 1; s <= seeds; ++s) {
         const unsigned seed = static_cast<unsigned>(s * 7919 + row.duration_ms + row.velocity_mm_s);
-        moved.push_back(open_loop_moved(row, p, seed));
-        const Corrected c = corrected_move(row, p, seed, true);
-        if (row.velocity_mm_s == 200) nominal_tyre_err_200.push_back(corrected_move(row, p, seed, false).error_in);
+        if (!stream) moved.push_back(open_loop_moved(row, p, seed));
+        const Corrected c = corrected_move(row, p, stream, seed, true);
+        if (row.velocity_mm_s == 200)
+          nominal_tyre_err_200.push_back(corrected_move(row, p, stream, seed, false).error_in);
         err.push_back(c.error_in);
         times.push_back(c.time_s);
         if (!c.completed) ++incomplete;
-        corrected_rows.push_back({{"protocol", to_string(p)}, {"velocity_mm_s", row.velocity_mm_s},
+        corrected_rows.push_back({{"protocol", variant}, {"velocity_mm_s", row.velocity_mm_s},
                                   {"duration_ms", row.duration_ms}, {"seed", seed}, {"err_in", c.error_in},
                                   {"odometry_err_in", c.odometry_in}, {"time_s", c.time_s},
                                   {"completed", c.completed}});
@@ -187,6 +191,10 @@ int main(int argc, char** argv) {
                 incomplete ? "  (some steps did not complete)" : "");
   }
   const auto max_of = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  const auto within = [](const std::vector<double>& v, double limit) {
+    return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double e) { return e <= limit; })) /
+           static_cast<double>(v.size());
+  };
   out["corrected"] = {{"mean_err_in", mean(all_err)},
                       {"max_err_in", max_of(all_err)},
                       {"mean_err_in_200", mean(err_200)},
@@ -194,14 +202,17 @@ int main(int argc, char** argv) {
                       {"mean_err_in_100", mean(err_100)},
                       {"max_err_in_100", max_of(err_100)},
                       {"goal_in", 0.5},
+                      {"fraction_200_within_goal", within(err_200, 0.5)},
                       {"mean_err_in_200_nominal_tyres", mean(nominal_tyre_err_200)},
                       {"max_err_in_200_nominal_tyres", max_of(nominal_tyre_err_200)},
                       {"runs", corrected_rows}};
-  out["seeds_per_row_and_protocol"] = seeds;
-  std::printf("\ncorrected placement error (odometry only), %d seeds x SCI+OI per row:\n", seeds);
+  out["seeds_per_row_and_variant"] = seeds;
+  out["variants"] = {"SCI", "OI", "OI stream"};
+  std::printf("\ncorrected placement error (odometry only), %d seeds x (SCI, OI, OI stream) per row:\n", seeds);
   std::printf("  all:      mean %.3f in, max %.3f in\n", mean(all_err), max_of(all_err));
-  std::printf("  200 mm/s: mean %.3f in, max %.3f in   (goal <= 0.5 in: %s)\n", mean(err_200), max_of(err_200),
-              max_of(err_200) <= 0.5 ? "met" : "NOT met");
+  std::printf("  200 mm/s: mean %.3f in, max %.3f in, %.1f%% of runs <= 0.5 in (goal <= 0.5 in: %s)\n",
+              mean(err_200), max_of(err_200), 100.0 * within(err_200, 0.5),
+              max_of(err_200) <= 0.5 ? "met by every run" : (mean(err_200) <= 0.5 ? "met on average" : "NOT met"));
   std::printf("  100 mm/s: mean %.3f in, max %.3f in\n", mean(err_100), max_of(err_100));
   std::printf("  200 mm/s with nominal tyres (no wheel diameter / wheelbase error, which odometry\n"
               "  cannot see): mean %.3f in, max %.3f in\n",

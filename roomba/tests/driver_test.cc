@@ -75,6 +75,7 @@ class DriverTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(bump_fails_forward_step_only);
   CPPUNIT_TEST(wheel_drop_fails_driver);
   CPPUNIT_TEST(bad_steps_are_rejected);
+  CPPUNIT_TEST(oi_stream_mode);
   CPPUNIT_TEST(full_turn_is_really_turned);
   CPPUNIT_TEST(camera_fix_past_the_goal_slows_before_reversing);
   CPPUNIT_TEST_SUITE_END();
@@ -327,6 +328,29 @@ class DriverTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(after > 0 && after < before);  // braking, still forward
     r.run_until_idle();
     CPPUNIT_ASSERT_DOUBLES_EQUAL(54.0, r.driver().pose().x, 0.1);  // came back to the goal
+  }
+
+  void oi_stream_mode() {
+    DriverConfig cfg;
+    cfg.oi_stream = true;
+    Rig r(Protocol::Oi, NoiseParams{}, {24, 24, 0}, cfg);
+    r.driver().enqueue_translate(20, 200);
+    r.driver().enqueue_rotate(kPi / 2, 150);
+    r.driver().enqueue_translate(10, 200);
+    r.run_until_idle();
+    CPPUNIT_ASSERT_EQUAL(3, r.count(StepEvent::Kind::Completed));
+    CPPUNIT_ASSERT(distance(r.robot().true_pose(), Pose2{44, 34, 0}) < 0.5);
+    CPPUNIT_ASSERT(r.robot().stats().stream_frames > 100);
+    CPPUNIT_ASSERT_EQUAL(0L, r.robot().stats().replies);  // no QUERY_LIST at all
+    // The robot hangs: no frames. The driver fails within the reply timeout.
+    r.driver().enqueue_translate(20, 200);
+    r.run_for(1.0);
+    for (int i = 0; i < 8; ++i) {
+      r.clock.advance_to(r.clock.now() + 0.025);
+      r.driver().poll();
+    }
+    CPPUNIT_ASSERT(r.driver().state() == DriverState::Failed);
+    CPPUNIT_ASSERT(r.driver().failure_reason().find("no stream frame") != std::string::npos);
   }
 
   void bad_steps_are_rejected() {
