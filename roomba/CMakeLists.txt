@@ -29,3 +29,4 @@ mint_add_cppunit_test(roomba_fuzz_test SOURCES tests/fuzz_test.cc LIBS mint_room
 # The virtual Roomba as a tool: a pty on the wall clock.
 add_executable(mint-roomba-sim tools/roomba_sim_main.cc)
 target_link_libraries(mint-roomba-sim PRIVATE mint_roomba)
+mint_add_cppunit_test(roomba_driver_line_errors_test SOURCES tests/driver_line_errors_test.cc LIBS mint_roomba)

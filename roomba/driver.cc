@@ -177,6 +177,7 @@ bool Driver::restart() {
   request_outstanding_ = false;
   have_encoders_ = false;
   corrupt_in_row_ = 0;
+  quiet_until_s_ = -1e9;
   phase_ = Phase::Run;
   stop_requested_ = cancel_after_stop_ = false;
   ref_ = pose_;
@@ -202,9 +203,15 @@ void Driver::poll() {
       if (now - last_sample_s_ > config_.reply_timeout_s + kEps)
         fail(now, "robot silent: no stream frame for " + seconds(now - last_sample_s_));
     } else if (request_outstanding_) {
-      if (now - request_sent_s_ > config_.reply_timeout_s + kEps)
-        fail(now, "robot silent: no answer to the sensor request for " + seconds(now - request_sent_s_));
-    } else if (now - request_sent_s_ >= config_.poll_period_s - kEps) {
+      if (now - request_sent_s_ > config_.reply_timeout_s + kEps) {
+        if (in_.empty()) {
+          fail(now, "robot silent: no answer to the sensor request for " + seconds(now - request_sent_s_));
+        } else {  // bytes lost on the line: resynchronise rather than give up
+          reject_reply(now, "short reply (" + std::to_string(in_.size()) + " of " +
+                                std::to_string(expected_reply_) + " bytes)");
+        }
+      }
+    } else if (now - request_sent_s_ >= config_.poll_period_s - kEps && now >= quiet_until_s_ - kEps) {
       send_request(now);
     }
     if (state_ != DriverState::Failed) flush(now);
@@ -278,8 +285,9 @@ void Driver::read_link(double now) {
     return;
   }
   for (std::size_t got; (got = link_->read_some(buf, sizeof buf)) > 0;) {
-    if (!request_outstanding_) {
+    if (!request_outstanding_) {  // late or unasked-for bytes: wait for the line to go quiet
       counters_.stray_bytes += static_cast<long>(got);
+      quiet_until_s_ = now + config_.poll_period_s;
       continue;
     }
     in_.insert(in_.end(), buf, buf + got);
@@ -292,16 +300,22 @@ void Driver::read_link(double now) {
     SensorFrame frame;
     const bool sci = config_.protocol == Protocol::Sci;
     const DecodeResult r = decode_reply(config_.protocol, sci ? kSciPoll : kOiPoll, reply.data(), reply.size(), frame);
-    if (!r) {
-      ++counters_.corrupt_replies;
-      if (++corrupt_in_row_ >= config_.max_corrupt_replies) fail(now, "robot replies are corrupt: " + r.error);
-      return;
-    }
+    if (!r) return reject_reply(now, r.error);
     corrupt_in_row_ = 0;
     ++counters_.replies;
     last_sample_s_ = now;
     if (apply_sample(now, frame)) control(now);
   }
+}
+
+void Driver::reject_reply(double now, const std::string& why) {
+  // SCI replies have no framing: after a bad one, let the line go quiet for
+  // a period before asking again, so a late remainder cannot misalign the next.
+  ++counters_.corrupt_replies;
+  request_outstanding_ = false;
+  in_.clear();
+  quiet_until_s_ = now + config_.poll_period_s;
+  if (++corrupt_in_row_ >= config_.max_corrupt_replies) fail(now, "robot replies are corrupt: " + why);
 }
 
 bool Driver::apply_sample(double now, const SensorFrame& frame) {

@@ -54,7 +54,7 @@ struct DriverConfig {
   double write_timeout_s = 0.1;        // bytes the link would not take for this long: failure
   double controller_timeout_s = 0.5;   // poll() gap while moving: stop and failure
   double mode_command_gap_s = 0.05;    // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
-  int max_corrupt_replies = 3;         // in a row before the link counts as broken
+  int max_corrupt_replies = 3;         // bad or short replies in a row before the link counts as broken
 
   double accel_mm_s2 = 150.0;      // ramp up: below the wheels' grip, so no start slip
   double decel_mm_s2 = 250.0;      // ramp down near the target
@@ -162,6 +162,7 @@ class Driver {
   StepId enqueue(bool rotate, double amount, double speed_mm_s);
   void handshake_step(double now);
   void read_link(double now);
+  void reject_reply(double now, const std::string& why);
   // Odometry and hazards of one sensor sample; false when it stopped the step.
   bool apply_sample(double now, const SensorFrame& frame);
   bool streaming() const { return config_.protocol == Protocol::Oi && config_.oi_stream; }
@@ -214,6 +215,7 @@ class Driver {
   std::size_t expected_reply_ = 0;
   double request_sent_s_ = -1e9;
   double last_sample_s_ = -1e9;  // last good reply or stream frame
+  double quiet_until_s_ = -1e9;  // no request before this (resynchronising)
   StreamParser stream_parser_;
   double last_poll_s_ = -1;
   int corrupt_in_row_ = 0;
