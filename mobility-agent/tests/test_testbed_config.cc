@@ -72,7 +72,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     const auto tb = load_testbed(MINT_EXAMPLES_DIR "/testbed-virtual.yaml");
     CPPUNIT_ASSERT_EQUAL(144.0, tb.width_in);
     CPPUNIT_ASSERT_EQUAL(120.0, tb.height_in);
-    CPPUNIT_ASSERT_EQUAL(size_t(4), tb.cameras.size());
+    CPPUNIT_ASSERT_EQUAL(size_t(6), tb.cameras.size());
     CPPUNIT_ASSERT(tb.find_robot("r0") != nullptr);
     CPPUNIT_ASSERT(tb.find_robot("nope") == nullptr);
     CPPUNIT_ASSERT_EQUAL(size_t(1), tb.obstacles.size());
