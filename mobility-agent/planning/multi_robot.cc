@@ -22,6 +22,7 @@ std::string point_text(const Point2& p) { return fmt("(%.1f, %.1f)", p.x, p.y); 
 
 // Extra clearance (in) kept from another robot's sweep when choosing where to wait.
 constexpr double kSweepSlack = 0.5;
+const std::string kYieldReason = "wait at start for a lower-priority robot to step aside";
 // Resolution (in) of the backward search for a pause point.
 constexpr double kPauseSearchStep = 0.5;
 
@@ -132,7 +133,8 @@ std::optional<double> MultiRobotPlanner::find_wait(const RobotTask& task, const 
 }
 
 MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task, const std::vector<Planned>& higher,
-                                                           double delay_s, const Swaps& swapped, bool reorder_first,
+                                                           double delay_s, const std::string& delay_reason,
+                                                           const Swaps& swapped, bool reorder_first,
                                                            const std::vector<ConvexRegion>& static_regions,
                                                            double now_s) const {
   Outcome out;
@@ -162,8 +164,7 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
   Route route;
   route.waypoints = path.waypoints;
   std::vector<Pause> base_pauses;  // survive re-routing (they are at the start)
-  if (delay_s > 0.0)
-    base_pauses.push_back({0.0, delay_s, "wait at start for a lower-priority robot to step aside", "", 0.0});
+  if (delay_s > 0.0) base_pauses.push_back({0.0, delay_s, delay_reason, "", 0.0});
   route.pauses = base_pauses;
 
   std::set<std::string> detoured;  // robots whose parking spot we route around
@@ -448,6 +449,13 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
   const int segments = planner_.config().circle_segments;
   std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
   std::map<std::string, PathStatus> failed_status;
+  // Robots that could not be fitted in: they wait (as obstacles) until all
+  // others have arrived, then go.
+  std::set<std::string> deferred;
+  std::vector<std::string> deferred_seq;  // the order they go in
+  auto defer = [&](const std::string& id) {
+    if (deferred.insert(id).second) deferred_seq.push_back(id);
+  };
 
   std::vector<size_t> order;
   for (size_t i = 0; i < tasks.size(); ++i)
@@ -475,7 +483,7 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
   // Each pass either succeeds or marks one more robot as failed (it then
   // stays put and becomes an obstacle), so this terminates.
   for (;;) {
-    auto is_static = [&](const RobotTask& t) { return !t.goal || failed.count(t.id); };
+    auto is_static = [&](const RobotTask& t) { return !t.goal || failed.count(t.id) || deferred.count(t.id); };
     std::vector<ConvexRegion> static_regions;
     for (const RobotTask& t : tasks) {
       if (is_static(t))
@@ -487,6 +495,15 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
       if (failed.count(t.id)) continue;
       for (const RobotTask& s : tasks) {
         if (is_static(s) && s.id != t.id && distance(Point2{s.pose.x, s.pose.y}, *t.goal) < thr) {
+          if (deferred.count(s.id) && !failed.count(s.id)) {
+            // It leaves late, so arrive after it has left.
+            if (!deferred.count(t.id)) {
+              defer(t.id);
+              new_failure = true;
+              break;
+            }
+            continue;
+          }
           failed[t.id] = "target " + point_text(*t.goal) + " is occupied by robot " + s.id +
                          " (parked); move it first";
           failed_status[t.id] = PathStatus::target_in_obstacle;
@@ -507,16 +524,16 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
     for (size_t pos = 0; pos < order.size() && !new_failure;) {
       const size_t k = order[pos];
       const RobotTask& t = tasks[k];
-      if (failed.count(t.id)) {
+      if (failed.count(t.id) || deferred.count(t.id)) {
         ++pos;
         continue;
       }
-      Outcome o = schedule_one(t, planned, delays[t.id], swapped, reorder_first, static_regions, now_s);
+      Outcome o = schedule_one(t, planned, delays[t.id], kYieldReason, swapped, reorder_first, static_regions, now_s);
       if (restarts >= max_restarts) {
         // Out of re-plans: detour around parked robots instead of reordering.
         Swaps no_more = swapped;
         while (o.kind == Outcome::needs_swap && no_more.insert({t.id, o.delay_robot}).second)
-          o = schedule_one(t, planned, delays[t.id], no_more, reorder_first, static_regions, now_s);
+          o = schedule_one(t, planned, delays[t.id], kYieldReason, no_more, reorder_first, static_regions, now_s);
       }
       const bool wants_help = o.kind == Outcome::needs_delay || o.kind == Outcome::needs_swap;
       if (wants_help && restarts < max_restarts) {
@@ -541,6 +558,11 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
         pos = other_pos;
         continue;
       }
+      if (wants_help && !deferred.count(t.id)) {
+        defer(t.id);
+        new_failure = true;
+        break;
+      }
       if (o.kind != Outcome::ok) {
         failed[t.id] = o.kind == Outcome::failed || !o.schedule.failure.empty()
                            ? o.schedule.failure
@@ -553,6 +575,40 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
       outcomes.push_back(std::move(o));
       planned_at.push_back(pos);
       ++pos;
+    }
+    if (new_failure) continue;
+
+    // Deferred robots go one after the other once everyone else has arrived.
+    std::set<std::string> gone;  // deferred robots already scheduled: no longer at their start
+    for (const std::string& id : deferred_seq) {
+      const RobotTask& t = *std::find_if(tasks.begin(), tasks.end(), [&](const RobotTask& x) { return x.id == id; });
+      if (failed.count(t.id)) continue;
+      double others_done = now_s;
+      Swaps no_reordering;
+      for (const Planned& p : planned) {
+        others_done = std::max(others_done, p.trajectory.end_s());
+        no_reordering.insert({t.id, p.task->id});
+      }
+      std::vector<ConvexRegion> others_static;
+      for (const ConvexRegion& r : static_regions) {
+        bool moved = r.label == "robot " + t.id;
+        for (const std::string& g : gone) moved = moved || r.label == "robot " + g;
+        if (!moved) others_static.push_back(r);
+      }
+      Outcome o = schedule_one(t, planned, others_done - now_s + config_.wait_step_s,
+                               "wait at start until the other robots have arrived", no_reordering, false,
+                               others_static, now_s);
+      if (o.kind != Outcome::ok) {
+        failed[t.id] = o.kind == Outcome::failed ? o.schedule.failure
+                                                 : "no conflict-free schedule, not even after the others arrived";
+        failed_status[t.id] = o.kind == Outcome::failed ? o.schedule.path_status : PathStatus::unreachable;
+        new_failure = true;
+        break;
+      }
+      o.events.push_back({now_s, t.id, "pause", "deferred: no conflict-free way among the others, goes after they arrive"});
+      gone.insert(t.id);
+      planned.push_back({&t, o.schedule.route, o.schedule.trajectory});
+      outcomes.push_back(std::move(o));
     }
     if (new_failure) continue;
 

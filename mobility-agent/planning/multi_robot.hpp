@@ -90,8 +90,8 @@ class MultiRobotPlanner {
   struct Planned;
   struct Outcome;
   using Swaps = std::set<std::pair<std::string, std::string>>;
-  Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s, const Swaps& swapped,
-                       bool reorder_first,
+  Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s,
+                       const std::string& delay_reason, const Swaps& swapped, bool reorder_first,
                        const std::vector<ConvexRegion>& static_regions, double now_s) const;
   MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const;
   MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first) const;

@@ -1,6 +1,6 @@
 // Planner benchmark (not a test): path excess over the known shortest path,
 // runtime per plan, and seeded random multi-robot scenarios simulated forward.
-// Usage: mint_planning_bench [--scenarios N] [--seed S]
+// Usage: mint_planning_bench [--scenarios N] [--seed S] [--verbose]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +45,8 @@ struct Totals {
   double route_sum = 0.0, shortest_sum = 0.0;
   int excess_n = 0, pauses = 0, sidesteps = 0, detours = 0, moved_aside = 0;
 };
+
+bool g_verbose = false;
 
 void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
   std::mt19937 rng(seed);
@@ -131,6 +133,13 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
       if (!s.ok) {
         ++tot->failed;
         std::printf("    seed %u scenario %d %s failed: %s\n", seed, sc, s.id.c_str(), s.failure.c_str());
+        if (g_verbose) {
+          for (const RobotTask& t : tasks)
+            std::printf("      task %s (%.1f, %.1f, %.2f) -> (%.1f, %.1f)\n", t.id.c_str(), t.pose.x, t.pose.y,
+                        t.pose.theta, t.goal->x, t.goal->y);
+          for (const auto& e : plan.events)
+            std::printf("      event %s %s: %s\n", e.robot.c_str(), e.kind.c_str(), e.detail.c_str());
+        }
         continue;
       }
       tot->pauses += static_cast<int>(s.route.pauses.size());
@@ -156,8 +165,10 @@ int main(int argc, char** argv) {
       scenarios = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) {
       seed = static_cast<unsigned>(std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--verbose")) {
+      g_verbose = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--scenarios N] [--seed S]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--scenarios N] [--seed S] [--verbose]\n", argv[0]);
       return 2;
     }
   }

@@ -84,6 +84,7 @@ class MultiRobotTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(crossing_robots_pause_before_the_conflict);
   CPPUNIT_TEST(head_on_swap_steps_aside);
   CPPUNIT_TEST(short_swap_needs_the_other_to_wait);
+  CPPUNIT_TEST(swap_through_a_one_lane_corridor);
   CPPUNIT_TEST(parked_robot_in_the_path_is_detoured);
   CPPUNIT_TEST(parked_robot_on_the_target_is_moved_aside);
   CPPUNIT_TEST(parked_robot_on_the_target_fails_with_reason_when_not_movable);
@@ -137,6 +138,17 @@ class MultiRobotTest : public CppUnit::TestFixture {
     const Point2 a{50, 60}, b{80, 60};
     MultiRobotPlan plan;
     plan_and_simulate(planner, {moving("r0", {a.x, a.y, 0}, b), moving("r1", {b.x, b.y, kPi}, a)}, &plan);
+  }
+
+  void swap_through_a_one_lane_corridor() {
+    // Walls leave a 20 in band for robot centres: two robots cannot pass inside.
+    const Polygon lower{{40, 0}, {104, 0}, {104, 42.3}, {40, 42.3}};
+    const Polygon upper{{40, 77.7}, {104, 77.7}, {104, 120}, {40, 120}};
+    PathPlanner planner({144, 120}, {lower, upper}, planner_config());
+    MultiRobotPlan plan;
+    plan_and_simulate(planner, {moving("r0", {20, 60, 0}, {124, 60}), moving("r1", {124, 60, kPi}, {20, 60})}, &plan);
+    // Both went through the corridor (no way around it), one after the other.
+    for (const RobotSchedule& s : plan.robots) CPPUNIT_ASSERT(s.route.length_in() < 104.0 + 2.0 * 20.0);
   }
 
   void parked_robot_in_the_path_is_detoured() {
