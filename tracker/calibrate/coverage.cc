@@ -75,6 +75,8 @@ CoverageReport check_coverage(const std::vector<CameraCalibration>& cameras, dou
   }
   const double cells = static_cast<double>(rows) * cols;
   report.covered_fraction = covered / cells;
+  report.uncovered = uncovered;
+  report.grid_in = options.grid_in;
   report.overlap_fraction = overlapped / cells;
 
   cv::Mat labels, stats, centroids;
@@ -137,17 +139,19 @@ cv::Mat draw_coverage(const CoverageReport& report, double px_per_in) {
                   cv::LINE_AA);
     }
   }
+  // Gaps: every uncovered sample cell tinted red, each region boxed and numbered.
+  if (!report.uncovered.empty()) {
+    cv::Mat3b layer = canvas.clone();
+    for (int r = 0; r < report.uncovered.rows; ++r)
+      for (int c = 0; c < report.uncovered.cols; ++c)
+        if (report.uncovered(r, c))
+          cv::rectangle(layer, to_px({c * report.grid_in, (r + 1) * report.grid_in}),
+                        to_px({(c + 1) * report.grid_in, r * report.grid_in}), {0, 0, 255}, cv::FILLED);
+    cv::addWeighted(layer, 0.45, canvas, 0.55, 0, canvas);
+  }
   for (size_t i = 0; i < report.gaps.size(); ++i) {
     const auto& gap = report.gaps[i];
     const cv::Point a = to_px({gap.min_x_in, gap.max_y_in}), b = to_px({gap.max_x_in, gap.min_y_in});
-    cv::Mat3b layer = canvas.clone();
-    std::vector<cv::Point> outline;
-    for (const auto& p : gap.outline_in) outline.push_back(to_px(p));
-    if (outline.size() >= 3)
-      cv::fillPoly(layer, std::vector<std::vector<cv::Point>>{outline}, {0, 0, 255});
-    else
-      cv::rectangle(layer, a, b, {0, 0, 255}, cv::FILLED);
-    cv::addWeighted(layer, 0.45, canvas, 0.55, 0, canvas);
     cv::rectangle(canvas, a, b, {0, 0, 200}, 1);
     cv::putText(canvas, "gap " + std::to_string(i + 1), a + cv::Point(2, 14), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 {0, 0, 160}, 1, cv::LINE_AA);

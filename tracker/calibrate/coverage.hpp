@@ -30,7 +30,7 @@ struct CoverageOptions {
 struct GapRegion {
   double min_x_in = 0, min_y_in = 0, max_x_in = 0, max_y_in = 0;  // bounding rectangle
   double area_in2 = 0;      // sampled area
-  Polygon outline_in;       // outline of the sampled cells
+  Polygon outline_in;       // outer boundary of the sampled cells (holes not listed)
 };
 
 struct CoverageReport {
@@ -40,6 +40,9 @@ struct CoverageReport {
   double covered_fraction = 0;   // of sampled cells
   // Cells covered by >= 2 cameras (seams), as a fraction of all cells.
   double overlap_fraction = 0;
+  // The sampling grid: 255 = uncovered; row 0 samples y = grid_in / 2.
+  cv::Mat1b uncovered;
+  double grid_in = 1.0;
 };
 
 CoverageReport check_coverage(const std::vector<CameraCalibration>& cameras, double arena_width_in,
