@@ -150,6 +150,8 @@ ConvexRegion make_region(const Polygon& convex_ccw, const std::string& label) {
     r.box_min = {std::min(r.box_min.x, p.x), std::min(r.box_min.y, p.y)};
     r.box_max = {std::max(r.box_max.x, p.x), std::max(r.box_max.y, p.y)};
   }
+  for (size_t i = 0; i < convex_ccw.size(); ++i)
+    r.edge_length.push_back(distance(convex_ccw[i], convex_ccw[(i + 1) % convex_ccw.size()]));
   return r;
 }
 
@@ -196,7 +198,7 @@ bool strictly_inside(const ConvexRegion& region, const Point2& p) {
   for (size_t i = 0; i < v.size(); ++i) {
     const Point2& a = v[i];
     const Point2& b = v[(i + 1) % v.size()];
-    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    const double len = region.edge_length.size() == v.size() ? region.edge_length[i] : distance(a, b);
     // Signed distance to the left of edge a->b (inside for a CCW polygon).
     if (cross(a, b, p) / len <= kBoundaryEps) return false;
   }
@@ -214,7 +216,7 @@ bool segment_crosses_interior(const ConvexRegion& region, const Point2& a, const
   for (size_t i = 0; i < v.size(); ++i) {
     const Point2& p = v[i];
     const Point2& q = v[(i + 1) % v.size()];
-    const double len = std::hypot(q.x - p.x, q.y - p.y);
+    const double len = region.edge_length.size() == v.size() ? region.edge_length[i] : distance(p, q);
     // Inside means left_distance(x) > eps; left_distance is linear along the segment.
     const double at_a = cross(p, q, a) / len - kBoundaryEps;
     const double slope = ((q.x - p.x) * d.y - (q.y - p.y) * d.x) / len;

@@ -15,6 +15,7 @@ struct ConvexRegion {
   Polygon vertices;   // counter-clockwise, no repeated or collinear vertices
   std::string label;  // what it came from: "obstacle 2", "robot r1", ...
   Point2 box_min, box_max;  // bounding box, for quick rejection
+  std::vector<double> edge_length;  // edge i runs from vertex i to i+1 (filled by make_region)
 };
 
 // Tolerance (inches) below which a point counts as on a boundary. Touching
@@ -49,6 +50,7 @@ ConvexRegion disc_region(const Point2& center, double radius, int segments, cons
 // Region containing every point within `radius` of the segment a-b.
 ConvexRegion capsule_region(const Point2& a, const Point2& b, double radius, int segments,
                             const std::string& label);
+// The only way to build a region: fills the bounding box and edge lengths.
 ConvexRegion make_region(const Polygon& convex_ccw, const std::string& label);
 
 // True if p is inside the region by more than kBoundaryEps.

@@ -20,6 +20,12 @@ std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0, do
 
 std::string point_text(const Point2& p) { return fmt("(%.1f, %.1f)", p.x, p.y); }
 
+// Centre distance; plain sqrt, as std::hypot is slow and these values are small.
+double centre_distance(const Pose2& a, const Pose2& b) {
+  const double dx = a.x - b.x, dy = a.y - b.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
+
 // Extra clearance (in) kept from another robot's sweep when choosing where to wait.
 constexpr double kSweepSlack = 0.5;
 const std::string kYieldReason = "wait at start for a lower-priority robot to step aside";
@@ -58,7 +64,7 @@ std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory&
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = distance(a.pose_at(tt), b.pose_at(tt));
+    const double d = centre_distance(a.pose_at(tt), b.pose_at(tt));
     if (d < limit) return tt;
     if (tt >= stop) break;
     // They cannot close the gap above the limit faster than `closing`.
@@ -73,7 +79,7 @@ double min_separation(const Trajectory& a, const Trajectory& b, double t0, doubl
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = distance(a.pose_at(tt), b.pose_at(tt));
+    const double d = centre_distance(a.pose_at(tt), b.pose_at(tt));
     best = std::min(best, d);
     if (tt >= stop) break;
     // Skip what cannot get below the best so far (minus the sampling slack).
