@@ -5,7 +5,8 @@
 // uneven and changing lighting with vignetting, sensor noise and MJPEG
 // compression; occluders on top. Seeded and deterministic: a pixel's value
 // depends only on (seed, capture time, scene, pixel), not on which ROIs were
-// asked for (up to JPEG chroma upsampling at ROI borders). Only the requested
+// asked for (exactly without compression; with MJPEG up to a few gray levels
+// of coding context, most at ROI borders). Only the requested
 // ROIs are rendered (plus a small margin), so predictive cycles are cheap.
 #include <cstdint>
 #include <optional>

@@ -59,11 +59,19 @@ class VirtualCameraTest : public CppUnit::TestFixture {
     const Frame part = cam.capture(1.0, {r});
     cv::Mat diff;
     cv::absdiff(part.images[0], full.images[0](r), diff);
-    // Same pixels, up to JPEG chroma upsampling next to the ROI's border.
+    // Same pixels, up to a few levels of JPEG coding context (libjpeg's
+    // chroma upsampling reaches across blocks), largest at the ROI border.
     CPPUNIT_ASSERT(cv::mean(diff)[0] < 0.3);
+    CPPUNIT_ASSERT(cv::norm(diff, cv::NORM_INF) <= 10.0);
     cv::Mat inner;
     cv::absdiff(part.images[0](cv::Rect(4, 4, r.width - 8, r.height - 8)), full.images[0](r)(cv::Rect(4, 4, r.width - 8, r.height - 8)), inner);
-    CPPUNIT_ASSERT(cv::norm(inner, cv::NORM_INF) <= 2.0);
+    CPPUNIT_ASSERT(cv::norm(inner, cv::NORM_INF) <= 4.0);
+    // Without compression they are exactly the same.
+    RenderOptions raw = cam.options();
+    raw.jpeg_quality = 0;
+    cam.set_options(raw);
+    const Frame full_raw = cam.capture(1.0, {}), part_raw = cam.capture(1.0, {r});
+    CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(part_raw.images[0], full_raw.images[0](r), cv::NORM_INF));
   }
 
   void robot_layout_is_where_the_pose_says() {
