@@ -231,6 +231,14 @@ class MultiRobotTest : public CppUnit::TestFixture {
     PathPlanner planner({144, 120}, {}, planner_config());
     MultiRobotPlanner multi(planner, multi_config());
     CPPUNIT_ASSERT_THROW(multi.plan({parked("r0", {20, 20, 0}), parked("r0", {50, 50, 0})}, 0.0), std::invalid_argument);
+    MultiRobotConfig bad = multi_config();
+    bad.collision_threshold_in = -1.0;
+    try {
+      MultiRobotPlanner broken(planner, bad);
+      CPPUNIT_FAIL("negative collision threshold accepted");
+    } catch (const std::invalid_argument& e) {
+      CPPUNIT_ASSERT(std::string(e.what()).find("collision_threshold_in") != std::string::npos);
+    }
   }
 
   void degenerate_requests_are_handled() {
