@@ -48,6 +48,7 @@ NoiseParams NoiseParams::ideal() {
   n.wheel_gain_mean = 0;
   n.wheel_gain_sigma = 0;
   n.wheel_jitter_sigma = 0;
+  n.droop_max = 0;
   n.wheel_diameter_sigma = 0;
   n.wheelbase_sigma = 0;
   n.motor_accel_mm_s2 = 1e9;
@@ -137,6 +138,9 @@ void VirtualRoomba::step_physics(double dt) {
   const NoiseParams& n = config_.noise;
   std::normal_distribution<double> unit(0.0, 1.0);
   double encoder_mm[2], body_mm[2];
+  const bool driving = wheel_[0].commanded != 0 || wheel_[1].commanded != 0;
+  load_s_ = driving ? load_s_ + dt : load_s_ * std::exp(-dt / n.droop_rest_s);
+  const double droop = n.droop_max * (1.0 - std::exp(-load_s_ / n.droop_time_s));
   for (int i = 0; i < 2; ++i) {
     Wheel& w = wheel_[i];
     // Slowly wandering speed error (Ornstein-Uhlenbeck): the motor controller
@@ -145,7 +149,7 @@ void VirtualRoomba::step_physics(double dt) {
       w.jitter += -w.jitter * dt / n.wheel_jitter_time_s +
                   n.wheel_jitter_sigma * std::sqrt(2.0 * dt / n.wheel_jitter_time_s) * unit(rng_);
     const double target =
-        std::abs(w.commanded) <= n.deadband_mm_s ? 0.0 : w.commanded * w.gain * (1.0 + w.jitter);
+        std::abs(w.commanded) <= n.deadband_mm_s ? 0.0 : w.commanded * w.gain * (1.0 + w.jitter) * (1.0 - droop);
     const double prev = w.speed;
     const double max_delta = n.motor_accel_mm_s2 * dt;
     w.speed = prev + std::clamp(target - prev, -max_delta, max_delta);
@@ -184,7 +188,6 @@ void VirtualRoomba::step_physics(double dt) {
   // Safe mode: a wheel drop, or a cliff while driving, stops the robot and
   // reverts to passive [SCI p.3].
   const bool drop = (bumps_drops_ & (kWheelDropLeft | kWheelDropRight | kWheelDropCaster)) != 0;
-  const bool driving = wheel_[0].commanded != 0 || wheel_[1].commanded != 0;
   if (mode_ == Mode::Safe && (drop || (cliff_ && driving))) change_mode(Mode::Passive);
 }
 

@@ -44,6 +44,13 @@ struct NoiseParams {
   double wheel_gain_sigma = 0.01;
   double wheel_jitter_sigma = 0.01;
   double wheel_jitter_time_s = 0.5;
+  // Sustained-load droop (battery sag, warm motors): after t seconds of
+  // continuous driving the wheels run slower by droop_max * (1 - exp(-t /
+  // droop_time_s)); at rest the load decays with droop_rest_s. Seen by the
+  // encoders. It gives Table 4's losses that grow with the duration.
+  double droop_max = 0.10;
+  double droop_time_s = 5.0;
+  double droop_rest_s = 5.0;
   // Tyre wear: the effective wheel diameter and wheelbase differ from the
   // nominal ones the firmware's odometry assumes (1 sigma, fraction). The
   // encoders do not see this.
@@ -181,6 +188,7 @@ class VirtualRoomba {
   std::uint8_t buttons_ = 0;
   int requested_velocity_ = 0, requested_radius_ = 0;
   double charge_mah_ = 2500.0;
+  double load_s_ = 0;  // continuous driving time (decays at rest)
   std::uint8_t song_number_ = 0;
 
   std::deque<ParsedCommand> deferred_;  // parsed, not yet executed
