@@ -65,6 +65,8 @@ CaptureSource::CaptureSource(std::string id, std::string uri, cv::Size expected_
     opened = capture_.open(std::stoi(num), cv::CAP_V4L2);
   } else if (uri_.rfind("/dev/video", 0) == 0) {
     opened = capture_.open(uri_, cv::CAP_V4L2);
+  } else if (uri_.find('%') != std::string::npos) {
+    opened = capture_.open(uri_, cv::CAP_IMAGES);  // OpenCV's own sequence reader
   } else {
     opened = capture_.open(uri_, cv::CAP_ANY);
   }
