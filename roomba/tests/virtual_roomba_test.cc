@@ -66,6 +66,7 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(oi_refuses_stream_longer_than_a_period);
   CPPUNIT_TEST(safe_mode_wheel_drop_stops);
   CPPUNIT_TEST(seeded_noise_is_deterministic_and_per_robot);
+  CPPUNIT_TEST(hard_start_losses_have_table4_shape);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -306,6 +307,33 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
     b.run_for(0.1);
     CPPUNIT_ASSERT(b.robot->mode() == Mode::Full);
     CPPUNIT_ASSERT_EQUAL(100.0, b.robot->commanded_left_mm_s());
+  }
+
+  void hard_start_losses_have_table4_shape() {
+    // Open loop, hard start and stop, as the thesis measured (Table 4).
+    auto loss_in = [](int velocity, double seconds) {
+      double total = 0;
+      for (unsigned seed = 1; seed <= 4; ++seed) {
+        Bench b(seed % 2 ? Protocol::Sci : Protocol::Oi, NoiseParams{}, seed);
+        b.send(cmd::start());
+        b.run_for(0.05);
+        b.send(b.robot->protocol() == Protocol::Sci ? cmd::control() : cmd::safe());
+        b.run_for(0.05);
+        b.send(cmd::drive_straight(velocity));
+        b.run_for(seconds);
+        b.send(cmd::drive_straight(0));
+        b.run_for(1.0);
+        total += velocity * seconds / kMmPerInch - distance(Pose2{}, b.robot->true_pose());
+      }
+      return total / 4;
+    };
+    const double l100_2 = loss_in(100, 2.0), l100_5 = loss_in(100, 5.2);
+    const double l200_2 = loss_in(200, 2.0), l200_5 = loss_in(200, 5.2);
+    CPPUNIT_ASSERT(l100_2 > 0.2 && l100_2 < 1.0);   // thesis 0.4
+    CPPUNIT_ASSERT(l100_5 > 0.8 && l100_5 < 3.5);   // thesis 3.0
+    CPPUNIT_ASSERT(l200_2 > 2.5 && l200_2 < 6.0);   // thesis 3.8
+    CPPUNIT_ASSERT(l200_5 > 8.0 && l200_5 < 14.0);  // thesis 11.9
+    CPPUNIT_ASSERT(l200_2 > 3 * l100_2);            // slip grows with speed
   }
 
   void seeded_noise_is_deterministic_and_per_robot() {
