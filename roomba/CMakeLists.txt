@@ -30,3 +30,6 @@ mint_add_cppunit_test(roomba_fuzz_test SOURCES tests/fuzz_test.cc LIBS mint_room
 add_executable(mint-roomba-sim tools/roomba_sim_main.cc)
 target_link_libraries(mint-roomba-sim PRIVATE mint_roomba)
 mint_add_cppunit_test(roomba_driver_line_errors_test SOURCES tests/driver_line_errors_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_sim_tool_test SOURCES tests/sim_tool_test.cc LIBS mint_roomba)
+target_compile_definitions(roomba_sim_tool_test PRIVATE MINT_ROOMBA_SIM="$<TARGET_FILE:mint-roomba-sim>")
+add_dependencies(roomba_sim_tool_test mint-roomba-sim)
