@@ -25,12 +25,13 @@ namespace {
 
 struct Errors {
   std::vector<double> pos, ori, est;
-  int lost = 0;
+  int lost = 0, wrong = 0;  // wrong: reported (not lost) but > 0.5 in off -- a false pose or an identity swap
   void add(const Pose2& truth, const RobotTrack& t) {
     if (t.lost) {
       ++lost;
       return;
     }
+    if (distance(truth, t.pose) > 0.5) ++wrong;
     pos.push_back(distance(truth, t.pose));
     est.push_back(t.error_in);
     ori.push_back(std::abs(wrap_angle(truth.theta - t.pose.theta)) * 180 / kPi);
@@ -46,8 +47,8 @@ struct Errors {
     return v[std::min(v.size() - 1, static_cast<size_t>(0.95 * v.size()))];
   }
   void print(const char* name) const {
-    std::printf("%-28s n=%4zu lost=%3d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg   (estimated 1-sigma %.4f in)\n",
-                name, pos.size(), lost, mean(pos), p95(pos), mean(ori), p95(ori), mean(est));
+    std::printf("%-28s n=%4zu lost=%3d wrong=%d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg   (estimated 1-sigma %.4f in)\n",
+                name, pos.size(), lost, wrong, mean(pos), p95(pos), mean(ori), p95(ori), mean(est));
   }
 };
 
