@@ -29,6 +29,7 @@ class TrackerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(TrackerTest);
   CPPUNIT_TEST(full_scan_finds_single_seam_and_corner_robots);
   CPPUNIT_TEST(predictive_cycles_follow_a_robot_across_a_seam);
+  CPPUNIT_TEST(static_nodes_are_rescanned_at_a_lower_rate);
   CPPUNIT_TEST(planned_rois_cover_the_node);
   CPPUNIT_TEST(too_few_inliers_is_lost_not_a_wrong_pose);
   CPPUNIT_TEST(failing_cameras_are_reported_by_name);
@@ -120,6 +121,20 @@ class TrackerTest : public CppUnit::TestFixture {
       // Only the cameras that see the moving node are captured.
       CPPUNIT_ASSERT(tracker_->last_cycle().cameras_captured <= 2);
     }
+  }
+
+  void static_nodes_are_rescanned_at_a_lower_rate() {
+    tracker_->track(0.0, predictions());
+    const auto quiet = tracker_->track(0.5, predictions());  // static, not yet due
+    CPPUNIT_ASSERT_EQUAL(0, tracker_->last_cycle().cameras_captured);
+    for (const auto& t : quiet) CPPUNIT_ASSERT(!t.lost && !t.measured && t.measured_at_s == 0.0);
+    const auto due = tracker_->track(1.0, predictions());  // static_rescan_s later
+    CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
+    CPPUNIT_ASSERT_EQUAL(3, tracker_->last_cycle().nodes_measured);
+    // Only the cameras that see a node: all four here (the corner robot).
+    CPPUNIT_ASSERT_EQUAL(4, tracker_->last_cycle().cameras_captured);
+    for (const auto& t : due) CPPUNIT_ASSERT(t.measured && t.measured_at_s == 1.0);
+    check_pose(kSeam, due[1], "static rescan");
   }
 
   void planned_rois_cover_the_node() {
