@@ -1,0 +1,10 @@
+# mint-agent: the mobility agent over ZeroMQ + protobuf, and RemoteAgent,
+# the MobilityAgent that talks to it. Uses the camera server's CURVE/loopback
+# helpers (tracker/server/zmq_transport.hpp).
+add_library(mint_agent_daemon STATIC agent_protocol.cc agent_service.cc agent_server.cc remote_agent.cc)
+target_link_libraries(mint_agent_daemon PUBLIC mint_agent mint_proto mint_camera_server PkgConfig::ZMQ)
+
+add_executable(mint-agent mint_agent_main.cc)
+target_link_libraries(mint-agent PRIVATE mint_agent_daemon)
+
+mint_add_cppunit_test(test_agent_daemon SOURCES tests/test_agent_daemon.cc LIBS mint_agent_daemon)

@@ -1,0 +1,96 @@
+#include "mobility-agent/daemon/agent_protocol.hpp"
+
+namespace mint::agent::wire {
+namespace {
+
+void to_proto(const Pose2& in, mint::v1::AgentPose& out) {
+  out.set_x_in(in.x);
+  out.set_y_in(in.y);
+  out.set_theta_rad(in.theta);
+}
+
+Pose2 from_proto(const mint::v1::AgentPose& in) { return {in.x_in(), in.y_in(), in.theta_rad()}; }
+
+}  // namespace
+
+void to_proto(const PoseReport& in, mint::v1::AgentPoseReport& out) {
+  out.set_robot(in.robot);
+  out.set_t_s(in.t_s);
+  to_proto(in.pose, *out.mutable_pose());
+  out.set_source(in.source);
+  out.set_error_in(in.error_in);
+  out.set_inliers(in.inliers);
+  out.set_cameras(in.cameras);
+}
+
+PoseReport from_proto(const mint::v1::AgentPoseReport& in) {
+  PoseReport out;
+  out.robot = in.robot();
+  out.t_s = in.t_s();
+  out.pose = from_proto(in.pose());
+  out.source = in.source();
+  out.error_in = in.error_in();
+  out.inliers = in.inliers();
+  out.cameras = in.cameras();
+  return out;
+}
+
+void to_proto(const StepReport& in, mint::v1::AgentStepReport& out) {
+  for (const auto& p : in.poses) to_proto(p, *out.add_poses());
+  for (const auto& o : in.outcomes) {
+    auto& m = *out.add_outcomes();
+    m.set_id(o.id);
+    m.set_robot(o.robot);
+    m.set_t_s(o.t_s);
+    m.set_arrived(o.arrived);
+    m.set_reason(o.reason);
+    to_proto(o.final_pose, *m.mutable_final_pose());
+    m.set_path_in(o.path_in);
+  }
+  for (const auto& e : in.events) {
+    auto& m = *out.add_events();
+    m.set_t_s(e.t_s);
+    m.set_robot(e.robot);
+    m.set_kind(e.kind);
+    m.set_detail(e.detail);
+  }
+}
+
+StepReport from_proto(const mint::v1::AgentStepReport& in) {
+  StepReport out;
+  for (const auto& p : in.poses()) out.poses.push_back(from_proto(p));
+  for (const auto& m : in.outcomes()) {
+    MoveOutcome o;
+    o.id = m.id();
+    o.robot = m.robot();
+    o.t_s = m.t_s();
+    o.arrived = m.arrived();
+    o.reason = m.reason();
+    o.final_pose = from_proto(m.final_pose());
+    o.path_in = m.path_in();
+    out.outcomes.push_back(std::move(o));
+  }
+  for (const auto& m : in.events()) out.events.push_back({m.t_s(), m.robot(), m.kind(), m.detail()});
+  return out;
+}
+
+void to_proto(const MoveRequest& in, mint::v1::AgentSubmitRequest& out) {
+  out.set_id(in.id);
+  out.set_robot(in.robot);
+  out.set_target_x_in(in.target.x);
+  out.set_target_y_in(in.target.y);
+  out.set_speed_mm_s(in.speed_mm_s);
+  out.set_issued_at_s(in.issued_at_s);
+}
+
+MoveRequest from_proto(const mint::v1::AgentSubmitRequest& in) {
+  MoveRequest out;
+  out.id = in.id();
+  out.robot = in.robot();
+  out.target = {in.target_x_in(), in.target_y_in()};
+  out.speed_mm_s = in.speed_mm_s();
+  out.issued_at_s = in.issued_at_s();
+  return out;
+}
+
+}  // namespace mint::agent::wire

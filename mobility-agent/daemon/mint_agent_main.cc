@@ -1,0 +1,106 @@
+// mint-agent: serves one MobilityAgent (the testbed file's embedded agent)
+// over ZeroMQ REQ/REP + protobuf, for ns2-mint on this or another machine.
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include "mobility-agent/agent_factory.hpp"
+#include "mobility-agent/daemon/agent_protocol.hpp"
+#include "mobility-agent/daemon/agent_server.hpp"
+
+namespace {
+
+const char* kUsage = R"(usage: mint-agent --testbed FILE [--bind ENDPOINT] [--curve-keys DIR]
+       mint-agent --gen-curve-keys DIR
+
+Serves the testbed's mobility agent (the embedded virtual testbed, or the
+kinematic model for pose_source: ground-truth) over ZeroMQ REQ/REP with
+mint.v1.AgentRequest/AgentReply messages. The client owns simulation time.
+
+  --testbed FILE        testbed file (YAML); its `agent:` line is ignored here
+  --bind ENDPOINT       default tcp://127.0.0.1:5570; a non-loopback address
+                        requires --curve-keys
+  --curve-keys DIR      serve with CURVE: DIR/agent.public and DIR/agent.secret
+                        (Z85, first line); clients need agent.public
+  --gen-curve-keys DIR  write a new key pair to DIR/agent.public and
+                        DIR/agent.secret, then exit
+  --help                this text
+)";
+
+volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
+void on_signal(int) { g_stop_signal = 1; }
+
+void write_key(const std::string& path, const std::string& key) {
+  std::ofstream f(path);
+  if (!(f << key << "\n")) throw std::runtime_error(path + ": cannot write");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string testbed_file, bind = mint::agent::wire::kDefaultEndpoint, keys_dir, gen_keys_dir;
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string flag = argv[i];
+      const auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
+        return argv[++i];
+      };
+      if (flag == "--help" || flag == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else if (flag == "--testbed") {
+        testbed_file = value();
+      } else if (flag == "--bind") {
+        bind = value();
+      } else if (flag == "--curve-keys") {
+        keys_dir = value();
+      } else if (flag == "--gen-curve-keys") {
+        gen_keys_dir = value();
+      } else {
+        throw std::invalid_argument("unknown option '" + flag + "'");
+      }
+    }
+    if (gen_keys_dir.empty() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
+  } catch (const std::exception& e) {
+    std::cerr << "mint-agent: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+  try {
+    if (!gen_keys_dir.empty()) {
+      const auto keys = mint::camsrv::generate_curve_keypair();
+      write_key(gen_keys_dir + "/agent.public", keys.public_z85);
+      write_key(gen_keys_dir + "/agent.secret", keys.secret_z85);
+      std::cout << "wrote " << gen_keys_dir << "/agent.public and " << gen_keys_dir << "/agent.secret\n";
+      return 0;
+    }
+    auto config = mint::agent::load_testbed(testbed_file);
+    config.agent = "embedded";  // this process is the agent the file may point to
+    mint::agent::AgentServerOptions transport;
+    transport.endpoint = bind;
+    if (!keys_dir.empty())
+      transport.curve = mint::camsrv::CurveKeyPair{mint::camsrv::read_curve_key(keys_dir + "/agent.public"),
+                                                   mint::camsrv::read_curve_key(keys_dir + "/agent.secret")};
+    // Check the bind policy before the (slow) testbed comes up.
+    if (!mint::camsrv::is_loopback_endpoint(bind) && !transport.curve)
+      throw std::runtime_error("refusing to bind " + bind +
+                               " without CURVE keys: only loopback addresses may be served unencrypted "
+                               "(give --curve-keys DIR; make keys with --gen-curve-keys DIR)");
+    const auto agent = mint::agent::make_agent(config);
+    mint::agent::AgentService service(*agent, config);
+    mint::agent::AgentServer server(service, transport);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::cerr << "mint-agent: serving " << config.file << " (" << agent->pose_source() << ", "
+              << config.robots.size() << " robots) on " << server.endpoint() << (transport.curve ? " (CURVE)" : "")
+              << "\n";
+    while (!g_stop_signal) server.serve_one(100);
+    std::cerr << "mint-agent: stopped\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mint-agent: " << e.what() << "\n";
+    return 1;
+  }
+}
