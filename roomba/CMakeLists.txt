@@ -11,8 +11,9 @@ add_library(mint_roomba STATIC
   virtual_roomba.cc
   driver.cc
   lockstep.cc
+  watchdog.cc
 )
-target_link_libraries(mint_roomba PUBLIC mint_common PRIVATE PkgConfig::SERIALPORT)
+target_link_libraries(mint_roomba PUBLIC mint_common Threads::Threads PRIVATE PkgConfig::SERIALPORT)
 
 mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -85,6 +86,7 @@ StepId Driver::enqueue_rotate(double radians, double speed_mm_s) { return enqueu
 StepId Driver::enqueue_translate(double inches, double speed_mm_s) { return enqueue(false, inches, speed_mm_s); }
 
 StepId Driver::enqueue(bool rotate, double amount, double speed_mm_s) {
+  const Lock lock(mutex_);
   if (!std::isfinite(amount))
     throw std::invalid_argument(std::string("roomba step: ") + (rotate ? "angle" : "distance") + " is not finite");
   if (!(speed_mm_s > 0) || speed_mm_s > kMaxVelocityMmS)
@@ -99,23 +101,27 @@ StepId Driver::enqueue(bool rotate, double amount, double speed_mm_s) {
 }
 
 void Driver::set_speed_limit(double mm_s) {
+  const Lock lock(mutex_);
   if (!(mm_s >= 0)) throw std::invalid_argument("roomba speed limit must be >= 0");
   speed_limit_ = std::min(mm_s, config_.max_speed_mm_s);
 }
 
 void Driver::reset_pose(const Pose2& p) {
+  const Lock lock(mutex_);
   if (!steps_.empty() && steps_.front().started) steps_.front().remaining_turn -= wrap_angle(p.theta - pose_.theta);
   pose_ = p;
   if (steps_.empty() || !steps_.front().started) ref_ = p;
 }
 
 std::vector<StepEvent> Driver::drain_events() {
+  const Lock lock(mutex_);
   std::vector<StepEvent> out;
   out.swap(events_);
   return out;
 }
 
 void Driver::pause() {
+  const Lock lock(mutex_);
   if (state_ == DriverState::Moving) {
     stop_requested_ = true;
     cancel_after_stop_ = false;
@@ -125,11 +131,13 @@ void Driver::pause() {
 }
 
 void Driver::resume() {
+  const Lock lock(mutex_);
   if (state_ == DriverState::Paused) state_ = DriverState::Idle;
   if (stop_requested_ && !cancel_after_stop_) stop_requested_ = false;
 }
 
 void Driver::cancel_all() {
+  const Lock lock(mutex_);
   const double now = clock_.now();
   if (state_ == DriverState::Moving && phase_ == Phase::Run && !steps_.empty() && steps_.front().started) {
     stop_requested_ = true;
@@ -141,6 +149,7 @@ void Driver::cancel_all() {
 }
 
 void Driver::stop_now() {
+  const Lock lock(mutex_);
   const double now = clock_.now();
   if (state_ != DriverState::Failed && state_ != DriverState::Starting) {
     try {
@@ -166,6 +175,7 @@ void Driver::cancel_queue(double now, const std::string& reason) {
 }
 
 bool Driver::restart() {
+  const Lock lock(mutex_);
   if (!link_) return false;
   state_ = DriverState::Starting;
   failure_.clear();
@@ -185,12 +195,9 @@ bool Driver::restart() {
 }
 
 void Driver::poll() {
+  const Lock lock(mutex_);
   const double now = clock_.now();
-  const bool wheels_turning = cmd_left_ != 0 || cmd_right_ != 0;
-  if (last_poll_s_ >= 0 && wheels_turning && now - last_poll_s_ > config_.controller_timeout_s &&
-      state_ != DriverState::Failed) {
-    fail(now, "controller silent: poll() not called for " + seconds(now - last_poll_s_) + " while moving");
-  }
+  check_controller_silence(now);
   last_poll_s_ = now;
   if (state_ == DriverState::Failed || !link_) return;
   try {
@@ -219,6 +226,55 @@ void Driver::poll() {
     link_.reset();
     fail(now, std::string("serial link lost: ") + e.what());
   }
+}
+
+bool Driver::check_watchdog() {
+  const Lock lock(mutex_);
+  return check_controller_silence(clock_.now());
+}
+
+bool Driver::check_controller_silence(double now) {
+  const bool wheels_turning = cmd_left_ != 0 || cmd_right_ != 0;
+  if (last_poll_s_ < 0 || !wheels_turning || now - last_poll_s_ <= config_.controller_timeout_s ||
+      state_ == DriverState::Failed)
+    return false;
+  fail(now, "controller silent: poll() not called for " + seconds(now - last_poll_s_) + " while moving");
+  return true;
+}
+
+Pose2 Driver::pose() const {
+  const Lock lock(mutex_);
+  return pose_;
+}
+
+double Driver::speed_limit() const {
+  const Lock lock(mutex_);
+  return speed_limit_;
+}
+
+DriverState Driver::state() const {
+  const Lock lock(mutex_);
+  return state_;
+}
+
+std::string Driver::failure_reason() const {
+  const Lock lock(mutex_);
+  return failure_;
+}
+
+std::size_t Driver::pending_steps() const {
+  const Lock lock(mutex_);
+  return steps_.size();
+}
+
+SensorFrame Driver::sensors() const {
+  const Lock lock(mutex_);
+  return sensors_;
+}
+
+Driver::Counters Driver::counters() const {
+  const Lock lock(mutex_);
+  return counters_;
 }
 
 void Driver::handshake_step(double now) {

@@ -14,19 +14,21 @@
 //
 // Time and threads: every period, timeout and watchdog is measured on the
 // injected mint::Clock; nothing blocks or sleeps. All work happens in
-// poll(), which the owner calls from one thread: in real time from its
-// loop (at least every poll_period_s), in virtual time after each advance of
-// the VirtualClock (see roomba/lockstep.hpp for the exact sequence).
+// poll(), which the owner calls: in real time from its loop (at least every
+// poll_period_s), in virtual time after each advance of the VirtualClock
+// (see roomba/lockstep.hpp for the exact sequence). Every public call
+// locks, so other threads may call in too (e.g. a DriverWatchdog).
 //
 // Watchdog: if poll() is not called for controller_timeout_s while the
-// robot moves, the next poll() stops it and fails (a driver cannot act
-// between polls; in real time call poll() from a loop that cannot starve).
+// robot moves, the next poll() stops it and fails; in real time a
+// DriverWatchdog (roomba/watchdog.hpp) does it without waiting for poll().
 // If the robot does not answer a sensor request within reply_timeout_s, or
 // the link reports an error (device unplugged), the driver stops the robot
 // (as far as the link still allows) and fails at that poll.
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -119,10 +121,10 @@ class Driver {
   // Caps every commanded wheel speed from now on (mm/s, 0 stops); applied
   // at once, no ramp (it is the agent's last-line safety filter).
   void set_speed_limit(double mm_s);
-  double speed_limit() const { return speed_limit_; }
+  double speed_limit() const;
 
   // Odometry pose estimate (arena inches / radians).
-  Pose2 pose() const { return pose_; }
+  Pose2 pose() const;
   // Re-anchors odometry to an outside (camera) pose. While steps run their
   // goals stay where they are in the arena, so the next control update
   // corrects toward them; when idle, the next steps start from `p`.
@@ -131,21 +133,26 @@ class Driver {
   // Step events since the last call, oldest first.
   std::vector<StepEvent> drain_events();
 
-  DriverState state() const { return state_; }
-  const std::string& failure_reason() const { return failure_; }
-  std::size_t pending_steps() const { return steps_.size(); }  // current + queued
+  DriverState state() const;
+  std::string failure_reason() const;
+  std::size_t pending_steps() const;  // current + queued
   // After a failure: forget it and redo the handshake (false when the link is gone).
   bool restart();
 
   // Last sensor values (battery, bumps, mode, ...), for telemetry.
-  const SensorFrame& sensors() const { return sensors_; }
+  SensorFrame sensors() const;
   struct Counters {
     long replies = 0;
     long corrupt_replies = 0;
     long stray_bytes = 0;
     long commands = 0;
   };
-  const Counters& counters() const { return counters_; }
+  Counters counters() const;
+
+  // Real time: called from another thread (see DriverWatchdog) to stop the
+  // robot and fail when poll() has not been called for controller_timeout_s
+  // while the wheels turn; true if it did. poll() makes the same check.
+  bool check_watchdog();
 
  private:
   struct ActiveStep {
@@ -162,6 +169,7 @@ class Driver {
   StepId enqueue(bool rotate, double amount, double speed_mm_s);
   void handshake_step(double now);
   void read_link(double now);
+  bool check_controller_silence(double now);
   void reject_reply(double now, const std::string& why);
   // Odometry and hazards of one sensor sample; false when it stopped the step.
   bool apply_sample(double now, const SensorFrame& frame);
@@ -180,6 +188,8 @@ class Driver {
             const std::string& reason);
   double step_residual(const ActiveStep& s, double* lateral) const;
 
+  using Lock = std::lock_guard<std::mutex>;
+  mutable std::mutex mutex_;  // every public call; uncontended unless a watchdog thread runs
   const Clock& clock_;
   std::unique_ptr<Transport> link_;
   DriverConfig config_;

@@ -10,6 +10,7 @@
 
 #include "roomba/fd_transport.hpp"
 #include "roomba/lockstep.hpp"
+#include "roomba/watchdog.hpp"
 
 using namespace mint;
 using namespace mint::roomba;
@@ -51,6 +52,7 @@ class LockstepTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(several_robots_share_one_clock_independently);
   CPPUNIT_TEST(serial_loss_mid_move_over_pty);
   CPPUNIT_TEST(real_time_over_pty_with_wall_clock);
+  CPPUNIT_TEST(real_time_watchdog_stops_a_stalled_controller);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -122,6 +124,44 @@ class LockstepTest : public CppUnit::TestFixture {
       link.advance_to(clock.now() + 0.5);  // polling a failed driver is harmless
       CPPUNIT_ASSERT(!link.driver().restart());
     }
+  }
+
+  void real_time_watchdog_stops_a_stalled_controller() {
+    WallClock clock;
+    std::string slave;
+    auto master = FdTransport::open_pty_master(slave);
+    VirtualRoombaConfig rcfg;
+    rcfg.noise = NoiseParams::ideal();
+    VirtualRoomba robot(clock, std::move(master), rcfg);
+    std::atomic<bool> stop{false};
+    std::thread robot_thread([&] {
+      while (!stop) {
+        robot.service();
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
+    DriverConfig dcfg;
+    dcfg.reply_timeout_s = 1.0;  // only the controller watchdog is under test here
+    Driver driver(clock, open_serial(slave, 57600), dcfg);
+    DriverWatchdog watchdog(driver, 0.02);
+    driver.enqueue_translate(40, 150);
+    const double start = clock.now();
+    while (clock.now() < start + 2.0) {
+      driver.poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    CPPUNIT_ASSERT_MESSAGE(driver.failure_reason(), driver.state() == DriverState::Moving);
+    const double x_at_stall = driver.pose().x;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the agent's loop hangs
+    stop = true;
+    robot_thread.join();
+    CPPUNIT_ASSERT_EQUAL(1, watchdog.trips());
+    CPPUNIT_ASSERT(driver.state() == DriverState::Failed);
+    CPPUNIT_ASSERT(driver.failure_reason().find("controller silent") != std::string::npos);
+    CPPUNIT_ASSERT_EQUAL(0.0, robot.commanded_left_mm_s());
+    // Unattended for 1.5 s at 150 mm/s it would have gone 8.9 in further;
+    // the watchdog stopped it after about controller_timeout_s (0.5 s).
+    CPPUNIT_ASSERT(robot.true_pose().x < x_at_stall + 4.5);
   }
 
   void real_time_over_pty_with_wall_clock() {
