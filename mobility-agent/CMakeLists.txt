@@ -6,7 +6,7 @@ add_library(mint_agent STATIC
   agent_factory.cc)
 target_link_libraries(mint_agent PUBLIC mint_common yaml-cpp mint_planning mint_roomba mint_tracker mint_calibrate)
 
-foreach(sub planning daemon)
+foreach(sub planning daemon bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT sub IN_LIST MINT_SKIP_MODULES)
     add_subdirectory(${sub})
   endif()

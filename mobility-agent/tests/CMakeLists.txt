@@ -1,3 +1,5 @@
 mint_add_cppunit_test(test_testbed_config SOURCES test_testbed_config.cc LIBS mint_agent)
 target_compile_definitions(test_testbed_config PRIVATE MINT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 mint_add_cppunit_test(test_kinematic_testbed SOURCES test_kinematic_testbed.cc LIBS mint_agent)
+mint_add_cppunit_test(test_virtual_testbed SOURCES test_virtual_testbed.cc LIBS mint_agent)
+mint_add_cppunit_test(test_controller SOURCES test_controller.cc LIBS mint_agent)

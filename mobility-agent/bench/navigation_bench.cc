@@ -1,0 +1,360 @@
+// mint-bench-navigation: the closed loop on the virtual testbed (real SIFT
+// tracker, real Roomba driver, virtual Roombas and cameras), measured by
+// ground truth (VirtualTestbed::true_pose, which the controller never sees).
+//
+//   ./mint bench navigation [--json FILE] [--scenarios N] [--seed S]
+//
+// In one run: the thesis' diamond (a square of 93.7 in edges, Table 2:
+// excess path per edge over the straight line), 1-4 robots moving at once
+// (tracking inputs per second and the highest speed held without a
+// collision, Table 5), and N seeded random scenarios each of 6 and of 12
+// robots among random obstacles (collisions, arena exits, final placement,
+// path excess over the shortest obstacle-aware path, time to goal).
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/bench/nav_world.hpp"
+#include "mobility-agent/planning/path_planner.hpp"
+
+using namespace mint;
+using namespace mint::agent;
+using namespace mint::agent::navbench;
+
+namespace {
+
+constexpr double kArenaW = 144.0, kArenaH = 120.0;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
+constexpr double kDiamondEdgeIn = 93.7;
+constexpr int kDefaultScenarios = 3;  // per robot count; about 6 min on 2 loaded cores (see README in the report)
+
+struct Options {
+  std::string json;
+  int scenarios = kDefaultScenarios;
+  unsigned seed = 1;
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::cerr << "mint-bench-navigation: " << why << "\n"
+            << "usage: mint-bench-navigation [--json FILE] [--scenarios N (0..1000)] [--seed S]\n";
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(a + " needs a value");
+      return argv[++i];
+    };
+    auto integer = [&](const std::string& v, long lo, long hi) {
+      size_t used = 0;
+      long n = 0;
+      try {
+        n = std::stol(v, &used);
+      } catch (const std::exception&) {
+        usage(a + " '" + v + "' is not a number");
+      }
+      if (used != v.size() || n < lo || n > hi) usage(a + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+      return n;
+    };
+    if (a == "--json") o.json = value();
+    else if (a == "--scenarios") o.scenarios = static_cast<int>(integer(value(), 0, 1000));
+    else if (a == "--seed") o.seed = static_cast<unsigned>(integer(value(), 0, 4294967295L));
+    else if (a == "-h" || a == "--help") usage("help");
+    else usage("unknown argument '" + a + "'");
+  }
+  return o;
+}
+
+TestbedConfig arena(unsigned seed) { return make_testbed(kArenaW, kArenaH, 3, 2, 90.0, seed); }
+
+// Figures over the moves that count for placement and path.
+struct Tally {
+  int moves = 0, arrived = 0, collisions = 0, left_arena = 0;
+  double min_separation_in = std::numeric_limits<double>::infinity();
+  double err_sum = 0.0, err_max = 0.0;
+  double excess_sum = 0.0;
+  int excess_n = 0;
+  double time_sum = 0.0;
+  int time_n = 0;
+  std::vector<std::string> failures;
+
+  void add_run(const RunStats& s) {
+    collisions += s.collisions;
+    left_arena += s.left_arena;
+    min_separation_in = std::min(min_separation_in, s.min_separation_in);
+  }
+  void add_move(double err_in) {
+    ++moves;
+    err_sum += err_in;
+    err_max = std::max(err_max, err_in);
+  }
+};
+
+// --- the diamond: one robot around a square of 93.7 in edges ----------------
+double diamond(unsigned seed, Tally& tally) {
+  TestbedConfig cfg = arena(seed);
+  const double h = kDiamondEdgeIn / 2;
+  const std::vector<Point2> corners{{72 - h, 60 - h}, {72 + h, 60 - h}, {72 + h, 60 + h}, {72 - h, 60 + h}};
+  add_robot(cfg, {corners[0].x, corners[0].y, 0.0});
+  VirtualTestbed tb(cfg);
+  double excess_sum = 0.0;
+  double t = 0.0;
+  for (int e = 0; e < 4; ++e) {
+    const Point2 goal = corners[(e + 1) % 4];
+    tb.submit({e + 1, "r0", goal, 200.0, t});
+    const RunStats s = run(tb, cfg, t + 120.0, t);
+    tally.add_run(s);
+    const MoveOutcome* o = outcome_of(s, e + 1);
+    const Pose2 p = tb.true_pose("r0");
+    const double err = std::hypot(p.x - goal.x, p.y - goal.y);
+    tally.add_move(err);
+    if (o && o->arrived) ++tally.arrived;
+    else tally.failures.push_back("diamond edge " + std::to_string(e + 1) + ": " + (o ? o->reason : "timed out"));
+    const double path = s.true_path_in.at("r0");
+    excess_sum += 100.0 * (path - kDiamondEdgeIn) / kDiamondEdgeIn;
+    std::printf("  diamond edge %d: true path %.2f in on %.1f in, final error %.3f in, %.1f s\n", e + 1, path,
+                kDiamondEdgeIn, err, s.t_s - t);
+    t = s.t_s;
+  }
+  return excess_sum / 4;
+}
+
+// --- k robots at once, a ring of antipodal swaps, speed sweep ----------------
+struct SpeedRun {
+  bool clean = false;
+  double inputs_per_s = 0.0;  // poses the tracker produces per second of its own processing time
+  double poses_per_sim_s = 0.0;
+};
+
+SpeedRun ring(int k, double speed_mm_s, unsigned seed) {
+  TestbedConfig cfg = arena(seed);
+  const Point2 c{72, 60};
+  const double radius = 40.0;
+  std::vector<Point2> goals;
+  for (int i = 0; i < k; ++i) {
+    const double a = 2 * kPi * i / k + 0.3;
+    const Point2 start{c.x + radius * std::cos(a), c.y + radius * std::sin(a)};
+    add_robot(cfg, {start.x, start.y, a + kPi}, i % 2 ? "oi" : "sci");
+    goals.push_back({c.x - radius * std::cos(a), c.y - radius * std::sin(a)});
+  }
+  if (k == 1) goals[0] = {c.x - radius * std::cos(0.3), c.y - radius * std::sin(0.3)};
+  VirtualTestbed tb(cfg);
+  for (int i = 0; i < k; ++i) tb.submit({i + 1, cfg.robots[i].id, goals[i], speed_mm_s, 0.0});
+  const RunStats s = run(tb, cfg, 120.0);
+  SpeedRun r;
+  r.clean = !s.timed_out && s.collisions == 0 && s.left_arena == 0;
+  for (int i = 0; i < k; ++i) {
+    const MoveOutcome* o = outcome_of(s, i + 1);
+    const Pose2 p = tb.true_pose(cfg.robots[i].id);
+    if (!o || !o->arrived || std::hypot(p.x - goals[i].x, p.y - goals[i].y) > 0.5) r.clean = false;
+  }
+  if (s.tracker_process_ms > 0) r.inputs_per_s = s.nodes_measured / (s.tracker_process_ms / 1000.0);
+  if (s.t_s > 0) r.poses_per_sim_s = s.poses / s.t_s;
+  return r;
+}
+
+// --- random scenarios ----------------------------------------------------------
+struct Scenario {
+  std::vector<Polygon> obstacles;
+  std::vector<Point2> starts, goals;
+};
+
+Scenario random_scenario(int robots, std::mt19937& rng) {
+  std::uniform_real_distribution<double> ux(0, kArenaW), uy(0, kArenaH), size(10, 22), angle(-kPi, kPi);
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    Scenario sc;
+    const int n_obstacles = robots > 6 ? 2 : 3;
+    for (int i = 0; i < n_obstacles; ++i) {
+      const double w = size(rng), hh = size(rng);
+      const double x = 25 + (kArenaW - 50 - w) * (ux(rng) / kArenaW), y = 25 + (kArenaH - 50 - hh) * (uy(rng) / kArenaH);
+      sc.obstacles.push_back(Polygon{{{x, y}, {x + w, y}, {x + w, y + hh}, {x, y + hh}}});
+    }
+    planning::PlannerConfig pc;  // the controller's clearance: radius + 1 in margin
+    planning::PathPlanner planner({kArenaW, kArenaH}, sc.obstacles, pc);
+    auto pick = [&](std::vector<Point2>& into) {
+      for (int tries = 0; tries < 2000; ++tries) {
+        const Point2 p{ux(rng), uy(rng)};
+        // Room for the robot plus margin, and apart from the others (so
+        // that no robot starts or ends on another).
+        if (!planner.is_free(p, {}) || p.x < 10 || p.y < 10 || p.x > kArenaW - 10 || p.y > kArenaH - 10) continue;
+        bool apart = true;
+        for (const auto& q : into) apart = apart && std::hypot(p.x - q.x, p.y - q.y) > 24.0;
+        if (!apart) continue;
+        into.push_back(p);
+        return true;
+      }
+      return false;
+    };
+    bool ok = true;
+    for (int i = 0; i < robots && ok; ++i) ok = pick(sc.starts);
+    // Goals at least 30 in from the robot's start and reachable around the obstacles.
+    for (int i = 0, tries = 0; i < robots && ok && tries < 2000; ++tries) {
+      ok = pick(sc.goals);
+      if (!ok) break;
+      if (std::hypot(sc.goals[i].x - sc.starts[i].x, sc.goals[i].y - sc.starts[i].y) < 30 ||
+          !planner.plan(sc.starts[i], sc.goals[i]).ok())
+        sc.goals.pop_back();
+      else
+        ++i;
+    }
+    if (ok && static_cast<int>(sc.goals.size()) == robots) return sc;
+  }
+  throw std::runtime_error("cannot place " + std::to_string(robots) + " robots in a random scenario");
+}
+
+void random_run(int robots, unsigned seed, Tally& tally) {
+  std::mt19937 rng(seed);
+  const Scenario sc = random_scenario(robots, rng);
+  TestbedConfig cfg = arena(seed);
+  cfg.obstacles = sc.obstacles;
+  std::uniform_real_distribution<double> heading(-kPi, kPi);
+  for (int i = 0; i < robots; ++i) add_robot(cfg, {sc.starts[i].x, sc.starts[i].y, heading(rng)}, i % 2 ? "oi" : "sci");
+  planning::PathPlanner shortest({kArenaW, kArenaH}, sc.obstacles, planning::PlannerConfig{});
+  VirtualTestbed tb(cfg);
+  std::vector<bool> submitted(robots, false);
+  for (int i = 0; i < robots; ++i) {
+    try {
+      tb.submit({i + 1, cfg.robots[i].id, sc.goals[i], 200.0, 0.0});
+      submitted[i] = true;
+    } catch (const std::invalid_argument& e) {
+      tally.failures.push_back("seed " + std::to_string(seed) + " " + cfg.robots[i].id + " rejected: " + e.what());
+    }
+  }
+  const RunStats s = run(tb, cfg, 300.0);
+  tally.add_run(s);
+  for (int i = 0; i < robots; ++i) {
+    const std::string& id = cfg.robots[i].id;
+    const Pose2 p = tb.true_pose(id);
+    tally.add_move(std::hypot(p.x - sc.goals[i].x, p.y - sc.goals[i].y));
+    const MoveOutcome* o = outcome_of(s, i + 1);
+    if (!submitted[i]) continue;
+    if (!o || !o->arrived) {
+      tally.failures.push_back("seed " + std::to_string(seed) + " " + id + ": " + (o ? o->reason : "timed out"));
+      continue;
+    }
+    ++tally.arrived;
+    const double best = shortest.plan(sc.starts[i], sc.goals[i]).length_in;
+    tally.excess_sum += 100.0 * (s.true_path_in.at(id) - best) / best;
+    ++tally.excess_n;
+    tally.time_sum += o->t_s;
+    ++tally.time_n;
+  }
+  std::printf("  %2d robots, seed %u: %.1f s, min separation %.2f in, %d collisions\n", robots, seed, s.t_s,
+              s.min_separation_in, s.collisions);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse(argc, argv);
+  const auto wall0 = std::chrono::steady_clock::now();
+  try {
+    Tally tally;
+    std::printf("diamond (square of %.1f in edges, 200 mm/s):\n", kDiamondEdgeIn);
+    const double diamond_excess = diamond(opt.seed, tally);
+
+    std::printf("1-4 robots at once (ring of antipodal swaps, r = 40 in):\n");
+    const std::vector<double> speeds{100, 200, 300, 400, 500};
+    nlohmann::json max_speed = nlohmann::json::object();
+    std::vector<double> inputs(5, 0.0);
+    for (int k = 1; k <= 4; ++k) {
+      double best = 0.0;
+      for (double v : speeds) {
+        const SpeedRun r = ring(k, v, opt.seed);
+        inputs[k] = std::max(inputs[k], r.inputs_per_s);
+        std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n", k, v,
+                    r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
+        if (!r.clean) break;
+        best = v;
+      }
+      max_speed[std::to_string(k)] = best;
+    }
+
+    std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
+    Tally random;
+    int scenarios = 0;
+    for (int robots : {6, 12})
+      for (int n = 0; n < opt.scenarios; ++n) {
+        random_run(robots, opt.seed + 1000u * robots + n, random);
+        ++scenarios;
+      }
+
+    // Collisions, exits, separation and placement over everything that ran
+    // at the benchmark's speeds (diamond and random scenarios); the speed
+    // sweep is reported by its own column.
+    Tally all = random;
+    all.collisions += tally.collisions;
+    all.left_arena += tally.left_arena;
+    all.min_separation_in = std::min(all.min_separation_in, tally.min_separation_in);
+    all.moves += tally.moves;
+    all.arrived += tally.arrived;
+    all.err_sum += tally.err_sum;
+    all.err_max = std::max(all.err_max, tally.err_max);
+    for (auto& f : tally.failures) all.failures.push_back(f);
+
+    const double mean_err = all.moves ? all.err_sum / all.moves : 0.0;
+    const double mean_excess = random.excess_n ? random.excess_sum / random.excess_n : 0.0;
+    const double mean_time = random.time_n ? random.time_sum / random.time_n : 0.0;
+    const double min_sep = std::isfinite(all.min_separation_in) ? all.min_separation_in : -1.0;
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+    auto row = [](const char* name, const std::string& measured, const char* goal, bool met) {
+      std::printf("  %-28s %14s   %-14s %s\n", name, measured.c_str(), goal, met ? "met" : "NOT MET");
+    };
+    auto f = [](double v, int prec = 2) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.*f", prec, v);
+      return std::string(b);
+    };
+    std::printf("\nnavigation benchmark (seed %u, %.0f s wall)\n", opt.seed, wall_s);
+    std::printf("  %-28s %14s   %-14s\n", "figure", "measured", "goal");
+    row("diamond excess per edge", f(diamond_excess) + " %", "<= 1 %", diamond_excess <= 1.0);
+    row("random scenarios", std::to_string(scenarios) + " (" + std::to_string(random.moves) + " robots)", "", true);
+    row("collisions", std::to_string(all.collisions), "0", all.collisions == 0);
+    row("left arena", std::to_string(all.left_arena), "0", all.left_arena == 0);
+    row("min separation", f(min_sep) + " in", "> 13.4 in", min_sep > kRobotDiameterIn);
+    row("arrived", std::to_string(all.arrived) + "/" + std::to_string(all.moves), "all", all.arrived == all.moves);
+    row("mean final error", f(mean_err, 3) + " in", "<= 0.15 in", mean_err <= 0.15);
+    row("max final error", f(all.err_max, 3) + " in", "<= 0.5 in", all.err_max <= 0.5);
+    row("mean path excess", f(mean_excess) + " %", "<= 3 %", mean_excess <= 3.0);
+    row("mean time to goal", f(mean_time, 1) + " s", "", true);
+    for (int k = 1; k <= 4; ++k)
+      row(("max speed, " + std::to_string(k) + " robot(s)").c_str(),
+          f(max_speed[std::to_string(k)].get<double>(), 0) + " mm/s (" + f(inputs[k], 0) + " in/s)", "", true);
+    for (const auto& failure : all.failures) std::printf("  failed: %s\n", failure.c_str());
+
+    if (!opt.json.empty()) {
+      nlohmann::json j;
+      j["diamond_excess_pct"] = diamond_excess;
+      j["scenarios"] = scenarios;
+      j["robots"] = random.moves;
+      j["collisions"] = all.collisions;
+      j["left_arena"] = all.left_arena;
+      j["mean_final_err_in"] = mean_err;
+      j["max_final_err_in"] = all.err_max;
+      j["mean_path_excess_pct"] = mean_excess;
+      j["mean_time_to_goal_s"] = mean_time;
+      j["min_separation_in"] = min_sep;
+      j["max_speed_mm_s"] = max_speed;
+      std::ofstream out(opt.json);
+      if (!(out << j.dump(2) << "\n")) {
+        std::cerr << "mint-bench-navigation: cannot write " << opt.json << "\n";
+        return 1;
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mint-bench-navigation: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,102 @@
+// The controller's closed-loop behaviour on the virtual testbed, judged by
+// the true pose: two robots swapping places never touch, a robot the
+// cameras lose stops and resumes when seen again, and a robot that drives
+// into another's path (outside the controller's plans) makes it halt.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <cmath>
+
+#include "mobility-agent/bench/nav_world.hpp"
+
+using namespace mint;
+using namespace mint::agent;
+using namespace mint::agent::navbench;
+
+namespace {
+
+double distance_to(const Pose2& p, const Point2& q) { return std::hypot(p.x - q.x, p.y - q.y); }
+
+}  // namespace
+
+class ControllerTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(ControllerTest);
+  CPPUNIT_TEST(swapping_robots_never_touch);
+  CPPUNIT_TEST(lost_tracking_stops_and_resumes);
+  CPPUNIT_TEST(robot_driven_into_the_path_causes_a_halt);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void swapping_robots_never_touch() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {12, 27, 0});
+    add_robot(cfg, {60, 27, kPi}, "oi");
+    VirtualTestbed tb(cfg);
+    tb.submit({1, "r0", {60, 27}, 200.0, 0.0});
+    tb.submit({2, "r1", {12, 27}, 200.0, 0.0});
+    const RunStats s = run(tb, cfg, 60.0);
+    CPPUNIT_ASSERT(!s.timed_out);
+    CPPUNIT_ASSERT_EQUAL(0, s.collisions);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(s.min_separation_in), s.min_separation_in >= kRobotDiameterIn);
+    for (RequestId id : {1, 2}) {
+      const MoveOutcome* o = outcome_of(s, id);
+      CPPUNIT_ASSERT(o);
+      CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    }
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), {60, 27}) < 0.5);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {12, 27}) < 0.5);
+  }
+
+  void lost_tracking_stops_and_resumes() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {12, 14, 0});
+    VirtualTestbed tb(cfg);
+    const Point2 goal{60, 40};
+    tb.submit({1, "r0", goal, 150.0, 0.0});
+    // Off the scene from 2 s to 5 s: by 3 s it must have stopped.
+    Pose2 at_3s{}, at_5s{};
+    const RunStats s = run(tb, cfg, 60.0, [&](double t) {
+      if (std::fabs(t - 2.0) < 1e-6) tb.scene().set_robot_present("r0", false);
+      if (std::fabs(t - 3.0) < 1e-6) at_3s = tb.true_pose("r0");
+      if (std::fabs(t - 5.0) < 1e-6) {
+        at_5s = tb.true_pose("r0");
+        tb.scene().set_robot_present("r0", true);
+      }
+      return true;
+    });
+    CPPUNIT_ASSERT(has_event(s, "r0", "lost"));
+    CPPUNIT_ASSERT(has_event(s, "r0", "found"));
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(distance(at_3s, at_5s)), distance(at_3s, at_5s) < 0.05);
+    CPPUNIT_ASSERT(distance_to(at_5s, goal) > 5.0);  // stopped well short of the goal
+    CPPUNIT_ASSERT(!s.timed_out);
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o);
+    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+
+  void robot_driven_into_the_path_causes_a_halt() {
+    // r0 is planned across; r1 stands clear of its path when planned, then
+    // is driven (directly through its driver, behind the controller's back)
+    // into r0's way and stops there.
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {10, 20, 0});
+    add_robot(cfg, {40, 45, -kPi / 2}, "oi");
+    VirtualTestbed tb(cfg);
+    const Point2 goal{62, 20};
+    tb.submit({1, "r0", goal, 100.0, 0.0});
+    const RunStats s = run(tb, cfg, 60.0, [&](double t) {
+      if (std::fabs(t - 0.2) < 1e-6) tb.link("r1").driver().enqueue_translate(18.0, 200.0);
+      return true;
+    });
+    CPPUNIT_ASSERT(has_event(s, "r0", "halt"));
+    CPPUNIT_ASSERT_EQUAL(0, s.collisions);
+    CPPUNIT_ASSERT(s.min_separation_in >= kRobotDiameterIn);
+    CPPUNIT_ASSERT(!s.timed_out);
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o);
+    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.5);
+  }
+};
+
+CPPUNIT_TEST_SUITE_REGISTRATION(ControllerTest);
