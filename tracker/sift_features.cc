@@ -20,6 +20,8 @@ constexpr float kSiftKeypointBiasPx = 0.25f;
 
 Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions& options) {
   if (image.empty()) throw std::invalid_argument("detect_sift: empty image");
+  if (options.octave_layers < 1 || options.octave_layers > 8)
+    throw std::invalid_argument("detect_sift: octave_layers " + std::to_string(options.octave_layers) + " outside 1..8");
   if (!(options.roi_scale > 0.1 && options.roi_scale <= 4.0))
     throw std::invalid_argument("detect_sift: roi_scale " + std::to_string(options.roi_scale) + " outside (0.1, 4]");
   cv::Mat gray;
@@ -31,7 +33,7 @@ Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions
     gray = image;
   const double s = options.roi_scale;
   if (s != 1.0) cv::resize(gray, gray, cv::Size(), s, s, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  auto sift = cv::SIFT::create(options.max_features, 3, options.contrast_threshold, 10.0, 1.6, CV_32F);
+  auto sift = cv::SIFT::create(options.max_features, options.octave_layers, options.contrast_threshold, 10.0, 1.6, CV_32F);
   std::vector<cv::KeyPoint> keypoints;
   Features out;
   sift->detectAndCompute(gray, cv::noArray(), keypoints, out.descriptors);

@@ -17,6 +17,7 @@ struct SiftOptions {
   double contrast_threshold = 0.04;
   double roi_scale = 0.75;       // images are resampled by this factor before SIFT;
                                  // tags must be trained at camera px/in x roi_scale
+  int octave_layers = 3;         // SIFT scales per octave
 };
 
 struct Features {

@@ -112,6 +112,7 @@ TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, 
       cv::Mat view = canvas;
       if (sigma > 0) cv::GaussianBlur(canvas, view, cv::Size(), sigma);
       SiftOptions all_features;  // training keeps every feature, at the image's own scale
+      all_features.octave_layers = options.octave_layers;
       all_features.max_features = 0;
       all_features.contrast_threshold = 0.03;
       all_features.roi_scale = 1.0;
@@ -137,9 +138,10 @@ TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, 
   return model;
 }
 
-TagTrainingOptions training_for(double camera_px_per_in, double roi_scale) {
+TagTrainingOptions training_for(double camera_px_per_in, double roi_scale, int octave_layers) {
   TagTrainingOptions o;
   o.px_per_in = camera_px_per_in * roi_scale;
+  o.octave_layers = octave_layers;
   return o;
 }
 

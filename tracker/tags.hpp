@@ -35,11 +35,12 @@ struct TagTrainingOptions {
   double px_per_in = 8.89 * 0.75;
   std::vector<double> scales{1.0, 1.15, 1.3};    // apparent size and slightly above
   std::vector<double> blur_sigmas{0.0, 1.3};     // px at the apparent size
+  int octave_layers = 3;                         // as the live SiftOptions
 };
 
 // Training that matches features detected with `roi_scale` on cameras of
 // `camera_px_per_in` ground resolution.
-TagTrainingOptions training_for(double camera_px_per_in, double roi_scale);
+TagTrainingOptions training_for(double camera_px_per_in, double roi_scale, int octave_layers = 3);
 
 // One tag's training set: keypoints in tag inches plus SIFT descriptors.
 struct TagModel {

@@ -93,9 +93,9 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
       if (std::abs(t.trained_px_per_in - want) > 0.03 * want) return true;
     return false;
   };
-  const TagTrainingOptions roi_training = training_for(ppi, options_.match.sift.roi_scale);
-  if (needs(tags_, roi_training.px_per_in)) tags_ = tags_.retrained(roi_training);
-  scan_tags_ = tags_.retrained(training_for(ppi, options_.full_scan_sift.roi_scale));
+  const TagTrainingOptions roi_training = training_for(ppi, options_.match.sift.roi_scale, options_.match.sift.octave_layers);
+  if (needs(tags_, roi_training.px_per_in) || options_.match.sift.octave_layers != 3) tags_ = tags_.retrained(roi_training);
+  scan_tags_ = tags_.retrained(training_for(ppi, options_.full_scan_sift.roi_scale, options_.full_scan_sift.octave_layers));
 }
 
 void Tracker::reset() {

@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   bool verbose = false;
   bool serial = false;
   double roi_scale = -1, margin = -1;
-  int max_features = -1;
+  int max_features = -1, layers = 0;
   int cycles = 40;
   int threads = -1;
   for (int i = 1; i < argc; ++i) {
@@ -71,10 +71,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--roi-scale") && i + 1 < argc) roi_scale = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-features") && i + 1 < argc) max_features = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--octave-layers") && i + 1 < argc) layers = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc) cycles = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N] [--octave-layers N]\n", argv[0]);
       return 2;
     }
   }
@@ -124,6 +125,7 @@ int main(int argc, char** argv) {
   if (roi_scale > 0) topts.match.sift.roi_scale = roi_scale;
   if (max_features >= 0) topts.match.sift.max_features = max_features;
   if (margin >= 0) topts.roi_margin_in = margin;
+  if (layers > 0) topts.match.sift.octave_layers = layers;
   Tracker tracker(tcams, lib, robots, topts);
 
   // Cost breakdown of one node's ROI in one camera.
