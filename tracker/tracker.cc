@@ -70,9 +70,13 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     if (!ids.insert(c.model.id()).second) throw TrackerError("tracker: camera '" + c.model.id() + "' listed twice");
   }
   ids.clear();
+  std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
     if (!ids.insert(r.id).second) throw TrackerError("tracker: robot '" + r.id + "' listed twice");
     if (!tags_.contains(r.tag_id)) throw TrackerError("tracker: robot '" + r.id + "' carries unknown tag '" + r.tag_id + "'");
+    // One tag, one robot: the tag is the identity.
+    if (!tag_owner.emplace(r.tag_id, r.id).second)
+      throw TrackerError("tracker: robots '" + tag_owner[r.tag_id] + "' and '" + r.id + "' carry the same tag '" + r.tag_id + "'");
     RobotState s;
     s.robot = r;
     s.last.robot_id = r.id;
@@ -202,8 +206,7 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
   for_each_index(cameras_.size(), [&](size_t c) {
     if (!captures[c].ok || captures[c].frame.images.empty()) return;
     const Features f = detect_sift(captures[c].frame.images[0], cv::Point2f(0, 0), options_.full_scan_sift);
-    MatchOptions mo = options_.match;
-    per_camera[c] = match_features(f, tag_ids, scan_tags_, mo);
+    per_camera[c] = match_features(f, tag_ids, scan_tags_, options_.match);
   });
   // Coarser features when the frame was downscaled: widen the inlier band.
   PoseFitOptions fo = options_.fit;

@@ -117,7 +117,8 @@ class Tracker {
   // SIFT scales (ROI, full scan) when they were trained for another.
   // Throws TrackerError naming the camera/robot/tag for: no cameras, a
   // camera without a source, a source whose frame size differs from its
-  // model, duplicate ids, a robot whose tag is not in the library.
+  // model, duplicate ids, a robot whose tag is not in the library, two
+  // robots carrying the same tag.
   Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options = {});
 
   // One tracking cycle at time t (injected clock). Returns one track per

@@ -227,6 +227,8 @@ class TrackerTest : public CppUnit::TestFixture {
     const std::string m2 = message({{cams_[0]->true_model(), cams_[0]}}, {{"single", "builtin:9"}});
     CPPUNIT_ASSERT_MESSAGE(m2, m2.find("builtin:9") != std::string::npos);
     CPPUNIT_ASSERT(message({}, {}).find("no cameras") != std::string::npos);
+    const std::string m3 = message({{cams_[0]->true_model(), cams_[0]}}, {{"a", "builtin:3"}, {"b", "builtin:3"}});
+    CPPUNIT_ASSERT_MESSAGE(m3, m3.find("same tag") != std::string::npos);
     CPPUNIT_ASSERT_THROW(tracker_->track(0, {{"ghost", {}, {}, true}}), TrackerError);
   }
 
