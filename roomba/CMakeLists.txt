@@ -15,22 +15,23 @@ add_library(mint_roomba STATIC
 )
 target_link_libraries(mint_roomba PUBLIC mint_common Threads::Threads PRIVATE PkgConfig::SERIALPORT)
 
-mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_roomba)
-mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)
-mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS mint_roomba)
+# The virtual Roomba as a tool: a pty on the wall clock.
+add_executable(mint-roomba-sim tools/roomba_sim_main.cc)
+target_link_libraries(mint-roomba-sim PRIVATE mint_roomba)
 
 # Benchmark (not a test): Table 4 open loop vs the driver's correction.
 add_executable(mint-bench-roomba bench/roomba_bench.cc)
 target_link_libraries(mint-bench-roomba PRIVATE mint_roomba nlohmann_json::nlohmann_json)
+
+# Tests, one per unit.
+mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_virtual_roomba_test SOURCES tests/virtual_roomba_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_driver_test SOURCES tests/driver_test.cc LIBS mint_roomba)
-mint_add_cppunit_test(roomba_lockstep_test SOURCES tests/lockstep_test.cc LIBS mint_roomba Threads::Threads)
-mint_add_cppunit_test(roomba_fuzz_test SOURCES tests/fuzz_test.cc LIBS mint_roomba)
-
-# The virtual Roomba as a tool: a pty on the wall clock.
-add_executable(mint-roomba-sim tools/roomba_sim_main.cc)
-target_link_libraries(mint-roomba-sim PRIVATE mint_roomba)
 mint_add_cppunit_test(roomba_driver_line_errors_test SOURCES tests/driver_line_errors_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_lockstep_test SOURCES tests/lockstep_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_fuzz_test SOURCES tests/fuzz_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_sim_tool_test SOURCES tests/sim_tool_test.cc LIBS mint_roomba)
 target_compile_definitions(roomba_sim_tool_test PRIVATE MINT_ROOMBA_SIM="$<TARGET_FILE:mint-roomba-sim>")
 add_dependencies(roomba_sim_tool_test mint-roomba-sim)
