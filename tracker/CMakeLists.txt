@@ -26,7 +26,7 @@ foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source)
 endforeach()
 
 # Owned by the second tracker engineer; plugged in when present.
-foreach(sub baselines server calibrate)
+foreach(sub baselines server calibrate bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
