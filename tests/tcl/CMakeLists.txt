@@ -3,12 +3,12 @@
 if(TARGET ns)
   set(ns_bin ${CMAKE_BINARY_DIR}/bin/ns)
   set(runner ${CMAKE_CURRENT_SOURCE_DIR}/run-ns-test.sh)
-  foreach(t move_arrives bad_arguments replay)
+  foreach(t move_arrives bad_arguments replay two_robots_cross)
     add_test(NAME tcl_${t} COMMAND ${runner} ${ns_bin} ${CMAKE_CURRENT_SOURCE_DIR}/${t}.tcl)
   endforeach()
   add_test(NAME tcl_uncaught_error COMMAND ${runner} ${ns_bin} ${CMAKE_CURRENT_SOURCE_DIR}/uncaught_error.tcl
            --fails "mint-move: speed must be a number, not \"fast\"")
   add_test(NAME tcl_example_diamond COMMAND ${runner} ${ns_bin} ${PROJECT_SOURCE_DIR}/examples/diamond.tcl
            --check ${CMAKE_CURRENT_SOURCE_DIR}/check_diamond.tcl)
-  set_tests_properties(tcl_move_arrives tcl_bad_arguments tcl_replay tcl_uncaught_error tcl_example_diamond PROPERTIES TIMEOUT 600)
+  set_tests_properties(tcl_move_arrives tcl_bad_arguments tcl_replay tcl_two_robots_cross tcl_uncaught_error tcl_example_diamond PROPERTIES TIMEOUT 600)
 endif()
