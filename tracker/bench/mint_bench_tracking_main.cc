@@ -14,6 +14,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -58,6 +59,22 @@ double p95(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t k = static_cast<size_t>(std::ceil(0.95 * v.size())) - 1;
   return v[std::min(k, v.size() - 1)];
+}
+
+// The machine's 1-minute load average (timings are wall clock on shared cores).
+double load_average() {
+  double one = NAN;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &one) != 1) one = NAN;
+    std::fclose(f);
+  }
+  return one;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -208,7 +225,7 @@ struct Bench {
 
   // Per-cycle cost of predictive tracking of `paths.size()` moving nodes.
   struct Timing {
-    double process_ms = NAN, capture_ms = NAN, detect_rate = NAN;
+    double process_ms = NAN, median_ms = NAN, capture_ms = NAN, detect_rate = NAN;
   };
   Timing time_predictive(const CalibratedRig& rig, const std::vector<Path>& paths, double t0) {
     tracker::Scene scene(rig.rig.width_in, rig.rig.height_in, {}, seed + 7);
@@ -239,7 +256,7 @@ struct Bench {
       cap.push_back(sift.last_cycle().capture_ms);
       for (const auto& tr : tracks) seen += !tr.lost, ++samples;
     }
-    return {mean(proc), mean(cap), samples ? double(seen) / samples : NAN};
+    return {mean(proc), median(proc), mean(cap), samples ? double(seen) / samples : NAN};
   }
 
   // Full scan of every camera with 6 robots standing (start-up / after a loss).
@@ -497,6 +514,7 @@ int main(int argc, char** argv) {
     // Timing: the tracker's own per-cycle cost (rendering excluded; real
     // cameras deliver frames without CPU cost to the tracker).
     a = std::chrono::steady_clock::now();
+    const double load_before = load_average();
     const std::vector<Path> six = cases[0].paths;
     const auto [full_scan_ms, full_scan_render_ms] = bench.time_full_scan(rig_a, six, 900.0);
     std::map<int, Bench::Timing> predictive;
@@ -508,20 +526,22 @@ int main(int argc, char** argv) {
       twelve.push_back(i % 3 == 1 ? circle(centre, 5, v300, 0.4 * i) : shuttle(centre, 0.5 * i, 6, v500 - 10.0 * i, 0.3 * i));
     }
     const Bench::Timing twelve_timing = bench.time_predictive(rig_c, twelve, 2000.0);
+    const double load_after = load_average();
     std::fprintf(stderr, "timing: %.1f s\n", ms_since(a) / 1000);
 
-    std::printf("\ntiming (tracker process time per cycle; rendering reported apart)\n");
-    std::printf("  %-34s %9s %10s %9s %9s\n", "", "ms", "render_ms", "detect", "goal_ms");
-    std::printf("  %-34s %9.1f %10.1f %9s %9s\n", "full scan, 4 cameras, 6 robots", full_scan_ms, full_scan_render_ms, "",
-                "<= 100");
+    std::printf("\ntiming (tracker process time per cycle, wall clock; rendering reported apart; load average %.2f -> %.2f on %u cores)\n",
+                load_before, load_after, std::thread::hardware_concurrency());
+    std::printf("  %-34s %9s %9s %10s %9s %9s\n", "", "mean_ms", "median_ms", "render_ms", "detect", "goal_ms");
+    std::printf("  %-34s %9.1f %9s %10.1f %9s %9s\n", "full scan, 4 cameras, 6 robots", full_scan_ms, "",
+                full_scan_render_ms, "", "<= 100");
     for (int k = 1; k <= 4; ++k) {
       char label[64];
       std::snprintf(label, sizeof label, "predictive, %d moving node(s)", k);
-      std::printf("  %-34s %9.2f %10.1f %8.1f%% %9s\n", label, predictive[k].process_ms, predictive[k].capture_ms,
-                  100 * predictive[k].detect_rate, k == 4 ? "<= 12" : "");
+      std::printf("  %-34s %9.2f %9.2f %10.1f %8.1f%% %9s\n", label, predictive[k].process_ms, predictive[k].median_ms,
+                  predictive[k].capture_ms, 100 * predictive[k].detect_rate, k == 4 ? "<= 12" : "");
     }
-    std::printf("  %-34s %9.2f %10.1f %8.1f%% %9s\n", "predictive, 12 nodes, 10 cameras", twelve_timing.process_ms,
-                twelve_timing.capture_ms, 100 * twelve_timing.detect_rate, "<= 40");
+    std::printf("  %-34s %9.2f %9.2f %10.1f %8.1f%% %9s\n", "predictive, 12 nodes, 10 cameras", twelve_timing.process_ms,
+                twelve_timing.median_ms, twelve_timing.capture_ms, 100 * twelve_timing.detect_rate, "<= 40");
     std::printf("  %-34s %9.1f\n", "colour-blob baseline (4 full frames)", mean(colour_ms));
     std::printf("  %-34s %9.1f\n", "fiducial baseline (4 full frames)", mean(fiducial_ms));
 
@@ -545,6 +565,9 @@ int main(int argc, char** argv) {
       out["predictive_12_nodes_10_cams_ms"] = twelve_timing.process_ms;
       for (const auto& r : results)
         for (int m = 0; m < 3; ++m) out["cases"][r.name][kMethods[m]] = r.methods[m].to_json();
+      for (int k = 1; k <= 4; ++k) out["predictive_median_ms"][std::to_string(k)] = predictive[k].median_ms;
+      out["predictive_12_nodes_10_cams_median_ms"] = twelve_timing.median_ms;
+      out["load_average_during_timing"] = {load_before, load_after};
       out["render_ms"] = {{"full_scan", full_scan_render_ms}, {"predictive_4", predictive[4].capture_ms}};
       out["baseline_ms_per_cycle"] = {{"color_blob", mean(colour_ms)}, {"fiducial", mean(fiducial_ms)}};
       out["calibration"] = calibration_json;

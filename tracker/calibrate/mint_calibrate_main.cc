@@ -1,6 +1,7 @@
 // mint-calibrate: camera homographies from floor-marker images, reprojection
 // error, footprint drawing, coverage gaps, and the testbed cameras section.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <string>
@@ -8,10 +9,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "mobility-agent/testbed_config.hpp"
 #include "tracker/calibrate/calibration.hpp"
 #include "tracker/calibrate/coverage.hpp"
 #include "tracker/calibrate/marker_floor.hpp"
 #include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/calibrate/virtual_markers.hpp"
 
 namespace {
 
@@ -38,13 +41,18 @@ the cameras section of the testbed file.
   --fail-on-gap        exit with status 4 when the coverage check finds a gap
   --print-floor FILE   instead: draw the layout's markers as a floor image (PNG)
   --floor-ppi N        resolution of --print-floor (default 20 px/in)
+  --render-testbed TB  instead: photograph the layout with every virtual camera
+                       of testbed file TB (renderer with its usual degradations)
+                       into --images-out DIR/<id>.png, and print the
+                       mint-calibrate command that calibrates from them
+  --images-out DIR     where --render-testbed writes (default .)
   --help               this text
 
 Exit status: 0 ok, 1 calibration failed, 2 bad arguments, 4 gap found (--fail-on-gap).
 )";
 
 struct Args {
-  std::string markers, out, png, print_floor;
+  std::string markers, out, png, print_floor, render_testbed, images_out = ".";
   std::vector<std::pair<std::string, std::string>> images;  // camera id, file
   std::map<std::string, std::string> sources;
   double width_in = 144, height_in = 120, floor_ppi = 20;
@@ -117,6 +125,10 @@ Args parse_args(int argc, char** argv) {
       a.fail_on_gap = true;
     } else if (flag == "--print-floor") {
       a.print_floor = value();
+    } else if (flag == "--render-testbed") {
+      a.render_testbed = value();
+    } else if (flag == "--images-out") {
+      a.images_out = value();
     } else if (flag == "--floor-ppi") {
       a.floor_ppi = parse_number(flag, value());
       if (!(a.floor_ppi > 0)) throw UsageError("--floor-ppi must be positive");
@@ -125,7 +137,8 @@ Args parse_args(int argc, char** argv) {
     }
   }
   if (a.markers.empty()) throw UsageError("--markers is required");
-  if (a.print_floor.empty() && a.images.empty()) throw UsageError("at least one --camera ID=IMAGE is required");
+  if (a.print_floor.empty() && a.render_testbed.empty() && a.images.empty())
+    throw UsageError("at least one --camera ID=IMAGE is required");
   for (const auto& [id, src] : a.sources) {
     bool known = false;
     for (const auto& img : a.images) known = known || img.first == id;
@@ -152,6 +165,37 @@ int main(int argc, char** argv) {
         throw mint::calib::CalibrationError(args.print_floor + ": cannot write image");
       std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x"
                 << floor.rows << " px, " << args.floor_ppi << " px/in)\n";
+      return 0;
+    }
+    if (!args.render_testbed.empty()) {
+      const auto testbed = mint::agent::load_testbed(args.render_testbed);
+      std::filesystem::create_directories(args.images_out);
+      std::string command = "mint-calibrate --markers " + args.markers + " --distortion";
+      int rendered = 0;
+      for (const auto& cam : testbed.cameras) {
+        if (cam.source != "virtual") continue;
+        mint::tracker::CameraPose pose;
+        pose.center_in = cam.center_in;
+        pose.px_per_in = cam.px_per_in;
+        pose.yaw_deg = cam.yaw_deg;
+        pose.tilt_deg = cam.tilt_deg;
+        pose.size = {cam.width_px, cam.height_px};
+        mint::tracker::VirtualCameraConfig cfg;
+        cfg.id = cam.id;
+        cfg.size = pose.size;
+        cfg.image_to_arena = mint::tracker::homography_from_pose(pose);
+        mint::tracker::Scene floor(testbed.width_in, testbed.height_in, testbed.obstacles, testbed.seed);
+        floor.occluders = mint::calib::marker_polygons(layout);
+        mint::tracker::VirtualCamera camera(cfg, floor, testbed.seed);
+        const std::string file = (std::filesystem::path(args.images_out) / (cam.id + ".png")).string();
+        if (!cv::imwrite(file, camera.capture(0.0, {}).images.at(0)))
+          throw mint::calib::CalibrationError(file + ": cannot write image");
+        command += " --camera " + cam.id + "=" + file;
+        ++rendered;
+      }
+      if (rendered == 0) throw mint::calib::CalibrationError(args.render_testbed + ": no virtual cameras");
+      std::printf("rendered %d camera view(s); calibrate with:\n  %s --arena %gx%g\n", rendered, command.c_str(),
+                  testbed.width_in, testbed.height_in);
       return 0;
     }
     // Group images by camera, keeping first-mention order.

@@ -117,6 +117,10 @@ void CameraService::describe(mint::v1::DescribeReply& reply) const {
     d->set_width(c.model.size().width);
     d->set_height(c.model.size().height);
     for (int i = 0; i < 9; ++i) d->add_image_to_arena(c.model.image_to_arena_homography()(i / 3, i % 3));
+    if (const auto& lens = c.model.lens()) {
+      for (int i = 0; i < 9; ++i) d->add_camera_matrix(lens->camera_matrix(i / 3, i % 3));
+      for (double k : lens->coefficients) d->add_distortion_coefficients(k);
+    }
   }
   for (const auto& t : tags_.tags()) reply.add_tag_ids(t.id);
 }

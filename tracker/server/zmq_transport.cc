@@ -226,8 +226,17 @@ std::vector<std::string> CameraClientPool::discover() {
       RemoteCamera cam;
       cam.camera_id = d.camera_id();
       cam.size = {d.width(), d.height()};
-      if (d.image_to_arena_size() == 9)
-        for (int k = 0; k < 9; ++k) cam.image_to_arena(k / 3, k % 3) = d.image_to_arena(k);
+      if (d.image_to_arena_size() != 9 || d.width() <= 0 || d.height() <= 0) {
+        failures[i] = servers_[i].endpoint + ": camera " + d.camera_id() + " has an incomplete description";
+        continue;
+      }
+      for (int k = 0; k < 9; ++k) cam.image_to_arena(k / 3, k % 3) = d.image_to_arena(k);
+      if (d.camera_matrix_size() == 9) {
+        tracker::LensDistortion lens;
+        for (int k = 0; k < 9; ++k) lens.camera_matrix(k / 3, k % 3) = d.camera_matrix(k);
+        lens.coefficients.assign(d.distortion_coefficients().begin(), d.distortion_coefficients().end());
+        cam.lens = lens;
+      }
       cam.server = i;
       cameras_.push_back(cam);
     }

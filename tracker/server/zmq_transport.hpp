@@ -97,8 +97,12 @@ struct PoolReply {
 struct RemoteCamera {
   std::string camera_id;
   cv::Size size;
-  cv::Matx33d image_to_arena;
+  cv::Matx33d image_to_arena;                  // undistorted px -> arena in
+  std::optional<tracker::LensDistortion> lens;
   size_t server = 0;  // index into the pool's servers
+  // The camera model to convert its pairs' image points to the arena.
+  // Throws tracker::CameraModelError for a bad description.
+  tracker::CameraModel model() const { return tracker::CameraModel(camera_id, size, image_to_arena, lens); }
 };
 
 class CameraClientPool {

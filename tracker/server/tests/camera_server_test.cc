@@ -114,6 +114,7 @@ class CameraServerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(bad_rois_get_per_roi_errors);
   CPPUNIT_TEST(camera_gone_is_a_camera_failure);
   CPPUNIT_TEST(loopback_round_trip_through_the_pool);
+  CPPUNIT_TEST(describe_carries_the_lens);
   CPPUNIT_TEST(raw_garbage_over_zeromq_then_still_serving);
   CPPUNIT_TEST(dead_server_is_reported_and_others_still_served);
   CPPUNIT_TEST(non_loopback_bind_requires_curve);
@@ -238,6 +239,7 @@ class CameraServerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(size_t(1), pool.cameras().size());
     CPPUNIT_ASSERT_EQUAL(std::string("cam0"), pool.cameras()[0].camera_id);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(world_->model.image_to_arena_homography()(0, 0), pool.cameras()[0].image_to_arena(0, 0), 1e-12);
+    CPPUNIT_ASSERT(!pool.cameras()[0].lens);
     const PoolReply reply = pool.track(9, 2.0, {{5, "cam0", world_->robot_roi(), {"builtin:0"}}});
     CPPUNIT_ASSERT(reply.failed_servers.empty());
     CPPUNIT_ASSERT_EQUAL(size_t(1), reply.results.size());
@@ -248,6 +250,23 @@ class CameraServerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(fit.reason, fit.ok);
     CPPUNIT_ASSERT(distance(fit.pose, kRobotPose) < 0.1);
     CPPUNIT_ASSERT(std::abs(wrap_angle(fit.pose.theta - kRobotPose.theta)) < 0.01);
+  }
+
+  void describe_carries_the_lens() {
+    const tracker::LensDistortion lens{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.07, 0.01, 0, 0}};
+    const tracker::CameraModel calibrated("cam0", {640, 480}, world_->model.image_to_arena_homography(), lens);
+    CameraService service({{calibrated, world_->camera}}, world_->tags, {}, [](const std::string&) {});
+    ServerThread st(service, {"tcp://127.0.0.1:*", std::nullopt});
+    ClientOptions copts;
+    copts.timeout_ms = 3000;
+    CameraClientPool pool({{st.server.endpoint(), ""}}, copts);
+    CPPUNIT_ASSERT(pool.discover().empty());
+    const RemoteCamera& cam = pool.cameras().at(0);
+    CPPUNIT_ASSERT(cam.lens.has_value());
+    CPPUNIT_ASSERT_EQUAL(size_t(4), cam.lens->coefficients.size());
+    const Point2 a = cam.model().image_to_arena(cv::Point2d(600, 40));
+    const Point2 b = calibrated.image_to_arena(cv::Point2d(600, 40));
+    CPPUNIT_ASSERT(distance(a, b) < 1e-9);
   }
 
   void raw_garbage_over_zeromq_then_still_serving() {
