@@ -48,7 +48,7 @@ CalibratedRig calibrate_rig(const Rig& rig, const tracker::RenderOptions& render
     // The installer knows roughly where a camera looks (its configured aim):
     // lay only markers that can be in view, to keep rendering cheap.
     opts.nominal_center_in = cam.pose.center_in;
-    opts.marker_radius_in = 0.75 * std::hypot(cfg.size.width, cfg.size.height) / cam.pose.px_per_in + 12.0;
+    opts.marker_radius_in = 0.5 * std::hypot(cfg.size.width, cfg.size.height) / cam.pose.px_per_in + 15.0;
     opts.first_time_s = 1000.0 + 10.0 * c;
     auto cal = calib::calibrate_virtual_camera(cfg, marker_sets, rig.width_in, rig.height_in, seed + 31 * c, opts);
     out.models.push_back(calib::to_camera_model(cal));
