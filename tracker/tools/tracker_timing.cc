@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   bool clean = false;
   bool verbose = false;
   bool serial = false;
-  double roi_scale = -1, margin = -1;
+  double roi_scale = -1, margin = -1, contrast = -1;
   int max_features = -1, layers = 0;
   int cycles = 40;
   int threads = -1;
@@ -72,10 +72,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-features") && i + 1 < argc) max_features = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--octave-layers") && i + 1 < argc) layers = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--contrast") && i + 1 < argc) contrast = std::stod(argv[++i]);
     else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc) cycles = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N] [--octave-layers N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N] [--octave-layers N] [--contrast C]\n", argv[0]);
       return 2;
     }
   }
@@ -126,6 +127,7 @@ int main(int argc, char** argv) {
   if (max_features >= 0) topts.match.sift.max_features = max_features;
   if (margin >= 0) topts.roi_margin_in = margin;
   if (layers > 0) topts.match.sift.octave_layers = layers;
+  if (contrast > 0) topts.match.sift.contrast_threshold = contrast;
   Tracker tracker(tcams, lib, robots, topts);
 
   // Cost breakdown of one node's ROI in one camera.
