@@ -70,6 +70,18 @@ CalibratedRig calibrate_rig(const Rig& rig, const tracker::RenderOptions& render
   return out;
 }
 
+const cv::Mat& FullFrameCamera::prepare(double t_s) {
+  if (full_.empty() || t_s != t_s_) {
+    full_ = camera_->capture(t_s, {}).images.at(0);
+    t_s_ = t_s;
+  }
+  return full_;
+}
+
+tracker::Frame FullFrameCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
+  return tracker::crop_frame(id(), index_++, t_s, prepare(t_s), rois);
+}
+
 Path shuttle(Point2 centre, double heading, double amplitude_in, double speed_in_s, double phase) {
   const double w = speed_in_s / amplitude_in;  // peak speed = A * w
   return [=](double t) {

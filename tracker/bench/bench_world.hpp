@@ -3,6 +3,7 @@
 // rendered floor-marker frames, robots moving along analytic paths (so the
 // truth and its velocity are exact), and the SIFT tracker plus both
 // baselines looking at the very same frames.
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -42,6 +43,27 @@ struct CalibratedRig {
 
 CalibratedRig calibrate_rig(const Rig& rig, const tracker::RenderOptions& render, unsigned seed, int layouts,
                             int frames_per_layout);
+
+// A camera that delivers whole frames, as a USB camera does: the frame of
+// time t is rendered (compressed, degraded) once, outside any timed region,
+// and every capture of that instant crops it. The SIFT tracker's ROIs and the
+// baselines' full frames are then byte for byte the same pixels, and the
+// tracker's measured cost excludes the simulation's rendering.
+class FullFrameCamera final : public tracker::FrameSource {
+ public:
+  explicit FullFrameCamera(std::shared_ptr<tracker::FrameSource> camera) : camera_(std::move(camera)) {}
+  const std::string& id() const override { return camera_->id(); }
+  cv::Size size() const override { return camera_->size(); }
+  // Renders the frame of time t (no-op when it is the current one).
+  const cv::Mat& prepare(double t_s);
+  tracker::Frame capture(double t_s, const std::vector<cv::Rect>& rois) override;
+
+ private:
+  std::shared_ptr<tracker::FrameSource> camera_;
+  cv::Mat full_;
+  double t_s_ = NAN;
+  uint64_t index_ = 0;
+};
 
 // A robot's path: pose and its time derivative at t.
 struct PathState {

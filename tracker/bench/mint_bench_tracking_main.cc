@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 
@@ -75,6 +77,14 @@ double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// CPU time of this process (all threads), ms: robust to other processes
+// competing for the cores, unlike wall-clock figures.
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
 }
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -167,12 +177,13 @@ struct Bench {
     result.name = c.name;
     tracker::Scene scene(c.rig->rig.width_in, c.rig->rig.height_in, {}, seed);
     scene.lighting = c.lighting;
-    std::vector<std::shared_ptr<tracker::VirtualCamera>> cams;
+    std::vector<std::shared_ptr<FullFrameCamera>> cams;
     std::vector<tracker::TrackerCamera> tcams;
     for (size_t k = 0; k < c.rig->truth.size(); ++k) {
       tracker::VirtualCameraConfig cfg = c.rig->truth[k];
       cfg.render = c.render;
-      cams.push_back(std::make_shared<tracker::VirtualCamera>(cfg, scene, seed * 1000 + k));
+      cams.push_back(std::make_shared<FullFrameCamera>(
+          std::make_shared<tracker::VirtualCamera>(cfg, scene, seed * 1000 + k)));
       tcams.push_back({c.rig->models[k], cams.back()});
     }
     std::vector<tracker::TrackedRobot> robots;
@@ -200,6 +211,7 @@ struct Bench {
                           wrap_angle(s.pose.theta + 0.02 * plan_err(rng))};
         predictions.push_back({robots[i].id, guess, s.velocity_in_s, true});
       }
+      for (auto& cam : cams) cam->prepare(t);  // the cameras' frames of this instant
       // Cycle 0: the start-up full scan (timed separately), then predictive.
       const auto tracks = sift.track(t, cycle == 0 ? std::vector<tracker::Prediction>{} : predictions);
       if (cycle == 0) continue;
@@ -207,10 +219,9 @@ struct Bench {
       result.sift_capture_ms.push_back(sift.last_cycle().capture_ms);
       for (size_t i = 0; i < tracks.size(); ++i) result.methods[0].add(!tracks[i].lost, tracks[i].pose, i, truth);
 
-      // The baselines see whole frames of the same instant (the renderer's
-      // pixels depend only on seed, time, scene and pixel).
+      // The baselines see the very same frames, whole.
       std::vector<baselines::CameraView> views;
-      for (size_t k = 0; k < cams.size(); ++k) views.push_back({&c.rig->models[k], cams[k]->capture(t, {}).images.at(0)});
+      for (size_t k = 0; k < cams.size(); ++k) views.push_back({&c.rig->models[k], cams[k]->prepare(t)});
       auto a = std::chrono::steady_clock::now();
       const auto cb = colour.track(views);
       result.colour_ms.push_back(ms_since(a));
@@ -225,13 +236,17 @@ struct Bench {
 
   // Per-cycle cost of predictive tracking of `paths.size()` moving nodes.
   struct Timing {
-    double process_ms = NAN, median_ms = NAN, capture_ms = NAN, detect_rate = NAN;
+    double process_ms = NAN, median_ms = NAN, cpu_ms = NAN, render_ms = NAN, detect_rate = NAN;
   };
   Timing time_predictive(const CalibratedRig& rig, const std::vector<Path>& paths, double t0) {
     tracker::Scene scene(rig.rig.width_in, rig.rig.height_in, {}, seed + 7);
+    std::vector<std::shared_ptr<FullFrameCamera>> cams;
     std::vector<tracker::TrackerCamera> tcams;
-    for (size_t k = 0; k < rig.truth.size(); ++k)
-      tcams.push_back({rig.models[k], std::make_shared<tracker::VirtualCamera>(rig.truth[k], scene, seed * 1000 + 500 + k)});
+    for (size_t k = 0; k < rig.truth.size(); ++k) {
+      cams.push_back(std::make_shared<FullFrameCamera>(
+          std::make_shared<tracker::VirtualCamera>(rig.truth[k], scene, seed * 1000 + 500 + k)));
+      tcams.push_back({rig.models[k], cams.back()});
+    }
     std::vector<tracker::TrackedRobot> robots;
     for (size_t i = 0; i < paths.size(); ++i) {
       robots.push_back({"r" + std::to_string(i), specs[i]});
@@ -239,7 +254,7 @@ struct Bench {
     }
     tracker::Tracker sift(tcams, library, robots);
     std::normal_distribution<double> plan_err(0.0, 0.5);
-    std::vector<double> proc, cap;
+    std::vector<double> proc, cpu, render;
     long seen = 0, samples = 0;
     for (int cycle = 0; cycle <= cycles; ++cycle) {
       const double t = t0 + cycle * kCycleS;
@@ -250,36 +265,55 @@ struct Bench {
         predictions.push_back({robots[i].id, {s.pose.x + plan_err(rng), s.pose.y + plan_err(rng), s.pose.theta},
                                s.velocity_in_s, true});
       }
+      const auto r0 = std::chrono::steady_clock::now();
+      for (auto& cam : cams) cam->prepare(t);
+      const double render_ms = ms_since(r0);
+      const double cpu0 = process_cpu_ms();
       const auto tracks = sift.track(t, cycle == 0 ? std::vector<tracker::Prediction>{} : predictions);
+      const double cpu_ms = process_cpu_ms() - cpu0;
       if (cycle == 0) continue;
       proc.push_back(sift.last_cycle().process_ms);
-      cap.push_back(sift.last_cycle().capture_ms);
+      cpu.push_back(cpu_ms);
+      render.push_back(render_ms);
       for (const auto& tr : tracks) seen += !tr.lost, ++samples;
     }
-    return {mean(proc), median(proc), mean(cap), samples ? double(seen) / samples : NAN};
+    return {mean(proc), median(proc), mean(cpu), mean(render), samples ? double(seen) / samples : NAN};
   }
 
   // Full scan of every camera with 6 robots standing (start-up / after a loss).
-  std::pair<double, double> time_full_scan(const CalibratedRig& rig, const std::vector<Path>& paths, double t0) {
+  Timing time_full_scan(const CalibratedRig& rig, const std::vector<Path>& paths, double t0) {
     tracker::Scene scene(rig.rig.width_in, rig.rig.height_in, {}, seed + 9);
+    std::vector<std::shared_ptr<FullFrameCamera>> cams;
     std::vector<tracker::TrackerCamera> tcams;
-    for (size_t k = 0; k < rig.truth.size(); ++k)
-      tcams.push_back({rig.models[k], std::make_shared<tracker::VirtualCamera>(rig.truth[k], scene, seed * 1000 + 900 + k)});
+    for (size_t k = 0; k < rig.truth.size(); ++k) {
+      cams.push_back(std::make_shared<FullFrameCamera>(
+          std::make_shared<tracker::VirtualCamera>(rig.truth[k], scene, seed * 1000 + 900 + k)));
+      tcams.push_back({rig.models[k], cams.back()});
+    }
     std::vector<tracker::TrackedRobot> robots;
     for (size_t i = 0; i < paths.size(); ++i) {
       robots.push_back({"r" + std::to_string(i), specs[i]});
       scene.add_robot(robots.back().id, library.at(specs[i]).image, kTagIn, static_cast<int>(i), paths[i](t0).pose);
     }
     tracker::Tracker sift(tcams, library, robots);
-    std::vector<double> proc, cap;
-    for (int k = 0; k < 4; ++k) {
+    std::vector<double> proc, cpu, render;
+    long seen = 0, samples = 0;
+    for (int k = 0; k < 5; ++k) {
+      const double t = t0 + k * kCycleS;
+      const auto r0 = std::chrono::steady_clock::now();
+      for (auto& cam : cams) cam->prepare(t);
+      const double render_ms = ms_since(r0);
       sift.reset();
-      sift.track(t0 + k * kCycleS, {});
+      const double cpu0 = process_cpu_ms();
+      const auto tracks = sift.track(t, {});
+      const double cpu_ms = process_cpu_ms() - cpu0;
       if (k == 0) continue;  // warm-up
       proc.push_back(sift.last_cycle().process_ms);
-      cap.push_back(sift.last_cycle().capture_ms);
+      cpu.push_back(cpu_ms);
+      render.push_back(render_ms);
+      for (const auto& tr : tracks) seen += !tr.lost, ++samples;
     }
-    return {mean(proc), mean(cap)};
+    return {mean(proc), median(proc), mean(cpu), mean(render), samples ? double(seen) / samples : NAN};
   }
 };
 
@@ -516,7 +550,8 @@ int main(int argc, char** argv) {
     a = std::chrono::steady_clock::now();
     const double load_before = load_average();
     const std::vector<Path> six = cases[0].paths;
-    const auto [full_scan_ms, full_scan_render_ms] = bench.time_full_scan(rig_a, six, 900.0);
+    const Bench::Timing full_scan = bench.time_full_scan(rig_a, six, 900.0);
+    const double full_scan_ms = full_scan.process_ms;
     std::map<int, Bench::Timing> predictive;
     for (int k = 1; k <= 4; ++k)
       predictive[k] = bench.time_predictive(rig_a, std::vector<Path>(six.begin(), six.begin() + k), 1000.0 + 100 * k);
@@ -531,17 +566,21 @@ int main(int argc, char** argv) {
 
     std::printf("\ntiming (tracker process time per cycle, wall clock; rendering reported apart; load average %.2f -> %.2f on %u cores)\n",
                 load_before, load_after, std::thread::hardware_concurrency());
-    std::printf("  %-34s %9s %9s %10s %9s %9s\n", "", "mean_ms", "median_ms", "render_ms", "detect", "goal_ms");
-    std::printf("  %-34s %9.1f %9s %10.1f %9s %9s\n", "full scan, 4 cameras, 6 robots", full_scan_ms, "",
-                full_scan_render_ms, "", "<= 100");
+    std::printf("  %-34s %9s %9s %9s %10s %9s %9s\n", "", "mean_ms", "median_ms", "cpu_ms", "render_ms", "detect",
+                "goal_ms");
+    const auto row = [](const char* label, const Bench::Timing& t, const char* goal) {
+      std::printf("  %-34s %9.2f %9.2f %9.2f %10.1f %8.1f%% %9s\n", label, t.process_ms, t.median_ms, t.cpu_ms,
+                  t.render_ms, 100 * t.detect_rate, goal);
+    };
+    row("full scan, 4 cameras, 6 robots", full_scan, "<= 100");
     for (int k = 1; k <= 4; ++k) {
       char label[64];
       std::snprintf(label, sizeof label, "predictive, %d moving node(s)", k);
-      std::printf("  %-34s %9.2f %9.2f %10.1f %8.1f%% %9s\n", label, predictive[k].process_ms, predictive[k].median_ms,
-                  predictive[k].capture_ms, 100 * predictive[k].detect_rate, k == 4 ? "<= 12" : "");
+      row(label, predictive[k], k == 4 ? "<= 12" : "");
     }
-    std::printf("  %-34s %9.2f %9.2f %10.1f %8.1f%% %9s\n", "predictive, 12 nodes, 10 cameras", twelve_timing.process_ms,
-                twelve_timing.median_ms, twelve_timing.capture_ms, 100 * twelve_timing.detect_rate, "<= 40");
+    row("predictive, 12 nodes, 10 cameras", twelve_timing, "<= 40");
+    std::printf("  (mean/median: wall clock of the tracker's processing; cpu: CPU time of the whole cycle on all\n"
+                "   threads, cropping the cameras' frames included, rendering excluded)\n");
     std::printf("  %-34s %9.1f\n", "colour-blob baseline (4 full frames)", mean(colour_ms));
     std::printf("  %-34s %9.1f\n", "fiducial baseline (4 full frames)", mean(fiducial_ms));
 
@@ -565,10 +604,15 @@ int main(int argc, char** argv) {
       out["predictive_12_nodes_10_cams_ms"] = twelve_timing.process_ms;
       for (const auto& r : results)
         for (int m = 0; m < 3; ++m) out["cases"][r.name][kMethods[m]] = r.methods[m].to_json();
-      for (int k = 1; k <= 4; ++k) out["predictive_median_ms"][std::to_string(k)] = predictive[k].median_ms;
+      for (int k = 1; k <= 4; ++k) {
+        out["predictive_median_ms"][std::to_string(k)] = predictive[k].median_ms;
+        out["predictive_cpu_ms"][std::to_string(k)] = predictive[k].cpu_ms;
+      }
       out["predictive_12_nodes_10_cams_median_ms"] = twelve_timing.median_ms;
+      out["predictive_12_nodes_10_cams_cpu_ms"] = twelve_timing.cpu_ms;
+      out["full_scan_cpu_ms"] = full_scan.cpu_ms;
       out["load_average_during_timing"] = {load_before, load_after};
-      out["render_ms"] = {{"full_scan", full_scan_render_ms}, {"predictive_4", predictive[4].capture_ms}};
+      out["render_ms_per_cycle"] = {{"4_cameras", full_scan.render_ms}, {"10_cameras", twelve_timing.render_ms}};
       out["baseline_ms_per_cycle"] = {{"color_blob", mean(colour_ms)}, {"fiducial", mean(fiducial_ms)}};
       out["calibration"] = calibration_json;
       out["setup"] = {{"seed", bench.seed},
