@@ -10,6 +10,10 @@ namespace {
 
 constexpr double kHalfWheelBaseMm = 129.0;
 constexpr double kMinRotateRad = 0.005;  // smaller heading changes are left to the translation's steering
+// Closing speed that counts as driving at another robot: above the jitter of
+// velocities differenced from tracked poses (a robot turning in place next
+// to another must not halt itself), below any cruise speed (>= 10 mm/s).
+constexpr double kClosingSpeedInS = 0.4;
 
 std::string fmt(double v, int precision = 2) {
   std::ostringstream s;
@@ -36,7 +40,10 @@ planning::PlannerConfig planner_config(const std::vector<ControlledRobot>& robot
 
 planning::MultiRobotConfig multi_config(const ControllerConfig& c) {
   planning::MultiRobotConfig m;
-  m.collision_threshold_in = c.collision_threshold_in;
+  // Plans keep the margin beyond the halt threshold: a detour that grazes
+  // exactly the threshold (around a robot it was halted next to) would trip
+  // the halt again at once, replan the same way, and never get past.
+  m.collision_threshold_in = c.collision_threshold_in + c.margin_in;
   return m;
 }
 
@@ -46,11 +53,38 @@ planning::SafetyFilterConfig safety_config(const TestbedConfig& tb, const std::v
   // Just above touching: the planner keeps the wider collision threshold;
   // this filter only has to prevent contact when plans and reality disagree.
   s.min_separation_in = 2.0 * max_radius(robots) + 0.3;
+  // The filter keeps its control points (lookahead_in ahead of the centres)
+  // min_separation + 2 lookahead apart; that must stay below the planner's
+  // collision threshold, or robots passing each other as planned make the
+  // filter infeasible and it caps everyone at 0 for good (a deadlock).
+  s.lookahead_in = std::max(0.05, std::min(s.lookahead_in, (c.collision_threshold_in - s.min_separation_in) / 2.0 - 0.05));
   s.arena = {tb.width_in, tb.height_in};
   s.wall_clearance_in = max_radius(robots) + 0.2;
   s.dt_s = tb.cycle_s;
-  (void)c;
   return s;
+}
+
+// The translate targets a schedule still has to drive from step `from` on,
+// or nullopt if a wait lies ahead (its timing is the plan's, not ours).
+std::optional<std::vector<Point2>> targets_ahead(const planning::Trajectory& t, size_t from) {
+  std::vector<Point2> out;
+  const auto& steps = t.steps();
+  for (size_t i = from; i < steps.size(); ++i) {
+    if (steps[i].kind == planning::StepKind::wait) return std::nullopt;
+    if (steps[i].kind == planning::StepKind::translate) out.push_back({steps[i].to.x, steps[i].to.y});
+  }
+  return out;
+}
+
+// Whether a robot executing `old_schedule` (last fed step next_step - 1)
+// already drives what the new joint plan asks of it.
+bool same_plan_ahead(const planning::Trajectory& old_schedule, size_t next_step, const planning::Trajectory& fresh) {
+  const auto a = targets_ahead(old_schedule, next_step > 0 ? next_step - 1 : 0);
+  const auto b = targets_ahead(fresh, 0);
+  if (!a || !b || a->size() != b->size()) return false;
+  for (size_t i = 0; i < a->size(); ++i)
+    if (std::hypot((*a)[i].x - (*b)[i].x, (*a)[i].y - (*b)[i].y) > 0.5) return false;
+  return true;
 }
 
 }  // namespace
@@ -114,7 +148,18 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     if (!s || !s->ok) continue;
     const bool is_requester = &r == &requester;
     const bool moved_aside = !s->moved_aside_for.empty() && !r.move;
-    if (!is_requester && !moved_aside) continue;  // others keep executing their plans
+    if (!is_requester && !moved_aside) {
+      // Another moving robot: the joint plan may have given it a pause or a
+      // detour for the requester; it must follow it for the plan to hold.
+      if (!r.move || same_plan_ahead(r.move->schedule.trajectory, r.move->next_step, s->trajectory)) continue;
+      Move& m = *r.move;
+      m.schedule = *s;
+      m.next_step = 0;
+      m.wait_until_s = -1.0;
+      r.controlled.driver->cancel_all();
+      report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + request.robot});
+      continue;
+    }
     Move move;
     if (is_requester) {
       move.request = request;
@@ -310,7 +355,7 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
       // a closes in on b by its own motion
       const double ux = (qb.x - qa.x) / std::max(d_now, 1e-9), uy = (qb.y - qa.y) / std::max(d_now, 1e-9);
       const double closing = a.velocity_in_s.x * ux + a.velocity_in_s.y * uy;
-      if (std::min(d_now, d_ahead) < config_.collision_threshold_in && closing > 0.05) {
+      if (std::min(d_now, d_ahead) < config_.collision_threshold_in && closing > kClosingSpeedInS) {
         must_halt[i] = true;
         why[i] = "predicted separation " + fmt(std::min(d_now, d_ahead)) + " in from robot " + b.controlled.config.id +
                  " (threshold " + fmt(config_.collision_threshold_in) + " in)";
