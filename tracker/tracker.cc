@@ -100,6 +100,8 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
   const TagTrainingOptions roi_training = training_for(ppi, options_.match.sift.roi_scale, options_.match.sift.octave_layers);
   if (needs(tags_, roi_training.px_per_in) || options_.match.sift.octave_layers != 3) tags_ = tags_.retrained(roi_training);
   scan_tags_ = tags_.retrained(training_for(ppi, options_.full_scan_sift.roi_scale, options_.full_scan_sift.octave_layers));
+  if (options_.fallback_roi_scale > 0 && std::abs(options_.fallback_roi_scale - options_.match.sift.roi_scale) > 1e-6)
+    fallback_tags_ = tags_.retrained(training_for(ppi, options_.fallback_roi_scale, options_.match.sift.octave_layers));
 }
 
 void Tracker::reset() {
@@ -249,29 +251,45 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   std::vector<cv::Point2d> arena_pts;
   std::vector<size_t> camera_of;
   std::string failures;
-  for (const auto& job : jobs) {
-    const CameraCapture& cap = captures[job.camera];
+  // The pixels of each ROI: a captured ROI (or full frame) that contains it.
+  std::vector<cv::Mat> pixels(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const CameraCapture& cap = captures[jobs[j].camera];
     if (!cap.ok) {
       failures += (failures.empty() ? "" : "; ") + cap.error;
       continue;
     }
-    // The pixels of this ROI: a captured ROI (or full frame) that contains it.
-    cv::Mat pixels;
     for (size_t i = 0; i < cap.frame.rois.size(); ++i)
-      if ((job.rect & cap.frame.rois[i]) == job.rect) {
-        pixels = cap.frame.images[i](job.rect - cap.frame.rois[i].tl());
+      if ((jobs[j].rect & cap.frame.rois[i]) == jobs[j].rect) {
+        pixels[j] = cap.frame.images[i](jobs[j].rect - cap.frame.rois[i].tl());
         break;
       }
-    if (pixels.empty()) continue;
-    const auto matches = match_features_in_rois({pixels}, {RoiRequest{job.rect, {state.robot.tag_id}}}, tags_, options_.match);
-    std::vector<cv::Point2f> img;
-    for (const auto& p : matches[0][0].pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
-    const auto arena = cameras_[job.camera].model.image_to_arena(img);
-    arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
-    camera_of.insert(camera_of.end(), img.size(), job.camera);
+  }
+  // Features of every ROI, mapped to the arena and pooled; then the fit.
+  auto attempt = [&](const TagLibrary& lib, const MatchOptions& mo) {
+    tag_pts.clear(), arena_pts.clear(), camera_of.clear();
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      if (pixels[j].empty()) continue;
+      const auto matches = match_features_in_rois({pixels[j]}, {RoiRequest{jobs[j].rect, {state.robot.tag_id}}}, lib, mo);
+      std::vector<cv::Point2f> img;
+      for (const auto& p : matches[0][0].pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
+      const auto arena = cameras_[jobs[j].camera].model.image_to_arena(img);
+      arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
+      camera_of.insert(camera_of.end(), img.size(), jobs[j].camera);
+    }
+    return fit_tag_pose(tag_pts, arena_pts, options_.fit);
+  };
+  PoseFit fit = attempt(tags_, options_.match);
+  if (!fit.ok && fallback_tags_.size() > 0) {
+    // Too little at the fast scale (heavy blur, a sliver at a seam): the same
+    // pixels once more at the fallback scale before calling it lost.
+    MatchOptions mo = options_.match;
+    mo.sift.roi_scale = options_.fallback_roi_scale;
+    const PoseFit second = attempt(fallback_tags_, mo);
+    track.fallback = true;
+    if (second.ok || second.inliers >= fit.inliers) fit = second;
   }
   track.features = static_cast<int>(tag_pts.size());
-  const PoseFit fit = fit_tag_pose(tag_pts, arena_pts, options_.fit);
   track.inliers = fit.inliers;
   if (!fit.ok) {
     track.lost = true;
@@ -406,6 +424,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     RobotState& s = robots_[k];
     if (is_measured[k]) {
       ++stats_.nodes_measured;
+      if (result[k].fallback) ++stats_.fallbacks;
       if (result[k].lost) {
         // Keep the last good pose for the caller's information; flag the loss.
         result[k].pose = s.last.pose, result[k].measured_at_s = s.last.measured_at_s;

@@ -82,6 +82,7 @@ struct RobotTrack {
   int inliers = 0;
   std::vector<std::string> cameras;  // cameras that contributed inliers
   std::string reason;        // why lost
+  bool fallback = false;     // the fast SIFT scale failed; the fallback scale was tried
 };
 
 struct TrackerOptions {
@@ -95,6 +96,7 @@ struct TrackerOptions {
   int max_cameras_per_node = 4;
   int min_roi_px = 16;             // narrower ROIs (a sliver at an image edge) are skipped
   MatchOptions match;              // ROI SIFT and matching
+  double fallback_roi_scale = 1.0; // a failed node is retried from the same pixels at this SIFT scale (0: never)
   SiftOptions full_scan_sift{1500, 0.04, 0.5};  // whole-frame SIFT of a full scan (coarse, then refined)
   PoseFitOptions fit;
   bool parallel = true;            // nodes (and cameras) on OpenCV's worker threads
@@ -105,6 +107,7 @@ struct CycleStats {
   int cameras_captured = 0;
   int rois = 0;
   int nodes_measured = 0;
+  int fallbacks = 0;       // nodes retried at the fallback SIFT scale
   double capture_ms = 0;   // getting pixels (rendering, for virtual cameras)
   double process_ms = 0;   // SIFT, matching, fusion: the tracker's own cost (wall)
   double process_cpu_ms = 0;  // the same in CPU time of all threads (robust to a loaded machine)
@@ -174,6 +177,7 @@ class Tracker {
   std::vector<TrackerCamera> cameras_;
   TagLibrary tags_;        // trained for ROI SIFT (options_.match.sift.roi_scale)
   TagLibrary scan_tags_;   // trained for full-frame SIFT (options_.full_scan_sift.roi_scale)
+  TagLibrary fallback_tags_;  // trained for options_.fallback_roi_scale (empty: no retry)
   std::vector<RobotState> robots_;
   TrackerOptions options_;
   double last_full_scan_s_ = -1e300;

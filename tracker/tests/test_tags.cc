@@ -48,8 +48,8 @@ class TagsTest : public CppUnit::TestFixture {
   }
 
   void builtin_tags_are_feature_rich_at_camera_scale() {
-    // An 8 in tag on 8.89 px/in cameras, seen by SIFT at 0.75x: ~53 px.
-    const TagTrainingOptions opt = training_for(8.89, 0.75);
+    // An 8 in tag on 8.89 px/in cameras, at the default SIFT scale (0.6x: ~43 px).
+    const TagTrainingOptions opt = training_for(8.89, SiftOptions{}.roi_scale);
     for (int i = 0; i < 12; ++i) {
       const TagModel m = train_tag("builtin:" + std::to_string(i), make_builtin_tag(i), 8.0, opt);
       CPPUNIT_ASSERT(m.descriptors.rows >= 100);

@@ -36,6 +36,7 @@ class TrackerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(bad_setups_are_rejected);
   CPPUNIT_TEST(rotated_tilted_camera_with_lens);
   CPPUNIT_TEST(results_do_not_depend_on_threads);
+  CPPUNIT_TEST(failed_fast_scale_falls_back);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<Scene> scene_;
@@ -255,6 +256,26 @@ class TrackerTest : public CppUnit::TestFixture {
     check_pose(truth, tracks[0], "tilted camera, full scan");
     tracks = tracker.track(0.05, {{"r", {truth.x - 0.8, truth.y + 0.6, truth.theta}, {}, true}});
     check_pose(truth, tracks[0], "tilted camera, predictive");
+  }
+
+  void failed_fast_scale_falls_back() {
+    // A "fast" SIFT scale far too coarse for an 8 in tag: with the fallback
+    // the node is still measured (and says so); without it, it is lost.
+    for (const double fallback : {1.0, 0.0}) {
+      TrackerOptions o;
+      o.match.sift.roi_scale = 0.3;
+      o.fallback_roi_scale = fallback;
+      Tracker t(tracker_cameras(), TagLibrary({"builtin:3"}, 8.0), {{"single", "builtin:3"}}, o);
+      t.track(0.0, {{"single", kSingle, {}, false}});  // full scan (its own scale) + ROI refinement
+      const auto tracks = t.track(0.05, {{"single", kSingle, {}, true}});
+      if (fallback > 0) {
+        check_pose(kSingle, tracks[0], "fallback scale");
+        CPPUNIT_ASSERT(tracks[0].fallback);
+        CPPUNIT_ASSERT_EQUAL(1, t.last_cycle().fallbacks);
+      } else {
+        CPPUNIT_ASSERT(tracks[0].lost);
+      }
+    }
   }
 
   void results_do_not_depend_on_threads() {

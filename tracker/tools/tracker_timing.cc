@@ -214,6 +214,7 @@ int main(int argc, char** argv) {
     double proc = 0, cap = 0;
     int n = 0;
     std::vector<double> cycle_ms, cycle_cpu;
+    int fallbacks = 0;
     // Start every robot where it is, found by a full scan.
     for (int i = 0; i < n_robots; ++i) scene.set_robot_state("r" + std::to_string(i), starts[i]);
     tracker.reset();
@@ -252,6 +253,7 @@ int main(int argc, char** argv) {
       }
       cycle_ms.push_back(tracker.last_cycle().process_ms);
       cycle_cpu.push_back(tracker.last_cycle().process_cpu_ms);
+      fallbacks += tracker.last_cycle().fallbacks;
     }
     char name[64];
     std::snprintf(name, sizeof name, "predictive %d moving", k);
@@ -262,6 +264,7 @@ int main(int argc, char** argv) {
     std::printf("%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node; CPU %.2f ms/node), render %.2f ms/cycle\n",
                 name, proc / n, median, median / k, median_cpu / k, cap / n);
     e.print(name);
+    std::printf("%-28s %d node measurements retried at the fallback scale\n", name, fallbacks);
   }
   // 12 moving nodes under 10 cameras (5 x 2 grid, 360 x 108 in covered).
   {
