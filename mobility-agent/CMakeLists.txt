@@ -2,8 +2,7 @@ add_library(mint_agent STATIC
   testbed_config.cc
   kinematic_testbed.cc
   controller.cc
-  virtual_testbed.cc
-  agent_factory.cc)
+  virtual_testbed.cc)
 target_link_libraries(mint_agent PUBLIC mint_common yaml-cpp mint_planning mint_roomba mint_tracker mint_calibrate)
 
 foreach(sub planning daemon bench)
@@ -11,6 +10,11 @@ foreach(sub planning daemon bench)
     add_subdirectory(${sub})
   endif()
 endforeach()
+# The one place that picks an agent for a testbed file: embedded virtual
+# testbeds, or a running mint-agent (RemoteAgent, in daemon/).
+add_library(mint_agent_factory STATIC agent_factory.cc)
+target_link_libraries(mint_agent_factory PUBLIC mint_agent mint_agent_daemon)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
 endif()

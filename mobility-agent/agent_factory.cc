@@ -1,14 +1,22 @@
 #include "mobility-agent/agent_factory.hpp"
 
+#include "mobility-agent/daemon/remote_agent.hpp"
 #include "mobility-agent/kinematic_testbed.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
 
 namespace mint::agent {
 
 std::unique_ptr<MobilityAgent> make_agent(const TestbedConfig& config) {
+  if (config.agent.rfind("tcp://", 0) == 0 || config.agent.rfind("ipc://", 0) == 0) {
+    try {
+      return std::make_unique<RemoteAgent>(config.agent);
+    } catch (const std::runtime_error& e) {
+      throw TestbedError(config.file + ": " + e.what());
+    }
+  }
   if (config.agent != "embedded")
     throw TestbedError(config.file + ": agent '" + config.agent +
-                       "': connecting to a remote mint-agent is not available in this build; use agent: embedded");
+                       "': expected embedded or the endpoint of a running mint-agent (tcp://host:port, ipc://path)");
   // The kinematic model is the reference without cameras or drivers.
   if (config.pose_source == "ground-truth") return std::make_unique<KinematicTestbed>(config);
   return std::make_unique<VirtualTestbed>(config);

@@ -265,7 +265,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
     turn = wrap_angle(turn - kPi);
     d = -err;
   }
-  if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.correction_speed_mm_s);
+  if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.rotate_speed_mm_s);
   driver.enqueue_translate(d, config_.correction_speed_mm_s);
   report.events.push_back({now_s, r.controlled.config.id, "correct",
                            "camera sees the robot " + fmt(err, 3) + " in from its target; correction " +

@@ -41,10 +41,10 @@ struct ControllerConfig {
   double replan_deviation_in = 3.0;        // tracked vs planned pose
   double replan_after_halt_s = 1.5;        // a halt lasting longer triggers a re-plan
   int lost_cycles = 6;                     // cycles without a pose before the robot stops
-  double arrival_tolerance_in = 0.1;
+  double arrival_tolerance_in = 0.15;
   int max_corrections = 4;
   double rotate_speed_mm_s = 100.0;
-  double correction_speed_mm_s = 50.0;
+  double correction_speed_mm_s = 50.0;     // translation of a correction (its turn uses rotate_speed)
 };
 
 // One robot under control: its configuration and the driver that moves it.

@@ -9,8 +9,8 @@ set(MINT_NS_DIR "${CMAKE_BINARY_DIR}/ns-2.35" CACHE PATH "ns-2.35 source tree pr
 
 # Every static library that may end up in ns (grouped at link time, so order
 # does not matter).
-set(mint_ns_libs mint_ns2core mint_agent)
-foreach(lib mint_planning mint_roomba mint_tracker mint_calibrate mint_proto)
+set(mint_ns_libs mint_ns2core mint_agent mint_agent_factory)
+foreach(lib mint_planning mint_roomba mint_tracker mint_calibrate mint_proto mint_agent_daemon mint_camera_server)
   if(TARGET ${lib})
     list(APPEND mint_ns_libs ${lib})
   endif()

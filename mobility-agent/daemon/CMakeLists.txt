@@ -5,9 +5,9 @@ add_library(mint_agent_daemon STATIC agent_protocol.cc agent_service.cc agent_se
 target_link_libraries(mint_agent_daemon PUBLIC mint_agent mint_proto mint_camera_server PkgConfig::ZMQ)
 
 add_executable(mint-agent mint_agent_main.cc)
-target_link_libraries(mint-agent PRIVATE mint_agent_daemon)
+target_link_libraries(mint-agent PRIVATE mint_agent_factory)
 
-mint_add_cppunit_test(test_agent_daemon SOURCES tests/test_agent_daemon.cc LIBS mint_agent_daemon)
-mint_add_cppunit_test(test_mint_agent_process SOURCES tests/test_mint_agent_process.cc LIBS mint_agent_daemon)
+mint_add_cppunit_test(test_agent_daemon SOURCES tests/test_agent_daemon.cc LIBS mint_agent_factory)
+mint_add_cppunit_test(test_mint_agent_process SOURCES tests/test_mint_agent_process.cc LIBS mint_agent_factory)
 target_compile_definitions(test_mint_agent_process PRIVATE MINT_AGENT_BIN="$<TARGET_FILE:mint-agent>")
 add_dependencies(test_mint_agent_process mint-agent)
