@@ -170,12 +170,13 @@ MarkerLayout load_marker_layout(const std::string& path) {
   }
   if (!root.IsMap()) throw CalibrationError(path + ": marker layout must be a YAML mapping");
   MarkerLayout layout;
-  if (root["dictionary"]) {
-    layout.dictionary = root["dictionary"].as<std::string>();
+  if (const YAML::Node dict = root["dictionary"]) {
+    if (!dict.IsScalar()) throw CalibrationError(where(path, dict) + ": dictionary must be a name like DICT_4X4_50");
+    layout.dictionary = dict.as<std::string>();
     try {
       aruco_dictionary_id(layout.dictionary);
     } catch (const CalibrationError& e) {
-      throw CalibrationError(where(path, root["dictionary"]) + ": " + e.what());
+      throw CalibrationError(where(path, dict) + ": " + e.what());
     }
   }
   const YAML::Node markers = root["markers"];

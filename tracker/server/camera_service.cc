@@ -1,7 +1,9 @@
 #include "tracker/server/camera_service.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
