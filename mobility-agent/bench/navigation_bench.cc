@@ -33,7 +33,7 @@ namespace {
 
 constexpr double kArenaW = 144.0, kArenaH = 120.0;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
 constexpr double kDiamondEdgeIn = 93.7;
-constexpr int kDefaultScenarios = 3;  // per robot count; about 6 min on 2 loaded cores (see README in the report)
+constexpr int kDefaultScenarios = 1;  // per robot count (6 and 12): keeps the default run short; the run time is printed
 
 struct Options {
   std::string json;
@@ -257,6 +257,7 @@ void random_run(int robots, unsigned seed, Tally& tally) {
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they happen, also into a pipe
   const auto wall0 = std::chrono::steady_clock::now();
   try {
     Tally tally;
