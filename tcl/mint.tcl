@@ -76,3 +76,9 @@ Node instproc mint-robot {args} {
 }
 # (The calls above use "cmd" so that the C++ error message reaches the script
 # unchanged, instead of tclcl's generic "error when calling class ...".)
+
+# ns-2.35 gives the RealTime scheduler no defaults for two class variables it
+# shares with the Calendar scheduler (it warns at "use-scheduler RealTime");
+# use the Calendar scheduler's.
+Scheduler/RealTime set adjust_new_width_interval_ [Scheduler/Calendar set adjust_new_width_interval_]
+Scheduler/RealTime set min_bin_width_ [Scheduler/Calendar set min_bin_width_]
