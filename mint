@@ -68,6 +68,7 @@ case "$cmd" in
     [ $# -ge 1 ] || { say "usage: ./mint bench tracking|navigation|roomba|experiment [--json FILE]"; exit 2; }
     name=$1; shift
     setup
+    if [ "$name" = experiment ]; then exec bash "$repo/tests/bench/experiment.sh" "$bin" "$@"; fi
     [ -x "$bin/mint-bench-$name" ] || { say "unknown benchmark '$name' (have: $(cd "$bin" && ls mint-bench-* 2>/dev/null | sed 's/mint-bench-//' | tr '\n' ' '))"; exit 2; }
     exec "$bin/mint-bench-$name" "$@"
     ;;
