@@ -30,7 +30,7 @@ class AgentServer {
   // CURVE keys, or when the bind fails (naming the endpoint).
   AgentServer(AgentService& service, AgentServerOptions options, zmq::context_t* context = nullptr);
   // The bound endpoint (with the real port when bound to port '*').
-  const std::string& endpoint() const { return endpoint_; }
+  const std::string& endpoint() const { return replier_.endpoint(); }
   // Answers at most one request, waiting up to timeout_ms for it.
   bool serve_one(int timeout_ms);
   // Serves until `stop` becomes true (checked every 100 ms).
@@ -38,9 +38,7 @@ class AgentServer {
 
  private:
   AgentService& service_;
-  std::unique_ptr<zmq::context_t> own_context_;
-  zmq::socket_t socket_;
-  std::string endpoint_;
+  camsrv::ZmqReplier replier_;
 };
 
 }  // namespace mint::agent

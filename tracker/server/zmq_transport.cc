@@ -43,28 +43,28 @@ bool is_loopback_endpoint(const std::string& endpoint) {
 
 // ---- server -----------------------------------------------------------------
 
-ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context)
-    : service_(service) {
+ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve,
+                       int64_t hard_max_message_bytes, zmq::context_t* context, const std::string& hint) {
   if (!context) {
     own_context_ = std::make_unique<zmq::context_t>(1);
     context = own_context_.get();
   }
-  if (!is_loopback_endpoint(options.endpoint) && !options.curve)
-    throw std::runtime_error("refusing to bind " + options.endpoint +
-                             " without CURVE keys: only loopback addresses may be served unencrypted");
+  if (!is_loopback_endpoint(endpoint) && !curve)
+    throw std::runtime_error("refusing to bind " + endpoint +
+                             " without CURVE keys: only loopback addresses may be served unencrypted" + hint);
   socket_ = zmq::socket_t(*context, zmq::socket_type::rep);
   socket_.set(zmq::sockopt::linger, 0);
-  socket_.set(zmq::sockopt::maxmsgsize, options.hard_max_message_bytes);
-  if (options.curve) apply_server_curve(socket_, *options.curve);
+  socket_.set(zmq::sockopt::maxmsgsize, hard_max_message_bytes);
+  if (curve) apply_server_curve(socket_, *curve);
   try {
-    socket_.bind(options.endpoint);
+    socket_.bind(endpoint);
   } catch (const zmq::error_t& e) {
-    throw std::runtime_error("cannot bind " + options.endpoint + ": " + e.what());
+    throw std::runtime_error("cannot bind " + endpoint + ": " + e.what());
   }
   endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
 }
 
-bool ZmqCameraServer::serve_one(int timeout_ms) {
+bool ZmqReplier::serve_one(int timeout_ms, const Handler& handler) {
   zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
   try {
     zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
@@ -75,25 +75,33 @@ bool ZmqCameraServer::serve_one(int timeout_ms) {
   if (!(item.revents & ZMQ_POLLIN)) return false;
   zmq::message_t request;
   if (!socket_.recv(request, zmq::recv_flags::none)) return false;
-  // A multipart request is not a CameraRequest: drain it and say so.
-  bool multipart = false;
+  bool multipart = false;  // drained; the handler answers it with an error
   while (socket_.get(zmq::sockopt::rcvmore)) {
     zmq::message_t extra;
     (void)socket_.recv(extra, zmq::recv_flags::none);
     multipart = true;
   }
-  std::string reply;
-  if (multipart) {
-    mint::v1::CameraReply r;
-    r.set_schema_version(kSchemaVersion);
-    r.set_server_id(service_.options().server_id);
-    set_error(*r.mutable_error(), mint::v1::Error::MALFORMED, "multipart message: expected one CameraRequest frame");
-    r.SerializeToString(&reply);
-  } else {
-    reply = service_.handle(request.data(), request.size());
-  }
+  const std::string reply = handler(request.data(), request.size(), multipart);
   socket_.send(zmq::buffer(reply), zmq::send_flags::none);
   return true;
+}
+
+ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context)
+    : service_(service), replier_(options.endpoint, options.curve, options.hard_max_message_bytes, context) {}
+
+std::string ZmqCameraServer::reply_to(const void* data, size_t size, bool multipart) {
+  if (!multipart) return service_.handle(data, size);
+  mint::v1::CameraReply r;
+  r.set_schema_version(kSchemaVersion);
+  r.set_server_id(service_.options().server_id);
+  set_error(*r.mutable_error(), mint::v1::Error::MALFORMED, "multipart message: expected one CameraRequest frame");
+  std::string reply;
+  r.SerializeToString(&reply);
+  return reply;
+}
+
+bool ZmqCameraServer::serve_one(int timeout_ms) {
+  return replier_.serve_one(timeout_ms, [this](const void* d, size_t n, bool m) { return reply_to(d, n, m); });
 }
 
 void ZmqCameraServer::serve(const std::atomic<bool>& stop) {

@@ -9,6 +9,7 @@
 // clients must then know the server's public key.
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -43,23 +44,44 @@ struct ServerTransportOptions {
   int64_t hard_max_message_bytes = 16 * 1024 * 1024;
 };
 
-class ZmqCameraServer {
+// A REP socket bound under the rule above that answers one request at a
+// time through a handler; shared by the camera server and the mint-agent.
+// A multipart message reaches the handler with multipart = true (it is
+// never a valid request; the handler says so in its own reply format).
+class ZmqReplier {
  public:
+  using Handler = std::function<std::string(const void* data, size_t size, bool multipart)>;
   // Binds. Throws std::runtime_error for a non-loopback endpoint without
-  // CURVE keys, or when the bind fails (naming the endpoint).
-  ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context = nullptr);
+  // CURVE keys (`hint` is appended: how to give keys), or when the bind
+  // fails (naming the endpoint).
+  ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve, int64_t hard_max_message_bytes,
+             zmq::context_t* context, const std::string& hint = "");
   // The bound endpoint (with the real port when bound to port 0 / '*').
   const std::string& endpoint() const { return endpoint_; }
+  // Answers at most one request, waiting up to timeout_ms for it.
+  bool serve_one(int timeout_ms, const Handler& handler);
+
+ private:
+  std::unique_ptr<zmq::context_t> own_context_;
+  zmq::socket_t socket_;
+  std::string endpoint_;
+};
+
+class ZmqCameraServer {
+ public:
+  // Binds (see ZmqReplier).
+  ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context = nullptr);
+  const std::string& endpoint() const { return replier_.endpoint(); }
   // Answers at most one request, waiting up to timeout_ms for it.
   bool serve_one(int timeout_ms);
   // Serves until `stop` becomes true (checked every 100 ms).
   void serve(const std::atomic<bool>& stop);
 
  private:
+  std::string reply_to(const void* data, size_t size, bool multipart);
+
   CameraService& service_;
-  std::unique_ptr<zmq::context_t> own_context_;
-  zmq::socket_t socket_;
-  std::string endpoint_;
+  ZmqReplier replier_;
 };
 
 struct ServerAddress {
