@@ -49,7 +49,7 @@ class MintTestbed : public TclObject, public Handler {
 
  private:
   int fail(const std::string& command, const std::string& message);
-  MobileNode* mobile_node(const char* name, const std::string& command);
+  MobileNode* mobile_node(const char* name);
   void apply(const mint::ns2::TickResult& result);
   void schedule_tick(double now);
 
@@ -72,14 +72,13 @@ int MintTestbed::fail(const std::string& command, const std::string& message) {
   return TCL_ERROR;
 }
 
-MobileNode* MintTestbed::mobile_node(const char* name, const std::string& command) {
+MobileNode* MintTestbed::mobile_node(const char* name) {
   TclObject* object = TclObject::lookup(name);
   if (!object) throw ArgumentError("\"" + std::string(name) + "\" is not an ns object");
   auto* node = dynamic_cast<MobileNode*>(object);
   if (!node)
     throw ArgumentError("node " + std::string(name) +
                         " is not a MobileNode (create it after \"$ns node-config -adhocRouting ...\")");
-  (void)command;
   return node;
 }
 
@@ -141,7 +140,7 @@ int MintTestbed::command(int argc, const char* const* argv) {
     if (!session_) return fail("mint-" + cmd, "no testbed loaded: call \"mint-testbed FILE\" first");
     if (cmd == "attach") {
       if (argc != 4) return fail("mint-attach", "wrong # args: should be \"$node mint-attach ROBOT\"");
-      MobileNode* node = mobile_node(argv[2], "mint-attach");
+      MobileNode* node = mobile_node(argv[2]);
       const auto update = session_->attach(node->nodeid(), argv[3], now);
       nodes_[node->nodeid()] = node;
       node->set_tracked_position(update.x_m, update.y_m, update.heading_rad, 0.0, 0.0, session_->cycle_s());
@@ -149,7 +148,7 @@ int MintTestbed::command(int argc, const char* const* argv) {
     }
     if (cmd == "move") {
       if (argc < 3) return fail("mint-move", "wrong # args: should be \"$node mint-move x y ?speed?\"");
-      MobileNode* node = mobile_node(argv[2], "mint-move");
+      MobileNode* node = mobile_node(argv[2]);
       const std::vector<std::string> args(argv + 3, argv + argc);
       // Catch the world up to now before the new request takes effect.
       mint::ns2::TickResult caught_up;
@@ -169,24 +168,24 @@ int MintTestbed::command(int argc, const char* const* argv) {
     }
     if (cmd == "check-move") {  // validation only, for mint-replay
       if (argc < 3) return fail("mint-move", "wrong # args: should be \"$node mint-move x y ?speed?\"");
-      MobileNode* node = mobile_node(argv[2], "mint-move");
+      MobileNode* node = mobile_node(argv[2]);
       session_->check_move(node->nodeid(), std::vector<std::string>(argv + 3, argv + argc));
       return TCL_OK;
     }
     if (cmd == "on-arrival") {
       if (argc != 4) return fail("mint-on-arrival", "wrong # args: should be \"$node mint-on-arrival SCRIPT\"");
-      session_->on_arrival(mobile_node(argv[2], "mint-on-arrival")->nodeid(), argv[3]);
+      session_->on_arrival(mobile_node(argv[2])->nodeid(), argv[3]);
       return TCL_OK;
     }
     if (cmd == "position") {
       if (argc != 3) return fail("mint-position", "wrong # args: should be \"$node mint-position\"");
-      const std::string pos = session_->position(mobile_node(argv[2], "mint-position")->nodeid());
+      const std::string pos = session_->position(mobile_node(argv[2])->nodeid());
       Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(pos.c_str(), -1));
       return TCL_OK;
     }
     if (cmd == "robot") {
       if (argc != 3) return fail("mint-robot", "wrong # args: should be \"$node mint-robot\"");
-      const std::string& robot = session_->robot_of(mobile_node(argv[2], "mint-robot")->nodeid());
+      const std::string& robot = session_->robot_of(mobile_node(argv[2])->nodeid());
       Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(robot.c_str(), -1));
       return TCL_OK;
     }
