@@ -1,8 +1,8 @@
 # mint-agent: the mobility agent over ZeroMQ + protobuf, and RemoteAgent,
-# the MobilityAgent that talks to it. Uses the camera server's CURVE/loopback
-# helpers (tracker/server/zmq_transport.hpp).
+# the MobilityAgent that talks to it (bind rule, CURVE and the REP loop from
+# common's mint_zmq).
 add_library(mint_agent_daemon STATIC agent_protocol.cc agent_service.cc agent_server.cc remote_agent.cc)
-target_link_libraries(mint_agent_daemon PUBLIC mint_agent mint_proto mint_camera_server PkgConfig::ZMQ)
+target_link_libraries(mint_agent_daemon PUBLIC mint_agent mint_proto mint_zmq)
 
 add_executable(mint-agent mint_agent_main.cc)
 target_link_libraries(mint-agent PRIVATE mint_agent_factory)

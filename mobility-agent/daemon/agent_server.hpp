@@ -12,13 +12,13 @@
 #include <zmq.hpp>
 
 #include "mobility-agent/daemon/agent_service.hpp"
-#include "tracker/server/zmq_transport.hpp"
+#include "mint/zmq_link.hpp"
 
 namespace mint::agent {
 
 struct AgentServerOptions {
   std::string endpoint = "tcp://127.0.0.1:5570";
-  std::optional<camsrv::CurveKeyPair> curve;  // required for a non-loopback endpoint
+  std::optional<zmqlink::CurveKeyPair> curve;  // required for a non-loopback endpoint
   // Transport cap: ZeroMQ drops larger messages (and the peer) outright.
   // Requests between the service's limit and this get an OVERSIZED reply.
   int64_t hard_max_message_bytes = 1024 * 1024;
@@ -38,7 +38,7 @@ class AgentServer {
 
  private:
   AgentService& service_;
-  camsrv::ZmqReplier replier_;
+  zmqlink::ZmqReplier replier_;
 };
 
 }  // namespace mint::agent

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!gen_keys_dir.empty()) {
-      const auto keys = mint::camsrv::generate_curve_keypair();
+      const auto keys = mint::zmqlink::generate_curve_keypair();
       write_key(gen_keys_dir + "/agent.public", keys.public_z85);
       write_key(gen_keys_dir + "/agent.secret", keys.secret_z85);
       std::cout << "wrote " << gen_keys_dir << "/agent.public and " << gen_keys_dir << "/agent.secret\n";
@@ -81,10 +81,10 @@ int main(int argc, char** argv) {
     mint::agent::AgentServerOptions transport;
     transport.endpoint = bind;
     if (!keys_dir.empty())
-      transport.curve = mint::camsrv::CurveKeyPair{mint::camsrv::read_curve_key(keys_dir + "/agent.public"),
-                                                   mint::camsrv::read_curve_key(keys_dir + "/agent.secret")};
+      transport.curve = mint::zmqlink::CurveKeyPair{mint::zmqlink::read_curve_key(keys_dir + "/agent.public"),
+                                                   mint::zmqlink::read_curve_key(keys_dir + "/agent.secret")};
     // Check the bind policy before the (slow) testbed comes up.
-    if (!mint::camsrv::is_loopback_endpoint(bind) && !transport.curve)
+    if (!mint::zmqlink::is_loopback_endpoint(bind) && !transport.curve)
       throw std::runtime_error("refusing to bind " + bind +
                                " without CURVE keys: only loopback addresses may be served unencrypted "
                                "(give --curve-keys DIR; make keys with --gen-curve-keys DIR)");

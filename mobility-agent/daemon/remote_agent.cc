@@ -15,7 +15,7 @@ RemoteAgent::RemoteAgent(std::string endpoint, RemoteAgentOptions options)
   if (!options_.server_public_z85.empty()) {
     if (options_.server_public_z85.size() != 40)
       throw std::invalid_argument("mint-agent " + endpoint_ + ": server key is not a 40-character Z85 key");
-    if (!options_.curve) options_.curve = camsrv::generate_curve_keypair();
+    if (!options_.curve) options_.curve = zmqlink::generate_curve_keypair();
   }
   mint::v1::AgentRequest request;
   request.mutable_hello();
@@ -35,9 +35,7 @@ void RemoteAgent::connect() const {
   s->set(zmq::sockopt::linger, 0);
   s->set(zmq::sockopt::maxmsgsize, options_.max_reply_bytes);
   if (!options_.server_public_z85.empty()) {
-    s->set(zmq::sockopt::curve_serverkey, options_.server_public_z85);
-    s->set(zmq::sockopt::curve_publickey, options_.curve->public_z85);
-    s->set(zmq::sockopt::curve_secretkey, options_.curve->secret_z85);
+    zmqlink::apply_client_curve(*s, options_.server_public_z85, *options_.curve);
   }
   try {
     s->connect(endpoint_);

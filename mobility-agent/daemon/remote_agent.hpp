@@ -13,7 +13,7 @@
 
 #include "mint.pb.h"
 #include "mobility-agent/agent.hpp"
-#include "tracker/server/zmq_transport.hpp"
+#include "mint/zmq_link.hpp"
 
 namespace mint::agent {
 
@@ -22,7 +22,7 @@ struct RemoteAgentOptions {
   // time, so this bounds one step of the remote testbed too.
   int timeout_ms = 5000;
   std::string server_public_z85;                // set: the agent serves with CURVE
-  std::optional<camsrv::CurveKeyPair> curve;    // client keys (generated when needed)
+  std::optional<zmqlink::CurveKeyPair> curve;    // client keys (generated when needed)
   int64_t max_reply_bytes = 64 * 1024 * 1024;
 };
 

@@ -11,80 +11,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void apply_server_curve(zmq::socket_t& s, const CurveKeyPair& keys) {
-  s.set(zmq::sockopt::curve_server, 1);
-  s.set(zmq::sockopt::curve_secretkey, keys.secret_z85);
-}
 
 }  // namespace
-
-CurveKeyPair generate_curve_keypair() {
-  char pub[41] = {}, sec[41] = {};
-  if (zmq_curve_keypair(pub, sec) != 0)
-    throw std::runtime_error("cannot generate CURVE keys (libzmq built without CURVE support?)");
-  return {pub, sec};
-}
-
-std::string read_curve_key(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot read CURVE key file");
-  std::string key;
-  std::getline(f, key);
-  while (!key.empty() && (key.back() == '\r' || key.back() == ' ')) key.pop_back();
-  if (key.size() != 40) throw std::runtime_error(path + ": expected a 40-character Z85 CURVE key on the first line");
-  return key;
-}
-
-bool is_loopback_endpoint(const std::string& endpoint) {
-  if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
-  static const std::regex loopback(R"(^tcp://(127\.\d{1,3}\.\d{1,3}\.\d{1,3}|localhost|\[::1\]):(\d+|\*)$)");
-  return std::regex_match(endpoint, loopback);
-}
-
-// ---- server -----------------------------------------------------------------
-
-ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve,
-                       int64_t hard_max_message_bytes, zmq::context_t* context, const std::string& hint) {
-  if (!context) {
-    own_context_ = std::make_unique<zmq::context_t>(1);
-    context = own_context_.get();
-  }
-  if (!is_loopback_endpoint(endpoint) && !curve)
-    throw std::runtime_error("refusing to bind " + endpoint +
-                             " without CURVE keys: only loopback addresses may be served unencrypted" + hint);
-  socket_ = zmq::socket_t(*context, zmq::socket_type::rep);
-  socket_.set(zmq::sockopt::linger, 0);
-  socket_.set(zmq::sockopt::maxmsgsize, hard_max_message_bytes);
-  if (curve) apply_server_curve(socket_, *curve);
-  try {
-    socket_.bind(endpoint);
-  } catch (const zmq::error_t& e) {
-    throw std::runtime_error("cannot bind " + endpoint + ": " + e.what());
-  }
-  endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
-}
-
-bool ZmqReplier::serve_one(int timeout_ms, const Handler& handler) {
-  zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
-  try {
-    zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms));
-  } catch (const zmq::error_t& e) {
-    if (e.num() == EINTR) return false;  // a signal: let the caller check its stop flag
-    throw;
-  }
-  if (!(item.revents & ZMQ_POLLIN)) return false;
-  zmq::message_t request;
-  if (!socket_.recv(request, zmq::recv_flags::none)) return false;
-  bool multipart = false;  // drained; the handler answers it with an error
-  while (socket_.get(zmq::sockopt::rcvmore)) {
-    zmq::message_t extra;
-    (void)socket_.recv(extra, zmq::recv_flags::none);
-    multipart = true;
-  }
-  const std::string reply = handler(request.data(), request.size(), multipart);
-  socket_.send(zmq::buffer(reply), zmq::send_flags::none);
-  return true;
-}
 
 ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context)
     : service_(service), replier_(options.endpoint, options.curve, options.hard_max_message_bytes, context) {}
@@ -145,9 +73,7 @@ std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
       c->socket.set(zmq::sockopt::linger, 0);
       c->socket.set(zmq::sockopt::maxmsgsize, options_.max_reply_bytes);
       if (!servers_[i].server_public_z85.empty()) {
-        c->socket.set(zmq::sockopt::curve_serverkey, servers_[i].server_public_z85);
-        c->socket.set(zmq::sockopt::curve_publickey, options_.curve->public_z85);
-        c->socket.set(zmq::sockopt::curve_secretkey, options_.curve->secret_z85);
+        zmqlink::apply_client_curve(c->socket, servers_[i].server_public_z85, *options_.curve);
       }
       try {
         c->socket.connect(servers_[i].endpoint);

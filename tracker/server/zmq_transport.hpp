@@ -4,9 +4,7 @@
 // with a deadline (a server that does not answer in time = its cameras'
 // features missing this cycle, reported; the others are used).
 //
-// Security: a server binds to loopback (tcp://127.0.0.1:PORT, ipc://,
-// inproc://) without keys; any other address requires CURVE keys, and
-// clients must then know the server's public key.
+// Security: the bind rule and CURVE keys of mint/zmq_link.hpp.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -18,23 +16,17 @@
 
 #include <zmq.hpp>
 
+#include "mint/zmq_link.hpp"
 #include "tracker/server/camera_service.hpp"
 
 namespace mint::camsrv {
 
 constexpr const char* kDefaultEndpoint = "tcp://127.0.0.1:5560";
 
-struct CurveKeyPair {
-  std::string public_z85;  // 40 characters
-  std::string secret_z85;
-};
-CurveKeyPair generate_curve_keypair();
-// Reads a key file: its first line, a 40-character Z85 key. Throws
-// std::runtime_error naming the file.
-std::string read_curve_key(const std::string& path);
-
-// True for tcp://127.x.x.x:*, tcp://localhost:*, tcp://[::1]:*, ipc:// and inproc://.
-bool is_loopback_endpoint(const std::string& endpoint);
+using zmqlink::CurveKeyPair;
+using zmqlink::generate_curve_keypair;
+using zmqlink::is_loopback_endpoint;
+using zmqlink::read_curve_key;
 
 struct ServerTransportOptions {
   std::string endpoint = kDefaultEndpoint;
@@ -44,32 +36,9 @@ struct ServerTransportOptions {
   int64_t hard_max_message_bytes = 16 * 1024 * 1024;
 };
 
-// A REP socket bound under the rule above that answers one request at a
-// time through a handler; shared by the camera server and the mint-agent.
-// A multipart message reaches the handler with multipart = true (it is
-// never a valid request; the handler says so in its own reply format).
-class ZmqReplier {
- public:
-  using Handler = std::function<std::string(const void* data, size_t size, bool multipart)>;
-  // Binds. Throws std::runtime_error for a non-loopback endpoint without
-  // CURVE keys (`hint` is appended: how to give keys), or when the bind
-  // fails (naming the endpoint).
-  ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve, int64_t hard_max_message_bytes,
-             zmq::context_t* context, const std::string& hint = "");
-  // The bound endpoint (with the real port when bound to port 0 / '*').
-  const std::string& endpoint() const { return endpoint_; }
-  // Answers at most one request, waiting up to timeout_ms for it.
-  bool serve_one(int timeout_ms, const Handler& handler);
-
- private:
-  std::unique_ptr<zmq::context_t> own_context_;
-  zmq::socket_t socket_;
-  std::string endpoint_;
-};
-
 class ZmqCameraServer {
  public:
-  // Binds (see ZmqReplier).
+  // Binds (see zmqlink::ZmqReplier).
   ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context = nullptr);
   const std::string& endpoint() const { return replier_.endpoint(); }
   // Answers at most one request, waiting up to timeout_ms for it.
@@ -81,7 +50,7 @@ class ZmqCameraServer {
   std::string reply_to(const void* data, size_t size, bool multipart);
 
   CameraService& service_;
-  ZmqReplier replier_;
+  zmqlink::ZmqReplier replier_;
 };
 
 struct ServerAddress {

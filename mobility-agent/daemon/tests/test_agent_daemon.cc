@@ -278,7 +278,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
 
   void curve_keys_on_both_ends() {
     AgentServerOptions options = InProcessAgent::loopback();
-    options.curve = camsrv::generate_curve_keypair();
+    options.curve = zmqlink::generate_curve_keypair();
     InProcessAgent server(two_robots(), options);
     RemoteAgentOptions client;
     client.server_public_z85 = options.curve->public_z85;
