@@ -82,15 +82,29 @@ std::vector<cv::Point2d> CameraModel::distort(const std::vector<cv::Point2d>& id
   return out;
 }
 
-std::optional<cv::Point2d> CameraModel::arena_to_image(const Point2& p) const {
-  const cv::Vec3d q = h_inv_ * cv::Vec3d(p.x, p.y, 1.0);
-  if (q[2] * visible_sign_ <= 1e-12) return std::nullopt;
-  const cv::Point2d ideal(q[0] / q[2], q[1] / q[2]);
+std::vector<std::optional<cv::Point2d>> CameraModel::arena_to_image(const std::vector<Point2>& points) const {
+  std::vector<std::optional<cv::Point2d>> out(points.size());
+  std::vector<cv::Point2d> ideal;
+  std::vector<size_t> index;
+  ideal.reserve(points.size());
+  index.reserve(points.size());
   // Far outside the image the distortion polynomial is meaningless.
   const double reach = 2.0 * std::max(size_.width, size_.height);
-  if (std::abs(ideal.x) > reach + size_.width || std::abs(ideal.y) > reach + size_.height) return std::nullopt;
-  return distort({ideal})[0];
+  for (size_t i = 0; i < points.size(); ++i) {
+    const cv::Vec3d q = h_inv_ * cv::Vec3d(points[i].x, points[i].y, 1.0);
+    if (q[2] * visible_sign_ <= 1e-12) continue;
+    const cv::Point2d u(q[0] / q[2], q[1] / q[2]);
+    if (std::abs(u.x) > reach + size_.width || std::abs(u.y) > reach + size_.height) continue;
+    ideal.push_back(u);
+    index.push_back(i);
+  }
+  // One distortion call for all of them (per-point calls dominated ROI planning).
+  const std::vector<cv::Point2d> captured = distort(ideal);
+  for (size_t k = 0; k < index.size(); ++k) out[index[k]] = captured[k];
+  return out;
 }
+
+std::optional<cv::Point2d> CameraModel::arena_to_image(const Point2& p) const { return arena_to_image(std::vector<Point2>{p})[0]; }
 
 bool CameraModel::sees(const Point2& p, double margin_px) const {
   const auto q = arena_to_image(p);
@@ -111,8 +125,7 @@ cv::Rect CameraModel::roi_for_disc(const Point2& centre, double radius_in) const
 cv::Rect CameraModel::roi_for_points(const std::vector<Point2>& points) const {
   double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
   int valid = 0;
-  for (const auto& p : points) {
-    const auto q = arena_to_image(p);
+  for (const auto& q : arena_to_image(points)) {
     if (!q) continue;
     ++valid;
     x0 = std::min(x0, q->x), y0 = std::min(y0, q->y), x1 = std::max(x1, q->x), y1 = std::max(y1, q->y);

@@ -44,6 +44,7 @@ class CameraModel {
   // Arena inches -> captured pixels; nullopt for a point the camera cannot
   // image (behind it / beyond its horizon). Not clipped to the image.
   std::optional<cv::Point2d> arena_to_image(const Point2& p) const;
+  std::vector<std::optional<cv::Point2d>> arena_to_image(const std::vector<Point2>& points) const;
   // Undistorted pixels -> captured pixels (identity without a lens model).
   std::vector<cv::Point2d> distort(const std::vector<cv::Point2d>& ideal_px) const;
 
