@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <map>
 #include <optional>
 #include <set>
@@ -57,9 +58,9 @@ void Tracker::for_each_index(size_t n, F&& f) const {
     if (e) std::rethrow_exception(e);
 }
 
-Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options)
-    : cameras_(std::move(cameras)), tags_(std::move(tags)), options_(options) {
-  if (cameras_.empty()) throw TrackerError("tracker: no cameras");
+Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options,
+                 std::shared_ptr<RemoteCameras> remote)
+    : cameras_(std::move(cameras)), remote_(std::move(remote)), tags_(std::move(tags)), options_(options) {
   std::set<std::string> ids;
   for (const auto& c : cameras_) {
     if (!c.source) throw TrackerError("tracker: camera '" + c.model.id() + "' has no frame source");
@@ -69,6 +70,13 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
                          std::to_string(c.model.size().width) + "x" + std::to_string(c.model.size().height));
     if (!ids.insert(c.model.id()).second) throw TrackerError("tracker: camera '" + c.model.id() + "' listed twice");
   }
+  if (remote_)
+    for (auto& model : remote_->models()) {
+      if (!ids.insert(model.id()).second)
+        throw TrackerError("tracker: camera '" + model.id() + "' is both local and served by a camera server (or served twice)");
+      cameras_.push_back({std::move(model), nullptr});
+    }
+  if (cameras_.empty()) throw TrackerError("tracker: no cameras");
   ids.clear();
   std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
@@ -165,26 +173,70 @@ std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id,
   throw TrackerError("tracker: unknown robot '" + robot_id + "'");
 }
 
+void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
+  std::vector<RemoteCameras::Roi> rois;
+  std::vector<std::pair<size_t, size_t>> slot;  // (camera, rect) of each ROI
+  for (size_t c = 0; c < captures.size(); ++c) {
+    if (!captures[c].wanted || !is_remote(c)) continue;
+    for (size_t i = 0; i < captures[c].rects.size(); ++i) {
+      const bool whole = captures[c].rects[i] == cv::Rect(cv::Point(0, 0), cameras_[c].model.size());
+      rois.push_back({cameras_[c].model.id(), captures[c].rects[i], captures[c].tags[i],
+                      whole ? options_.full_scan_sift.max_features : 0});
+      slot.emplace_back(c, i);
+    }
+    captures[c].served.assign(captures[c].rects.size(), {});
+    captures[c].ok = true;
+  }
+  if (rois.empty()) return;
+  std::vector<RemoteCameras::Result> results;
+  try {
+    results = remote_->match(cycle_, t_s, rois);
+    if (results.size() != rois.size())
+      throw TrackerError("camera servers returned " + std::to_string(results.size()) + " results for " +
+                         std::to_string(rois.size()) + " ROIs");
+  } catch (const std::exception& e) {
+    results.assign(rois.size(), RemoteCameras::Result{false, e.what(), {}});
+  }
+  for (size_t k = 0; k < rois.size(); ++k) {
+    CameraCapture& cap = captures[slot[k].first];
+    if (!results[k].ok) {
+      // One failed ROI and the camera is missing this cycle (its server did not answer, or the camera failed).
+      if (cap.ok) cap.error = "camera '" + rois[k].camera_id + "': " + results[k].error;
+      cap.ok = false;
+      continue;
+    }
+    cap.served[slot[k].second] = std::move(results[k].matches);
+  }
+}
+
 void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
-  std::vector<size_t> wanted;
+  std::vector<size_t> wanted, wanted_local;
   for (size_t c = 0; c < captures.size(); ++c)
-    if (captures[c].wanted) wanted.push_back(c);
-  for_each_index(wanted.size(), [&](size_t k) {
-    CameraCapture& cap = captures[wanted[k]];
+    if (captures[c].wanted) {
+      wanted.push_back(c);
+      if (!is_remote(c)) wanted_local.push_back(c);
+    }
+  // The camera servers work while the local cameras capture.
+  std::future<void> remote;
+  if (remote_) remote = std::async(std::launch::async, [&] { ask_remote(t_s, captures); });
+  for_each_index(wanted_local.size(), [&](size_t k) {
+    const size_t c = wanted_local[k];
+    CameraCapture& cap = captures[c];
     try {
-      cap.frame = cameras_[wanted[k]].source->capture(t_s, cap.rects);
-      if (cap.frame.size != cameras_[wanted[k]].model.size())
-        throw FrameSourceError("camera '" + cameras_[wanted[k]].model.id() + "': frame size changed to " +
+      cap.frame = cameras_[c].source->capture(t_s, cap.rects);
+      if (cap.frame.size != cameras_[c].model.size())
+        throw FrameSourceError("camera '" + cameras_[c].model.id() + "': frame size changed to " +
                                std::to_string(cap.frame.size.width) + "x" + std::to_string(cap.frame.size.height));
       for (size_t i = 0; i < cap.frame.images.size(); ++i)
         if (i >= cap.frame.rois.size() || cap.frame.images[i].size() != cap.frame.rois[i].size() || cap.frame.images[i].empty())
-          throw FrameSourceError("camera '" + cameras_[wanted[k]].model.id() + "': delivered an ROI of the wrong size");
+          throw FrameSourceError("camera '" + cameras_[c].model.id() + "': delivered an ROI of the wrong size");
       cap.ok = true;
     } catch (const std::exception& e) {
       cap.ok = false;
       cap.error = e.what();
     }
   });
+  if (remote.valid()) remote.get();
   int ok = 0;
   std::string all;
   for (size_t c : wanted) {
@@ -206,7 +258,17 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
   // Per camera: whole-frame SIFT, matched against every lost robot's tag at once.
   std::vector<std::vector<TagMatches>> per_camera(cameras_.size());
   for_each_index(cameras_.size(), [&](size_t c) {
-    if (!captures[c].ok || captures[c].frame.images.empty()) return;
+    if (!captures[c].ok) return;
+    if (is_remote(c)) {
+      // The server matched its whole frame: its pairs of each lost robot's tag.
+      for (const auto& tag : tag_ids) {
+        per_camera[c].push_back({tag, {}});
+        for (const auto& m : captures[c].served.at(0))
+          if (m.tag_id == tag) per_camera[c].back().pairs = m.pairs;
+      }
+      return;
+    }
+    if (captures[c].frame.images.empty()) return;
     const Features f = detect_sift(captures[c].frame.images[0], cv::Point2f(0, 0), options_.full_scan_sift);
     per_camera[c] = match_features(f, tag_ids, scan_tags_, options_.match);
   });
@@ -251,17 +313,32 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   std::vector<cv::Point2d> arena_pts;
   std::vector<size_t> camera_of;
   std::string failures;
-  // The pixels of each ROI: a captured ROI (or full frame) that contains it.
+  // The pixels of each ROI: a captured ROI (or full frame) that contains it;
+  // for a remote camera, the pairs its server matched there for this tag.
   std::vector<cv::Mat> pixels(jobs.size());
+  std::vector<std::vector<FeaturePair>> served(jobs.size());
+  bool any_pixels = false;
   for (size_t j = 0; j < jobs.size(); ++j) {
     const CameraCapture& cap = captures[jobs[j].camera];
     if (!cap.ok) {
       failures += (failures.empty() ? "" : "; ") + cap.error;
       continue;
     }
+    if (is_remote(jobs[j].camera)) {
+      for (size_t i = 0; i < cap.rects.size(); ++i) {
+        if ((jobs[j].rect & cap.rects[i]) != jobs[j].rect) continue;
+        for (const auto& m : cap.served[i])
+          if (m.tag_id == state.robot.tag_id)
+            for (const auto& p : m.pairs)
+              if (jobs[j].rect.contains(cv::Point(cvFloor(p.image_px.x), cvFloor(p.image_px.y)))) served[j].push_back(p);
+        if (!served[j].empty()) break;
+      }
+      continue;
+    }
     for (size_t i = 0; i < cap.frame.rois.size(); ++i)
       if ((jobs[j].rect & cap.frame.rois[i]) == jobs[j].rect) {
         pixels[j] = cap.frame.images[i](jobs[j].rect - cap.frame.rois[i].tl());
+        any_pixels = true;
         break;
       }
   }
@@ -269,10 +346,12 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   auto attempt = [&](const TagLibrary& lib, const MatchOptions& mo) {
     tag_pts.clear(), arena_pts.clear(), camera_of.clear();
     for (size_t j = 0; j < jobs.size(); ++j) {
-      if (pixels[j].empty()) continue;
-      const auto matches = match_features_in_rois({pixels[j]}, {RoiRequest{jobs[j].rect, {state.robot.tag_id}}}, lib, mo);
+      std::vector<TagMatches> local;
+      if (!pixels[j].empty())
+        local = match_features_in_rois({pixels[j]}, {RoiRequest{jobs[j].rect, {state.robot.tag_id}}}, lib, mo)[0];
+      const std::vector<FeaturePair>& pairs = pixels[j].empty() ? served[j] : local[0].pairs;
       std::vector<cv::Point2f> img;
-      for (const auto& p : matches[0][0].pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
+      for (const auto& p : pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
       const auto arena = cameras_[jobs[j].camera].model.image_to_arena(img);
       arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
       camera_of.insert(camera_of.end(), img.size(), jobs[j].camera);
@@ -280,9 +359,10 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
     return fit_tag_pose(tag_pts, arena_pts, options_.fit);
   };
   PoseFit fit = attempt(tags_, options_.match);
-  if (!fit.ok && fallback_tags_.size() > 0) {
+  if (!fit.ok && fallback_tags_.size() > 0 && any_pixels) {
     // Too little at the fast scale (heavy blur, a sliver at a seam): the same
-    // pixels once more at the fallback scale before calling it lost.
+    // pixels once more at the fallback scale before calling it lost (the
+    // camera servers' pairs, at their scale, are pooled again as they are).
     MatchOptions mo = options_.match;
     mo.sift.roi_scale = options_.fallback_roi_scale;
     const PoseFit second = attempt(fallback_tags_, mo);
@@ -313,6 +393,7 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
 
 std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>& predictions) {
   stats_ = CycleStats{};
+  ++cycle_;
   std::vector<const Prediction*> pred(robots_.size(), nullptr);
   for (const auto& p : predictions) {
     size_t k = 0;
@@ -364,10 +445,20 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
 
   std::vector<CameraCapture> captures(cameras_.size());
   if (do_full_scan) {
-    for (auto& c : captures) c.wanted = true;
+    // Whole frames; a camera server matches its whole frame against every tag.
+    std::vector<std::string> all_tags;
+    for (const auto& r : robots_) all_tags.push_back(r.robot.tag_id);
+    for (size_t c = 0; c < captures.size(); ++c) {
+      captures[c].wanted = true;
+      if (is_remote(c)) captures[c].rects = {cv::Rect(cv::Point(0, 0), cameras_[c].model.size())}, captures[c].tags = {all_tags};
+    }
   } else {
     for (const auto& [k, js] : jobs)
-      for (const auto& j : js) captures[j.camera].wanted = true, captures[j.camera].rects.push_back(j.rect);
+      for (const auto& j : js) {
+        captures[j.camera].wanted = true;
+        captures[j.camera].rects.push_back(j.rect);
+        captures[j.camera].tags.push_back({robots_[k].robot.tag_id});
+      }
   }
   for (const auto& c : captures) stats_.rois += static_cast<int>(c.rects.size());
   const auto t_capture = std::chrono::steady_clock::now();

@@ -27,6 +27,12 @@
 //
 // The camera models given to the Tracker are what calibration found (or,
 // first, the configured homography); the VirtualCamera keeps the truth.
+//
+// Cameras are local (a FrameSource whose pixels this process matches) or
+// remote (RemoteCameras: a camera server process matches the ROIs it is
+// sent and returns feature pairs). Both kinds of pairs are converted with
+// the camera's model and pooled in the same fit; a remote camera that does
+// not answer within the cycle's deadline is missing for that cycle only.
 // Not thread-safe: one track() at a time, and the Scene must not change
 // during it.
 #include <chrono>
@@ -52,6 +58,30 @@ class TrackerError : public std::runtime_error {
 struct TrackerCamera {
   CameraModel model;                    // geometry the tracker believes (calibrated)
   std::shared_ptr<FrameSource> source;  // where its pixels come from
+};
+
+// Cameras whose pixels are matched elsewhere (camera servers, see
+// tracker/server/remote_cameras.hpp): ROIs and the tags expected in them
+// out, matched feature pairs (image px, tag in) back.
+class RemoteCameras {
+ public:
+  struct Roi {
+    std::string camera_id;
+    cv::Rect rect;
+    std::vector<std::string> tag_ids;
+    int max_features = 0;  // SIFT features kept; 0 = the server's default (one tag's worth)
+  };
+  struct Result {
+    bool ok = false;
+    std::string error;                // why not ok (no reply in time, camera failure, ...)
+    std::vector<TagMatches> matches;  // per requested tag
+  };
+  virtual ~RemoteCameras() = default;
+  // The cameras, with the calibration their servers describe.
+  virtual std::vector<CameraModel> models() const = 0;
+  // One round for tracking cycle `cycle` at time t_s, one deadline: a result
+  // per ROI, in order. Failures come back as !ok results, not exceptions.
+  virtual std::vector<Result> match(uint64_t cycle, double t_s, const std::vector<Roi>& rois) = 0;
 };
 
 struct TrackedRobot {
@@ -108,7 +138,7 @@ struct CycleStats {
   int rois = 0;
   int nodes_measured = 0;
   int fallbacks = 0;       // nodes retried at the fallback SIFT scale
-  double capture_ms = 0;   // getting pixels (rendering, for virtual cameras)
+  double capture_ms = 0;   // getting pixels (rendering, for virtual cameras) and the camera servers' replies
   double process_ms = 0;   // SIFT, matching, fusion: the tracker's own cost (wall)
   double process_cpu_ms = 0;  // the same in CPU time of all threads (robust to a loaded machine)
   std::vector<std::string> camera_errors;  // cameras that failed this cycle
@@ -121,8 +151,10 @@ class Tracker {
   // Throws TrackerError naming the camera/robot/tag for: no cameras, a
   // camera without a source, a source whose frame size differs from its
   // model, duplicate ids, a robot whose tag is not in the library, two
-  // robots carrying the same tag.
-  Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options = {});
+  // robots carrying the same tag. `remote` adds the cameras it serves
+  // (their ids must differ from the local ones); `cameras` may then be empty.
+  Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options = {},
+          std::shared_ptr<RemoteCameras> remote = nullptr);
 
   // One tracking cycle at time t (injected clock). Returns one track per
   // robot, in construction order. A camera that fails is listed in
@@ -159,8 +191,11 @@ class Tracker {
     bool wanted = false;
     bool ok = false;
     std::string error;
-    Frame frame;
-    std::vector<cv::Rect> rects;
+    Frame frame;                   // local cameras
+    std::vector<cv::Rect> rects;   // empty: the whole frame (local cameras)
+    // Remote cameras, per rect: the tags asked for and the pairs served.
+    std::vector<std::vector<std::string>> tags;
+    std::vector<std::vector<TagMatches>> served;
   };
 
   // heading_known: the ROI follows the tag square at the predicted heading
@@ -168,13 +203,18 @@ class Tracker {
   std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known,
                                Point2 velocity_in_s = {}) const;
   void capture_all(double t_s, std::vector<CameraCapture>& captures);
+  // The remote part of capture_all: one round to the camera servers.
+  void ask_remote(double t_s, std::vector<CameraCapture>& captures);
+  bool is_remote(size_t camera) const { return !cameras_[camera].source; }
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
   RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures, double t_s) const;
   template <class F>
   void for_each_index(size_t n, F&& f) const;
 
-  std::vector<TrackerCamera> cameras_;
+  std::vector<TrackerCamera> cameras_;  // local ones first; remote ones have no source
+  std::shared_ptr<RemoteCameras> remote_;
+  uint64_t cycle_ = 0;
   TagLibrary tags_;        // trained for ROI SIFT (options_.match.sift.roi_scale)
   TagLibrary scan_tags_;   // trained for full-frame SIFT (options_.full_scan_sift.roi_scale)
   TagLibrary fallback_tags_;  // trained for options_.fallback_roi_scale (empty: no retry)
