@@ -10,10 +10,11 @@ add_library(mint_roomba STATIC
   serial_transport.cc
   virtual_roomba.cc
   driver.cc
+  odometry_calibration.cc
   lockstep.cc
   watchdog.cc
 )
-target_link_libraries(mint_roomba PUBLIC mint_common Threads::Threads PRIVATE PkgConfig::SERIALPORT)
+target_link_libraries(mint_roomba PUBLIC mint_common Threads::Threads PRIVATE PkgConfig::SERIALPORT Eigen3::Eigen)
 
 # The virtual Roomba as a tool: a pty on the wall clock.
 add_executable(mint-roomba-sim tools/roomba_sim_main.cc)
@@ -28,6 +29,7 @@ mint_add_cppunit_test(roomba_codec_test SOURCES tests/codec_test.cc LIBS mint_ro
 mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_virtual_roomba_test SOURCES tests/virtual_roomba_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_odometry_calibration_test SOURCES tests/odometry_calibration_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_driver_test SOURCES tests/driver_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_driver_line_errors_test SOURCES tests/driver_line_errors_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_lockstep_test SOURCES tests/lockstep_test.cc LIBS mint_roomba)

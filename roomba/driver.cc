@@ -68,6 +68,16 @@ Driver::Driver(const Clock& clock, std::unique_ptr<Transport> link, DriverConfig
     throw std::invalid_argument("roomba driver: acceleration and deceleration must be > 0");
   if (!(config_.max_speed_mm_s > 0) || config_.max_speed_mm_s > kMaxVelocityMmS)
     throw std::invalid_argument("roomba driver: max_speed_mm_s must be in (0, 500]");
+  const OdometryCalibration& odo = config_.odometry;
+  const auto near_one = [](double scale) { return std::fabs(scale - 1.0) <= 0.1; };
+  if (!near_one(odo.left_scale) || !near_one(odo.right_scale))
+    throw std::invalid_argument("roomba driver: odometry wheel scales must be within 10 % of 1");
+  if (odo.wheelbase_mm != 0.0) {
+    if (!(std::fabs(odo.wheelbase_mm / geometry_.wheelbase_mm - 1.0) <= 0.1))
+      throw std::invalid_argument("roomba driver: calibrated wheelbase must be within 10 % of the nominal " +
+                                  std::to_string(geometry_.wheelbase_mm) + " mm");
+    geometry_.wheelbase_mm = odo.wheelbase_mm;  // turn rates, in odometry and in commands
+  }
 }
 
 Driver::~Driver() {
@@ -247,6 +257,11 @@ Pose2 Driver::pose() const {
   return pose_;
 }
 
+Driver::WheelTravel Driver::wheel_travel() const {
+  const Lock lock(mutex_);
+  return wheel_travel_;
+}
+
 double Driver::speed_limit() const {
   const Lock lock(mutex_);
   return speed_limit_;
@@ -400,7 +415,11 @@ bool Driver::apply_sample(double now, const SensorFrame& frame) {
     odometry_baseline_ = false;
     left_mm = right_mm = 0;
   }
+  left_mm *= config_.odometry.left_scale;
+  right_mm *= config_.odometry.right_scale;
   last_motion_mm_ = std::abs(left_mm) + std::abs(right_mm);
+  wheel_travel_.left_mm += left_mm;
+  wheel_travel_.right_mm += right_mm;
   integrate((left_mm + right_mm) / 2.0, (right_mm - left_mm) / geometry_.wheelbase_mm);
 
   // Hazards. Wheel drops and cliffs: a safe-mode robot has already stopped

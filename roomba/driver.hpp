@@ -37,6 +37,7 @@
 #include "roomba/codec.hpp"
 #include "roomba/sensors.hpp"
 #include "roomba/transport.hpp"
+#include "roomba/odometry_calibration.hpp"
 #include "roomba/types.hpp"
 
 namespace mint::roomba {
@@ -50,6 +51,7 @@ struct DriverConfig {
   // one QUERY_LIST per poll period.
   bool oi_stream = false;
   Pose2 initial_pose;      // odometry starts here (arena inches / radians)
+  OdometryCalibration odometry;  // tyre wear measured against the camera (nominal: none)
 
   double poll_period_s = 0.025;        // one sensor request and control update per period
   double reply_timeout_s = 0.1;        // robot silent this long: failure
@@ -125,6 +127,14 @@ class Driver {
 
   // Odometry pose estimate (arena inches / radians).
   Pose2 pose() const;
+  // Each wheel's travel since the driver started, as odometry measured it
+  // (after the calibration scales): the raw data of an odometry calibration.
+  struct WheelTravel {
+    double left_mm = 0;
+    double right_mm = 0;
+  };
+  WheelTravel wheel_travel() const;
+  const DriverConfig& config() const { return config_; }
   // Re-anchors odometry to an outside (camera) pose. While steps run their
   // goals stay where they are in the arena, so the next control update
   // corrects toward them; when idle, the next steps start from `p`.
@@ -217,6 +227,7 @@ class Driver {
   double last_command_s_ = -1e9;
   double last_control_s_ = -1;
   double last_motion_mm_ = 0;            // wheel motion in the last odometry sample
+  WheelTravel wheel_travel_;
 
   Bytes out_;
   double out_blocked_since_s_ = -1;

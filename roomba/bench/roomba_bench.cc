@@ -3,7 +3,9 @@
 //     5200 ms with a hard start and stop, then measure how far the robot
 //     really went (ground truth), as the thesis did.
 //  2. Corrected: the same targets through the Driver (odometry only, no
-//     camera): gentle ramp, closed loop on odometry, ramp-down.
+//     camera): gentle ramp, closed loop on odometry, ramp-down, with the
+//     robot's odometry calibrated once against the camera beforehand (and,
+//     for comparison, without that calibration and with perfect tyres).
 // Prints a table and writes the figures as JSON (--json FILE).
 #include <nlohmann/json.hpp>
 
@@ -13,12 +15,14 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "roomba/codec.hpp"
 #include "roomba/fd_transport.hpp"
 #include "roomba/lockstep.hpp"
+#include "roomba/odometry_calibration.hpp"
 
 using namespace mint;
 using namespace mint::roomba;
@@ -72,18 +76,49 @@ struct Corrected {
   bool completed;
 };
 
-// `tyre_errors` false: the same robot with nominal wheel diameters and
-// wheelbase, i.e. without the one error odometry cannot see at all.
-Corrected corrected_move(const Row& row, Protocol protocol, bool oi_stream, unsigned seed, bool tyre_errors) {
+// What the robot's tyres and the driver's odometry model are.
+enum class Tyres {
+  Nominal,       // no wheel diameter / wheelbase error (the one error odometry cannot see)
+  Uncalibrated,  // worn tyres, odometry with the nominal geometry
+  Calibrated,    // worn tyres, odometry calibrated once against the camera
+};
+
+// The overhead camera as a calibration reference: the tracker's measured
+// accuracy (mean 0.01 in / 0.08 deg, p95 0.02 in), as seeded noise.
+Pose2 camera_view(const Pose2& truth, std::mt19937& rng) {
+  std::normal_distribution<double> position(0.0, 0.015), heading(0.0, 0.1 * M_PI / 180.0);
+  return {truth.x + position(rng), truth.y + position(rng), wrap_angle(truth.theta + heading(rng))};
+}
+
+// Calibration of this robot (same seed = same tyres) with the library's
+// procedure, the camera watching.
+OdometryCalibration calibrate(const VirtualRoombaConfig& robot, DriverConfig driver, unsigned seed) {
+  VirtualClock clock;
+  driver.odometry = {};
+  VirtualRobotLink link(clock, robot, driver);
+  link.advance_to(0.3);  // handshake
+  std::mt19937 rng(seed ^ 0x5eedu);
+  return calibrate_odometry(
+      link.driver(), [&] { return camera_view(link.robot().true_pose(), rng); },
+      [&] {
+        for (const double t0 = clock.now(); clock.now() < t0 + 60.0 && link.driver().pending_steps() > 0;)
+          link.advance_to(clock.now() + 0.05);
+        link.advance_to(clock.now() + 0.5);  // let it stand still
+      });
+}
+
+Corrected corrected_move(const Row& row, Protocol protocol, bool oi_stream, unsigned seed, Tyres tyres) {
   VirtualClock clock;
   VirtualRoombaConfig rcfg;
+  rcfg.protocol = protocol;
   rcfg.seed = seed;
   rcfg.start = {24, 24, 0.3};
-  if (!tyre_errors) rcfg.noise.wheel_diameter_sigma = rcfg.noise.wheelbase_sigma = 0;
+  if (tyres == Tyres::Nominal) rcfg.noise.wheel_diameter_sigma = rcfg.noise.wheelbase_sigma = 0;
   DriverConfig dcfg;
   dcfg.protocol = protocol;
   dcfg.oi_stream = oi_stream;
   dcfg.initial_pose = rcfg.start;
+  if (tyres == Tyres::Calibrated) dcfg.odometry = calibrate(rcfg, dcfg, seed);
   VirtualRobotLink link(clock, rcfg, dcfg);
   link.advance_to(0.3);  // handshake
   const double d = commanded_in(row);
@@ -147,7 +182,7 @@ int main(int argc, char** argv) {
 
   nlohmann::json out;
   out["open_loop"] = nlohmann::json::array();
-  std::vector<double> all_err, err_200, err_100, nominal_tyre_err_200;
+  std::vector<double> all_err, err_200, err_100, nominal_tyre_err_200, uncalibrated_err_200;
   nlohmann::json corrected_rows = nlohmann::json::array();
   std::printf("%-6s %-6s %-9s | %-9s %-9s | %-9s %-9s | %-20s %-9s\n", "mm/s", "ms", "cmd in", "thesis", "thesis",
               "sim", "sim", "corrected err (in)", "time");
@@ -163,9 +198,11 @@ int main(int argc, char** argv) {
       for (int s = 1; s <= seeds; ++s) {
         const unsigned seed = static_cast<unsigned>(s * 7919 + row.duration_ms + row.velocity_mm_s);
         if (!stream) moved.push_back(open_loop_moved(row, p, seed));
-        const Corrected c = corrected_move(row, p, stream, seed, true);
-        if (row.velocity_mm_s == 200)
-          nominal_tyre_err_200.push_back(corrected_move(row, p, stream, seed, false).error_in);
+        const Corrected c = corrected_move(row, p, stream, seed, Tyres::Calibrated);
+        if (row.velocity_mm_s == 200) {
+          nominal_tyre_err_200.push_back(corrected_move(row, p, stream, seed, Tyres::Nominal).error_in);
+          uncalibrated_err_200.push_back(corrected_move(row, p, stream, seed, Tyres::Uncalibrated).error_in);
+        }
         err.push_back(c.error_in);
         times.push_back(c.time_s);
         if (!c.completed) ++incomplete;
@@ -205,15 +242,21 @@ int main(int argc, char** argv) {
                       {"fraction_200_within_goal", within(err_200, 0.5)},
                       {"mean_err_in_200_nominal_tyres", mean(nominal_tyre_err_200)},
                       {"max_err_in_200_nominal_tyres", max_of(nominal_tyre_err_200)},
+                      {"mean_err_in_200_uncalibrated", mean(uncalibrated_err_200)},
+                      {"max_err_in_200_uncalibrated", max_of(uncalibrated_err_200)},
+                      {"odometry", "calibrated once per robot against the camera (60 in straight, 2 turns)"},
                       {"runs", corrected_rows}};
   out["seeds_per_row_and_variant"] = seeds;
   out["variants"] = {"SCI", "OI", "OI stream"};
-  std::printf("\ncorrected placement error (odometry only), %d seeds x (SCI, OI, OI stream) per row:\n", seeds);
+  std::printf("\ncorrected placement error (odometry only during the move; odometry calibrated once per robot\n"
+              "against the camera: 60 in straight and 2 turns), %d seeds x (SCI, OI, OI stream) per row:\n", seeds);
   std::printf("  all:      mean %.3f in, max %.3f in\n", mean(all_err), max_of(all_err));
   std::printf("  200 mm/s: mean %.3f in, max %.3f in, %.1f%% of runs <= 0.5 in (goal <= 0.5 in: %s)\n",
               mean(err_200), max_of(err_200), 100.0 * within(err_200, 0.5),
               max_of(err_200) <= 0.5 ? "met by every run" : (mean(err_200) <= 0.5 ? "met on average" : "NOT met"));
   std::printf("  100 mm/s: mean %.3f in, max %.3f in\n", mean(err_100), max_of(err_100));
+  std::printf("  200 mm/s without the calibration (worn tyres, nominal odometry): mean %.3f in, max %.3f in\n",
+              mean(uncalibrated_err_200), max_of(uncalibrated_err_200));
   std::printf("  200 mm/s with nominal tyres (no wheel diameter / wheelbase error, which odometry\n"
               "  cannot see): mean %.3f in, max %.3f in\n",
               mean(nominal_tyre_err_200), max_of(nominal_tyre_err_200));
