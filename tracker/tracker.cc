@@ -394,6 +394,10 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
 std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>& predictions) {
   stats_ = CycleStats{};
   ++cycle_;
+  // The tracker's cost is the whole cycle (ROI planning included) minus
+  // getting the pixels, which a real camera delivers at no CPU cost to us.
+  const auto t_cycle = std::chrono::steady_clock::now();
+  const double cpu_cycle = process_cpu_ms();
   std::vector<const Prediction*> pred(robots_.size(), nullptr);
   for (const auto& p : predictions) {
     size_t k = 0;
@@ -462,11 +466,11 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   }
   for (const auto& c : captures) stats_.rois += static_cast<int>(c.rects.size());
   const auto t_capture = std::chrono::steady_clock::now();
+  const double cpu_capture = process_cpu_ms();
   capture_all(t_s, captures);
   stats_.capture_ms = ms_since(t_capture);
+  const double capture_cpu_ms = process_cpu_ms() - cpu_capture;
 
-  const auto t_process = std::chrono::steady_clock::now();
-  const double cpu0 = process_cpu_ms();
   std::vector<std::string> scan_failure(robots_.size());
   if (do_full_scan) {
     last_full_scan_s_ = t_s;
@@ -506,8 +510,6 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     }
     result[k] = measure(k, js, captures, t_s);
   });
-  stats_.process_ms = ms_since(t_process);
-  stats_.process_cpu_ms = process_cpu_ms() - cpu0;
 
   std::vector<bool> is_measured(robots_.size(), false);
   for (size_t k : measured) is_measured[k] = true;
@@ -537,6 +539,8 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
       }
     }
   }
+  stats_.process_ms = ms_since(t_cycle) - stats_.capture_ms;
+  stats_.process_cpu_ms = process_cpu_ms() - cpu_cycle - capture_cpu_ms;
   return result;
 }
 

@@ -139,7 +139,7 @@ struct CycleStats {
   int nodes_measured = 0;
   int fallbacks = 0;       // nodes retried at the fallback SIFT scale
   double capture_ms = 0;   // getting pixels (rendering, for virtual cameras) and the camera servers' replies
-  double process_ms = 0;   // SIFT, matching, fusion: the tracker's own cost (wall)
+  double process_ms = 0;   // the tracker's own cost (wall): the whole cycle (ROI planning, SIFT, matching, fusion) minus capture_ms
   double process_cpu_ms = 0;  // the same in CPU time of all threads (robust to a loaded machine)
   std::vector<std::string> camera_errors;  // cameras that failed this cycle
 };
