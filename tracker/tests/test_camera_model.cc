@@ -14,6 +14,7 @@ class CameraModelTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(pose_homography_puts_centre_and_scale_right);
   CPPUNIT_TEST(yaw_rotates_the_image_axes);
   CPPUNIT_TEST(round_trip_with_tilt_and_lens);
+  CPPUNIT_TEST(many_points_project_as_each_alone);
   CPPUNIT_TEST(disc_roi_contains_the_disc_and_is_clipped);
   CPPUNIT_TEST(footprint_is_the_imaged_area);
   CPPUNIT_TEST(bad_models_name_the_camera);
@@ -62,6 +63,34 @@ class CameraModelTest : public CppUnit::TestFixture {
       }
     CPPUNIT_ASSERT(m.sees(m.image_to_arena(cv::Point2d(5, 5))));
     CPPUNIT_ASSERT(!m.sees({-500, -500}));
+  }
+
+  void many_points_project_as_each_alone() {
+    LensDistortion lens;
+    lens.camera_matrix = cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1);
+    lens.coefficients = {-0.25, 0.08, 0.0005, -0.0003, 0.0};
+    const CameraModel m("cam1", {640, 480}, homography_from_pose(pose(70, 60, 30, 10)), lens);
+    // Inside, near the edge, outside the image (still imaged), and far
+    // beyond the horizon of the tilted camera (not imaged).
+    const std::vector<Point2> pts{{70, 60}, {40, 45}, {110, 80}, {150, 60}, {70, 4000}, {70, -4000}};
+    const auto batch = m.arena_to_image(pts);
+    CPPUNIT_ASSERT_EQUAL(pts.size(), batch.size());
+    const cv::Matx33d to_image = m.image_to_arena_homography().inv();
+    int imaged = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const auto alone = m.arena_to_image(pts[i]);
+      CPPUNIT_ASSERT_EQUAL(alone.has_value(), batch[i].has_value());
+      if (!batch[i]) continue;
+      ++imaged;
+      const cv::Vec3d q = to_image * cv::Vec3d(pts[i].x, pts[i].y, 1.0);
+      const cv::Point2d expected = m.distort({cv::Point2d(q[0] / q[2], q[1] / q[2])})[0];
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(expected.x, batch[i]->x, 1e-9);
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(expected.y, batch[i]->y, 1e-9);
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(alone->x, batch[i]->x, 1e-9);
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(alone->y, batch[i]->y, 1e-9);
+    }
+    CPPUNIT_ASSERT_EQUAL(4, imaged);
+    CPPUNIT_ASSERT(m.arena_to_image(std::vector<Point2>{}).empty());
   }
 
   void disc_roi_contains_the_disc_and_is_clipped() {
