@@ -213,7 +213,7 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
 
 void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (!r.move || r.lost || r.halted) return;
-  roomba::Driver& driver = *r.controlled.driver;
+  roomba::RobotPort& driver = *r.controlled.driver;
   if (driver.state() == roomba::DriverState::Failed) {
     finish(r, now_s, false, "robot failed: " + driver.failure_reason(), report);
     return;
@@ -403,7 +403,7 @@ void Controller::apply_safety_filter() {
   }
   const auto result = safety_.filter_unicycle(poses, desired);
   for (size_t i = 0; i < robots_.size(); ++i) {
-    roomba::Driver& driver = *robots_[i].controlled.driver;
+    roomba::RobotPort& driver = *robots_[i].controlled.driver;
     double limit = robots_[i].controlled.config.max_speed_mm_s;
     if (result.stopped && robots_[i].move) {
       limit = 0.0;

@@ -29,7 +29,7 @@
 #include "mobility-agent/planning/path_planner.hpp"
 #include "mobility-agent/planning/safety_filter.hpp"
 #include "mobility-agent/testbed_config.hpp"
-#include "roomba/driver.hpp"
+#include "roomba/robot_port.hpp"
 #include "tracker/tracker.hpp"
 
 namespace mint::agent {
@@ -47,10 +47,11 @@ struct ControllerConfig {
   double correction_speed_mm_s = 50.0;     // translation of a correction (its turn uses rotate_speed)
 };
 
-// One robot under control: its configuration and the driver that moves it.
+// One robot under control: its configuration and the driver that moves it
+// (in process, or in a mint-noded process behind a NodedClient).
 struct ControlledRobot {
   RobotConfig config;
-  roomba::Driver* driver = nullptr;  // owned by the testbed
+  roomba::RobotPort* driver = nullptr;  // owned by the testbed
 };
 
 class Controller {

@@ -35,14 +35,13 @@
 #include "mint/clock.hpp"
 #include "mint/geometry.hpp"
 #include "roomba/codec.hpp"
+#include "roomba/robot_port.hpp"
 #include "roomba/sensors.hpp"
 #include "roomba/transport.hpp"
 #include "roomba/odometry_calibration.hpp"
 #include "roomba/types.hpp"
 
 namespace mint::roomba {
-
-using StepId = long;
 
 struct DriverConfig {
   Protocol protocol = Protocol::Sci;
@@ -72,14 +71,7 @@ struct DriverConfig {
   double settle_timeout_s = 0.3;   // after a stop: wait this long at most for the wheels to stand still
 };
 
-enum class DriverState {
-  Starting,  // handshake (START, CONTROL/SAFE, FULL) in progress
-  Idle,      // no step; the robot stands
-  Moving,    // executing a step (or stopping at its end)
-  Paused,    // stopped on request, queue kept
-  Failed,    // robot or link lost; see failure_reason(); restart() to try again
-};
-const char* to_string(DriverState s);
+// DriverState, StepId and to_string(DriverState): roomba/robot_port.hpp.
 
 struct StepEvent {
   enum class Kind { Started, Completed, Failed, Cancelled };
@@ -95,11 +87,11 @@ struct StepEvent {
   std::string reason;  // Failed / Cancelled: why
 };
 
-class Driver {
+class Driver : public RobotPort {
  public:
   // `clock` must outlive the driver; `link` is the controller's end.
   Driver(const Clock& clock, std::unique_ptr<Transport> link, DriverConfig config);
-  ~Driver();  // best effort: tells the robot to stop
+  ~Driver() override;  // best effort: tells the robot to stop
   Driver(const Driver&) = delete;
   Driver& operator=(const Driver&) = delete;
 
@@ -113,20 +105,20 @@ class Driver {
   // (a Failed event). Positive angles turn counter-clockwise (the whole
   // amount, also beyond half a turn); negative distances drive backwards.
   // For a rotation the speed is the wheel speed.
-  StepId enqueue_rotate(double radians, double speed_mm_s);
-  StepId enqueue_translate(double inches, double speed_mm_s);
+  StepId enqueue_rotate(double radians, double speed_mm_s) override;
+  StepId enqueue_translate(double inches, double speed_mm_s) override;
 
-  void cancel_all();  // ramped stop; current and queued steps end Cancelled
-  void stop_now();    // DRIVE 0 now; current and queued steps end Cancelled
-  void pause();       // ramped stop, queue and current step kept
-  void resume();
+  void cancel_all() override;  // ramped stop; current and queued steps end Cancelled
+  void stop_now() override;    // DRIVE 0 now; current and queued steps end Cancelled
+  void pause() override;       // ramped stop, queue and current step kept
+  void resume() override;
   // Caps every commanded wheel speed from now on (mm/s, 0 stops); applied
   // at once, no ramp (it is the agent's last-line safety filter).
-  void set_speed_limit(double mm_s);
-  double speed_limit() const;
+  void set_speed_limit(double mm_s) override;
+  double speed_limit() const override;
 
   // Odometry pose estimate (arena inches / radians).
-  Pose2 pose() const;
+  Pose2 pose() const override;
   // Each wheel's travel since the driver started, as odometry measured it
   // (after the calibration scales): the raw data of an odometry calibration.
   struct WheelTravel {
@@ -138,14 +130,14 @@ class Driver {
   // Re-anchors odometry to an outside (camera) pose. While steps run their
   // goals stay where they are in the arena, so the next control update
   // corrects toward them; when idle, the next steps start from `p`.
-  void reset_pose(const Pose2& p);
+  void reset_pose(const Pose2& p) override;
 
   // Step events since the last call, oldest first.
   std::vector<StepEvent> drain_events();
 
-  DriverState state() const;
-  std::string failure_reason() const;
-  std::size_t pending_steps() const;  // current + queued
+  DriverState state() const override;
+  std::string failure_reason() const override;
+  std::size_t pending_steps() const override;  // current + queued
   // After a failure: forget it and redo the handshake (false when the link is gone).
   bool restart();
 

@@ -1,0 +1,51 @@
+#pragma once
+// What the controller needs of one robot's driver, and nothing more: the
+// in-process Driver (roomba/driver.hpp) and NodedClient (a driver in its
+// own mint-noded process, roomba/noded/noded_client.hpp) both provide it.
+// The semantics are the Driver's; see there.
+#include <cstddef>
+#include <string>
+
+#include "mint/geometry.hpp"
+
+namespace mint::roomba {
+
+using StepId = long;
+
+enum class DriverState {
+  Starting,  // handshake (START, CONTROL/SAFE, FULL) in progress
+  Idle,      // no step; the robot stands
+  Moving,    // executing a step (or stopping at its end)
+  Paused,    // stopped on request, queue kept
+  Failed,    // robot or link lost; see failure_reason()
+};
+const char* to_string(DriverState s);
+
+class RobotPort {
+ public:
+  virtual ~RobotPort() = default;
+
+  // Queue a step (radians CCW / inches, negative backwards; wheel speed in
+  // mm/s). Throw std::invalid_argument for a non-finite amount or a speed
+  // outside (0, 500]; once Failed the step fails at once.
+  virtual StepId enqueue_rotate(double radians, double speed_mm_s) = 0;
+  virtual StepId enqueue_translate(double inches, double speed_mm_s) = 0;
+
+  virtual void cancel_all() = 0;  // ramped stop; current and queued steps end Cancelled
+  virtual void stop_now() = 0;    // wheels stopped at once; steps end Cancelled
+  virtual void pause() = 0;       // ramped stop, queue kept
+  virtual void resume() = 0;
+  // Caps every commanded wheel speed (mm/s, 0 stands), at once, no ramp.
+  virtual void set_speed_limit(double mm_s) = 0;
+  virtual double speed_limit() const = 0;
+
+  // Odometry estimate (arena inches / radians), re-anchored by reset_pose.
+  virtual Pose2 pose() const = 0;
+  virtual void reset_pose(const Pose2& p) = 0;
+
+  virtual DriverState state() const = 0;
+  virtual std::string failure_reason() const = 0;
+  virtual std::size_t pending_steps() const = 0;  // current + queued
+};
+
+}  // namespace mint::roomba
