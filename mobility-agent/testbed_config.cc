@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "mint/zmq_link.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -72,7 +74,9 @@ std::string resolve(const fs::path& base_dir, const std::string& p) {
 
 CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
   if (!n.IsMap()) r.fail(n, "each camera must be a mapping");
-  r.only_keys(n, {"id", "source", "size", "center_in", "px_per_in", "yaw_deg", "tilt_deg", "calibration", "homography"},
+  r.only_keys(n,
+              {"id", "source", "size", "center_in", "px_per_in", "yaw_deg", "tilt_deg", "calibration", "homography",
+               "server", "server_public_key"},
               "a camera");
   CameraConfig c;
   c.line = n.Mark().line + 1;
@@ -101,6 +105,28 @@ CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& 
   if (c.source != "virtual" && c.calibration_file.empty() && !c.homography)
     r.fail(n, "camera " + c.id + " is a real camera (" + c.source +
                   ") and needs a calibration file or homography (run ./mint calibrate)");
+  if (n["server"]) {
+    c.server = r.text(n["server"], "camera " + c.id + " server");
+    const bool tcp = c.server.rfind("tcp://", 0) == 0, ipc = c.server.rfind("ipc://", 0) == 0;
+    if ((!tcp && !ipc) || c.server.size() <= 6)
+      r.fail(n["server"], "camera " + c.id + " server must be a tcp://HOST:PORT or ipc://PATH endpoint, not " + c.server);
+    const size_t colon = c.server.rfind(':');  // "tcp:" itself when no port is given
+    const std::string port = c.server.substr(colon + 1);
+    if (tcp && (colon < 6 || port.empty() || port.find_first_not_of("0123456789") != std::string::npos))
+      r.fail(n["server"], "camera " + c.id + " server " + c.server + " needs a port (tcp://HOST:PORT)");
+  }
+  if (n["server_public_key"]) {
+    if (c.server.empty()) r.fail(n["server_public_key"], "camera " + c.id + " has a server_public_key but no server");
+    c.server_public_key_file = resolve(dir, r.text(n["server_public_key"], "camera " + c.id + " server_public_key"));
+    try {
+      c.server_public_z85 = zmqlink::read_curve_key(c.server_public_key_file);
+    } catch (const std::exception& e) {
+      r.fail(n["server_public_key"], "camera " + c.id + " server_public_key: " + e.what());
+    }
+  }
+  if (!c.server.empty() && c.server_public_z85.empty() && !zmqlink::is_loopback_endpoint(c.server))
+    r.fail(n["server"], "camera " + c.id + " server " + c.server +
+                            " is not on this machine; such a server requires CURVE: give its server_public_key");
   return c;
 }
 
@@ -166,7 +192,7 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   if (!root.IsMap()) throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
   r.only_keys(root, {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-                     "pose_source", "seed"},
+                     "pose_source", "seed", "camera_server_timeout_ms"},
               "the testbed file");
 
   TestbedConfig tb;
@@ -223,6 +249,11 @@ TestbedConfig load_testbed(const std::string& path) {
     tb.pose_source = r.text(root["pose_source"], "pose_source");
     if (tb.pose_source != "ground-truth" && tb.pose_source != "sift")
       r.fail(root["pose_source"], "pose_source must be ground-truth or sift, not " + tb.pose_source);
+  }
+  if (const auto& t = root["camera_server_timeout_ms"]) {
+    const double ms = r.positive(t, "camera_server_timeout_ms");
+    if (ms < 1 || ms > 60000) r.fail(t, "camera_server_timeout_ms must be between 1 and 60000");
+    tb.camera_server_timeout_ms = static_cast<int>(ms);
   }
   if (root["seed"]) tb.seed = static_cast<unsigned>(r.number(root["seed"], "seed"));
   return tb;

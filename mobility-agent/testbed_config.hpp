@@ -36,6 +36,14 @@ struct CameraConfig {
   // (row-major 3x3, image pixels -> arena inches).
   std::string calibration_file;
   std::optional<std::array<double, 9>> homography;
+  // Served by a camera server process (`server: tcp://127.0.0.1:5560` or
+  // ipc://...): the agent does not open the camera, it sends the server ROIs
+  // and pools the feature pairs it returns. The fields above are then the
+  // server's (it reads this same file). Off loopback the server requires
+  // CURVE: `server_public_key: FILE` (its public key, Z85).
+  std::string server;                  // empty: the agent opens the camera itself
+  std::string server_public_key_file;  // resolved path, empty when none
+  std::string server_public_z85;       // the key read from it
   int line = 0;  // line in the testbed file, for later error messages
 };
 
@@ -63,6 +71,9 @@ struct TestbedConfig {
   std::vector<RobotConfig> robots;
   std::vector<Polygon> obstacles;  // static, arena inches
   std::string agent = "embedded";  // or tcp://host:port
+  // Wall-clock deadline of one round of requests to the camera servers: a
+  // server that has not answered by then is missing for that cycle.
+  int camera_server_timeout_ms = 250;
   // What the embedded agent reports: "sift" (the closed loop: drivers,
   // virtual Roombas, virtual cameras, tracker) or "ground-truth" (the
   // kinematic model, no cameras).

@@ -5,6 +5,7 @@
 
 #include "tracker/calibrate/testbed_writer.hpp"
 #include "tracker/camera_model.hpp"
+#include "tracker/server/remote_cameras.hpp"
 #include "tracker/tags.hpp"
 
 namespace mint::agent {
@@ -87,9 +88,15 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
 
     // Cameras: the renderer keeps the true geometry; the tracker gets what
     // calibration (or the configuration) says.
+    // Cameras with a server are that server's (it reads this file too).
     std::vector<tracker::TrackerCamera> tracker_cameras;
+    std::vector<camsrv::ExpectedCamera> served;
     for (size_t c = 0; c < config.cameras.size(); ++c) {
       const CameraConfig& cc = config.cameras[c];
+      if (!cc.server.empty()) {
+        served.push_back({cc.id, cc.server, cc.server_public_z85});
+        continue;
+      }
       if (cc.source != "virtual")
         throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source +
                            ": the virtual testbed renders virtual cameras only");
@@ -100,7 +107,17 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       cameras_.push_back(std::make_shared<tracker::VirtualCamera>(vc, *scene_, config.seed * 100 + c));
       tracker_cameras.push_back({believed_model(config, cc, vc.image_to_arena), cameras_.back()});
     }
-    tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked);
+    if (!served.empty()) {
+      camsrv::RemoteCameraOptions remote;
+      remote.timeout_ms = config.camera_server_timeout_ms;
+      try {
+        camera_servers_ = std::make_shared<camsrv::PooledCameraServers>(served, remote);
+      } catch (const std::exception& e) {
+        throw TestbedError(config.file + ": " + e.what());
+      }
+    }
+    tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked,
+                                                  tracker::TrackerOptions{}, camera_servers_);
     controller_ = std::make_unique<Controller>(config, controlled, controller_config);
   } catch (const TestbedError&) {
     throw;
@@ -124,6 +141,7 @@ void VirtualTestbed::submit(const MoveRequest& request) { controller_->submit(re
 void VirtualTestbed::cycle(double t_s, StepReport& report) {
   roomba::advance_lockstep(clock_, link_ptrs_, t_s, links_.front()->sub_step_s());
   const double dt = t_s - now_s_;
+  std::vector<camsrv::VirtualRobotState> truth_for_servers;
   for (size_t i = 0; i < links_.size(); ++i) {
     const Pose2 truth = links_[i]->robot().true_pose();
     Point2 v{};
@@ -133,8 +151,10 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
       omega = wrap_angle(truth.theta - previous_true_[i].theta) / dt;
     }
     scene_->set_robot_state(config_.robots[i].id, truth, v, omega);
+    truth_for_servers.push_back({config_.robots[i].id, truth, v, omega});
     previous_true_[i] = truth;
   }
+  if (camera_servers_) camera_servers_->set_virtual_scene(truth_for_servers);
   std::vector<tracker::RobotTrack> tracks;
   try {
     tracks = tracker_->track(t_s, controller_->predictions(t_s));

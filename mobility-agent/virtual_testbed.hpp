@@ -6,6 +6,11 @@
 // are simulated. Ground truth (the virtual Roombas' poses) reaches the
 // cameras' renderer and nothing else: poses reported upward are "sift".
 //
+// Cameras with a `server:` in the testbed file are not opened here: a camera
+// server process owns them, the tracker sends it ROIs and pools the pairs it
+// returns, and every request carries the virtual robots' true poses in its
+// separate virtual scene part (for the server's renderer only).
+//
 // Virtual time: one injected clock; advance_to(T) runs tracking cycles of
 // cycle_s up to T. In each: the robots and drivers exchange bytes in
 // lockstep sub-steps, the scene takes the robots' true poses, the tracker
@@ -23,12 +28,17 @@
 #include "tracker/tracker.hpp"
 #include "tracker/virtual_camera.hpp"
 
+namespace mint::camsrv {
+class PooledCameraServers;
+}
+
 namespace mint::agent {
 
 class VirtualTestbed final : public MobilityAgent {
  public:
   // Throws TestbedError naming what the testbed file asks for that a virtual
-  // testbed cannot provide (a real camera or serial robot, a bad tag, ...).
+  // testbed cannot provide (a real camera or serial robot, a bad tag, a
+  // camera server that does not answer or does not serve its camera, ...).
   explicit VirtualTestbed(const TestbedConfig& config, ControllerConfig controller = {});
   ~VirtualTestbed() override;
 
@@ -41,7 +51,7 @@ class VirtualTestbed final : public MobilityAgent {
   // For tests and benchmarks (never for the controller): the true pose.
   Pose2 true_pose(const std::string& robot) const;
   roomba::VirtualRobotLink& link(const std::string& robot);
-  tracker::VirtualCamera& camera(const std::string& id);
+  tracker::VirtualCamera& camera(const std::string& id);  // a local camera
   tracker::Scene& scene() { return *scene_; }
   const tracker::CycleStats& last_tracking_cycle() const { return tracker_->last_cycle(); }
 
@@ -54,7 +64,8 @@ class VirtualTestbed final : public MobilityAgent {
   std::vector<std::unique_ptr<roomba::VirtualRobotLink>> links_;
   std::vector<roomba::VirtualRobotLink*> link_ptrs_;
   std::unique_ptr<tracker::Scene> scene_;
-  std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;
+  std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;  // the local ones
+  std::shared_ptr<camsrv::PooledCameraServers> camera_servers_;    // null when no camera has a server
   std::unique_ptr<tracker::Tracker> tracker_;
   std::unique_ptr<Controller> controller_;
   std::vector<Pose2> previous_true_;

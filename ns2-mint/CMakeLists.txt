@@ -10,7 +10,7 @@ set(MINT_NS_DIR "${CMAKE_BINARY_DIR}/ns-2.35" CACHE PATH "ns-2.35 source tree pr
 # Every static library that may end up in ns (grouped at link time, so order
 # does not matter).
 set(mint_ns_libs mint_ns2core mint_agent mint_agent_factory)
-foreach(lib mint_planning mint_roomba mint_tracker mint_calibrate mint_proto mint_agent_daemon mint_camera_server mint_zmq)
+foreach(lib mint_planning mint_roomba mint_tracker mint_calibrate mint_proto mint_agent_daemon mint_camera_server mint_camera_service mint_zmq)
   if(TARGET ${lib})
     list(APPEND mint_ns_libs ${lib})
   endif()

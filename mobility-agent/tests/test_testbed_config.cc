@@ -65,6 +65,9 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(duplicate_robot);
   CPPUNIT_TEST(real_camera_needs_calibration);
   CPPUNIT_TEST(over_limit_speed);
+  CPPUNIT_TEST(camera_served_by_a_camera_server);
+  CPPUNIT_TEST(bad_camera_server_fields_name_the_line);
+  CPPUNIT_TEST(camera_server_key_is_read);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -140,6 +143,50 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     const std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
                                    "  - {id: r0, start: [24, 24, 0], max_speed_mm_s: 700}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "exceeds the Roomba's 500 mm/s"));
+  }
+
+  void camera_served_by_a_camera_server() {
+    TempTestbed tb(std::string(kMinimal) + "camera_server_timeout_ms: 800\ncameras:\n"
+                   "  - {id: c0}\n"
+                   "  - {id: c1, server: \"tcp://127.0.0.1:5561\"}\n"
+                   "  - {id: c2, server: \"ipc:///tmp/mint-cams.sock\"}\n");
+    const auto cfg = load_testbed(tb.path());
+    CPPUNIT_ASSERT_EQUAL(800, cfg.camera_server_timeout_ms);
+    CPPUNIT_ASSERT(cfg.cameras[0].server.empty());
+    CPPUNIT_ASSERT_EQUAL(std::string("tcp://127.0.0.1:5561"), cfg.cameras[1].server);
+    CPPUNIT_ASSERT_EQUAL(std::string("ipc:///tmp/mint-cams.sock"), cfg.cameras[2].server);
+    CPPUNIT_ASSERT(cfg.cameras[1].server_public_z85.empty());
+  }
+
+  void bad_camera_server_fields_name_the_line() {
+    const std::string head = std::string(kMinimal) + "cameras:\n  - {id: c0}\n";
+    std::string e = error_of(head + "  - {id: c1, server: \"udp://127.0.0.1:5561\"}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 server must be a tcp://HOST:PORT or ipc://PATH endpoint"));
+    e = error_of(head + "  - {id: c1, server: \"tcp://127.0.0.1\"}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 server tcp://127.0.0.1 needs a port"));
+    e = error_of(head + "  - {id: c1, server: \"tcp://10.1.2.3:5560\"}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 server tcp://10.1.2.3:5560 is not on this machine") &&
+                                  contains(e, "server_public_key"));
+    e = error_of(head + "  - {id: c1, server: \"tcp://10.1.2.3:5560\", server_public_key: no-such.public}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 server_public_key: ") && contains(e, "no-such.public: cannot read"));
+    e = error_of(head + "  - {id: c1, server_public_key: k.public}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 has a server_public_key but no server"));
+    e = error_of(head + "camera_server_timeout_ms: 0\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera_server_timeout_ms must be positive"));
+  }
+
+  void camera_server_key_is_read() {
+    char dir[] = "/tmp/mint-testbed-key-XXXXXX";
+    const std::string d = mkdtemp(dir);
+    const std::string key = d + "/cam.public";
+    std::ofstream(key) << std::string(40, 'a') << "\n";
+    TempTestbed tb(std::string(kMinimal) + "cameras:\n  - {id: c1, server: \"tcp://10.1.2.3:5560\", server_public_key: " +
+                   key + "}\n");
+    const auto cfg = load_testbed(tb.path());
+    CPPUNIT_ASSERT_EQUAL(std::string(40, 'a'), cfg.cameras[0].server_public_z85);
+    CPPUNIT_ASSERT_EQUAL(key, cfg.cameras[0].server_public_key_file);
+    std::remove(key.c_str());
+    rmdir(d.c_str());
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(TestbedConfigTest);

@@ -1,5 +1,6 @@
 #include "tracker/server/camera_service.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -24,8 +25,12 @@ void set_error(Error& e, Error::Code code, const std::string& message) {
 }
 
 CameraService::CameraService(std::vector<ServedCamera> cameras, tracker::TagLibrary tags, ServiceOptions options,
-                             LogFn log)
-    : cameras_(std::move(cameras)), tags_(std::move(tags)), options_(std::move(options)), log_(std::move(log)) {
+                             LogFn log, tracker::Scene* virtual_scene)
+    : cameras_(std::move(cameras)),
+      tags_(std::move(tags)),
+      options_(std::move(options)),
+      log_(std::move(log)),
+      virtual_scene_(virtual_scene) {
   if (!log_) log_ = [id = options_.server_id](const std::string& line) { std::cerr << id << ": " << line << "\n"; };
   if (cameras_.empty()) throw std::invalid_argument("camera server: no cameras to serve");
   std::set<std::string> ids;
@@ -92,8 +97,13 @@ mint::v1::CameraReply CameraService::handle(const mint::v1::CameraRequest& reque
         return error_reply(id, Error::OVERSIZED,
                            std::to_string(track_request.rois_size()) + " ROIs exceed the limit of " +
                                std::to_string(options_.max_rois));
+      if (virtual_scene_ && track_request.has_virtual_scene()) {
+        const std::string problem = check_virtual_scene(track_request.virtual_scene());
+        if (!problem.empty()) return error_reply(id, Error::INVALID_ARGUMENT, "virtual scene: " + problem);
+      }
       try {
         std::lock_guard<std::mutex> lock(mutex_);
+        if (virtual_scene_ && track_request.has_virtual_scene()) apply_virtual_scene(track_request.virtual_scene());
         track(track_request, *reply.mutable_track());
       } catch (const std::exception& e) {
         return error_reply(id, Error::INTERNAL, std::string("tracking failed: ") + e.what());
@@ -110,6 +120,25 @@ int CameraService::find_camera(const std::string& id) const {
   for (size_t i = 0; i < cameras_.size(); ++i)
     if (cameras_[i].model.id() == id) return static_cast<int>(i);
   return -1;
+}
+
+std::string CameraService::check_virtual_scene(const mint::v1::VirtualScene& scene) const {
+  if (static_cast<size_t>(scene.robots_size()) > options_.max_scene_robots)
+    return std::to_string(scene.robots_size()) + " robots exceed the limit of " + std::to_string(options_.max_scene_robots);
+  for (const auto& r : scene.robots()) {
+    const bool known = std::any_of(virtual_scene_->robots().begin(), virtual_scene_->robots().end(),
+                                   [&](const tracker::SceneRobot& s) { return s.id == r.robot_id(); });
+    if (!known) return "robot '" + r.robot_id() + "' is not in this server's testbed";
+    for (double v : {r.x_in(), r.y_in(), r.theta_rad(), r.vx_in_s(), r.vy_in_s(), r.omega_rad_s()})
+      if (!std::isfinite(v)) return "robot '" + r.robot_id() + "' has a non-finite pose or velocity";
+  }
+  return "";
+}
+
+void CameraService::apply_virtual_scene(const mint::v1::VirtualScene& scene) {
+  for (const auto& r : scene.robots())
+    virtual_scene_->set_robot_state(r.robot_id(), {r.x_in(), r.y_in(), r.theta_rad()}, {r.vx_in_s(), r.vy_in_s()},
+                                    r.omega_rad_s());
 }
 
 void CameraService::describe(mint::v1::DescribeReply& reply) const {
@@ -160,6 +189,10 @@ void CameraService::track(const mint::v1::TrackRequest& request, mint::v1::Track
     } else if (roi.tag_ids_size() > options_.max_tags_per_roi) {
       code = Error::OVERSIZED;
       problem = "ROI " + std::to_string(roi.roi_id()) + " lists " + std::to_string(roi.tag_ids_size()) + " tags";
+    } else if (roi.max_features() > options_.max_features_per_roi) {
+      code = Error::OVERSIZED;
+      problem = "ROI " + std::to_string(roi.roi_id()) + " asks for " + std::to_string(roi.max_features()) +
+                " features (at most " + std::to_string(options_.max_features_per_roi) + ")";
     } else {
       const cv::Rect frame(cv::Point(0, 0), cameras_[cam].model.size());
       // 64-bit arithmetic: x + width must not overflow.
@@ -203,7 +236,13 @@ void CameraService::track(const mint::v1::TrackRequest& request, mint::v1::Track
         throw tracker::FrameSourceError("camera " + cameras_[cam].model.id() + " returned " +
                                         std::to_string(frame.images.size()) + " ROI images for " +
                                         std::to_string(rects.size()) + " ROIs");
-      const auto matches = tracker::match_features_in_rois(frame.images, jobs, tags_, options_.match);
+      // One ROI at a time: each may ask for its own number of features.
+      std::vector<std::vector<tracker::TagMatches>> matches;
+      for (size_t k = 0; k < jobs.size(); ++k) {
+        tracker::MatchOptions mo = options_.match;
+        if (const uint32_t n = request.rois(by_camera[cam][k]).max_features()) mo.sift.max_features = static_cast<int>(n);
+        matches.push_back(tracker::match_features_in_rois({frame.images[k]}, {jobs[k]}, tags_, mo).at(0));
+      }
       const double per_roi_ms = ms_since(t0) / rects.size();
       for (size_t k = 0; k < by_camera[cam].size(); ++k) {
         auto* r = reply.mutable_results(by_camera[cam][k]);

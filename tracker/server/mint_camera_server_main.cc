@@ -24,8 +24,9 @@ matched to the requested tags, as pairs of image pixels and tag inches.
 
   --testbed FILE         testbed file (cameras, robots and their tags)
   --cameras ID,ID,...    serve only these cameras (default: all)
-  --bind ENDPOINT        default tcp://127.0.0.1:5560; a non-loopback address
-                         requires --curve-secret (and clients need the public key)
+  --bind ENDPOINT        default: the `server:` of the served cameras in the
+                         testbed file, else tcp://127.0.0.1:5560; a non-loopback
+                         address requires --curve-secret (clients need the public key)
   --curve-public FILE    this server's CURVE public key (Z85, first line)
   --curve-secret FILE    this server's CURVE secret key (Z85, first line)
   --gen-curve-keys P     write a new key pair to P.public and P.secret, then exit
@@ -33,8 +34,9 @@ matched to the requested tags, as pairs of image pixels and tag inches.
   --max-request-bytes N  larger requests get an OVERSIZED error reply (default 65536)
   --help                 this text
 
-Virtual cameras render the testbed's robots standing at their start poses.
-Stops on SIGINT/SIGTERM.
+Virtual cameras render the testbed's robots where the requests' virtual
+scene puts them (the agent's virtual robots), at their start poses until a
+request brings one. Stops on SIGINT/SIGTERM.
 )";
 
 volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
@@ -57,7 +59,7 @@ void write_key(const std::string& path, const std::string& key) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string testbed_file, cameras, bind = mint::camsrv::kDefaultEndpoint, curve_public, curve_secret, gen_keys;
+  std::string testbed_file, cameras, bind, curve_public, curve_secret, gen_keys;
   mint::camsrv::ServiceOptions service_options;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -113,7 +115,9 @@ int main(int argc, char** argv) {
     auto owned = mint::camsrv::open_testbed_cameras(testbed, split_ids(cameras));
     std::string served;
     for (const auto& c : owned.cameras) served += (served.empty() ? "" : ",") + c.model.id();
-    mint::camsrv::CameraService service(std::move(owned.cameras), std::move(owned.tags), service_options);
+    if (bind.empty()) bind = mint::camsrv::default_bind_endpoint(testbed, split_ids(cameras));
+    mint::camsrv::CameraService service(std::move(owned.cameras), std::move(owned.tags), service_options, nullptr,
+                                        owned.scene.get());
 
     mint::camsrv::ServerTransportOptions transport;
     transport.endpoint = bind;

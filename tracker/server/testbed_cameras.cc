@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/server/zmq_transport.hpp"
 #include "tracker/virtual_camera.hpp"
 
 namespace mint::camsrv {
@@ -79,6 +80,20 @@ TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const s
   const double ppi = ppi_sum / out.cameras.size();
   out.tags = tracker::TagLibrary(specs, tag_in, tracker::training_for(ppi, tracker::MatchOptions{}.sift.roi_scale));
   return out;
+}
+
+std::string default_bind_endpoint(const agent::TestbedConfig& testbed, const std::vector<std::string>& only) {
+  std::string endpoint;
+  for (const auto& c : testbed.cameras) {
+    if (!only.empty() && std::find(only.begin(), only.end(), c.id) == only.end()) continue;
+    if (c.server.empty()) continue;
+    if (!endpoint.empty() && c.server != endpoint)
+      throw std::runtime_error(testbed.file + ":" + std::to_string(c.line) + ": camera " + c.id + " is served by " +
+                               c.server + " but another served camera by " + endpoint +
+                               ": start one server per endpoint (--cameras) or give --bind");
+    endpoint = c.server;
+  }
+  return endpoint.empty() ? kDefaultEndpoint : endpoint;
 }
 
 }  // namespace mint::camsrv

@@ -3,7 +3,8 @@
 // calibration from the camera's calibration file or inline homography
 // (virtual cameras without either use their configured pose); pixels from
 // V4L2 / video / image files, or, for virtual cameras, a renderer looking at
-// the testbed's robots standing at their start poses.
+// the testbed's robots (at their start poses until a request's virtual scene
+// moves them: give `scene` to the CameraService).
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,5 +24,10 @@ struct TestbedCameras {
 // `only` restricts to those camera ids (empty = all). Throws
 // std::runtime_error naming the camera / robot / file of a problem.
 TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const std::vector<std::string>& only = {});
+
+// Where a server of those cameras binds when not told: their common
+// `server:` endpoint in the testbed file, else kDefaultEndpoint. Throws
+// std::runtime_error when they name different servers.
+std::string default_bind_endpoint(const agent::TestbedConfig& testbed, const std::vector<std::string>& only = {});
 
 }  // namespace mint::camsrv

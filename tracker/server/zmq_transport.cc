@@ -181,7 +181,8 @@ std::vector<std::string> CameraClientPool::discover() {
   return out;
 }
 
-PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois) {
+PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois,
+                                  const mint::v1::VirtualScene* virtual_scene) {
   PoolReply out;
   bool all_described = true;
   for (bool d : described_) all_described = all_described && d;
@@ -210,6 +211,7 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
       request.set_request_id(next_request_id_++);
       request.mutable_track()->set_frame_id(frame_id);
       request.mutable_track()->set_frame_time_s(frame_time_s);
+      if (virtual_scene) *request.mutable_track()->mutable_virtual_scene() = *virtual_scene;
     }
     auto* wire = request.mutable_track()->add_rois();
     const uint32_t wire_id = static_cast<uint32_t>(request.track().rois_size() - 1);  // unique per request
@@ -220,6 +222,7 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
     wire->set_width(roi.rect.width);
     wire->set_height(roi.rect.height);
     for (const auto& t : roi.tag_ids) wire->add_tag_ids(t);
+    wire->set_max_features(roi.max_features);
     slot[{cam->server, wire_id}].push_back(k);
     res.error = "no reply";  // until one arrives
   }

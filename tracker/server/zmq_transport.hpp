@@ -69,6 +69,7 @@ struct CameraRoi {
   std::string camera_id;
   cv::Rect rect;
   std::vector<std::string> tag_ids;  // empty = all tags the server knows
+  uint32_t max_features = 0;         // 0 = the server's default
 };
 
 struct RoiMatches {
@@ -110,8 +111,10 @@ class CameraClientPool {
 
   // Sends each server the ROIs of its cameras, waits up to the deadline and
   // returns what came back. ROIs of a camera no server owns, or of a server
-  // that failed, come back !ok with the reason.
-  PoolReply track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois);
+  // that failed, come back !ok with the reason. `virtual_scene` (virtual
+  // cameras only: the robots' true poses) goes to every server asked.
+  PoolReply track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois,
+                  const mint::v1::VirtualScene* virtual_scene = nullptr);
 
  private:
   struct Connection;

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "tracker/pose_fit.hpp"
@@ -50,7 +51,7 @@ struct World {
     LogFn fn = [log](const std::string& line) {
       if (log) log->push_back(line);
     };
-    return CameraService({{model, camera}}, tags, options, fn);
+    return CameraService({{model, camera}}, tags, options, fn, &scene);
   }
   cv::Rect robot_roi() const { return model.roi_for_disc({kRobotPose.x, kRobotPose.y}, 8.0); }
 };
@@ -119,6 +120,9 @@ class CameraServerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(dead_server_is_reported_and_others_still_served);
   CPPUNIT_TEST(non_loopback_bind_requires_curve);
   CPPUNIT_TEST(curve_round_trip);
+  CPPUNIT_TEST(virtual_scene_moves_the_rendered_robot);
+  CPPUNIT_TEST(bad_virtual_scene_and_feature_count_are_rejected);
+  CPPUNIT_TEST(virtual_scene_travels_through_the_pool);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<World> world_;
@@ -364,6 +368,82 @@ class CameraServerTest : public CppUnit::TestFixture {
     CameraClientPool plain({{st.server.endpoint(), ""}}, copts);
     const auto failures = plain.discover();
     CPPUNIT_ASSERT_EQUAL(size_t(1), failures.size());
+  }
+
+  void virtual_scene_moves_the_rendered_robot() {
+    auto service = world_->service();
+    const Pose2 moved{60.0, 15.0, -1.1};
+    auto req = track_request("cam0", world_->model.roi_for_disc({moved.x, moved.y}, 8.0));
+    // Before: nothing at the new place.
+    auto reply = service.handle(req);
+    CPPUNIT_ASSERT_EQUAL(Error::OK, reply.track().results(0).error().code());
+    CPPUNIT_ASSERT(reply.track().results(0).matches(0).pairs_size() < 8);
+    auto* robot = req.mutable_track()->mutable_virtual_scene()->add_robots();
+    robot->set_robot_id("r0");
+    robot->set_x_in(moved.x);
+    robot->set_y_in(moved.y);
+    robot->set_theta_rad(moved.theta);
+    reply = service.handle(req);
+    CPPUNIT_ASSERT_EQUAL(Error::OK, reply.track().results(0).error().code());
+    std::vector<tracker::TagMatches> matches;
+    for (const auto& m : reply.track().results(0).matches()) {
+      matches.push_back({m.tag_id(), {}});
+      for (const auto& p : m.pairs())
+        matches.back().pairs.push_back({{p.image_x(), p.image_y()}, {p.tag_x(), p.tag_y()}, p.response()});
+    }
+    const tracker::PoseFit fit = fit_from(world_->model, matches);
+    CPPUNIT_ASSERT_MESSAGE(fit.reason, fit.ok);
+    CPPUNIT_ASSERT(distance(fit.pose, moved) < 0.1);
+    CPPUNIT_ASSERT(std::abs(wrap_angle(fit.pose.theta - moved.theta)) < 0.01);
+    // A server without virtual cameras ignores the scene.
+    CameraService real({{world_->model, world_->camera}}, world_->tags, {}, [](const std::string&) {});
+    CPPUNIT_ASSERT_EQUAL(Error::OK, real.handle(req).track().results(0).error().code());
+  }
+
+  void bad_virtual_scene_and_feature_count_are_rejected() {
+    std::vector<std::string> log;
+    auto service = world_->service(&log);
+    auto req = track_request("cam0", world_->robot_roi());
+    auto* robot = req.mutable_track()->mutable_virtual_scene()->add_robots();
+    robot->set_robot_id("nobody");
+    auto reply = service.handle(req);
+    CPPUNIT_ASSERT_EQUAL(Error::INVALID_ARGUMENT, reply.error().code());
+    CPPUNIT_ASSERT(reply.error().message().find("robot 'nobody' is not in this server's testbed") != std::string::npos);
+    robot->set_robot_id("r0");
+    robot->set_x_in(std::nan(""));
+    reply = service.handle(req);
+    CPPUNIT_ASSERT_EQUAL(Error::INVALID_ARGUMENT, reply.error().code());
+    CPPUNIT_ASSERT(reply.error().message().find("non-finite") != std::string::npos);
+    // The rejected scene did not move the robot.
+    CPPUNIT_ASSERT(distance(world_->scene.robot("r0").pose, kRobotPose) < 1e-9);
+    req.mutable_track()->clear_virtual_scene();
+    req.mutable_track()->mutable_rois(0)->set_max_features(1000000);
+    reply = service.handle(req);
+    CPPUNIT_ASSERT_EQUAL(Error::OVERSIZED, reply.track().results(0).error().code());
+    CPPUNIT_ASSERT_EQUAL(size_t(3), log.size());
+    // A whole frame with many features finds the tag like its ROI does.
+    req.mutable_track()->mutable_rois(0)->set_x(0), req.mutable_track()->mutable_rois(0)->set_y(0);
+    req.mutable_track()->mutable_rois(0)->set_width(640), req.mutable_track()->mutable_rois(0)->set_height(480);
+    req.mutable_track()->mutable_rois(0)->set_max_features(1500);
+    reply = service.handle(req);
+    CPPUNIT_ASSERT_EQUAL(Error::OK, reply.track().results(0).error().code());
+    CPPUNIT_ASSERT(reply.track().results(0).matches(0).pairs_size() >= 15);
+  }
+
+  void virtual_scene_travels_through_the_pool() {
+    auto service = world_->service();
+    ServerThread st(service, {"tcp://127.0.0.1:*", std::nullopt});
+    ClientOptions copts;
+    copts.timeout_ms = 3000;
+    CameraClientPool pool({{st.server.endpoint(), ""}}, copts);
+    mint::v1::VirtualScene scene;
+    auto* robot = scene.add_robots();
+    robot->set_robot_id("r0");
+    robot->set_x_in(20.0);
+    robot->set_y_in(40.0);
+    const PoolReply reply = pool.track(1, 0.0, {{1, "cam0", world_->model.roi_for_disc({20, 40}, 8.0), {"builtin:0"}}}, &scene);
+    CPPUNIT_ASSERT_MESSAGE(reply.results[0].error, reply.results[0].ok);
+    CPPUNIT_ASSERT(distance(world_->scene.robot("r0").pose, Pose2{20, 40, 0}) < 1e-9);
   }
 };
 

@@ -1,0 +1,65 @@
+#pragma once
+// The tracker's remote cameras (tracker::RemoteCameras) served by camera
+// server processes through one CameraClientPool: every cycle's ROIs go to
+// all servers at once with one deadline; a server that does not answer in
+// time leaves its cameras missing for that cycle (the pool asks it again the
+// next cycle with a fresh socket, so a restarted server rejoins by itself).
+//
+// For virtual cameras the agent also hands over where the virtual robots
+// truly are (set_virtual_scene); it travels in the requests' separate
+// virtual_scene part, which only the servers' renderers read. The tracker
+// never sees it.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mint/geometry.hpp"
+#include "tracker/server/zmq_transport.hpp"
+#include "tracker/tracker.hpp"
+
+namespace mint::camsrv {
+
+// A camera the testbed expects from a server.
+struct ExpectedCamera {
+  std::string camera_id;
+  std::string endpoint;           // the server that must serve it
+  std::string server_public_z85;  // empty: no CURVE
+};
+
+struct VirtualRobotState {
+  std::string robot_id;
+  Pose2 pose;             // true pose at the cycle's time
+  Point2 velocity_in_s;   // true velocity (motion blur)
+  double omega_rad_s = 0.0;
+};
+
+struct RemoteCameraOptions {
+  int timeout_ms = 250;           // per tracking cycle (wall clock)
+  int startup_timeout_ms = 15000; // how long the constructor waits for every server to describe itself
+};
+
+class PooledCameraServers final : public tracker::RemoteCameras {
+ public:
+  // Connects and asks every server for its cameras, retrying until each has
+  // answered or startup_timeout_ms passed. Throws std::runtime_error naming
+  // the servers that never answered and the expected cameras their server
+  // does not serve. Cameras a server has beyond the expected ones are not used.
+  PooledCameraServers(const std::vector<ExpectedCamera>& expected, RemoteCameraOptions options = {});
+
+  std::vector<tracker::CameraModel> models() const override { return models_; }
+  std::vector<Result> match(uint64_t cycle, double t_s, const std::vector<Roi>& rois) override;
+
+  // Where the virtual robots are for the next match() (replaces the previous state).
+  void set_virtual_scene(const std::vector<VirtualRobotState>& robots);
+  // Servers that failed in the last match() ("endpoint: reason").
+  const std::vector<std::string>& failed_servers() const { return failed_servers_; }
+
+ private:
+  std::unique_ptr<CameraClientPool> pool_;
+  std::vector<tracker::CameraModel> models_;
+  mint::v1::VirtualScene scene_;
+  bool has_scene_ = false;
+  std::vector<std::string> failed_servers_;
+};
+
+}  // namespace mint::camsrv

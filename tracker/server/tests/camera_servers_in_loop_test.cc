@@ -1,0 +1,226 @@
+// The agent's tracker with mint-camera-server processes in the loop (ipc://
+// endpoints in a fresh temporary directory, so parallel runs cannot clash):
+// tracking through a server matches the in-process tracker; a server killed
+// mid-move and restarted leaves the robot tracked by the other server's
+// camera, rejoins by itself, and the move completes; a server that is not
+// there, or does not serve the camera the testbed names, is a clear error.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/testbed_config.hpp"
+#include "mobility-agent/virtual_testbed.hpp"
+#include "tracker/server/remote_cameras.hpp"
+
+extern char** environ;
+
+using namespace mint;
+using namespace mint::agent;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "mint-cams-test-XXXXXX").string();
+    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
+    path = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+// One mint-camera-server process serving some cameras of a testbed file
+// (it binds where the file's `server:` says). Killed when it goes away.
+class ServerProcess {
+ public:
+  ServerProcess(const std::string& testbed, const std::string& cameras, const std::string& log_file) {
+    std::vector<std::string> args = {MINT_CAMERA_SERVER_BIN, "--testbed", testbed, "--cameras", cameras,
+                                     "--server-id", "server-" + cameras};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 2, log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw std::runtime_error(std::string("cannot start ") + MINT_CAMERA_SERVER_BIN);
+  }
+  ~ServerProcess() { kill_now(); }
+  void kill_now() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::string ipc(const TempDir& dir, const std::string& name) { return "ipc://" + (dir.path / name).string(); }
+
+// A 100 x 54 in arena under two cameras that overlap in x = 28..72: cam0
+// (left) and cam1 (right), each with the given `server:` line (empty: local).
+std::string write_testbed(const TempDir& dir, const std::string& name, const std::string& cam0_server,
+                          const std::string& cam1_server, const std::string& robots) {
+  const fs::path file = dir.path / name;
+  std::ofstream out(file);
+  out << "arena: {width_in: 100, height_in: 54}\n"
+         "camera_server_timeout_ms: 500\n"
+         "cameras:\n";
+  out << "  - {id: cam0, center_in: [36, 27]" << (cam0_server.empty() ? "" : ", server: \"" + cam0_server + "\"") << "}\n";
+  out << "  - {id: cam1, center_in: [64, 27]" << (cam1_server.empty() ? "" : ", server: \"" + cam1_server + "\"") << "}\n";
+  out << "robots:\n" << robots;
+  return file.string();
+}
+
+double distance_to(const Pose2& p, const Point2& q) { return std::hypot(p.x - q.x, p.y - q.y); }
+
+std::string log_of(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+class CameraServersInLoopTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(CameraServersInLoopTest);
+  CPPUNIT_TEST(tracking_through_a_server_matches_in_process);
+  CPPUNIT_TEST(server_killed_mid_move_rejoins_and_the_move_completes);
+  CPPUNIT_TEST(missing_server_or_camera_is_a_clear_error);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void tracking_through_a_server_matches_in_process() {
+    TempDir dir;
+    const std::string robots =
+        "  - {id: r0, tag: \"builtin:0\", start: [20, 20, 30]}\n"
+        "  - {id: r1, tag: \"builtin:1\", start: [50, 34, -60]}\n"
+        "  - {id: r2, tag: \"builtin:2\", start: [82, 30, 120]}\n";
+    // cam0 through a server, cam1 local, pooled in one fit (r1 stands where both see it).
+    const std::string remote = write_testbed(dir, "remote.yaml", ipc(dir, "cam0.sock"), "", robots);
+    const std::string local = write_testbed(dir, "local.yaml", "", "", robots);
+    ServerProcess server(remote, "cam0", (dir.path / "cam0.log").string());
+    VirtualTestbed through_server(load_testbed(remote));
+    VirtualTestbed in_process(load_testbed(local));
+    // A full scan at t = 0, then static rescans.
+    StepReport a = through_server.advance_to(1.0), b = in_process.advance_to(1.0);
+    for (const std::string robot : {"r0", "r1", "r2"}) {
+      const auto pa = through_server.last_pose(robot), pb = in_process.last_pose(robot);
+      CPPUNIT_ASSERT(pa && pb);
+      CPPUNIT_ASSERT_EQUAL(std::string("sift"), pa->source);
+      const Pose2 truth = through_server.true_pose(robot);
+      CPPUNIT_ASSERT_MESSAGE(robot, distance(pa->pose, truth) < 0.1);
+      CPPUNIT_ASSERT_MESSAGE(robot, distance(pa->pose, pb->pose) < 0.05);
+      CPPUNIT_ASSERT_MESSAGE(robot, std::abs(wrap_angle(pa->pose.theta - pb->pose.theta)) < 0.3 * kPi / 180);
+      CPPUNIT_ASSERT_EQUAL(pb->cameras, pa->cameras);
+    }
+    CPPUNIT_ASSERT_EQUAL(2, through_server.last_pose("r1")->cameras);
+    CPPUNIT_ASSERT(through_server.last_tracking_cycle().camera_errors.empty());
+    // The server's renderer follows the virtual robot: a move tracked through cam0 only.
+    through_server.submit({1, "r0", {20, 40}, 200.0, 1.0});
+    MoveOutcome outcome;
+    for (int k = 1; k <= 200 && through_server.busy(); ++k)
+      for (const auto& o : through_server.advance_to(1.0 + 0.05 * k).outcomes) outcome = o;
+    CPPUNIT_ASSERT_MESSAGE(outcome.reason, outcome.arrived);
+    CPPUNIT_ASSERT(distance_to(through_server.true_pose("r0"), {20, 40}) < 0.3);
+  }
+
+  void server_killed_mid_move_rejoins_and_the_move_completes() {
+    TempDir dir;
+    const std::string a = ipc(dir, "a.sock"), b = ipc(dir, "b.sock");
+    const std::string file = write_testbed(dir, "testbed.yaml", a, b, "  - {id: r0, tag: \"builtin:0\", start: [18, 27, 0]}\n");
+    const std::string log_a = (dir.path / "a.log").string();
+    auto server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
+    ServerProcess server_b(file, "cam1", (dir.path / "b.log").string());
+    VirtualTestbed tb(load_testbed(file));
+
+    // From cam0's side (x = 18) to cam1's (x = 82): server A is killed while
+    // the robot crosses the overlap and restarted some cycles later.
+    const Point2 goal{82, 27};
+    tb.submit({1, "r0", goal, 200.0, 0.0});
+    enum Phase { kBefore, kDown, kRestarted } phase = kBefore;
+    int down_cycles = 0, poses_while_down = 0, poses_with_both_after_restart = 0;
+    bool faulted_cam0 = false, lost = false;
+    MoveOutcome outcome;
+    double t = 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < 800 && (k == 0 || tb.busy()); ++k) {
+      if (phase == kBefore && tb.true_pose("r0").x > 38) {
+        server_a->kill_now();
+        phase = kDown;
+      } else if (phase == kDown && ++down_cycles == 6) {
+        fs::remove(dir.path / "a.sock");  // the killed process left its socket file
+        server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
+        phase = kRestarted;
+      }
+      t += 0.05;
+      const StepReport rep = tb.advance_to(t);
+      for (const auto& e : rep.events) {
+        if (e.kind == "fault" && e.detail.find("cam0") != std::string::npos) faulted_cam0 = true;
+        if (e.robot == "r0" && e.kind == "lost") lost = true;
+      }
+      for (const auto& p : rep.poses) {
+        if (phase == kDown) ++poses_while_down;
+        if (phase == kRestarted && p.cameras == 2) ++poses_with_both_after_restart;
+      }
+      for (const auto& o : rep.outcomes) outcome = o;
+    }
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string why = "t=" + std::to_string(t) + " wall=" + std::to_string(wall_s) + " s; server A log: " + log_of(log_a);
+    CPPUNIT_ASSERT_MESSAGE(why, phase == kRestarted);
+    CPPUNIT_ASSERT_MESSAGE(why, faulted_cam0);             // the dead server was reported
+    CPPUNIT_ASSERT_MESSAGE(why, poses_while_down >= 4);    // tracking went on through cam1
+    CPPUNIT_ASSERT_MESSAGE(why, !lost);
+    CPPUNIT_ASSERT_MESSAGE(why, poses_with_both_after_restart > 0);  // the restarted server rejoined
+    CPPUNIT_ASSERT_MESSAGE(why + " " + outcome.reason, outcome.arrived);
+    CPPUNIT_ASSERT_MESSAGE(why, distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+
+  void missing_server_or_camera_is_a_clear_error() {
+    TempDir dir;
+    const std::string robots = "  - {id: r0, tag: \"builtin:0\", start: [18, 27, 0]}\n";
+    // Nobody serves cam1's endpoint: said so after the start-up wait.
+    try {
+      camsrv::RemoteCameraOptions quick;
+      quick.timeout_ms = 100;
+      quick.startup_timeout_ms = 300;
+      camsrv::PooledCameraServers servers({{"cam1", ipc(dir, "none.sock"), ""}}, quick);
+      CPPUNIT_FAIL("expected an error");
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      CPPUNIT_ASSERT_MESSAGE(what, what.find("none.sock") != std::string::npos && what.find("no reply") != std::string::npos);
+    }
+    // A server that serves cam0 where the testbed expects cam1.
+    const std::string wrong = write_testbed(dir, "wrong.yaml", ipc(dir, "w.sock"), ipc(dir, "w.sock"), robots);
+    ServerProcess server(wrong, "cam0", (dir.path / "w.log").string());
+    try {
+      camsrv::PooledCameraServers servers({{"cam1", ipc(dir, "w.sock"), ""}});
+      CPPUNIT_FAIL("expected an error");
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      CPPUNIT_ASSERT_MESSAGE(what, what.find("camera cam1 is not served by " + ipc(dir, "w.sock") + " (it serves cam0)") != std::string::npos);
+    }
+  }
+};
+
+CPPUNIT_TEST_SUITE_REGISTRATION(CameraServersInLoopTest);
