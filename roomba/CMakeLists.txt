@@ -37,3 +37,8 @@ mint_add_cppunit_test(roomba_fuzz_test SOURCES tests/fuzz_test.cc LIBS mint_room
 mint_add_cppunit_test(roomba_sim_tool_test SOURCES tests/sim_tool_test.cc LIBS mint_roomba)
 target_compile_definitions(roomba_sim_tool_test PRIVATE MINT_ROOMBA_SIM="$<TARGET_FILE:mint-roomba-sim>")
 add_dependencies(roomba_sim_tool_test mint-roomba-sim)
+
+# mint-noded (a driver in its own process) and the agent's NodedClient.
+if(TARGET mint_proto AND TARGET mint_zmq)
+  add_subdirectory(noded)
+endif()

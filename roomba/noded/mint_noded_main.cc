@@ -1,0 +1,251 @@
+// mint-noded: one robot's driver in its own process, serving the agent over
+// ZeroMQ REQ/REP + protobuf (mint.v1.NodedRequest / NodedReply).
+#include <csignal>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mint/geometry.hpp"
+#include "mint/zmq_link.hpp"
+#include "roomba/noded/noded_protocol.hpp"
+#include "roomba/noded/noded_service.hpp"
+
+namespace {
+
+using namespace mint;
+using namespace mint::roomba;
+
+const char* kUsage = R"(usage: mint-noded --robot virtual --protocol sci|oi --start X,Y,DEG [--seed N] [options]
+       mint-noded --robot DEVICE --protocol sci|oi [--baud B] [options]
+       mint-noded --gen-curve-keys DIR
+
+One robot's driver (the noded movement module) in its own process, serving
+the mobility agent over ZeroMQ REQ/REP with mint.v1.NodedRequest/NodedReply.
+Prints the bound endpoint on stdout once it serves.
+
+  --robot virtual       a virtual Roomba in this process, over a pty (real
+                        bytes), on a virtual clock that only the agent's
+                        "advance to T" requests move (lockstep)
+  --robot DEVICE        a serial robot (/dev/ttyUSB0, or a pty such as
+                        mint-roomba-sim's), on the wall clock; the robot stops
+                        when the agent falls silent
+  --protocol sci|oi     Roomba 400 SCI or 500/600/Create 2 OI
+  --start X,Y,DEG       start pose (arena inches, heading in degrees);
+                        required for virtual, default 0,0,0 for serial
+  --seed N              virtual: noise seed (default 1)
+  --baud B              line speed (default: SCI 57600, OI 115200)
+  --oi-stream           OI: odometry from a sensor stream, not QUERY_LIST
+  --max-speed MM_S      driver's wheel speed cap, (0, 500] (default 500)
+  --agent-timeout S     serial: stop the robot after S seconds without a
+                        request while it has steps (default 0.5)
+  --bind ENDPOINT       default tcp://127.0.0.1:5580; tcp://127.0.0.1:* picks
+                        a free port; a non-loopback address requires
+                        --curve-keys
+  --curve-keys DIR      serve with CURVE: DIR/noded.public, DIR/noded.secret
+                        (Z85, first line); the agent needs noded.public
+                        (testbed file: noded_public_key)
+  --gen-curve-keys DIR  write a new key pair to DIR/noded.public and
+                        DIR/noded.secret, then exit
+  --help                this text
+)";
+
+volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
+void on_signal(int) { g_stop_signal = 1; }
+
+struct BadFlag : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+double parse_number(const std::string& text, const std::string& flag) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v)) throw BadFlag(flag + " needs a number, not '" + text + "'");
+  return v;
+}
+
+long parse_integer(const std::string& text, const std::string& flag, long min, long max) {
+  const double v = parse_number(text, flag);
+  if (v != std::floor(v) || v < static_cast<double>(min) || v > static_cast<double>(max))
+    throw BadFlag(flag + " needs a whole number in [" + std::to_string(min) + ", " + std::to_string(max) + "], not '" +
+                  text + "'");
+  return static_cast<long>(v);
+}
+
+Pose2 parse_start(const std::string& text) {
+  std::stringstream ss(text);
+  std::string part;
+  std::vector<double> v;
+  while (std::getline(ss, part, ',')) v.push_back(parse_number(part, "--start"));
+  if (v.size() != 3 || text.back() == ',') throw BadFlag("--start needs X,Y,DEG (inches, inches, degrees), not '" + text + "'");
+  return {v[0], v[1], v[2] * kPi / 180.0};
+}
+
+void write_key(const std::string& path, const std::string& key) {
+  std::ofstream f(path);
+  if (!(f << key << "\n")) throw std::runtime_error(path + ": cannot write");
+}
+
+struct Flags {
+  std::string robot;          // "virtual" or a device
+  std::string protocol;
+  bool have_start = false;
+  Pose2 start;
+  unsigned seed = 1;
+  bool have_seed = false;
+  int baud = 0;
+  bool oi_stream = false;
+  double max_speed_mm_s = 500.0;
+  double agent_timeout_s = 0.5;
+  bool have_agent_timeout = false;
+  std::string bind = roomba::noded::kDefaultEndpoint;
+  std::string keys_dir;
+  std::string gen_keys_dir;
+};
+
+// Throws BadFlag naming the flag.
+Flags parse_flags(int argc, char** argv, bool& help) {
+  Flags f;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw BadFlag(flag + " needs a value");
+      return argv[++i];
+    };
+    if (flag == "--help" || flag == "-h") {
+      help = true;
+      return f;
+    } else if (flag == "--robot") {
+      f.robot = value();
+      if (f.robot.empty()) throw BadFlag("--robot needs 'virtual' or a device path");
+    } else if (flag == "--protocol") {
+      f.protocol = value();
+      if (f.protocol != "sci" && f.protocol != "oi") throw BadFlag("--protocol must be sci or oi, not '" + f.protocol + "'");
+    } else if (flag == "--start") {
+      f.start = parse_start(value());
+      f.have_start = true;
+    } else if (flag == "--seed") {
+      f.seed = static_cast<unsigned>(parse_integer(value(), "--seed", 0, 4294967295L));
+      f.have_seed = true;
+    } else if (flag == "--baud") {
+      f.baud = static_cast<int>(parse_integer(value(), "--baud", 1, 4000000));
+    } else if (flag == "--oi-stream") {
+      f.oi_stream = true;
+    } else if (flag == "--max-speed") {
+      f.max_speed_mm_s = parse_number(value(), "--max-speed");
+      if (!(f.max_speed_mm_s > 0) || f.max_speed_mm_s > 500) throw BadFlag("--max-speed must be in (0, 500] mm/s");
+    } else if (flag == "--agent-timeout") {
+      f.agent_timeout_s = parse_number(value(), "--agent-timeout");
+      if (!(f.agent_timeout_s > 0)) throw BadFlag("--agent-timeout must be > 0 seconds");
+      f.have_agent_timeout = true;
+    } else if (flag == "--bind") {
+      f.bind = value();
+    } else if (flag == "--curve-keys") {
+      f.keys_dir = value();
+    } else if (flag == "--gen-curve-keys") {
+      f.gen_keys_dir = value();
+    } else {
+      throw BadFlag("unknown option '" + flag + "'");
+    }
+  }
+  if (!f.gen_keys_dir.empty()) return f;
+  if (f.robot.empty()) throw BadFlag("--robot is required (virtual, or a serial device)");
+  if (f.protocol.empty()) throw BadFlag("--protocol is required (sci or oi)");
+  const bool is_virtual = f.robot == "virtual";
+  if (is_virtual && !f.have_start) throw BadFlag("--robot virtual needs --start X,Y,DEG");
+  if (!is_virtual && f.have_seed) throw BadFlag("--seed is for --robot virtual only");
+  if (is_virtual && f.have_agent_timeout) throw BadFlag("--agent-timeout is for serial robots (virtual time has no silence)");
+  if (f.oi_stream && f.protocol != "oi") throw BadFlag("--oi-stream needs --protocol oi");
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags;
+  try {
+    bool help = false;
+    flags = parse_flags(argc, argv, help);
+    if (help) {
+      std::cout << kUsage;
+      return 0;
+    }
+  } catch (const BadFlag& e) {
+    std::cerr << "mint-noded: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+  try {
+    if (!flags.gen_keys_dir.empty()) {
+      const auto keys = zmqlink::generate_curve_keypair();
+      write_key(flags.gen_keys_dir + "/noded.public", keys.public_z85);
+      write_key(flags.gen_keys_dir + "/noded.secret", keys.secret_z85);
+      std::cout << "wrote " << flags.gen_keys_dir << "/noded.public and " << flags.gen_keys_dir << "/noded.secret\n";
+      return 0;
+    }
+    std::optional<zmqlink::CurveKeyPair> curve;
+    if (!flags.keys_dir.empty())
+      curve = zmqlink::CurveKeyPair{zmqlink::read_curve_key(flags.keys_dir + "/noded.public"),
+                                    zmqlink::read_curve_key(flags.keys_dir + "/noded.secret")};
+    // The bind rule before the robot is opened (a serial robot would start its handshake).
+    if (!zmqlink::is_loopback_endpoint(flags.bind) && !curve)
+      throw std::runtime_error("refusing to bind " + flags.bind +
+                               " without CURVE keys: only loopback addresses may be served unencrypted "
+                               "(give --curve-keys DIR; make keys with --gen-curve-keys DIR)");
+
+    DriverConfig driver;
+    driver.protocol = parse_protocol(flags.protocol);
+    driver.oi_stream = flags.oi_stream;
+    driver.initial_pose = flags.start;
+    driver.max_speed_mm_s = flags.max_speed_mm_s;
+    std::unique_ptr<noded::NodedRobot> robot;
+    if (flags.robot == "virtual") {
+      VirtualRoombaConfig sim;
+      sim.protocol = driver.protocol;
+      sim.start = flags.start;
+      sim.seed = flags.seed;
+      sim.baud = flags.baud;
+      robot = noded::NodedRobot::open_virtual(sim, driver);
+    } else {
+      const int baud = flags.baud > 0 ? flags.baud : geometry_of(driver.protocol).default_baud;
+      robot = noded::NodedRobot::open_serial_robot(flags.robot, baud, driver);
+    }
+    noded::NodedServiceOptions service_options;
+    service_options.agent_timeout_s = flags.agent_timeout_s;
+    noded::NodedService service(*robot, service_options);
+    zmqlink::ZmqReplier replier(flags.bind, curve, 64 * 1024, nullptr, " (give --curve-keys DIR)");
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGHUP, on_signal);
+    std::cerr << "mint-noded: " << (robot->virtual_time() ? "virtual Roomba on " : "robot on ") << robot->device()
+              << " (" << flags.protocol << ", " << (robot->virtual_time() ? "virtual time" : "wall clock")
+              << ") serving on " << replier.endpoint() << (curve ? " (CURVE)" : "") << "\n";
+    std::cout << replier.endpoint() << std::endl;
+    const auto handler = [&](const void* data, size_t size, bool multipart) {
+      return multipart ? service.reject(mint::v1::Error::MALFORMED, "multipart message: expected one NodedRequest frame")
+                       : service.handle(data, size);
+    };
+    while (!g_stop_signal) {
+      if (robot->virtual_time()) {
+        replier.serve_one(100, handler);  // time moves only inside the requests
+        continue;
+      }
+      const double wait_s = robot->poll_if_due();
+      replier.serve_one(static_cast<int>(std::ceil(wait_s * 1000.0)), handler);
+      robot->poll_if_due();
+      service.check_agent_silence();
+    }
+    std::cerr << "mint-noded: stopped\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "mint-noded: " << e.what() << "\n";
+    return 1;
+  }
+}

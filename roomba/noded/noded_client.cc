@@ -1,0 +1,206 @@
+#include "roomba/noded/noded_client.hpp"
+
+#include <cerrno>
+#include <chrono>
+#include <stdexcept>
+
+#include "roomba/noded/noded_protocol.hpp"
+
+namespace mint::roomba {
+
+using mint::v1::Error;
+using mint::v1::NodedCommandRequest;
+using mint::v1::NodedReply;
+using mint::v1::NodedRequest;
+
+NodedClient::NodedClient(std::string endpoint, NodedClientOptions options)
+    : endpoint_(std::move(endpoint)), options_(std::move(options)), context_(std::make_unique<zmq::context_t>(1)) {
+  if (!(options_.timeout_ms > 0)) throw std::invalid_argument("noded " + endpoint_ + ": timeout must be > 0 ms");
+  if (!options_.server_public_z85.empty()) {
+    if (options_.server_public_z85.size() != 40)
+      throw std::invalid_argument("noded " + endpoint_ + ": server key is not a 40-character Z85 key");
+    if (!options_.curve) options_.curve = zmqlink::generate_curve_keypair();
+  }
+  NodedRequest request;
+  request.mutable_hello();
+  stamp(request);
+  std::string problem;
+  const auto reply = exchange(request, problem);
+  if (!reply) throw std::runtime_error(problem);
+  if (reply->has_error() && reply->error().code() != Error::OK)
+    throw std::runtime_error("driver process " + endpoint_ + ": " + reply->error().message());
+  if (!reply->has_hello() || !reply->has_status())
+    throw std::runtime_error("driver process " + endpoint_ + ": its Hello reply lacks the hello or the status");
+  const auto& hello = reply->hello();
+  virtual_time_ = hello.virtual_time();
+  device_ = hello.device();
+  try {
+    protocol_ = parse_protocol(hello.protocol());
+    apply(*reply);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("driver process " + endpoint_ + ": " + e.what());
+  }
+}
+
+NodedClient::~NodedClient() = default;
+
+void NodedClient::stamp(NodedRequest& request) {
+  request.set_schema_version(noded::kSchemaVersion);
+  request.set_request_id(next_request_id_++);
+}
+
+void NodedClient::connect() {
+  auto s = std::make_unique<zmq::socket_t>(*context_, zmq::socket_type::req);
+  s->set(zmq::sockopt::linger, 0);
+  s->set(zmq::sockopt::maxmsgsize, options_.max_reply_bytes);
+  if (!options_.server_public_z85.empty()) zmqlink::apply_client_curve(*s, options_.server_public_z85, *options_.curve);
+  try {
+    s->connect(endpoint_);
+  } catch (const zmq::error_t& e) {
+    throw std::runtime_error("driver process " + endpoint_ + ": cannot connect: " + e.what());
+  }
+  socket_ = std::move(s);
+}
+
+std::optional<NodedReply> NodedClient::exchange(const NodedRequest& request, std::string& problem) {
+  if (!socket_) connect();
+  std::string bytes;
+  request.SerializeToString(&bytes);
+  const auto fail = [&](const std::string& why) -> std::optional<NodedReply> {
+    socket_.reset();  // a REQ socket out of step cannot be used again
+    problem = why;
+    return std::nullopt;
+  };
+  const std::string not_answering = "driver process " + endpoint_ + " not answering";
+  if (!socket_->send(zmq::buffer(bytes), zmq::send_flags::dontwait)) return fail(not_answering + " (not connected)");
+
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
+  zmq::message_t message;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    if (left.count() <= 0)
+      return fail(not_answering + " (no reply within " + std::to_string(options_.timeout_ms) + " ms)");
+    zmq::pollitem_t item{static_cast<void*>(*socket_), 0, ZMQ_POLLIN, 0};
+    try {
+      zmq::poll(&item, 1, left);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // a signal: poll again until the deadline
+      return fail("driver process " + endpoint_ + ": poll failed: " + e.what());
+    }
+    if ((item.revents & ZMQ_POLLIN) && socket_->recv(message, zmq::recv_flags::dontwait)) break;
+  }
+  NodedReply reply;
+  if (!reply.ParseFromArray(message.data(), static_cast<int>(message.size())))
+    return fail("driver process " + endpoint_ + ": reply is not a mint.v1.NodedReply");
+  if (reply.schema_version() != noded::kSchemaVersion)
+    return fail("driver process " + endpoint_ + " speaks schema version " + std::to_string(reply.schema_version()) +
+                ", this agent " + std::to_string(noded::kSchemaVersion));
+  const bool error = reply.has_error() && reply.error().code() != Error::OK;
+  if (!error && reply.request_id() != request.request_id())
+    return fail("driver process " + endpoint_ + ": reply to another request");
+  return reply;
+}
+
+std::optional<NodedReply> NodedClient::call(NodedRequest& request) {
+  if (lost_) return std::nullopt;
+  stamp(request);
+  std::string problem;
+  auto reply = exchange(request, problem);
+  if (!reply) {
+    lose(problem);
+    return std::nullopt;
+  }
+  if (reply->has_error() && reply->error().code() != Error::OK) {
+    if (reply->error().code() == Error::INVALID_ARGUMENT) throw std::invalid_argument(reply->error().message());
+    lose("driver process " + endpoint_ + ": " + reply->error().message());
+    return std::nullopt;
+  }
+  try {
+    apply(*reply);
+  } catch (const std::invalid_argument& e) {
+    lose("driver process " + endpoint_ + ": " + e.what());
+    return std::nullopt;
+  }
+  return reply;
+}
+
+void NodedClient::apply(const NodedReply& reply) {
+  if (!reply.has_status()) throw std::invalid_argument("reply carries no driver status");
+  const auto& s = reply.status();
+  Status next;
+  next.t_s = s.t_s();
+  next.state = noded::from_proto(s.state());
+  next.failure_reason = s.failure_reason();
+  next.pose = noded::from_proto(s.odometry());
+  next.pending_steps = s.pending_steps();
+  next.speed_limit_mm_s = s.speed_limit_mm_s();
+  std::vector<StepEvent> events;
+  for (const auto& e : s.events()) events.push_back(noded::from_proto(e));
+  status_ = next;
+  events_.insert(events_.end(), events.begin(), events.end());
+  if (reply.has_renderer_truth()) truth_ = noded::from_proto(reply.renderer_truth().true_pose());
+}
+
+void NodedClient::lose(const std::string& why) {
+  lost_ = true;
+  socket_.reset();
+  status_.state = DriverState::Failed;
+  status_.failure_reason = why;
+  status_.pending_steps = 0;
+}
+
+StepId NodedClient::enqueue(bool rotate, double amount, double speed_mm_s) {
+  NodedRequest request;
+  auto& step = rotate ? *request.mutable_rotate() : *request.mutable_translate();
+  step.set_amount(amount);
+  step.set_speed_mm_s(speed_mm_s);
+  const auto reply = call(request);
+  return reply ? reply->step_id() : 0;
+}
+
+StepId NodedClient::enqueue_rotate(double radians, double speed_mm_s) { return enqueue(true, radians, speed_mm_s); }
+StepId NodedClient::enqueue_translate(double inches, double speed_mm_s) { return enqueue(false, inches, speed_mm_s); }
+
+void NodedClient::command(NodedCommandRequest::Kind kind) {
+  NodedRequest request;
+  request.mutable_command()->set_kind(kind);
+  call(request);
+}
+
+void NodedClient::cancel_all() { command(NodedCommandRequest::CANCEL_ALL); }
+void NodedClient::stop_now() { command(NodedCommandRequest::STOP_NOW); }
+void NodedClient::pause() { command(NodedCommandRequest::PAUSE); }
+void NodedClient::resume() { command(NodedCommandRequest::RESUME); }
+
+void NodedClient::set_speed_limit(double mm_s) {
+  NodedRequest request;
+  request.mutable_set_speed_limit()->set_mm_s(mm_s);
+  call(request);
+}
+
+void NodedClient::reset_pose(const Pose2& p) {
+  NodedRequest request;
+  noded::to_proto(p, *request.mutable_reset_pose());
+  call(request);
+}
+
+void NodedClient::advance_to(double t_s) {
+  NodedRequest request;
+  request.mutable_advance()->set_t_s(t_s);
+  call(request);
+}
+
+void NodedClient::refresh() {
+  NodedRequest request;
+  request.mutable_status();
+  call(request);
+}
+
+std::vector<StepEvent> NodedClient::drain_events() {
+  std::vector<StepEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+}  // namespace mint::roomba

@@ -1,0 +1,100 @@
+#pragma once
+// mint-noded's insides, transport-free: the robot it serves (NodedRobot)
+// and the request handler (NodedService: bytes of a mint.v1.NodedRequest
+// in, bytes of a mint.v1.NodedReply out).
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "mint.pb.h"
+#include "mint/clock.hpp"
+#include "roomba/driver.hpp"
+#include "roomba/lockstep.hpp"
+#include "roomba/watchdog.hpp"
+
+namespace mint::roomba::noded {
+
+// One robot and its driver: either a virtual Roomba over a pty on the
+// noded's own VirtualClock (advanced only by advance_to: lockstep, as in
+// roomba/lockstep.hpp), or a serial robot on the wall clock, polled by
+// poll_if_due() and guarded by a DriverWatchdog thread.
+class NodedRobot {
+ public:
+  static std::unique_ptr<NodedRobot> open_virtual(const VirtualRoombaConfig& robot, const DriverConfig& driver);
+  // `device`: a serial device or a pty (open_serial picks the transport).
+  // Throws TransportError naming the device.
+  static std::unique_ptr<NodedRobot> open_serial_robot(const std::string& device, int baud, const DriverConfig& driver);
+  ~NodedRobot();
+
+  Driver& driver() { return *driver_; }
+  bool virtual_time() const { return link_ != nullptr; }
+  double now() const { return clock().now(); }
+  Protocol protocol() const { return protocol_; }
+  const std::string& device() const { return device_; }
+
+  // Virtual time only: the lockstep exchanges up to t_s.
+  void advance_to(double t_s);
+  // Virtual time only: the virtual Roomba's true pose (renderer only).
+  std::optional<Pose2> true_pose() const;
+
+  // Wall clock only: polls the driver when its poll period is due; returns
+  // the seconds until the next poll.
+  double poll_if_due();
+
+ private:
+  NodedRobot() = default;
+  const Clock& clock() const;
+
+  Protocol protocol_ = Protocol::Sci;
+  std::string device_;
+  double poll_period_s_ = 0.025;
+  double next_poll_s_ = 0.0;
+  std::unique_ptr<VirtualClock> virtual_clock_;
+  std::unique_ptr<VirtualRobotLink> link_;
+  std::unique_ptr<WallClock> wall_clock_;
+  std::unique_ptr<Driver> serial_driver_;
+  std::unique_ptr<DriverWatchdog> watchdog_;
+  Driver* driver_ = nullptr;
+};
+
+struct NodedServiceOptions {
+  // Requests are tens of bytes; anything far larger is refused.
+  std::size_t max_request_bytes = 4096;
+  // Virtual time: one advance runs at most this much simulated time (so a
+  // wild t_s cannot keep the noded from answering for hours).
+  double max_advance_s = 60.0;
+  // Wall clock: no request from the agent for this long while the robot
+  // has steps: the robot is stopped (stop_now, steps cancelled).
+  double agent_timeout_s = 0.5;
+};
+
+class NodedService {
+ public:
+  using LogFn = std::function<void(const std::string&)>;
+
+  // `robot` must outlive the service. `log` receives one line per rejected
+  // request or agent-silence stop (default: std::cerr).
+  explicit NodedService(NodedRobot& robot, NodedServiceOptions options = {}, LogFn log = {});
+
+  std::string handle(const void* data, std::size_t size);
+  // The reply to a request that could not even be read as one frame.
+  std::string reject(mint::v1::Error::Code code, const std::string& message);
+
+  // Wall clock: stops the robot when the agent has been silent for
+  // agent_timeout_s while it has steps; true if it did.
+  bool check_agent_silence();
+
+ private:
+  void dispatch(const mint::v1::NodedRequest& request, mint::v1::NodedReply& reply);
+  void fill_status(mint::v1::NodedReply& reply);
+
+  NodedRobot& robot_;
+  NodedServiceOptions options_;
+  LogFn log_;
+  double last_request_s_;
+  bool silence_handled_ = false;  // one stop per silence
+};
+
+}  // namespace mint::roomba::noded
