@@ -33,7 +33,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: mint-bench-tracking [--json FILE] [--tags DIR] [--seed N] [--exposure-ms MS] [--cycles N]
+constexpr const char* kUsage = R"(usage: mint-bench-tracking [--json FILE] [--tags DIR] [--seed N] [--exposure-ms MS] [--cycles N] [--roi-scale S]
 
   --json FILE       write the figures here (JSON)
   --tags DIR        use the image files of DIR (sorted by name) as the robots'
@@ -42,6 +42,8 @@ constexpr const char* kUsage = R"(usage: mint-bench-tracking [--json FILE] [--ta
   --seed N          scene, noise and prediction seed (default 1)
   --exposure-ms MS  exposure for motion blur (default 10)
   --cycles N        tracking cycles per case (default 40; 50 ms each)
+  --roi-scale S     SIFT resampling of the predictive ROIs (default: the
+                    tracker's, 0.6): trades cost per node against accuracy
 )";
 
 constexpr double kPxPerIn = 8.89;
@@ -168,6 +170,7 @@ struct Bench {
   int cycles = 40;
   std::vector<std::string> specs;     // at least 12
   tracker::TagLibrary library;        // all specs, trained at the cameras' scale
+  tracker::TrackerOptions options;    // the tracker's defaults unless --roi-scale
   std::mt19937 rng;
 
   // Runs one case: SIFT (predictive, after a first full scan) and both
@@ -194,7 +197,7 @@ struct Bench {
       robots.push_back({id, specs[i]});
       brobots.push_back({id, static_cast<int>(i)});
     }
-    tracker::Tracker sift(tcams, library, robots);
+    tracker::Tracker sift(tcams, library, robots, options);
     baselines::ColorBlobTracker colour(brobots);
     baselines::FiducialTracker fiducial(brobots);
     std::normal_distribution<double> plan_err(0.0, 0.5);  // the agent's prediction: plan/odometry, off by ~0.5 in
@@ -252,7 +255,7 @@ struct Bench {
       robots.push_back({"r" + std::to_string(i), specs[i]});
       scene.add_robot(robots.back().id, library.at(specs[i]).image, kTagIn, static_cast<int>(i % 8), paths[i](t0).pose);
     }
-    tracker::Tracker sift(tcams, library, robots);
+    tracker::Tracker sift(tcams, library, robots, options);
     std::normal_distribution<double> plan_err(0.0, 0.5);
     std::vector<double> proc, cpu, render;
     long seen = 0, samples = 0;
@@ -295,7 +298,7 @@ struct Bench {
       robots.push_back({"r" + std::to_string(i), specs[i]});
       scene.add_robot(robots.back().id, library.at(specs[i]).image, kTagIn, static_cast<int>(i), paths[i](t0).pose);
     }
-    tracker::Tracker sift(tcams, library, robots);
+    tracker::Tracker sift(tcams, library, robots, options);
     std::vector<double> proc, cpu, render;
     long seen = 0, samples = 0;
     for (int k = 0; k < 5; ++k) {
@@ -406,6 +409,10 @@ int main(int argc, char** argv) {
         const double n = number(value());
         if (n < 1 || n > 10000 || n != std::floor(n)) throw std::invalid_argument("--cycles must be an integer 1..10000");
         bench.cycles = static_cast<int>(n);
+      } else if (flag == "--roi-scale") {
+        const double r = number(value());
+        if (!(r >= 0.3 && r <= 1.0)) throw std::invalid_argument("--roi-scale must be in 0.3..1");
+        bench.options.match.sift.roi_scale = r;
       } else {
         throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
       }
@@ -425,8 +432,9 @@ int main(int argc, char** argv) {
       const std::string s = "builtin:" + std::to_string(n);
       if (std::find(bench.specs.begin(), bench.specs.end(), s) == bench.specs.end()) bench.specs.push_back(s);
     }
-    std::printf("mint-bench-tracking: seed %u, %d cycles per case, exposure %.1f ms, tags: %s\n", bench.seed,
-                bench.cycles, exposure_ms, tags_dir.empty() ? "generated (builtin:0..)" : tags_dir.c_str());
+    std::printf("mint-bench-tracking: seed %u, %d cycles per case, exposure %.1f ms, ROI SIFT scale %.2f, tags: %s\n",
+                bench.seed, bench.cycles, exposure_ms, bench.options.match.sift.roi_scale,
+                tags_dir.empty() ? "generated (builtin:0..)" : tags_dir.c_str());
     std::printf("OpenCV threads: %d", cv::getNumThreads());
     if (FILE* f = std::fopen("/proc/loadavg", "r")) {
       char buf[64] = {0};
@@ -438,7 +446,7 @@ int main(int argc, char** argv) {
 
     auto a = std::chrono::steady_clock::now();
     bench.library = tracker::TagLibrary(bench.specs, kTagIn,
-                                        tracker::training_for(kPxPerIn, tracker::TrackerOptions{}.match.sift.roi_scale));
+                                        tracker::training_for(kPxPerIn, bench.options.match.sift.roi_scale));
     std::printf("training: %zu tags in %.0f ms\n", bench.specs.size(), ms_since(a));
 
     // Every degradation at once.
@@ -623,6 +631,7 @@ int main(int argc, char** argv) {
                       {"tag_in", kTagIn},
                       {"tags", std::vector<std::string>(bench.specs.begin(), bench.specs.begin() + 6)},
                       {"opencv_threads", cv::getNumThreads()},
+                      {"roi_scale", bench.options.match.sift.roi_scale},
                       {"tracking_inputs_per_s_is", "1000 / predictive_ms: pose updates per node per second"},
                       {"wall_s", ms_since(wall0) / 1000}};
       std::ofstream f(json_path);
