@@ -12,7 +12,7 @@ foreach(sub planning daemon bench)
 endforeach()
 # The one place that picks an agent for a testbed file: embedded virtual
 # testbeds, or a running mint-agent (RemoteAgent, in daemon/).
-add_library(mint_agent_factory STATIC agent_factory.cc)
+add_library(mint_agent_factory STATIC agent_factory.cc realtime_agent.cc)
 target_link_libraries(mint_agent_factory PUBLIC mint_agent mint_agent_daemon)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)

@@ -3,6 +3,7 @@
 // the simulator owns time; between steps it submits move requests, and each
 // advance_to(T) returns, batched, every pose, outcome and event of that step.
 // Behind it: the virtual testbed (embedded), or a remote mint-agent.
+#include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,12 @@ struct MoveRequest {
   double issued_at_s = 0.0;  // simulation time the script asked for it
 };
 
+// Seconds on the machine's monotonic clock (the same in every process on
+// it): what real-time mode measures lags with.
+inline double monotonic_now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 struct PoseReport {
   std::string robot;
   double t_s = 0.0;     // simulation time the pose was true (capture time)
@@ -29,6 +36,9 @@ struct PoseReport {
   double error_in = 0.0;  // 1-sigma position uncertainty estimate (0 = unknown)
   int inliers = 0;        // features supporting the pose (tracker only)
   int cameras = 0;        // cameras that contributed (tracker only)
+  // Real-time mode: when the frames were captured, in monotonic_now_s()
+  // seconds; 0 = not measured (virtual time).
+  double captured_wall_s = 0.0;
 };
 
 struct MoveOutcome {

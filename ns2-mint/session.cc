@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -144,6 +145,7 @@ TickResult Session::tick(double now_s) {
   const agent::StepReport report = agent_->advance_to(now_s);
   for (const auto& e : report.events)
     log_line(json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());
+  const double arrived_wall_s = agent::monotonic_now_s();
   for (const auto& pose : report.poses) {
     const int node = node_of(pose.robot);
     const Point2 sim = map_.to_sim({pose.pose.x, pose.pose.y});
@@ -154,6 +156,11 @@ TickResult Session::tick(double now_s) {
       update.vx_m_s = map_.length_to_sim(pose.pose.x - prev->second.pose.x) / dt;
       update.vy_m_s = map_.length_to_sim(pose.pose.y - prev->second.pose.y) / dt;
     }
+    // Real time: the pose is from its capture time; the node is placed where
+    // it is now along the measured velocity.
+    const double age_s = std::max(0.0, now_s - pose.t_s);
+    update.x_m += update.vx_m_s * age_s;
+    update.y_m += update.vy_m_s * age_s;
     last_pose_[pose.robot] = pose;
     json line = {{"t", r6(pose.t_s)},
                  {"type", "pose"},
@@ -165,6 +172,11 @@ TickResult Session::tick(double now_s) {
                  {"y_m", r6(sim.y)},
                  {"source", pose.source}};
     if (node >= 0) line["node"] = node;
+    if (pose.captured_wall_s > 0) {
+      const double lag_ms = (arrived_wall_s - pose.captured_wall_s) * 1000.0;
+      lag_.record(lag_ms);
+      line["lag_ms"] = std::round(lag_ms * 1000.0) / 1000.0;
+    }
     if (pose.source != "ground-truth") {
       line["err_in"] = r6(pose.error_in);
       line["inliers"] = pose.inliers;
@@ -188,7 +200,20 @@ TickResult Session::tick(double now_s) {
                                   {std::to_string(outcome.id), outcome.arrived ? "arrived" : outcome.reason, num(sim.x),
                                    num(sim.y)}});
   }
+  if (lag_.count() > 0 && now_s >= last_lag_summary_s_ + kLagSummaryEveryS) log_lag_summary(now_s);
   return result;
+}
+
+void Session::log_lag_summary(double now_s) {
+  last_lag_summary_s_ = now_s;
+  json line = lag_.summary();
+  line["t"] = r6(now_s);
+  line["type"] = "lag";
+  log_line(line.dump());
+}
+
+Session::~Session() {
+  if (lag_.count() > 0) log_lag_summary(last_lag_summary_s_);
 }
 
 }  // namespace mint::ns2

@@ -13,6 +13,7 @@
 #include "mobility-agent/agent.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "ns2-mint/coordinates.hpp"
+#include "ns2-mint/lag_meter.hpp"
 #include "ns2-mint/move_arguments.hpp"
 
 namespace mint::ns2 {
@@ -42,6 +43,7 @@ class Session {
  public:
   // log may be null (no mint.jsonl).
   Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent, std::unique_ptr<std::ostream> log);
+  ~Session();  // a last lag summary (real time)
 
   const agent::TestbedConfig& testbed() const { return testbed_; }
   const CoordinateMap& map() const { return map_; }
@@ -58,11 +60,17 @@ class Session {
   const std::string& robot_of(int node) const;
 
   // One lockstep tick: advance the testbed to now_s and collect its reports.
+  // Real time: poses carry their capture time; each one's lag to this call
+  // is logged ("lag_ms") and a cumulative "lag" summary line is written
+  // every kLagSummaryEveryS of simulated time.
   TickResult tick(double now_s);
+  const LagMeter& lag() const { return lag_; }
+  static constexpr double kLagSummaryEveryS = 5.0;
   bool busy() const { return agent_->busy(); }
 
  private:
   void log_line(const std::string& json);
+  void log_lag_summary(double now_s);
   int node_of(const std::string& robot) const;
 
   agent::TestbedConfig testbed_;
@@ -73,6 +81,8 @@ class Session {
   std::map<int, std::string> arrival_script_;
   std::map<std::string, agent::PoseReport> last_pose_;  // previous report, for velocity
   agent::RequestId next_request_ = 1;
+  LagMeter lag_;
+  double last_lag_summary_s_ = 0.0;
 };
 
 }  // namespace mint::ns2

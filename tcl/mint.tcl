@@ -37,12 +37,21 @@ proc mint-output {name} {
     return $name
 }
 
+# "real-time" under "$ns use-scheduler RealTime", else "virtual-time".
+proc mint-scheduler-mode {} {
+    set sims [Simulator info instances]
+    if {[llength $sims] == 0} { return virtual-time }
+    set scheduler [[lindex $sims 0] set scheduler_]
+    if {[$scheduler info class] eq "Scheduler/RealTime"} { return real-time }
+    return virtual-time
+}
+
 proc mint-testbed {args} {
     global mint_testbed_
     if {[llength $args] != 1} { error "mint-testbed: wrong # args: should be \"mint-testbed FILE\"" }
     if {[info exists mint_testbed_]} { error "mint-testbed: a testbed is already loaded" }
     set tb [new MintTestbed]
-    if {[catch {$tb cmd load [mint-resolve-path [lindex $args 0]] [mint-output mint.jsonl]} msg]} {
+    if {[catch {$tb cmd load [mint-resolve-path [lindex $args 0]] [mint-output mint.jsonl] [mint-scheduler-mode]} msg]} {
         delete $tb
         error $msg
     }

@@ -17,6 +17,7 @@
 #include "tclcl.h"
 
 #include "mobility-agent/agent_factory.hpp"
+#include "mobility-agent/realtime_agent.hpp"
 #include "ns2-mint/session.hpp"
 
 namespace {
@@ -52,11 +53,17 @@ class MintTestbed : public TclObject, public Handler {
   MobileNode* mobile_node(const char* name);
   void apply(const mint::ns2::TickResult& result);
   void schedule_tick(double now);
+  void check_scheduler_mode() const;
 
   std::unique_ptr<mint::ns2::Session> session_;
   std::map<int, MobileNode*> nodes_;
   Event tick_event_;
   bool tick_scheduled_ = false;
+  // Under ns-2's RealTime scheduler the testbed runs on its own thread on
+  // the wall clock (agent::RealTimeAgent) and ticks only drain its reports,
+  // often, so that a pose waits at most kRealTimeDrainS for the simulation.
+  bool real_time_ = false;
+  static constexpr double kRealTimeDrainS = 0.002;
 };
 
 class MintTestbedClass : public TclClass {
@@ -99,10 +106,22 @@ void MintTestbed::apply(const mint::ns2::TickResult& result) {
   }
 }
 
+// The mode is fixed when the testbed loads: a scheduler changed afterwards
+// would leave the testbed on the wrong clock.
+void MintTestbed::check_scheduler_mode() const {
+  Tcl& tcl = Tcl::instance();
+  tcl.evalc("mint-scheduler-mode");
+  const bool real_time_now = std::string(tcl.result()) == "real-time";
+  if (real_time_now != real_time_)
+    throw ArgumentError(std::string("the scheduler is now ") + (real_time_now ? "RealTime" : "not RealTime") +
+                        " but was " + (real_time_ ? "RealTime" : "not RealTime") +
+                        " when the testbed was loaded: call \"$ns use-scheduler ...\" before mint-testbed");
+}
+
 void MintTestbed::schedule_tick(double now) {
   if (tick_scheduled_) return;
-  const double cycle = session_->cycle_s();
-  // Ticks sit on the cycle grid, strictly after now.
+  const double cycle = real_time_ ? kRealTimeDrainS : session_->cycle_s();
+  // Ticks sit on the cycle (drain) grid, strictly after now.
   double next = (std::floor(now / cycle + 1e-9) + 1.0) * cycle;
   Scheduler::instance().schedule(this, &tick_event_, next - now);
   tick_scheduled_ = true;
@@ -126,18 +145,24 @@ int MintTestbed::command(int argc, const char* const* argv) {
   std::optional<IeeeFloatingPoint> ieee;
   if (cmd != "move") ieee.emplace();  // move applies its results (MobileNode, Tcl) outside
   try {
-    if (cmd == "load") {
-      if (argc != 3 && argc != 4) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
+    if (cmd == "load") {  // load FILE LOG MODE (tcl/mint.tcl)
+      if (argc != 5) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
       if (session_) return fail("mint-testbed", "a testbed is already loaded");
+      const std::string mode = argv[4];
+      if (mode != "real-time" && mode != "virtual-time")
+        return fail("mint-testbed", "unknown scheduler mode \"" + mode + "\"");
+      real_time_ = mode == "real-time";
       auto testbed = mint::agent::load_testbed(argv[2]);
       auto agent = mint::agent::make_agent(testbed);
-      std::string log_path = argc == 4 ? argv[3] : "mint.jsonl";
+      if (real_time_) agent = std::make_unique<mint::agent::RealTimeAgent>(std::move(agent), testbed.cycle_s);
+      const std::string log_path = argv[3];
       auto log = std::make_unique<std::ofstream>(log_path);
       if (!*log) return fail("mint-testbed", "cannot write " + log_path);
       session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log));
       return TCL_OK;
     }
     if (!session_) return fail("mint-" + cmd, "no testbed loaded: call \"mint-testbed FILE\" first");
+    if (cmd == "attach" || cmd == "move") check_scheduler_mode();
     if (cmd == "attach") {
       if (argc != 4) return fail("mint-attach", "wrong # args: should be \"$node mint-attach ROBOT\"");
       MobileNode* node = mobile_node(argv[2]);

@@ -6,11 +6,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "ns2-mint/lag_meter.hpp"
 
 namespace {
 
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
   std::string line;
   int line_no = 0;
   double t_end = 0;
+  mint::ns2::LagMeter lag;  // real-time runs: capture -> simulation, per pose
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
@@ -97,6 +101,7 @@ int main(int argc, char** argv) {
       }
     } else if (type == "pose") {
       robots[rec["robot"]].tracked.push_back({rec["x_in"].get<double>(), rec["y_in"].get<double>()});
+      if (rec.contains("lag_ms")) lag.record(rec["lag_ms"].get<double>());
     } else if (type == "request") {
       auto& r = robots[rec["robot"]];
       const cv::Point2d from = r.tracked.empty() ? cv::Point2d() : r.tracked.back();
@@ -106,6 +111,18 @@ int main(int argc, char** argv) {
   if (header.is_null()) {
     std::cerr << "mint-plot: " << argv[1] << " has no testbed header line\n";
     return 1;
+  }
+  if (lag.count() > 0) {
+    const json s = lag.summary();
+    std::printf("real-time lag, capture -> simulation, %zu poses: mean %.2f ms, median %.2f, p95 %.2f, max %.2f; "
+                "%ld over ns-2's %.0f ms slop\n",
+                lag.count(), s["mean_ms"].get<double>(), s["p50_ms"].get<double>(), s["p95_ms"].get<double>(),
+                s["max_ms"].get<double>(), s["over_slop"].get<long>(), s["slop_ms"].get<double>());
+    std::printf("  histogram:");
+    for (const auto& bin : s["histogram_ms"])
+      std::printf(" %s%g:%ld", bin.contains("le") ? "<=" : ">", bin.contains("le") ? bin["le"].get<double>() : bin["gt"].get<double>(),
+                  bin["count"].get<long>());
+    std::printf(" (ms:poses)\n");
   }
   const double w = header["arena"]["width_in"], h = header["arena"]["height_in"];
   Canvas canvas(w, h);

@@ -1,0 +1,124 @@
+#include "mobility-agent/realtime_agent.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mint::agent {
+
+RealTimeAgent::RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_s)
+    : inner_(std::move(inner)), cycle_s_(cycle_s) {
+  if (!inner_) throw std::invalid_argument("real-time agent: no inner agent");
+  if (!(cycle_s_ > 0)) throw std::invalid_argument("real-time agent: cycle must be > 0 s");
+}
+
+RealTimeAgent::~RealTimeAgent() {
+  {
+    const std::lock_guard<std::mutex> lock(queue_mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void RealTimeAgent::submit(const MoveRequest& request) {
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  inner_->submit(request);
+}
+
+std::optional<PoseReport> RealTimeAgent::last_pose(const std::string& robot) const {
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  return inner_->last_pose(robot);
+}
+
+bool RealTimeAgent::busy() const {
+  {
+    const std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (!outbox_.empty()) return true;
+    if (!failure_.empty()) return false;
+  }
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  return inner_->busy();
+}
+
+std::string RealTimeAgent::pose_source() const { return inner_->pose_source(); }
+
+long RealTimeAgent::overruns() const {
+  const std::lock_guard<std::mutex> lock(queue_mutex_);
+  return overruns_;
+}
+
+void RealTimeAgent::start(double t_s) {
+  started_ = true;
+  t0_s_ = t_s;
+  wall0_ = WallClock::now();
+  thread_ = std::thread([this] { run(); });
+}
+
+void RealTimeAgent::run() {
+  const auto wall_of = [this](double t_s) {
+    return wall0_ + std::chrono::duration_cast<WallClock::duration>(std::chrono::duration<double>(t_s - t0_s_));
+  };
+  const auto sim_now = [this] { return t0_s_ + std::chrono::duration<double>(WallClock::now() - wall0_).count(); };
+  // Cycles sit on the cycle grid, as in virtual time.
+  double next = (std::floor(t0_s_ / cycle_s_ + 1e-9) + 1.0) * cycle_s_;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex_);
+      if (wake_.wait_until(lock, wall_of(next), [this] { return stop_; })) return;
+    }
+    const double late_s = sim_now() - next;
+    StepReport report;
+    const double captured = monotonic_now_s();
+    try {
+      const std::lock_guard<std::mutex> lock(inner_mutex_);
+      report = inner_->advance_to(next);
+    } catch (const std::exception& e) {
+      const std::lock_guard<std::mutex> lock(queue_mutex_);
+      failure_ = e.what();
+      StepReport fault;
+      fault.events.push_back({next, "", "fault", std::string("real-time loop stopped: ") + e.what()});
+      outbox_.push_back(std::move(fault));
+      return;
+    }
+    for (PoseReport& p : report.poses)
+      if (p.captured_wall_s == 0.0) p.captured_wall_s = captured;
+    {
+      const std::lock_guard<std::mutex> lock(queue_mutex_);
+      if (late_s > cycle_s_) {
+        ++overruns_;
+        report.events.push_back(
+            {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
+      }
+      outbox_.push_back(std::move(report));
+    }
+    next += cycle_s_;
+    // Far behind: the inner agent catches up inside one call (its robots
+    // must not jump), from the grid point at the current time.
+    const double now = sim_now();
+    if (now > next + cycle_s_) next = std::floor(now / cycle_s_ + 1e-9) * cycle_s_;
+  }
+}
+
+StepReport RealTimeAgent::advance_to(double t_s) {
+  if (!started_) start(t_s);
+  StepReport out;
+  const std::lock_guard<std::mutex> lock(queue_mutex_);
+  // Everything up to t_s (a cycle the wall clock has reached but the
+  // simulation not yet stays queued for the next call).
+  constexpr double kSlack = 1e-6;
+  while (!outbox_.empty()) {
+    StepReport& r = outbox_.front();
+    bool future = false;
+    for (const PoseReport& p : r.poses) future = future || p.t_s > t_s + kSlack;
+    for (const MoveOutcome& o : r.outcomes) future = future || o.t_s > t_s + kSlack;
+    for (const AgentEvent& e : r.events) future = future || e.t_s > t_s + kSlack;
+    if (future) break;
+    out.poses.insert(out.poses.end(), r.poses.begin(), r.poses.end());
+    out.outcomes.insert(out.outcomes.end(), r.outcomes.begin(), r.outcomes.end());
+    out.events.insert(out.events.end(), r.events.begin(), r.events.end());
+    outbox_.pop_front();
+  }
+  return out;
+}
+
+}  // namespace mint::agent

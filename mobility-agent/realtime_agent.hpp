@@ -1,0 +1,65 @@
+#pragma once
+// Real-time mode (ns-2's RealTime scheduler): the testbed runs on its own
+// thread, paced by the wall clock, and the simulation drains what it
+// reported. The inner agent (the virtual testbed, whose virtual robots are
+// then paced by the wall clock, or a remote mint-agent) is advanced one
+// tracking cycle at a time on the cycle grid, each cycle when the wall clock
+// reaches it; every pose is stamped with the wall-clock time its cycle
+// captured the frames, so the simulation can measure the lag from capture to
+// arrival.
+//
+// Time: simulation time t corresponds to wall time wall0 + (t - t0), where
+// (t0, wall0) is the first call (ns-2's RealTime scheduler keeps its clock
+// on the wall clock the same way). advance_to(T) never waits: it returns
+// every report whose time is <= T.
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "mobility-agent/agent.hpp"
+
+namespace mint::agent {
+
+class RealTimeAgent final : public MobilityAgent {
+ public:
+  // `cycle_s`: the tracking/control cycle of the inner agent.
+  RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_s);
+  ~RealTimeAgent() override;  // stops the thread
+
+  // Forwarded to the inner agent at once (waits for a running cycle to end).
+  void submit(const MoveRequest& request) override;
+  // Starts the thread on the first call; then drains reports up to t_s.
+  StepReport advance_to(double t_s) override;
+  std::optional<PoseReport> last_pose(const std::string& robot) const override;
+  bool busy() const override;
+  std::string pose_source() const override;
+
+  // Cycles that started more than one cycle late (the testbed could not keep
+  // up with the wall clock); also reported as "overrun" events.
+  long overruns() const;
+
+ private:
+  using WallClock = std::chrono::steady_clock;
+  void start(double t_s);
+  void run();
+
+  std::unique_ptr<MobilityAgent> inner_;
+  const double cycle_s_;
+  mutable std::mutex inner_mutex_;  // the inner agent: one caller at a time
+  mutable std::mutex queue_mutex_;  // outbox_, stop_, overruns_, failure_
+  std::condition_variable wake_;
+  std::deque<StepReport> outbox_;  // one entry per cycle, oldest first
+  bool stop_ = false;
+  long overruns_ = 0;
+  std::string failure_;  // the inner agent threw on the thread: reported, then the loop ends
+  bool started_ = false;
+  double t0_s_ = 0;
+  WallClock::time_point wall0_;
+  std::thread thread_;
+};
+
+}  // namespace mint::agent

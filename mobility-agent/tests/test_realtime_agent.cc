@@ -1,0 +1,115 @@
+// Real-time mode: the wrapped testbed runs on its own thread on the wall
+// clock; the simulation drains only what is due; every pose carries the
+// wall time of its capture; a testbed that throws stops the loop with a
+// fault report instead of taking the simulation down.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/realtime_agent.hpp"
+
+using namespace mint;
+using namespace mint::agent;
+
+namespace {
+
+TestbedConfig one_robot() {
+  TestbedConfig tb;
+  RobotConfig r;
+  r.id = "r0";
+  r.start = {20, 20, 0};
+  tb.robots.push_back(r);
+  return tb;
+}
+
+// Fails on its third cycle.
+class BrokenTestbed final : public MobilityAgent {
+ public:
+  void submit(const MoveRequest&) override {}
+  StepReport advance_to(double) override {
+    if (++calls_ == 3) throw std::runtime_error("camera cam0 is gone");
+    return {};
+  }
+  std::optional<PoseReport> last_pose(const std::string&) const override { return std::nullopt; }
+  bool busy() const override { return true; }
+  std::string pose_source() const override { return "test"; }
+
+ private:
+  int calls_ = 0;
+};
+
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+}  // namespace
+
+class RealTimeAgentTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(RealTimeAgentTest);
+  CPPUNIT_TEST(runs_on_the_wall_clock_and_stamps_captures);
+  CPPUNIT_TEST(drains_only_what_is_due);
+  CPPUNIT_TEST(a_failing_testbed_is_reported_not_fatal);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void runs_on_the_wall_clock_and_stamps_captures() {
+    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.05);
+    agent.advance_to(0.0);  // starts the clock: simulation 0 = now
+    const double wall0 = monotonic_now_s();
+    // 10 in at 254 mm/s: 1 s of driving (straight ahead, no turn).
+    agent.submit({1, "r0", {30, 20}, 254.0, 0.0});
+    bool arrived = false;
+    double arrived_at_wall = 0;
+    int poses = 0;
+    for (int i = 0; i < 300 && !arrived; ++i) {
+      sleep_s(0.01);
+      const double t = monotonic_now_s() - wall0;
+      const StepReport r = agent.advance_to(t);
+      for (const PoseReport& p : r.poses) {
+        ++poses;
+        CPPUNIT_ASSERT(p.t_s <= t + 1e-6);
+        CPPUNIT_ASSERT_MESSAGE("captured_wall_s stamped", p.captured_wall_s >= wall0 - 0.01);
+        CPPUNIT_ASSERT(p.captured_wall_s <= monotonic_now_s());
+        // Cycles on the 50 ms grid.
+        CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, std::remainder(p.t_s, 0.05), 1e-6);
+      }
+      for (const MoveOutcome& o : r.outcomes) {
+        arrived = o.arrived;
+        arrived_at_wall = monotonic_now_s() - wall0;
+      }
+    }
+    CPPUNIT_ASSERT(arrived);
+    CPPUNIT_ASSERT(poses >= 15);
+    CPPUNIT_ASSERT_MESSAGE("arrived after " + std::to_string(arrived_at_wall) + " s of wall clock",
+                           arrived_at_wall > 0.9 && arrived_at_wall < 1.6);
+  }
+
+  void drains_only_what_is_due() {
+    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.05);
+    agent.advance_to(0.0);
+    agent.submit({1, "r0", {40, 20}, 254.0, 0.0});
+    sleep_s(0.5);
+    // The wall clock is at 0.5 s, but the simulation only asks up to 0.2 s.
+    const StepReport early = agent.advance_to(0.2);
+    CPPUNIT_ASSERT(!early.poses.empty());
+    for (const PoseReport& p : early.poses) CPPUNIT_ASSERT(p.t_s <= 0.2 + 1e-6);
+    const StepReport later = agent.advance_to(0.45);
+    CPPUNIT_ASSERT(!later.poses.empty());
+    for (const PoseReport& p : later.poses) CPPUNIT_ASSERT(p.t_s > 0.2 && p.t_s <= 0.45 + 1e-6);
+  }
+
+  void a_failing_testbed_is_reported_not_fatal() {
+    RealTimeAgent agent(std::make_unique<BrokenTestbed>(), 0.02);
+    agent.advance_to(0.0);
+    sleep_s(0.2);
+    const StepReport r = agent.advance_to(1.0);
+    bool fault = false;
+    for (const AgentEvent& e : r.events)
+      fault = fault || (e.kind == "fault" && e.detail.find("camera cam0 is gone") != std::string::npos);
+    CPPUNIT_ASSERT(fault);
+    CPPUNIT_ASSERT(!agent.busy());
+  }
+};
+
+CPPUNIT_TEST_SUITE_REGISTRATION(RealTimeAgentTest);
