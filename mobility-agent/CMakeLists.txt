@@ -4,6 +4,8 @@ add_library(mint_agent STATIC
   controller.cc
   virtual_testbed.cc)
 target_link_libraries(mint_agent PUBLIC mint_common yaml-cpp mint_planning mint_roomba mint_tracker mint_calibrate mint_camera_service)
+# Robots with a noded are driven through roomba::NodedClient.
+target_link_libraries(mint_agent PUBLIC mint_noded)
 
 foreach(sub planning daemon bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND NOT sub IN_LIST MINT_SKIP_MODULES)

@@ -14,6 +14,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+std::string resolve(const fs::path& base_dir, const std::string& p) {
+  if (p.empty() || p.rfind("builtin:", 0) == 0 || fs::path(p).is_absolute() || p.rfind("/dev/", 0) == 0) return p;
+  return (base_dir / p).lexically_normal().string();
+}
+
 // Every error names the file, the line and the field.
 class Reader {
  public:
@@ -61,16 +66,46 @@ class Reader {
     }
   }
 
+  // A ZeroMQ endpoint a client connects to: tcp://HOST:PORT or ipc://PATH.
+  std::string endpoint(const YAML::Node& node, const std::string& field) const {
+    const std::string e = text(node, field);
+    const bool tcp = e.rfind("tcp://", 0) == 0, ipc = e.rfind("ipc://", 0) == 0;
+    if ((!tcp && !ipc) || e.size() <= 6) fail(node, field + " must be a tcp://HOST:PORT or ipc://PATH endpoint, not " + e);
+    const size_t colon = e.rfind(':');  // "tcp:" itself when no port is given
+    const std::string port = e.substr(colon + 1);
+    if (tcp && (colon < 6 || port.empty() || port.find_first_not_of("0123456789") != std::string::npos))
+      fail(node, field + " " + e + " needs a port (tcp://HOST:PORT)");
+    return e;
+  }
+
+  // The CURVE public key of `who`'s `field` server at `endpoint` (read
+  // from key_node's file, resolved against dir into *key_file), or empty;
+  // off loopback it is required (the servers refuse to serve unencrypted).
+  std::string curve_key(const std::string& who, const std::string& field, const YAML::Node& endpoint_node,
+                        const std::string& endpoint, const YAML::Node& key_node, const fs::path& dir,
+                        std::string* key_file) const {
+    const std::string key_field = field + "_public_key";
+    std::string z85;
+    if (key_node) {
+      if (endpoint.empty()) fail(key_node, who + " has a " + key_field + " but no " + field);
+      *key_file = resolve(dir, text(key_node, who + " " + key_field));
+      try {
+        z85 = zmqlink::read_curve_key(*key_file);
+      } catch (const std::exception& e) {
+        fail(key_node, who + " " + key_field + ": " + e.what());
+      }
+    }
+    if (!endpoint.empty() && z85.empty() && !zmqlink::is_loopback_endpoint(endpoint))
+      fail(endpoint_node, who + " " + field + " " + endpoint + " is not on this machine; it requires CURVE: give its " +
+                              key_field);
+    return z85;
+  }
+
   const std::string& file() const { return file_; }
 
  private:
   std::string file_;
 };
-
-std::string resolve(const fs::path& base_dir, const std::string& p) {
-  if (p.empty() || p.rfind("builtin:", 0) == 0 || fs::path(p).is_absolute() || p.rfind("/dev/", 0) == 0) return p;
-  return (base_dir / p).lexically_normal().string();
-}
 
 CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
   if (!n.IsMap()) r.fail(n, "each camera must be a mapping");
@@ -105,34 +140,18 @@ CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& 
   if (c.source != "virtual" && c.calibration_file.empty() && !c.homography)
     r.fail(n, "camera " + c.id + " is a real camera (" + c.source +
                   ") and needs a calibration file or homography (run ./mint calibrate)");
-  if (n["server"]) {
-    c.server = r.text(n["server"], "camera " + c.id + " server");
-    const bool tcp = c.server.rfind("tcp://", 0) == 0, ipc = c.server.rfind("ipc://", 0) == 0;
-    if ((!tcp && !ipc) || c.server.size() <= 6)
-      r.fail(n["server"], "camera " + c.id + " server must be a tcp://HOST:PORT or ipc://PATH endpoint, not " + c.server);
-    const size_t colon = c.server.rfind(':');  // "tcp:" itself when no port is given
-    const std::string port = c.server.substr(colon + 1);
-    if (tcp && (colon < 6 || port.empty() || port.find_first_not_of("0123456789") != std::string::npos))
-      r.fail(n["server"], "camera " + c.id + " server " + c.server + " needs a port (tcp://HOST:PORT)");
-  }
-  if (n["server_public_key"]) {
-    if (c.server.empty()) r.fail(n["server_public_key"], "camera " + c.id + " has a server_public_key but no server");
-    c.server_public_key_file = resolve(dir, r.text(n["server_public_key"], "camera " + c.id + " server_public_key"));
-    try {
-      c.server_public_z85 = zmqlink::read_curve_key(c.server_public_key_file);
-    } catch (const std::exception& e) {
-      r.fail(n["server_public_key"], "camera " + c.id + " server_public_key: " + e.what());
-    }
-  }
-  if (!c.server.empty() && c.server_public_z85.empty() && !zmqlink::is_loopback_endpoint(c.server))
-    r.fail(n["server"], "camera " + c.id + " server " + c.server +
-                            " is not on this machine; such a server requires CURVE: give its server_public_key");
+  if (n["server"]) c.server = r.endpoint(n["server"], "camera " + c.id + " server");
+  c.server_public_z85 = r.curve_key("camera " + c.id, "server", n["server"], c.server, n["server_public_key"], dir,
+                                    &c.server_public_key_file);
   return c;
 }
 
 RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
   if (!n.IsMap()) r.fail(n, "each robot must be a mapping");
-  r.only_keys(n, {"id", "tag", "tag_in", "radius_in", "link", "protocol", "baud", "start", "max_speed_mm_s"}, "a robot");
+  r.only_keys(n,
+              {"id", "tag", "tag_in", "radius_in", "link", "protocol", "baud", "start", "max_speed_mm_s", "noded",
+               "noded_public_key"},
+              "a robot");
   RobotConfig rc;
   rc.line = n.Mark().line + 1;
   rc.id = r.text(n["id"], "robot id");
@@ -142,6 +161,13 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   if (n["tag_in"]) rc.tag_in = r.positive(n["tag_in"], who + " tag_in");
   if (n["radius_in"]) rc.radius_in = r.positive(n["radius_in"], who + " radius_in");
   if (n["link"]) rc.link = r.text(n["link"], who + " link");
+  if (n["noded"]) {
+    rc.noded = r.endpoint(n["noded"], who + " noded");
+    if (n["link"]) r.fail(n["link"], who + " has a noded: its link is the noded's (--robot), not the testbed file's");
+    if (n["baud"]) r.fail(n["baud"], who + " has a noded: its baud is the noded's (--baud), not the testbed file's");
+  }
+  rc.noded_public_z85 = r.curve_key(who, "noded", n["noded"], rc.noded, n["noded_public_key"], dir,
+                                    &rc.noded_public_key_file);
   if (n["protocol"]) {
     rc.protocol = r.text(n["protocol"], who + " protocol");
     if (rc.protocol != "sci" && rc.protocol != "oi") r.fail(n["protocol"], who + " protocol must be sci or oi, not " + rc.protocol);
@@ -152,6 +178,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     if (rc.max_speed_mm_s > 500) r.fail(n["max_speed_mm_s"], who + " max_speed_mm_s exceeds the Roomba's 500 mm/s");
   }
   if (n["start"]) {
+    rc.start_given = true;
     const auto& s = n["start"];
     if (!s.IsSequence() || (s.size() != 2 && s.size() != 3)) r.fail(s, who + " start must be [x_in, y_in] or [x_in, y_in, heading_deg]");
     rc.start = {r.number(s[0], who + " start x"), r.number(s[1], who + " start y"),
@@ -161,10 +188,9 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
       r.fail(s, who + " start is outside the arena (the robot's body must fit inside)");
     for (const auto& ob : tb.obstacles)
       if (inside(ob, {rc.start.x, rc.start.y})) r.fail(s, who + " starts inside an obstacle");
-  } else if (rc.link == "virtual") {
+  } else if (rc.link == "virtual" && rc.noded.empty()) {
     r.fail(n, who + " is virtual and needs a start position [x_in, y_in, heading_deg]");
   }
-  (void)dir;
   return rc;
 }
 
@@ -192,7 +218,7 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   if (!root.IsMap()) throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
   r.only_keys(root, {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-                     "pose_source", "seed", "camera_server_timeout_ms"},
+                     "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
               "the testbed file");
 
   TestbedConfig tb;
@@ -254,6 +280,11 @@ TestbedConfig load_testbed(const std::string& path) {
     const double ms = r.positive(t, "camera_server_timeout_ms");
     if (ms < 1 || ms > 60000) r.fail(t, "camera_server_timeout_ms must be between 1 and 60000");
     tb.camera_server_timeout_ms = static_cast<int>(ms);
+  }
+  if (const auto& t = root["noded_timeout_ms"]) {
+    const double ms = r.positive(t, "noded_timeout_ms");
+    if (ms < 1 || ms > 60000) r.fail(t, "noded_timeout_ms must be between 1 and 60000");
+    tb.noded_timeout_ms = static_cast<int>(ms);
   }
   if (root["seed"]) tb.seed = static_cast<unsigned>(r.number(root["seed"], "seed"));
   return tb;

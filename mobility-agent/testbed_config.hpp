@@ -57,6 +57,15 @@ struct RobotConfig {
   int baud = 0;                  // 0 = protocol default (SCI 57600, OI 115200)
   Pose2 start;                   // virtual robots: where they stand at t = 0 (theta in rad)
   double max_speed_mm_s = 500.0;
+  // Driven through a mint-noded process (`noded: tcp://127.0.0.1:5580` or
+  // ipc://...): the noded opens the robot or hosts its virtual Roomba (then
+  // `link` is not given and `start` is optional: the noded's own); the
+  // agent talks to it through roomba::NodedClient. Off loopback the noded
+  // requires CURVE: `noded_public_key: FILE` (its public key, Z85).
+  std::string noded;                  // empty: the agent drives the robot in process
+  std::string noded_public_key_file;  // resolved path, empty when none
+  std::string noded_public_z85;       // the key read from it
+  bool start_given = false;           // `start` in the file (a noded robot may leave it out)
   int line = 0;
 };
 
@@ -74,6 +83,9 @@ struct TestbedConfig {
   // Wall-clock deadline of one round of requests to the camera servers: a
   // server that has not answered by then is missing for that cycle.
   int camera_server_timeout_ms = 250;
+  // Wall-clock deadline of one request to a robot's noded: a noded that has
+  // not answered by then is lost, and its robot Failed.
+  int noded_timeout_ms = 1000;
   // What the embedded agent reports: "sift" (the closed loop: drivers,
   // virtual Roombas, virtual cameras, tracker) or "ground-truth" (the
   // kinematic model, no cameras).

@@ -41,6 +41,58 @@ tracker::CameraModel believed_model(const TestbedConfig& tb, const CameraConfig&
   return tracker::CameraModel(c.id, size, configured);
 }
 
+// The lockstep sub-step: the poll period of the drivers made here.
+const double kLockstepSubStepS = roomba::DriverConfig{}.poll_period_s;
+
+// A virtual Roomba and its driver in this process, on the testbed's clock.
+std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, const TestbedConfig& tb,
+                                                           const RobotConfig& rc, size_t i) {
+  if (rc.link != "virtual")
+    throw TestbedError(where(tb, rc.line) + "robot " + rc.id + " link " + rc.link +
+                       ": the virtual testbed drives virtual Roombas only");
+  roomba::VirtualRoombaConfig robot;
+  robot.protocol = rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci;
+  robot.start = rc.start;
+  robot.seed = tb.seed * 1000 + static_cast<unsigned>(i);
+  robot.baud = rc.baud;
+  roomba::DriverConfig driver;
+  driver.protocol = robot.protocol;
+  driver.initial_pose = rc.start;
+  driver.max_speed_mm_s = rc.max_speed_mm_s;
+  return std::make_unique<roomba::VirtualRobotLink>(clock, robot, driver);
+}
+
+// A robot driven through its mint-noded: connected and checked against the
+// testbed file (virtual time, protocol, a fresh clock, where it stands).
+std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, const RobotConfig& rc) {
+  const std::string who = where(tb, rc.line) + "robot " + rc.id + " noded " + rc.noded;
+  roomba::NodedClientOptions options;
+  options.timeout_ms = tb.noded_timeout_ms;
+  options.server_public_z85 = rc.noded_public_z85;
+  std::unique_ptr<roomba::NodedClient> noded;
+  try {
+    noded = std::make_unique<roomba::NodedClient>(rc.noded, options);
+  } catch (const std::exception& e) {
+    throw TestbedError(where(tb, rc.line) + "robot " + rc.id + ": " + e.what());
+  }
+  if (!noded->virtual_time() || !noded->renderer_truth())
+    throw TestbedError(who + " drives a serial robot (" + noded->device() +
+                       "): the virtual testbed drives virtual Roombas only");
+  if (noded->protocol() != roomba::parse_protocol(rc.protocol))
+    throw TestbedError(who + " speaks " + roomba::to_string(noded->protocol()) + ", the testbed file says protocol " +
+                       rc.protocol);
+  if (noded->noded_time_s() > 0)
+    throw TestbedError(who + " is at t = " + std::to_string(noded->noded_time_s()) +
+                       " s already: each run needs a freshly started noded");
+  const Pose2 at = *noded->renderer_truth();
+  if (rc.start_given && (distance(at, rc.start) > 1e-6 || std::fabs(wrap_angle(at.theta - rc.start.theta)) > 1e-6))
+    throw TestbedError(who + " has its virtual Roomba at (" + std::to_string(at.x) + ", " + std::to_string(at.y) + ", " +
+                       std::to_string(at.theta * 180 / kPi) + " deg), the testbed file's start differs");
+  if (at.x < rc.radius_in || at.y < rc.radius_in || at.x > tb.width_in - rc.radius_in || at.y > tb.height_in - rc.radius_in)
+    throw TestbedError(who + " has its virtual Roomba outside the arena (the robot's body must fit inside)");
+  return noded;
+}
+
 }  // namespace
 
 VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config)
@@ -54,21 +106,19 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
     std::vector<tracker::TrackedRobot> tracked;
     std::vector<ControlledRobot> controlled;
     for (size_t i = 0; i < config.robots.size(); ++i) {
-      const RobotConfig& rc = config.robots[i];
-      if (rc.link != "virtual")
-        throw TestbedError(where(config, rc.line) + "robot " + rc.id + " link " + rc.link +
-                           ": the virtual testbed drives virtual Roombas only");
-      roomba::VirtualRoombaConfig robot;
-      robot.protocol = rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci;
-      robot.start = rc.start;
-      robot.seed = config.seed * 1000 + static_cast<unsigned>(i);
-      robot.baud = rc.baud;
-      roomba::DriverConfig driver;
-      driver.protocol = robot.protocol;
-      driver.initial_pose = rc.start;
-      driver.max_speed_mm_s = rc.max_speed_mm_s;
-      links_.push_back(std::make_unique<roomba::VirtualRobotLink>(clock_, robot, driver));
-      link_ptrs_.push_back(links_.back().get());
+      RobotConfig& rc = config_.robots[i];
+      roomba::RobotPort* driven = nullptr;
+      if (!rc.noded.empty()) {
+        nodeds_.push_back(connect_noded(config, rc));
+        links_.push_back(nullptr);
+        rc.start = *nodeds_.back()->renderer_truth();  // where the noded's virtual Roomba stands
+        driven = nodeds_.back().get();
+      } else {
+        links_.push_back(in_process_robot(clock_, config, rc, i));
+        link_ptrs_.push_back(links_.back().get());
+        nodeds_.push_back(nullptr);
+        driven = &links_.back()->driver();
+      }
       previous_true_.push_back(rc.start);
 
       cv::Mat tag;
@@ -83,7 +133,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);
       tags.add(tracker::train_tag(rc.tag, tag, rc.tag_in));
       tracked.push_back({rc.id, rc.tag});
-      controlled.push_back({rc, &links_.back()->driver()});
+      controlled.push_back({rc, driven});
     }
 
     // Cameras: the renderer keeps the true geometry; the tracker gets what
@@ -118,7 +168,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
     }
     tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked,
                                                   tracker::TrackerOptions{}, camera_servers_);
-    controller_ = std::make_unique<Controller>(config, controlled, controller_config);
+    controller_ = std::make_unique<Controller>(config_, controlled, controller_config);
   } catch (const TestbedError&) {
     throw;
   } catch (const std::exception& e) {
@@ -139,11 +189,13 @@ size_t VirtualTestbed::index_of(const std::string& robot) const {
 void VirtualTestbed::submit(const MoveRequest& request) { controller_->submit(request, now_s_, pending_); }
 
 void VirtualTestbed::cycle(double t_s, StepReport& report) {
-  roomba::advance_lockstep(clock_, link_ptrs_, t_s, links_.front()->sub_step_s());
+  roomba::advance_lockstep(clock_, link_ptrs_, t_s, kLockstepSubStepS);
+  for (auto& noded : nodeds_)
+    if (noded) noded->advance_to(t_s);  // the same lockstep, on the noded's own clock
   const double dt = t_s - now_s_;
   std::vector<camsrv::VirtualRobotState> truth_for_servers;
   for (size_t i = 0; i < links_.size(); ++i) {
-    const Pose2 truth = links_[i]->robot().true_pose();
+    const Pose2 truth = truth_of(i);
     Point2 v{};
     double omega = 0.0;
     if (dt > 1e-9) {
@@ -180,9 +232,20 @@ std::optional<PoseReport> VirtualTestbed::last_pose(const std::string& robot) co
 
 bool VirtualTestbed::busy() const { return controller_->busy(); }
 
-Pose2 VirtualTestbed::true_pose(const std::string& robot) const { return links_[index_of(robot)]->robot().true_pose(); }
+// A noded's robot is where its last reply put it (a lost one stays there).
+Pose2 VirtualTestbed::truth_of(size_t i) const {
+  return links_[i] ? links_[i]->robot().true_pose() : *nodeds_[i]->renderer_truth();
+}
 
-roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) { return *links_[index_of(robot)]; }
+Pose2 VirtualTestbed::true_pose(const std::string& robot) const { return truth_of(index_of(robot)); }
+
+roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) {
+  const size_t i = index_of(robot);
+  if (!links_[i])
+    throw std::invalid_argument("robot " + robot + " is driven through its noded " + nodeds_[i]->endpoint() +
+                                ", not in process");
+  return *links_[i];
+}
 
 tracker::VirtualCamera& VirtualTestbed::camera(const std::string& id) {
   for (auto& c : cameras_)

@@ -11,6 +11,11 @@
 // returns, and every request carries the virtual robots' true poses in its
 // separate virtual scene part (for the server's renderer only).
 //
+// Robots with a `noded:` are driven through their mint-noded process
+// (roomba::NodedClient): each cycle the noded gets "advance to T" instead
+// of the in-process lockstep, and its reply's renderer-only truth is what
+// the scene draws.
+//
 // Virtual time: one injected clock; advance_to(T) runs tracking cycles of
 // cycle_s up to T. In each: the robots and drivers exchange bytes in
 // lockstep sub-steps, the scene takes the robots' true poses, the tracker
@@ -24,6 +29,7 @@
 #include "mobility-agent/controller.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "roomba/lockstep.hpp"
+#include "roomba/noded/noded_client.hpp"
 #include "tracker/scene.hpp"
 #include "tracker/tracker.hpp"
 #include "tracker/virtual_camera.hpp"
@@ -50,7 +56,7 @@ class VirtualTestbed final : public MobilityAgent {
 
   // For tests and benchmarks (never for the controller): the true pose.
   Pose2 true_pose(const std::string& robot) const;
-  roomba::VirtualRobotLink& link(const std::string& robot);
+  roomba::VirtualRobotLink& link(const std::string& robot);  // in-process robots only
   tracker::VirtualCamera& camera(const std::string& id);  // a local camera
   tracker::Scene& scene() { return *scene_; }
   const tracker::CycleStats& last_tracking_cycle() const { return tracker_->last_cycle(); }
@@ -58,10 +64,13 @@ class VirtualTestbed final : public MobilityAgent {
  private:
   void cycle(double t_s, StepReport& report);
   size_t index_of(const std::string& robot) const;
+  Pose2 truth_of(size_t i) const;
 
   TestbedConfig config_;
   VirtualClock clock_;
+  // Per robot, one of the two: its in-process link, or its noded.
   std::vector<std::unique_ptr<roomba::VirtualRobotLink>> links_;
+  std::vector<std::unique_ptr<roomba::NodedClient>> nodeds_;
   std::vector<roomba::VirtualRobotLink*> link_ptrs_;
   std::unique_ptr<tracker::Scene> scene_;
   std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;  // the local ones
