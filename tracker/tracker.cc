@@ -77,6 +77,24 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
       cameras_.push_back({std::move(model), nullptr});
     }
   if (cameras_.empty()) throw TrackerError("tracker: no cameras");
+  for (const auto& c : cameras_) {
+    // The arena box a camera images, from its border (sampled densely; the
+    // slack covers a distorted border bulging between samples).
+    // A border that does not map back into the image (the horizon in view)
+    // bounds nothing: such a camera is never skipped.
+    constexpr double kSlackIn = 1.0;
+    const Polygon footprint = c.model.footprint(32);
+    bool bounded = true;
+    for (const auto& p : footprint) bounded = bounded && std::isfinite(p.x) && std::isfinite(p.y) && c.model.sees(p, -2.0);
+    if (!bounded) {
+      camera_reach_.push_back({-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL});
+      continue;
+    }
+    ArenaBox box{footprint[0].x, footprint[0].x, footprint[0].y, footprint[0].y};
+    for (const auto& p : footprint)
+      box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y), box.y1 = std::max(box.y1, p.y);
+    camera_reach_.push_back({box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn});
+  }
   ids.clear();
   std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
@@ -151,8 +169,13 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
       outline.push_back({outline[i].x - reach.x, outline[i].y - reach.y});
     }
   }
+  double x0 = outline[0].x, x1 = x0, y0 = outline[0].y, y1 = y0;
+  for (const auto& p : outline) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
   std::vector<RoiJob> jobs;
   for (size_t c = 0; c < cameras_.size(); ++c) {
+    // Cameras looking elsewhere are not worth projecting the outline into.
+    const ArenaBox& seen = camera_reach_[c];
+    if (x1 < seen.x0 || x0 > seen.x1 || y1 < seen.y0 || y0 > seen.y1) continue;
     const cv::Rect r = cameras_[c].model.roi_for_points(outline);
     if (r.width >= options_.min_roi_px && r.height >= options_.min_roi_px) jobs.push_back({c, r});
   }

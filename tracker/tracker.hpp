@@ -213,6 +213,10 @@ class Tracker {
   void for_each_index(size_t n, F&& f) const;
 
   std::vector<TrackerCamera> cameras_;  // local ones first; remote ones have no source
+  struct ArenaBox {
+    double x0, x1, y0, y1;
+  };
+  std::vector<ArenaBox> camera_reach_;  // per camera: the arena box its image covers
   std::shared_ptr<RemoteCameras> remote_;
   uint64_t cycle_ = 0;
   TagLibrary tags_;        // trained for ROI SIFT (options_.match.sift.roi_scale)
