@@ -4,7 +4,7 @@
 #   ./mint run SCRIPT.tcl [args]   run an experiment; output in out/<script>/
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment
-#   ./mint camera-server|agent|roomba-sim|calibrate [--help]
+#   ./mint camera-server|agent|noded|roomba-sim|calibrate [--help]
 #   ./mint setup                   only install, fetch and build
 #
 # Every command first sets itself up (idempotently): Debian packages, the
@@ -72,7 +72,7 @@ case "$cmd" in
     [ -x "$bin/mint-bench-$name" ] || { say "unknown benchmark '$name' (have: $(cd "$bin" && ls mint-bench-* 2>/dev/null | sed 's/mint-bench-//' | tr '\n' ' '))"; exit 2; }
     exec "$bin/mint-bench-$name" "$@"
     ;;
-  camera-server|agent|roomba-sim|calibrate|plot)
+  camera-server|agent|noded|roomba-sim|calibrate|plot)
     setup
     [ -x "$bin/mint-$cmd" ] || { say "mint-$cmd is not built"; exit 1; }
     exec "$bin/mint-$cmd" "$@"
