@@ -31,22 +31,6 @@ double max_radius(const std::vector<ControlledRobot>& robots) {
   return r;
 }
 
-planning::PlannerConfig planner_config(const std::vector<ControlledRobot>& robots, const ControllerConfig& c) {
-  planning::PlannerConfig p;
-  p.robot_radius_in = max_radius(robots);
-  p.margin_in = c.margin_in;
-  return p;
-}
-
-planning::MultiRobotConfig multi_config(const ControllerConfig& c) {
-  planning::MultiRobotConfig m;
-  // Plans keep the margin beyond the halt threshold: a detour that grazes
-  // exactly the threshold (around a robot it was halted next to) would trip
-  // the halt again at once, replan the same way, and never get past.
-  m.collision_threshold_in = c.collision_threshold_in + c.margin_in;
-  return m;
-}
-
 planning::SafetyFilterConfig safety_config(const TestbedConfig& tb, const std::vector<ControlledRobot>& robots,
                                            const ControllerConfig& c) {
   planning::SafetyFilterConfig s;
@@ -89,11 +73,27 @@ bool same_plan_ahead(const planning::Trajectory& old_schedule, size_t next_step,
 
 }  // namespace
 
+planning::PlannerConfig path_planner_config(double robot_radius_in, const ControllerConfig& c) {
+  planning::PlannerConfig p;
+  p.robot_radius_in = robot_radius_in;
+  p.margin_in = c.margin_in;
+  return p;
+}
+
+planning::MultiRobotConfig multi_robot_config(const ControllerConfig& c) {
+  planning::MultiRobotConfig m;
+  // Plans keep the margin beyond the halt threshold: a detour that grazes
+  // exactly the threshold (around a robot it was halted next to) would trip
+  // the halt again at once, replan the same way, and never get past.
+  m.collision_threshold_in = c.collision_threshold_in + c.margin_in;
+  return m;
+}
+
 Controller::Controller(const TestbedConfig& testbed, std::vector<ControlledRobot> robots, ControllerConfig config)
     : testbed_(testbed),
       config_(config),
-      planner_({testbed.width_in, testbed.height_in}, testbed.obstacles, planner_config(robots, config)),
-      multi_planner_(planner_, multi_config(config)),
+      planner_({testbed.width_in, testbed.height_in}, testbed.obstacles, path_planner_config(max_radius(robots), config)),
+      multi_planner_(planner_, multi_robot_config(config)),
       safety_(safety_config(testbed, robots, config)) {
   for (auto& c : robots) robots_.push_back(Robot{c, std::nullopt, {}, std::nullopt, 0, false, false, 0.0});
 }

@@ -47,6 +47,11 @@ struct ControllerConfig {
   double correction_speed_mm_s = 50.0;     // translation of a correction (its turn uses rotate_speed)
 };
 
+// The planners' settings the controller derives from its config (for
+// tools that must plan exactly as it does, e.g. the navigation benchmark).
+planning::PlannerConfig path_planner_config(double robot_radius_in, const ControllerConfig& config);
+planning::MultiRobotConfig multi_robot_config(const ControllerConfig& config);
+
 // One robot under control: its configuration and the driver that moves it
 // (in process, or in a mint-noded process behind a NodedClient).
 struct ControlledRobot {
