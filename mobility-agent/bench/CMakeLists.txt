@@ -1,3 +1,6 @@
 # Benchmark (not a test): the closed loop on the virtual testbed.
 add_executable(mint-bench-navigation navigation_bench.cc)
 target_link_libraries(mint-bench-navigation PRIVATE mint_agent nlohmann_json::nlohmann_json)
+
+# The benchmark's scenario generator and the planner's acceptance of its requests (fast, planner only).
+mint_add_cppunit_test(test_nav_scenarios SOURCES test_nav_scenarios.cc LIBS mint_agent)

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "mobility-agent/bench/nav_scenarios.hpp"
 #include "mobility-agent/bench/nav_world.hpp"
 #include "mobility-agent/planning/path_planner.hpp"
 
@@ -31,7 +33,7 @@ using namespace mint::agent::navbench;
 
 namespace {
 
-constexpr double kArenaW = 144.0, kArenaH = 120.0;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
+constexpr double kArenaW = kScenarioArenaW, kArenaH = kScenarioArenaH;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
 constexpr double kDiamondEdgeIn = 93.7;
 constexpr int kDefaultScenarios = 1;  // per robot count (6 and 12): keeps the default run short; the run time is printed
 
@@ -39,11 +41,13 @@ struct Options {
   std::string json;
   int scenarios = kDefaultScenarios;
   unsigned seed = 1;
+  std::string only;  // one section (diamond, speed, random) for profiling; empty: all
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "mint-bench-navigation: " << why << "\n"
-            << "usage: mint-bench-navigation [--json FILE] [--scenarios N (0..1000)] [--seed S]\n";
+            << "usage: mint-bench-navigation [--json FILE] [--scenarios N (0..1000)] [--seed S]\n"
+            << "                             [--only diamond|speed|random]  (one section, for profiling)\n";
   std::exit(2);
 }
 
@@ -69,11 +73,29 @@ Options parse(int argc, char** argv) {
     if (a == "--json") o.json = value();
     else if (a == "--scenarios") o.scenarios = static_cast<int>(integer(value(), 0, 1000));
     else if (a == "--seed") o.seed = static_cast<unsigned>(integer(value(), 0, 4294967295L));
-    else if (a == "-h" || a == "--help") usage("help");
+    else if (a == "--only") {
+      o.only = value();
+      if (o.only != "diamond" && o.only != "speed" && o.only != "random")
+        usage("--only '" + o.only + "' is not one of diamond, speed, random");
+    } else if (a == "-h" || a == "--help") usage("help");
     else usage("unknown argument '" + a + "'");
   }
+  if (!o.only.empty() && !o.json.empty()) usage("--json needs the whole run (its figures come from one run), not --only");
   return o;
 }
+
+// Wall and CPU time of a section (the machine may be shared: both matter).
+class SectionClock {
+ public:
+  SectionClock() : wall0_(std::chrono::steady_clock::now()), cpu0_(std::clock()) {}
+  double wall_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count(); }
+  double cpu_s() const { return static_cast<double>(std::clock() - cpu0_) / CLOCKS_PER_SEC; }
+  void print(const char* section) const { std::printf("  [%s: %.1f s wall, %.1f s CPU]\n", section, wall_s(), cpu_s()); }
+
+ private:
+  std::chrono::steady_clock::time_point wall0_;
+  std::clock_t cpu0_;
+};
 
 TestbedConfig arena(unsigned seed) { return make_testbed(kArenaW, kArenaH, 3, 2, 90.0, seed); }
 
@@ -164,62 +186,13 @@ SpeedRun ring(int k, double speed_mm_s, unsigned seed) {
 }
 
 // --- random scenarios ----------------------------------------------------------
-struct Scenario {
-  std::vector<Polygon> obstacles;
-  std::vector<Point2> starts, goals;
-};
-
-Scenario random_scenario(int robots, std::mt19937& rng) {
-  std::uniform_real_distribution<double> ux(0, kArenaW), uy(0, kArenaH), size(10, 22), angle(-kPi, kPi);
-  for (int attempt = 0; attempt < 1000; ++attempt) {
-    Scenario sc;
-    const int n_obstacles = robots > 6 ? 2 : 3;
-    for (int i = 0; i < n_obstacles; ++i) {
-      const double w = size(rng), hh = size(rng);
-      const double x = 25 + (kArenaW - 50 - w) * (ux(rng) / kArenaW), y = 25 + (kArenaH - 50 - hh) * (uy(rng) / kArenaH);
-      sc.obstacles.push_back(Polygon{{{x, y}, {x + w, y}, {x + w, y + hh}, {x, y + hh}}});
-    }
-    planning::PlannerConfig pc;  // the controller's clearance: radius + 1 in margin
-    planning::PathPlanner planner({kArenaW, kArenaH}, sc.obstacles, pc);
-    auto pick = [&](std::vector<Point2>& into) {
-      for (int tries = 0; tries < 2000; ++tries) {
-        const Point2 p{ux(rng), uy(rng)};
-        // Room for the robot plus margin, and apart from the others (so
-        // that no robot starts or ends on another).
-        if (!planner.is_free(p, {}) || p.x < 10 || p.y < 10 || p.x > kArenaW - 10 || p.y > kArenaH - 10) continue;
-        bool apart = true;
-        for (const auto& q : into) apart = apart && std::hypot(p.x - q.x, p.y - q.y) > 24.0;
-        if (!apart) continue;
-        into.push_back(p);
-        return true;
-      }
-      return false;
-    };
-    bool ok = true;
-    for (int i = 0; i < robots && ok; ++i) ok = pick(sc.starts);
-    // Goals at least 30 in from the robot's start and reachable around the obstacles.
-    for (int i = 0, tries = 0; i < robots && ok && tries < 2000; ++tries) {
-      ok = pick(sc.goals);
-      if (!ok) break;
-      if (std::hypot(sc.goals[i].x - sc.starts[i].x, sc.goals[i].y - sc.starts[i].y) < 30 ||
-          !planner.plan(sc.starts[i], sc.goals[i]).ok())
-        sc.goals.pop_back();
-      else
-        ++i;
-    }
-    if (ok && static_cast<int>(sc.goals.size()) == robots) return sc;
-  }
-  throw std::runtime_error("cannot place " + std::to_string(robots) + " robots in a random scenario");
-}
-
 void random_run(int robots, unsigned seed, Tally& tally) {
   std::mt19937 rng(seed);
   const Scenario sc = random_scenario(robots, rng);
   TestbedConfig cfg = arena(seed);
   cfg.obstacles = sc.obstacles;
-  std::uniform_real_distribution<double> heading(-kPi, kPi);
-  for (int i = 0; i < robots; ++i) add_robot(cfg, {sc.starts[i].x, sc.starts[i].y, heading(rng)}, i % 2 ? "oi" : "sci");
-  planning::PathPlanner shortest({kArenaW, kArenaH}, sc.obstacles, planning::PlannerConfig{});
+  for (int i = 0; i < robots; ++i) add_robot(cfg, sc.starts[i], i % 2 ? "oi" : "sci");
+  const planning::PathPlanner shortest = scenario_planner(sc.obstacles);
   VirtualTestbed tb(cfg);
   std::vector<bool> submitted(robots, false);
   for (int i = 0; i < robots; ++i) {
@@ -243,7 +216,7 @@ void random_run(int robots, unsigned seed, Tally& tally) {
       continue;
     }
     ++tally.arrived;
-    const double best = shortest.plan(sc.starts[i], sc.goals[i]).length_in;
+    const double best = shortest.plan({sc.starts[i].x, sc.starts[i].y}, sc.goals[i]).length_in;
     tally.excess_sum += 100.0 * (s.true_path_in.at(id) - best) / best;
     ++tally.excess_n;
     tally.time_sum += o->t_s;
@@ -258,37 +231,57 @@ void random_run(int robots, unsigned seed, Tally& tally) {
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they happen, also into a pipe
-  const auto wall0 = std::chrono::steady_clock::now();
+  const SectionClock whole;
+  auto wanted = [&](const char* section) { return opt.only.empty() || opt.only == section; };
   try {
     Tally tally;
-    std::printf("diamond (square of %.1f in edges, 200 mm/s):\n", kDiamondEdgeIn);
-    const double diamond_excess = diamond(opt.seed, tally);
-
-    std::printf("1-4 robots at once (ring of antipodal swaps, r = 40 in):\n");
-    const std::vector<double> speeds{100, 200, 300, 400, 500};
-    nlohmann::json max_speed = nlohmann::json::object();
-    std::vector<double> inputs(5, 0.0);
-    for (int k = 1; k <= 4; ++k) {
-      double best = 0.0;
-      for (double v : speeds) {
-        const SpeedRun r = ring(k, v, opt.seed);
-        inputs[k] = std::max(inputs[k], r.inputs_per_s);
-        std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n", k, v,
-                    r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
-        if (!r.clean) break;
-        best = v;
-      }
-      max_speed[std::to_string(k)] = best;
+    double diamond_excess = 0.0;
+    if (wanted("diamond")) {
+      const SectionClock clock;
+      std::printf("diamond (square of %.1f in edges, 200 mm/s):\n", kDiamondEdgeIn);
+      diamond_excess = diamond(opt.seed, tally);
+      clock.print("diamond");
     }
 
-    std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
+    // Fastest first: the figure is the highest speed held cleanly, so the
+    // sweep stops at the first clean speed (slow runs are the long ones).
+    const std::vector<double> speeds{500, 400, 300, 200, 100};
+    nlohmann::json max_speed = nlohmann::json::object();
+    std::vector<double> inputs(5, 0.0);
+    if (wanted("speed")) {
+      const SectionClock clock;
+      std::printf("1-4 robots at once (ring of antipodal swaps, r = 40 in):\n");
+      for (int k = 1; k <= 4; ++k) {
+        double best = 0.0;
+        for (double v : speeds) {
+          const SpeedRun r = ring(k, v, opt.seed);
+          inputs[k] = std::max(inputs[k], r.inputs_per_s);
+          std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n", k,
+                      v, r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
+          if (r.clean) {
+            best = v;
+            break;
+          }
+        }
+        max_speed[std::to_string(k)] = best;
+      }
+      clock.print("speed sweep");
+    } else {
+      for (int k = 1; k <= 4; ++k) max_speed[std::to_string(k)] = 0.0;
+    }
+
     Tally random;
     int scenarios = 0;
-    for (int robots : {6, 12})
-      for (int n = 0; n < opt.scenarios; ++n) {
-        random_run(robots, opt.seed + 1000u * robots + n, random);
-        ++scenarios;
-      }
+    if (wanted("random")) {
+      const SectionClock clock;
+      std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
+      for (int robots : {6, 12})
+        for (int n = 0; n < opt.scenarios; ++n) {
+          random_run(robots, opt.seed + 1000u * robots + n, random);
+          ++scenarios;
+        }
+      clock.print("random scenarios");
+    }
 
     // Collisions, exits, separation and placement over everything that ran
     // at the benchmark's speeds (diamond and random scenarios); the speed
@@ -307,7 +300,6 @@ int main(int argc, char** argv) {
     const double mean_excess = random.excess_n ? random.excess_sum / random.excess_n : 0.0;
     const double mean_time = random.time_n ? random.time_sum / random.time_n : 0.0;
     const double min_sep = std::isfinite(all.min_separation_in) ? all.min_separation_in : -1.0;
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
     auto row = [](const char* name, const std::string& measured, const char* goal, bool met) {
       std::printf("  %-28s %14s   %-14s %s\n", name, measured.c_str(), goal, met ? "met" : "NOT MET");
@@ -317,7 +309,8 @@ int main(int argc, char** argv) {
       std::snprintf(b, sizeof b, "%.*f", prec, v);
       return std::string(b);
     };
-    std::printf("\nnavigation benchmark (seed %u, %.0f s wall)\n", opt.seed, wall_s);
+    std::printf("\nnavigation benchmark (seed %u%s, %.0f s wall, %.0f s CPU)\n", opt.seed,
+                opt.only.empty() ? "" : (", only " + opt.only).c_str(), whole.wall_s(), whole.cpu_s());
     std::printf("  %-28s %14s   %-14s\n", "figure", "measured", "goal");
     row("diamond excess per edge", f(diamond_excess) + " %", "<= 1 %", diamond_excess <= 1.0);
     row("random scenarios", std::to_string(scenarios) + " (" + std::to_string(random.moves) + " robots)", "", true);

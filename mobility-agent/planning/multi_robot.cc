@@ -29,6 +29,8 @@ double centre_distance(const Pose2& a, const Pose2& b) {
 // Extra clearance (in) kept from another robot's sweep when choosing where to wait.
 constexpr double kSweepSlack = 0.5;
 const std::string kYieldReason = "wait at start for a lower-priority robot to step aside";
+// Largest sampling buffer of a pair (both at the driver's top speed, 500 mm/s).
+double max_sampling_buffer_in(const MultiRobotConfig& c) { return 0.5 * c.sample_dt_s * 2.0 * (500.0 / kMmPerInch); }
 // Resolution (in) of the backward search for a pause point.
 constexpr double kPauseSearchStep = 0.5;
 
@@ -394,34 +396,61 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
   // spot off that robot's path and target; they go first.
   const double thr = config_.collision_threshold_in;
   const int segments = planner_.config().circle_segments;
-  const double clear = thr + kSweepSlack + 0.5 * config_.sample_dt_s * 2.0 * (500.0 / kMmPerInch);
+  const double clear = thr + kSweepSlack + max_sampling_buffer_in(config_);
   std::vector<RobotTask> work = tasks;
   std::map<std::string, std::string> moved_for;
   std::vector<AgentEvent> events;
   int first_priority = 0;
   for (const RobotTask& t : tasks) first_priority = std::min(first_priority, t.priority);
+  // Moves parked robot s off requester k's `path` (and target) to the nearest
+  // free spot, planned first; false if there is no such spot.
+  auto move_aside = [&](size_t s, size_t k, const std::vector<Point2>& path, const std::string& why) {
+    std::vector<ConvexRegion> keep_off;
+    for (size_t o = 0; o < work.size(); ++o) {
+      if (o != s && o != k && !work[o].goal)
+        keep_off.push_back(disc_region({work[o].pose.x, work[o].pose.y}, thr + 0.01, segments, "robot " + work[o].id));
+    }
+    for (size_t i = 1; i < path.size(); ++i)
+      keep_off.push_back(capsule_region(path[i - 1], path[i], clear, segments, "path"));
+    // Nor where another robot is going to park.
+    for (size_t o = 0; o < work.size(); ++o) {
+      if (o != s && work[o].goal) keep_off.push_back(disc_region(*work[o].goal, clear, segments, "target of robot " + work[o].id));
+    }
+    const auto spot = planner_.nearest_free_point({work[s].pose.x, work[s].pose.y}, keep_off);
+    if (!spot) return false;
+    work[s].goal = *spot;
+    work[s].priority = first_priority - 1;
+    moved_for[work[s].id] = tasks[k].id;
+    events.push_back({now_s, work[s].id, "replan", why + ": moving it aside to " + point_text(*spot)});
+    return true;
+  };
+  auto parked_discs = [&](size_t except_a, size_t except_b) {
+    std::vector<ConvexRegion> discs;
+    for (size_t o = 0; o < work.size(); ++o) {
+      if (o != except_a && o != except_b && !work[o].goal)
+        discs.push_back(disc_region({work[o].pose.x, work[o].pose.y}, thr + 0.01, segments, "robot " + work[o].id));
+    }
+    return discs;
+  };
   for (size_t k = 0; k < work.size(); ++k) {
     if (!tasks[k].goal) continue;
+    const Point2 start{tasks[k].pose.x, tasks[k].pose.y};
     const Point2 goal = *tasks[k].goal;
     for (size_t s = 0; s < work.size(); ++s) {
       if (work[s].goal || distance(Point2{work[s].pose.x, work[s].pose.y}, goal) >= thr) continue;
-      std::vector<ConvexRegion> others;
-      for (size_t o = 0; o < work.size(); ++o) {
-        if (o != s && o != k && !work[o].goal)
-          others.push_back(disc_region({work[o].pose.x, work[o].pose.y}, thr + 0.01, segments, "robot " + work[o].id));
-      }
-      const PathResult path = planner_.plan({tasks[k].pose.x, tasks[k].pose.y}, goal, others);
+      const PathResult path = planner_.plan(start, goal, parked_discs(s, k));
       if (!path.ok()) continue;  // the requester fails on its own account
-      std::vector<ConvexRegion> keep_off = others;
-      for (size_t i = 1; i < path.waypoints.size(); ++i)
-        keep_off.push_back(capsule_region(path.waypoints[i - 1], path.waypoints[i], clear, segments, "path"));
-      const auto spot = planner_.nearest_free_point({work[s].pose.x, work[s].pose.y}, keep_off);
-      if (!spot) continue;
-      work[s].goal = *spot;
-      work[s].priority = first_priority - 1;
-      moved_for[work[s].id] = tasks[k].id;
-      events.push_back({now_s, work[s].id, "replan",
-                        "parked on robot " + tasks[k].id + "'s target: moving it aside to " + point_text(*spot)});
+      move_aside(s, k, path.waypoints, "parked on robot " + tasks[k].id + "'s target");
+    }
+    // Parked robots that wall off the only way: the shortest path in the
+    // static map decides which of them have to make room.
+    if (planner_.plan(start, goal, parked_discs(k, k)).ok()) continue;
+    const PathResult open = planner_.plan(start, goal);
+    if (!open.ok()) continue;  // blocked by the static map: the requester fails with that reason
+    for (size_t s = 0; s < work.size(); ++s) {
+      if (s == k || work[s].goal) continue;
+      if (distance_to_polyline({work[s].pose.x, work[s].pose.y}, open.waypoints) >= thr) continue;
+      move_aside(s, k, open.waypoints, "parked on robot " + tasks[k].id + "'s only way");
     }
   }
   MultiRobotPlan result = plan_tasks(work, now_s);
@@ -492,8 +521,12 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
     auto is_static = [&](const RobotTask& t) { return !t.goal || failed.count(t.id) || deferred.count(t.id); };
     std::vector<ConvexRegion> static_regions;
     for (const RobotTask& t : tasks) {
-      if (is_static(t))
-        static_regions.push_back(disc_region({t.pose.x, t.pose.y}, thr + 0.01, segments, "robot " + t.id));
+      if (!is_static(t)) continue;
+      // A deferred robot moves later: the others are checked against it as
+      // a moving robot then, with the sampling buffer; keep that much away.
+      const bool moves_later = deferred.count(t.id) && !failed.count(t.id);
+      static_regions.push_back(disc_region({t.pose.x, t.pose.y}, thr + (moves_later ? max_sampling_buffer_in(config_) : 0.0) + 0.01,
+                                           segments, "robot " + t.id));
     }
     bool new_failure = false;
     for (size_t k : order) {

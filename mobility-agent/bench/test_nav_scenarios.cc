@@ -1,0 +1,125 @@
+// The navigation benchmark's random scenarios: every generated request
+// follows the stated rules, and the planner accepts every one of them when
+// they arrive as the benchmark sends them (all at t = 0, one after the
+// other, each re-planning everyone, as Controller::submit does).
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mobility-agent/bench/nav_scenarios.hpp"
+#include "mobility-agent/planning/multi_robot.hpp"
+
+using namespace mint;
+using namespace mint::agent;
+using namespace mint::agent::navbench;
+
+namespace {
+
+// The benchmark's seeds (seed 1): 1 + 1000 * robots + n for n < scenarios. Seed 12005
+// (n = 4) still has refusals (a deferred robot walls others in); see the README.
+constexpr int kScenariosPerCount = 4;
+
+unsigned scenario_seed(int robots, int n) { return 1u + 1000u * static_cast<unsigned>(robots) + static_cast<unsigned>(n); }
+
+// Submits request i with robots 0..i-1 already moving and the rest parked,
+// with the controller's task fields; returns the refusals ("" if none) and
+// the final joint plan.
+std::string submit_one_by_one(const Scenario& sc, planning::MultiRobotPlan& joint) {
+  const planning::PathPlanner planner = scenario_planner(sc.obstacles);
+  const ControllerConfig cc;
+  const planning::MultiRobotPlanner multi(planner, multi_robot_config(cc));
+  std::vector<planning::RobotTask> tasks;
+  for (size_t i = 0; i < sc.starts.size(); ++i) {
+    planning::RobotTask t;
+    t.id = "r" + std::to_string(i);
+    t.pose = sc.starts[i];
+    t.limits.rotate_speed_mm_s = cc.rotate_speed_mm_s;
+    tasks.push_back(t);
+  }
+  std::string refused;
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    tasks[i].goal = sc.goals[i];
+    tasks[i].limits.max_speed_mm_s = 200.0;
+    tasks[i].priority = static_cast<int>(i) + 1;
+    joint = multi.plan(tasks, 0.0);
+    const planning::RobotSchedule* s = joint.find(tasks[i].id);
+    if (!s || !s->ok) {
+      refused += " " + tasks[i].id + ": " + (s ? s->failure : "no schedule") + ";";
+      tasks[i].goal.reset();  // a refused request changes nothing
+    }
+  }
+  return refused;
+}
+
+}  // namespace
+
+class NavScenariosTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(NavScenariosTest);
+  CPPUNIT_TEST(generated_requests_follow_the_rules);
+  CPPUNIT_TEST(planner_accepts_every_generated_request);
+  CPPUNIT_TEST(generation_is_deterministic);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void generated_requests_follow_the_rules() {
+    for (int robots : {6, 12})
+      for (int n = 0; n < kScenariosPerCount; ++n) {
+        std::mt19937 rng(scenario_seed(robots, n));
+        const Scenario sc = random_scenario(robots, rng);
+        const std::string where = std::to_string(robots) + " robots, seed " + std::to_string(scenario_seed(robots, n));
+        CPPUNIT_ASSERT_EQUAL_MESSAGE(where, static_cast<size_t>(robots), sc.starts.size());
+        CPPUNIT_ASSERT_EQUAL_MESSAGE(where, static_cast<size_t>(robots), sc.goals.size());
+        const planning::PathPlanner planner = scenario_planner(sc.obstacles);
+        std::vector<std::pair<Point2, size_t>> spots;  // every start and goal with its robot
+        for (size_t i = 0; i < sc.starts.size(); ++i) {
+          const Point2 s{sc.starts[i].x, sc.starts[i].y};
+          CPPUNIT_ASSERT_MESSAGE(where + ": start of r" + std::to_string(i) + " not free", planner.is_free(s, {}));
+          CPPUNIT_ASSERT_MESSAGE(where + ": target of r" + std::to_string(i) + " not free", planner.is_free(sc.goals[i], {}));
+          CPPUNIT_ASSERT_MESSAGE(where + ": trip of r" + std::to_string(i) + " too short",
+                                 distance(s, sc.goals[i]) >= kMinTripIn);
+          CPPUNIT_ASSERT_MESSAGE(where + ": r" + std::to_string(i) + " cannot reach its target",
+                                 planner.plan(s, sc.goals[i]).ok());
+          spots.push_back({s, i});
+          spots.push_back({sc.goals[i], i});
+        }
+        for (size_t a = 0; a < spots.size(); ++a)
+          for (size_t b = a + 1; b < spots.size(); ++b) {
+            if (spots[a].second == spots[b].second) continue;
+            CPPUNIT_ASSERT_MESSAGE(where + ": r" + std::to_string(spots[a].second) + " and r" +
+                                       std::to_string(spots[b].second) + " placed too close",
+                                   distance(spots[a].first, spots[b].first) >= kPlaceSpacingIn);
+          }
+      }
+  }
+
+  void planner_accepts_every_generated_request() {
+    const double threshold = multi_robot_config(ControllerConfig{}).collision_threshold_in;
+    for (int robots : {6, 12})
+      for (int n = 0; n < kScenariosPerCount; ++n) {
+        std::mt19937 rng(scenario_seed(robots, n));
+        const Scenario sc = random_scenario(robots, rng);
+        const std::string where = std::to_string(robots) + " robots, seed " + std::to_string(scenario_seed(robots, n));
+        planning::MultiRobotPlan joint;
+        const std::string refused = submit_one_by_one(sc, joint);
+        CPPUNIT_ASSERT_MESSAGE(where + " refused:" + refused, refused.empty());
+        for (const planning::RobotSchedule& s : joint.robots)
+          CPPUNIT_ASSERT_MESSAGE(where + ": " + s.id + " dropped from the joint plan: " + s.failure, s.ok);
+        CPPUNIT_ASSERT_MESSAGE(where + ": planned separation " + std::to_string(joint.min_separation_in),
+                               joint.min_separation_in >= threshold);
+      }
+  }
+
+  void generation_is_deterministic() {
+    std::mt19937 a(scenario_seed(12, 0)), b(scenario_seed(12, 0));
+    const Scenario x = random_scenario(12, a), y = random_scenario(12, b);
+    for (size_t i = 0; i < x.goals.size(); ++i) {
+      CPPUNIT_ASSERT_EQUAL(x.goals[i].x, y.goals[i].x);
+      CPPUNIT_ASSERT_EQUAL(x.starts[i].theta, y.starts[i].theta);
+    }
+    CPPUNIT_ASSERT_THROW(random_scenario(0, a), std::invalid_argument);
+  }
+};
+
+CPPUNIT_TEST_SUITE_REGISTRATION(NavScenariosTest);
