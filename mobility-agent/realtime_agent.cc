@@ -23,6 +23,8 @@ RealTimeAgent::~RealTimeAgent() {
 void RealTimeAgent::submit(const MoveRequest& request) {
   const std::lock_guard<std::mutex> lock(inner_mutex_);
   inner_->submit(request);
+  const std::lock_guard<std::mutex> queue_lock(queue_mutex_);
+  inner_busy_ = true;
 }
 
 std::optional<PoseReport> RealTimeAgent::last_pose(const std::string& robot) const {
@@ -31,13 +33,9 @@ std::optional<PoseReport> RealTimeAgent::last_pose(const std::string& robot) con
 }
 
 bool RealTimeAgent::busy() const {
-  {
-    const std::lock_guard<std::mutex> lock(queue_mutex_);
-    if (!outbox_.empty()) return true;
-    if (!failure_.empty()) return false;
-  }
-  const std::lock_guard<std::mutex> lock(inner_mutex_);
-  return inner_->busy();
+  // Never waits for a running cycle (the simulation thread asks every tick).
+  const std::lock_guard<std::mutex> lock(queue_mutex_);
+  return !outbox_.empty() || (inner_busy_ && failure_.empty());
 }
 
 std::string RealTimeAgent::pose_source() const { return inner_->pose_source(); }
@@ -49,6 +47,14 @@ long RealTimeAgent::overruns() const {
 
 void RealTimeAgent::start(double t_s) {
   started_ = true;
+  // The testbed catches up to the simulation's start first, so requests are
+  // planned from where the robots are at t_s.
+  StepReport caught_up = inner_->advance_to(t_s);
+  {
+    const std::lock_guard<std::mutex> lock(queue_mutex_);
+    inner_busy_ = inner_->busy();
+    outbox_.push_back(std::move(caught_up));
+  }
   t0_s_ = t_s;
   wall0_ = WallClock::now();
   thread_ = std::thread([this] { run(); });
@@ -69,9 +75,11 @@ void RealTimeAgent::run() {
     const double late_s = sim_now() - next;
     StepReport report;
     const double captured = monotonic_now_s();
+    bool still_busy = false;
     try {
       const std::lock_guard<std::mutex> lock(inner_mutex_);
       report = inner_->advance_to(next);
+      still_busy = inner_->busy();
     } catch (const std::exception& e) {
       const std::lock_guard<std::mutex> lock(queue_mutex_);
       failure_ = e.what();
@@ -90,6 +98,7 @@ void RealTimeAgent::run() {
             {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
       }
       outbox_.push_back(std::move(report));
+      inner_busy_ = still_busy;  // with its report: busy() never misses the last outcome
     }
     next += cycle_s_;
     // Far behind: the inner agent catches up inside one call (its robots

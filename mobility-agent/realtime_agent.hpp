@@ -50,9 +50,10 @@ class RealTimeAgent final : public MobilityAgent {
   std::unique_ptr<MobilityAgent> inner_;
   const double cycle_s_;
   mutable std::mutex inner_mutex_;  // the inner agent: one caller at a time
-  mutable std::mutex queue_mutex_;  // outbox_, stop_, overruns_, failure_
+  mutable std::mutex queue_mutex_;  // outbox_, inner_busy_, stop_, overruns_, failure_
   std::condition_variable wake_;
   std::deque<StepReport> outbox_;  // one entry per cycle, oldest first
+  bool inner_busy_ = false;  // as of the last report queued (or a submit since)
   bool stop_ = false;
   long overruns_ = 0;
   std::string failure_;  // the inner agent threw on the thread: reported, then the loop ends
