@@ -9,7 +9,9 @@ namespace mint::agent {
 std::unique_ptr<MobilityAgent> make_agent(const TestbedConfig& config) {
   if (config.agent.rfind("tcp://", 0) == 0 || config.agent.rfind("ipc://", 0) == 0) {
     try {
-      return std::make_unique<RemoteAgent>(config.agent);
+      RemoteAgentOptions options;
+      options.server_public_z85 = config.agent_public_z85;
+      return std::make_unique<RemoteAgent>(config.agent, options);
     } catch (const std::runtime_error& e) {
       throw TestbedError(config.file + ": " + e.what());
     }

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mint/zmq_link.hpp"
+#include "roomba/types.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -150,7 +151,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   if (!n.IsMap()) r.fail(n, "each robot must be a mapping");
   r.only_keys(n,
               {"id", "tag", "tag_in", "radius_in", "link", "protocol", "baud", "start", "max_speed_mm_s", "noded",
-               "noded_public_key"},
+               "noded_public_key", "odometry"},
               "a robot");
   RobotConfig rc;
   rc.line = n.Mark().line + 1;
@@ -176,6 +177,24 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   if (n["max_speed_mm_s"]) {
     rc.max_speed_mm_s = r.positive(n["max_speed_mm_s"], who + " max_speed_mm_s");
     if (rc.max_speed_mm_s > 500) r.fail(n["max_speed_mm_s"], who + " max_speed_mm_s exceeds the Roomba's 500 mm/s");
+  }
+  if (const auto& o = n["odometry"]) {
+    r.only_keys(o, {"left_scale", "right_scale", "wheelbase_mm"}, who + " odometry");
+    const auto scale = [&](const char* field, double& value) {
+      if (!o[field]) return;
+      value = r.positive(o[field], who + " odometry " + field);
+      if (std::fabs(value - 1.0) > 0.1) r.fail(o[field], who + " odometry " + field + " must be within 10 % of 1");
+    };
+    scale("left_scale", rc.odometry.left_scale);
+    scale("right_scale", rc.odometry.right_scale);
+    if (o["wheelbase_mm"]) {
+      rc.odometry.wheelbase_mm = r.positive(o["wheelbase_mm"], who + " odometry wheelbase_mm");
+      const double nominal = roomba::geometry_of(rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci).wheelbase_mm;
+      if (std::fabs(rc.odometry.wheelbase_mm / nominal - 1.0) > 0.1)
+        r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
+                                      std::to_string(static_cast<int>(nominal)) + " mm");
+    }
+    if (!rc.noded.empty()) r.fail(o, who + " has a noded: its odometry calibration is the noded's, not the testbed file's");
   }
   if (n["start"]) {
     rc.start_given = true;
@@ -218,7 +237,7 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   if (!root.IsMap()) throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
   r.only_keys(root, {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-                     "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
+                     "agent_public_key", "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
               "the testbed file");
 
   TestbedConfig tb;
@@ -270,7 +289,12 @@ TestbedConfig load_testbed(const std::string& path) {
     if (tb.find_robot(rc.id)) r.fail(rb, "robot id " + rc.id + " is used twice");
     tb.robots.push_back(rc);
   }
-  if (root["agent"]) tb.agent = r.text(root["agent"], "agent");
+  if (root["agent"]) {
+    tb.agent = r.text(root["agent"], "agent");
+    if (tb.agent != "embedded") tb.agent = r.endpoint(root["agent"], "agent (embedded, or a running mint-agent's)");
+  }
+  tb.agent_public_z85 = r.curve_key("the testbed", "agent", root["agent"], tb.agent == "embedded" ? "" : tb.agent,
+                                    root["agent_public_key"], dir, &tb.agent_public_key_file);
   if (root["pose_source"]) {
     tb.pose_source = r.text(root["pose_source"], "pose_source");
     if (tb.pose_source != "ground-truth" && tb.pose_source != "sift")

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
+#include "roomba/odometry_calibration.hpp"
 
 namespace mint::agent {
 
@@ -66,6 +67,9 @@ struct RobotConfig {
   std::string noded_public_key_file;  // resolved path, empty when none
   std::string noded_public_z85;       // the key read from it
   bool start_given = false;           // `start` in the file (a noded robot may leave it out)
+  // Tyre wear measured against the camera (roomba/odometry_calibration.hpp):
+  // `odometry: {left_scale, right_scale, wheelbase_mm}`; nominal when absent.
+  roomba::OdometryCalibration odometry;
   int line = 0;
 };
 
@@ -79,7 +83,11 @@ struct TestbedConfig {
   std::vector<CameraConfig> cameras;
   std::vector<RobotConfig> robots;
   std::vector<Polygon> obstacles;  // static, arena inches
-  std::string agent = "embedded";  // or tcp://host:port
+  std::string agent = "embedded";  // or tcp://host:port / ipc://path of a running mint-agent
+  // Off loopback the mint-agent serves with CURVE: `agent_public_key: FILE`
+  // (its DIR/agent.public).
+  std::string agent_public_key_file;  // resolved path, empty when none
+  std::string agent_public_z85;       // the key read from it
   // Wall-clock deadline of one round of requests to the camera servers: a
   // server that has not answered by then is missing for that cycle.
   int camera_server_timeout_ms = 250;

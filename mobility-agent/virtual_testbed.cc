@@ -59,6 +59,7 @@ std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, 
   driver.protocol = robot.protocol;
   driver.initial_pose = rc.start;
   driver.max_speed_mm_s = rc.max_speed_mm_s;
+  driver.odometry = rc.odometry;
   return std::make_unique<roomba::VirtualRobotLink>(clock, robot, driver);
 }
 

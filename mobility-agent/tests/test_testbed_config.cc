@@ -68,6 +68,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(camera_served_by_a_camera_server);
   CPPUNIT_TEST(bad_camera_server_fields_name_the_line);
   CPPUNIT_TEST(camera_server_key_is_read);
+  CPPUNIT_TEST(remote_agent_off_loopback_needs_its_key);
+  CPPUNIT_TEST(odometry_calibration);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -187,6 +189,45 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(key, cfg.cameras[0].server_public_key_file);
     std::remove(key.c_str());
     rmdir(d.c_str());
+  }
+
+  void remote_agent_off_loopback_needs_its_key() {
+    std::string e = error_of(std::string(kMinimal) + "agent: \"tcp://10.1.2.3:5570\"\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: the testbed agent tcp://10.1.2.3:5570 is not on this machine") &&
+                                  contains(e, "agent_public_key"));
+    e = error_of(std::string(kMinimal) + "agent: \"tcp://127.0.0.1\"\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: agent (embedded, or a running mint-agent's) tcp://127.0.0.1 needs a port"));
+    e = error_of(std::string(kMinimal) + "agent_public_key: agent.public\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "the testbed has a agent_public_key but no agent"));
+    char dir[] = "/tmp/mint-testbed-key-XXXXXX";
+    const std::string d = mkdtemp(dir);
+    const std::string key = d + "/agent.public";
+    std::ofstream(key) << std::string(40, 'k') << "\n";
+    TempTestbed tb(std::string(kMinimal) + "agent: \"tcp://10.1.2.3:5570\"\nagent_public_key: " + key + "\n");
+    const auto cfg = load_testbed(tb.path());
+    CPPUNIT_ASSERT_EQUAL(std::string("tcp://10.1.2.3:5570"), cfg.agent);
+    CPPUNIT_ASSERT_EQUAL(std::string(40, 'k'), cfg.agent_public_z85);
+    std::remove(key.c_str());
+    rmdir(d.c_str());
+    TempTestbed local(std::string(kMinimal) + "agent: \"tcp://127.0.0.1:5570\"\n");
+    CPPUNIT_ASSERT(load_testbed(local.path()).agent_public_z85.empty());
+  }
+
+  void odometry_calibration() {
+    TempTestbed tb("arena: {width_in: 144, height_in: 120}\nrobots:\n"
+                   "  - {id: r0, start: [24, 24, 90], odometry: {left_scale: 0.995, right_scale: 1.004, wheelbase_mm: 259.5}}\n"
+                   "  - {id: r1, start: [84, 24, 90]}\n");
+    const auto cfg = load_testbed(tb.path());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.995, cfg.robots[0].odometry.left_scale, 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(1.004, cfg.robots[0].odometry.right_scale, 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(259.5, cfg.robots[0].odometry.wheelbase_mm, 1e-12);
+    CPPUNIT_ASSERT(cfg.robots[1].odometry.is_nominal());
+    std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
+                             "  - {id: r0, start: [24, 24, 90], odometry: {left_scale: 1.3}}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":3: robot r0 odometry left_scale must be within 10 % of 1"));
+    e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
+                 "  - {id: r0, start: [24, 24, 90], odometry: {wheel_scale: 1.0}}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "unknown field 'wheel_scale' in robot r0 odometry"));
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(TestbedConfigTest);
