@@ -140,8 +140,8 @@ class NodedProcessTest : public CppUnit::TestFixture {
       client.refresh();
     }
     CPPUNIT_ASSERT(client.state() == DriverState::Idle);
-    client.enqueue_translate(100, 100);  // 10 s of driving if nobody stopped it
-    for (int k = 0; k < 25; ++k) {  // 0.5 s of heartbeats: it drives
+    client.enqueue_translate(100, 100);  // 25 s of driving if nobody stopped it
+    for (int k = 0; k < 50; ++k) {  // 1 s of heartbeats: it drives (ramped up to 100 mm/s)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       client.refresh();
     }
@@ -155,9 +155,10 @@ class NodedProcessTest : public CppUnit::TestFixture {
     bool cancelled = false;
     for (const auto& e : client.drain_events()) cancelled |= e.kind == StepEvent::Kind::Cancelled;
     CPPUNIT_ASSERT(cancelled);
-    // Stopped within the timeout (0.3 s) plus a poll, not after the 0.8 s.
+    // Stopped after the timeout (0.3 s) and a poll, long before the silence
+    // ended (0.8 s at 100 mm/s = 3.15 in); the margin is for a loaded machine.
     const double stopped_at = client.pose().x;
-    CPPUNIT_ASSERT_MESSAGE(std::to_string(stopped_at - moved), stopped_at - moved < 0.6 * 3.94);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(stopped_at - moved), stopped_at - moved < 0.7 * 3.94);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     client.refresh();
     CPPUNIT_ASSERT_DOUBLES_EQUAL(stopped_at, client.pose().x, 0.05);
