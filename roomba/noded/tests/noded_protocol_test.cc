@@ -301,7 +301,8 @@ class NodedProtocolTest : public CppUnit::TestFixture {
     // The same mission once through NodedClient and once on the driver in
     // process: same seeds, same calls at the same virtual times.
     auto robot = virtual_robot({20, 30, 0.5}, 11);
-    noded::NodedService service(*robot);
+    Logged refusals;  // the speed-0 step below is refused and logged
+    noded::NodedService service(*robot, {}, refusals.fn());
     ServerThread server(service);
     NodedClient client(server.endpoint());
     CPPUNIT_ASSERT(client.virtual_time());
@@ -349,6 +350,8 @@ class NodedProtocolTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT_EQUAL(local.robot().true_pose().y, client.renderer_truth()->y);
     }
     CPPUNIT_ASSERT_EQUAL(2, completed);
+    CPPUNIT_ASSERT_EQUAL(size_t{1}, refusals.size());
+    CPPUNIT_ASSERT(refusals.last().find("speed") != std::string::npos);
     CPPUNIT_ASSERT(client.state() == DriverState::Idle);
   }
 
