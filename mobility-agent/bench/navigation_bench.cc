@@ -2,14 +2,18 @@
 // tracker, real Roomba driver, virtual Roombas and cameras), measured by
 // ground truth (VirtualTestbed::true_pose, which the controller never sees).
 //
-//   ./mint bench navigation [--json FILE] [--scenarios N] [--seed S]
+//   ./mint bench navigation [--json FILE] [--scenarios N] [--seed S] [--only SECTION]
 //
 // In one run: the thesis' diamond (a square of 93.7 in edges, Table 2:
 // excess path per edge over the straight line), 1-4 robots moving at once
 // (tracking inputs per second and the highest speed held without a
-// collision, Table 5), and N seeded random scenarios each of 6 and of 12
-// robots among random obstacles (collisions, arena exits, final placement,
-// path excess over the shortest obstacle-aware path, time to goal).
+// collision, Table 5: tried from 500 mm/s down, the first clean speed is
+// the figure), and N seeded random scenarios each of 6 and of 12 robots
+// among random obstacles (nav_scenarios.hpp; collisions, arena exits, final
+// placement, path excess over the shortest obstacle-aware path in the
+// static map, time to goal). Each random scenario also prints where its
+// excess comes from (joint plan vs closed loop). Every section prints its
+// wall and CPU time; --only runs one section (for profiling, no JSON).
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -186,6 +190,40 @@ SpeedRun ring(int k, double speed_mm_s, unsigned seed) {
 }
 
 // --- random scenarios ----------------------------------------------------------
+// Where the path excess of a scenario comes from: the joint plan made at
+// t = 0 (detours, step-asides: "plan" events carry each robot's planned
+// path) versus what the closed loop added (replans after halts or
+// deviations, corrections), summed over the robots that arrived.
+void print_excess_breakdown(const RunStats& s, const planning::PathPlanner& shortest, const Scenario& sc) {
+  double best_sum = 0.0, planned_sum = 0.0, true_sum = 0.0;
+  int halts = 0, replans = 0, corrections = 0;
+  for (const AgentEvent& e : s.events) {
+    halts += e.kind == "halt";
+    replans += e.kind == "replan" && e.t_s > 0.0;
+    corrections += e.kind == "correct";
+  }
+  for (size_t i = 0; i < sc.goals.size(); ++i) {
+    const std::string id = "r" + std::to_string(i);
+    const MoveOutcome* o = outcome_of(s, static_cast<RequestId>(i + 1));
+    if (!o || !o->arrived) continue;
+    double planned = -1.0;
+    for (const AgentEvent& e : s.events) {
+      double path = 0.0;
+      if (e.robot == id && e.kind == "plan" && e.t_s <= 0.0 && std::sscanf(e.detail.c_str(), "path %lf in", &path) == 1)
+        planned = path;  // the last one at t = 0 is the joint plan that ran
+    }
+    if (planned < 0) continue;
+    best_sum += shortest.plan({sc.starts[i].x, sc.starts[i].y}, sc.goals[i]).length_in;
+    planned_sum += planned;
+    true_sum += s.true_path_in.at(id);
+  }
+  if (best_sum <= 0.0) return;
+  std::printf("      excess over the shortest paths (summed): %.1f %% = joint plan at t=0 %.1f %% + closed loop %.1f %%;"
+              " %d halts, %d replans after t=0, %d corrections\n",
+              100.0 * (true_sum - best_sum) / best_sum, 100.0 * (planned_sum - best_sum) / best_sum,
+              100.0 * (true_sum - planned_sum) / best_sum, halts, replans, corrections);
+}
+
 void random_run(int robots, unsigned seed, Tally& tally) {
   std::mt19937 rng(seed);
   const Scenario sc = random_scenario(robots, rng);
@@ -224,6 +262,7 @@ void random_run(int robots, unsigned seed, Tally& tally) {
   }
   std::printf("  %2d robots, seed %u: %.1f s, min separation %.2f in, %d collisions\n", robots, seed, s.t_s,
               s.min_separation_in, s.collisions);
+  print_excess_breakdown(s, shortest, sc);
 }
 
 }  // namespace
