@@ -300,6 +300,13 @@ TestbedConfig load_testbed(const std::string& path) {
     if (tb.pose_source != "ground-truth" && tb.pose_source != "sift")
       r.fail(root["pose_source"], "pose_source must be ground-truth or sift, not " + tb.pose_source);
   }
+  // The kinematic model moves its robots without drivers: a noded would sit there unused.
+  if (tb.pose_source == "ground-truth")
+    for (size_t i = 0; i < tb.robots.size(); ++i)
+      if (!tb.robots[i].noded.empty())
+        r.fail(robots[i], "robot " + tb.robots[i].id +
+                              " has a noded, which pose_source: ground-truth (the kinematic model) does not drive; "
+                              "use pose_source: sift");
   if (const auto& t = root["camera_server_timeout_ms"]) {
     const double ms = r.positive(t, "camera_server_timeout_ms");
     if (ms < 1 || ms > 60000) r.fail(t, "camera_server_timeout_ms must be between 1 and 60000");

@@ -120,6 +120,8 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot r1 has a noded: its link is the noded's"));
     e = error_of(file, head + "  - {id: r1, noded: \"ipc:///tmp/r1\", baud: 57600}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot r1 has a noded: its baud is the noded's"));
+    e = error_of(file, head + "  - {id: r1, noded: \"ipc:///tmp/r1\"}\npose_source: ground-truth\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot r1 has a noded, which pose_source: ground-truth"));
     e = error_of(file, head + "noded_timeout_ms: 0\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: noded_timeout_ms must be positive"));
     e = error_of(file, head + "noded_timeout_ms: 90000\n");
