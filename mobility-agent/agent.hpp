@@ -22,6 +22,12 @@ struct MoveRequest {
   double issued_at_s = 0.0;  // simulation time the script asked for it
 };
 
+// Which clock a testbed's cycles follow.
+enum class TestbedTime {
+  Virtual,  // lockstep with the simulation: virtual robots and cameras only
+  Wall,     // real time: real robots (through mint-noded) and cameras may join
+};
+
 // Seconds on the machine's monotonic clock (the same in every process on
 // it): what real-time mode measures lags with.
 inline double monotonic_now_s() {

@@ -2,11 +2,12 @@
 
 #include "mobility-agent/daemon/remote_agent.hpp"
 #include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/realtime_agent.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
 
 namespace mint::agent {
 
-std::unique_ptr<MobilityAgent> make_agent(const TestbedConfig& config) {
+std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config, TestbedTime time) {
   if (config.agent.rfind("tcp://", 0) == 0 || config.agent.rfind("ipc://", 0) == 0) {
     try {
       RemoteAgentOptions options;
@@ -21,7 +22,13 @@ std::unique_ptr<MobilityAgent> make_agent(const TestbedConfig& config) {
                        "': expected embedded or the endpoint of a running mint-agent (tcp://host:port, ipc://path)");
   // The kinematic model is the reference without cameras or drivers.
   if (config.pose_source == "ground-truth") return std::make_unique<KinematicTestbed>(config);
-  return std::make_unique<VirtualTestbed>(config);
+  return std::make_unique<VirtualTestbed>(config, ControllerConfig{}, time);
+}
+
+std::unique_ptr<MobilityAgent> make_agent(const TestbedConfig& config, TestbedTime time) {
+  auto testbed = make_stepped_testbed(config, time);
+  if (time == TestbedTime::Wall) return std::make_unique<RealTimeAgent>(std::move(testbed), config.cycle_s);
+  return testbed;
 }
 
 }  // namespace mint::agent

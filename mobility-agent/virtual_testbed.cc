@@ -41,6 +41,9 @@ tracker::CameraModel believed_model(const TestbedConfig& tb, const CameraConfig&
   return tracker::CameraModel(c.id, size, configured);
 }
 
+const char* const kRealTimeHint =
+    "real robots and cameras need real time: \"$ns use-scheduler RealTime\" before mint-testbed";
+
 // The lockstep sub-step: the poll period of the drivers made here.
 const double kLockstepSubStepS = roomba::DriverConfig{}.poll_period_s;
 
@@ -49,7 +52,9 @@ std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, 
                                                            const RobotConfig& rc, size_t i) {
   if (rc.link != "virtual")
     throw TestbedError(where(tb, rc.line) + "robot " + rc.id + " link " + rc.link +
-                       ": the virtual testbed drives virtual Roombas only");
+                       ": a serial robot is driven by its own driver process on the wall clock: run \"./mint noded "
+                       "--robot " + rc.link + " --protocol " + rc.protocol +
+                       "\" and give the robot noded: with its endpoint instead of link:");
   roomba::VirtualRoombaConfig robot;
   robot.protocol = rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci;
   robot.start = rc.start;
@@ -65,7 +70,7 @@ std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, 
 
 // A robot driven through its mint-noded: connected and checked against the
 // testbed file (virtual time, protocol, a fresh clock, where it stands).
-std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, const RobotConfig& rc) {
+std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, const RobotConfig& rc, TestbedTime time) {
   const std::string who = where(tb, rc.line) + "robot " + rc.id + " noded " + rc.noded;
   roomba::NodedClientOptions options;
   options.timeout_ms = tb.noded_timeout_ms;
@@ -76,12 +81,19 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
   } catch (const std::exception& e) {
     throw TestbedError(where(tb, rc.line) + "robot " + rc.id + ": " + e.what());
   }
-  if (!noded->virtual_time() || !noded->renderer_truth())
-    throw TestbedError(who + " drives a serial robot (" + noded->device() +
-                       "): the virtual testbed drives virtual Roombas only");
   if (noded->protocol() != roomba::parse_protocol(rc.protocol))
     throw TestbedError(who + " speaks " + roomba::to_string(noded->protocol()) + ", the testbed file says protocol " +
                        rc.protocol);
+  if (!noded->virtual_time()) {  // a real robot: only on the wall clock
+    if (time != TestbedTime::Wall)
+      throw TestbedError(who + " drives a serial robot (" + noded->device() + "), which moves on the wall clock: " +
+                         kRealTimeHint);
+    return noded;
+  }
+  if (time == TestbedTime::Wall)
+    throw TestbedError(who + " runs its virtual Roomba in virtual time; in real time, give the virtual robot to the "
+                             "testbed itself (no noded:) or run the noded on a pty robot (mint-roomba-sim)");
+  if (!noded->renderer_truth()) throw TestbedError(who + " hosts a virtual Roomba but reports no pose for the renderer");
   if (noded->noded_time_s() > 0)
     throw TestbedError(who + " is at t = " + std::to_string(noded->noded_time_s()) +
                        " s already: each run needs a freshly started noded");
@@ -96,7 +108,7 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
 
 }  // namespace
 
-VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config)
+VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
     : config_(config) {
   if (config.cameras.empty()) throw TestbedError(config.file + ": the virtual testbed needs cameras (none configured)");
   try {
@@ -110,9 +122,11 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       RobotConfig& rc = config_.robots[i];
       roomba::RobotPort* driven = nullptr;
       if (!rc.noded.empty()) {
-        nodeds_.push_back(connect_noded(config, rc));
+        nodeds_.push_back(connect_noded(config, rc, time));
         links_.push_back(nullptr);
-        rc.start = *nodeds_.back()->renderer_truth();  // where the noded's virtual Roomba stands
+        // Where the noded's virtual Roomba stands; a real robot is where the
+        // first full scan finds it (the file's start is only a first guess).
+        if (const auto truth = nodeds_.back()->renderer_truth()) rc.start = *truth;
         driven = nodeds_.back().get();
       } else {
         links_.push_back(in_process_robot(clock_, config, rc, i));
@@ -131,7 +145,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       if (tags.contains(rc.tag))
         throw TestbedError(where(config, rc.line) + "robot " + rc.id + " carries tag " + rc.tag +
                            " like another robot: every robot needs its own tag");
-      scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);
+      if (truth_of(i)) scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);  // virtual ones only
       tags.add(tracker::train_tag(rc.tag, tag, rc.tag_in));
       tracked.push_back({rc.id, rc.tag});
       controlled.push_back({rc, driven});
@@ -148,9 +162,21 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
         served.push_back({cc.id, cc.server, cc.server_public_z85});
         continue;
       }
-      if (cc.source != "virtual")
-        throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source +
-                           ": the virtual testbed renders virtual cameras only");
+      if (cc.source != "virtual") {  // a real camera: calibrated (the file requires it), on the wall clock
+        if (time != TestbedTime::Wall)
+          throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source + ": " + kRealTimeHint);
+        try {
+          std::shared_ptr<tracker::FrameSource> source =
+              tracker::open_capture_source(cc.id, cc.source, {cc.width_px, cc.height_px});
+          tracker_cameras.push_back(
+              {believed_model(config, cc, tracker::homography_from_pose(camera_pose(cc))), std::move(source)});
+        } catch (const TestbedError&) {
+          throw;
+        } catch (const std::exception& e) {
+          throw TestbedError(where(config, cc.line) + "camera " + cc.id + ": " + e.what());
+        }
+        continue;
+      }
       tracker::VirtualCameraConfig vc;
       vc.id = cc.id;
       vc.size = {cc.width_px, cc.height_px};
@@ -191,12 +217,19 @@ void VirtualTestbed::submit(const MoveRequest& request) { controller_->submit(re
 
 void VirtualTestbed::cycle(double t_s, StepReport& report) {
   roomba::advance_lockstep(clock_, link_ptrs_, t_s, kLockstepSubStepS);
-  for (auto& noded : nodeds_)
-    if (noded) noded->advance_to(t_s);  // the same lockstep, on the noded's own clock
+  for (auto& noded : nodeds_) {
+    if (!noded) continue;
+    if (noded->virtual_time())
+      noded->advance_to(t_s);  // the same lockstep, on the noded's own clock
+    else
+      noded->refresh();  // a real robot runs on the wall clock: its status (and the noded's heartbeat)
+  }
   const double dt = t_s - now_s_;
   std::vector<camsrv::VirtualRobotState> truth_for_servers;
   for (size_t i = 0; i < links_.size(); ++i) {
-    const Pose2 truth = truth_of(i);
+    const std::optional<Pose2> seen = truth_of(i);
+    if (!seen) continue;  // a real robot: the cameras see it themselves
+    const Pose2 truth = *seen;
     Point2 v{};
     double omega = 0.0;
     if (dt > 1e-9) {
@@ -234,11 +267,16 @@ std::optional<PoseReport> VirtualTestbed::last_pose(const std::string& robot) co
 bool VirtualTestbed::busy() const { return controller_->busy(); }
 
 // A noded's robot is where its last reply put it (a lost one stays there).
-Pose2 VirtualTestbed::truth_of(size_t i) const {
-  return links_[i] ? links_[i]->robot().true_pose() : *nodeds_[i]->renderer_truth();
+std::optional<Pose2> VirtualTestbed::truth_of(size_t i) const {
+  if (links_[i]) return links_[i]->robot().true_pose();
+  return nodeds_[i]->renderer_truth();
 }
 
-Pose2 VirtualTestbed::true_pose(const std::string& robot) const { return truth_of(index_of(robot)); }
+Pose2 VirtualTestbed::true_pose(const std::string& robot) const {
+  const auto truth = truth_of(index_of(robot));
+  if (!truth) throw std::invalid_argument("robot " + robot + " is a real robot: no ground truth");
+  return *truth;
+}
 
 roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) {
   const size_t i = index_of(robot);

@@ -20,7 +20,15 @@
 // cycle_s up to T. In each: the robots and drivers exchange bytes in
 // lockstep sub-steps, the scene takes the robots' true poses, the tracker
 // runs a predictive cycle, the controller updates.
+//
+// Wall-clock time (real-time mode, run by agent::RealTimeAgent one cycle
+// as the wall clock reaches it): the same, and real hardware may join —
+// serial robots through their mint-noded (its driver runs on the wall
+// clock; each cycle fetches its status) and calibrated real cameras (V4L2,
+// video or image files) opened here or served by a camera server. Real
+// robots are not drawn by virtual cameras; the cameras see them.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,10 +50,12 @@ namespace mint::agent {
 
 class VirtualTestbed final : public MobilityAgent {
  public:
-  // Throws TestbedError naming what the testbed file asks for that a virtual
-  // testbed cannot provide (a real camera or serial robot, a bad tag, a
-  // camera server that does not answer or does not serve its camera, ...).
-  explicit VirtualTestbed(const TestbedConfig& config, ControllerConfig controller = {});
+  // Throws TestbedError naming what the testbed file asks for that this
+  // testbed cannot provide (in virtual time a real camera or serial robot;
+  // a bad tag, a camera server that does not answer or does not serve its
+  // camera, ...).
+  explicit VirtualTestbed(const TestbedConfig& config, ControllerConfig controller = {},
+                          TestbedTime time = TestbedTime::Virtual);
   ~VirtualTestbed() override;
 
   void submit(const MoveRequest& request) override;
@@ -64,7 +74,7 @@ class VirtualTestbed final : public MobilityAgent {
  private:
   void cycle(double t_s, StepReport& report);
   size_t index_of(const std::string& robot) const;
-  Pose2 truth_of(size_t i) const;
+  std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
 
   TestbedConfig config_;
   VirtualClock clock_;

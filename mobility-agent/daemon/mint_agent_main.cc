@@ -12,7 +12,7 @@
 
 namespace {
 
-const char* kUsage = R"(usage: mint-agent --testbed FILE [--bind ENDPOINT] [--curve-keys DIR]
+const char* kUsage = R"(usage: mint-agent --testbed FILE [--bind ENDPOINT] [--curve-keys DIR] [--wall-clock]
        mint-agent --gen-curve-keys DIR
 
 Serves the testbed's mobility agent (the embedded virtual testbed, or the
@@ -26,6 +26,9 @@ mint.v1.AgentRequest/AgentReply messages. The client owns simulation time.
                         (Z85, first line); clients need agent.public
   --gen-curve-keys DIR  write a new key pair to DIR/agent.public and
                         DIR/agent.secret, then exit
+  --wall-clock          for clients in real time (ns-2's RealTime scheduler,
+                        which then paces the steps): real robots (mint-noded
+                        on a serial port) and real cameras may join
   --help                this text
 )";
 
@@ -41,6 +44,7 @@ void write_key(const std::string& path, const std::string& key) {
 
 int main(int argc, char** argv) {
   std::string testbed_file, bind = mint::agent::wire::kDefaultEndpoint, keys_dir, gen_keys_dir;
+  bool wall_clock = false;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string flag = argv[i];
@@ -59,6 +63,8 @@ int main(int argc, char** argv) {
         keys_dir = value();
       } else if (flag == "--gen-curve-keys") {
         gen_keys_dir = value();
+      } else if (flag == "--wall-clock") {
+        wall_clock = true;
       } else {
         throw std::invalid_argument("unknown option '" + flag + "'");
       }
@@ -88,7 +94,9 @@ int main(int argc, char** argv) {
       throw std::runtime_error("refusing to bind " + bind +
                                " without CURVE keys: only loopback addresses may be served unencrypted "
                                "(give --curve-keys DIR; make keys with --gen-curve-keys DIR)");
-    const auto agent = mint::agent::make_agent(config);
+    // The client steps it (and paces the steps in real time).
+    const auto agent = mint::agent::make_stepped_testbed(
+        config, wall_clock ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
     mint::agent::AgentService service(*agent, config);
     mint::agent::AgentServer server(service, transport);
     std::signal(SIGINT, on_signal);

@@ -5,6 +5,10 @@
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <cmath>
+#include <cstdio>
+#include <unistd.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "mobility-agent/bench/nav_world.hpp"
 
@@ -16,6 +20,15 @@ namespace {
 
 double distance_to(const Pose2& p, const Point2& q) { return std::hypot(p.x - q.x, p.y - q.y); }
 
+std::string error_of(const TestbedConfig& cfg, TestbedTime time) {
+  try {
+    VirtualTestbed tb(cfg, {}, time);
+  } catch (const TestbedError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 }  // namespace
 
 class VirtualTestbedTest : public CppUnit::TestFixture {
@@ -23,6 +36,8 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(single_move_arrives_on_target);
   CPPUNIT_TEST(camera_disconnected_mid_move_is_covered_by_another);
   CPPUNIT_TEST(severed_link_fails_that_move_only);
+  CPPUNIT_TEST(real_cameras_need_real_time_and_then_see);
+  CPPUNIT_TEST(serial_links_are_for_a_noded);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -83,6 +98,50 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(other);
     CPPUNIT_ASSERT(other->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {58, 40}) < 0.3);
+  }
+
+  void real_cameras_need_real_time_and_then_see() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {30, 25, 0.5});
+    // A still of the arena with r0 where it stands, as a real camera's image
+    // file, with that camera's calibration.
+    std::string still = "/tmp/mint-still-XXXXXX.png";
+    const int fd = mkstemps(still.data(), 4);
+    CPPUNIT_ASSERT(fd >= 0);
+    close(fd);
+    CameraConfig real = cfg.cameras[0];
+    {
+      VirtualTestbed rendering(cfg);
+      const tracker::Frame f = rendering.camera("cam0").capture(0.0, {});
+      CPPUNIT_ASSERT(cv::imwrite(still, f.images.at(0)));
+      const cv::Matx33d h = rendering.camera("cam0").true_model().image_to_arena_homography();
+      real.homography = std::array<double, 9>{h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), h(2, 2)};
+    }
+    real.id = "still";
+    real.source = still;
+    cfg.cameras = {real};
+    const std::string e = error_of(cfg, TestbedTime::Virtual);
+    CPPUNIT_ASSERT_MESSAGE(e, e.find("camera still source " + still) != std::string::npos &&
+                                  e.find("use-scheduler RealTime") != std::string::npos);
+    // On the wall clock the camera joins, and its frames are what it sees.
+    VirtualTestbed tb(cfg, {}, TestbedTime::Wall);
+    const StepReport r = tb.advance_to(0.1);
+    bool seen = false;
+    for (const PoseReport& p : r.poses)
+      if (p.robot == "r0" && p.source == "sift") seen = distance_to(p.pose, {30, 25}) < 0.2 && p.cameras == 1;
+    std::remove(still.c_str());
+    CPPUNIT_ASSERT_MESSAGE("r0 tracked in the still", seen);
+  }
+
+  void serial_links_are_for_a_noded() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {30, 25, 0.5});
+    cfg.robots[0].link = "/dev/ttyUSB0";
+    for (TestbedTime time : {TestbedTime::Virtual, TestbedTime::Wall}) {
+      const std::string e = error_of(cfg, time);
+      CPPUNIT_ASSERT_MESSAGE(e, e.find("robot r0 link /dev/ttyUSB0") != std::string::npos &&
+                                    e.find("./mint noded --robot /dev/ttyUSB0") != std::string::npos);
+    }
   }
 };
 

@@ -17,7 +17,6 @@
 #include "tclcl.h"
 
 #include "mobility-agent/agent_factory.hpp"
-#include "mobility-agent/realtime_agent.hpp"
 #include "ns2-mint/session.hpp"
 
 namespace {
@@ -153,8 +152,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
         return fail("mint-testbed", "unknown scheduler mode \"" + mode + "\"");
       real_time_ = mode == "real-time";
       auto testbed = mint::agent::load_testbed(argv[2]);
-      auto agent = mint::agent::make_agent(testbed);
-      if (real_time_) agent = std::make_unique<mint::agent::RealTimeAgent>(std::move(agent), testbed.cycle_s);
+      auto agent = mint::agent::make_agent(testbed, real_time_ ? mint::agent::TestbedTime::Wall
+                                                               : mint::agent::TestbedTime::Virtual);
       const std::string log_path = argv[3];
       auto log = std::make_unique<std::ofstream>(log_path);
       if (!*log) return fail("mint-testbed", "cannot write " + log_path);
