@@ -194,7 +194,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
         r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
                                       std::to_string(static_cast<int>(nominal)) + " mm");
     }
-    if (!rc.noded.empty()) r.fail(o, who + " has a noded: its odometry calibration is the noded's, not the testbed file's");
+    if (!rc.noded.empty()) r.fail(o, who + " has a noded: its odometry calibration is the noded's (mint-noded --odometry), not the testbed file's");
   }
   if (n["start"]) {
     rc.start_given = true;

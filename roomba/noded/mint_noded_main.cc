@@ -40,6 +40,9 @@ Prints the bound endpoint on stdout once it serves.
   --baud B              line speed (default: SCI 57600, OI 115200)
   --oi-stream           OI: odometry from a sensor stream, not QUERY_LIST
   --max-speed MM_S      driver's wheel speed cap, (0, 500] (default 500)
+  --odometry L,R,WB     odometry calibration: left and right wheel scales and
+                        the effective wheelbase in mm (measured against the
+                        camera; roomba/odometry_calibration.hpp)
   --agent-timeout S     serial: stop the robot after S seconds without a
                         request while it has steps (default 0.5)
   --bind ENDPOINT       default tcp://127.0.0.1:5580; tcp://127.0.0.1:* picks
@@ -80,13 +83,24 @@ long parse_integer(const std::string& text, const std::string& flag, long min, l
   return static_cast<long>(v);
 }
 
-Pose2 parse_start(const std::string& text) {
+// Three comma-separated numbers, or BadFlag naming `flag` and `what` they are.
+std::vector<double> parse_triple(const std::string& text, const std::string& flag, const std::string& what) {
   std::stringstream ss(text);
   std::string part;
   std::vector<double> v;
-  while (std::getline(ss, part, ',')) v.push_back(parse_number(part, "--start"));
-  if (v.size() != 3 || text.back() == ',') throw BadFlag("--start needs X,Y,DEG (inches, inches, degrees), not '" + text + "'");
+  while (std::getline(ss, part, ',')) v.push_back(parse_number(part, flag));
+  if (v.size() != 3 || text.back() == ',') throw BadFlag(flag + " needs " + what + ", not '" + text + "'");
+  return v;
+}
+
+Pose2 parse_start(const std::string& text) {
+  const std::vector<double> v = parse_triple(text, "--start", "X,Y,DEG (inches, inches, degrees)");
   return {v[0], v[1], v[2] * kPi / 180.0};
+}
+
+OdometryCalibration parse_odometry(const std::string& text) {
+  const std::vector<double> v = parse_triple(text, "--odometry", "LEFT_SCALE,RIGHT_SCALE,WHEELBASE_MM");
+  return {v[0], v[1], v[2]};  // the driver checks they are plausible
 }
 
 void write_key(const std::string& path, const std::string& key) {
@@ -104,6 +118,7 @@ struct Flags {
   int baud = 0;
   bool oi_stream = false;
   double max_speed_mm_s = 500.0;
+  OdometryCalibration odometry;
   double agent_timeout_s = 0.5;
   bool have_agent_timeout = false;
   std::string bind = roomba::noded::kDefaultEndpoint;
@@ -142,6 +157,8 @@ Flags parse_flags(int argc, char** argv, bool& help) {
     } else if (flag == "--max-speed") {
       f.max_speed_mm_s = parse_number(value(), "--max-speed");
       if (!(f.max_speed_mm_s > 0) || f.max_speed_mm_s > 500) throw BadFlag("--max-speed must be in (0, 500] mm/s");
+    } else if (flag == "--odometry") {
+      f.odometry = parse_odometry(value());
     } else if (flag == "--agent-timeout") {
       f.agent_timeout_s = parse_number(value(), "--agent-timeout");
       if (!(f.agent_timeout_s > 0)) throw BadFlag("--agent-timeout must be > 0 seconds");
@@ -205,6 +222,7 @@ int main(int argc, char** argv) {
     driver.oi_stream = flags.oi_stream;
     driver.initial_pose = flags.start;
     driver.max_speed_mm_s = flags.max_speed_mm_s;
+    driver.odometry = flags.odometry;
     std::unique_ptr<noded::NodedRobot> robot;
     if (flags.robot == "virtual") {
       VirtualRoombaConfig sim;
