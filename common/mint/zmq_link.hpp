@@ -55,4 +55,36 @@ class ZmqReplier {
   std::string endpoint_;
 };
 
+// Writes a key file (the key and a newline); throws std::runtime_error
+// naming the file.
+void write_curve_key(const std::string& path, const std::string& key_z85);
+
+// The client end of one REQ/REP link with a wall-clock deadline per round
+// trip. A REQ socket that missed its reply is out of step and can never send
+// again, so after a miss the socket is dropped and the next round trip
+// connects afresh ("lazy pirate").
+struct RequesterOptions {
+  int timeout_ms = 1000;
+  std::string server_public_z85;         // set: the server speaks CURVE
+  std::optional<CurveKeyPair> curve;     // client keys (generated when a server key is set)
+  int64_t max_reply_bytes = 16 * 1024 * 1024;
+};
+
+class Requester {
+ public:
+  // Throws std::invalid_argument for a server key that is not 40 Z85 characters.
+  Requester(zmq::context_t& context, std::string endpoint, RequesterOptions options);
+  // Sends `request` and waits for one reply. nullopt, with `problem` saying
+  // why ("not connected", "no reply within N ms", ...), when there is none.
+  std::optional<std::string> round_trip(const std::string& request, std::string& problem);
+  const std::string& endpoint() const { return endpoint_; }
+  const RequesterOptions& options() const { return options_; }
+
+ private:
+  zmq::context_t& context_;
+  std::string endpoint_;
+  RequesterOptions options_;
+  std::unique_ptr<zmq::socket_t> socket_;
+};
+
 }  // namespace mint::zmqlink

@@ -90,4 +90,56 @@ bool ZmqReplier::serve_one(int timeout_ms, const Handler& handler) {
   return true;
 }
 
+void write_curve_key(const std::string& path, const std::string& key_z85) {
+  std::ofstream f(path);
+  if (!(f << key_z85 << "\n")) throw std::runtime_error(path + ": cannot write");
+}
+
+Requester::Requester(zmq::context_t& context, std::string endpoint, RequesterOptions options)
+    : context_(context), endpoint_(std::move(endpoint)), options_(std::move(options)) {
+  if (!options_.server_public_z85.empty()) {
+    if (options_.server_public_z85.size() != 40)
+      throw std::invalid_argument(endpoint_ + ": server key is not a 40-character Z85 key");
+    if (!options_.curve) options_.curve = generate_curve_keypair();
+  }
+}
+
+std::optional<std::string> Requester::round_trip(const std::string& request, std::string& problem) {
+  const auto fail = [&](const std::string& why) -> std::optional<std::string> {
+    socket_.reset();  // out of step: never reused
+    problem = why;
+    return std::nullopt;
+  };
+  if (!socket_) {
+    auto s = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::req);
+    s->set(zmq::sockopt::linger, 0);
+    s->set(zmq::sockopt::maxmsgsize, options_.max_reply_bytes);
+    if (!options_.server_public_z85.empty()) apply_client_curve(*s, options_.server_public_z85, *options_.curve);
+    try {
+      s->connect(endpoint_);
+    } catch (const zmq::error_t& e) {
+      return fail(std::string("cannot connect: ") + e.what());
+    }
+    socket_ = std::move(s);
+  }
+  if (!socket_->send(zmq::buffer(request), zmq::send_flags::dontwait)) return fail("not connected");
+
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
+  zmq::message_t message;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    if (left.count() <= 0) return fail("no reply within " + std::to_string(options_.timeout_ms) + " ms");
+    zmq::pollitem_t item{static_cast<void*>(*socket_), 0, ZMQ_POLLIN, 0};
+    try {
+      zmq::poll(&item, 1, left);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // a signal: poll again until the deadline
+      return fail(std::string("poll failed: ") + e.what());
+    }
+    if ((item.revents & ZMQ_POLLIN) && socket_->recv(message, zmq::recv_flags::dontwait)) break;
+  }
+  return std::string(static_cast<const char*>(message.data()), message.size());
+}
+
 }  // namespace mint::zmqlink

@@ -35,10 +35,6 @@ mint.v1.AgentRequest/AgentReply messages. The client owns simulation time.
 volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
 void on_signal(int) { g_stop_signal = 1; }
 
-void write_key(const std::string& path, const std::string& key) {
-  std::ofstream f(path);
-  if (!(f << key << "\n")) throw std::runtime_error(path + ": cannot write");
-}
 
 }  // namespace
 
@@ -77,8 +73,8 @@ int main(int argc, char** argv) {
   try {
     if (!gen_keys_dir.empty()) {
       const auto keys = mint::zmqlink::generate_curve_keypair();
-      write_key(gen_keys_dir + "/agent.public", keys.public_z85);
-      write_key(gen_keys_dir + "/agent.secret", keys.secret_z85);
+      mint::zmqlink::write_curve_key(gen_keys_dir + "/agent.public", keys.public_z85);
+      mint::zmqlink::write_curve_key(gen_keys_dir + "/agent.secret", keys.secret_z85);
       std::cout << "wrote " << gen_keys_dir << "/agent.public and " << gen_keys_dir << "/agent.secret\n";
       return 0;
     }

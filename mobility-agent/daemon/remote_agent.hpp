@@ -54,14 +54,12 @@ class RemoteAgent final : public MobilityAgent {
   // One round trip; throws as described above, returns a reply carrying
   // the `expected` body.
   mint::v1::AgentReply call(mint::v1::AgentRequest& request, mint::v1::AgentReply::BodyCase expected) const;
-  void connect() const;
 
   std::string endpoint_;
   RemoteAgentOptions options_;
   std::unique_ptr<zmq::context_t> context_;
-  // A REQ socket that missed its reply cannot send again: replaced then
-  // ("lazy pirate"). Mutable because last_pose()/busy() are const queries.
-  mutable std::unique_ptr<zmq::socket_t> socket_;
+  // Mutable because last_pose()/busy() are const queries.
+  mutable std::unique_ptr<zmqlink::Requester> requester_;
   mutable uint64_t next_request_id_ = 1;
   RemoteAgentInfo info_;
 };

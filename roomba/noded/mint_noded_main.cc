@@ -103,10 +103,6 @@ OdometryCalibration parse_odometry(const std::string& text) {
   return {v[0], v[1], v[2]};  // the driver checks they are plausible
 }
 
-void write_key(const std::string& path, const std::string& key) {
-  std::ofstream f(path);
-  if (!(f << key << "\n")) throw std::runtime_error(path + ": cannot write");
-}
 
 struct Flags {
   std::string robot;          // "virtual" or a device
@@ -202,8 +198,8 @@ int main(int argc, char** argv) {
   try {
     if (!flags.gen_keys_dir.empty()) {
       const auto keys = zmqlink::generate_curve_keypair();
-      write_key(flags.gen_keys_dir + "/noded.public", keys.public_z85);
-      write_key(flags.gen_keys_dir + "/noded.secret", keys.secret_z85);
+      mint::zmqlink::write_curve_key(flags.gen_keys_dir + "/noded.public", keys.public_z85);
+      mint::zmqlink::write_curve_key(flags.gen_keys_dir + "/noded.secret", keys.secret_z85);
       std::cout << "wrote " << flags.gen_keys_dir << "/noded.public and " << flags.gen_keys_dir << "/noded.secret\n";
       return 0;
     }

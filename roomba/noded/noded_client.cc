@@ -1,7 +1,5 @@
 #include "roomba/noded/noded_client.hpp"
 
-#include <cerrno>
-#include <chrono>
 #include <stdexcept>
 
 #include "roomba/noded/noded_protocol.hpp"
@@ -16,10 +14,13 @@ using mint::v1::NodedRequest;
 NodedClient::NodedClient(std::string endpoint, NodedClientOptions options)
     : endpoint_(std::move(endpoint)), options_(std::move(options)), context_(std::make_unique<zmq::context_t>(1)) {
   if (!(options_.timeout_ms > 0)) throw std::invalid_argument("noded " + endpoint_ + ": timeout must be > 0 ms");
-  if (!options_.server_public_z85.empty()) {
-    if (options_.server_public_z85.size() != 40)
-      throw std::invalid_argument("noded " + endpoint_ + ": server key is not a 40-character Z85 key");
-    if (!options_.curve) options_.curve = zmqlink::generate_curve_keypair();
+  try {
+    requester_ = std::make_unique<zmqlink::Requester>(
+        *context_, endpoint_,
+        zmqlink::RequesterOptions{options_.timeout_ms, options_.server_public_z85, options_.curve,
+                                  options_.max_reply_bytes});
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("noded ") + e.what());
   }
   NodedRequest request;
   request.mutable_hello();
@@ -49,49 +50,20 @@ void NodedClient::stamp(NodedRequest& request) {
   request.set_request_id(next_request_id_++);
 }
 
-void NodedClient::connect() {
-  auto s = std::make_unique<zmq::socket_t>(*context_, zmq::socket_type::req);
-  s->set(zmq::sockopt::linger, 0);
-  s->set(zmq::sockopt::maxmsgsize, options_.max_reply_bytes);
-  if (!options_.server_public_z85.empty()) zmqlink::apply_client_curve(*s, options_.server_public_z85, *options_.curve);
-  try {
-    s->connect(endpoint_);
-  } catch (const zmq::error_t& e) {
-    throw std::runtime_error("driver process " + endpoint_ + ": cannot connect: " + e.what());
-  }
-  socket_ = std::move(s);
-}
-
 std::optional<NodedReply> NodedClient::exchange(const NodedRequest& request, std::string& problem) {
-  if (!socket_) connect();
-  std::string bytes;
+  std::string bytes, why;
   request.SerializeToString(&bytes);
-  const auto fail = [&](const std::string& why) -> std::optional<NodedReply> {
-    socket_.reset();  // a REQ socket out of step cannot be used again
-    problem = why;
+  const std::optional<std::string> answer = requester_->round_trip(bytes, why);
+  if (!answer) {
+    problem = "driver process " + endpoint_ + " not answering (" + why + ")";
+    return std::nullopt;
+  }
+  const auto fail = [&](const std::string& message) -> std::optional<NodedReply> {
+    problem = message;
     return std::nullopt;
   };
-  const std::string not_answering = "driver process " + endpoint_ + " not answering";
-  if (!socket_->send(zmq::buffer(bytes), zmq::send_flags::dontwait)) return fail(not_answering + " (not connected)");
-
-  using Clock = std::chrono::steady_clock;
-  const auto deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
-  zmq::message_t message;
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
-    if (left.count() <= 0)
-      return fail(not_answering + " (no reply within " + std::to_string(options_.timeout_ms) + " ms)");
-    zmq::pollitem_t item{static_cast<void*>(*socket_), 0, ZMQ_POLLIN, 0};
-    try {
-      zmq::poll(&item, 1, left);
-    } catch (const zmq::error_t& e) {
-      if (e.num() == EINTR) continue;  // a signal: poll again until the deadline
-      return fail("driver process " + endpoint_ + ": poll failed: " + e.what());
-    }
-    if ((item.revents & ZMQ_POLLIN) && socket_->recv(message, zmq::recv_flags::dontwait)) break;
-  }
   NodedReply reply;
-  if (!reply.ParseFromArray(message.data(), static_cast<int>(message.size())))
+  if (!reply.ParseFromString(*answer))
     return fail("driver process " + endpoint_ + ": reply is not a mint.v1.NodedReply");
   if (reply.schema_version() != noded::kSchemaVersion)
     return fail("driver process " + endpoint_ + " speaks schema version " + std::to_string(reply.schema_version()) +
@@ -144,7 +116,6 @@ void NodedClient::apply(const NodedReply& reply) {
 
 void NodedClient::lose(const std::string& why) {
   lost_ = true;
-  socket_.reset();
   status_.state = DriverState::Failed;
   status_.failure_reason = why;
   status_.pending_steps = 0;

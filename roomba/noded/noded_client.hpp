@@ -96,7 +96,6 @@ class NodedClient final : public RobotPort {
   // the driver's refusals.
   std::optional<mint::v1::NodedReply> call(mint::v1::NodedRequest& request);
   std::optional<mint::v1::NodedReply> exchange(const mint::v1::NodedRequest& request, std::string& problem);
-  void connect();
   void apply(const mint::v1::NodedReply& reply);
   void lose(const std::string& why);
   void command(mint::v1::NodedCommandRequest::Kind kind);
@@ -106,9 +105,8 @@ class NodedClient final : public RobotPort {
   std::string endpoint_;
   NodedClientOptions options_;
   std::unique_ptr<zmq::context_t> context_;
-  // A REQ socket that missed its reply cannot send again ("lazy pirate");
-  // here a miss loses the noded, so the socket is simply dropped.
-  std::unique_ptr<zmq::socket_t> socket_;
+  // A miss loses the noded (the client does not try it again).
+  std::unique_ptr<zmqlink::Requester> requester_;
   uint64_t next_request_id_ = 1;
   bool lost_ = false;
   bool virtual_time_ = false;
