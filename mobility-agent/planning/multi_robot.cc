@@ -464,18 +464,27 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
 MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const {
   // Two strategies for a robot that cannot wait its way past another: plan
   // it ahead of the other first (keeps paths short), or step aside at once
-  // (robust in crowds). The first is tried first; the second only if the
-  // first leaves robots unplanned, and the better result is kept.
+  // (robust in crowds). Both are planned; the one that fits more robots in
+  // wins, and on a tie the one with less way beyond the shortest paths (in
+  // crowds, re-ordering can cascade into detours around parked robots that
+  // a single step aside avoids).
   MultiRobotPlan reordered = plan_tasks(tasks, now_s, true);
   auto failures = [](const MultiRobotPlan& p) {
     int n = 0;
     for (const RobotSchedule& r : p.robots) n += r.moving && !r.ok;
     return n;
   };
+  auto excess = [](const MultiRobotPlan& p) {
+    double e = 0.0;
+    for (const RobotSchedule& r : p.robots)
+      if (r.moving && r.ok) e += r.route.length_in() - r.shortest_path_in;
+    return e;
+  };
   const int first_failures = failures(reordered);
-  if (first_failures == 0) return reordered;
   MultiRobotPlan stepped = plan_tasks(tasks, now_s, false);
-  return failures(stepped) < first_failures ? stepped : reordered;
+  const int second_failures = failures(stepped);
+  if (second_failures != first_failures) return second_failures < first_failures ? stepped : reordered;
+  return excess(stepped) < excess(reordered) - 1e-6 ? stepped : reordered;
 }
 
 MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s,
