@@ -32,7 +32,7 @@ cv::Mat load_tag_image(const std::string& spec);
 struct TagTrainingOptions {
   // Apparent resolution of the tag as SIFT will see it: the cameras' ground
   // resolution times SiftOptions::roi_scale (see training_for()).
-  double px_per_in = 8.89 * 0.6;
+  double px_per_in = 8.89 * 0.5;
   std::vector<double> scales{1.0, 1.15, 1.3};    // apparent size and slightly above
   std::vector<double> blur_sigmas{0.0, 1.3};     // px at the apparent size
   int octave_layers = 3;                         // as the live SiftOptions
