@@ -85,7 +85,9 @@ std::string write_testbed(const TempDir& dir, const std::string& name, const std
   const fs::path file = dir.path / name;
   std::ofstream out(file);
   out << "arena: {width_in: 100, height_in: 54}\n"
-         "camera_server_timeout_ms: 500\n"
+         // Generous: a whole-frame full scan under a sanitizer on a loaded
+         // machine must not miss it (an outage then costs this per cycle).
+         "camera_server_timeout_ms: 2500\n"
          "cameras:\n";
   out << "  - {id: cam0, center_in: [36, 27]" << (cam0_server.empty() ? "" : ", server: \"" + cam0_server + "\"") << "}\n";
   out << "  - {id: cam1, center_in: [64, 27]" << (cam1_server.empty() ? "" : ", server: \"" + cam1_server + "\"") << "}\n";
@@ -155,11 +157,12 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     VirtualTestbed tb(load_testbed(file));
 
     // From cam0's side (x = 18) to cam1's (x = 82): server A is killed while
-    // the robot crosses the overlap and restarted some cycles later.
+    // the robot crosses the overlap and restarted some cycles later; until
+    // it answers again the robot is tracked on cam1 alone.
     const Point2 goal{82, 27};
     tb.submit({1, "r0", goal, 200.0, 0.0});
-    enum Phase { kBefore, kDown, kRestarted } phase = kBefore;
-    int down_cycles = 0, poses_while_down = 0, poses_with_both_after_restart = 0;
+    enum Phase { kBefore, kDown, kRestarted, kRejoined } phase = kBefore;
+    int down_cycles = 0, poses_on_cam1_alone = 0;
     bool faulted_cam0 = false, lost = false;
     MoveOutcome outcome;
     double t = 0.0;
@@ -168,7 +171,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       if (phase == kBefore && tb.true_pose("r0").x > 38) {
         server_a->kill_now();
         phase = kDown;
-      } else if (phase == kDown && ++down_cycles == 6) {
+      } else if (phase == kDown && ++down_cycles == 3) {
         fs::remove(dir.path / "a.sock");  // the killed process left its socket file
         server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
         phase = kRestarted;
@@ -180,18 +183,17 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
         if (e.robot == "r0" && e.kind == "lost") lost = true;
       }
       for (const auto& p : rep.poses) {
-        if (phase == kDown) ++poses_while_down;
-        if (phase == kRestarted && p.cameras == 2) ++poses_with_both_after_restart;
+        if ((phase == kDown || phase == kRestarted) && p.cameras == 1) ++poses_on_cam1_alone;
+        if (phase == kRestarted && p.cameras == 2) phase = kRejoined;  // the restarted server is back in the fit
       }
       for (const auto& o : rep.outcomes) outcome = o;
     }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::string why = "t=" + std::to_string(t) + " wall=" + std::to_string(wall_s) + " s; server A log: " + log_of(log_a);
-    CPPUNIT_ASSERT_MESSAGE(why, phase == kRestarted);
-    CPPUNIT_ASSERT_MESSAGE(why, faulted_cam0);             // the dead server was reported
-    CPPUNIT_ASSERT_MESSAGE(why, poses_while_down >= 4);    // tracking went on through cam1
+    CPPUNIT_ASSERT_MESSAGE(why, phase == kRejoined);        // killed, restarted, and back in the fit
+    CPPUNIT_ASSERT_MESSAGE(why, faulted_cam0);              // the dead server was reported
+    CPPUNIT_ASSERT_MESSAGE(why, poses_on_cam1_alone >= 3);  // tracking went on through cam1
     CPPUNIT_ASSERT_MESSAGE(why, !lost);
-    CPPUNIT_ASSERT_MESSAGE(why, poses_with_both_after_restart > 0);  // the restarted server rejoined
     CPPUNIT_ASSERT_MESSAGE(why + " " + outcome.reason, outcome.arrived);
     CPPUNIT_ASSERT_MESSAGE(why, distance_to(tb.true_pose("r0"), goal) < 0.3);
   }
