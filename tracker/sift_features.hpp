@@ -15,10 +15,8 @@ namespace mint::tracker {
 struct SiftOptions {
   int max_features = 80;         // strongest N (0 = all): enough for a tag, bounded cost
   double contrast_threshold = 0.04;
-  double roi_scale = 0.5;        // images are resampled by this factor before SIFT;
-                                 // tags must be trained at camera px/in x roi_scale.
-                                 // 0.5: ~35 % less CPU per node than 0.6 for
-                                 // ~0.002 in more error (tracker/README.md)
+  double roi_scale = kDefaultRoiSiftScale;  // images are resampled by this factor before SIFT;
+                                            // tags must be trained at camera px/in x roi_scale
   int octave_layers = 3;         // SIFT scales per octave
 };
 

@@ -29,10 +29,16 @@ cv::Mat make_builtin_tag(int n, int size_px = 512);
 // Throws TagError naming the spec/file when it is unknown or unreadable.
 cv::Mat load_tag_image(const std::string& spec);
 
+// ROIs are resampled by this before SIFT (SiftOptions::roi_scale). 0.6: on
+// this machine's 2 cores every timing goal is met with room to spare
+// (tracker/README.md), and SIFT stays below both baselines in every case;
+// 0.5 costs ~35 % less CPU for ~0.002 in more error.
+constexpr double kDefaultRoiSiftScale = 0.6;
+
 struct TagTrainingOptions {
   // Apparent resolution of the tag as SIFT will see it: the cameras' ground
   // resolution times SiftOptions::roi_scale (see training_for()).
-  double px_per_in = 8.89 * 0.5;
+  double px_per_in = 8.89 * kDefaultRoiSiftScale;
   std::vector<double> scales{1.0, 1.15, 1.3};    // apparent size and slightly above
   std::vector<double> blur_sigmas{0.0, 1.3};     // px at the apparent size
   int octave_layers = 3;                         // as the live SiftOptions
