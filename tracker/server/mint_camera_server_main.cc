@@ -51,11 +51,6 @@ std::vector<std::string> split_ids(const std::string& s) {
   return out;
 }
 
-void write_key(const std::string& path, const std::string& key) {
-  std::ofstream f(path);
-  if (!f || !(f << key << "\n")) throw std::runtime_error(path + ": cannot write key file");
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,8 +101,8 @@ int main(int argc, char** argv) {
   try {
     if (!gen_keys.empty()) {
       const auto keys = mint::camsrv::generate_curve_keypair();
-      write_key(gen_keys + ".public", keys.public_z85);
-      write_key(gen_keys + ".secret", keys.secret_z85);
+      mint::zmqlink::write_curve_key(gen_keys + ".public", keys.public_z85);
+      mint::zmqlink::write_curve_key(gen_keys + ".secret", keys.secret_z85);
       std::cout << "wrote " << gen_keys << ".public and " << gen_keys << ".secret\n";
       return 0;
     }

@@ -4,9 +4,6 @@
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -19,42 +16,15 @@
 #include <vector>
 
 #include "mobility-agent/daemon/remote_agent.hpp"
-
-extern char** environ;
+#include "tests/support/child_process.hpp"
 
 using namespace mint::agent;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "mint-agent-test-XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0)
-    throw std::runtime_error("cannot start " + args[0]);
-  return pid;
-}
-
-int wait_exit_code(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using mint::testsupport::Child;
+using mint::testsupport::TempDir;
 
 std::string write_testbed(const fs::path& dir) {
   const auto file = dir / "testbed.yaml";
@@ -93,8 +63,8 @@ class MintAgentProcessTest : public CppUnit::TestFixture {
   void serves_a_move_and_stops_on_sigterm() {
     TempDir dir;
     const std::string endpoint = "ipc://" + (dir.path / "agent.sock").string();
-    const pid_t pid = spawn({MINT_AGENT_BIN, "--testbed", write_testbed(dir.path), "--bind", endpoint});
-    try {
+    Child agent({MINT_AGENT_BIN, "--testbed", write_testbed(dir.path), "--bind", endpoint}, dir.path / "agent.log");
+    {  // an assertion that fails here leaves the agent to Child's destructor (SIGKILL)
       auto remote = connect_when_up(endpoint);
       CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), remote->pose_source());
       remote->submit({1, "r0", {45.4, 20}, 254.0, 0.0});  // 25.4 in at 10 in/s: ~2.5 s
@@ -105,26 +75,24 @@ class MintAgentProcessTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT_EQUAL(1L, outcome.id);
       CPPUNIT_ASSERT_DOUBLES_EQUAL(45.4, outcome.final_pose.x, 0.1);
       CPPUNIT_ASSERT_DOUBLES_EQUAL(2.5, outcome.t_s, 0.1);
-    } catch (...) {
-      kill(pid, SIGKILL);
-      wait_exit_code(pid);
-      throw;
     }
-    kill(pid, SIGTERM);
-    CPPUNIT_ASSERT_EQUAL(0, wait_exit_code(pid));
+    agent.signal(SIGTERM);
+    CPPUNIT_ASSERT_EQUAL(0, agent.wait_exit());
   }
 
   void refuses_unencrypted_non_loopback_bind() {
     TempDir dir;
-    const pid_t pid = spawn({MINT_AGENT_BIN, "--testbed", write_testbed(dir.path), "--bind", "tcp://0.0.0.0:5599"});
-    CPPUNIT_ASSERT_EQUAL(1, wait_exit_code(pid));
+    Child agent({MINT_AGENT_BIN, "--testbed", write_testbed(dir.path), "--bind", "tcp://0.0.0.0:5599"},
+                dir.path / "agent.log");
+    CPPUNIT_ASSERT_EQUAL(1, agent.wait_exit());
   }
 
   void bad_testbed_file_exits_nonzero() {
     TempDir dir;
-    const pid_t pid = spawn({MINT_AGENT_BIN, "--testbed", (dir.path / "missing.yaml").string()});
-    CPPUNIT_ASSERT_EQUAL(1, wait_exit_code(pid));
-    CPPUNIT_ASSERT_EQUAL(2, wait_exit_code(spawn({MINT_AGENT_BIN, "--no-such-flag"})));
+    Child missing({MINT_AGENT_BIN, "--testbed", (dir.path / "missing.yaml").string()}, dir.path / "missing.log");
+    CPPUNIT_ASSERT_EQUAL(1, missing.wait_exit());
+    Child bad_flag({MINT_AGENT_BIN, "--no-such-flag"}, dir.path / "flag.log");
+    CPPUNIT_ASSERT_EQUAL(2, bad_flag.wait_exit());
   }
 };
 

@@ -15,12 +15,12 @@
 #include "mint/zmq_link.hpp"
 #include "roomba/lockstep.hpp"
 #include "roomba/noded/noded_client.hpp"
-#include "roomba/noded/tests/child_process.hpp"
+#include "tests/support/child_process.hpp"
 
 using namespace mint;
 using namespace mint::roomba;
-using mint::noded_test::Child;
-using mint::noded_test::TempDir;
+using mint::testsupport::Child;
+using mint::testsupport::TempDir;
 namespace fs = std::filesystem;
 
 namespace {

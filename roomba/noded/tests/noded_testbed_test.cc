@@ -15,13 +15,13 @@
 #include "mobility-agent/bench/nav_world.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
-#include "roomba/noded/tests/child_process.hpp"
+#include "tests/support/child_process.hpp"
 
 using namespace mint;
 using namespace mint::agent;
 using namespace mint::agent::navbench;
-using mint::noded_test::Child;
-using mint::noded_test::TempDir;
+using mint::testsupport::Child;
+using mint::testsupport::TempDir;
 namespace fs = std::filesystem;
 
 namespace {

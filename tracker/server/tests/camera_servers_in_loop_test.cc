@@ -6,26 +6,20 @@
 // there, or does not serve the camera the testbed names, is a clear error.
 #include <cppunit/extensions/HelperMacros.h>
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "mobility-agent/testbed_config.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
+#include "tests/support/child_process.hpp"
 #include "tracker/server/remote_cameras.hpp"
-
-extern char** environ;
 
 using namespace mint;
 using namespace mint::agent;
@@ -33,47 +27,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "mint-cams-test-XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using testsupport::Child;
+using testsupport::TempDir;
 
 // One mint-camera-server process serving some cameras of a testbed file
 // (it binds where the file's `server:` says). Killed when it goes away.
 class ServerProcess {
  public:
-  ServerProcess(const std::string& testbed, const std::string& cameras, const std::string& log_file) {
-    std::vector<std::string> args = {MINT_CAMERA_SERVER_BIN, "--testbed", testbed, "--cameras", cameras,
-                                     "--server-id", "server-" + cameras};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 2, log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error(std::string("cannot start ") + MINT_CAMERA_SERVER_BIN);
-  }
-  ~ServerProcess() { kill_now(); }
-  void kill_now() {
-    if (pid_ <= 0) return;
-    kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
+  ServerProcess(const std::string& testbed, const std::string& cameras, const std::string& log_file)
+      : child_(std::in_place,
+               std::vector<std::string>{MINT_CAMERA_SERVER_BIN, "--testbed", testbed, "--cameras", cameras, "--server-id",
+                                        "server-" + cameras},
+               log_file, /*append=*/true) {}
+  void kill_now() { child_.reset(); }
 
  private:
-  pid_t pid_ = -1;
+  std::optional<Child> child_;
 };
 
 std::string ipc(const TempDir& dir, const std::string& name) { return "ipc://" + (dir.path / name).string(); }

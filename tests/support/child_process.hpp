@@ -1,6 +1,8 @@
 #pragma once
-// Test helpers: a temporary directory, and a child process (mint-noded,
-// mint-roomba-sim) whose stdout is read line by line.
+// Test helpers shared by the suites that run our daemons as processes
+// (mint-agent, mint-camera-server, mint-noded, mint-roomba-sim): a
+// temporary directory, and a child process whose stdout is read line by
+// line and whose stderr goes to a file.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -16,14 +18,14 @@
 
 extern char** environ;
 
-namespace mint::noded_test {
+namespace mint::testsupport {
 
 namespace fs = std::filesystem;
 
 struct TempDir {
   fs::path path;
   TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "mint-noded-test-XXXXXX").string();
+    std::string pattern = (fs::temp_directory_path() / "mint-test-XXXXXX").string();
     if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
     path = pattern;
   }
@@ -36,14 +38,15 @@ struct TempDir {
 // A child process whose stdout we read line by line (stderr goes to a file).
 class Child {
  public:
-  Child(const std::vector<std::string>& args, const fs::path& stderr_file) {
+  // `append`: stderr_file keeps what earlier processes wrote (a restart).
+  Child(const std::vector<std::string>& args, const fs::path& stderr_file, bool append = false) {
     int out[2];
     if (pipe(out) != 0) throw std::runtime_error("pipe failed");
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_adddup2(&actions, out[1], 1);
     posix_spawn_file_actions_addclose(&actions, out[0]);
-    posix_spawn_file_actions_addopen(&actions, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -84,4 +87,4 @@ class Child {
   FILE* out_ = nullptr;
 };
 
-}  // namespace mint::noded_test
+}  // namespace mint::testsupport
