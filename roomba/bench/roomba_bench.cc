@@ -2,8 +2,8 @@
 //  1. Open loop: DRIVE straight at 100 / 200 mm/s for 2000 / 2400 / 4100 /
 //     5200 ms with a hard start and stop, then measure how far the robot
 //     really went (ground truth), as the thesis did.
-//  2. Corrected: the same targets through the Driver (odometry only, no
-//     camera): gentle ramp, closed loop on odometry, ramp-down, with the
+//  2. Corrected: the same targets through the Driver over a pseudo-terminal
+//     (odometry only, no camera): gentle ramp, closed loop on odometry, ramp-down, with the
 //     robot's odometry calibrated once against the camera beforehand (and,
 //     for comparison, without that calibration and with perfect tyres).
 // Prints a table and writes the figures as JSON (--json FILE).
@@ -95,7 +95,7 @@ Pose2 camera_view(const Pose2& truth, std::mt19937& rng) {
 OdometryCalibration calibrate(const VirtualRoombaConfig& robot, DriverConfig driver, unsigned seed) {
   VirtualClock clock;
   driver.odometry = {};
-  VirtualRobotLink link(clock, robot, driver);
+  VirtualRobotLink link(clock, robot, driver, VirtualRobotLink::Medium::Pty);
   link.advance_to(0.3);  // handshake
   std::mt19937 rng(seed ^ 0x5eedu);
   return calibrate_odometry(
@@ -119,7 +119,7 @@ Corrected corrected_move(const Row& row, Protocol protocol, bool oi_stream, unsi
   dcfg.oi_stream = oi_stream;
   dcfg.initial_pose = rcfg.start;
   if (tyres == Tyres::Calibrated) dcfg.odometry = calibrate(rcfg, dcfg, seed);
-  VirtualRobotLink link(clock, rcfg, dcfg);
+  VirtualRobotLink link(clock, rcfg, dcfg, VirtualRobotLink::Medium::Pty);
   link.advance_to(0.3);  // handshake
   const double d = commanded_in(row);
   const Pose2 target{rcfg.start.x + d * std::cos(rcfg.start.theta), rcfg.start.y + d * std::sin(rcfg.start.theta), 0};
@@ -148,7 +148,8 @@ void usage() {
   std::cout << "usage: mint-bench-roomba [--json FILE] [--seeds N]\n"
                "  Table 4 of the thesis on the virtual Roomba: open-loop straight moves at\n"
                "  100/200 mm/s for 2000/2400/4100/5200 ms, then the same targets through the\n"
-               "  driver's odometry correction and ramping (SCI, OI polled, OI streamed).\n";
+               "  driver's odometry correction and ramping over a pty (SCI, OI polled, OI\n"
+               "  streamed), each robot's odometry calibrated once against the camera.\n";
 }
 
 }  // namespace
