@@ -50,6 +50,7 @@ void RealTimeAgent::start(double t_s) {
   // The testbed catches up to the simulation's start first, so requests are
   // planned from where the robots are at t_s.
   StepReport caught_up = inner_->advance_to(t_s);
+  for (PoseReport& p : caught_up.poses) p.captured_wall_s = 0.0;  // before real time began: no lag to measure
   {
     const std::lock_guard<std::mutex> lock(queue_mutex_);
     inner_busy_ = inner_->busy();

@@ -4,9 +4,9 @@
 // reported. The inner agent (the virtual testbed, whose virtual robots are
 // then paced by the wall clock, or a remote mint-agent) is advanced one
 // tracking cycle at a time on the cycle grid, each cycle when the wall clock
-// reaches it; every pose is stamped with the wall-clock time its cycle
-// captured the frames, so the simulation can measure the lag from capture to
-// arrival.
+// reaches it; every pose carries the wall-clock time its frames were in
+// hand (the testbed stamps it; else the start of its cycle), so the
+// simulation can measure the lag from capture to arrival.
 //
 // Time: simulation time t corresponds to wall time wall0 + (t - t0), where
 // (t0, wall0) is the first call (ns-2's RealTime scheduler keeps its clock

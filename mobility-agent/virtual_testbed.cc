@@ -1,5 +1,6 @@
 #include "mobility-agent/virtual_testbed.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -109,7 +110,7 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
 }  // namespace
 
 VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
-    : config_(config) {
+    : config_(config), time_(time) {
   if (config.cameras.empty()) throw TestbedError(config.file + ": the virtual testbed needs cameras (none configured)");
   try {
     scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);
@@ -250,7 +251,13 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
   for (const auto& failed : tracker_->last_cycle().camera_errors)
     report.events.push_back({t_s, "", "fault", "camera: " + failed});
   now_s_ = t_s;
+  const size_t first_pose = report.poses.size();
   controller_->update(t_s, tracks, report);
+  // Real time: the poses of this cycle date from its frames.
+  if (time_ != TestbedTime::Wall) return;
+  const double frames_at_s =
+      std::chrono::duration<double>(tracker_->last_cycle().frames_at.time_since_epoch()).count();
+  for (size_t k = first_pose; k < report.poses.size(); ++k) report.poses[k].captured_wall_s = frames_at_s;
 }
 
 StepReport VirtualTestbed::advance_to(double t_s) {

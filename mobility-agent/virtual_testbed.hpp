@@ -77,6 +77,7 @@ class VirtualTestbed final : public MobilityAgent {
   std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
 
   TestbedConfig config_;
+  TestbedTime time_;
   VirtualClock clock_;
   // Per robot, one of the two: its in-process link, or its noded.
   std::vector<std::unique_ptr<roomba::VirtualRobotLink>> links_;

@@ -491,6 +491,9 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   const auto t_capture = std::chrono::steady_clock::now();
   const double cpu_capture = process_cpu_ms();
   capture_all(t_s, captures);
+  bool served = false;
+  for (size_t c = 0; c < captures.size(); ++c) served = served || (captures[c].wanted && is_remote(c));
+  stats_.frames_at = served ? t_capture : std::chrono::steady_clock::now();
   stats_.capture_ms = ms_since(t_capture);
   const double capture_cpu_ms = process_cpu_ms() - cpu_capture;
 

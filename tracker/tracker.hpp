@@ -142,6 +142,11 @@ struct CycleStats {
   double process_ms = 0;   // the tracker's own cost (wall): the whole cycle (ROI planning, SIFT, matching, fusion) minus capture_ms
   double process_cpu_ms = 0;  // the same in CPU time of all threads (robust to a loaded machine)
   std::vector<std::string> camera_errors;  // cameras that failed this cycle
+  // When this cycle's frames were in hand (steady clock): after the local
+  // cameras' capture (a virtual camera's rendering is its exposure), or
+  // when the frames were asked for if camera servers took part (their
+  // matching runs inside the capture). Real time measures lags from here.
+  std::chrono::steady_clock::time_point frames_at;
 };
 
 class Tracker {
