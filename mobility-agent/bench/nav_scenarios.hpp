@@ -20,6 +20,7 @@
 
 #include "mint/geometry.hpp"
 #include "mobility-agent/controller.hpp"
+#include "mobility-agent/planning/multi_robot.hpp"
 #include "mobility-agent/planning/path_planner.hpp"
 
 namespace mint::agent::navbench {
@@ -120,6 +121,49 @@ inline Scenario random_scenario(int robots, std::mt19937& rng) {
     return sc;
   }
   throw std::runtime_error("cannot place " + std::to_string(robots) + " robots in a random scenario");
+}
+
+// The benchmark's cruise speed for every request.
+constexpr double kScenarioSpeedMmS = 200.0;
+
+// Seed of scenario n (0-based) of `robots` robots for the benchmark's --seed.
+inline unsigned scenario_seed(unsigned base_seed, int robots, int n) {
+  return base_seed + 1000u * static_cast<unsigned>(robots) + static_cast<unsigned>(n);
+}
+
+// The joint plan the controller makes at t = 0: request i (id i + 1) for
+// robot "r<i>" submitted with robots 0..i-1 already moving and the rest
+// parked, each submission re-planning everyone with the controller's task
+// fields (Controller::submit). A refused request changes nothing.
+struct JointPlanAtStart {
+  planning::MultiRobotPlan plan;  // after the last submission
+  std::vector<std::string> refused;  // "r<i>: reason", one per refused request
+};
+
+inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPlanner& planner) {
+  const ControllerConfig cc;
+  const planning::MultiRobotPlanner multi(planner, multi_robot_config(cc));
+  std::vector<planning::RobotTask> tasks;
+  for (size_t i = 0; i < sc.starts.size(); ++i) {
+    planning::RobotTask t;
+    t.id = "r" + std::to_string(i);
+    t.pose = sc.starts[i];
+    t.limits.rotate_speed_mm_s = cc.rotate_speed_mm_s;
+    tasks.push_back(t);
+  }
+  JointPlanAtStart out;
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    tasks[i].goal = sc.goals[i];
+    tasks[i].limits.max_speed_mm_s = kScenarioSpeedMmS;
+    tasks[i].priority = static_cast<int>(i) + 1;
+    out.plan = multi.plan(tasks, 0.0);
+    const planning::RobotSchedule* s = out.plan.find(tasks[i].id);
+    if (!s || !s->ok) {
+      out.refused.push_back(tasks[i].id + ": " + (s ? s->failure : "no schedule"));
+      tasks[i].goal.reset();
+    }
+  }
+  return out;
 }
 
 }  // namespace mint::agent::navbench

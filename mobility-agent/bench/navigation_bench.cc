@@ -3,6 +3,7 @@
 // ground truth (VirtualTestbed::true_pose, which the controller never sees).
 //
 //   ./mint bench navigation [--json FILE] [--scenarios N] [--seed S] [--only SECTION]
+//   ./mint bench navigation --plan-only [--scenarios N] [--seed S]
 //
 // In one run: the thesis' diamond (a square of 93.7 in edges, Table 2:
 // excess path per edge over the straight line), 1-4 robots moving at once
@@ -14,6 +15,11 @@
 // static map, time to goal). Each random scenario also prints where its
 // excess comes from (joint plan vs closed loop). Every section prints its
 // wall and CPU time; --only runs one section (for profiling, no JSON).
+// --plan-only makes just the joint plans at t = 0 of the random scenarios
+// (requests submitted one by one at the same instant, as the controller
+// gets them) and compares the planned paths with the shortest ones in the
+// static map: the planner's share of the path excess, in seconds, for many
+// seeds (default 20 per size).
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -46,12 +52,16 @@ struct Options {
   int scenarios = kDefaultScenarios;
   unsigned seed = 1;
   std::string only;  // one section (diamond, speed, random) for profiling; empty: all
+  bool plan_only = false;
+  bool scenarios_given = false;
 };
+constexpr int kDefaultPlanOnlyScenarios = 20;
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "mint-bench-navigation: " << why << "\n"
             << "usage: mint-bench-navigation [--json FILE] [--scenarios N (0..1000)] [--seed S]\n"
-            << "                             [--only diamond|speed|random]  (one section, for profiling)\n";
+            << "                             [--only diamond|speed|random]  (one section, for profiling)\n"
+            << "       mint-bench-navigation --plan-only [--scenarios N] [--seed S]  (joint plans at t = 0 only)\n";
   std::exit(2);
 }
 
@@ -75,7 +85,10 @@ Options parse(int argc, char** argv) {
       return n;
     };
     if (a == "--json") o.json = value();
-    else if (a == "--scenarios") o.scenarios = static_cast<int>(integer(value(), 0, 1000));
+    else if (a == "--scenarios") {
+      o.scenarios = static_cast<int>(integer(value(), 0, 1000));
+      o.scenarios_given = true;
+    } else if (a == "--plan-only") o.plan_only = true;
     else if (a == "--seed") o.seed = static_cast<unsigned>(integer(value(), 0, 4294967295L));
     else if (a == "--only") {
       o.only = value();
@@ -85,6 +98,8 @@ Options parse(int argc, char** argv) {
     else usage("unknown argument '" + a + "'");
   }
   if (!o.only.empty() && !o.json.empty()) usage("--json needs the whole run (its figures come from one run), not --only");
+  if (o.plan_only && (!o.json.empty() || !o.only.empty())) usage("--plan-only takes neither --json nor --only");
+  if (o.plan_only && !o.scenarios_given) o.scenarios = kDefaultPlanOnlyScenarios;
   return o;
 }
 
@@ -235,7 +250,7 @@ void random_run(int robots, unsigned seed, Tally& tally) {
   std::vector<bool> submitted(robots, false);
   for (int i = 0; i < robots; ++i) {
     try {
-      tb.submit({i + 1, cfg.robots[i].id, sc.goals[i], 200.0, 0.0});
+      tb.submit({i + 1, cfg.robots[i].id, sc.goals[i], kScenarioSpeedMmS, 0.0});
       submitted[i] = true;
     } catch (const std::invalid_argument& e) {
       tally.failures.push_back("seed " + std::to_string(seed) + " " + cfg.robots[i].id + " rejected: " + e.what());
@@ -265,11 +280,77 @@ void random_run(int robots, unsigned seed, Tally& tally) {
   print_excess_breakdown(s, shortest, sc);
 }
 
+// --- joint plans at t = 0 only ------------------------------------------------
+// Per scenario: the planned paths against the shortest static paths (mean of
+// the robots' excess percentages, as mean_path_excess_pct, and summed), the
+// refused requests and the planning time.
+int plan_only(const Options& opt) {
+  const SectionClock whole;
+  int refusals = 0;
+  double all_mean_sum = 0.0;
+  int all_n = 0;
+  for (int robots : {6, 12}) {
+    double mean_sum = 0.0, planned_sum = 0.0, best_sum = 0.0, worst = 0.0;
+    int excess_n = 0;
+    for (int n = 0; n < opt.scenarios; ++n) {
+      const unsigned seed = scenario_seed(opt.seed, robots, n);
+      std::mt19937 rng(seed);
+      const Scenario sc = random_scenario(robots, rng);
+      const planning::PathPlanner planner = scenario_planner(sc.obstacles);
+      const SectionClock clock;
+      const JointPlanAtStart joint = plan_at_start(sc, planner);
+      const double plan_s = clock.wall_s(), plan_cpu_s = clock.cpu_s();
+      double sc_mean = 0.0, sc_planned = 0.0, sc_best = 0.0;
+      int sc_n = 0;
+      for (size_t i = 0; i < sc.goals.size(); ++i) {
+        const planning::RobotSchedule* s = joint.plan.find("r" + std::to_string(i));
+        if (!s || !s->moving || !s->ok) continue;
+        const double best = planner.plan({sc.starts[i].x, sc.starts[i].y}, sc.goals[i]).length_in;
+        const double planned = s->route.length_in();
+        sc_mean += 100.0 * (planned - best) / best;
+        sc_planned += planned;
+        sc_best += best;
+        ++sc_n;
+      }
+      if (sc_n > 0) sc_mean /= sc_n;
+      mean_sum += sc_mean * sc_n;
+      excess_n += sc_n;
+      planned_sum += sc_planned;
+      best_sum += sc_best;
+      worst = std::max(worst, sc_mean);
+      refusals += static_cast<int>(joint.refused.size());
+      std::printf("  %2d robots, seed %u: planned excess %.2f %% (mean per robot), %.2f %% (summed), %d planned,"
+                  " %zu refused, %.2f s wall, %.2f s CPU\n",
+                  robots, seed, sc_mean, sc_best > 0 ? 100.0 * (sc_planned - sc_best) / sc_best : 0.0, sc_n,
+                  joint.refused.size(), plan_s, plan_cpu_s);
+      for (const std::string& r : joint.refused) std::printf("      refused %s\n", r.c_str());
+    }
+    all_mean_sum += mean_sum;
+    all_n += excess_n;
+    std::printf("%2d robots, %d scenarios from seed %u: planned excess %.2f %% mean per robot (worst scenario %.2f %%),"
+                " %.2f %% summed\n",
+                robots, opt.scenarios, opt.seed, excess_n ? mean_sum / excess_n : 0.0, worst,
+                best_sum > 0 ? 100.0 * (planned_sum - best_sum) / best_sum : 0.0);
+  }
+  std::printf("joint plans at t = 0: planned excess %.2f %% mean per robot over both sizes, %d refused requests;"
+              " %.1f s wall, %.1f s CPU\n",
+              all_n ? all_mean_sum / all_n : 0.0, refusals, whole.wall_s(), whole.cpu_s());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they happen, also into a pipe
+  if (opt.plan_only) {
+    try {
+      return plan_only(opt);
+    } catch (const std::exception& e) {
+      std::cerr << "mint-bench-navigation: " << e.what() << "\n";
+      return 1;
+    }
+  }
   const SectionClock whole;
   auto wanted = [&](const char* section) { return opt.only.empty() || opt.only == section; };
   try {
@@ -316,7 +397,7 @@ int main(int argc, char** argv) {
       std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
       for (int robots : {6, 12})
         for (int n = 0; n < opt.scenarios; ++n) {
-          random_run(robots, opt.seed + 1000u * robots + n, random);
+          random_run(robots, scenario_seed(opt.seed, robots, n), random);
           ++scenarios;
         }
       clock.print("random scenarios");

@@ -21,37 +21,7 @@ namespace {
 // (n = 4) still has refusals (a deferred robot walls others in); see the README.
 constexpr int kScenariosPerCount = 4;
 
-unsigned scenario_seed(int robots, int n) { return 1u + 1000u * static_cast<unsigned>(robots) + static_cast<unsigned>(n); }
-
-// Submits request i with robots 0..i-1 already moving and the rest parked,
-// with the controller's task fields; returns the refusals ("" if none) and
-// the final joint plan.
-std::string submit_one_by_one(const Scenario& sc, planning::MultiRobotPlan& joint) {
-  const planning::PathPlanner planner = scenario_planner(sc.obstacles);
-  const ControllerConfig cc;
-  const planning::MultiRobotPlanner multi(planner, multi_robot_config(cc));
-  std::vector<planning::RobotTask> tasks;
-  for (size_t i = 0; i < sc.starts.size(); ++i) {
-    planning::RobotTask t;
-    t.id = "r" + std::to_string(i);
-    t.pose = sc.starts[i];
-    t.limits.rotate_speed_mm_s = cc.rotate_speed_mm_s;
-    tasks.push_back(t);
-  }
-  std::string refused;
-  for (size_t i = 0; i < tasks.size(); ++i) {
-    tasks[i].goal = sc.goals[i];
-    tasks[i].limits.max_speed_mm_s = 200.0;
-    tasks[i].priority = static_cast<int>(i) + 1;
-    joint = multi.plan(tasks, 0.0);
-    const planning::RobotSchedule* s = joint.find(tasks[i].id);
-    if (!s || !s->ok) {
-      refused += " " + tasks[i].id + ": " + (s ? s->failure : "no schedule") + ";";
-      tasks[i].goal.reset();  // a refused request changes nothing
-    }
-  }
-  return refused;
-}
+unsigned scenario_seed(int robots, int n) { return navbench::scenario_seed(1u, robots, n); }
 
 }  // namespace
 
@@ -101,9 +71,11 @@ class NavScenariosTest : public CppUnit::TestFixture {
         std::mt19937 rng(scenario_seed(robots, n));
         const Scenario sc = random_scenario(robots, rng);
         const std::string where = std::to_string(robots) + " robots, seed " + std::to_string(scenario_seed(robots, n));
-        planning::MultiRobotPlan joint;
-        const std::string refused = submit_one_by_one(sc, joint);
+        const JointPlanAtStart at_start = plan_at_start(sc, scenario_planner(sc.obstacles));
+        std::string refused;
+        for (const std::string& r : at_start.refused) refused += " " + r + ";";
         CPPUNIT_ASSERT_MESSAGE(where + " refused:" + refused, refused.empty());
+        const planning::MultiRobotPlan& joint = at_start.plan;
         for (const planning::RobotSchedule& s : joint.robots)
           CPPUNIT_ASSERT_MESSAGE(where + ": " + s.id + " dropped from the joint plan: " + s.failure, s.ok);
         CPPUNIT_ASSERT_MESSAGE(where + ": planned separation " + std::to_string(joint.min_separation_in),
