@@ -94,6 +94,12 @@ class MobilityAgent {
 
   // What this agent reports poses from ("ground-truth", "sift", ...), for the log header.
   virtual std::string pose_source() const = 0;
+
+  // A file descriptor that is readable while reports wait for advance_to(),
+  // for an event loop to wait on instead of polling (ns-2's RealTime
+  // scheduler waits in Tcl's notifier), or -1: a lockstep agent reports only
+  // when it is advanced.
+  virtual int reports_ready_fd() const { return -1; }
 };
 
 }  // namespace mint::agent

@@ -1,7 +1,14 @@
 #include "mobility-agent/realtime_agent.hpp"
 
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
+#include <system_error>
 
 namespace mint::agent {
 
@@ -9,6 +16,8 @@ RealTimeAgent::RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_
     : inner_(std::move(inner)), cycle_s_(cycle_s) {
   if (!inner_) throw std::invalid_argument("real-time agent: no inner agent");
   if (!(cycle_s_ > 0)) throw std::invalid_argument("real-time agent: cycle must be > 0 s");
+  ready_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (ready_fd_ < 0) throw std::system_error(errno, std::generic_category(), "real-time agent: eventfd");
 }
 
 RealTimeAgent::~RealTimeAgent() {
@@ -18,6 +27,14 @@ RealTimeAgent::~RealTimeAgent() {
   }
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
+  close(ready_fd_);
+}
+
+void RealTimeAgent::queue_locked(StepReport report) {
+  outbox_.push_back(std::move(report));
+  const std::uint64_t one = 1;
+  // Cannot fail short of the counter's 2^64 - 2 limit; advance_to() resets it.
+  [[maybe_unused]] const ssize_t written = write(ready_fd_, &one, sizeof one);
 }
 
 void RealTimeAgent::submit(const MoveRequest& request) {
@@ -54,7 +71,7 @@ void RealTimeAgent::start(double t_s) {
   {
     const std::lock_guard<std::mutex> lock(queue_mutex_);
     inner_busy_ = inner_->busy();
-    outbox_.push_back(std::move(caught_up));
+    queue_locked(std::move(caught_up));
   }
   t0_s_ = t_s;
   wall0_ = WallClock::now();
@@ -86,7 +103,7 @@ void RealTimeAgent::run() {
       failure_ = e.what();
       StepReport fault;
       fault.events.push_back({next, "", "fault", std::string("real-time loop stopped: ") + e.what()});
-      outbox_.push_back(std::move(fault));
+      queue_locked(std::move(fault));
       return;
     }
     for (PoseReport& p : report.poses)
@@ -98,7 +115,9 @@ void RealTimeAgent::run() {
         report.events.push_back(
             {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
       }
-      outbox_.push_back(std::move(report));
+      // An empty cycle (nothing moving, no static robot due) wakes no one.
+      if (!report.poses.empty() || !report.outcomes.empty() || !report.events.empty())
+        queue_locked(std::move(report));
       inner_busy_ = still_busy;  // with its report: busy() never misses the last outcome
     }
     next += cycle_s_;
@@ -127,6 +146,11 @@ StepReport RealTimeAgent::advance_to(double t_s) {
     out.outcomes.insert(out.outcomes.end(), r.outcomes.begin(), r.outcomes.end());
     out.events.insert(out.events.end(), r.events.begin(), r.events.end());
     outbox_.pop_front();
+  }
+  // A report the simulation has not reached yet keeps the descriptor readable.
+  if (outbox_.empty()) {
+    std::uint64_t count = 0;
+    [[maybe_unused]] const ssize_t read_bytes = read(ready_fd_, &count, sizeof count);  // EAGAIN if already clear
   }
   return out;
 }

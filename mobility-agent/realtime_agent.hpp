@@ -37,6 +37,9 @@ class RealTimeAgent final : public MobilityAgent {
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
   std::string pose_source() const override;
+  // Readable from when a cycle's report is queued until advance_to() has
+  // taken every queued report (an eventfd).
+  int reports_ready_fd() const override { return ready_fd_; }
 
   // Cycles that started more than one cycle late (the testbed could not keep
   // up with the wall clock); also reported as "overrun" events.
@@ -46,6 +49,8 @@ class RealTimeAgent final : public MobilityAgent {
   using WallClock = std::chrono::steady_clock;
   void start(double t_s);
   void run();
+  // With queue_mutex_ held: queues a report and makes ready_fd_ readable.
+  void queue_locked(StepReport report);
 
   std::unique_ptr<MobilityAgent> inner_;
   const double cycle_s_;
@@ -53,6 +58,7 @@ class RealTimeAgent final : public MobilityAgent {
   mutable std::mutex queue_mutex_;  // outbox_, inner_busy_, stop_, overruns_, failure_
   std::condition_variable wake_;
   std::deque<StepReport> outbox_;  // one entry per cycle, oldest first
+  int ready_fd_ = -1;              // readable exactly while outbox_ holds a report (set and cleared under queue_mutex_)
   bool inner_busy_ = false;  // as of the last report queued (or a submit since)
   bool stop_ = false;
   long overruns_ = 0;

@@ -4,6 +4,8 @@
 // fault report instead of taking the simulation down.
 #include <cppunit/extensions/HelperMacros.h>
 
+#include <poll.h>
+
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -43,6 +45,11 @@ class BrokenTestbed final : public MobilityAgent {
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
+bool readable(int fd, int timeout_ms) {
+  pollfd p{fd, POLLIN, 0};
+  return poll(&p, 1, timeout_ms) == 1 && (p.revents & POLLIN);
+}
+
 }  // namespace
 
 class RealTimeAgentTest : public CppUnit::TestFixture {
@@ -50,6 +57,7 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(runs_on_the_wall_clock_and_stamps_captures);
   CPPUNIT_TEST(drains_only_what_is_due);
   CPPUNIT_TEST(a_failing_testbed_is_reported_not_fatal);
+  CPPUNIT_TEST(the_ready_descriptor_wakes_a_waiting_loop);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -108,6 +116,41 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
     for (const AgentEvent& e : r.events)
       fault = fault || (e.kind == "fault" && e.detail.find("camera cam0 is gone") != std::string::npos);
     CPPUNIT_ASSERT(fault);
+    CPPUNIT_ASSERT(!agent.busy());
+  }
+
+  // ns-2's RealTime scheduler sleeps in Tcl's notifier on this descriptor:
+  // it must wake as a cycle's report is queued, stay quiet once everything
+  // was taken, and stay readable while a queued report is not yet due.
+  void the_ready_descriptor_wakes_a_waiting_loop() {
+    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.05);
+    const int fd = agent.reports_ready_fd();
+    CPPUNIT_ASSERT(fd >= 0);
+    CPPUNIT_ASSERT_EQUAL(-1, KinematicTestbed(one_robot()).reports_ready_fd());  // lockstep: nothing to wait on
+    agent.advance_to(0.0);  // the start-up catch-up is taken at once
+    CPPUNIT_ASSERT_MESSAGE("nothing queued after the catch-up was taken", !readable(fd, 0));
+    const double wall0 = monotonic_now_s();
+    agent.submit({1, "r0", {40, 20}, 254.0, 0.0});
+    CPPUNIT_ASSERT_MESSAGE("the first cycle (due at 50 ms) wakes the loop", readable(fd, 1000));
+    const double woke_after_s = monotonic_now_s() - wall0;
+    CPPUNIT_ASSERT_MESSAGE("woke after " + std::to_string(woke_after_s) + " s", woke_after_s < 0.5);
+    sleep_s(0.2);  // several cycles queued
+    const StepReport partial = agent.advance_to(0.05);
+    CPPUNIT_ASSERT(!partial.poses.empty());
+    CPPUNIT_ASSERT_MESSAGE("later cycles still queued", readable(fd, 0));
+    const StepReport rest = agent.advance_to(monotonic_now_s() - wall0 + 0.05);
+    CPPUNIT_ASSERT(!rest.poses.empty());
+    for (const PoseReport& p : rest.poses) CPPUNIT_ASSERT(p.t_s > 0.05);
+    // 20 in at 254 mm/s: arrived after 2 s; from then on nothing happens,
+    // so nothing wakes the loop.
+    bool arrived = false;
+    for (int i = 0; i < 60 && !arrived; ++i) {
+      if (!readable(fd, 100)) continue;
+      for (const MoveOutcome& o : agent.advance_to(monotonic_now_s() - wall0 + 0.05).outcomes) arrived = o.arrived;
+    }
+    CPPUNIT_ASSERT(arrived);
+    agent.advance_to(monotonic_now_s() - wall0 + 0.05);
+    CPPUNIT_ASSERT_MESSAGE("an idle testbed does not wake the loop", !readable(fd, 200));
     CPPUNIT_ASSERT(!agent.busy());
   }
 };

@@ -4,6 +4,7 @@
 // to the simulation clock, places each MobileNode where its robot was seen,
 // and runs arrival callbacks. Modelled on mobilenode.cc's command().
 #include <cfenv>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -44,6 +45,7 @@ class IeeeFloatingPoint {
 
 class MintTestbed : public TclObject, public Handler {
  public:
+  ~MintTestbed() override;
   int command(int argc, const char* const* argv) override;
   void handle(Event*) override;
 
@@ -51,18 +53,28 @@ class MintTestbed : public TclObject, public Handler {
   int fail(const std::string& command, const std::string& message);
   MobileNode* mobile_node(const char* name);
   void apply(const mint::ns2::TickResult& result);
+  // Advances the session to the simulation clock and applies what it reported.
+  void collect_reports();
   void schedule_tick(double now);
   void check_scheduler_mode() const;
+  // Real time: ns-2's RealTime scheduler waits in Tcl's notifier between
+  // events, so the agent's "reports ready" descriptor wakes it the moment a
+  // cycle's poses are in (no polling tick).
+  void watch_reports(int fd);
+  static void on_reports_ready(ClientData self, int mask);
+  // `exit` in the script: the session (its real-time thread, the last lag
+  // summary) ends before the process does; ns never deletes this object.
+  static void on_exit(ClientData self);
 
   std::unique_ptr<mint::ns2::Session> session_;
   std::map<int, MobileNode*> nodes_;
   Event tick_event_;
   bool tick_scheduled_ = false;
   // Under ns-2's RealTime scheduler the testbed runs on its own thread on
-  // the wall clock (agent::RealTimeAgent) and ticks only drain its reports,
-  // often, so that a pose waits at most kRealTimeDrainS for the simulation.
+  // the wall clock (agent::RealTimeAgent): its reports are collected when
+  // its descriptor says they are ready, not by ticks.
   bool real_time_ = false;
-  static constexpr double kRealTimeDrainS = 0.002;
+  int watched_fd_ = -1;
 };
 
 class MintTestbedClass : public TclClass {
@@ -117,25 +129,59 @@ void MintTestbed::check_scheduler_mode() const {
                         " when the testbed was loaded: call \"$ns use-scheduler ...\" before mint-testbed");
 }
 
+MintTestbed::~MintTestbed() {
+  if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
+  Tcl_DeleteExitHandler(on_exit, this);
+}
+
 void MintTestbed::schedule_tick(double now) {
-  if (tick_scheduled_) return;
-  const double cycle = real_time_ ? kRealTimeDrainS : session_->cycle_s();
-  // Ticks sit on the cycle (drain) grid, strictly after now.
+  if (tick_scheduled_ || watched_fd_ >= 0) return;
+  const double cycle = session_->cycle_s();
+  // Ticks sit on the cycle grid, strictly after now.
   double next = (std::floor(now / cycle + 1e-9) + 1.0) * cycle;
   Scheduler::instance().schedule(this, &tick_event_, next - now);
   tick_scheduled_ = true;
 }
 
-void MintTestbed::handle(Event*) {
-  tick_scheduled_ = false;
-  const double now = Scheduler::instance().clock();
+void MintTestbed::collect_reports() {
   mint::ns2::TickResult result;
   {
     IeeeFloatingPoint ieee;
-    result = session_->tick(now);
+    result = session_->tick(Scheduler::instance().clock());
   }
   apply(result);
-  if (session_->busy()) schedule_tick(now);
+}
+
+void MintTestbed::handle(Event*) {
+  tick_scheduled_ = false;
+  collect_reports();
+  if (session_->busy()) schedule_tick(Scheduler::instance().clock());
+}
+
+void MintTestbed::watch_reports(int fd) {
+  watched_fd_ = fd;
+  Tcl_CreateFileHandler(fd, TCL_READABLE, on_reports_ready, this);
+}
+
+void MintTestbed::on_reports_ready(ClientData self, int) {
+  auto* testbed = static_cast<MintTestbed*>(self);
+  if (!testbed->session_) return;  // ended by exit
+  try {
+    testbed->collect_reports();
+  } catch (const std::exception& e) {
+    // No Tcl command is running to return the error to: end the run, as an
+    // error in an event handler does.
+    std::fprintf(stderr, "mint: %s\n", e.what());
+    Tcl_Exit(1);
+  }
+}
+
+void MintTestbed::on_exit(ClientData self) {
+  auto* testbed = static_cast<MintTestbed*>(self);
+  if (testbed->watched_fd_ >= 0) Tcl_DeleteFileHandler(testbed->watched_fd_);
+  testbed->watched_fd_ = -1;
+  IeeeFloatingPoint ieee;
+  testbed->session_.reset();
 }
 
 int MintTestbed::command(int argc, const char* const* argv) {
@@ -157,7 +203,10 @@ int MintTestbed::command(int argc, const char* const* argv) {
       const std::string log_path = argv[3];
       auto log = std::make_unique<std::ofstream>(log_path);
       if (!*log) return fail("mint-testbed", "cannot write " + log_path);
+      const int ready_fd = agent->reports_ready_fd();
       session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log));
+      Tcl_CreateExitHandler(on_exit, this);
+      if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
       return TCL_OK;
     }
     if (!session_) return fail("mint-" + cmd, "no testbed loaded: call \"mint-testbed FILE\" first");
@@ -174,13 +223,7 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (argc < 3) return fail("mint-move", "wrong # args: should be \"$node mint-move x y ?speed?\"");
       MobileNode* node = mobile_node(argv[2]);
       const std::vector<std::string> args(argv + 3, argv + argc);
-      // Catch the world up to now before the new request takes effect.
-      mint::ns2::TickResult caught_up;
-      {
-        IeeeFloatingPoint ieee;
-        caught_up = session_->tick(now);
-      }
-      apply(caught_up);
+      collect_reports();  // catch the world up to now before the new request takes effect
       mint::agent::RequestId id = 0;
       {
         IeeeFloatingPoint ieee;
