@@ -77,24 +77,7 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
       cameras_.push_back({std::move(model), nullptr});
     }
   if (cameras_.empty()) throw TrackerError("tracker: no cameras");
-  for (const auto& c : cameras_) {
-    // The arena box a camera images, from its border (sampled densely; the
-    // slack covers a distorted border bulging between samples).
-    // A border that does not map back into the image (the horizon in view)
-    // bounds nothing: such a camera is never skipped.
-    constexpr double kSlackIn = 1.0;
-    const Polygon footprint = c.model.footprint(32);
-    bool bounded = true;
-    for (const auto& p : footprint) bounded = bounded && std::isfinite(p.x) && std::isfinite(p.y) && c.model.sees(p, -2.0);
-    if (!bounded) {
-      camera_reach_.push_back({-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL});
-      continue;
-    }
-    ArenaBox box{footprint[0].x, footprint[0].x, footprint[0].y, footprint[0].y};
-    for (const auto& p : footprint)
-      box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y), box.y1 = std::max(box.y1, p.y);
-    camera_reach_.push_back({box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn});
-  }
+  for (const auto& c : cameras_) camera_reach_.push_back(reach_of(c.model));
   ids.clear();
   std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
@@ -196,6 +179,22 @@ std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id,
   throw TrackerError("tracker: unknown robot '" + robot_id + "'");
 }
 
+Tracker::ArenaBox Tracker::reach_of(const CameraModel& model) {
+  // The arena box a camera images, from its border (sampled densely; the
+  // slack covers a distorted border bulging between samples).
+  // A border that does not map back into the image (the horizon in view)
+  // bounds nothing: such a camera is never skipped.
+  constexpr double kSlackIn = 1.0;
+  const Polygon footprint = model.footprint(32);
+  bool bounded = true;
+  for (const auto& p : footprint) bounded = bounded && std::isfinite(p.x) && std::isfinite(p.y) && model.sees(p, -2.0);
+  if (!bounded) return {-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL};
+  ArenaBox box{footprint[0].x, footprint[0].x, footprint[0].y, footprint[0].y};
+  for (const auto& p : footprint)
+    box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y), box.y1 = std::max(box.y1, p.y);
+  return {box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn};
+}
+
 void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
   std::vector<RemoteCameras::Roi> rois;
   std::vector<std::pair<size_t, size_t>> slot;  // (camera, rect) of each ROI
@@ -260,6 +259,14 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
     }
   });
   if (remote.valid()) remote.get();
+  if (remote_)  // a camera server that came back re-calibrated: its new model from now on
+    for (auto& model : remote_->take_changed_models())
+      for (size_t c = 0; c < cameras_.size(); ++c)
+        if (is_remote(c) && cameras_[c].model.id() == model.id()) {
+          camera_reach_[c] = reach_of(model);
+          cameras_[c].model = std::move(model);
+          break;
+        }
   int ok = 0;
   std::string all;
   for (size_t c : wanted) {

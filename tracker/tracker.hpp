@@ -82,6 +82,9 @@ class RemoteCameras {
   // One round for tracking cycle `cycle` at time t_s, one deadline: a result
   // per ROI, in order. Failures come back as !ok results, not exceptions.
   virtual std::vector<Result> match(uint64_t cycle, double t_s, const std::vector<Roi>& rois) = 0;
+  // Cameras whose server described them anew with a different model since
+  // the last call (a restarted, re-calibrated server): used from now on.
+  virtual std::vector<CameraModel> take_changed_models() { return {}; }
 };
 
 struct TrackedRobot {
@@ -222,6 +225,7 @@ class Tracker {
     double x0, x1, y0, y1;
   };
   std::vector<ArenaBox> camera_reach_;  // per camera: the arena box its image covers
+  static ArenaBox reach_of(const CameraModel& model);
   std::shared_ptr<RemoteCameras> remote_;
   uint64_t cycle_ = 0;
   TagLibrary tags_;        // trained for ROI SIFT (options_.match.sift.roi_scale)

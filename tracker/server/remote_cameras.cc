@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iostream>
 #include <stdexcept>
 #include <thread>
 
 namespace mint::camsrv {
 
-PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expected, RemoteCameraOptions options) {
+PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expected, RemoteCameraOptions options)
+    : log_(std::move(options.log)) {
+  if (!log_) log_ = [](const std::string& line) { std::cerr << "camera servers: " << line << "\n"; };
   if (expected.empty()) throw std::invalid_argument("camera servers: no cameras expected from any server");
   std::vector<ServerAddress> servers;
   for (const auto& e : expected) {
@@ -20,6 +23,7 @@ PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expe
   }
   ClientOptions client;
   client.timeout_ms = options.timeout_ms;
+  client.max_backoff_rounds = options.max_backoff_cycles;
   pool_ = std::make_unique<CameraClientPool>(servers, client);
 
   // Freshly started servers may still be loading their tags: ask until all answered.
@@ -82,12 +86,31 @@ std::vector<tracker::RemoteCameras::Result> PooledCameraServers::match(uint64_t 
                     static_cast<uint32_t>(std::max(0, rois[k].max_features))});
   PoolReply reply = pool_->track(cycle, t_s, wire, has_scene_ ? &scene_ : nullptr);
   failed_servers_ = std::move(reply.failed_servers);
+  for (const auto& line : reply.redescribed) log_(line);
+  for (size_t index : reply.changed_models) {
+    const RemoteCamera& cam = pool_->cameras().at(index);
+    for (auto& model : models_) {
+      if (model.id() != cam.camera_id) continue;  // (cameras beyond the expected ones are not used)
+      try {
+        model = cam.model();
+        changed_models_.push_back(model);
+      } catch (const std::exception& e) {
+        log_("camera " + cam.camera_id + ": the new description is unusable, keeping the old model: " + e.what());
+      }
+    }
+  }
   std::vector<Result> out(rois.size());
   for (size_t k = 0; k < rois.size() && k < reply.results.size(); ++k) {
     out[k].ok = reply.results[k].ok;
     out[k].error = std::move(reply.results[k].error);
     out[k].matches = std::move(reply.results[k].matches);
   }
+  return out;
+}
+
+std::vector<tracker::CameraModel> PooledCameraServers::take_changed_models() {
+  std::vector<tracker::CameraModel> out;
+  out.swap(changed_models_);
   return out;
 }
 

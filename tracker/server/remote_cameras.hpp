@@ -2,13 +2,18 @@
 // The tracker's remote cameras (tracker::RemoteCameras) served by camera
 // server processes through one CameraClientPool: every cycle's ROIs go to
 // all servers at once with one deadline; a server that does not answer in
-// time leaves its cameras missing for that cycle (the pool asks it again the
-// next cycle with a fresh socket, so a restarted server rejoins by itself).
+// time leaves its cameras missing for that cycle and is left out of the next
+// cycles, for longer each time it fails again (up to max_backoff_cycles),
+// so a dead server costs the deadline only on its probes. A probe asks it to
+// describe its cameras again: a restarted server rejoins by itself, a camera
+// it now describes differently is used with the new model (logged), and a
+// camera it no longer serves is an error for that camera.
 //
 // For virtual cameras the agent also hands over where the virtual robots
 // truly are (set_virtual_scene); it travels in the requests' separate
 // virtual_scene part, which only the servers' renderers read. The tracker
 // never sees it.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +41,9 @@ struct VirtualRobotState {
 struct RemoteCameraOptions {
   int timeout_ms = 250;           // per tracking cycle (wall clock)
   int startup_timeout_ms = 15000; // how long the constructor waits for every server to describe itself
+  int max_backoff_cycles = 20;    // longest a failed server is left out (1 s of 50 ms cycles)
+  // Where re-descriptions are reported (default: stderr, "camera servers: ...").
+  std::function<void(const std::string&)> log;
 };
 
 class PooledCameraServers final : public tracker::RemoteCameras {
@@ -48,6 +56,7 @@ class PooledCameraServers final : public tracker::RemoteCameras {
 
   std::vector<tracker::CameraModel> models() const override { return models_; }
   std::vector<Result> match(uint64_t cycle, double t_s, const std::vector<Roi>& rois) override;
+  std::vector<tracker::CameraModel> take_changed_models() override;
 
   // Where the virtual robots are for the next match() (replaces the previous state).
   void set_virtual_scene(const std::vector<VirtualRobotState>& robots);
@@ -56,7 +65,9 @@ class PooledCameraServers final : public tracker::RemoteCameras {
 
  private:
   std::unique_ptr<CameraClientPool> pool_;
-  std::vector<tracker::CameraModel> models_;
+  std::vector<tracker::CameraModel> models_;          // the expected cameras'
+  std::vector<tracker::CameraModel> changed_models_;  // since the last take_changed_models()
+  std::function<void(const std::string&)> log_;
   mint::v1::VirtualScene scene_;
   bool has_scene_ = false;
   std::vector<std::string> failed_servers_;

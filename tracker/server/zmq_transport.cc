@@ -1,5 +1,6 @@
 #include "tracker/server/zmq_transport.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <fstream>
@@ -54,8 +55,9 @@ CameraClientPool::CameraClientPool(std::vector<ServerAddress> servers, ClientOpt
       throw std::invalid_argument("camera client pool: server key of " + s.endpoint + " is not a 40-character Z85 key");
     if (!s.server_public_z85.empty() && !options_.curve) options_.curve = generate_curve_keypair();
   }
+  if (options_.max_backoff_rounds < 0) throw std::invalid_argument("camera client pool: max_backoff_rounds must be >= 0");
   connections_.resize(servers_.size());
-  described_.assign(servers_.size(), false);
+  state_.assign(servers_.size(), ServerState{});
 }
 
 CameraClientPool::~CameraClientPool() = default;
@@ -136,46 +138,95 @@ std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
   return replies;
 }
 
-std::vector<std::string> CameraClientPool::discover() {
-  std::map<size_t, mint::v1::CameraRequest> requests;
-  for (size_t i = 0; i < servers_.size(); ++i) {
-    if (described_[i]) continue;
-    mint::v1::CameraRequest r;
-    r.set_schema_version(kSchemaVersion);
-    r.set_request_id(next_request_id_++);
-    r.mutable_describe();
-    requests[i] = r;
+mint::v1::CameraRequest CameraClientPool::describe_request() {
+  mint::v1::CameraRequest r;
+  r.set_schema_version(kSchemaVersion);
+  r.set_request_id(next_request_id_++);
+  r.mutable_describe();
+  return r;
+}
+
+namespace {
+
+bool same_model(const RemoteCamera& a, const RemoteCamera& b) {
+  if (a.size != b.size || a.image_to_arena != b.image_to_arena || a.lens.has_value() != b.lens.has_value()) return false;
+  return !a.lens || (a.lens->camera_matrix == b.lens->camera_matrix && a.lens->coefficients == b.lens->coefficients);
+}
+
+}  // namespace
+
+void CameraClientPool::apply_description(size_t i, const mint::v1::CameraReply& reply,
+                                         std::map<size_t, std::string>& failures, std::vector<std::string>& redescribed,
+                                         std::vector<size_t>& changed) {
+  const std::string& endpoint = servers_[i].endpoint;
+  if (!reply.has_describe()) {
+    failures[i] = endpoint + ": answered a describe request with something else";
+    return;
   }
+  std::vector<std::string> listed;
+  for (const auto& d : reply.describe().cameras()) {
+    listed.push_back(d.camera_id());
+    RemoteCamera cam;
+    cam.camera_id = d.camera_id();
+    cam.size = {d.width(), d.height()};
+    if (d.image_to_arena_size() != 9 || d.width() <= 0 || d.height() <= 0) {
+      failures[i] = endpoint + ": camera " + d.camera_id() + " has an incomplete description";
+      continue;
+    }
+    for (int k = 0; k < 9; ++k) cam.image_to_arena(k / 3, k % 3) = d.image_to_arena(k);
+    if (d.camera_matrix_size() == 9) {
+      tracker::LensDistortion lens;
+      for (int k = 0; k < 9; ++k) lens.camera_matrix(k / 3, k % 3) = d.camera_matrix(k);
+      lens.coefficients.assign(d.distortion_coefficients().begin(), d.distortion_coefficients().end());
+      cam.lens = lens;
+    }
+    cam.server = i;
+    const auto known = std::find_if(cameras_.begin(), cameras_.end(),
+                                    [&](const RemoteCamera& c) { return c.camera_id == cam.camera_id; });
+    if (known == cameras_.end()) {
+      cameras_.push_back(cam);
+      continue;
+    }
+    if (known->server != i) {
+      failures[i] = endpoint + ": camera " + d.camera_id() + " is already served by another server";
+      continue;
+    }
+    // A re-description (the server came back after failing).
+    if (!known->served) redescribed.push_back(endpoint + ": serves camera " + cam.camera_id + " again");
+    if (same_model(*known, cam)) {
+      known->served = true;
+      continue;
+    }
+    *known = cam;
+    changed.push_back(static_cast<size_t>(known - cameras_.begin()));
+    redescribed.push_back(endpoint + ": camera " + cam.camera_id +
+                          " came back with a different model (size, homography or lens): using the new one");
+  }
+  for (auto& c : cameras_)
+    if (c.server == i && c.served && std::find(listed.begin(), listed.end(), c.camera_id) == listed.end()) {
+      c.served = false;
+      redescribed.push_back(endpoint + ": no longer serves camera " + c.camera_id);
+    }
+  state_[i].described = true;
+  state_[i].ever_described = true;
+}
+
+std::vector<std::string> CameraClientPool::discover() {
+  std::vector<size_t> which;
+  for (size_t i = 0; i < servers_.size(); ++i)
+    if (!state_[i].described) which.push_back(i);
+  return describe(which);
+}
+
+std::vector<std::string> CameraClientPool::describe(const std::vector<size_t>& which) {
+  std::map<size_t, mint::v1::CameraRequest> requests;
+  for (size_t i : which) requests[i] = describe_request();
   std::map<size_t, std::string> failures;
   const auto replies = round_trip(requests, failures);
-  for (size_t i = 0; i < replies.size(); ++i) {
-    if (!replies[i] || !replies[i]->has_describe()) continue;
-    for (const auto& d : replies[i]->describe().cameras()) {
-      bool duplicate = false;
-      for (const auto& known : cameras_) duplicate = duplicate || known.camera_id == d.camera_id();
-      if (duplicate) {
-        failures[i] = servers_[i].endpoint + ": camera " + d.camera_id() + " is already served by another server";
-        continue;
-      }
-      RemoteCamera cam;
-      cam.camera_id = d.camera_id();
-      cam.size = {d.width(), d.height()};
-      if (d.image_to_arena_size() != 9 || d.width() <= 0 || d.height() <= 0) {
-        failures[i] = servers_[i].endpoint + ": camera " + d.camera_id() + " has an incomplete description";
-        continue;
-      }
-      for (int k = 0; k < 9; ++k) cam.image_to_arena(k / 3, k % 3) = d.image_to_arena(k);
-      if (d.camera_matrix_size() == 9) {
-        tracker::LensDistortion lens;
-        for (int k = 0; k < 9; ++k) lens.camera_matrix(k / 3, k % 3) = d.camera_matrix(k);
-        lens.coefficients.assign(d.distortion_coefficients().begin(), d.distortion_coefficients().end());
-        cam.lens = lens;
-      }
-      cam.server = i;
-      cameras_.push_back(cam);
-    }
-    described_[i] = true;
-  }
+  std::vector<std::string> redescribed;
+  std::vector<size_t> changed;
+  for (const auto& [i, request] : requests)
+    if (replies[i]) apply_description(i, *replies[i], failures, redescribed, changed);
   std::vector<std::string> out;
   for (const auto& [i, why] : failures) out.push_back(why);
   return out;
@@ -184,14 +235,29 @@ std::vector<std::string> CameraClientPool::discover() {
 PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois,
                                   const mint::v1::VirtualScene* virtual_scene) {
   PoolReply out;
-  bool all_described = true;
-  for (bool d : described_) all_described = all_described && d;
-  if (!all_described) {
-    const auto failed = discover();
-    out.failed_servers.insert(out.failed_servers.end(), failed.begin(), failed.end());
+  // Servers never described yet are asked first (and tracked in this call when they answer).
+  std::vector<size_t> fresh;
+  for (size_t i = 0; i < servers_.size(); ++i)
+    if (!state_[i].ever_described) fresh.push_back(i);
+  if (!fresh.empty())
+    for (auto& why : describe(fresh)) out.failed_servers.push_back(std::move(why));
+  // Which servers track this round; why the others do not.
+  std::map<size_t, mint::v1::CameraRequest> requests;
+  std::vector<std::string> not_tracking(servers_.size());
+  for (size_t i = 0; i < servers_.size(); ++i) {
+    ServerState& st = state_[i];
+    if (!st.ever_described) {
+      not_tracking[i] = servers_[i].endpoint + ": has not described its cameras";
+    } else if (st.skip_left > 0) {
+      --st.skip_left;
+      not_tracking[i] = servers_[i].endpoint + ": backing off after " + std::to_string(st.failures) +
+                        " failed round(s) in a row; probed again in " + std::to_string(st.skip_left + 1) + " cycle(s)";
+    } else if (!st.described) {
+      requests[i] = describe_request();
+      not_tracking[i] = servers_[i].endpoint + ": being asked to describe its cameras again after failing";
+    }
   }
   out.results.resize(rois.size());
-  std::map<size_t, mint::v1::CameraRequest> requests;
   std::map<std::pair<size_t, uint32_t>, std::vector<size_t>> slot;  // (server, wire roi id) -> result index
   for (size_t k = 0; k < rois.size(); ++k) {
     const CameraRoi& roi = rois[k];
@@ -203,6 +269,14 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
       if (c.camera_id == roi.camera_id) cam = &c;
     if (!cam) {
       res.error = "no reachable server owns camera " + roi.camera_id;
+      continue;
+    }
+    if (!cam->served) {
+      res.error = servers_[cam->server].endpoint + " no longer serves camera " + roi.camera_id;
+      continue;
+    }
+    if (!not_tracking[cam->server].empty()) {
+      res.error = not_tracking[cam->server];
       continue;
     }
     auto& request = requests[cam->server];
@@ -228,6 +302,18 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
   }
   std::map<size_t, std::string> failures;
   const auto replies = round_trip(requests, failures);
+  for (const auto& [i, request] : requests) {
+    ServerState& st = state_[i];
+    if (!connections_[i]) {  // lost the round (no reply in time, cannot connect): leave it out a while
+      ++st.failures;
+      st.skip_left = std::min(options_.max_backoff_rounds, 1 << std::min(st.failures - 1, 20));
+      st.described = false;
+    } else if (request.has_describe()) {
+      if (replies[i]) apply_description(i, *replies[i], failures, out.redescribed, out.changed_models);
+    } else if (replies[i]) {
+      st.failures = 0;
+    }
+  }
   for (const auto& [server, why] : failures) out.failed_servers.push_back(why);
   for (auto& [key, indices] : slot) {
     const auto& reply = replies[key.first];
@@ -248,6 +334,8 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
         res.server_ms = r.process_ms();
         if (r.has_error() && r.error().code() != mint::v1::Error::OK) {
           res.error = r.error().message();
+          // Restarted between two rounds without missing one, serving other cameras: describe it again.
+          if (r.error().code() == mint::v1::Error::UNKNOWN_CAMERA) state_[server].described = false;
           continue;
         }
         res.ok = true;

@@ -4,6 +4,12 @@
 // with a deadline (a server that does not answer in time = its cameras'
 // features missing this cycle, reported; the others are used).
 //
+// A server that lost a round is left out of the following rounds, for twice
+// as many each time it fails again (up to max_backoff_rounds), so a dead
+// server does not cost the deadline every cycle; then it is probed by asking
+// it to describe its cameras again (a restarted server may have been
+// re-calibrated or serve other cameras), and tracked from the next round.
+//
 // Security: the bind rule and CURVE keys of mint/zmq_link.hpp.
 #include <atomic>
 #include <cstdint>
@@ -60,6 +66,7 @@ struct ServerAddress {
 
 struct ClientOptions {
   int timeout_ms = 250;                   // per request round, wall clock
+  int max_backoff_rounds = 20;            // longest a failed server is left out (rounds)
   std::optional<CurveKeyPair> curve;      // client keys (generated if a server needs CURVE and none given)
   int64_t max_reply_bytes = 16 * 1024 * 1024;
 };
@@ -84,6 +91,8 @@ struct RoiMatches {
 struct PoolReply {
   std::vector<RoiMatches> results;            // one per requested ROI, in request order
   std::vector<std::string> failed_servers;    // "endpoint: reason" of servers that did not answer usefully
+  std::vector<std::string> redescribed;       // what a returning server's description changed (to log)
+  std::vector<size_t> changed_models;         // indices into cameras() whose model a re-description changed
 };
 
 struct RemoteCamera {
@@ -92,6 +101,7 @@ struct RemoteCamera {
   cv::Matx33d image_to_arena;                  // undistorted px -> arena in
   std::optional<tracker::LensDistortion> lens;
   size_t server = 0;  // index into the pool's servers
+  bool served = true; // false: its server, re-described, no longer serves it
   // The camera model to convert its pairs' image points to the arena.
   // Throws tracker::CameraModelError for a bad description.
   tracker::CameraModel model() const { return tracker::CameraModel(camera_id, size, image_to_arena, lens); }
@@ -103,16 +113,17 @@ class CameraClientPool {
                    zmq::context_t* context = nullptr);
   ~CameraClientPool();
 
-  // Asks every server for its cameras (in parallel, one deadline). Servers
-  // that do not answer are listed in the returned failures and asked again
-  // by later calls.
+  // Asks every server not yet described for its cameras (in parallel, one
+  // deadline). Servers that do not answer are listed in the returned
+  // failures and asked again by later calls.
   std::vector<std::string> discover();
   const std::vector<RemoteCamera>& cameras() const { return cameras_; }
 
   // Sends each server the ROIs of its cameras, waits up to the deadline and
   // returns what came back. ROIs of a camera no server owns, or of a server
-  // that failed, come back !ok with the reason. `virtual_scene` (virtual
-  // cameras only: the robots' true poses) goes to every server asked.
+  // that failed, is backing off or is being re-described this round, come
+  // back !ok with the reason. `virtual_scene` (virtual cameras only: the
+  // robots' true poses) goes to every server asked.
   PoolReply track(uint64_t frame_id, double frame_time_s, const std::vector<CameraRoi>& rois,
                   const mint::v1::VirtualScene* virtual_scene = nullptr);
 
@@ -122,13 +133,28 @@ class CameraClientPool {
   // index (nullopt + reason on timeout/garbage).
   std::vector<std::optional<mint::v1::CameraReply>> round_trip(
       const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures);
+  mint::v1::CameraRequest describe_request();
+  // One round of describe requests to these servers; returns the failures.
+  std::vector<std::string> describe(const std::vector<size_t>& which);
+  // Takes server i's description: new cameras are added; on a re-description
+  // a known camera's changed model replaces the old one (noted in
+  // `redescribed`, its index in `changed`) and a camera it no longer lists
+  // stops being served. Problems go to failures[i].
+  void apply_description(size_t i, const mint::v1::CameraReply& reply, std::map<size_t, std::string>& failures,
+                         std::vector<std::string>& redescribed, std::vector<size_t>& changed);
 
   std::vector<ServerAddress> servers_;
   ClientOptions options_;
   std::unique_ptr<zmq::context_t> own_context_;
   zmq::context_t* context_;
   std::vector<std::unique_ptr<Connection>> connections_;
-  std::vector<bool> described_;
+  struct ServerState {
+    bool described = false;  // false: (re-)describe it before tracking
+    bool ever_described = false;
+    int failures = 0;        // rounds lost in a row (reset by an answered track round)
+    int skip_left = 0;       // rounds still to leave it out
+  };
+  std::vector<ServerState> state_;
   std::vector<RemoteCamera> cameras_;
   uint64_t next_request_id_ = 1;
 };

@@ -3,13 +3,17 @@
 // tracking through a server matches the in-process tracker; a server killed
 // mid-move and restarted leaves the robot tracked by the other server's
 // camera, rejoins by itself, and the move completes; a server that is not
-// there, or does not serve the camera the testbed names, is a clear error.
+// there, or does not serve the camera the testbed names, is a clear error;
+// a dead server costs the deadline only on its probes (backing off between
+// them) and, restarted, is described anew: a changed camera model is taken
+// over and logged, a camera it no longer serves is an error for that camera.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -66,6 +70,8 @@ std::string write_testbed(const TempDir& dir, const std::string& name, const std
 
 double distance_to(const Pose2& p, const Point2& q) { return std::hypot(p.x - q.x, p.y - q.y); }
 
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
 std::string log_of(const fs::path& file) {
   std::ifstream in(file);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -78,6 +84,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(tracking_through_a_server_matches_in_process);
   CPPUNIT_TEST(server_killed_mid_move_rejoins_and_the_move_completes);
   CPPUNIT_TEST(missing_server_or_camera_is_a_clear_error);
+  CPPUNIT_TEST(dead_server_backs_off_and_is_described_anew_on_return);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -191,6 +198,100 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       const std::string what = e.what();
       CPPUNIT_ASSERT_MESSAGE(what, what.find("camera cam1 is not served by " + ipc(dir, "w.sock") + " (it serves cam0)") != std::string::npos);
     }
+  }
+
+  void dead_server_backs_off_and_is_described_anew_on_return() {
+    TempDir dir;
+    const std::string a = ipc(dir, "a.sock"), b = ipc(dir, "b.sock");
+    const std::string robots = "  - {id: r0, tag: \"builtin:0\", start: [18, 27, 0]}\n";
+    const std::string file = write_testbed(dir, "testbed.yaml", a, b, robots);
+    const std::string log_a = (dir.path / "a.log").string();
+    auto server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
+    ServerProcess server_b(file, "cam1", (dir.path / "b.log").string());
+    camsrv::RemoteCameraOptions options;
+    options.timeout_ms = 600;  // what a dead server costs per round it is asked
+    options.max_backoff_cycles = 8;
+    std::vector<std::string> log;
+    options.log = [&](const std::string& line) { log.push_back(line); };
+    camsrv::PooledCameraServers servers({{"cam0", a, ""}, {"cam1", b, ""}}, options);
+    const cv::Matx33d cam0_before = servers.models().at(0).image_to_arena_homography();
+
+    // A small ROI in each camera per cycle (cheap for a live server).
+    const std::vector<tracker::RemoteCameras::Roi> rois{{"cam0", cv::Rect(200, 140, 160, 160), {"builtin:0"}, 0},
+                                                        {"cam1", cv::Rect(200, 140, 160, 160), {"builtin:0"}, 0}};
+    uint64_t cycle = 0;
+    const auto round = [&](double* wall_ms = nullptr) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ++cycle;
+      auto results = servers.match(cycle, 0.05 * static_cast<double>(cycle), rois);
+      if (wall_ms) *wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      CPPUNIT_ASSERT_EQUAL(size_t(2), results.size());
+      CPPUNIT_ASSERT_MESSAGE("cam1's server is alive: " + results[1].error, results[1].ok);
+      return results;
+    };
+    CPPUNIT_ASSERT(round()[0].ok);
+
+    // Server A dies: 24 cycles cost the deadline only when A is probed
+    // (cycles 1, 3, 6, 11, 20), not every cycle; A's camera meanwhile says why.
+    server_a->kill_now();
+    fs::remove(dir.path / "a.sock");
+    int at_deadline = 0, backing_off = 0;
+    std::string errors;
+    for (int k = 0; k < 24; ++k) {
+      double wall_ms = 0;
+      const auto results = round(&wall_ms);
+      CPPUNIT_ASSERT(!results[0].ok);
+      if (wall_ms >= 0.9 * options.timeout_ms) ++at_deadline;
+      if (contains(results[0].error, "backing off")) ++backing_off;
+      errors += results[0].error + "\n";
+    }
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(at_deadline) + " cycles at the deadline:\n" + errors, at_deadline <= 6);
+    CPPUNIT_ASSERT_MESSAGE(errors, backing_off >= 18);
+
+    // Restarted with cam0 re-calibrated (moved 1 in): found by a probe,
+    // described anew, its new model taken over and logged.
+    const fs::path moved = dir.path / "moved.yaml";
+    {
+      std::string text = log_of(file);
+      const std::string from = "center_in: [36, 27]";
+      text.replace(text.find(from), from.size(), "center_in: [37, 27]");
+      std::ofstream(moved) << text;
+    }
+    server_a = std::make_unique<ServerProcess>(moved.string(), "cam0", log_a);
+    // (Cycles until then are quick while A is left out: bound them by time.)
+    const auto for_up_to_30_s = [&](const std::function<bool()>& done) {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (std::chrono::steady_clock::now() < give_up)
+        if (done()) return true;
+      return false;
+    };
+    CPPUNIT_ASSERT_MESSAGE(log_of(log_a), for_up_to_30_s([&] { return round()[0].ok; }));
+    std::string all_log;
+    for (const auto& l : log) all_log += l + "\n";
+    CPPUNIT_ASSERT_MESSAGE(all_log, contains(all_log, a + ": camera cam0 came back with a different model"));
+    const cv::Matx33d cam0_after = servers.models().at(0).image_to_arena_homography();
+    CPPUNIT_ASSERT(cv::norm(cam0_after - cam0_before) > 1e-3);
+    const auto changed = servers.take_changed_models();
+    CPPUNIT_ASSERT_EQUAL(size_t(1), changed.size());
+    CPPUNIT_ASSERT_EQUAL(std::string("cam0"), changed[0].id());
+    CPPUNIT_ASSERT(servers.take_changed_models().empty());
+
+    // Restarted serving another camera at that endpoint: cam0 is an error of its own.
+    server_a->kill_now();
+    fs::remove(dir.path / "a.sock");
+    const fs::path renamed = dir.path / "renamed.yaml";
+    {
+      std::string text = log_of(file);
+      text.replace(text.find("id: cam0"), 8, "id: camX");
+      std::ofstream(renamed) << text;
+    }
+    server_a = std::make_unique<ServerProcess>(renamed.string(), "camX", log_a);
+    std::string cam0_error;
+    for_up_to_30_s([&] { return contains(cam0_error = round()[0].error, "no longer serves camera cam0"); });
+    CPPUNIT_ASSERT_MESSAGE(cam0_error, contains(cam0_error, a + " no longer serves camera cam0"));
+    all_log.clear();
+    for (const auto& l : log) all_log += l + "\n";
+    CPPUNIT_ASSERT_MESSAGE(all_log, contains(all_log, a + ": no longer serves camera cam0"));
   }
 };
 
