@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mint/cli_args.hpp"
 #include "mobility-agent/agent_factory.hpp"
 #include "mobility-agent/daemon/agent_protocol.hpp"
 #include "mobility-agent/daemon/agent_server.hpp"
@@ -42,12 +43,10 @@ int main(int argc, char** argv) {
   std::string testbed_file, bind = mint::agent::wire::kDefaultEndpoint, keys_dir, gen_keys_dir;
   bool wall_clock = false;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string flag = argv[i];
-      const auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
-        return argv[++i];
-      };
+    mint::cli::FlagReader args(argc, argv);
+    const auto value = [&] { return args.value(); };
+    while (args.next()) {
+      const std::string& flag = args.flag();
       if (flag == "--help" || flag == "-h") {
         std::cout << kUsage;
         return 0;
@@ -62,7 +61,7 @@ int main(int argc, char** argv) {
       } else if (flag == "--wall-clock") {
         wall_clock = true;
       } else {
-        throw std::invalid_argument("unknown option '" + flag + "'");
+        throw args.unknown();
       }
     }
     if (gen_keys_dir.empty() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");

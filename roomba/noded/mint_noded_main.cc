@@ -4,11 +4,11 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mint/cli_args.hpp"
 #include "mint/geometry.hpp"
 #include "mint/zmq_link.hpp"
 #include "roomba/noded/noded_protocol.hpp"
@@ -59,47 +59,15 @@ Prints the bound endpoint on stdout once it serves.
 volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
 void on_signal(int) { g_stop_signal = 1; }
 
-struct BadFlag : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-
-double parse_number(const std::string& text, const std::string& flag) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) throw BadFlag(flag + " needs a number, not '" + text + "'");
-  return v;
-}
-
-long parse_integer(const std::string& text, const std::string& flag, long min, long max) {
-  const double v = parse_number(text, flag);
-  if (v != std::floor(v) || v < static_cast<double>(min) || v > static_cast<double>(max))
-    throw BadFlag(flag + " needs a whole number in [" + std::to_string(min) + ", " + std::to_string(max) + "], not '" +
-                  text + "'");
-  return static_cast<long>(v);
-}
-
-// Three comma-separated numbers, or BadFlag naming `flag` and `what` they are.
-std::vector<double> parse_triple(const std::string& text, const std::string& flag, const std::string& what) {
-  std::stringstream ss(text);
-  std::string part;
-  std::vector<double> v;
-  while (std::getline(ss, part, ',')) v.push_back(parse_number(part, flag));
-  if (v.size() != 3 || text.back() == ',') throw BadFlag(flag + " needs " + what + ", not '" + text + "'");
-  return v;
-}
+using cli::UsageError;
 
 Pose2 parse_start(const std::string& text) {
-  const std::vector<double> v = parse_triple(text, "--start", "X,Y,DEG (inches, inches, degrees)");
+  const std::vector<double> v = cli::parse_numbers(text, "--start", 3, "X,Y,DEG (inches, inches, degrees)");
   return {v[0], v[1], v[2] * kPi / 180.0};
 }
 
 OdometryCalibration parse_odometry(const std::string& text) {
-  const std::vector<double> v = parse_triple(text, "--odometry", "LEFT_SCALE,RIGHT_SCALE,WHEELBASE_MM");
+  const std::vector<double> v = cli::parse_numbers(text, "--odometry", 3, "LEFT_SCALE,RIGHT_SCALE,WHEELBASE_MM");
   return {v[0], v[1], v[2]};  // the driver checks they are plausible
 }
 
@@ -122,42 +90,40 @@ struct Flags {
   std::string gen_keys_dir;
 };
 
-// Throws BadFlag naming the flag.
+// Throws UsageError naming the flag.
 Flags parse_flags(int argc, char** argv, bool& help) {
   Flags f;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw BadFlag(flag + " needs a value");
-      return argv[++i];
-    };
+  cli::FlagReader args(argc, argv);
+  const auto value = [&] { return args.value(); };
+  while (args.next()) {
+    const std::string& flag = args.flag();
     if (flag == "--help" || flag == "-h") {
       help = true;
       return f;
     } else if (flag == "--robot") {
       f.robot = value();
-      if (f.robot.empty()) throw BadFlag("--robot needs 'virtual' or a device path");
+      if (f.robot.empty()) throw UsageError("--robot needs 'virtual' or a device path");
     } else if (flag == "--protocol") {
       f.protocol = value();
-      if (f.protocol != "sci" && f.protocol != "oi") throw BadFlag("--protocol must be sci or oi, not '" + f.protocol + "'");
+      if (f.protocol != "sci" && f.protocol != "oi") throw UsageError("--protocol must be sci or oi, not '" + f.protocol + "'");
     } else if (flag == "--start") {
       f.start = parse_start(value());
       f.have_start = true;
     } else if (flag == "--seed") {
-      f.seed = static_cast<unsigned>(parse_integer(value(), "--seed", 0, 4294967295L));
+      f.seed = static_cast<unsigned>(args.integer(0, 4294967295L));
       f.have_seed = true;
     } else if (flag == "--baud") {
-      f.baud = static_cast<int>(parse_integer(value(), "--baud", 1, 4000000));
+      f.baud = static_cast<int>(args.integer(1, 4000000));
     } else if (flag == "--oi-stream") {
       f.oi_stream = true;
     } else if (flag == "--max-speed") {
-      f.max_speed_mm_s = parse_number(value(), "--max-speed");
-      if (!(f.max_speed_mm_s > 0) || f.max_speed_mm_s > 500) throw BadFlag("--max-speed must be in (0, 500] mm/s");
+      f.max_speed_mm_s = args.number();
+      if (!(f.max_speed_mm_s > 0) || f.max_speed_mm_s > 500) throw UsageError("--max-speed must be in (0, 500] mm/s");
     } else if (flag == "--odometry") {
       f.odometry = parse_odometry(value());
     } else if (flag == "--agent-timeout") {
-      f.agent_timeout_s = parse_number(value(), "--agent-timeout");
-      if (!(f.agent_timeout_s > 0)) throw BadFlag("--agent-timeout must be > 0 seconds");
+      f.agent_timeout_s = args.number();
+      if (!(f.agent_timeout_s > 0)) throw UsageError("--agent-timeout must be > 0 seconds");
       f.have_agent_timeout = true;
     } else if (flag == "--bind") {
       f.bind = value();
@@ -166,17 +132,17 @@ Flags parse_flags(int argc, char** argv, bool& help) {
     } else if (flag == "--gen-curve-keys") {
       f.gen_keys_dir = value();
     } else {
-      throw BadFlag("unknown option '" + flag + "'");
+      throw args.unknown();
     }
   }
   if (!f.gen_keys_dir.empty()) return f;
-  if (f.robot.empty()) throw BadFlag("--robot is required (virtual, or a serial device)");
-  if (f.protocol.empty()) throw BadFlag("--protocol is required (sci or oi)");
+  if (f.robot.empty()) throw UsageError("--robot is required (virtual, or a serial device)");
+  if (f.protocol.empty()) throw UsageError("--protocol is required (sci or oi)");
   const bool is_virtual = f.robot == "virtual";
-  if (is_virtual && !f.have_start) throw BadFlag("--robot virtual needs --start X,Y,DEG");
-  if (!is_virtual && f.have_seed) throw BadFlag("--seed is for --robot virtual only");
-  if (is_virtual && f.have_agent_timeout) throw BadFlag("--agent-timeout is for serial robots (virtual time has no silence)");
-  if (f.oi_stream && f.protocol != "oi") throw BadFlag("--oi-stream needs --protocol oi");
+  if (is_virtual && !f.have_start) throw UsageError("--robot virtual needs --start X,Y,DEG");
+  if (!is_virtual && f.have_seed) throw UsageError("--seed is for --robot virtual only");
+  if (is_virtual && f.have_agent_timeout) throw UsageError("--agent-timeout is for serial robots (virtual time has no silence)");
+  if (f.oi_stream && f.protocol != "oi") throw UsageError("--oi-stream needs --protocol oi");
   return f;
 }
 
@@ -191,7 +157,7 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-  } catch (const BadFlag& e) {
+  } catch (const UsageError& e) {
     std::cerr << "mint-noded: " << e.what() << "\n" << kUsage;
     return 2;
   }

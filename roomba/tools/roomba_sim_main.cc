@@ -2,13 +2,13 @@
 // Prints the pty's slave path on stdout; connect any SCI/OI client to it.
 #include <signal.h>
 
-#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
-#include <sstream>
+#include <vector>
 #include <string>
 
+#include "mint/cli_args.hpp"
 #include "roomba/fd_transport.hpp"
 #include "roomba/virtual_roomba.hpp"
 
@@ -37,66 +37,36 @@ void usage(std::ostream& out) {
   std::exit(2);
 }
 
-double parse_number(const std::string& text, const std::string& option) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    bad_argument(option + " needs a number, got '" + text + "'");
-  return v;
-}
-
-Pose2 parse_pose(const std::string& text) {
-  std::stringstream ss(text);
-  std::string part;
-  double v[3];
-  int n = 0;
-  while (std::getline(ss, part, ',')) {
-    if (n == 3) bad_argument("--start needs x,y,theta, got '" + text + "'");
-    v[n++] = parse_number(part, "--start");
-  }
-  if (n != 3) bad_argument("--start needs x,y,theta, got '" + text + "'");
-  return {v[0], v[1], v[2]};
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   VirtualRoombaConfig cfg;
   double print_every = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) bad_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage(std::cout);
-      return 0;
-    } else if (a == "--protocol") {
-      try {
-        cfg.protocol = parse_protocol(value());
-      } catch (const std::invalid_argument& e) {
-        bad_argument(e.what());
+  try {
+    cli::FlagReader args(argc, argv);
+    while (args.next()) {
+      const std::string& a = args.flag();
+      if (a == "--help" || a == "-h") {
+        usage(std::cout);
+        return 0;
+      } else if (a == "--protocol") {
+        cfg.protocol = parse_protocol(args.value());  // std::invalid_argument naming the protocol
+      } else if (a == "--seed") {
+        cfg.seed = static_cast<unsigned>(args.integer(0, 4294967295L));
+      } else if (a == "--start") {
+        const std::vector<double> v = args.numbers(3, "x,y,theta (inches, inches, radians)");
+        cfg.start = {v[0], v[1], v[2]};
+      } else if (a == "--ideal") {
+        cfg.noise = NoiseParams::ideal();
+      } else if (a == "--print-pose") {
+        print_every = args.number();
+        if (print_every < 0) bad_argument("--print-pose needs seconds >= 0");
+      } else {
+        bad_argument("unknown argument '" + a + "'");
       }
-    } else if (a == "--seed") {
-      const double s = parse_number(value(), "--seed");
-      if (s < 0 || s > 4294967295.0 || s != std::floor(s)) bad_argument("--seed needs a whole number >= 0");
-      cfg.seed = static_cast<unsigned>(s);
-    } else if (a == "--start") {
-      cfg.start = parse_pose(value());
-    } else if (a == "--ideal") {
-      cfg.noise = NoiseParams::ideal();
-    } else if (a == "--print-pose") {
-      print_every = parse_number(value(), "--print-pose");
-      if (print_every < 0) bad_argument("--print-pose needs seconds >= 0");
-    } else {
-      bad_argument("unknown argument '" + a + "'");
     }
+  } catch (const std::invalid_argument& e) {  // cli::UsageError, or the protocol's
+    bad_argument(e.what());
   }
 
   // Signals are taken synchronously (no handler, no global flag).

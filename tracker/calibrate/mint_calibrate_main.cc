@@ -9,6 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "mint/cli_args.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "tracker/calibrate/calibration.hpp"
 #include "tracker/calibrate/coverage.hpp"
@@ -61,19 +62,7 @@ struct Args {
   bool fail_on_gap = false;
 };
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-double parse_number(const std::string& flag, const std::string& text) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw UsageError(flag + ": '" + text + "' is not a number");
-}
+using mint::cli::UsageError;
 
 std::pair<std::string, std::string> parse_pair(const std::string& flag, const std::string& text) {
   const auto eq = text.find('=');
@@ -84,12 +73,10 @@ std::pair<std::string, std::string> parse_pair(const std::string& flag, const st
 
 Args parse_args(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string flag = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError(flag + " needs a value");
-      return argv[++i];
-    };
+  mint::cli::FlagReader args(argc, argv);
+  const auto value = [&] { return args.value(); };
+  while (args.next()) {
+    const std::string& flag = args.flag();
     if (flag == "--help" || flag == "-h") {
       std::cout << kUsage;
       std::exit(0);
@@ -103,19 +90,19 @@ Args parse_args(int argc, char** argv) {
       const std::string v = value();
       const auto x = v.find('x');
       if (x == std::string::npos) throw UsageError("--arena: expected WxH in inches, got '" + v + "'");
-      a.width_in = parse_number(flag, v.substr(0, x));
-      a.height_in = parse_number(flag, v.substr(x + 1));
+      a.width_in = mint::cli::parse_number(v.substr(0, x), flag);
+      a.height_in = mint::cli::parse_number(v.substr(x + 1), flag);
       if (!(a.width_in > 0) || !(a.height_in > 0)) throw UsageError("--arena: sizes must be positive");
     } else if (flag == "--distortion") {
       a.calibration.fit_distortion = true;
     } else if (flag == "--ransac-px") {
-      a.calibration.ransac_threshold_px = parse_number(flag, value());
+      a.calibration.ransac_threshold_px = args.number();
       if (!(a.calibration.ransac_threshold_px > 0)) throw UsageError("--ransac-px must be positive");
     } else if (flag == "--grid") {
-      a.coverage.grid_in = parse_number(flag, value());
+      a.coverage.grid_in = args.number();
       if (!(a.coverage.grid_in > 0)) throw UsageError("--grid must be positive");
     } else if (flag == "--margin") {
-      a.coverage.margin_in = parse_number(flag, value());
+      a.coverage.margin_in = args.number();
       if (a.coverage.margin_in < 0) throw UsageError("--margin must be >= 0");
     } else if (flag == "--out") {
       a.out = value();
@@ -130,10 +117,10 @@ Args parse_args(int argc, char** argv) {
     } else if (flag == "--images-out") {
       a.images_out = value();
     } else if (flag == "--floor-ppi") {
-      a.floor_ppi = parse_number(flag, value());
+      a.floor_ppi = args.number();
       if (!(a.floor_ppi > 0)) throw UsageError("--floor-ppi must be positive");
     } else {
-      throw UsageError("unknown option '" + flag + "' (see --help)");
+      throw UsageError(args.unknown().what() + std::string(" (see --help)"));
     }
   }
   if (a.markers.empty()) throw UsageError("--markers is required");

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mint/cli_args.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "tracker/server/testbed_cameras.hpp"
 #include "tracker/server/zmq_transport.hpp"
@@ -57,12 +58,10 @@ int main(int argc, char** argv) {
   std::string testbed_file, cameras, bind, curve_public, curve_secret, gen_keys;
   mint::camsrv::ServiceOptions service_options;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string flag = argv[i];
-      const auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
-        return argv[++i];
-      };
+    mint::cli::FlagReader args(argc, argv);
+    const auto value = [&] { return args.value(); };
+    while (args.next()) {
+      const std::string& flag = args.flag();
       if (flag == "--help" || flag == "-h") {
         std::cout << kUsage;
         return 0;
@@ -81,13 +80,9 @@ int main(int argc, char** argv) {
       } else if (flag == "--server-id") {
         service_options.server_id = value();
       } else if (flag == "--max-request-bytes") {
-        const std::string v = value();
-        size_t used = 0;
-        const long long n = std::stoll(v, &used);
-        if (used != v.size() || n <= 0) throw std::invalid_argument("--max-request-bytes: '" + v + "' is not a positive integer");
-        service_options.max_request_bytes = static_cast<size_t>(n);
+        service_options.max_request_bytes = static_cast<size_t>(args.integer(1, 1L << 30));
       } else {
-        throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
+        throw mint::cli::UsageError(args.unknown().what() + std::string(" (see --help)"));
       }
     }
     if (gen_keys.empty() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
