@@ -116,9 +116,18 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
     throw std::invalid_argument("robot " + request.robot + " has failed: " + requester.controlled.driver->failure_reason());
 
-  // Plan everyone (older requests first, so they keep their paths); commit
-  // only if the requester's plan works.
+  // Plan everyone. Requests issued earlier plan first, so they keep their
+  // paths; requests issued at the same instant have equal standing (the
+  // planner chooses their order, to keep the paths short), which is what
+  // priority = rank of the issue time gives.
   std::vector<planning::RobotTask> tasks;
+  std::vector<double> issued;  // distinct issue times of the moving robots
+  auto issued_at = [&](const Robot& r) { return &r == &requester ? request.issued_at_s : r.move->request.issued_at_s; };
+  for (const auto& r : robots_)
+    if (&r == &requester || r.move) issued.push_back(issued_at(r));
+  std::sort(issued.begin(), issued.end());
+  issued.erase(std::unique(issued.begin(), issued.end()), issued.end());
+  auto rank = [&](double t) { return static_cast<int>(std::lower_bound(issued.begin(), issued.end(), t) - issued.begin()); };
   for (const auto& r : robots_) {
     planning::RobotTask task;
     task.id = r.controlled.config.id;
@@ -127,17 +136,32 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     if (&r == &requester) {
       task.goal = request.target;
       task.limits.max_speed_mm_s = request.speed_mm_s;
-      task.priority = static_cast<int>(request.id);
+      task.priority = rank(issued_at(r));
     } else if (r.move) {
       task.goal = r.move->request.target;
       task.limits.max_speed_mm_s = r.move->request.speed_mm_s;
-      task.priority = static_cast<int>(r.move->request.id);
+      task.priority = rank(issued_at(r));
     }
     tasks.push_back(task);
   }
+  // Commit only if the requester's plan works and every robot already on
+  // its way still has one. A robot the new joint plan cannot fit in would
+  // otherwise drive on along its old schedule, which the new plan (the one
+  // everyone else follows) did not account for. Refusing the newcomer keeps
+  // every running plan valid and puts the failure where it arose; halting
+  // and failing the earlier request instead would let a later request
+  // cancel an accepted one.
   const planning::MultiRobotPlan plan = multi_planner_.plan(tasks, now_s);
   const planning::RobotSchedule* mine = plan.find(request.robot);
   if (!mine || !mine->ok) throw std::invalid_argument(mine ? mine->failure : "no plan for robot " + request.robot);
+  for (const auto& r : robots_) {
+    if (&r == &requester || !r.move) continue;
+    const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
+    if (!s || !s->ok)
+      throw std::invalid_argument("robot " + request.robot + "'s move would strand robot " + r.controlled.config.id +
+                                  " on its way to " + at(r.move->request.target) + ": " +
+                                  (s ? s->failure : "no plan for it"));
+  }
 
   if (requester.move) {
     finish(requester, now_s, false, "superseded", report);

@@ -4,7 +4,8 @@
 //
 // * Planning ahead: every request re-plans all moving robots together
 //   (planning::MultiRobotPlanner: shortest obstacle-aware paths, pauses at
-//   precomputed points, detours around parked robots).
+//   precomputed points, detours around parked robots); a request that would
+//   strand a robot already on its way is refused.
 // * Execution: each plan becomes rotate/translate steps for the robot's
 //   driver, fed segment by segment from the camera pose (so a segment starts
 //   from where the robot really is); planned waits are held here.
@@ -63,9 +64,12 @@ class Controller {
  public:
   Controller(const TestbedConfig& testbed, std::vector<ControlledRobot> robots, ControllerConfig config = {});
 
-  // Plans the request together with every other moving robot. Throws
-  // std::invalid_argument (user-facing message) for an unknown robot, or a
-  // target the planner cannot reach (with its reason); nothing changes then.
+  // Plans the request together with every other moving robot (earlier
+  // issued requests first; same-instant ones with equal standing). Throws
+  // std::invalid_argument (user-facing message) for an unknown robot, a
+  // target the planner cannot reach (with its reason), or a request whose
+  // joint plan would leave a robot already on its way without a schedule
+  // (naming that robot); nothing changes then.
   void submit(const MoveRequest& request, double now_s, StepReport& report);
 
   // What the tracker should look for this cycle.

@@ -155,7 +155,7 @@ inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPl
   for (size_t i = 0; i < tasks.size(); ++i) {
     tasks[i].goal = sc.goals[i];
     tasks[i].limits.max_speed_mm_s = kScenarioSpeedMmS;
-    tasks[i].priority = static_cast<int>(i) + 1;
+    tasks[i].priority = 0;  // all issued at t = 0: equal standing (the rank of the issue time, as Controller::submit)
     out.plan = multi.plan(tasks, 0.0);
     const planning::RobotSchedule* s = out.plan.find(tasks[i].id);
     if (!s || !s->ok) {

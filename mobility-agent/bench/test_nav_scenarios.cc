@@ -17,8 +17,8 @@ using namespace mint::agent::navbench;
 
 namespace {
 
-// The benchmark's seeds (seed 1): 1 + 1000 * robots + n for n < scenarios. Seed 12005
-// (n = 4) still has refusals (a deferred robot walls others in); see the README.
+// The benchmark's first seeds (seed 1): 1 + 1000 * robots + n for n < 4 (more are
+// slow for a test: `mint-bench-navigation --plan-only` checks 20 per size in a minute).
 constexpr int kScenariosPerCount = 4;
 
 unsigned scenario_seed(int robots, int n) { return navbench::scenario_seed(1u, robots, n); }

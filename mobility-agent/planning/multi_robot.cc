@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <stdexcept>
 
@@ -46,6 +47,7 @@ void MultiRobotConfig::validate() const {
   positive(sample_dt_s, "sample_dt_s");
   positive(wait_step_s, "wait_step_s");
   positive(max_wait_s, "max_wait_s");
+  if (tie_orders < 1) throw std::invalid_argument("multi-robot config tie_orders must be >= 1");
   if (max_rounds_per_robot < 1 || max_restarts_per_robot < 0)
     throw std::invalid_argument(
         "multi-robot config max_rounds_per_robot must be >= 1 and max_restarts_per_robot >= 0");
@@ -464,31 +466,47 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
 MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const {
   // Two strategies for a robot that cannot wait its way past another: plan
   // it ahead of the other first (keeps paths short), or step aside at once
-  // (robust in crowds). Both are planned; the one that fits more robots in
-  // wins, and on a tie the one with less way beyond the shortest paths (in
-  // crowds, re-ordering can cascade into detours around parked robots that
-  // a single step aside avoids).
-  MultiRobotPlan reordered = plan_tasks(tasks, now_s, true);
+  // (robust in crowds); and several orders among robots of equal priority
+  // (the greedy one by blocking score, then shuffles of it). All are
+  // planned; the plan that fits more robots in wins, and on a tie the one
+  // with less way beyond the shortest paths in the static map.
+  std::vector<double> shortest(tasks.size(), 0.0);
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    if (!tasks[i].goal) continue;
+    const PathResult p = planner_.plan({tasks[i].pose.x, tasks[i].pose.y}, *tasks[i].goal);
+    if (p.ok()) shortest[i] = p.length_in;
+  }
   auto failures = [](const MultiRobotPlan& p) {
     int n = 0;
     for (const RobotSchedule& r : p.robots) n += r.moving && !r.ok;
     return n;
   };
-  auto excess = [](const MultiRobotPlan& p) {
+  auto excess = [&](const MultiRobotPlan& p) {
     double e = 0.0;
-    for (const RobotSchedule& r : p.robots)
-      if (r.moving && r.ok) e += r.route.length_in() - r.shortest_path_in;
+    for (size_t i = 0; i < p.robots.size(); ++i)
+      if (p.robots[i].moving && p.robots[i].ok) e += p.robots[i].route.length_in() - shortest[i];
     return e;
   };
-  const int first_failures = failures(reordered);
-  MultiRobotPlan stepped = plan_tasks(tasks, now_s, false);
-  const int second_failures = failures(stepped);
-  if (second_failures != first_failures) return second_failures < first_failures ? stepped : reordered;
-  return excess(stepped) < excess(reordered) - 1e-6 ? stepped : reordered;
+  std::optional<MultiRobotPlan> best;
+  int best_failures = 0;
+  double best_excess = 0.0;
+  for (int variant = 0; variant < config_.tie_orders; ++variant) {
+    for (bool reorder_first : {true, false}) {
+      MultiRobotPlan p = plan_tasks(tasks, now_s, reorder_first, variant);
+      const int f = failures(p);
+      const double e = excess(p);
+      if (!best || f < best_failures || (f == best_failures && e < best_excess - 1e-6)) {
+        best = std::move(p);
+        best_failures = f;
+        best_excess = e;
+      }
+    }
+  }
+  return std::move(*best);
 }
 
 MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s,
-                                             bool reorder_first) const {
+                                             bool reorder_first, int order_variant) const {
   const double thr = config_.collision_threshold_in;
   const int segments = planner_.config().circle_segments;
   std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
@@ -522,6 +540,17 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
     if (score[a] != score[b]) return score[a] < score[b];
     return tasks[a].id < tasks[b].id;
   });
+  if (order_variant > 0) {
+    // A seeded shuffle of that order within each run of equal priority
+    // (deterministic: the seed is the variant).
+    std::mt19937 rng(static_cast<unsigned>(order_variant));
+    for (size_t a = 0; a < order.size();) {
+      size_t b = a;
+      while (b < order.size() && tasks[order[b]].priority == tasks[order[a]].priority) ++b;
+      std::shuffle(order.begin() + static_cast<long>(a), order.begin() + static_cast<long>(b), rng);
+      a = b;
+    }
+  }
   const int max_restarts = config_.max_restarts_per_robot * static_cast<int>(order.size());
 
   // Each pass either succeeds or marks one more robot as failed (it then

@@ -48,6 +48,10 @@ struct MultiRobotConfig {
   // Among equal priorities, plan first the robots that stand on others' way
   // and last those whose targets are on others' way (fewer pauses and detours).
   bool order_by_blocking = true;
+  // Orders tried among equal priorities (the greedy blocking order, then
+  // seeded shuffles of it); the plan fitting most robots in, then with the
+  // least way beyond the static shortest paths, is kept.
+  int tie_orders = 8;
   bool move_parked_robots_off_targets = true;
   void validate() const;                 // throws std::invalid_argument naming the field
 };
@@ -94,7 +98,8 @@ class MultiRobotPlanner {
                        const std::string& delay_reason, const Swaps& swapped, bool reorder_first,
                        const std::vector<ConvexRegion>& static_regions, double now_s) const;
   MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const;
-  MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first) const;
+  MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first,
+                            int order_variant) const;
   std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc,
                                   const Planned& other, double now_s) const;
   double sampling_buffer(const Trajectory& a, const Trajectory& b) const;

@@ -1,7 +1,9 @@
 // The controller's closed-loop behaviour on the virtual testbed, judged by
 // the true pose: two robots swapping places never touch, a robot the
 // cameras lose stops and resumes when seen again, and a robot that drives
-// into another's path (outside the controller's plans) makes it halt.
+// into another's path (outside the controller's plans) makes it halt, and
+// a request whose joint plan leaves a moving robot without a schedule is
+// refused (naming that robot) while the moving robot keeps going.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <cmath>
@@ -23,6 +25,7 @@ class ControllerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(swapping_robots_never_touch);
   CPPUNIT_TEST(lost_tracking_stops_and_resumes);
   CPPUNIT_TEST(robot_driven_into_the_path_causes_a_halt);
+  CPPUNIT_TEST(request_that_would_strand_a_moving_robot_is_refused);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -96,6 +99,36 @@ class ControllerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(o);
     CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.5);
+  }
+
+  void request_that_would_strand_a_moving_robot_is_refused() {
+    // r0 goes to (60, 12); r1, issued at the same instant (equal standing),
+    // asks for (60, 24), within the collision threshold of r0's target: only
+    // one of them fits, and the joint plan keeps r1 (an equally good plan).
+    // Accepting r1 would leave r0 driving its old schedule to a spot next to
+    // r1's parking spot, which the new plan did not account for.
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {12, 12, 0});
+    add_robot(cfg, {12, 42, 0}, "oi");
+    VirtualTestbed tb(cfg);
+    const Point2 goal0{60, 12};
+    tb.submit({1, "r0", goal0, 200.0, 0.0});
+    try {
+      tb.submit({2, "r1", {60, 24}, 200.0, 0.0});
+      CPPUNIT_FAIL("r1's request was accepted although the joint plan drops r0");
+    } catch (const std::invalid_argument& e) {
+      const std::string why = e.what();
+      CPPUNIT_ASSERT_MESSAGE(why, why.find("strand robot r0") != std::string::npos);
+    }
+    const RunStats s = run(tb, cfg, 60.0);
+    CPPUNIT_ASSERT(!s.timed_out);
+    CPPUNIT_ASSERT_EQUAL(0, s.collisions);
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o);
+    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal0) < 0.5);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {12, 42}) < 0.5);  // never moved
+    CPPUNIT_ASSERT(!outcome_of(s, 2));
   }
 };
 
