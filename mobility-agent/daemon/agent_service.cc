@@ -1,25 +1,17 @@
 #include "mobility-agent/daemon/agent_service.hpp"
 
-#include <cmath>
 #include <iostream>
 #include <stdexcept>
 
+#include "mint/wire_checks.hpp"
 #include "mobility-agent/daemon/agent_protocol.hpp"
 
 namespace mint::agent {
 namespace {
 
 using mint::v1::Error;
-
-// A request the agent must not see; carries the error code for the reply.
-struct Rejected {
-  Error::Code code;
-  std::string message;
-};
-
-void require_finite(double v, const char* field) {
-  if (!std::isfinite(v)) throw Rejected{Error::INVALID_ARGUMENT, std::string(field) + " is not a finite number"};
-}
+using zmqlink::Rejected;
+using zmqlink::require_finite;
 
 std::string serialize(const mint::v1::AgentReply& reply) {
   std::string bytes;

@@ -1,26 +1,18 @@
 #include "roomba/noded/noded_service.hpp"
 
-#include <cmath>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "mint/wire_checks.hpp"
 #include "roomba/noded/noded_protocol.hpp"
 
 namespace mint::roomba::noded {
 namespace {
 
 using mint::v1::Error;
-
-// A request the driver must not see; carries the error code for the reply.
-struct Rejected {
-  Error::Code code;
-  std::string message;
-};
-
-void require_finite(double v, const char* field) {
-  if (!std::isfinite(v)) throw Rejected{Error::INVALID_ARGUMENT, std::string(field) + " is not a finite number"};
-}
+using zmqlink::Rejected;
+using zmqlink::require_finite;
 
 std::string seconds(double s) {
   std::ostringstream out;
