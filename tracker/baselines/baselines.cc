@@ -53,6 +53,33 @@ std::vector<Blob> blobs(const cv::Mat& mask, double min_area, double max_area) {
   return out;
 }
 
+// Per robot, the poses the cameras estimated for it and which cameras did:
+// each baseline's answer is their average.
+class Sightings {
+ public:
+  explicit Sightings(size_t robots) : poses_(robots), cameras_(robots) {}
+  void add(size_t robot, const Pose2& pose, const std::string& camera_id) {
+    poses_[robot].push_back(pose);
+    cameras_[robot].push_back(camera_id);
+  }
+  std::vector<BaselinePose> results(const std::vector<BaselineRobot>& robots) const {
+    std::vector<BaselinePose> out;
+    for (size_t r = 0; r < robots.size(); ++r) {
+      BaselinePose p;
+      p.robot_id = robots[r].id;
+      p.found = !poses_[r].empty();
+      if (p.found) p.pose = average_poses(poses_[r]);
+      p.cameras = cameras_[r];
+      out.push_back(std::move(p));
+    }
+    return out;
+  }
+
+ private:
+  std::vector<std::vector<Pose2>> poses_;
+  std::vector<std::vector<std::string>> cameras_;
+};
+
 }  // namespace
 
 Pose2 average_poses(const std::vector<Pose2>& poses) {
@@ -82,8 +109,7 @@ ColorBlobTracker::ColorBlobTracker(std::vector<BaselineRobot> robots, ColorBlobO
 std::vector<BaselinePose> ColorBlobTracker::track(const std::vector<CameraView>& views) const {
   check_views(views);
   const double layout_dist = std::hypot(rt::kFrontPatchX - rt::kBackPatchX, rt::kFrontPatchY - rt::kBackPatchY);
-  std::vector<std::vector<Pose2>> estimates(robots_.size());
-  std::vector<std::vector<std::string>> seen_by(robots_.size());
+  Sightings sightings(robots_.size());
   for (const auto& view : views) {
     cv::Mat f, hsv;
     view.image.convertTo(f, CV_32FC3, 1.0 / 255);
@@ -121,22 +147,10 @@ std::vector<BaselinePose> ColorBlobTracker::track(const std::vector<CameraView>&
           pose = Pose2{0.5 * (fi.x + bi.x), 0.5 * (fi.y + bi.y), std::atan2(fi.y - bi.y, fi.x - bi.x)};
         }
       }
-      if (pose) {
-        estimates[r].push_back(*pose);
-        seen_by[r].push_back(view.model->id());
-      }
+      if (pose) sightings.add(r, *pose, view.model->id());
     }
   }
-  std::vector<BaselinePose> out;
-  for (size_t r = 0; r < robots_.size(); ++r) {
-    BaselinePose p;
-    p.robot_id = robots_[r].id;
-    p.found = !estimates[r].empty();
-    if (p.found) p.pose = average_poses(estimates[r]);
-    p.cameras = seen_by[r];
-    out.push_back(std::move(p));
-  }
-  return out;
+  return sightings.results(robots_);
 }
 
 FiducialTracker::FiducialTracker(std::vector<BaselineRobot> robots, FiducialOptions options)
@@ -158,8 +172,7 @@ std::vector<BaselinePose> FiducialTracker::track(const std::vector<CameraView>& 
   }
   // Small markers: accept short perimeters (default min rate 0.03 of the image's larger side).
   params->minMarkerPerimeterRate = 0.02;
-  std::vector<std::vector<Pose2>> estimates(robots_.size());
-  std::vector<std::vector<std::string>> seen_by(robots_.size());
+  Sightings sightings(robots_.size());
   for (const auto& view : views) {
     cv::Mat gray;
     cv::cvtColor(view.image, gray, cv::COLOR_BGR2GRAY);
@@ -179,21 +192,11 @@ std::vector<BaselinePose> FiducialTracker::track(const std::vector<CameraView>& 
         const double c = std::cos(theta), s = std::sin(theta);
         const Pose2 pose{centre.x - (c * rt::kFiducialX - s * rt::kFiducialY),
                          centre.y - (s * rt::kFiducialX + c * rt::kFiducialY), theta};
-        estimates[r].push_back(pose);
-        seen_by[r].push_back(view.model->id());
+        sightings.add(r, pose, view.model->id());
       }
     }
   }
-  std::vector<BaselinePose> out;
-  for (size_t r = 0; r < robots_.size(); ++r) {
-    BaselinePose p;
-    p.robot_id = robots_[r].id;
-    p.found = !estimates[r].empty();
-    if (p.found) p.pose = average_poses(estimates[r]);
-    p.cameras = seen_by[r];
-    out.push_back(std::move(p));
-  }
-  return out;
+  return sightings.results(robots_);
 }
 
 }  // namespace mint::baselines
