@@ -6,22 +6,12 @@
 #include <stdexcept>
 
 #include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/tests/one_robot_testbed.hpp"
 
 using namespace mint;
 using namespace mint::agent;
 
-namespace {
-
-TestbedConfig one_robot() {
-  TestbedConfig tb;
-  RobotConfig r;
-  r.id = "r0";
-  r.start = {20, 20, 0};
-  tb.robots.push_back(r);
-  return tb;
-}
-
-}  // namespace
+using testing::one_robot;
 
 class KinematicTestbedTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(KinematicTestbedTest);

@@ -12,20 +12,14 @@
 
 #include "mobility-agent/kinematic_testbed.hpp"
 #include "mobility-agent/realtime_agent.hpp"
+#include "mobility-agent/tests/one_robot_testbed.hpp"
 
 using namespace mint;
 using namespace mint::agent;
 
-namespace {
+using testing::one_robot;
 
-TestbedConfig one_robot() {
-  TestbedConfig tb;
-  RobotConfig r;
-  r.id = "r0";
-  r.start = {20, 20, 0};
-  tb.robots.push_back(r);
-  return tb;
-}
+namespace {
 
 // Fails on its third cycle.
 class BrokenTestbed final : public MobilityAgent {
