@@ -45,7 +45,12 @@ namespace {
 
 constexpr double kArenaW = kScenarioArenaW, kArenaH = kScenarioArenaH;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
 constexpr double kDiamondEdgeIn = 93.7;
-constexpr int kDefaultScenarios = 1;  // per robot count (6 and 12): keeps the default run short; the run time is printed
+// Per robot count (6 and 12). One scenario per size let a single 12-robot
+// plan decide the mean path excess; 5 per size (90 robots) is the fewest
+// that averages over several joint plans while the whole run stays near
+// 10 min of CPU (about 60 s CPU per 12-robot and 30 s per 6-robot scenario,
+// mostly rendering and SIFT; the run time is printed).
+constexpr int kDefaultScenarios = 5;
 
 struct Options {
   std::string json;
