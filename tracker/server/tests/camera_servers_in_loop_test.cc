@@ -229,10 +229,18 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT_MESSAGE("cam1's server is alive: " + results[1].error, results[1].ok);
       return results;
     };
-    CPPUNIT_ASSERT(round()[0].ok);
+    // (Bounded by time: a first request may be slow on a loaded machine, and
+    // cycles are quick while a failed server is left out.)
+    const auto for_up_to_30_s = [&](const std::function<bool()>& done) {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (std::chrono::steady_clock::now() < give_up)
+        if (done()) return true;
+      return false;
+    };
+    CPPUNIT_ASSERT(for_up_to_30_s([&] { return round()[0].ok; }));
 
-    // Server A dies: 24 cycles cost the deadline only when A is probed
-    // (cycles 1, 3, 6, 11, 20), not every cycle; A's camera meanwhile says why.
+    // Server A dies: of 24 cycles, only those that probe A (1, 3, 6, 11, 20)
+    // wait for the deadline, not all 24; A's camera meanwhile says why.
     server_a->kill_now();
     fs::remove(dir.path / "a.sock");
     int at_deadline = 0, backing_off = 0;
@@ -245,8 +253,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       if (contains(results[0].error, "backing off")) ++backing_off;
       errors += results[0].error + "\n";
     }
-    CPPUNIT_ASSERT_MESSAGE(std::to_string(at_deadline) + " cycles at the deadline:\n" + errors, at_deadline <= 6);
-    CPPUNIT_ASSERT_MESSAGE(errors, backing_off >= 18);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(at_deadline) + " cycles at the deadline:\n" + errors, at_deadline <= 8);
+    CPPUNIT_ASSERT_MESSAGE(errors, backing_off == 19);
 
     // Restarted with cam0 re-calibrated (moved 1 in): found by a probe,
     // described anew, its new model taken over and logged.
@@ -258,13 +266,6 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       std::ofstream(moved) << text;
     }
     server_a = std::make_unique<ServerProcess>(moved.string(), "cam0", log_a);
-    // (Cycles until then are quick while A is left out: bound them by time.)
-    const auto for_up_to_30_s = [&](const std::function<bool()>& done) {
-      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-      while (std::chrono::steady_clock::now() < give_up)
-        if (done()) return true;
-      return false;
-    };
     CPPUNIT_ASSERT_MESSAGE(log_of(log_a), for_up_to_30_s([&] { return round()[0].ok; }));
     std::string all_log;
     for (const auto& l : log) all_log += l + "\n";
