@@ -441,7 +441,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   // Who is measured this cycle, and how: known robots from their prediction;
   // lost ones first searched (wider) around the caller's prediction, then by
   // full scans of every camera.
-  std::vector<size_t> scan_robots, roi_robots, search_robots;
+  std::vector<size_t> scan_robots, roi_robots, search_robots, static_due;
   for (size_t k = 0; k < robots_.size(); ++k) {
     const RobotState& s = robots_[k];
     if (!s.known) {
@@ -451,9 +451,17 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
         scan_robots.push_back(k);
       continue;
     }
-    const bool moving = pred[k] && pred[k]->moving;
-    if (moving || t_s - s.last.measured_at_s >= options_.static_rescan_s - 1e-9) roi_robots.push_back(k);
+    if (pred[k] && pred[k]->moving)
+      roi_robots.push_back(k);
+    else if (t_s - s.last.measured_at_s >= options_.static_rescan_s - 1e-9)
+      static_due.push_back(k);
   }
+  std::stable_sort(static_due.begin(), static_due.end(), [&](size_t a, size_t b) {
+    return robots_[a].last.measured_at_s < robots_[b].last.measured_at_s;
+  });
+  if (options_.static_rescans_per_cycle > 0 && static_due.size() > static_cast<size_t>(options_.static_rescans_per_cycle))
+    static_due.resize(static_cast<size_t>(options_.static_rescans_per_cycle));
+  roi_robots.insert(roi_robots.end(), static_due.begin(), static_due.end());
   const bool do_full_scan = !scan_robots.empty() && t_s - last_full_scan_s_ >= options_.full_scan_retry_s - 1e-9;
   stats_.full_scan = do_full_scan;
 

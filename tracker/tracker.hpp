@@ -125,6 +125,11 @@ struct TrackerOptions {
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   int lost_searches_before_scan = 0;   // cheap searches around the prediction before a full scan (0: scan at once)
   double static_rescan_s = 1.0;    // how often a static node is re-measured
+  // Static nodes re-measured in one cycle at most (the most overdue first;
+  // 0: all that are due). Spreading them keeps every cycle as short as one
+  // with the moving nodes and a static one, which is what bounds the
+  // capture-to-simulation lag in real time.
+  int static_rescans_per_cycle = 1;
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
   int max_cameras_per_node = 4;
   int min_roi_px = 16;             // narrower ROIs (a sliver at an image edge) are skipped

@@ -129,13 +129,32 @@ class TrackerTest : public CppUnit::TestFixture {
     const auto quiet = tracker_->track(0.5, predictions());  // static, not yet due
     CPPUNIT_ASSERT_EQUAL(0, tracker_->last_cycle().cameras_captured);
     for (const auto& t : quiet) CPPUNIT_ASSERT(!t.lost && !t.measured && t.measured_at_s == 0.0);
-    const auto due = tracker_->track(1.0, predictions());  // static_rescan_s later
-    CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
+    // static_rescan_s later all three are due; one per cycle is re-measured
+    // (the most overdue, then by order), so no cycle carries them all.
+    for (size_t k = 0; k < 3; ++k) {
+      const double t = 1.0 + 0.05 * static_cast<double>(k);
+      const auto due = tracker_->track(t, predictions());
+      CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
+      CPPUNIT_ASSERT_EQUAL(1, tracker_->last_cycle().nodes_measured);
+      for (size_t j = 0; j < due.size(); ++j) CPPUNIT_ASSERT_EQUAL(j == k, due[j].measured);
+      CPPUNIT_ASSERT_DOUBLES_EQUAL(t, due[k].measured_at_s, 1e-12);
+      if (k == 1) check_pose(kSeam, due[1], "static rescan");
+    }
+    // Staggered from then on: a second apart, each in its own cycle.
+    tracker_->track(2.0, predictions());
+    CPPUNIT_ASSERT_EQUAL(1, tracker_->last_cycle().nodes_measured);
+    // Unlimited, as before: every due node in the same cycle.
+    TrackerOptions all_at_once;
+    all_at_once.static_rescans_per_cycle = 0;
+    tracker_ = std::make_unique<Tracker>(tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
+                                         std::vector<TrackedRobot>{{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}},
+                                         all_at_once);
+    tracker_->track(0.0, predictions());
+    const auto due = tracker_->track(1.0, predictions());
     CPPUNIT_ASSERT_EQUAL(3, tracker_->last_cycle().nodes_measured);
     // Only the cameras that see a node: all four here (the corner robot).
     CPPUNIT_ASSERT_EQUAL(4, tracker_->last_cycle().cameras_captured);
     for (const auto& t : due) CPPUNIT_ASSERT(t.measured && t.measured_at_s == 1.0);
-    check_pose(kSeam, due[1], "static rescan");
   }
 
   void planned_rois_cover_the_node() {
