@@ -55,8 +55,12 @@ inline std::vector<double> parse_numbers(const std::string& text, const std::str
 
 // Walks argv flag by flag:
 //   cli::FlagReader args(argc, argv);
-//   while (args.next())
-//     if (args.flag() == "--seed") seed = args.integer(0, 100); else ...
+//   while (args.next()) {
+//     if (args.take("--bind", bind) || args.take("--testbed", file)) continue;
+//     if (args.help()) ...
+//     else if (args.flag() == "--seed") seed = args.integer(0, 100);
+//     else throw args.unknown();
+//   }
 class FlagReader {
  public:
   FlagReader(int argc, char** argv) : argc_(argc), argv_(argv) {}
@@ -68,6 +72,14 @@ class FlagReader {
     return true;
   }
   const std::string& flag() const { return flag_; }
+  bool help() const { return flag_ == "--help" || flag_ == "-h"; }
+
+  // When the current flag is `name`: its value into `into`, and true.
+  bool take(const char* name, std::string& into) {
+    if (flag_ != name) return false;
+    into = value();
+    return true;
+  }
 
   // The current flag's value (the next argument).
   std::string value() {

@@ -44,21 +44,14 @@ int main(int argc, char** argv) {
   bool wall_clock = false;
   try {
     mint::cli::FlagReader args(argc, argv);
-    const auto value = [&] { return args.value(); };
     while (args.next()) {
-      const std::string& flag = args.flag();
-      if (flag == "--help" || flag == "-h") {
+      if (args.take("--testbed", testbed_file) || args.take("--bind", bind) || args.take("--curve-keys", keys_dir) ||
+          args.take("--gen-curve-keys", gen_keys_dir))
+        continue;
+      if (args.help()) {
         std::cout << kUsage;
         return 0;
-      } else if (flag == "--testbed") {
-        testbed_file = value();
-      } else if (flag == "--bind") {
-        bind = value();
-      } else if (flag == "--curve-keys") {
-        keys_dir = value();
-      } else if (flag == "--gen-curve-keys") {
-        gen_keys_dir = value();
-      } else if (flag == "--wall-clock") {
+      } else if (args.flag() == "--wall-clock") {
         wall_clock = true;
       } else {
         throw args.unknown();

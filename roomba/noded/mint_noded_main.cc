@@ -94,20 +94,21 @@ struct Flags {
 Flags parse_flags(int argc, char** argv, bool& help) {
   Flags f;
   cli::FlagReader args(argc, argv);
-  const auto value = [&] { return args.value(); };
   while (args.next()) {
+    if (args.take("--bind", f.bind) || args.take("--curve-keys", f.keys_dir) || args.take("--gen-curve-keys", f.gen_keys_dir))
+      continue;
     const std::string& flag = args.flag();
-    if (flag == "--help" || flag == "-h") {
+    if (args.help()) {
       help = true;
       return f;
     } else if (flag == "--robot") {
-      f.robot = value();
+      f.robot = args.value();
       if (f.robot.empty()) throw UsageError("--robot needs 'virtual' or a device path");
     } else if (flag == "--protocol") {
-      f.protocol = value();
+      f.protocol = args.value();
       if (f.protocol != "sci" && f.protocol != "oi") throw UsageError("--protocol must be sci or oi, not '" + f.protocol + "'");
     } else if (flag == "--start") {
-      f.start = parse_start(value());
+      f.start = parse_start(args.value());
       f.have_start = true;
     } else if (flag == "--seed") {
       f.seed = static_cast<unsigned>(args.integer(0, 4294967295L));
@@ -120,17 +121,11 @@ Flags parse_flags(int argc, char** argv, bool& help) {
       f.max_speed_mm_s = args.number();
       if (!(f.max_speed_mm_s > 0) || f.max_speed_mm_s > 500) throw UsageError("--max-speed must be in (0, 500] mm/s");
     } else if (flag == "--odometry") {
-      f.odometry = parse_odometry(value());
+      f.odometry = parse_odometry(args.value());
     } else if (flag == "--agent-timeout") {
       f.agent_timeout_s = args.number();
       if (!(f.agent_timeout_s > 0)) throw UsageError("--agent-timeout must be > 0 seconds");
       f.have_agent_timeout = true;
-    } else if (flag == "--bind") {
-      f.bind = value();
-    } else if (flag == "--curve-keys") {
-      f.keys_dir = value();
-    } else if (flag == "--gen-curve-keys") {
-      f.gen_keys_dir = value();
     } else {
       throw args.unknown();
     }

@@ -74,20 +74,21 @@ std::pair<std::string, std::string> parse_pair(const std::string& flag, const st
 Args parse_args(int argc, char** argv) {
   Args a;
   mint::cli::FlagReader args(argc, argv);
-  const auto value = [&] { return args.value(); };
   while (args.next()) {
+    if (args.take("--markers", a.markers) || args.take("--out", a.out) || args.take("--png", a.png) ||
+        args.take("--print-floor", a.print_floor) || args.take("--render-testbed", a.render_testbed) ||
+        args.take("--images-out", a.images_out))
+      continue;
     const std::string& flag = args.flag();
-    if (flag == "--help" || flag == "-h") {
+    if (args.help()) {
       std::cout << kUsage;
       std::exit(0);
-    } else if (flag == "--markers") {
-      a.markers = value();
     } else if (flag == "--camera") {
-      a.images.push_back(parse_pair(flag, value()));
+      a.images.push_back(parse_pair(flag, args.value()));
     } else if (flag == "--source") {
-      a.sources.insert(parse_pair(flag, value()));
+      a.sources.insert(parse_pair(flag, args.value()));
     } else if (flag == "--arena") {
-      const std::string v = value();
+      const std::string v = args.value();
       const auto x = v.find('x');
       if (x == std::string::npos) throw UsageError("--arena: expected WxH in inches, got '" + v + "'");
       a.width_in = mint::cli::parse_number(v.substr(0, x), flag);
@@ -104,18 +105,8 @@ Args parse_args(int argc, char** argv) {
     } else if (flag == "--margin") {
       a.coverage.margin_in = args.number();
       if (a.coverage.margin_in < 0) throw UsageError("--margin must be >= 0");
-    } else if (flag == "--out") {
-      a.out = value();
-    } else if (flag == "--png") {
-      a.png = value();
     } else if (flag == "--fail-on-gap") {
       a.fail_on_gap = true;
-    } else if (flag == "--print-floor") {
-      a.print_floor = value();
-    } else if (flag == "--render-testbed") {
-      a.render_testbed = value();
-    } else if (flag == "--images-out") {
-      a.images_out = value();
     } else if (flag == "--floor-ppi") {
       a.floor_ppi = args.number();
       if (!(a.floor_ppi > 0)) throw UsageError("--floor-ppi must be positive");

@@ -59,27 +59,15 @@ int main(int argc, char** argv) {
   mint::camsrv::ServiceOptions service_options;
   try {
     mint::cli::FlagReader args(argc, argv);
-    const auto value = [&] { return args.value(); };
     while (args.next()) {
-      const std::string& flag = args.flag();
-      if (flag == "--help" || flag == "-h") {
+      if (args.take("--testbed", testbed_file) || args.take("--cameras", cameras) || args.take("--bind", bind) ||
+          args.take("--curve-public", curve_public) || args.take("--curve-secret", curve_secret) ||
+          args.take("--gen-curve-keys", gen_keys) || args.take("--server-id", service_options.server_id))
+        continue;
+      if (args.help()) {
         std::cout << kUsage;
         return 0;
-      } else if (flag == "--testbed") {
-        testbed_file = value();
-      } else if (flag == "--cameras") {
-        cameras = value();
-      } else if (flag == "--bind") {
-        bind = value();
-      } else if (flag == "--curve-public") {
-        curve_public = value();
-      } else if (flag == "--curve-secret") {
-        curve_secret = value();
-      } else if (flag == "--gen-curve-keys") {
-        gen_keys = value();
-      } else if (flag == "--server-id") {
-        service_options.server_id = value();
-      } else if (flag == "--max-request-bytes") {
+      } else if (args.flag() == "--max-request-bytes") {
         service_options.max_request_bytes = static_cast<size_t>(args.integer(1, 1L << 30));
       } else {
         throw mint::cli::UsageError(args.unknown().what() + std::string(" (see --help)"));
