@@ -42,7 +42,7 @@ case "$cmd" in
   -h|--help|help) usage ;;
   setup) setup ;;
   run)
-    [ $# -ge 1 ] || { say "usage: ./mint run SCRIPT.tcl [args]"; exit 2; }
+    [ $# -ge 1 ] || { say "usage: ./mint run SCRIPT.tcl [args, e.g. a testbed file]"; exit 2; }
     script=$1; shift
     [ -f "$script" ] || { say "no such script: $script"; exit 2; }
     setup
@@ -53,8 +53,13 @@ case "$cmd" in
     rm -f "$out"/mint.jsonl "$out"/trajectories.png
     say "running $script (output in out/$name/)"
     t0=$SECONDS
-    # ns runs in the output directory: a script's relative output files land there.
-    (cd "$out" && MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" "$bin/ns" "$script_abs" "$@")
+    # ns runs in the output directory: a script's relative output files land
+    # there, and arguments naming files (a testbed file) are made absolute.
+    args=()
+    for a in "$@"; do
+      if [ -e "$a" ]; then args+=("$(cd "$(dirname "$a")" && pwd)/$(basename "$a")"); else args+=("$a"); fi
+    done
+    (cd "$out" && MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" "$bin/ns" "$script_abs" ${args[@]+"${args[@]}"})
     if [ -f "$out/mint.jsonl" ]; then
       "$bin/mint-plot" "$out/mint.jsonl" "$out/trajectories.png"
     fi

@@ -9,6 +9,9 @@
 # positions are where the robot really was, report by report.
 #
 #   ./mint run examples/diamond.tcl        -> out/diamond/
+#   ./mint run examples/diamond.tcl my-testbed.yaml
+#       the same experiment on another testbed; one with real cameras (the
+#       hardware: see examples/testbed-hardware.yaml) runs in real time.
 #
 # What it must show: all four edges "arrived", node 0 back at its start
 # within the tracker's tolerance, AODV routing through node 1 at the far
@@ -33,7 +36,12 @@ set val(speed)  60.0   ;# m/s in the simulation = 190 mm/s on the arena
 Phy/WirelessPhy set RXThresh_ 2.283e-11
 Phy/WirelessPhy set CSThresh_ 1.0e-11
 
+# The testbed file: the virtual one beside this script unless named.
+set testbed_file [expr {$argc > 0 ? [lindex $argv 0] : "testbed-virtual.yaml"}]
+
 set ns [new Simulator]
+# Real cameras see only the present: the experiment then runs on the wall clock.
+if {[mint-testbed-needs-real-time $testbed_file]} { $ns use-scheduler RealTime }
 set tracefd [open trace.tr w]
 set namfd   [open trace.nam w]
 $ns trace-all $tracefd
@@ -54,7 +62,7 @@ for {set i 0} {$i < $val(nn)} {incr i} {
 }
 
 # The testbed: robots, cameras, arena and scale (relative to this script).
-mint-testbed testbed-virtual.yaml
+mint-testbed $testbed_file
 $node_(0) mint-attach r0
 $node_(1) mint-attach r1
 $node_(2) set X_ 576.0

@@ -5,6 +5,7 @@
 #include "mint/zmq_link.hpp"
 #include "roomba/types.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -214,6 +215,10 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
 }
 
 }  // namespace
+
+bool TestbedConfig::has_real_cameras() const {
+  return std::any_of(cameras.begin(), cameras.end(), [](const CameraConfig& c) { return c.source != "virtual"; });
+}
 
 const RobotConfig* TestbedConfig::find_robot(const std::string& id) const {
   for (const auto& r : robots)

@@ -101,6 +101,11 @@ struct TestbedConfig {
   unsigned seed = 1;
 
   const RobotConfig* find_robot(const std::string& id) const;
+  // A camera that is not virtual (here or at a camera server) sees only the
+  // present: the testbed must run on the wall clock (ns-2's RealTime
+  // scheduler). Serial robots need real cameras to be seen, so a hardware
+  // testbed always has one.
+  bool has_real_cameras() const;
 };
 
 // Parses and validates a testbed file; relative paths inside it (tags,

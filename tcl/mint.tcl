@@ -1,6 +1,9 @@
 # MiNT mobility: the Tcl surface, embedded in ns after ns-lib.tcl.
 #
 #   mint-testbed FILE              load the testbed (YAML); one per simulation
+#   mint-testbed-needs-real-time FILE
+#                                  1 if FILE names real cameras (then
+#                                  "$ns use-scheduler RealTime" first), else 0
 #   $node mint-attach ROBOT        this node rides that robot
 #   $node mint-move x y ?speed?    go there (simulation metres, m/s), now;
 #                                  returns the request id. Use $ns at.
@@ -57,6 +60,17 @@ proc mint-testbed {args} {
     }
     set mint_testbed_ $tb
     return $tb
+}
+
+# 1 if the testbed file names real cameras (hardware): the script must then
+# run on the wall clock, "$ns use-scheduler RealTime" before mint-testbed.
+proc mint-testbed-needs-real-time {args} {
+    if {[llength $args] != 1} { error "mint-testbed-needs-real-time: wrong # args: should be \"mint-testbed-needs-real-time FILE\"" }
+    set tb [new MintTestbed]
+    set failed [catch {$tb cmd needs-real-time [mint-resolve-path [lindex $args 0]]} result]
+    delete $tb
+    if {$failed} { error $result }
+    return $result
 }
 
 proc mint-current-testbed {command} {

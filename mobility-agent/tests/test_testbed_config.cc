@@ -81,6 +81,19 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(tb.find_robot("r0") != nullptr);
     CPPUNIT_ASSERT(tb.find_robot("nope") == nullptr);
     CPPUNIT_ASSERT_EQUAL(size_t(1), tb.obstacles.size());
+    CPPUNIT_ASSERT(!tb.has_real_cameras());
+    // The hardware template: the same arena and scale (diamond.tcl runs on
+    // it), real cameras with their calibration files, robots behind nodeds.
+    const auto hw = load_testbed(MINT_EXAMPLES_DIR "/testbed-hardware.yaml");
+    CPPUNIT_ASSERT(hw.has_real_cameras());
+    CPPUNIT_ASSERT_EQUAL(tb.width_in, hw.width_in);
+    CPPUNIT_ASSERT_EQUAL(tb.height_in, hw.height_in);
+    CPPUNIT_ASSERT_EQUAL(tb.scale.sim_m_per_arena_in, hw.scale.sim_m_per_arena_in);
+    for (const auto& c : hw.cameras) {
+      CPPUNIT_ASSERT(c.source.rfind("/dev/video", 0) == 0);
+      CPPUNIT_ASSERT(c.calibration_file.find("/examples/calibration/") != std::string::npos);
+    }
+    for (const char* id : {"r0", "r1"}) CPPUNIT_ASSERT(!hw.find_robot(id)->noded.empty());
   }
 
   void defaults_and_units() {

@@ -209,6 +209,11 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
       return TCL_OK;
     }
+    if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
+      if (argc != 3) return fail("mint-testbed-needs-real-time", "wrong # args: should be \"mint-testbed-needs-real-time FILE\"");
+      Tcl::instance().resultf("%d", mint::agent::load_testbed(argv[2]).has_real_cameras() ? 1 : 0);
+      return TCL_OK;
+    }
     if (!session_) return fail("mint-" + cmd, "no testbed loaded: call \"mint-testbed FILE\" first");
     if (cmd == "attach" || cmd == "move") check_scheduler_mode();
     if (cmd == "attach") {
@@ -263,7 +268,10 @@ int MintTestbed::command(int argc, const char* const* argv) {
   } catch (const mint::agent::TestbedError& e) {
     return fail("mint-testbed", e.what());
   } catch (const std::exception& e) {
-    const std::string tcl_command = cmd == "load" ? "mint-testbed" : cmd == "check-move" ? "mint-move" : "mint-" + cmd;
+    const std::string tcl_command = cmd == "load"              ? "mint-testbed"
+                                    : cmd == "needs-real-time" ? "mint-testbed-needs-real-time"
+                                    : cmd == "check-move"      ? "mint-move"
+                                                               : "mint-" + cmd;
     return fail(tcl_command, e.what());
   }
   return TclObject::command(argc, argv);

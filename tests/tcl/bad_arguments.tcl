@@ -18,6 +18,13 @@ close $bad
 check-error {mint-testbed bad2.yaml} {mint-testbed: */bad2.yaml:*: malformed YAML*}
 check-error {mint-testbed} {mint-testbed: wrong # args*}
 
+# Which scheduler a testbed file needs: real cameras only see the present.
+check {[mint-testbed-needs-real-time [file join $here testbed-test.yaml]] == 0} "a virtual testbed runs in virtual time"
+check {[mint-testbed-needs-real-time [file join $here ../../examples/testbed-hardware.yaml]] == 1} \
+    "the hardware example needs real time"
+check-error {mint-testbed-needs-real-time /nonexistent/testbed.yaml} {mint-testbed: testbed file /nonexistent/testbed.yaml does not exist}
+check-error {mint-testbed-needs-real-time} {mint-testbed-needs-real-time: wrong # args*}
+
 mint-testbed [file join $here testbed-test.yaml]
 check-error {mint-testbed [file join $here testbed-test.yaml]} {mint-testbed: a testbed is already loaded}
 
