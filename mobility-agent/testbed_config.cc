@@ -158,8 +158,10 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   rc.line = n.Mark().line + 1;
   rc.id = r.text(n["id"], "robot id");
   const std::string who = "robot " + rc.id;
-  rc.tag = n["tag"] ? resolve(dir, r.text(n["tag"], who + " tag")) : "builtin:" + std::to_string(tb.robots.size());
-  if (rc.tag.rfind("builtin:", 0) != 0 && !fs::exists(rc.tag)) r.fail(n["tag"], who + " tag image " + rc.tag + " does not exist");
+  rc.tag = n["tag"] ? r.text(n["tag"], who + " tag") : "builtin:" + std::to_string(tb.robots.size());
+  rc.tag_file = resolve(dir, rc.tag);
+  if (rc.tag.rfind("builtin:", 0) != 0 && !fs::exists(rc.tag_file))
+    r.fail(n["tag"], who + " tag image " + rc.tag_file + " does not exist");
   if (n["tag_in"]) rc.tag_in = r.positive(n["tag_in"], who + " tag_in");
   if (n["radius_in"]) rc.radius_in = r.positive(n["radius_in"], who + " radius_in");
   if (n["link"]) rc.link = r.text(n["link"], who + " link");

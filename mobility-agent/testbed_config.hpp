@@ -50,7 +50,13 @@ struct CameraConfig {
 
 struct RobotConfig {
   std::string id;
-  std::string tag;             // image file, or "builtin:N" for a generated tag
+  // The tag as the testbed file writes it: an image file, or "builtin:N"
+  // for a generated tag. This name is its identity in the tracker and on
+  // the wire, the same in every process reading a copy of the file (camera
+  // servers on other machines keep it in another directory).
+  std::string tag;
+  std::string tag_file;  // where its image is read from: resolved against the testbed file ("": tag itself)
+  const std::string& tag_image() const { return tag_file.empty() ? tag : tag_file; }
   double tag_in = 8.0;         // printed tag edge length
   double radius_in = 6.7;      // Roomba body radius (13.4 in diameter)
   std::string link = "virtual";  // "virtual" or a serial device path

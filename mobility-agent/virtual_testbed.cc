@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "tracker/calibrate/testbed_writer.hpp"
@@ -117,6 +118,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
 
     // Robots: a virtual Roomba and its driver each, and the tag it carries.
     tracker::TagLibrary tags;
+    std::set<std::string> tag_files;  // resolved: two names for one image are one tag
     std::vector<tracker::TrackedRobot> tracked;
     std::vector<ControlledRobot> controlled;
     for (size_t i = 0; i < config.robots.size(); ++i) {
@@ -139,11 +141,11 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
 
       cv::Mat tag;
       try {
-        tag = tracker::load_tag_image(rc.tag);
+        tag = tracker::load_tag_image(rc.tag_image());
       } catch (const std::exception& e) {
         throw TestbedError(where(config, rc.line) + "robot " + rc.id + " tag: " + e.what());
       }
-      if (tags.contains(rc.tag))
+      if (tags.contains(rc.tag) || !tag_files.insert(rc.tag_image()).second)
         throw TestbedError(where(config, rc.line) + "robot " + rc.id + " carries tag " + rc.tag +
                            " like another robot: every robot needs its own tag");
       if (truth_of(i)) scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);  // virtual ones only

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "mobility-agent/testbed_config.hpp"
@@ -56,6 +57,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(TestbedConfigTest);
   CPPUNIT_TEST(example_loads);
   CPPUNIT_TEST(defaults_and_units);
+  CPPUNIT_TEST(a_tag_is_named_as_the_file_writes_it);
   CPPUNIT_TEST(missing_file);
   CPPUNIT_TEST(malformed_yaml_names_line);
   CPPUNIT_TEST(bad_number_names_field_and_line);
@@ -104,6 +106,29 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(3.14159265 / 2, tb.robots[0].start.theta, 1e-6);  // degrees in the file
     CPPUNIT_ASSERT_EQUAL(std::string("builtin:0"), tb.robots[0].tag);
     CPPUNIT_ASSERT_EQUAL(std::string("embedded"), tb.agent);
+  }
+
+  // Camera servers read copies of the testbed file in other directories:
+  // the tag's name (what the agent asks them for) must not depend on it.
+  void a_tag_is_named_as_the_file_writes_it() {
+    const std::string text =
+        "arena: {width_in: 144, height_in: 120}\n"
+        "robots:\n"
+        "  - {id: r0, link: virtual, tag: r0-top.png, start: [24, 24, 90]}\n";
+    TempTestbed here(text), there(text);
+    std::vector<std::string> images;
+    for (const TempTestbed* t : {&here, &there}) {
+      const std::string dir = t->path().substr(0, t->path().rfind('/'));
+      images.push_back(dir + "/r0-top.png");
+      std::ofstream(images.back()) << "image";
+    }
+    const auto a = load_testbed(here.path()), b = load_testbed(there.path());
+    for (const auto& image : images) std::remove(image.c_str());
+    CPPUNIT_ASSERT_EQUAL(std::string("r0-top.png"), a.robots[0].tag);
+    CPPUNIT_ASSERT_EQUAL(a.robots[0].tag, b.robots[0].tag);
+    CPPUNIT_ASSERT_EQUAL(images[0], a.robots[0].tag_image());
+    CPPUNIT_ASSERT_EQUAL(images[1], b.robots[0].tag_image());
+    CPPUNIT_ASSERT_EQUAL(std::string("builtin:0"), load_testbed(TempTestbed(kMinimal).path()).robots[0].tag_image());
   }
 
   void missing_file() {

@@ -27,7 +27,7 @@ TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const s
     out.scene = std::make_unique<tracker::Scene>(testbed.width_in, testbed.height_in, testbed.obstacles, testbed.seed);
     for (size_t i = 0; i < testbed.robots.size(); ++i) {
       const auto& r = testbed.robots[i];
-      out.scene->add_robot(r.id, tracker::load_tag_image(r.tag), r.tag_in, static_cast<int>(i), r.start);
+      out.scene->add_robot(r.id, tracker::load_tag_image(r.tag_image()), r.tag_in, static_cast<int>(i), r.start);
     }
   }
   double ppi_sum = 0;
@@ -68,17 +68,19 @@ TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const s
     ppi_sum += model->px_per_in_at(model->image_to_arena(cv::Point2d(0.5 * (size.width - 1), 0.5 * (size.height - 1))));
     out.cameras.push_back({std::move(*model), std::move(source)});
   }
-  // One library trained at the cameras' mean ground resolution.
-  std::vector<std::string> specs;
-  double tag_in = testbed.robots.front().tag_in;
+  // One library trained at the cameras' mean ground resolution; each tag
+  // named as the testbed file writes it (the agent asks for that name,
+  // wherever each machine keeps the file).
+  const double tag_in = testbed.robots.front().tag_in;
+  const double ppi = ppi_sum / out.cameras.size();
+  const tracker::TagTrainingOptions training = tracker::training_for(ppi, tracker::MatchOptions{}.sift.roi_scale);
   for (const auto& r : testbed.robots) {
     if (std::abs(r.tag_in - tag_in) > 1e-9)
       throw std::runtime_error(testbed.file + ": robot " + r.id + " has a " + std::to_string(r.tag_in) +
                                " in tag but others " + std::to_string(tag_in) + " in; one tag size per server");
-    if (std::find(specs.begin(), specs.end(), r.tag) == specs.end()) specs.push_back(r.tag);
+    if (!out.tags.contains(r.tag))
+      out.tags.add(tracker::train_tag(r.tag, tracker::load_tag_image(r.tag_image()), tag_in, training));
   }
-  const double ppi = ppi_sum / out.cameras.size();
-  out.tags = tracker::TagLibrary(specs, tag_in, tracker::training_for(ppi, tracker::MatchOptions{}.sift.roi_scale));
   return out;
 }
 
