@@ -120,11 +120,17 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
   // paths; requests issued at the same instant have equal standing (the
   // planner chooses their order, to keep the paths short), which is what
   // priority = rank of the issue time gives.
+  // A robot on a move aside (for an earlier request) that has no step in
+  // progress stands still: it plans as parked, so the planner picks its
+  // spot afresh, off every target it now knows of (the spot chosen before
+  // may be where this request goes).
+  auto unstarted_aside = [&](const Robot& r) { return r.move && r.move->request.id == 0 && r.move->next_step == 0; };
+  auto planned_moving = [&](const Robot& r) { return &r != &requester && r.move && !unstarted_aside(r); };
   std::vector<planning::RobotTask> tasks;
   std::vector<double> issued;  // distinct issue times of the moving robots
   auto issued_at = [&](const Robot& r) { return &r == &requester ? request.issued_at_s : r.move->request.issued_at_s; };
   for (const auto& r : robots_)
-    if (&r == &requester || r.move) issued.push_back(issued_at(r));
+    if (&r == &requester || planned_moving(r)) issued.push_back(issued_at(r));
   std::sort(issued.begin(), issued.end());
   issued.erase(std::unique(issued.begin(), issued.end()), issued.end());
   auto rank = [&](double t) { return static_cast<int>(std::lower_bound(issued.begin(), issued.end(), t) - issued.begin()); };
@@ -137,7 +143,7 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
       task.goal = request.target;
       task.limits.max_speed_mm_s = request.speed_mm_s;
       task.priority = rank(issued_at(r));
-    } else if (r.move) {
+    } else if (planned_moving(r)) {
       task.goal = r.move->request.target;
       task.limits.max_speed_mm_s = r.move->request.speed_mm_s;
       task.priority = rank(issued_at(r));
@@ -154,8 +160,11 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
   const planning::MultiRobotPlan plan = multi_planner_.plan(tasks, now_s);
   const planning::RobotSchedule* mine = plan.find(request.robot);
   if (!mine || !mine->ok) throw std::invalid_argument(mine ? mine->failure : "no plan for robot " + request.robot);
+  // A halted robot is exempt: it stands still and is marked to re-plan
+  // before it goes on (two robots halted next to each other must be able to
+  // re-plan one after the other).
   for (const auto& r : robots_) {
-    if (&r == &requester || !r.move) continue;
+    if (!planned_moving(r) || r.halted) continue;
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
     if (!s || !s->ok)
       throw std::invalid_argument("robot " + request.robot + "'s move would strand robot " + r.controlled.config.id +
@@ -169,17 +178,31 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
   for (const auto& e : plan.events) report.events.push_back(e);
   for (auto& r : robots_) {
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
-    if (!s || !s->ok) continue;
     const bool is_requester = &r == &requester;
-    const bool moved_aside = !s->moved_aside_for.empty() && !r.move;
+    if (!is_requester && unstarted_aside(r) && (!s || !s->ok || s->moved_aside_for.empty())) {
+      // Planned as parked and no longer in anyone's way: it stays.
+      r.move.reset();
+      r.controlled.driver->cancel_all();
+      continue;
+    }
+    if (!s || !s->ok) {
+      if (planned_moving(r)) r.move->stale = true;  // halted (see above)
+      continue;
+    }
+    const bool moved_aside = !s->moved_aside_for.empty() && (!r.move || unstarted_aside(r));
     if (!is_requester && !moved_aside) {
       // Another moving robot: the joint plan may have given it a pause or a
       // detour for the requester; it must follow it for the plan to hold.
-      if (!r.move || same_plan_ahead(r.move->schedule.trajectory, r.move->next_step, s->trajectory)) continue;
+      if (!r.move) continue;
+      if (same_plan_ahead(r.move->schedule.trajectory, r.move->next_step, s->trajectory)) {
+        r.move->stale = false;
+        continue;
+      }
       Move& m = *r.move;
       m.schedule = *s;
       m.next_step = 0;
       m.wait_until_s = -1.0;
+      m.stale = false;
       r.controlled.driver->cancel_all();
       report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + request.robot});
       continue;
@@ -347,6 +370,20 @@ void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport
     r.move->corrections = old.corrections;
   } catch (const std::invalid_argument& e) {
     r.move = old;
+    if (++r.move->failed_replans <= config_.max_failed_replans) {
+      // Often passing: a robot halted next to another has no plan while that
+      // one is still there, and does once it has moved on. Hold still (halted,
+      // so the halt logic re-plans again after replan_after_halt_s) and
+      // re-drive the interrupted segment when going on.
+      if (r.move->next_step > 0 && r.move->wait_until_s < 0) --r.move->next_step;
+      r.halted = true;
+      r.halted_since_s = t_s;
+      r.controlled.driver->pause();
+      report.events.push_back({t_s, r.controlled.config.id, "halt",
+                               "cannot re-plan yet (" + std::to_string(r.move->failed_replans) + " of " +
+                                   std::to_string(config_.max_failed_replans) + "): " + e.what()});
+      return;
+    }
     finish(r, t_s, false, std::string("cannot re-plan: ") + e.what(), report);
   }
 }
@@ -404,8 +441,9 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
       if (clear || t_s - r.halted_since_s > config_.replan_after_halt_s) {
         r.halted = false;
         if (!r.move) continue;
-        if (!clear) {
-          // Stuck: plan again from here around the others.
+        if (!clear || r.move->stale) {
+          // Stuck, or its schedule is no longer part of the joint plan: plan
+          // again from here around the others.
           replan(r, t_s, "halted for " + fmt(t_s - r.halted_since_s) + " s", report);
         } else {
           if (!r.lost) r.controlled.driver->resume();

@@ -44,6 +44,7 @@ struct ControllerConfig {
   int lost_cycles = 6;                     // cycles without a pose before the robot stops
   double arrival_tolerance_in = 0.15;
   int max_corrections = 4;
+  int max_failed_replans = 4;              // a stuck robot's re-plans that may fail before its move does
   double rotate_speed_mm_s = 100.0;
   double correction_speed_mm_s = 50.0;     // translation of a correction (its turn uses rotate_speed)
 };
@@ -88,6 +89,8 @@ class Controller {
     size_t next_step = 0;        // into schedule.trajectory.steps()
     double wait_until_s = -1.0;  // holding a planned pause
     int corrections = 0;
+    int failed_replans = 0;      // in a row; see Controller::replan
+    bool stale = false;          // halted and left out of a joint plan: re-plan before going on
     double path_in = 0.0;
   };
   struct Robot {

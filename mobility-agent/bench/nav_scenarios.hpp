@@ -131,16 +131,24 @@ inline unsigned scenario_seed(unsigned base_seed, int robots, int n) {
   return base_seed + 1000u * static_cast<unsigned>(robots) + static_cast<unsigned>(n);
 }
 
-// The joint plan the controller makes at t = 0: request i (id i + 1) for
-// robot "r<i>" submitted with robots 0..i-1 already moving and the rest
-// parked, each submission re-planning everyone with the controller's task
-// fields (Controller::submit). A refused request changes nothing.
+// The joint plans the controller makes at t = 0, as Controller::submit
+// does: request i (id i + 1) for robot "r<i>" submitted with the robots of
+// the accepted requests before it moving and the rest parked, each
+// submission re-planning everyone. A request is refused if its robot gets
+// no schedule or a robot already on its way would lose its own; a refused
+// request changes nothing. A parked robot the plan moves aside stays a
+// parked task: at t = 0 its move has not started, and the controller plans
+// such a robot as parked again (choosing its spot afresh). The benchmark issues all requests at t = 0
+// (equal standing); with issued_at_once = false request i counts as issued
+// after request i - 1 (priority i + 1), as requests issued one after the
+// other are planned.
 struct JointPlanAtStart {
-  planning::MultiRobotPlan plan;  // after the last submission
+  planning::MultiRobotPlan plan;     // of the last accepted request
   std::vector<std::string> refused;  // "r<i>: reason", one per refused request
 };
 
-inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPlanner& planner) {
+inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPlanner& planner,
+                                      bool issued_at_once = true) {
   const ControllerConfig cc;
   const planning::MultiRobotPlanner multi(planner, multi_robot_config(cc));
   std::vector<planning::RobotTask> tasks;
@@ -153,15 +161,25 @@ inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPl
   }
   JointPlanAtStart out;
   for (size_t i = 0; i < tasks.size(); ++i) {
-    tasks[i].goal = sc.goals[i];
-    tasks[i].limits.max_speed_mm_s = kScenarioSpeedMmS;
-    tasks[i].priority = 0;  // all issued at t = 0: equal standing (the rank of the issue time, as Controller::submit)
-    out.plan = multi.plan(tasks, 0.0);
-    const planning::RobotSchedule* s = out.plan.find(tasks[i].id);
-    if (!s || !s->ok) {
-      out.refused.push_back(tasks[i].id + ": " + (s ? s->failure : "no schedule"));
-      tasks[i].goal.reset();
+    std::vector<planning::RobotTask> next = tasks;
+    next[i].goal = sc.goals[i];
+    next[i].limits.max_speed_mm_s = kScenarioSpeedMmS;
+    next[i].priority = issued_at_once ? 0 : static_cast<int>(i) + 1;  // the rank of the issue time
+    planning::MultiRobotPlan plan = multi.plan(next, 0.0);
+    std::string refusal;
+    const planning::RobotSchedule* mine = plan.find(next[i].id);
+    if (!mine || !mine->ok) refusal = mine ? mine->failure : "no schedule";
+    for (size_t j = 0; j < tasks.size() && refusal.empty(); ++j) {
+      const planning::RobotSchedule* s = plan.find(tasks[j].id);
+      if (j != i && tasks[j].goal && (!s || !s->ok))
+        refusal = "would strand robot " + tasks[j].id + ": " + (s ? s->failure : "no schedule");
     }
+    if (!refusal.empty()) {
+      out.refused.push_back(next[i].id + ": " + refusal);
+      continue;
+    }
+    tasks = std::move(next);
+    out.plan = std::move(plan);
   }
   return out;
 }

@@ -29,6 +29,7 @@ class NavScenariosTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(NavScenariosTest);
   CPPUNIT_TEST(generated_requests_follow_the_rules);
   CPPUNIT_TEST(planner_accepts_every_generated_request);
+  CPPUNIT_TEST(planner_accepts_requests_issued_one_after_the_other);
   CPPUNIT_TEST(generation_is_deterministic);
   CPPUNIT_TEST_SUITE_END();
 
@@ -81,6 +82,24 @@ class NavScenariosTest : public CppUnit::TestFixture {
         CPPUNIT_ASSERT_MESSAGE(where + ": planned separation " + std::to_string(joint.min_separation_in),
                                joint.min_separation_in >= threshold);
       }
+  }
+
+  void planner_accepts_requests_issued_one_after_the_other() {
+    // Each request issued after the previous one (older requests keep their
+    // paths). Seeds 12009 and 12010 were refused (a robot that had to go after
+    // another found its way walled off by that robot's target and a parked
+    // robot); 12004 would have stranded an earlier robot.
+    for (unsigned seed : {12004u, 12009u, 12010u}) {
+      std::mt19937 rng(seed);
+      const Scenario sc = random_scenario(seed >= 12000u ? 12 : 6, rng);
+      const JointPlanAtStart at_start = plan_at_start(sc, scenario_planner(sc.obstacles), false);
+      std::string refused;
+      for (const std::string& r : at_start.refused) refused += " " + r + ";";
+      const std::string where = "seed " + std::to_string(seed);
+      CPPUNIT_ASSERT_MESSAGE(where + " refused:" + refused, refused.empty());
+      for (const planning::RobotSchedule& s : at_start.plan.robots)
+        CPPUNIT_ASSERT_MESSAGE(where + ": " + s.id + " dropped from the joint plan: " + s.failure, s.ok);
+    }
   }
 
   void generation_is_deterministic() {

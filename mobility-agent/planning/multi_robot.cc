@@ -445,10 +445,25 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
       move_aside(s, k, path.waypoints, "parked on robot " + tasks[k].id + "'s target");
     }
     // Parked robots that wall off the only way: the shortest path in the
-    // static map decides which of them have to make room.
-    if (planner_.plan(start, goal, parked_discs(k, k)).ok()) continue;
-    const PathResult open = planner_.plan(start, goal);
-    if (!open.ok()) continue;  // blocked by the static map: the requester fails with that reason
+    // static map decides which of them have to make room. The same once the
+    // other moving robots have parked at their targets (the requester may
+    // have to go after them): then the shortest path around those targets.
+    PathResult open;
+    if (planner_.plan(start, goal, parked_discs(k, k)).ok()) {
+      std::vector<ConvexRegion> targets;
+      for (size_t o = 0; o < work.size(); ++o) {
+        if (o != k && work[o].goal)
+          targets.push_back(disc_region(*work[o].goal, thr + 0.01, segments, "target of robot " + work[o].id));
+      }
+      std::vector<ConvexRegion> walls = parked_discs(k, k);
+      walls.insert(walls.end(), targets.begin(), targets.end());
+      if (planner_.plan(start, goal, walls).ok()) continue;
+      open = planner_.plan(start, goal, targets);
+      if (!open.ok()) continue;  // the targets alone wall it off: moving parked robots does not help
+    } else {
+      open = planner_.plan(start, goal);
+      if (!open.ok()) continue;  // blocked by the static map: the requester fails with that reason
+    }
     for (size_t s = 0; s < work.size(); ++s) {
       if (s == k || work[s].goal) continue;
       if (distance_to_polyline({work[s].pose.x, work[s].pose.y}, open.waypoints) >= thr) continue;
