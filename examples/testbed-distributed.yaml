@@ -12,9 +12,6 @@
 arena:   {width_in: 144, height_in: 120}          # x: 12 ft, y: 10 ft
 scale:   {sim_m_per_arena_in: 8.0, origin_sim_m: [0, 0]}   # 1152 m x 960 m in ns
 cycle_ms: 50                                      # one tracking/control tick
-# A camera server's first whole-frame scan (3 cameras rendered and searched)
-# takes ~300 ms on a loaded 2-core machine: more than the 250 ms default.
-camera_server_timeout_ms: 1000
 default_speed_mm_s: 200
 agent: tcp://127.0.0.1:5570                       # ns drives this mint-agent
 cameras:                                          # 6 cameras, 640x480 at 8.89 px/in, turned 90 deg

@@ -23,6 +23,7 @@ PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expe
   }
   ClientOptions client;
   client.timeout_ms = options.timeout_ms;
+  client.full_scan_timeout_ms = options.full_scan_timeout_ms;
   client.max_backoff_rounds = options.max_backoff_cycles;
   pool_ = std::make_unique<CameraClientPool>(servers, client);
 

@@ -40,6 +40,7 @@ struct VirtualRobotState {
 
 struct RemoteCameraOptions {
   int timeout_ms = 250;           // per tracking cycle (wall clock)
+  int full_scan_timeout_ms = 1500; // a cycle asking for whole frames (full scan: start-up, a robot lost)
   int startup_timeout_ms = 15000; // how long the constructor waits for every server to describe itself
   int max_backoff_cycles = 20;    // longest a failed server is left out (1 s of 50 ms cycles)
   // Where re-descriptions are reported (default: stderr, "camera servers: ...").

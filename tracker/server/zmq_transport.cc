@@ -63,7 +63,8 @@ CameraClientPool::CameraClientPool(std::vector<ServerAddress> servers, ClientOpt
 CameraClientPool::~CameraClientPool() = default;
 
 std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
-    const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures) {
+    const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures,
+    int timeout_ms) {
   std::vector<std::optional<mint::v1::CameraReply>> replies(servers_.size());
   std::vector<size_t> waiting;
   for (const auto& [i, request] : requests) {
@@ -94,7 +95,7 @@ std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
     }
     waiting.push_back(i);
   }
-  const auto deadline = Clock::now() + std::chrono::milliseconds(options_.timeout_ms);
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
   while (!waiting.empty()) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left.count() <= 0) break;
@@ -132,7 +133,7 @@ std::vector<std::optional<mint::v1::CameraReply>> CameraClientPool::round_trip(
     waiting = std::move(still);
   }
   for (size_t i : waiting) {
-    failures[i] = servers_[i].endpoint + ": no reply within " + std::to_string(options_.timeout_ms) + " ms";
+    failures[i] = servers_[i].endpoint + ": no reply within " + std::to_string(timeout_ms) + " ms";
     connections_[i].reset();
   }
   return replies;
@@ -222,7 +223,7 @@ std::vector<std::string> CameraClientPool::describe(const std::vector<size_t>& w
   std::map<size_t, mint::v1::CameraRequest> requests;
   for (size_t i : which) requests[i] = describe_request();
   std::map<size_t, std::string> failures;
-  const auto replies = round_trip(requests, failures);
+  const auto replies = round_trip(requests, failures, options_.timeout_ms);
   std::vector<std::string> redescribed;
   std::vector<size_t> changed;
   for (const auto& [i, request] : requests)
@@ -259,6 +260,7 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
   }
   out.results.resize(rois.size());
   std::map<std::pair<size_t, uint32_t>, std::vector<size_t>> slot;  // (server, wire roi id) -> result index
+  bool full_scan = false;  // a whole frame asked for: the round gets the full-scan deadline
   for (size_t k = 0; k < rois.size(); ++k) {
     const CameraRoi& roi = rois[k];
     RoiMatches& res = out.results[k];
@@ -298,10 +300,12 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
     for (const auto& t : roi.tag_ids) wire->add_tag_ids(t);
     wire->set_max_features(roi.max_features);
     slot[{cam->server, wire_id}].push_back(k);
+    full_scan = full_scan || roi.rect == cv::Rect(cv::Point(0, 0), cam->size);
     res.error = "no reply";  // until one arrives
   }
   std::map<size_t, std::string> failures;
-  const auto replies = round_trip(requests, failures);
+  const int timeout_ms = full_scan ? std::max(options_.full_scan_timeout_ms, options_.timeout_ms) : options_.timeout_ms;
+  const auto replies = round_trip(requests, failures, timeout_ms);
   for (const auto& [i, request] : requests) {
     ServerState& st = state_[i];
     if (!connections_[i]) {  // lost the round (no reply in time, cannot connect): leave it out a while

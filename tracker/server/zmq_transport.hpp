@@ -66,6 +66,9 @@ struct ServerAddress {
 
 struct ClientOptions {
   int timeout_ms = 250;                   // per request round, wall clock
+  // A round with a whole-frame ROI (a full scan: SIFT over every frame, at
+  // start-up and while a robot is lost) waits this long instead.
+  int full_scan_timeout_ms = 1500;
   int max_backoff_rounds = 20;            // longest a failed server is left out (rounds)
   std::optional<CurveKeyPair> curve;      // client keys (generated if a server needs CURVE and none given)
   int64_t max_reply_bytes = 16 * 1024 * 1024;
@@ -132,7 +135,8 @@ class CameraClientPool {
   // Sends one request per server index in `requests`; returns replies by
   // index (nullopt + reason on timeout/garbage).
   std::vector<std::optional<mint::v1::CameraReply>> round_trip(
-      const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures);
+      const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures,
+      int timeout_ms);
   mint::v1::CameraRequest describe_request();
   // One round of describe requests to these servers; returns the failures.
   std::vector<std::string> describe(const std::vector<size_t>& which);

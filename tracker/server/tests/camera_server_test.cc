@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <thread>
 
 #include "tracker/pose_fit.hpp"
@@ -123,6 +124,7 @@ class CameraServerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(virtual_scene_moves_the_rendered_robot);
   CPPUNIT_TEST(bad_virtual_scene_and_feature_count_are_rejected);
   CPPUNIT_TEST(virtual_scene_travels_through_the_pool);
+  CPPUNIT_TEST(a_full_scan_gets_the_longer_deadline);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<World> world_;
@@ -444,6 +446,39 @@ class CameraServerTest : public CppUnit::TestFixture {
     const PoolReply reply = pool.track(1, 0.0, {{1, "cam0", world_->model.roi_for_disc({20, 40}, 8.0), {"builtin:0"}}}, &scene);
     CPPUNIT_ASSERT_MESSAGE(reply.results[0].error, reply.results[0].ok);
     CPPUNIT_ASSERT(distance(world_->scene.robot("r0").pose, Pose2{20, 40, 0}) < 1e-9);
+  }
+
+  // SIFT over whole frames takes a server far longer than ROIs do: a round
+  // asking for a whole frame waits full_scan_timeout_ms, an ROI round only
+  // timeout_ms. The server here answers each request 300 ms late.
+  void a_full_scan_gets_the_longer_deadline() {
+    auto service = world_->service();
+    ServerTransportOptions opts;
+    opts.endpoint = "tcp://127.0.0.1:*";
+    ZmqCameraServer server(service, opts);
+    ClientOptions copts;
+    copts.timeout_ms = 100;
+    copts.full_scan_timeout_ms = 3000;
+    const cv::Rect whole(cv::Point(0, 0), world_->model.size());
+    for (const cv::Rect& roi : {world_->robot_roi(), whole}) {
+      CameraClientPool pool({{server.endpoint(), ""}}, copts);
+      auto described = std::async(std::launch::async, [&] { return pool.discover(); });
+      CPPUNIT_ASSERT(server.serve_one(2000));
+      CPPUNIT_ASSERT(described.get().empty());
+      auto tracked = std::async(std::launch::async, [&] { return pool.track(1, 0.5, {{1, "cam0", roi, {"builtin:0"}}}); });
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      CPPUNIT_ASSERT(server.serve_one(2000));
+      const PoolReply reply = tracked.get();
+      CPPUNIT_ASSERT_EQUAL(size_t(1), reply.results.size());
+      if (roi == whole) {
+        CPPUNIT_ASSERT_MESSAGE(reply.results[0].error, reply.results[0].ok);
+        CPPUNIT_ASSERT(reply.failed_servers.empty());
+      } else {
+        CPPUNIT_ASSERT(!reply.results[0].ok);
+        CPPUNIT_ASSERT_MESSAGE(reply.results[0].error,
+                               reply.results[0].error.find("no reply within 100 ms") != std::string::npos);
+      }
+    }
   }
 };
 
