@@ -18,12 +18,7 @@ constexpr float kSiftKeypointBiasPx = 0.25f;
 
 }  // namespace
 
-Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions& options) {
-  if (image.empty()) throw std::invalid_argument("detect_sift: empty image");
-  if (options.octave_layers < 1 || options.octave_layers > 8)
-    throw std::invalid_argument("detect_sift: octave_layers " + std::to_string(options.octave_layers) + " outside 1..8");
-  if (!(options.roi_scale > 0.1 && options.roi_scale <= 4.0))
-    throw std::invalid_argument("detect_sift: roi_scale " + std::to_string(options.roi_scale) + " outside (0.1, 4]");
+cv::Mat to_grayscale(const cv::Mat& image) {
   cv::Mat gray;
   if (image.channels() == 3)
     cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
@@ -31,6 +26,16 @@ Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions
     cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
   else
     gray = image;
+  return gray;
+}
+
+Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions& options) {
+  if (image.empty()) throw std::invalid_argument("detect_sift: empty image");
+  if (options.octave_layers < 1 || options.octave_layers > 8)
+    throw std::invalid_argument("detect_sift: octave_layers " + std::to_string(options.octave_layers) + " outside 1..8");
+  if (!(options.roi_scale > 0.1 && options.roi_scale <= 4.0))
+    throw std::invalid_argument("detect_sift: roi_scale " + std::to_string(options.roi_scale) + " outside (0.1, 4]");
+  cv::Mat gray = to_grayscale(image);
   const double s = options.roi_scale;
   if (s != 1.0) cv::resize(gray, gray, cv::Size(), s, s, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
   auto sift = cv::SIFT::create(options.max_features, options.octave_layers, options.contrast_threshold, 10.0, 1.6, CV_32F);

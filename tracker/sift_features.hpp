@@ -26,6 +26,10 @@ struct Features {
   cv::Mat descriptors;              // CV_32F
 };
 
+// A camera image (grayscale, BGR or BGRA) as the 8-bit grayscale the
+// detectors work on; a grayscale image is returned as it is (not copied).
+cv::Mat to_grayscale(const cv::Mat& image);
+
 // Detects SIFT features in a grayscale or BGR image. `origin` is added to the
 // point coordinates (the ROI's position in its frame); `scale` (roi_scale)
 // is undone so points are always in full-resolution frame pixels.

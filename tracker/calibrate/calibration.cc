@@ -11,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "tracker/sift_features.hpp"
+
 namespace mint::calib {
 namespace {
 
@@ -216,13 +218,7 @@ MarkerLayout load_marker_layout(const std::string& path) {
 
 std::vector<CornerCorrespondence> detect_marker_corners(const cv::Mat& image, const MarkerLayout& layout) {
   if (image.empty()) throw CalibrationError("calibration image is empty (unreadable file?)");
-  cv::Mat gray;
-  if (image.channels() == 3)
-    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 4)
-    cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
-  else
-    gray = image;
+  const cv::Mat gray = mint::tracker::to_grayscale(image);
   const auto dictionary = cv::aruco::getPredefinedDictionary(aruco_dictionary_id(layout.dictionary));
   auto params = cv::aruco::DetectorParameters::create();
   params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
