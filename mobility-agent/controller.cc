@@ -438,7 +438,9 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
         if (i == j || !robots_[j].pose) continue;
         if (distance(current_pose(r), current_pose(robots_[j])) < config_.collision_threshold_in) clear = false;
       }
-      if (clear || t_s - r.halted_since_s > config_.replan_after_halt_s) {
+      const bool waited = t_s - r.halted_since_s > config_.replan_after_halt_s;
+      // A stale schedule is re-planned at the re-plan pace too (its last try may just have failed).
+      if ((clear && !(r.move && r.move->stale && !waited)) || waited) {
         r.halted = false;
         if (!r.move) continue;
         if (!clear || r.move->stale) {
