@@ -93,6 +93,7 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     robots_.push_back(std::move(s));
   }
   if (options_.max_cameras_per_node < 1) throw TrackerError("tracker: max_cameras_per_node must be >= 1");
+  if (options_.max_cameras_per_static_node < 1) throw TrackerError("tracker: max_cameras_per_static_node must be >= 1");
   // Train the tags at the scale SIFT will see them.
   double ppi = 0;
   for (const auto& c : cameras_) {
@@ -471,6 +472,10 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   for (size_t k : roi_robots) {
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
     jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in, true, pred[k] ? pred[k]->velocity_in_s : Point2{});
+    // A static node's rescan only confirms it is still there: its best views suffice.
+    const bool static_rescan = std::find(static_due.begin(), static_due.end(), k) != static_due.end();
+    if (static_rescan && jobs[k].size() > static_cast<size_t>(options_.max_cameras_per_static_node))
+      jobs[k].resize(static_cast<size_t>(options_.max_cameras_per_static_node));
   }
   for (size_t k : search_robots) {
     jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);

@@ -132,6 +132,7 @@ struct TrackerOptions {
   int static_rescans_per_cycle = 1;
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
   int max_cameras_per_node = 4;
+  int max_cameras_per_static_node = 2;  // a static node's rescan: the cameras seeing most of it
   int min_roi_px = 16;             // narrower ROIs (a sliver at an image edge) are skipped
   MatchOptions match;              // ROI SIFT and matching
   double fallback_roi_scale = 1.0; // a failed node is retried from the same pixels at this SIFT scale (0: never)

@@ -152,9 +152,11 @@ class TrackerTest : public CppUnit::TestFixture {
     tracker_->track(0.0, predictions());
     const auto due = tracker_->track(1.0, predictions());
     CPPUNIT_ASSERT_EQUAL(3, tracker_->last_cycle().nodes_measured);
-    // Only the cameras that see a node: all four here (the corner robot).
-    CPPUNIT_ASSERT_EQUAL(4, tracker_->last_cycle().cameras_captured);
     for (const auto& t : due) CPPUNIT_ASSERT(t.measured && t.measured_at_s == 1.0);
+    // A static rescan uses the two cameras seeing most of the node (the
+    // corner robot is in all four).
+    CPPUNIT_ASSERT_EQUAL(size_t(2), due[2].cameras.size());
+    check_pose(kCorner, due[2], "static rescan from two cameras");
   }
 
   void planned_rois_cover_the_node() {
