@@ -258,6 +258,31 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
   r.move.reset();
 }
 
+double Controller::route_progress_in(const std::string& id) const {
+  const Robot* other = nullptr;
+  for (const auto& r : robots_)
+    if (r.controlled.config.id == id) other = &r;
+  if (!other || !other->move) return HUGE_VAL;
+  const Move& m = *other->move;
+  const auto& steps = m.schedule.trajectory.steps();
+  const Pose2 seen = current_pose(*other);
+  double arc = 0.0;
+  // Steps before next_step were sent to the driver; the last of them may
+  // still be under way: its part is where the robot is along it.
+  for (size_t i = 0; i < steps.size() && i < m.next_step; ++i) {
+    const planning::Step& s = steps[i];
+    if (s.kind != planning::StepKind::translate) continue;
+    const double len = std::fabs(s.amount);
+    if (i + 1 < m.next_step || len < 1e-9) {
+      arc += len;
+      continue;
+    }
+    const double ux = (s.to.x - s.from.x) / len, uy = (s.to.y - s.from.y) / len;
+    arc += std::clamp((seen.x - s.from.x) * ux + (seen.y - s.from.y) * uy, 0.0, len);
+  }
+  return arc;
+}
+
 void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (!r.move || r.lost || r.halted) return;
   roomba::RobotPort& driver = *r.controlled.driver;
@@ -280,9 +305,13 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
         report.events.push_back({now_s, r.controlled.config.id, "pause", fmt(s.duration_s) + " s: " + s.reason});
         return;
       }
+      // The planned duration assumed the other robot keeps to its plan; it
+      // is safe to go on only once the camera sees it past the conflict.
+      if (!s.yield_to.empty() && route_progress_in(s.yield_to) < s.until_other_arc_in) return;
       m.wait_until_s = -1;
       ++m.next_step;
-      report.events.push_back({now_s, r.controlled.config.id, "resume", "after the planned pause"});
+      report.events.push_back({now_s, r.controlled.config.id, "resume",
+                               s.yield_to.empty() ? "after the planned pause" : "robot " + s.yield_to + " has passed"});
       continue;
     }
     ++m.next_step;

@@ -108,6 +108,9 @@ class Controller {
   Pose2 current_pose(const Robot& r) const;
   void plan(double now_s, StepReport& report, const std::string& requester);
   void feed(Robot& r, double now_s, StepReport& report);
+  // How far `id` has come along its current route (arc length, inches), as
+  // the camera sees it; infinite when it has no move (arrived, failed).
+  double route_progress_in(const std::string& id) const;
   void finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report);
   void replan(Robot& r, double t_s, const std::string& why, StepReport& report);
   void observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);

@@ -26,6 +26,7 @@ class ControllerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(lost_tracking_stops_and_resumes);
   CPPUNIT_TEST(robot_driven_into_the_path_causes_a_halt);
   CPPUNIT_TEST(request_that_would_strand_a_moving_robot_is_refused);
+  CPPUNIT_TEST(a_paused_robot_waits_until_the_other_has_passed);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -129,6 +130,51 @@ class ControllerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal0) < 0.5);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {12, 42}) < 0.5);  // never moved
     CPPUNIT_ASSERT(!outcome_of(s, 2));
+  }
+
+  // Crossing paths: the planner pauses one robot until the other has passed.
+  // The other is then held up (the cameras lose it, so it stops): the
+  // paused robot must keep waiting for it, not resume when the planned
+  // pause runs out.
+  void a_paused_robot_waits_until_the_other_has_passed() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {10, 27, 0});
+    add_robot(cfg, {36, 9, kPi / 2}, "oi");
+    VirtualTestbed tb(cfg);
+    tb.submit({1, "r0", {62, 27}, 200.0, 0.0});
+    tb.submit({2, "r1", {36, 45}, 200.0, 0.0});
+    std::string waiter, other;
+    double hidden_from = -1.0, seen_again = -1.0, resumed = -1.0, min_separation = 1e9;
+    int arrived = 0;
+    bool lost = false;
+    for (double t = cfg.cycle_s; t < 90.0 && arrived < 2; t += cfg.cycle_s) {
+      const StepReport rep = tb.advance_to(t);
+      for (const AgentEvent& e : rep.events) {
+        if (e.kind == "pause" && waiter.empty()) waiter = e.robot, other = e.robot == "r0" ? "r1" : "r0";
+        if (e.kind == "resume" && e.robot == waiter && resumed < 0) resumed = t;
+        lost = lost || (e.kind == "lost" && e.robot == other);
+      }
+      for (const MoveOutcome& o : rep.outcomes) {
+        CPPUNIT_ASSERT_MESSAGE(o.robot + ": " + o.reason, o.arrived);
+        ++arrived;
+      }
+      min_separation = std::min(min_separation, distance(tb.true_pose("r0"), tb.true_pose("r1")));
+      if (!waiter.empty() && hidden_from < 0) {
+        hidden_from = t;
+        tb.scene().set_robot_present(other, false);
+      }
+      if (hidden_from >= 0 && seen_again < 0 && t >= hidden_from + 6.0) {
+        seen_again = t;
+        tb.scene().set_robot_present(other, true);
+      }
+    }
+    CPPUNIT_ASSERT_MESSAGE("the planner paused neither robot", !waiter.empty());
+    CPPUNIT_ASSERT(lost);
+    CPPUNIT_ASSERT_MESSAGE("resumed at " + std::to_string(resumed) + " s, the other robot seen again at " +
+                               std::to_string(seen_again) + " s",
+                           resumed > seen_again && seen_again > 0);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(min_separation), min_separation >= kRobotDiameterIn);
+    CPPUNIT_ASSERT_EQUAL(2, arrived);
   }
 };
 
