@@ -505,9 +505,15 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
   std::optional<MultiRobotPlan> best;
   int best_failures = 0;
   double best_excess = 0.0;
+  std::vector<std::vector<size_t>> tried;
   for (int variant = 0; variant < config_.tie_orders; ++variant) {
+    // A shuffle that changes nothing (no ties, one robot moving) would only
+    // plan the same again.
+    std::vector<size_t> order = planning_order(tasks, variant);
+    if (std::find(tried.begin(), tried.end(), order) != tried.end()) continue;
+    tried.push_back(order);
     for (bool reorder_first : {true, false}) {
-      MultiRobotPlan p = plan_tasks(tasks, now_s, reorder_first, variant);
+      MultiRobotPlan p = plan_tasks(tasks, now_s, reorder_first, order);
       const int f = failures(p);
       const double e = excess(p);
       if (!best || f < best_failures || (f == best_failures && e < best_excess - 1e-6)) {
@@ -520,20 +526,8 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
   return std::move(*best);
 }
 
-MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s,
-                                             bool reorder_first, int order_variant) const {
+std::vector<size_t> MultiRobotPlanner::planning_order(const std::vector<RobotTask>& tasks, int order_variant) const {
   const double thr = config_.collision_threshold_in;
-  const int segments = planner_.config().circle_segments;
-  std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
-  std::map<std::string, PathStatus> failed_status;
-  // Robots that could not be fitted in: they wait (as obstacles) until all
-  // others have arrived, then go.
-  std::set<std::string> deferred;
-  std::vector<std::string> deferred_seq;  // the order they go in
-  auto defer = [&](const std::string& id) {
-    if (deferred.insert(id).second) deferred_seq.push_back(id);
-  };
-
   std::vector<size_t> order;
   for (size_t i = 0; i < tasks.size(); ++i)
     if (tasks[i].goal) order.push_back(i);
@@ -566,6 +560,23 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
       a = b;
     }
   }
+  return order;
+}
+
+MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s,
+                                             bool reorder_first, std::vector<size_t> order) const {
+  const double thr = config_.collision_threshold_in;
+  const int segments = planner_.config().circle_segments;
+  std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
+  std::map<std::string, PathStatus> failed_status;
+  // Robots that could not be fitted in: they wait (as obstacles) until all
+  // others have arrived, then go.
+  std::set<std::string> deferred;
+  std::vector<std::string> deferred_seq;  // the order they go in
+  auto defer = [&](const std::string& id) {
+    if (deferred.insert(id).second) deferred_seq.push_back(id);
+  };
+
   const int max_restarts = config_.max_restarts_per_robot * static_cast<int>(order.size());
 
   // Each pass either succeeds or marks one more robot as failed (it then
