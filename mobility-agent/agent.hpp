@@ -36,9 +36,9 @@ inline double monotonic_now_s() {
 
 struct PoseReport {
   std::string robot;
-  double t_s = 0.0;     // simulation time the pose was true (capture time)
-  Pose2 pose;           // arena inches / radians
-  std::string source;   // "ground-truth", "sift", "odometry" — never pretend
+  double t_s = 0.0;       // simulation time the pose was true (capture time)
+  Pose2 pose;             // arena inches / radians
+  std::string source;     // "ground-truth", "sift", "odometry" — never pretend
   double error_in = 0.0;  // 1-sigma position uncertainty estimate (0 = unknown)
   int inliers = 0;        // features supporting the pose (tracker only)
   int cameras = 0;        // cameras that contributed (tracker only)
@@ -52,7 +52,7 @@ struct MoveOutcome {
   std::string robot;
   double t_s = 0.0;
   bool arrived = false;
-  std::string reason;   // "arrived", or why it failed ("superseded", "lost tracking", ...)
+  std::string reason;  // "arrived", or why it failed ("superseded", "lost tracking", ...)
   Pose2 final_pose;
   double path_in = 0.0;  // distance actually travelled for this request
 };
@@ -61,8 +61,8 @@ struct MoveOutcome {
 // tracking lost/regained, faults.
 struct AgentEvent {
   double t_s = 0.0;
-  std::string robot;  // empty for testbed-wide events
-  std::string kind;   // "step", "pause", "resume", "replan", "halt", "lost", "found", "fault", "plan"
+  std::string robot;   // empty for testbed-wide events
+  std::string kind;    // "step", "pause", "resume", "replan", "halt", "lost", "found", "fault", "plan"
   std::string detail;  // human-readable; JSON-safe text
 };
 

@@ -12,7 +12,8 @@ namespace mint::agent {
 // (pose_source: ground-truth) or the closed-loop testbed on `time`'s clock.
 // Throws TestbedError when the testbed asks for something this build cannot
 // provide (naming what and why).
-std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config, TestbedTime time = TestbedTime::Virtual);
+std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config,
+                                                    TestbedTime time = TestbedTime::Virtual);
 
 // What a simulation gets: in virtual time the testbed, in lockstep; in
 // real time the testbed run on its own thread on the wall clock

@@ -41,7 +41,8 @@ planning::SafetyFilterConfig safety_config(const TestbedConfig& tb, const std::v
   // min_separation + 2 lookahead apart; that must stay below the planner's
   // collision threshold, or robots passing each other as planned make the
   // filter infeasible and it caps everyone at 0 for good (a deadlock).
-  s.lookahead_in = std::max(0.05, std::min(s.lookahead_in, (c.collision_threshold_in - s.min_separation_in) / 2.0 - 0.05));
+  s.lookahead_in =
+      std::max(0.05, std::min(s.lookahead_in, (c.collision_threshold_in - s.min_separation_in) / 2.0 - 0.05));
   s.arena = {tb.width_in, tb.height_in};
   s.wall_clearance_in = max_radius(robots) + 0.2;
   s.dt_s = tb.cycle_s;
@@ -92,7 +93,8 @@ planning::MultiRobotConfig multi_robot_config(const ControllerConfig& c) {
 Controller::Controller(const TestbedConfig& testbed, std::vector<ControlledRobot> robots, ControllerConfig config)
     : testbed_(testbed),
       config_(config),
-      planner_({testbed.width_in, testbed.height_in}, testbed.obstacles, path_planner_config(max_radius(robots), config)),
+      planner_({testbed.width_in, testbed.height_in}, testbed.obstacles,
+               path_planner_config(max_radius(robots), config)),
       multi_planner_(planner_, multi_robot_config(config)),
       safety_(safety_config(testbed, robots, config)) {
   for (auto& c : robots) robots_.push_back(Robot{c, std::nullopt, {}, std::nullopt, 0, false, false, 0.0});
@@ -104,9 +106,7 @@ Controller::Robot& Controller::robot(const std::string& id) {
   throw std::invalid_argument("unknown robot '" + id + "'");
 }
 
-Pose2 Controller::current_pose(const Robot& r) const {
-  return r.pose ? r.pose->pose : r.controlled.driver->pose();
-}
+Pose2 Controller::current_pose(const Robot& r) const { return r.pose ? r.pose->pose : r.controlled.driver->pose(); }
 
 void Controller::submit(const MoveRequest& request, double now_s, StepReport& report) {
   Robot& requester = robot(request.robot);
@@ -114,7 +114,8 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is outside (0, " +
                                 fmt(requester.controlled.config.max_speed_mm_s) + "]");
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
-    throw std::invalid_argument("robot " + request.robot + " has failed: " + requester.controlled.driver->failure_reason());
+    throw std::invalid_argument("robot " + request.robot +
+                                " has failed: " + requester.controlled.driver->failure_reason());
 
   // Plan everyone. Requests issued earlier plan first, so they keep their
   // paths; requests issued at the same instant have equal standing (the
@@ -133,7 +134,9 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     if (&r == &requester || planned_moving(r)) issued.push_back(issued_at(r));
   std::sort(issued.begin(), issued.end());
   issued.erase(std::unique(issued.begin(), issued.end()), issued.end());
-  auto rank = [&](double t) { return static_cast<int>(std::lower_bound(issued.begin(), issued.end(), t) - issued.begin()); };
+  auto rank = [&](double t) {
+    return static_cast<int>(std::lower_bound(issued.begin(), issued.end(), t) - issued.begin());
+  };
   for (const auto& r : robots_) {
     planning::RobotTask task;
     task.id = r.controlled.config.id;
@@ -204,7 +207,8 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
       m.wait_until_s = -1.0;
       m.stale = false;
       r.controlled.driver->cancel_all();
-      report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + request.robot});
+      report.events.push_back(
+          {now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + request.robot});
       continue;
     }
     Move move;
@@ -251,8 +255,8 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
     o.path_in = m.path_in;
     report.outcomes.push_back(o);
   } else {
-    report.events.push_back({now_s, r.controlled.config.id, arrived ? "step" : "fault",
-                             std::string("moved aside: ") + reason});
+    report.events.push_back(
+        {now_s, r.controlled.config.id, arrived ? "step" : "fault", std::string("moved aside: ") + reason});
   }
   if (!arrived && r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->cancel_all();
   r.move.reset();
@@ -322,8 +326,9 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
     const double turn = wrap_angle(std::atan2(target.y - here.y, target.x - here.x) - here.theta);
     if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.rotate_speed_mm_s);
     driver.enqueue_translate(d, m.request.speed_mm_s);
-    report.events.push_back({now_s, r.controlled.config.id, "step",
-                             "rotate " + fmt(turn * 180.0 / kPi, 1) + " deg, translate " + fmt(d) + " in to " + at(target)});
+    report.events.push_back(
+        {now_s, r.controlled.config.id, "step",
+         "rotate " + fmt(turn * 180.0 / kPi, 1) + " deg, translate " + fmt(d) + " in to " + at(target)});
     return;
   }
 
@@ -343,9 +348,9 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   }
   if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.rotate_speed_mm_s);
   driver.enqueue_translate(d, config_.correction_speed_mm_s);
-  report.events.push_back({now_s, r.controlled.config.id, "correct",
-                           "camera sees the robot " + fmt(err, 3) + " in from its target; correction " +
-                               std::to_string(m.corrections)});
+  report.events.push_back(
+      {now_s, r.controlled.config.id, "correct",
+       "camera sees the robot " + fmt(err, 3) + " in from its target; correction " + std::to_string(m.corrections)});
 }
 
 void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report) {

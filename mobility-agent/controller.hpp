@@ -36,17 +36,17 @@
 namespace mint::agent {
 
 struct ControllerConfig {
-  double margin_in = 1.0;                  // planning clearance beyond the robot radius
-  double collision_threshold_in = 14.4;    // centre distance: robot diameter + 1 in
-  double halt_horizon_s = 0.4;             // look this far ahead for the separation check
-  double replan_deviation_in = 3.0;        // tracked vs planned pose
-  double replan_after_halt_s = 1.5;        // a halt lasting longer triggers a re-plan
-  int lost_cycles = 6;                     // cycles without a pose before the robot stops
+  double margin_in = 1.0;                // planning clearance beyond the robot radius
+  double collision_threshold_in = 14.4;  // centre distance: robot diameter + 1 in
+  double halt_horizon_s = 0.4;           // look this far ahead for the separation check
+  double replan_deviation_in = 3.0;      // tracked vs planned pose
+  double replan_after_halt_s = 1.5;      // a halt lasting longer triggers a re-plan
+  int lost_cycles = 6;                   // cycles without a pose before the robot stops
   double arrival_tolerance_in = 0.15;
   int max_corrections = 4;
-  int max_failed_replans = 4;              // a stuck robot's re-plans that may fail before its move does
+  int max_failed_replans = 4;  // a stuck robot's re-plans that may fail before its move does
   double rotate_speed_mm_s = 100.0;
-  double correction_speed_mm_s = 50.0;     // translation of a correction (its turn uses rotate_speed)
+  double correction_speed_mm_s = 50.0;  // translation of a correction (its turn uses rotate_speed)
 };
 
 // The planners' settings the controller derives from its config (for
@@ -89,8 +89,8 @@ class Controller {
     size_t next_step = 0;        // into schedule.trajectory.steps()
     double wait_until_s = -1.0;  // holding a planned pause
     int corrections = 0;
-    int failed_replans = 0;      // in a row; see Controller::replan
-    bool stale = false;          // halted and left out of a joint plan: re-plan before going on
+    int failed_replans = 0;  // in a row; see Controller::replan
+    bool stale = false;      // halted and left out of a joint plan: re-plan before going on
     double path_in = 0.0;
   };
   struct Robot {

@@ -116,8 +116,7 @@ void RealTimeAgent::run() {
             {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
       }
       // An empty cycle (nothing moving, no static robot due) wakes no one.
-      if (!report.poses.empty() || !report.outcomes.empty() || !report.events.empty())
-        queue_locked(std::move(report));
+      if (!report.poses.empty() || !report.outcomes.empty() || !report.events.empty()) queue_locked(std::move(report));
       inner_busy_ = still_busy;  // with its report: busy() never misses the last outcome
     }
     next += cycle_s_;

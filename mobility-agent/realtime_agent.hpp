@@ -59,7 +59,7 @@ class RealTimeAgent final : public MobilityAgent {
   std::condition_variable wake_;
   std::deque<StepReport> outbox_;  // one entry per cycle, oldest first
   int ready_fd_ = -1;              // readable exactly while outbox_ holds a report (set and cleared under queue_mutex_)
-  bool inner_busy_ = false;  // as of the last report queued (or a submit since)
+  bool inner_busy_ = false;        // as of the last report queued (or a submit since)
   bool stop_ = false;
   long overruns_ = 0;
   std::string failure_;  // the inner agent threw on the thread: reported, then the loop ends

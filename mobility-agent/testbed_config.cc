@@ -72,7 +72,8 @@ class Reader {
   std::string endpoint(const YAML::Node& node, const std::string& field) const {
     const std::string e = text(node, field);
     const bool tcp = e.rfind("tcp://", 0) == 0, ipc = e.rfind("ipc://", 0) == 0;
-    if ((!tcp && !ipc) || e.size() <= 6) fail(node, field + " must be a tcp://HOST:PORT or ipc://PATH endpoint, not " + e);
+    if ((!tcp && !ipc) || e.size() <= 6)
+      fail(node, field + " must be a tcp://HOST:PORT or ipc://PATH endpoint, not " + e);
     const size_t colon = e.rfind(':');  // "tcp:" itself when no port is given
     const std::string port = e.substr(colon + 1);
     if (tcp && (colon < 6 || port.empty() || port.find_first_not_of("0123456789") != std::string::npos))
@@ -98,8 +99,8 @@ class Reader {
       }
     }
     if (!endpoint.empty() && z85.empty() && !zmqlink::is_loopback_endpoint(endpoint))
-      fail(endpoint_node, who + " " + field + " " + endpoint + " is not on this machine; it requires CURVE: give its " +
-                              key_field);
+      fail(endpoint_node,
+           who + " " + field + " " + endpoint + " is not on this machine; it requires CURVE: give its " + key_field);
     return z85;
   }
 
@@ -134,7 +135,8 @@ CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& 
   if (n["calibration"]) c.calibration_file = resolve(dir, r.text(n["calibration"], "camera " + c.id + " calibration"));
   if (n["homography"]) {
     const auto& h = n["homography"];
-    if (!h.IsSequence() || h.size() != 9) r.fail(h, "camera " + c.id + " homography must list 9 numbers (row-major 3x3)");
+    if (!h.IsSequence() || h.size() != 9)
+      r.fail(h, "camera " + c.id + " homography must list 9 numbers (row-major 3x3)");
     std::array<double, 9> m{};
     for (size_t i = 0; i < 9; ++i) m[i] = r.number(h[i], "camera " + c.id + " homography");
     c.homography = m;
@@ -170,11 +172,12 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     if (n["link"]) r.fail(n["link"], who + " has a noded: its link is the noded's (--robot), not the testbed file's");
     if (n["baud"]) r.fail(n["baud"], who + " has a noded: its baud is the noded's (--baud), not the testbed file's");
   }
-  rc.noded_public_z85 = r.curve_key(who, "noded", n["noded"], rc.noded, n["noded_public_key"], dir,
-                                    &rc.noded_public_key_file);
+  rc.noded_public_z85 =
+      r.curve_key(who, "noded", n["noded"], rc.noded, n["noded_public_key"], dir, &rc.noded_public_key_file);
   if (n["protocol"]) {
     rc.protocol = r.text(n["protocol"], who + " protocol");
-    if (rc.protocol != "sci" && rc.protocol != "oi") r.fail(n["protocol"], who + " protocol must be sci or oi, not " + rc.protocol);
+    if (rc.protocol != "sci" && rc.protocol != "oi")
+      r.fail(n["protocol"], who + " protocol must be sci or oi, not " + rc.protocol);
   }
   if (n["baud"]) rc.baud = static_cast<int>(r.positive(n["baud"], who + " baud"));
   if (n["max_speed_mm_s"]) {
@@ -192,17 +195,23 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     scale("right_scale", rc.odometry.right_scale);
     if (o["wheelbase_mm"]) {
       rc.odometry.wheelbase_mm = r.positive(o["wheelbase_mm"], who + " odometry wheelbase_mm");
-      const double nominal = roomba::geometry_of(rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci).wheelbase_mm;
+      const double nominal =
+          roomba::geometry_of(rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci).wheelbase_mm;
       if (std::fabs(rc.odometry.wheelbase_mm / nominal - 1.0) > 0.1)
         r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
                                       std::to_string(static_cast<int>(nominal)) + " mm");
     }
-    if (!rc.noded.empty()) r.fail(o, who + " has a noded: its odometry calibration is the noded's (mint-noded --odometry), not the testbed file's");
+    if (!rc.noded.empty())
+      r.fail(
+          o,
+          who +
+              " has a noded: its odometry calibration is the noded's (mint-noded --odometry), not the testbed file's");
   }
   if (n["start"]) {
     rc.start_given = true;
     const auto& s = n["start"];
-    if (!s.IsSequence() || (s.size() != 2 && s.size() != 3)) r.fail(s, who + " start must be [x_in, y_in] or [x_in, y_in, heading_deg]");
+    if (!s.IsSequence() || (s.size() != 2 && s.size() != 3))
+      r.fail(s, who + " start must be [x_in, y_in] or [x_in, y_in, heading_deg]");
     rc.start = {r.number(s[0], who + " start x"), r.number(s[1], who + " start y"),
                 s.size() == 3 ? r.number(s[2], who + " start heading") * kPi / 180.0 : 0.0};
     if (rc.start.x < rc.radius_in || rc.start.x > tb.width_in - rc.radius_in || rc.start.y < rc.radius_in ||
@@ -242,9 +251,11 @@ TestbedConfig load_testbed(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw TestbedError(abs.string() + ": cannot read: " + e.what());
   }
-  if (!root.IsMap()) throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
-  r.only_keys(root, {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-                     "agent_public_key", "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
+  if (!root.IsMap())
+    throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
+  r.only_keys(root,
+              {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
+               "agent_public_key", "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
               "the testbed file");
 
   TestbedConfig tb;
@@ -259,7 +270,8 @@ TestbedConfig load_testbed(const std::string& path) {
 
   if (const auto& s = root["scale"]) {
     r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m"}, "scale");
-    if (s["sim_m_per_arena_in"]) tb.scale.sim_m_per_arena_in = r.positive(s["sim_m_per_arena_in"], "scale sim_m_per_arena_in");
+    if (s["sim_m_per_arena_in"])
+      tb.scale.sim_m_per_arena_in = r.positive(s["sim_m_per_arena_in"], "scale sim_m_per_arena_in");
     if (s["origin_sim_m"]) tb.scale.origin_sim_m = r.point(s["origin_sim_m"], "scale origin_sim_m");
   }
   if (root["cycle_ms"]) {
@@ -268,7 +280,8 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   if (root["default_speed_mm_s"]) {
     tb.default_speed_mm_s = r.positive(root["default_speed_mm_s"], "default_speed_mm_s");
-    if (tb.default_speed_mm_s > 500) r.fail(root["default_speed_mm_s"], "default_speed_mm_s exceeds the Roomba's 500 mm/s");
+    if (tb.default_speed_mm_s > 500)
+      r.fail(root["default_speed_mm_s"], "default_speed_mm_s exceeds the Roomba's 500 mm/s");
   }
   if (const auto& obs = root["obstacles"]) {
     if (!obs.IsSequence()) r.fail(obs, "obstacles must be a list of {polygon_in: [[x, y], ...]}");
@@ -290,7 +303,8 @@ TestbedConfig load_testbed(const std::string& path) {
     }
   }
   const auto& robots = root["robots"];
-  if (!robots || !robots.IsSequence() || robots.size() == 0) r.fail(root, "the testbed needs a non-empty 'robots' list");
+  if (!robots || !robots.IsSequence() || robots.size() == 0)
+    r.fail(root, "the testbed needs a non-empty 'robots' list");
   for (const auto& rb : robots) {
     RobotConfig rc = parse_robot(r, rb, dir, tb);
     if (tb.find_robot(rc.id)) r.fail(rb, "robot id " + rc.id + " is used twice");

@@ -29,10 +29,10 @@ struct CameraConfig {
   int width_px = 640;
   int height_px = 480;
   // Where a virtual camera looks (ignored for real ones, which need calibration):
-  Point2 center_in;          // arena point under the image centre
-  double px_per_in = 8.89;   // ground resolution
-  double yaw_deg = 0.0;      // rotation of the image about the optical axis
-  double tilt_deg = 0.0;     // tilt of the optical axis from vertical
+  Point2 center_in;         // arena point under the image centre
+  double px_per_in = 8.89;  // ground resolution
+  double yaw_deg = 0.0;     // rotation of the image about the optical axis
+  double tilt_deg = 0.0;    // tilt of the optical axis from vertical
   // Calibration: a file written by `mint calibrate`, or an inline homography
   // (row-major 3x3, image pixels -> arena inches).
   std::string calibration_file;
@@ -45,7 +45,7 @@ struct CameraConfig {
   std::string server;                  // empty: the agent opens the camera itself
   std::string server_public_key_file;  // resolved path, empty when none
   std::string server_public_z85;       // the key read from it
-  int line = 0;  // line in the testbed file, for later error messages
+  int line = 0;                        // line in the testbed file, for later error messages
 };
 
 struct RobotConfig {
@@ -57,8 +57,8 @@ struct RobotConfig {
   std::string tag;
   std::string tag_file;  // where its image is read from: resolved against the testbed file ("": tag itself)
   const std::string& tag_image() const { return tag_file.empty() ? tag : tag_file; }
-  double tag_in = 8.0;         // printed tag edge length
-  double radius_in = 6.7;      // Roomba body radius (13.4 in diameter)
+  double tag_in = 8.0;           // printed tag edge length
+  double radius_in = 6.7;        // Roomba body radius (13.4 in diameter)
   std::string link = "virtual";  // "virtual" or a serial device path
   std::string protocol = "sci";  // "sci" (Roomba 400) or "oi" (500/600/Create)
   int baud = 0;                  // 0 = protocol default (SCI 57600, OI 115200)
@@ -80,11 +80,11 @@ struct RobotConfig {
 };
 
 struct TestbedConfig {
-  std::string file;            // absolute path of the testbed file
-  double width_in = 144.0;     // arena x extent
-  double height_in = 120.0;    // arena y extent
+  std::string file;          // absolute path of the testbed file
+  double width_in = 144.0;   // arena x extent
+  double height_in = 120.0;  // arena y extent
   ScaleConfig scale;
-  double cycle_s = 0.05;       // one tracking/control tick
+  double cycle_s = 0.05;  // one tracking/control tick
   double default_speed_mm_s = 200.0;
   std::vector<CameraConfig> cameras;
   std::vector<RobotConfig> robots;

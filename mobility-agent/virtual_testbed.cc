@@ -55,7 +55,8 @@ std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, 
   if (rc.link != "virtual")
     throw TestbedError(where(tb, rc.line) + "robot " + rc.id + " link " + rc.link +
                        ": a serial robot is driven by its own driver process on the wall clock: run \"./mint noded "
-                       "--robot " + rc.link + " --protocol " + rc.protocol +
+                       "--robot " +
+                       rc.link + " --protocol " + rc.protocol +
                        "\" and give the robot noded: with its endpoint instead of link:");
   roomba::VirtualRoombaConfig robot;
   robot.protocol = rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci;
@@ -88,22 +89,25 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
                        rc.protocol);
   if (!noded->virtual_time()) {  // a real robot: only on the wall clock
     if (time != TestbedTime::Wall)
-      throw TestbedError(who + " drives a serial robot (" + noded->device() + "), which moves on the wall clock: " +
-                         kRealTimeHint);
+      throw TestbedError(who + " drives a serial robot (" + noded->device() +
+                         "), which moves on the wall clock: " + kRealTimeHint);
     return noded;
   }
   if (time == TestbedTime::Wall)
-    throw TestbedError(who + " runs its virtual Roomba in virtual time; in real time, give the virtual robot to the "
-                             "testbed itself (no noded:) or run the noded on a pty robot (mint-roomba-sim)");
-  if (!noded->renderer_truth()) throw TestbedError(who + " hosts a virtual Roomba but reports no pose for the renderer");
+    throw TestbedError(who +
+                       " runs its virtual Roomba in virtual time; in real time, give the virtual robot to the "
+                       "testbed itself (no noded:) or run the noded on a pty robot (mint-roomba-sim)");
+  if (!noded->renderer_truth())
+    throw TestbedError(who + " hosts a virtual Roomba but reports no pose for the renderer");
   if (noded->noded_time_s() > 0)
     throw TestbedError(who + " is at t = " + std::to_string(noded->noded_time_s()) +
                        " s already: each run needs a freshly started noded");
   const Pose2 at = *noded->renderer_truth();
   if (rc.start_given && (distance(at, rc.start) > 1e-6 || std::fabs(wrap_angle(at.theta - rc.start.theta)) > 1e-6))
-    throw TestbedError(who + " has its virtual Roomba at (" + std::to_string(at.x) + ", " + std::to_string(at.y) + ", " +
-                       std::to_string(at.theta * 180 / kPi) + " deg), the testbed file's start differs");
-  if (at.x < rc.radius_in || at.y < rc.radius_in || at.x > tb.width_in - rc.radius_in || at.y > tb.height_in - rc.radius_in)
+    throw TestbedError(who + " has its virtual Roomba at (" + std::to_string(at.x) + ", " + std::to_string(at.y) +
+                       ", " + std::to_string(at.theta * 180 / kPi) + " deg), the testbed file's start differs");
+  if (at.x < rc.radius_in || at.y < rc.radius_in || at.x > tb.width_in - rc.radius_in ||
+      at.y > tb.height_in - rc.radius_in)
     throw TestbedError(who + " has its virtual Roomba outside the arena (the robot's body must fit inside)");
   return noded;
 }
@@ -167,7 +171,8 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       }
       if (cc.source != "virtual") {  // a real camera: calibrated (the file requires it), on the wall clock
         if (time != TestbedTime::Wall)
-          throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source + ": " + kRealTimeHint);
+          throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source + ": " +
+                             kRealTimeHint);
         try {
           std::shared_ptr<tracker::FrameSource> source =
               tracker::open_capture_source(cc.id, cc.source, {cc.width_px, cc.height_px});
@@ -257,8 +262,7 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
   controller_->update(t_s, tracks, report);
   // Real time: the poses of this cycle date from its frames.
   if (time_ != TestbedTime::Wall) return;
-  const double frames_at_s =
-      std::chrono::duration<double>(tracker_->last_cycle().frames_at.time_since_epoch()).count();
+  const double frames_at_s = std::chrono::duration<double>(tracker_->last_cycle().frames_at.time_since_epoch()).count();
   for (size_t k = first_pose; k < report.poses.size(); ++k) report.poses[k].captured_wall_s = frames_at_s;
 }
 

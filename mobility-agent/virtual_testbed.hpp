@@ -67,7 +67,7 @@ class VirtualTestbed final : public MobilityAgent {
   // For tests and benchmarks (never for the controller): the true pose.
   Pose2 true_pose(const std::string& robot) const;
   roomba::VirtualRobotLink& link(const std::string& robot);  // in-process robots only
-  tracker::VirtualCamera& camera(const std::string& id);  // a local camera
+  tracker::VirtualCamera& camera(const std::string& id);     // a local camera
   tracker::Scene& scene() { return *scene_; }
   const tracker::CycleStats& last_tracking_cycle() const { return tracker_->last_cycle(); }
 
@@ -85,7 +85,7 @@ class VirtualTestbed final : public MobilityAgent {
   std::vector<roomba::VirtualRobotLink*> link_ptrs_;
   std::unique_ptr<tracker::Scene> scene_;
   std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;  // the local ones
-  std::shared_ptr<camsrv::PooledCameraServers> camera_servers_;    // null when no camera has a server
+  std::shared_ptr<camsrv::PooledCameraServers> camera_servers_;   // null when no camera has a server
   std::unique_ptr<tracker::Tracker> tracker_;
   std::unique_ptr<Controller> controller_;
   std::vector<Pose2> previous_true_;

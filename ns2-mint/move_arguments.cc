@@ -40,8 +40,10 @@ double parse_number(const std::string& text, const std::string& what) {
   errno = 0;
   const double v = std::strtod(begin, &end);
   while (end && (*end == ' ' || *end == '\t')) ++end;
-  if (text.empty() || end == begin || *end != '\0') throw ArgumentError(what + " must be a number, not \"" + text + "\"");
-  if (!std::isfinite(v) || errno == ERANGE) throw ArgumentError(what + " must be a finite number, not \"" + text + "\"");
+  if (text.empty() || end == begin || *end != '\0')
+    throw ArgumentError(what + " must be a number, not \"" + text + "\"");
+  if (!std::isfinite(v) || errno == ERANGE)
+    throw ArgumentError(what + " must be a finite number, not \"" + text + "\"");
   return v;
 }
 

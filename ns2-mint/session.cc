@@ -90,8 +90,8 @@ NodeUpdate Session::attach(int node, const std::string& robot, double now_s) {
   const auto pose = agent_->last_pose(robot);
   const Pose2 p = pose ? pose->pose : rc->start;
   const Point2 sim = map_.to_sim({p.x, p.y});
-  log_line(json{{"t", r6(now_s)}, {"type", "attach"}, {"node", node}, {"robot", robot}, {"x_m", r6(sim.x)},
-                {"y_m", r6(sim.y)}}
+  log_line(json{
+      {"t", r6(now_s)}, {"type", "attach"}, {"node", node}, {"robot", robot}, {"x_m", r6(sim.x)}, {"y_m", r6(sim.y)}}
                .dump());
   return NodeUpdate{node, sim.x, sim.y, p.theta, 0.0, 0.0};
 }
@@ -144,7 +144,8 @@ TickResult Session::tick(double now_s) {
   TickResult result;
   const agent::StepReport report = agent_->advance_to(now_s);
   for (const auto& e : report.events)
-    log_line(json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());
+    log_line(
+        json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());
   const double arrived_wall_s = agent::monotonic_now_s();
   for (const auto& pose : report.poses) {
     const int node = node_of(pose.robot);
@@ -162,15 +163,9 @@ TickResult Session::tick(double now_s) {
     update.x_m += update.vx_m_s * age_s;
     update.y_m += update.vy_m_s * age_s;
     last_pose_[pose.robot] = pose;
-    json line = {{"t", r6(pose.t_s)},
-                 {"type", "pose"},
-                 {"robot", pose.robot},
-                 {"x_in", r6(pose.pose.x)},
-                 {"y_in", r6(pose.pose.y)},
-                 {"theta_deg", r6(deg(pose.pose.theta))},
-                 {"x_m", r6(sim.x)},
-                 {"y_m", r6(sim.y)},
-                 {"source", pose.source}};
+    json line = {{"t", r6(pose.t_s)},       {"type", "pose"},          {"robot", pose.robot},
+                 {"x_in", r6(pose.pose.x)}, {"y_in", r6(pose.pose.y)}, {"theta_deg", r6(deg(pose.pose.theta))},
+                 {"x_m", r6(sim.x)},        {"y_m", r6(sim.y)},        {"source", pose.source}};
     if (node >= 0) line["node"] = node;
     if (pose.captured_wall_s > 0) {
       const double lag_ms = (arrived_wall_s - pose.captured_wall_s) * 1000.0;
@@ -188,17 +183,25 @@ TickResult Session::tick(double now_s) {
   for (const auto& outcome : report.outcomes) {
     const int node = node_of(outcome.robot);
     const Point2 sim = map_.to_sim({outcome.final_pose.x, outcome.final_pose.y});
-    json line = {{"t", r6(outcome.t_s)},       {"type", "outcome"},         {"id", outcome.id},
-                 {"robot", outcome.robot},      {"arrived", outcome.arrived}, {"reason", outcome.reason},
-                 {"x_in", r6(outcome.final_pose.x)}, {"y_in", r6(outcome.final_pose.y)}, {"x_m", r6(sim.x)},
-                 {"y_m", r6(sim.y)},            {"path_in", r6(outcome.path_in)}};
+    json line = {{"t", r6(outcome.t_s)},
+                 {"type", "outcome"},
+                 {"id", outcome.id},
+                 {"robot", outcome.robot},
+                 {"arrived", outcome.arrived},
+                 {"reason", outcome.reason},
+                 {"x_in", r6(outcome.final_pose.x)},
+                 {"y_in", r6(outcome.final_pose.y)},
+                 {"x_m", r6(sim.x)},
+                 {"y_m", r6(sim.y)},
+                 {"path_in", r6(outcome.path_in)}};
     if (node >= 0) line["node"] = node;
     log_line(line.dump());
     auto script = arrival_script_.find(node);
     if (node >= 0 && script != arrival_script_.end())
-      result.callbacks.push_back({node, script->second,
-                                  {std::to_string(outcome.id), outcome.arrived ? "arrived" : outcome.reason, num(sim.x),
-                                   num(sim.y)}});
+      result.callbacks.push_back(
+          {node,
+           script->second,
+           {std::to_string(outcome.id), outcome.arrived ? "arrived" : outcome.reason, num(sim.x), num(sim.y)}});
   }
   if (lag_.count() > 0 && now_s >= last_lag_summary_s_ + kLagSummaryEveryS) log_lag_summary(now_s);
   return result;

@@ -105,10 +105,20 @@ Bytes pause_resume_stream(bool resume) { return {op::kPauseResumeStream, static_
 
 int fixed_data_length(Protocol p, std::uint8_t opcode) {
   switch (opcode) {  // common to SCI and OI [SCI pp.3-6; OI600 pp.8-22]
-    case op::kStart: case op::kControl: case op::kSafe: case op::kFull: case op::kPower:
-    case op::kSpot: case op::kClean: case op::kMax: case op::kForceSeekingDock:
+    case op::kStart:
+    case op::kControl:
+    case op::kSafe:
+    case op::kFull:
+    case op::kPower:
+    case op::kSpot:
+    case op::kClean:
+    case op::kMax:
+    case op::kForceSeekingDock:
       return 0;
-    case op::kBaud: case op::kMotors: case op::kPlay: case op::kSensors:
+    case op::kBaud:
+    case op::kMotors:
+    case op::kPlay:
+    case op::kSensors:
       return 1;
     case op::kSong:
       return 2;  // + 2 per note
@@ -121,17 +131,32 @@ int fixed_data_length(Protocol p, std::uint8_t opcode) {
   }
   if (p == Protocol::Sci) return -1;
   switch (opcode) {  // OI only
-    case op::kReset: case op::kStop: return 0;
-    case op::kStream: case op::kQueryList: return 1;  // + 1 per packet id
-    case op::kPauseResumeStream: return 1;
-    case 165: return 1;             // buttons
-    case 162: return 2;             // scheduling LEDs
-    case 168: return 3;             // set day/time
-    case op::kPwmMotors: return 3;
-    case 163: case 164: return 4;   // digit LEDs raw / ASCII
-    case op::kDriveDirect: case op::kDrivePwm: return 4;
-    case 167: return 15;            // schedule
-    default: return -1;
+    case op::kReset:
+    case op::kStop:
+      return 0;
+    case op::kStream:
+    case op::kQueryList:
+      return 1;  // + 1 per packet id
+    case op::kPauseResumeStream:
+      return 1;
+    case 165:
+      return 1;  // buttons
+    case 162:
+      return 2;  // scheduling LEDs
+    case 168:
+      return 3;  // set day/time
+    case op::kPwmMotors:
+      return 3;
+    case 163:
+    case 164:
+      return 4;  // digit LEDs raw / ASCII
+    case op::kDriveDirect:
+    case op::kDrivePwm:
+      return 4;
+    case 167:
+      return 15;  // schedule
+    default:
+      return -1;
   }
 }
 
@@ -149,8 +174,10 @@ void CommandParser::feed_byte(std::uint8_t b, std::vector<ParsedCommand>& out) {
   if (!in_command_) {
     const int len = fixed_data_length(protocol_, b);
     if (len < 0) {
-      out.push_back({ParsedCommand::Kind::Unknown, b, {}, "byte " + std::to_string(b) + " is no " +
-                                                             to_string(protocol_) + " opcode"});
+      out.push_back({ParsedCommand::Kind::Unknown,
+                     b,
+                     {},
+                     "byte " + std::to_string(b) + " is no " + to_string(protocol_) + " opcode"});
       return;
     }
     opcode_ = b;
@@ -233,7 +260,8 @@ void StreamParser::parse_buffer(std::vector<Event>& out) {
           ev.error = "stream frame packet " + std::to_string(id) + " overruns the frame";
           break;
         }
-        const DecodeResult r = decode_reply(Protocol::Oi, {id}, frame + 2 + i + 1, static_cast<std::size_t>(size), values);
+        const DecodeResult r =
+            decode_reply(Protocol::Oi, {id}, frame + 2 + i + 1, static_cast<std::size_t>(size), values);
         if (!r) {
           ev.error = "stream frame: " + r.error;
           break;

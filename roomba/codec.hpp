@@ -43,7 +43,7 @@ Bytes force_seeking_dock();
 // OI only.
 Bytes reset();
 Bytes stop();
-Bytes drive_direct(int right_mm_s, int left_mm_s);  // each -500..500
+Bytes drive_direct(int right_mm_s, int left_mm_s);       // each -500..500
 Bytes stream(const std::vector<std::uint8_t>& packets);  // empty list stops the stream
 Bytes query_list(const std::vector<std::uint8_t>& packets);
 Bytes pause_resume_stream(bool resume);

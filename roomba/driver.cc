@@ -20,9 +20,9 @@ constexpr double kMinSteerRadiusMm = 300;    // gentle curves only while transla
 constexpr int kMaxSettleRetries = 3;
 
 // OI poll: bumps/drops, the four cliffs, OI mode, both encoders (10 bytes).
-const std::vector<std::uint8_t> kOiPoll = {pkt::kBumpsWheelDrops, pkt::kCliffLeft, pkt::kCliffFrontLeft,
-                                           pkt::kCliffFrontRight, pkt::kCliffRight, pkt::kOiMode,
-                                           pkt::kLeftEncoder, pkt::kRightEncoder};
+const std::vector<std::uint8_t> kOiPoll = {pkt::kBumpsWheelDrops, pkt::kCliffLeft,   pkt::kCliffFrontLeft,
+                                           pkt::kCliffFrontRight, pkt::kCliffRight,  pkt::kOiMode,
+                                           pkt::kLeftEncoder,     pkt::kRightEncoder};
 // SCI poll: packet 0 (all 26 bytes: bumps, cliffs, distance, angle, battery).
 const std::vector<std::uint8_t> kSciPoll = {0};
 
@@ -39,11 +39,16 @@ double sign_of(double v) { return v < 0 ? -1.0 : 1.0; }
 
 const char* to_string(DriverState s) {
   switch (s) {
-    case DriverState::Starting: return "starting";
-    case DriverState::Idle: return "idle";
-    case DriverState::Moving: return "moving";
-    case DriverState::Paused: return "paused";
-    case DriverState::Failed: return "failed";
+    case DriverState::Starting:
+      return "starting";
+    case DriverState::Idle:
+      return "idle";
+    case DriverState::Moving:
+      return "moving";
+    case DriverState::Paused:
+      return "paused";
+    case DriverState::Failed:
+      return "failed";
   }
   return "unknown";
 }
@@ -88,8 +93,7 @@ Driver::~Driver() {
     send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
     send(cmd::start());
     link_->write_some(out_.data(), out_.size());
-  } catch (const TransportError&) {
-  }
+  } catch (const TransportError&) {}
 }
 
 StepId Driver::enqueue_rotate(double radians, double speed_mm_s) { return enqueue(true, radians, speed_mm_s); }
@@ -224,8 +228,8 @@ void Driver::poll() {
         if (in_.empty()) {
           fail(now, "robot silent: no answer to the sensor request for " + seconds(now - request_sent_s_));
         } else {  // bytes lost on the line: resynchronise rather than give up
-          reject_reply(now, "short reply (" + std::to_string(in_.size()) + " of " +
-                                std::to_string(expected_reply_) + " bytes)");
+          reject_reply(
+              now, "short reply (" + std::to_string(in_.size()) + " of " + std::to_string(expected_reply_) + " bytes)");
         }
       }
     } else if (now - request_sent_s_ >= config_.poll_period_s - kEps && now >= quiet_until_s_ - kEps) {
@@ -323,7 +327,8 @@ void Driver::handshake_step(double now) {
 void Driver::send_request(double now) {
   in_.clear();
   send(config_.protocol == Protocol::Sci ? cmd::sensors(Protocol::Sci, 0) : cmd::query_list(kOiPoll));
-  expected_reply_ = static_cast<std::size_t>(reply_size(config_.protocol, config_.protocol == Protocol::Sci ? kSciPoll : kOiPoll));
+  expected_reply_ =
+      static_cast<std::size_t>(reply_size(config_.protocol, config_.protocol == Protocol::Sci ? kSciPoll : kOiPoll));
   request_outstanding_ = true;
   request_sent_s_ = now;
 }
@@ -405,7 +410,8 @@ bool Driver::apply_sample(double now, const SensorFrame& frame) {
     const std::int32_t l = frame.get_or(pkt::kLeftEncoder, 0), rr = frame.get_or(pkt::kRightEncoder, 0);
     if (have_encoders_) {  // counts wrap at 16 bits
       left_mm = static_cast<std::int16_t>(static_cast<std::uint16_t>(l - last_left_counts_)) * geometry_.mm_per_count;
-      right_mm = static_cast<std::int16_t>(static_cast<std::uint16_t>(rr - last_right_counts_)) * geometry_.mm_per_count;
+      right_mm =
+          static_cast<std::int16_t>(static_cast<std::uint16_t>(rr - last_right_counts_)) * geometry_.mm_per_count;
     }
     last_left_counts_ = l;
     last_right_counts_ = rr;

@@ -49,26 +49,26 @@ struct DriverConfig {
   // OI only: odometry from a sensor stream (a frame every 15 ms) instead of
   // one QUERY_LIST per poll period.
   bool oi_stream = false;
-  Pose2 initial_pose;      // odometry starts here (arena inches / radians)
+  Pose2 initial_pose;            // odometry starts here (arena inches / radians)
   OdometryCalibration odometry;  // tyre wear measured against the camera (nominal: none)
 
-  double poll_period_s = 0.025;        // one sensor request and control update per period
-  double reply_timeout_s = 0.1;        // robot silent this long: failure
-  double write_timeout_s = 0.1;        // bytes the link would not take for this long: failure
-  double controller_timeout_s = 0.5;   // poll() gap while moving: stop and failure
-  double mode_command_gap_s = 0.05;    // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
-  int max_corrupt_replies = 3;         // bad or short replies in a row before the link counts as broken
+  double poll_period_s = 0.025;       // one sensor request and control update per period
+  double reply_timeout_s = 0.1;       // robot silent this long: failure
+  double write_timeout_s = 0.1;       // bytes the link would not take for this long: failure
+  double controller_timeout_s = 0.5;  // poll() gap while moving: stop and failure
+  double mode_command_gap_s = 0.05;   // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
+  int max_corrupt_replies = 3;        // bad or short replies in a row before the link counts as broken
 
-  double accel_mm_s2 = 150.0;      // ramp up: below the wheels' grip, so no start slip
-  double decel_mm_s2 = 250.0;      // ramp down near the target
-  double min_speed_mm_s = 20.0;    // slowest commanded speed (the robot ignores |v| <= 10)
+  double accel_mm_s2 = 150.0;    // ramp up: below the wheels' grip, so no start slip
+  double decel_mm_s2 = 250.0;    // ramp down near the target
+  double min_speed_mm_s = 20.0;  // slowest commanded speed (the robot ignores |v| <= 10)
   double max_speed_mm_s = 500.0;
   double position_tolerance_in = 0.04;
-  double angle_tolerance_rad = 0.003;   // SCI: at least 0.6 of its angle resolution (0.0047 rad)
-  double max_turn_rate_rad_s = 0.35;   // steering authority while translating
-  double heading_gain_per_s = 2.0;     // heading error -> turn rate
+  double angle_tolerance_rad = 0.003;    // SCI: at least 0.6 of its angle resolution (0.0047 rad)
+  double max_turn_rate_rad_s = 0.35;     // steering authority while translating
+  double heading_gain_per_s = 2.0;       // heading error -> turn rate
   double cross_track_gain_per_in = 0.3;  // lateral offset -> heading correction (rad per inch, atan-limited)
-  double settle_timeout_s = 0.3;   // after a stop: wait this long at most for the wheels to stand still
+  double settle_timeout_s = 0.3;         // after a stop: wait this long at most for the wheels to stand still
 };
 
 // DriverState, StepId and to_string(DriverState): roomba/robot_port.hpp.
@@ -163,7 +163,7 @@ class Driver : public RobotPort {
     double amount;
     double speed_mm_s;
     bool started = false;
-    Pose2 goal;  // where the step should leave the robot (absolute)
+    Pose2 goal;                 // where the step should leave the robot (absolute)
     double remaining_turn = 0;  // rotate: radians still to turn (odometry)
   };
   enum class Phase { Run, Settle };
@@ -209,7 +209,7 @@ class Driver : public RobotPort {
   std::vector<StepEvent> events_;
   Phase phase_ = Phase::Run;
   double settle_start_s_ = 0;
-  bool stop_requested_ = false;   // ramped stop in progress (pause / cancel)
+  bool stop_requested_ = false;  // ramped stop in progress (pause / cancel)
   bool cancel_after_stop_ = false;
   double speed_limit_;
   double angle_tolerance_;  // effective (protocol resolution)
@@ -218,7 +218,7 @@ class Driver : public RobotPort {
   double cmd_speed_ = 0;                 // signed travel / wheel speed magnitude of the ramp
   double last_command_s_ = -1e9;
   double last_control_s_ = -1;
-  double last_motion_mm_ = 0;            // wheel motion in the last odometry sample
+  double last_motion_mm_ = 0;  // wheel motion in the last odometry sample
   WheelTravel wheel_travel_;
 
   Bytes out_;

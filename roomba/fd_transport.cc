@@ -20,17 +20,28 @@ std::string errno_text(const std::string& what) { return what + ": " + std::stre
 
 speed_t termios_speed(int baud) {
   switch (baud) {
-    case 300: return B300;
-    case 600: return B600;
-    case 1200: return B1200;
-    case 2400: return B2400;
-    case 4800: return B4800;
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    default: return B0;
+    case 300:
+      return B300;
+    case 600:
+      return B600;
+    case 1200:
+      return B1200;
+    case 2400:
+      return B2400;
+    case 4800:
+      return B4800;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    default:
+      return B0;
   }
 }
 
@@ -70,7 +81,7 @@ bool fd_wait_readable(int fd, double timeout_s) {
 
 FdTransport::FdTransport(int fd, std::string name, int hold_fd)
     : fd_(fd), hold_fd_(hold_fd), is_socket_(false), name_(std::move(name)) {
-  struct stat st{};
+  struct stat st {};
   if (fstat(fd_, &st) != 0) {
     const std::string msg = errno_text(name_ + ": fstat");
     ::close(fd_);
@@ -136,7 +147,8 @@ std::unique_ptr<FdTransport> FdTransport::open_pty_master(std::string& slave_pat
   return std::make_unique<FdTransport>(master, "pty master of " + slave_path, hold);
 }
 
-std::pair<std::unique_ptr<FdTransport>, std::unique_ptr<FdTransport>> FdTransport::socket_pair(const std::string& name) {
+std::pair<std::unique_ptr<FdTransport>, std::unique_ptr<FdTransport>> FdTransport::socket_pair(
+    const std::string& name) {
   int fds[2];
   if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) throw TransportError(errno_text("socketpair"));
   auto a = std::make_unique<FdTransport>(fds[0], name + " (robot side)");

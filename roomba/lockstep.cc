@@ -66,8 +66,8 @@ VirtualRobotLink::VirtualRobotLink(VirtualClock& clock, VirtualRoombaConfig robo
     const int baud = robot_config.baud > 0 ? robot_config.baud : geometry_of(driver_config.protocol).default_baud;
     driver_end = open_serial(slave_path_, baud);
   }
-  robot_ = std::make_unique<VirtualRoomba>(clock_, std::make_unique<CountingTransport>(std::move(robot_end), robot_side_),
-                                           robot_config);
+  robot_ = std::make_unique<VirtualRoomba>(
+      clock_, std::make_unique<CountingTransport>(std::move(robot_end), robot_side_), robot_config);
   driver_ = std::make_unique<Driver>(clock_, std::make_unique<CountingTransport>(std::move(driver_end), driver_side_),
                                      driver_config);
 }
@@ -98,8 +98,7 @@ void VirtualRobotLink::exchange() {
 
 void VirtualRobotLink::advance_to(double t_s) { advance_lockstep(clock_, {this}, t_s, sub_step_s_); }
 
-void advance_lockstep(VirtualClock& clock, const std::vector<VirtualRobotLink*>& links, double t_s,
-                      double sub_step_s) {
+void advance_lockstep(VirtualClock& clock, const std::vector<VirtualRobotLink*>& links, double t_s, double sub_step_s) {
   if (!(sub_step_s > 0)) throw std::invalid_argument("advance_lockstep: sub-step must be > 0");
   const double start = clock.now();
   for (long k = 1;; ++k) {

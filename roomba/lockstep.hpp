@@ -71,7 +71,6 @@ class VirtualRobotLink {
 // Several robots on one clock: for each sub-step time Ts up to t_s (the
 // last one is t_s itself), clock.advance_to(Ts) and exchange() each link in
 // order.
-void advance_lockstep(VirtualClock& clock, const std::vector<VirtualRobotLink*>& links, double t_s,
-                      double sub_step_s);
+void advance_lockstep(VirtualClock& clock, const std::vector<VirtualRobotLink*>& links, double t_s, double sub_step_s);
 
 }  // namespace mint::roomba

@@ -56,7 +56,7 @@ OdometryCalibration estimate_odometry_calibration(const CalibrationRun& straight
   //  -L1 sl + R1 sr - drift w  = 0        (straight: heading change)
   //  -L2 sl + R2 sr - turn w   = 0        (spin: rotation)
   Eigen::Matrix3d a;
-  a << straight.left_mm, straight.right_mm, 0.0,  //
+  a << straight.left_mm, straight.right_mm, 0.0,     //
       -straight.left_mm, straight.right_mm, -drift,  //
       -spin.left_mm, spin.right_mm, -turn;
   const Eigen::Vector3d b(2.0 * forward_mm, 0.0, 0.0);

@@ -13,7 +13,7 @@
 namespace mint::roomba {
 
 struct OdometryCalibration {
-  double left_scale = 1.0;   // true travel of the left wheel per encoder-measured mm
+  double left_scale = 1.0;  // true travel of the left wheel per encoder-measured mm
   double right_scale = 1.0;
   double wheelbase_mm = 0.0;  // effective wheelbase (0: the protocol's nominal one)
 
@@ -23,7 +23,7 @@ struct OdometryCalibration {
 // One calibration run: what the (uncalibrated) odometry measured, and where
 // the outside reference saw the robot before and after.
 struct CalibrationRun {
-  double left_mm = 0;   // encoder travel of each wheel over the run (signed)
+  double left_mm = 0;  // encoder travel of each wheel over the run (signed)
   double right_mm = 0;
   Pose2 reference_start;  // arena inches / radians, from the camera
   Pose2 reference_end;

@@ -20,8 +20,7 @@ void SensorFrame::set(std::uint8_t id, std::int32_t value) {
   const FieldInfo* f = field_info(id);
   if (!f) throw std::out_of_range("sensor packet " + std::to_string(id) + " is not a single packet");
   if (value < f->min || value > f->max)
-    throw std::out_of_range(std::string("sensor value ") + std::to_string(value) + " out of range for " +
-                            f->name);
+    throw std::out_of_range(std::string("sensor value ") + std::to_string(value) + " out of range for " + f->name);
   values_[id] = value;
   present_[id] = true;
 }
@@ -38,8 +37,8 @@ int reply_size(Protocol p, const std::vector<std::uint8_t>& ids) {
   return total;
 }
 
-DecodeResult decode_reply(Protocol p, const std::vector<std::uint8_t>& ids, const std::uint8_t* data,
-                          std::size_t n, SensorFrame& out) {
+DecodeResult decode_reply(Protocol p, const std::vector<std::uint8_t>& ids, const std::uint8_t* data, std::size_t n,
+                          SensorFrame& out) {
   DecodeResult r;
   const int expected = reply_size(p, ids);
   if (expected < 0) {

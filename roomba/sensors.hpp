@@ -46,8 +46,8 @@ int reply_size(Protocol p, const std::vector<std::uint8_t>& ids);
 
 // Decodes a reply to `ids` from exactly `n` bytes into `out` (members are
 // added; other values stay). On error `out` is untouched.
-DecodeResult decode_reply(Protocol p, const std::vector<std::uint8_t>& ids, const std::uint8_t* data,
-                          std::size_t n, SensorFrame& out);
+DecodeResult decode_reply(Protocol p, const std::vector<std::uint8_t>& ids, const std::uint8_t* data, std::size_t n,
+                          SensorFrame& out);
 
 // The reply a robot sends for `ids`; absent values are sent as 0. Throws
 // std::invalid_argument for an id the protocol lacks.

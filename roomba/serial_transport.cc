@@ -19,7 +19,8 @@ std::string sp_reason() {
 }
 
 void check(sp_return r, const std::string& what) {
-  if (r < 0) throw TransportError(what + ": " + (r == SP_ERR_FAIL ? sp_reason() : "libserialport error " + std::to_string(r)));
+  if (r < 0)
+    throw TransportError(what + ": " + (r == SP_ERR_FAIL ? sp_reason() : "libserialport error " + std::to_string(r)));
 }
 
 }  // namespace
@@ -50,7 +51,7 @@ void SerialTransport::check_alive() {
   int fd = -1;
   if (sp_get_port_handle(port_, &fd) == SP_OK && fd >= 0 && fd_hung_up(fd))
     throw TransportError(device_ + ": device hung up (unplugged?)");
-  struct stat st{};
+  struct stat st {};
   if (stat(device_.c_str(), &st) != 0) throw TransportError(device_ + ": device disappeared (unplugged?)");
 }
 

@@ -10,10 +10,14 @@ const char* to_string(Protocol p) { return p == Protocol::Sci ? "SCI" : "OI"; }
 
 const char* to_string(Mode m) {
   switch (m) {
-    case Mode::Off: return "off";
-    case Mode::Passive: return "passive";
-    case Mode::Safe: return "safe";
-    case Mode::Full: return "full";
+    case Mode::Off:
+      return "off";
+    case Mode::Passive:
+      return "passive";
+    case Mode::Safe:
+      return "safe";
+    case Mode::Full:
+      return "full";
   }
   return "unknown";
 }

@@ -40,14 +40,14 @@ constexpr std::uint8_t kLeds = 139;
 constexpr std::uint8_t kSong = 140;
 constexpr std::uint8_t kPlay = 141;
 constexpr std::uint8_t kSensors = 142;
-constexpr std::uint8_t kForceSeekingDock = 143;  // SCI name; OI calls 143 SEEK DOCK
-constexpr std::uint8_t kPwmMotors = 144;         // OI
-constexpr std::uint8_t kDriveDirect = 145;       // OI: right, then left
-constexpr std::uint8_t kDrivePwm = 146;          // OI
-constexpr std::uint8_t kStream = 148;            // OI
-constexpr std::uint8_t kQueryList = 149;         // OI
-constexpr std::uint8_t kPauseResumeStream = 150; // OI
-constexpr std::uint8_t kStop = 173;              // OI: back to Off
+constexpr std::uint8_t kForceSeekingDock = 143;   // SCI name; OI calls 143 SEEK DOCK
+constexpr std::uint8_t kPwmMotors = 144;          // OI
+constexpr std::uint8_t kDriveDirect = 145;        // OI: right, then left
+constexpr std::uint8_t kDrivePwm = 146;           // OI
+constexpr std::uint8_t kStream = 148;             // OI
+constexpr std::uint8_t kQueryList = 149;          // OI
+constexpr std::uint8_t kPauseResumeStream = 150;  // OI
+constexpr std::uint8_t kStop = 173;               // OI: back to Off
 }  // namespace op
 
 // DRIVE special radii [SCI p.4].
@@ -62,8 +62,8 @@ constexpr std::uint8_t kStreamHeader = 19;
 
 // Physical constants per family [reference §4].
 struct RobotGeometry {
-  double wheelbase_mm;     // distance between the wheels
-  double mm_per_count;     // encoder resolution (OI only; 0 when the robot has none)
+  double wheelbase_mm;  // distance between the wheels
+  double mm_per_count;  // encoder resolution (OI only; 0 when the robot has none)
   int default_baud;
 };
 RobotGeometry geometry_of(Protocol p);

@@ -14,10 +14,19 @@ constexpr std::size_t kMaxPendingCommands = 1024;  // parsed, waiting behind a m
 
 bool is_mode_change(Protocol p, std::uint8_t opcode) {
   switch (opcode) {
-    case op::kStart: case op::kBaud: case op::kControl: case op::kSafe: case op::kFull: case op::kPower:
-    case op::kSpot: case op::kClean: case op::kMax:
+    case op::kStart:
+    case op::kBaud:
+    case op::kControl:
+    case op::kSafe:
+    case op::kFull:
+    case op::kPower:
+    case op::kSpot:
+    case op::kClean:
+    case op::kMax:
       return true;
-    case op::kReset: case op::kStop: case op::kForceSeekingDock:
+    case op::kReset:
+    case op::kStop:
+    case op::kForceSeekingDock:
       return p == Protocol::Oi;
     default:
       return false;
@@ -90,7 +99,8 @@ void VirtualRoomba::set_bumpers(bool left, bool right) {
 }
 
 void VirtualRoomba::set_wheel_drop(bool dropped) {
-  const std::uint8_t bits = kWheelDropLeft | kWheelDropRight | (config_.protocol == Protocol::Sci ? kWheelDropCaster : 0);
+  const std::uint8_t bits =
+      kWheelDropLeft | kWheelDropRight | (config_.protocol == Protocol::Sci ? kWheelDropCaster : 0);
   bumps_drops_ = static_cast<std::uint8_t>(dropped ? (bumps_drops_ | bits) : (bumps_drops_ & ~bits));
 }
 
@@ -196,17 +206,34 @@ bool VirtualRoomba::accepted_in_mode(std::uint8_t opcode) const {
   const bool active = mode_ == Mode::Safe || mode_ == Mode::Full;
   if (config_.protocol == Protocol::Sci) {
     switch (opcode) {
-      case op::kStart: case op::kBaud: case op::kSong: case op::kSensors: case op::kForceSeekingDock:
+      case op::kStart:
+      case op::kBaud:
+      case op::kSong:
+      case op::kSensors:
+      case op::kForceSeekingDock:
         return true;
-      case op::kControl: return mode_ == Mode::Passive;
-      case op::kSafe: return mode_ == Mode::Full;
-      case op::kFull: return mode_ == Mode::Safe;
-      default: return active;  // POWER, SPOT, CLEAN, MAX, DRIVE, MOTORS, LEDS, PLAY
+      case op::kControl:
+        return mode_ == Mode::Passive;
+      case op::kSafe:
+        return mode_ == Mode::Full;
+      case op::kFull:
+        return mode_ == Mode::Safe;
+      default:
+        return active;  // POWER, SPOT, CLEAN, MAX, DRIVE, MOTORS, LEDS, PLAY
     }
   }
   switch (opcode) {  // OI [OI600 pp.8-22]
-    case op::kDrive: case op::kMotors: case op::kLeds: case op::kPlay: case op::kPwmMotors:
-    case op::kDriveDirect: case op::kDrivePwm: case 162: case 163: case 164: case 165:
+    case op::kDrive:
+    case op::kMotors:
+    case op::kLeds:
+    case op::kPlay:
+    case op::kPwmMotors:
+    case op::kDriveDirect:
+    case op::kDrivePwm:
+    case 162:
+    case 163:
+    case 164:
+    case 165:
       return active;
     default:
       return true;
@@ -272,27 +299,48 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
   const Mode before = mode_;
   const int baud_before = baud_;
   switch (c.opcode) {
-    case op::kStart: change_mode(Mode::Passive); break;
-    case op::kReset: case op::kStop: change_mode(Mode::Off); break;
+    case op::kStart:
+      change_mode(Mode::Passive);
+      break;
+    case op::kReset:
+    case op::kStop:
+      change_mode(Mode::Off);
+      break;
     case op::kBaud: {
       const int rate = baud_of_code(c.data[0]);
       if (rate > 0) baud_ = rate;
       if (p == Protocol::Sci) change_mode(Mode::Passive);
       break;
     }
-    case op::kControl: case op::kSafe: change_mode(Mode::Safe); break;
-    case op::kFull: change_mode(Mode::Full); break;
-    case op::kPower: case op::kSpot: case op::kClean: case op::kMax: change_mode(Mode::Passive); break;
+    case op::kControl:
+    case op::kSafe:
+      change_mode(Mode::Safe);
+      break;
+    case op::kFull:
+      change_mode(Mode::Full);
+      break;
+    case op::kPower:
+    case op::kSpot:
+    case op::kClean:
+    case op::kMax:
+      change_mode(Mode::Passive);
+      break;
     case op::kForceSeekingDock:
       if (p == Protocol::Oi) change_mode(Mode::Passive);
       break;
-    case op::kDrive: set_drive(s16(c.data, 0), s16(c.data, 2)); break;
-    case op::kDriveDirect: set_drive_direct(s16(c.data, 0), s16(c.data, 2)); break;
+    case op::kDrive:
+      set_drive(s16(c.data, 0), s16(c.data, 2));
+      break;
+    case op::kDriveDirect:
+      set_drive_direct(s16(c.data, 0), s16(c.data, 2));
+      break;
     case op::kDrivePwm:  // PWM -255..255 taken as a fraction of full speed
       set_drive_direct(std::clamp(s16(c.data, 0), std::int16_t{-255}, std::int16_t{255}) * kMaxVelocityMmS / 255,
                        std::clamp(s16(c.data, 2), std::int16_t{-255}, std::int16_t{255}) * kMaxVelocityMmS / 255);
       break;
-    case op::kSong: song_number_ = c.data[0]; break;
+    case op::kSong:
+      song_number_ = c.data[0];
+      break;
     case op::kSensors:
       if (is_valid_packet(p, c.data[0])) queue_reply({c.data[0]}, static_cast<std::size_t>(packet_size(p, c.data[0])));
       break;
@@ -327,7 +375,8 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
       stream_paused_ = c.data[0] == 0;
       if (!stream_paused_) next_stream_s_ = now + config_.sensor_update_period_s;
       break;
-    default: break;  // accepted, no effect on what the simulation models (LEDs, motors, schedule...)
+    default:
+      break;  // accepted, no effect on what the simulation models (LEDs, motors, schedule...)
   }
   // Only a real change keeps the robot busy (a START in passive does not).
   if (is_mode_change(p, c.opcode) && (mode_ != before || baud_ != baud_before)) last_mode_change_s_ = now;
@@ -337,8 +386,10 @@ void VirtualRoomba::queue_reply(std::vector<std::uint8_t> ids, std::size_t reply
   const double now = clock_.now();
   const double transmit = static_cast<double>(reply_bytes) * 10.0 / baud_;
   double due = now + config_.processing_delay_s + transmit;
-  if (!replies_.empty()) due = std::max(due, replies_.back().due_s + config_.sensor_update_period_s);
-  else if (last_output_s_ >= 0) due = std::max(due, last_output_s_ + config_.sensor_update_period_s);
+  if (!replies_.empty())
+    due = std::max(due, replies_.back().due_s + config_.sensor_update_period_s);
+  else if (last_output_s_ >= 0)
+    due = std::max(due, last_output_s_ + config_.sensor_update_period_s);
   replies_.push_back({due, std::move(ids)});
 }
 
@@ -349,34 +400,71 @@ SensorFrame VirtualRoomba::snapshot(const std::vector<std::uint8_t>& ids) {
     for (std::uint8_t m : packet_members(p, id)) {
       std::int32_t v = 0;
       switch (m) {
-        case pkt::kBumpsWheelDrops: v = p == Protocol::Sci ? bumps_drops_ : (bumps_drops_ & 0x0F); break;
-        case pkt::kCliffLeft: case pkt::kCliffFrontLeft: case pkt::kCliffFrontRight: case pkt::kCliffRight:
+        case pkt::kBumpsWheelDrops:
+          v = p == Protocol::Sci ? bumps_drops_ : (bumps_drops_ & 0x0F);
+          break;
+        case pkt::kCliffLeft:
+        case pkt::kCliffFrontLeft:
+        case pkt::kCliffFrontRight:
+        case pkt::kCliffRight:
           v = cliff_ ? 1 : 0;
           break;
-        case pkt::kIrOpcode: v = p == Protocol::Sci ? 255 : 0; break;  // "no remote"
-        case pkt::kButtons: v = p == Protocol::Sci ? (buttons_ & 0x0F) : buttons_; break;
-        case pkt::kDistance: v = read_and_clear(distance_acc_mm_, m); break;
-        case pkt::kAngle: v = read_and_clear(angle_acc_, m); break;
-        case pkt::kVoltage: v = static_cast<std::int32_t>(14400 + 2000 * charge_mah_ / kBatteryCapacityMah); break;
+        case pkt::kIrOpcode:
+          v = p == Protocol::Sci ? 255 : 0;
+          break;  // "no remote"
+        case pkt::kButtons:
+          v = p == Protocol::Sci ? (buttons_ & 0x0F) : buttons_;
+          break;
+        case pkt::kDistance:
+          v = read_and_clear(distance_acc_mm_, m);
+          break;
+        case pkt::kAngle:
+          v = read_and_clear(angle_acc_, m);
+          break;
+        case pkt::kVoltage:
+          v = static_cast<std::int32_t>(14400 + 2000 * charge_mah_ / kBatteryCapacityMah);
+          break;
         case pkt::kCurrent:
           v = -static_cast<std::int32_t>(150 + 0.8 * (std::abs(wheel_[0].speed) + std::abs(wheel_[1].speed)));
           break;
-        case pkt::kTemperature: v = 25; break;
-        case pkt::kCharge: v = static_cast<std::int32_t>(charge_mah_); break;
-        case pkt::kCapacity: v = static_cast<std::int32_t>(kBatteryCapacityMah); break;
-        case pkt::kOiMode: v = static_cast<std::int32_t>(mode_); break;
-        case 36: v = song_number_; break;
-        case pkt::kStreamPackets: v = static_cast<std::int32_t>(std::min<std::size_t>(stream_ids_.size(), 108)); break;
-        case pkt::kRequestedVelocity: v = requested_velocity_; break;
-        case pkt::kRequestedRadius: v = std::clamp(requested_radius_, -32768, 32767); break;
-        case pkt::kRequestedRightVelocity: v = static_cast<std::int32_t>(wheel_[1].commanded); break;
-        case pkt::kRequestedLeftVelocity: v = static_cast<std::int32_t>(wheel_[0].commanded); break;
-        case pkt::kLeftEncoder: case pkt::kRightEncoder: {
+        case pkt::kTemperature:
+          v = 25;
+          break;
+        case pkt::kCharge:
+          v = static_cast<std::int32_t>(charge_mah_);
+          break;
+        case pkt::kCapacity:
+          v = static_cast<std::int32_t>(kBatteryCapacityMah);
+          break;
+        case pkt::kOiMode:
+          v = static_cast<std::int32_t>(mode_);
+          break;
+        case 36:
+          v = song_number_;
+          break;
+        case pkt::kStreamPackets:
+          v = static_cast<std::int32_t>(std::min<std::size_t>(stream_ids_.size(), 108));
+          break;
+        case pkt::kRequestedVelocity:
+          v = requested_velocity_;
+          break;
+        case pkt::kRequestedRadius:
+          v = std::clamp(requested_radius_, -32768, 32767);
+          break;
+        case pkt::kRequestedRightVelocity:
+          v = static_cast<std::int32_t>(wheel_[1].commanded);
+          break;
+        case pkt::kRequestedLeftVelocity:
+          v = static_cast<std::int32_t>(wheel_[0].commanded);
+          break;
+        case pkt::kLeftEncoder:
+        case pkt::kRightEncoder: {
           const double counts = std::floor(wheel_[m == pkt::kLeftEncoder ? 0 : 1].encoder_counts);
           v = static_cast<std::int32_t>(std::fmod(std::fmod(counts, 65536.0) + 65536.0, 65536.0));
           break;
         }
-        default: break;  // walls, signals, light bumpers, currents: nothing there
+        default:
+          break;  // walls, signals, light bumpers, currents: nothing there
       }
       f.set(m, v);
     }

@@ -125,8 +125,8 @@ class VirtualRoomba {
   const std::string& link_error() const { return link_error_; }
 
   struct Stats {
-    long commands = 0;          // complete commands executed or ignored
-    long ignored_in_mode = 0;   // rejected by the mode rules
+    long commands = 0;               // complete commands executed or ignored
+    long ignored_in_mode = 0;        // rejected by the mode rules
     long deferred_mode_changes = 0;  // waits for the 20 ms after a mode change
     long overrun_commands = 0;       // dropped: too many waiting
     long unknown_bytes = 0;
@@ -143,9 +143,9 @@ class VirtualRoomba {
     double jitter = 0;     // wandering motor error
     double diameter = 1;   // effective / nominal
     double slip_gain = 2.5;
-    double speed = 0;      // actual wheel surface speed, mm/s
-    double slip = 0;       // slip ratio, 0 = full traction
-    double felt_accel = 0; // speed-up the tyre feels (smoothed), mm/s^2
+    double speed = 0;           // actual wheel surface speed, mm/s
+    double slip = 0;            // slip ratio, 0 = full traction
+    double felt_accel = 0;      // speed-up the tyre feels (smoothed), mm/s^2
     double encoder_counts = 0;  // OI: cumulative, fractional
   };
   struct PendingReply {

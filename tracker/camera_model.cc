@@ -47,7 +47,8 @@ std::vector<cv::Point2d> undistort_image_points(const std::vector<cv::Point2d>& 
   std::vector<cv::Point2d> out;
   if (px.empty()) return out;
   // Enough iterations to converge in the image corners of a strong barrel lens.
-  cv::undistortPoints(px, out, cv::Mat(lens.camera_matrix), lens.coefficients, cv::noArray(), cv::Mat(lens.camera_matrix),
+  cv::undistortPoints(px, out, cv::Mat(lens.camera_matrix), lens.coefficients, cv::noArray(),
+                      cv::Mat(lens.camera_matrix),
                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 40, 1e-10));
   return out;
 }
@@ -104,7 +105,9 @@ std::vector<std::optional<cv::Point2d>> CameraModel::arena_to_image(const std::v
   return out;
 }
 
-std::optional<cv::Point2d> CameraModel::arena_to_image(const Point2& p) const { return arena_to_image(std::vector<Point2>{p})[0]; }
+std::optional<cv::Point2d> CameraModel::arena_to_image(const Point2& p) const {
+  return arena_to_image(std::vector<Point2>{p})[0];
+}
 
 bool CameraModel::sees(const Point2& p, double margin_px) const {
   const auto q = arena_to_image(p);
@@ -132,8 +135,10 @@ cv::Rect CameraModel::roi_for_points(const std::vector<Point2>& points) const {
   }
   if (valid == 0) return {};
   // Pixel centres at integers: pixel i covers [i - 0.5, i + 0.5).
-  const int ix0 = static_cast<int>(std::floor(std::max(x0, -1e6) + 0.5)), iy0 = static_cast<int>(std::floor(std::max(y0, -1e6) + 0.5));
-  const int ix1 = static_cast<int>(std::floor(std::min(x1, 1e6) + 0.5)) + 1, iy1 = static_cast<int>(std::floor(std::min(y1, 1e6) + 0.5)) + 1;
+  const int ix0 = static_cast<int>(std::floor(std::max(x0, -1e6) + 0.5)),
+            iy0 = static_cast<int>(std::floor(std::max(y0, -1e6) + 0.5));
+  const int ix1 = static_cast<int>(std::floor(std::min(x1, 1e6) + 0.5)) + 1,
+            iy1 = static_cast<int>(std::floor(std::min(y1, 1e6) + 0.5)) + 1;
   if (ix1 <= ix0 || iy1 <= iy0) return {};
   const cv::Rect r(cv::Point(ix0, iy0), cv::Point(ix1, iy1));
   return r & cv::Rect(0, 0, size_.width, size_.height);
@@ -142,7 +147,9 @@ cv::Rect CameraModel::roi_for_points(const std::vector<Point2>& points) const {
 Polygon CameraModel::footprint(int samples_per_edge) const {
   samples_per_edge = std::max(1, samples_per_edge);
   const double w = size_.width - 0.5, h = size_.height - 0.5;
-  const cv::Point2f corners[4] = {{-0.5f, -0.5f}, {static_cast<float>(w), -0.5f}, {static_cast<float>(w), static_cast<float>(h)},
+  const cv::Point2f corners[4] = {{-0.5f, -0.5f},
+                                  {static_cast<float>(w), -0.5f},
+                                  {static_cast<float>(w), static_cast<float>(h)},
                                   {-0.5f, static_cast<float>(h)}};
   std::vector<cv::Point2f> border;
   for (int e = 0; e < 4; ++e)
@@ -164,9 +171,10 @@ double CameraModel::px_per_in_at(const Point2& p) const {
 
 cv::Matx33d homography_from_pose(const CameraPose& pose) {
   if (!(pose.px_per_in > 0.1 && pose.px_per_in < 1000) || !(pose.height_in > 1) || !(std::abs(pose.tilt_deg) < 60) ||
-      pose.size.width < 16 || pose.size.height < 16 || !std::isfinite(pose.center_in.x) || !std::isfinite(pose.center_in.y) ||
-      !std::isfinite(pose.yaw_deg))
-    throw CameraModelError("camera pose is impossible (px_per_in, height, |tilt| < 60 deg, size >= 16 px, finite values)");
+      pose.size.width < 16 || pose.size.height < 16 || !std::isfinite(pose.center_in.x) ||
+      !std::isfinite(pose.center_in.y) || !std::isfinite(pose.yaw_deg))
+    throw CameraModelError(
+        "camera pose is impossible (px_per_in, height, |tilt| < 60 deg, size >= 16 px, finite values)");
   const double f = pose.px_per_in * pose.height_in;
   const cv::Matx33d k(f, 0, (pose.size.width - 1) / 2.0, 0, f, (pose.size.height - 1) / 2.0, 0, 0, 1);
   const double psi = pose.yaw_deg * kPi / 180.0, tau = pose.tilt_deg * kPi / 180.0;
@@ -178,7 +186,8 @@ cv::Matx33d homography_from_pose(const CameraPose& pose) {
   const cv::Vec3d centre = c - pose.height_in * z;
   const cv::Matx33d r(x[0], x[1], x[2], y[0], y[1], y[2], z[0], z[1], z[2]);
   const cv::Vec3d t = -(r * centre);
-  const cv::Matx33d arena_to_image = k * cv::Matx33d(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1), t[2]);
+  const cv::Matx33d arena_to_image =
+      k * cv::Matx33d(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1), t[2]);
   cv::Matx33d h = arena_to_image.inv();
   h *= 1.0 / h(2, 2);
   return h;

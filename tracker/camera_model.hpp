@@ -80,9 +80,9 @@ std::vector<cv::Point2d> undistort_image_points(const std::vector<cv::Point2d>& 
 struct CameraPose {
   Point2 center_in;
   double px_per_in = 8.89;
-  double yaw_deg = 0.0;     // CCW rotation of the image x axis from arena +x
+  double yaw_deg = 0.0;  // CCW rotation of the image x axis from arena +x
   double tilt_deg = 0.0;
-  double height_in = 100.0; // lens above the floor (perspective strength)
+  double height_in = 100.0;  // lens above the floor (perspective strength)
   cv::Size size{640, 480};
 };
 

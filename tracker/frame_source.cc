@@ -27,14 +27,16 @@ cv::Mat to_bgr(const cv::Mat& m) {
 bool is_still_image(const std::string& uri) {
   if (uri.find('%') != std::string::npos) return false;
   std::string ext = uri.substr(uri.find_last_of('.') == std::string::npos ? uri.size() : uri.find_last_of('.'));
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" || ext == ".pgm" ||
-         ext == ".ppm";
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" ||
+         ext == ".pgm" || ext == ".ppm";
 }
 
 }  // namespace
 
-Frame crop_frame(const std::string& camera_id, uint64_t index, double t_s, const cv::Mat& full, const std::vector<cv::Rect>& rois) {
+Frame crop_frame(const std::string& camera_id, uint64_t index, double t_s, const cv::Mat& full,
+                 const std::vector<cv::Rect>& rois) {
   Frame f;
   f.camera_id = camera_id;
   f.index = index;
@@ -93,14 +95,16 @@ ImageFileSource::ImageFileSource(std::string id, std::string path, cv::Size expe
 
 Frame ImageFileSource::capture(double t_s, const std::vector<cv::Rect>& rois) {
   const cv::Mat full = cv::imread(path_, cv::IMREAD_COLOR);
-  if (full.empty()) throw FrameSourceError("camera '" + id_ + "': cannot read image '" + path_ + "' (missing or not an image)");
+  if (full.empty())
+    throw FrameSourceError("camera '" + id_ + "': cannot read image '" + path_ + "' (missing or not an image)");
   if (full.size() != size_)
     throw FrameSourceError("camera '" + id_ + "': image '" + path_ + "' is " + size_text(full.size()) + ", expected " +
                            size_text(size_));
   return crop_frame(id_, index_++, t_s, full, rois);
 }
 
-std::unique_ptr<FrameSource> open_capture_source(const std::string& id, const std::string& uri, cv::Size expected_size) {
+std::unique_ptr<FrameSource> open_capture_source(const std::string& id, const std::string& uri,
+                                                 cv::Size expected_size) {
   if (uri.empty() || uri == "virtual")
     throw FrameSourceError("camera '" + id + "': '" + (uri.empty() ? std::string("(empty)") : uri) +
                            "' is not a capture source (virtual cameras need a Scene)");

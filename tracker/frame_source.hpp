@@ -21,11 +21,11 @@ class FrameSourceError : public std::runtime_error {
 
 struct Frame {
   std::string camera_id;
-  uint64_t index = 0;             // capture counter of this source
-  double time_s = 0.0;            // capture time (injected clock)
-  cv::Size size;                  // full frame size
-  std::vector<cv::Rect> rois;     // what `images` hold (clipped to the frame)
-  std::vector<cv::Mat> images;    // BGR CV_8UC3, one per ROI
+  uint64_t index = 0;           // capture counter of this source
+  double time_s = 0.0;          // capture time (injected clock)
+  cv::Size size;                // full frame size
+  std::vector<cv::Rect> rois;   // what `images` hold (clipped to the frame)
+  std::vector<cv::Mat> images;  // BGR CV_8UC3, one per ROI
 };
 
 class FrameSource {

@@ -15,7 +15,8 @@ struct Similarity {
 };
 
 // Closed-form least-squares similarity of the masked pairs (the 2-D case of Umeyama).
-Similarity least_squares(const std::vector<cv::Point2f>& src, const std::vector<cv::Point2d>& dst, const std::vector<unsigned char>& mask) {
+Similarity least_squares(const std::vector<cv::Point2f>& src, const std::vector<cv::Point2d>& dst,
+                         const std::vector<unsigned char>& mask) {
   cv::Point2d ms(0, 0), md(0, 0);
   int n = 0;
   for (size_t i = 0; i < src.size(); ++i)
@@ -39,7 +40,8 @@ Similarity least_squares(const std::vector<cv::Point2f>& src, const std::vector<
 
 }  // namespace
 
-PoseFit fit_tag_pose(const std::vector<cv::Point2f>& tag_in, const std::vector<cv::Point2d>& arena_in, const PoseFitOptions& options) {
+PoseFit fit_tag_pose(const std::vector<cv::Point2f>& tag_in, const std::vector<cv::Point2d>& arena_in,
+                     const PoseFitOptions& options) {
   PoseFit fit;
   const size_t n = tag_in.size();
   if (n != arena_in.size()) {
@@ -108,7 +110,8 @@ PoseFit fit_tag_pose(const std::vector<cv::Point2f>& tag_in, const std::vector<c
   // Translation of the tag centre: sigma^2 / n plus the lever arm of the
   // features' centroid through the angle uncertainty.
   const double var_theta = sigma2 / std::max(spread2, 1e-9);
-  fit.covariance = cv::Matx33d(sigma2 / count + var_theta * mean2, 0, 0, 0, sigma2 / count + var_theta * mean2, 0, 0, 0, var_theta);
+  fit.covariance =
+      cv::Matx33d(sigma2 / count + var_theta * mean2, 0, 0, 0, sigma2 / count + var_theta * mean2, 0, 0, 0, var_theta);
   fit.ok = true;
   return fit;
 }

@@ -15,19 +15,19 @@
 namespace mint::tracker {
 
 struct PoseFitOptions {
-  double inlier_tolerance_in = 0.3;   // residual of an inlier
+  double inlier_tolerance_in = 0.3;  // residual of an inlier
   int min_inliers = 8;
-  double max_scale_error = 0.06;      // |scale - 1|
+  double max_scale_error = 0.06;  // |scale - 1|
   int ransac_iterations = 400;
 };
 
 struct PoseFit {
   bool ok = false;
-  std::string reason;      // why not, when !ok
-  Pose2 pose;              // tag centre and +x heading in the arena
+  std::string reason;  // why not, when !ok
+  Pose2 pose;          // tag centre and +x heading in the arena
   double scale = 0.0;
   int inliers = 0;
-  double rms_in = 0.0;     // inlier residual RMS
+  double rms_in = 0.0;  // inlier residual RMS
   // Covariance of (x, y, theta) [in^2, in^2, rad^2] from the residuals.
   cv::Matx33d covariance = cv::Matx33d::zeros();
   std::vector<unsigned char> inlier_mask;

@@ -26,10 +26,11 @@ cv::Scalar hsv_to_bgr(double hue_deg, double s, double v) {
 }  // namespace
 
 cv::Mat render(const cv::Mat& tag_gray, double tag_edge_in, int palette_index, double px_per_in) {
-  if (tag_gray.empty() || tag_gray.type() != CV_8UC1) throw std::invalid_argument("robot top: tag must be a grayscale image");
+  if (tag_gray.empty() || tag_gray.type() != CV_8UC1)
+    throw std::invalid_argument("robot top: tag must be a grayscale image");
   if (!(tag_edge_in > 0 && tag_edge_in <= kMaxTagEdgeIn))
-    throw std::invalid_argument("robot top: tag edge " + std::to_string(tag_edge_in) + " in does not fit the layout (max " +
-                                std::to_string(kMaxTagEdgeIn) + " in)");
+    throw std::invalid_argument("robot top: tag edge " + std::to_string(tag_edge_in) +
+                                " in does not fit the layout (max " + std::to_string(kMaxTagEdgeIn) + " in)");
   if (!(px_per_in >= 4 && px_per_in <= 200)) throw std::invalid_argument("robot top: px_per_in out of range");
   const int size = static_cast<int>(std::ceil(2 * kDiscRadiusIn * px_per_in)) + 4;
   const double c = (size - 1) / 2.0;
@@ -70,7 +71,8 @@ cv::Mat render(const cv::Mat& tag_gray, double tag_edge_in, int palette_index, d
   }
 
   cv::circle(top, fixed(px(kFrontPatchX, kFrontPatchY)), cvRound(kFrontPatchRadiusIn * px_per_in * (1 << kShift)),
-             hsv_to_bgr(front_patch_hue_deg(palette_index), kPatchSaturation, kPatchValue), cv::FILLED, cv::LINE_AA, kShift);
+             hsv_to_bgr(front_patch_hue_deg(palette_index), kPatchSaturation, kPatchValue), cv::FILLED, cv::LINE_AA,
+             kShift);
   cv::circle(top, fixed(px(kBackPatchX, kBackPatchY)), cvRound(kBackPatchRadiusIn * px_per_in * (1 << kShift)),
              hsv_to_bgr(kBackPatchHueDeg, kPatchSaturation, kPatchValue), cv::FILLED, cv::LINE_AA, kShift);
 

@@ -23,14 +23,14 @@
 
 namespace mint::tracker::robot_top {
 
-constexpr double kDiscRadiusIn = 6.7;     // Roomba: 13.4 in diameter
-constexpr int kDiscGray = 62;             // body colour (gray level, BGR equal)
-constexpr double kMaxTagEdgeIn = 8.4;     // larger tags would cover the patches
+constexpr double kDiscRadiusIn = 6.7;  // Roomba: 13.4 in diameter
+constexpr int kDiscGray = 62;          // body colour (gray level, BGR equal)
+constexpr double kMaxTagEdgeIn = 8.4;  // larger tags would cover the patches
 
 // Colour patches (MiNT-m style): discs at the front and the back.
 constexpr double kFrontPatchX = 5.3, kFrontPatchY = 0.0, kFrontPatchRadiusIn = 0.95;
 constexpr double kBackPatchX = -5.3, kBackPatchY = 0.0, kBackPatchRadiusIn = 0.95;
-constexpr int kPaletteSize = 8;           // distinct front hues
+constexpr int kPaletteSize = 8;  // distinct front hues
 constexpr double kPatchSaturation = 1.0, kPatchValue = 0.92;
 // Hue of the front patch of palette index i (degrees, 0..360), and the one
 // back hue all robots share (kept away from every front hue).
@@ -38,7 +38,7 @@ double front_patch_hue_deg(int palette_index);
 constexpr double kBackPatchHueDeg = 300.0;  // magenta
 
 // Fiducial (ArUco from OpenCV contrib).
-constexpr int kFiducialDictionary = 0;    // cv::aruco::DICT_4X4_50
+constexpr int kFiducialDictionary = 0;                                       // cv::aruco::DICT_4X4_50
 constexpr double kFiducialX = 0.0, kFiducialY = 5.3, kFiducialEdgeIn = 2.0;  // edge of the black square
 inline int fiducial_id(int palette_index) { return palette_index % 50; }
 

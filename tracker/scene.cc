@@ -37,10 +37,11 @@ Scene::Scene(double width_in, double height_in, std::vector<Polygon> obstacles, 
   f32.convertTo(floor_, CV_8UC3);
   const cv::Scalar grout(95, 100, 105);
   for (double x = 12; x < width_in; x += 12)
-    cv::line(floor_, cv::Point(cvRound(x * kFloorPxPerIn), 0), cv::Point(cvRound(x * kFloorPxPerIn), h - 1), grout, 2, cv::LINE_AA);
+    cv::line(floor_, cv::Point(cvRound(x * kFloorPxPerIn), 0), cv::Point(cvRound(x * kFloorPxPerIn), h - 1), grout, 2,
+             cv::LINE_AA);
   for (double y = 12; y < height_in; y += 12)
-    cv::line(floor_, cv::Point(0, cvRound((height_in - y) * kFloorPxPerIn)), cv::Point(w - 1, cvRound((height_in - y) * kFloorPxPerIn)),
-             grout, 2, cv::LINE_AA);
+    cv::line(floor_, cv::Point(0, cvRound((height_in - y) * kFloorPxPerIn)),
+             cv::Point(w - 1, cvRound((height_in - y) * kFloorPxPerIn)), grout, 2, cv::LINE_AA);
   for (int i = 0; i < 60; ++i) {
     const cv::Point a(rng.uniform(0, w), rng.uniform(0, h));
     const cv::Point b = a + cv::Point(rng.uniform(-60, 60), rng.uniform(-60, 60));
@@ -62,7 +63,8 @@ Scene::Scene(double width_in, double height_in, std::vector<Polygon> obstacles, 
   }
 }
 
-size_t Scene::add_robot(const std::string& id, const cv::Mat& tag_gray, double tag_edge_in, int palette_index, const Pose2& pose) {
+size_t Scene::add_robot(const std::string& id, const cv::Mat& tag_gray, double tag_edge_in, int palette_index,
+                        const Pose2& pose) {
   for (const auto& r : robots_)
     if (r.id == id) throw std::invalid_argument("scene: robot '" + id + "' added twice");
   SceneRobot r;

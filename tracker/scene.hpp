@@ -15,13 +15,13 @@ namespace mint::tracker {
 
 struct SceneRobot {
   std::string id;
-  Pose2 pose;                 // at the capture time
-  Point2 velocity_in_s;       // arena frame, for motion blur
+  Pose2 pose;            // at the capture time
+  Point2 velocity_in_s;  // arena frame, for motion blur
   double omega_rad_s = 0.0;
-  bool present = true;        // false: taken off the arena
-  int palette_index = 0;      // colour patches / fiducial id (robot_top.hpp)
+  bool present = true;    // false: taken off the arena
+  int palette_index = 0;  // colour patches / fiducial id (robot_top.hpp)
   double tag_edge_in = 8.0;
-  cv::Mat top_bgra;           // robot_top::render() at kRobotTexturePxPerIn
+  cv::Mat top_bgra;  // robot_top::render() at kRobotTexturePxPerIn
 };
 
 // Something between the cameras and the floor (a cable, an arm): drawn over
@@ -38,8 +38,8 @@ struct Lighting {
   double flicker_amplitude = 0.06;  // relative, sinusoidal (mains/daylight drift)
   double flicker_period_s = 7.0;
   Point2 spot_in{72, 60};
-  double spot_gain = 0.25;          // relative brightening at the spot centre
-  double spot_radius_in = 45.0;     // 1-sigma
+  double spot_gain = 0.25;       // relative brightening at the spot centre
+  double spot_radius_in = 45.0;  // 1-sigma
   double gain_at(double t_s) const;
 };
 
@@ -53,7 +53,8 @@ class Scene {
 
   // Adds a robot carrying `tag_gray` (edge in inches); returns its index.
   // Throws std::invalid_argument on a duplicate id or a tag that does not fit.
-  size_t add_robot(const std::string& id, const cv::Mat& tag_gray, double tag_edge_in, int palette_index, const Pose2& pose);
+  size_t add_robot(const std::string& id, const cv::Mat& tag_gray, double tag_edge_in, int palette_index,
+                   const Pose2& pose);
   // Sets a robot's true state (throws std::out_of_range naming an unknown id).
   void set_robot_state(const std::string& id, const Pose2& pose, Point2 velocity_in_s = {}, double omega_rad_s = 0.0);
   void set_robot_present(const std::string& id, bool present);

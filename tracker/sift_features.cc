@@ -32,13 +32,15 @@ cv::Mat to_grayscale(const cv::Mat& image) {
 Features detect_sift(const cv::Mat& image, cv::Point2f origin, const SiftOptions& options) {
   if (image.empty()) throw std::invalid_argument("detect_sift: empty image");
   if (options.octave_layers < 1 || options.octave_layers > 8)
-    throw std::invalid_argument("detect_sift: octave_layers " + std::to_string(options.octave_layers) + " outside 1..8");
+    throw std::invalid_argument("detect_sift: octave_layers " + std::to_string(options.octave_layers) +
+                                " outside 1..8");
   if (!(options.roi_scale > 0.1 && options.roi_scale <= 4.0))
     throw std::invalid_argument("detect_sift: roi_scale " + std::to_string(options.roi_scale) + " outside (0.1, 4]");
   cv::Mat gray = to_grayscale(image);
   const double s = options.roi_scale;
   if (s != 1.0) cv::resize(gray, gray, cv::Size(), s, s, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  auto sift = cv::SIFT::create(options.max_features, options.octave_layers, options.contrast_threshold, 10.0, 1.6, CV_32F);
+  auto sift =
+      cv::SIFT::create(options.max_features, options.octave_layers, options.contrast_threshold, 10.0, 1.6, CV_32F);
   std::vector<cv::KeyPoint> keypoints;
   Features out;
   sift->detectAndCompute(gray, cv::noArray(), keypoints, out.descriptors);
@@ -121,12 +123,13 @@ std::vector<std::vector<TagMatches>> match_features_in_rois(const std::vector<cv
   for (size_t i = 0; i < requests.size(); ++i) {
     const cv::Rect& r = requests[i].rect;
     if (roi_images[i].cols != r.width || roi_images[i].rows != r.height)
-      throw std::invalid_argument("ROI " + std::to_string(i) + ": image is " + std::to_string(roi_images[i].cols) + "x" +
-                                  std::to_string(roi_images[i].rows) + " px, the ROI " + std::to_string(r.width) + "x" +
-                                  std::to_string(r.height));
+      throw std::invalid_argument("ROI " + std::to_string(i) + ": image is " + std::to_string(roi_images[i].cols) +
+                                  "x" + std::to_string(roi_images[i].rows) + " px, the ROI " + std::to_string(r.width) +
+                                  "x" + std::to_string(r.height));
     for (const auto& id : requests[i].tag_ids)
       if (!library.contains(id)) throw std::invalid_argument("ROI " + std::to_string(i) + ": unknown tag '" + id + "'");
-    const Features f = detect_sift(roi_images[i], cv::Point2f(static_cast<float>(r.x), static_cast<float>(r.y)), options.sift);
+    const Features f =
+        detect_sift(roi_images[i], cv::Point2f(static_cast<float>(r.x), static_cast<float>(r.y)), options.sift);
     out.push_back(match_features(f, requests[i].tag_ids, library, options));
   }
   return out;

@@ -13,17 +13,17 @@
 namespace mint::tracker {
 
 struct SiftOptions {
-  int max_features = 80;         // strongest N (0 = all): enough for a tag, bounded cost
+  int max_features = 80;  // strongest N (0 = all): enough for a tag, bounded cost
   double contrast_threshold = 0.04;
   double roi_scale = kDefaultRoiSiftScale;  // images are resampled by this factor before SIFT;
                                             // tags must be trained at camera px/in x roi_scale
-  int octave_layers = 3;         // SIFT scales per octave
+  int octave_layers = 3;                    // SIFT scales per octave
 };
 
 struct Features {
   std::vector<cv::Point2f> points;  // image px (bias-corrected, in the input's frame)
   std::vector<float> responses;
-  cv::Mat descriptors;              // CV_32F
+  cv::Mat descriptors;  // CV_32F
 };
 
 // A camera image (grayscale, BGR or BGRA) as the 8-bit grayscale the
@@ -36,8 +36,8 @@ cv::Mat to_grayscale(const cv::Mat& image);
 Features detect_sift(const cv::Mat& image, cv::Point2f origin = {0, 0}, const SiftOptions& options = {});
 
 struct FeaturePair {
-  cv::Point2f image_px;   // where it was seen (frame pixels, distorted as captured)
-  cv::Point2f tag_in;     // where it sits on the tag
+  cv::Point2f image_px;  // where it was seen (frame pixels, distorted as captured)
+  cv::Point2f tag_in;    // where it sits on the tag
   float response = 0;
 };
 
@@ -48,8 +48,8 @@ struct TagMatches {
 
 struct MatchOptions {
   SiftOptions sift;
-  float ratio = 0.8f;              // Lowe ratio against the nearest *different* point
-  double same_point_in = 0.3;      // training points closer than this are one point
+  float ratio = 0.8f;          // Lowe ratio against the nearest *different* point
+  double same_point_in = 0.3;  // training points closer than this are one point
 };
 
 // Matches precomputed features against the given tags (ratio test across all
@@ -58,8 +58,8 @@ std::vector<TagMatches> match_features(const Features& features, const std::vect
                                        const TagLibrary& library, const MatchOptions& options = {});
 
 struct RoiRequest {
-  cv::Rect rect;                      // in frame pixels
-  std::vector<std::string> tag_ids;   // empty = every tag of the library
+  cv::Rect rect;                     // in frame pixels
+  std::vector<std::string> tag_ids;  // empty = every tag of the library
 };
 
 // The camera-server step. `roi_images[i]` holds the pixels of `requests[i].rect`

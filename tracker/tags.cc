@@ -22,7 +22,8 @@ cv::Scalar contrasting_gray(cv::RNG& rng) {
 
 cv::Mat make_builtin_tag(int n, int size_px) {
   if (n < 0 || n >= kBuiltinTagCount)
-    throw TagError("builtin tag " + std::to_string(n) + " does not exist (0.." + std::to_string(kBuiltinTagCount - 1) + ")");
+    throw TagError("builtin tag " + std::to_string(n) + " does not exist (0.." + std::to_string(kBuiltinTagCount - 1) +
+                   ")");
   if (size_px < 64) throw TagError("builtin tag size " + std::to_string(size_px) + " px is too small (>= 64)");
   cv::RNG rng(0x7a65u + 7919u * static_cast<unsigned>(n));
   const double s = size_px;
@@ -51,7 +52,8 @@ cv::Mat make_builtin_tag(int n, int size_px) {
         std::vector<cv::Point> tri;
         for (int k = 0; k < 3; ++k) {
           const double a = rng.uniform(0.0, 2 * CV_PI);
-          tri.emplace_back(cvRound((c.x + std::cos(a) * size * 0.6) * 16), cvRound((c.y + std::sin(a) * size * 0.6) * 16));
+          tri.emplace_back(cvRound((c.x + std::cos(a) * size * 0.6) * 16),
+                           cvRound((c.y + std::sin(a) * size * 0.6) * 16));
         }
         cv::fillConvexPoly(tag, tri, g, cv::LINE_AA, 4);
         break;
@@ -74,7 +76,8 @@ cv::Mat load_tag_image(const std::string& spec) {
   static const std::string kBuiltin = "builtin:";
   if (spec.rfind(kBuiltin, 0) == 0) {
     const std::string num = spec.substr(kBuiltin.size());
-    if (num.empty() || num.size() > 4 || !std::all_of(num.begin(), num.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+    if (num.empty() || num.size() > 4 ||
+        !std::all_of(num.begin(), num.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
       throw TagError("tag '" + spec + "': expected builtin:N with N in 0.." + std::to_string(kBuiltinTagCount - 1));
     return make_builtin_tag(std::stoi(num));
   }
@@ -88,7 +91,8 @@ cv::Mat load_tag_image(const std::string& spec) {
 
 TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, const TagTrainingOptions& options) {
   if (image.empty() || image.type() != CV_8UC1) throw TagError("tag '" + id + "': training needs a grayscale image");
-  if (!(edge_in > 0.5 && edge_in < 100)) throw TagError("tag '" + id + "': edge length " + std::to_string(edge_in) + " in is not plausible");
+  if (!(edge_in > 0.5 && edge_in < 100))
+    throw TagError("tag '" + id + "': edge length " + std::to_string(edge_in) + " in is not plausible");
   if (!(options.px_per_in > 0)) throw TagError("tag '" + id + "': px_per_in must be positive");
   TagModel model;
   model.id = id;
@@ -132,8 +136,9 @@ TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, 
     }
   }
   if (interior.size() < 12)
-    throw TagError("tag '" + id + "' has only " + std::to_string(interior.size()) +
-                   " distinct SIFT features inside its outline at camera scale; it needs more texture (or a larger tag)");
+    throw TagError(
+        "tag '" + id + "' has only " + std::to_string(interior.size()) +
+        " distinct SIFT features inside its outline at camera scale; it needs more texture (or a larger tag)");
   cv::vconcat(rows, model.descriptors);
   return model;
 }

@@ -39,9 +39,9 @@ struct TagTrainingOptions {
   // Apparent resolution of the tag as SIFT will see it: the cameras' ground
   // resolution times SiftOptions::roi_scale (see training_for()).
   double px_per_in = 8.89 * kDefaultRoiSiftScale;
-  std::vector<double> scales{1.0, 1.15, 1.3};    // apparent size and slightly above
-  std::vector<double> blur_sigmas{0.0, 1.3};     // px at the apparent size
-  int octave_layers = 3;                         // as the live SiftOptions
+  std::vector<double> scales{1.0, 1.15, 1.3};  // apparent size and slightly above
+  std::vector<double> blur_sigmas{0.0, 1.3};   // px at the apparent size
+  int octave_layers = 3;                       // as the live SiftOptions
 };
 
 // Training that matches features detected with `roi_scale` on cameras of
@@ -50,25 +50,23 @@ TagTrainingOptions training_for(double camera_px_per_in, double roi_scale, int o
 
 // One tag's training set: keypoints in tag inches plus SIFT descriptors.
 struct TagModel {
-  std::string id;           // the spec it was made from, e.g. "builtin:3"
-  double edge_in = 8.0;     // printed edge length
+  std::string id;        // the spec it was made from, e.g. "builtin:3"
+  double edge_in = 8.0;  // printed edge length
   double trained_px_per_in = 0.0;
-  cv::Mat image;            // CV_8UC1 source image (for rendering)
+  cv::Mat image;                       // CV_8UC1 source image (for rendering)
   std::vector<cv::Point2f> points_in;  // tag coordinates of each descriptor row
-  cv::Mat descriptors;      // CV_32F, one row per point
+  cv::Mat descriptors;                 // CV_32F, one row per point
 };
 
-TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in,
-                   const TagTrainingOptions& options = {});
+TagModel train_tag(const std::string& id, const cv::Mat& image, double edge_in, const TagTrainingOptions& options = {});
 
 // The tags of a testbed, looked up by id.
 class TagLibrary {
  public:
   TagLibrary() = default;
   // Loads and trains each spec (all with the same edge length and options).
-  TagLibrary(const std::vector<std::string>& specs, double edge_in,
-             const TagTrainingOptions& options = {});
-  void add(TagModel model);  // throws TagError on a duplicate id
+  TagLibrary(const std::vector<std::string>& specs, double edge_in, const TagTrainingOptions& options = {});
+  void add(TagModel model);                         // throws TagError on a duplicate id
   const TagModel& at(const std::string& id) const;  // throws TagError naming the id
   bool contains(const std::string& id) const { return index_.count(id) != 0; }
   const std::vector<TagModel>& tags() const { return tags_; }

@@ -58,22 +58,23 @@ void Tracker::for_each_index(size_t n, F&& f) const {
     if (e) std::rethrow_exception(e);
 }
 
-Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options,
-                 std::shared_ptr<RemoteCameras> remote)
+Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots,
+                 TrackerOptions options, std::shared_ptr<RemoteCameras> remote)
     : cameras_(std::move(cameras)), remote_(std::move(remote)), tags_(std::move(tags)), options_(options) {
   std::set<std::string> ids;
   for (const auto& c : cameras_) {
     if (!c.source) throw TrackerError("tracker: camera '" + c.model.id() + "' has no frame source");
     if (c.source->size() != c.model.size())
-      throw TrackerError("tracker: camera '" + c.model.id() + "' delivers " + std::to_string(c.source->size().width) + "x" +
-                         std::to_string(c.source->size().height) + " frames but is calibrated for " +
+      throw TrackerError("tracker: camera '" + c.model.id() + "' delivers " + std::to_string(c.source->size().width) +
+                         "x" + std::to_string(c.source->size().height) + " frames but is calibrated for " +
                          std::to_string(c.model.size().width) + "x" + std::to_string(c.model.size().height));
     if (!ids.insert(c.model.id()).second) throw TrackerError("tracker: camera '" + c.model.id() + "' listed twice");
   }
   if (remote_)
     for (auto& model : remote_->models()) {
       if (!ids.insert(model.id()).second)
-        throw TrackerError("tracker: camera '" + model.id() + "' is both local and served by a camera server (or served twice)");
+        throw TrackerError("tracker: camera '" + model.id() +
+                           "' is both local and served by a camera server (or served twice)");
       cameras_.push_back({std::move(model), nullptr});
     }
   if (cameras_.empty()) throw TrackerError("tracker: no cameras");
@@ -82,10 +83,12 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
   std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
     if (!ids.insert(r.id).second) throw TrackerError("tracker: robot '" + r.id + "' listed twice");
-    if (!tags_.contains(r.tag_id)) throw TrackerError("tracker: robot '" + r.id + "' carries unknown tag '" + r.tag_id + "'");
+    if (!tags_.contains(r.tag_id))
+      throw TrackerError("tracker: robot '" + r.id + "' carries unknown tag '" + r.tag_id + "'");
     // One tag, one robot: the tag is the identity.
     if (!tag_owner.emplace(r.tag_id, r.id).second)
-      throw TrackerError("tracker: robots '" + tag_owner[r.tag_id] + "' and '" + r.id + "' carry the same tag '" + r.tag_id + "'");
+      throw TrackerError("tracker: robots '" + tag_owner[r.tag_id] + "' and '" + r.id + "' carry the same tag '" +
+                         r.tag_id + "'");
     RobotState s;
     s.robot = r;
     s.last.robot_id = r.id;
@@ -101,15 +104,19 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     ppi += c.model.px_per_in_at(c.model.image_to_arena(cv::Point2d((s.width - 1) / 2.0, (s.height - 1) / 2.0)));
   }
   ppi /= static_cast<double>(cameras_.size());
-  if (!(ppi > 0.5)) throw TrackerError("tracker: cameras' ground resolution cannot be determined from their homographies");
+  if (!(ppi > 0.5))
+    throw TrackerError("tracker: cameras' ground resolution cannot be determined from their homographies");
   auto needs = [&](const TagLibrary& lib, double want) {
     for (const auto& t : lib.tags())
       if (std::abs(t.trained_px_per_in - want) > 0.03 * want) return true;
     return false;
   };
-  const TagTrainingOptions roi_training = training_for(ppi, options_.match.sift.roi_scale, options_.match.sift.octave_layers);
-  if (needs(tags_, roi_training.px_per_in) || options_.match.sift.octave_layers != 3) tags_ = tags_.retrained(roi_training);
-  scan_tags_ = tags_.retrained(training_for(ppi, options_.full_scan_sift.roi_scale, options_.full_scan_sift.octave_layers));
+  const TagTrainingOptions roi_training =
+      training_for(ppi, options_.match.sift.roi_scale, options_.match.sift.octave_layers);
+  if (needs(tags_, roi_training.px_per_in) || options_.match.sift.octave_layers != 3)
+    tags_ = tags_.retrained(roi_training);
+  scan_tags_ =
+      tags_.retrained(training_for(ppi, options_.full_scan_sift.roi_scale, options_.full_scan_sift.octave_layers));
   if (options_.fallback_roi_scale > 0 && std::abs(options_.fallback_roi_scale - options_.match.sift.roi_scale) > 1e-6)
     fallback_tags_ = tags_.retrained(training_for(ppi, options_.fallback_roi_scale, options_.match.sift.octave_layers));
 }
@@ -124,8 +131,8 @@ void Tracker::reset() {
   last_full_scan_s_ = -1e300;
 }
 
-std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known,
-                                               Point2 velocity_in_s) const {
+std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in,
+                                               bool heading_known, Point2 velocity_in_s) const {
   // Where the tag can be: its square at the predicted heading (and at the
   // heading margin either side) grown by the position margin -- or, heading
   // unknown, its circumcircle grown by the margin.
@@ -138,11 +145,13 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
           const double c = std::cos(th), s = std::sin(th);
           const Point2 corner{predicted.x + edge_in * (c * cx - s * cy), predicted.y + edge_in * (s * cx + c * cy)};
           for (int k = 0; k < 8; ++k)
-            outline.push_back({corner.x + margin_in * std::cos(k * kPi / 4), corner.y + margin_in * std::sin(k * kPi / 4)});
+            outline.push_back(
+                {corner.x + margin_in * std::cos(k * kPi / 4), corner.y + margin_in * std::sin(k * kPi / 4)});
         }
   } else {
     const double radius = edge_in * std::sqrt(0.5) + margin_in;
-    for (int k = 0; k < 24; ++k) outline.push_back({predicted.x + radius * std::cos(k * kPi / 12), predicted.y + radius * std::sin(k * kPi / 12)});
+    for (int k = 0; k < 24; ++k)
+      outline.push_back({predicted.x + radius * std::cos(k * kPi / 12), predicted.y + radius * std::sin(k * kPi / 12)});
   }
   // A timing error of the prediction moves the robot along its velocity.
   const Point2 reach{velocity_in_s.x * options_.velocity_margin_s, velocity_in_s.y * options_.velocity_margin_s};
@@ -154,7 +163,8 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
     }
   }
   double x0 = outline[0].x, x1 = x0, y0 = outline[0].y, y1 = y0;
-  for (const auto& p : outline) x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  for (const auto& p : outline)
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
   std::vector<RoiJob> jobs;
   for (size_t c = 0; c < cameras_.size(); ++c) {
     // Cameras looking elsewhere are not worth projecting the outline into.
@@ -164,7 +174,8 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
     if (r.width >= options_.min_roi_px && r.height >= options_.min_roi_px) jobs.push_back({c, r});
   }
   // Up to N cameras, those seeing most of the node first.
-  std::stable_sort(jobs.begin(), jobs.end(), [](const RoiJob& a, const RoiJob& b) { return a.rect.area() > b.rect.area(); });
+  std::stable_sort(jobs.begin(), jobs.end(),
+                   [](const RoiJob& a, const RoiJob& b) { return a.rect.area() > b.rect.area(); });
   if (jobs.size() > static_cast<size_t>(options_.max_cameras_per_node)) jobs.resize(options_.max_cameras_per_node);
   return jobs;
 }
@@ -192,7 +203,8 @@ Tracker::ArenaBox Tracker::reach_of(const CameraModel& model) {
   if (!bounded) return {-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL};
   ArenaBox box{footprint[0].x, footprint[0].x, footprint[0].y, footprint[0].y};
   for (const auto& p : footprint)
-    box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y), box.y1 = std::max(box.y1, p.y);
+    box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y),
+    box.y1 = std::max(box.y1, p.y);
   return {box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn};
 }
 
@@ -251,7 +263,8 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
         throw FrameSourceError("camera '" + cameras_[c].model.id() + "': frame size changed to " +
                                std::to_string(cap.frame.size.width) + "x" + std::to_string(cap.frame.size.height));
       for (size_t i = 0; i < cap.frame.images.size(); ++i)
-        if (i >= cap.frame.rois.size() || cap.frame.images[i].size() != cap.frame.rois[i].size() || cap.frame.images[i].empty())
+        if (i >= cap.frame.rois.size() || cap.frame.images[i].size() != cap.frame.rois[i].size() ||
+            cap.frame.images[i].empty())
           throw FrameSourceError("camera '" + cameras_[c].model.id() + "': delivered an ROI of the wrong size");
       cap.ok = true;
     } catch (const std::exception& e) {
@@ -282,8 +295,9 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
   if (!wanted.empty() && ok == 0) throw TrackerError("tracker: no camera delivered a frame: " + all);
 }
 
-void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
-                        std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates) {
+void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots,
+                        std::vector<Pose2>& found, std::vector<bool>& ok,
+                        std::vector<std::optional<Pose2>>& candidates) {
   std::vector<std::string> tag_ids;
   for (size_t r : robots) tag_ids.push_back(robots_[r].robot.tag_id);
   // Per camera: whole-frame SIFT, matched against every lost robot's tag at once.
@@ -361,7 +375,8 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
         for (const auto& m : cap.served[i])
           if (m.tag_id == state.robot.tag_id)
             for (const auto& p : m.pairs)
-              if (jobs[j].rect.contains(cv::Point(cvFloor(p.image_px.x), cvFloor(p.image_px.y)))) served[j].push_back(p);
+              if (jobs[j].rect.contains(cv::Point(cvFloor(p.image_px.x), cvFloor(p.image_px.y))))
+                served[j].push_back(p);
         if (!served[j].empty()) break;
       }
       continue;
@@ -457,10 +472,10 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     else if (t_s - s.last.measured_at_s >= options_.static_rescan_s - 1e-9)
       static_due.push_back(k);
   }
-  std::stable_sort(static_due.begin(), static_due.end(), [&](size_t a, size_t b) {
-    return robots_[a].last.measured_at_s < robots_[b].last.measured_at_s;
-  });
-  if (options_.static_rescans_per_cycle > 0 && static_due.size() > static_cast<size_t>(options_.static_rescans_per_cycle))
+  std::stable_sort(static_due.begin(), static_due.end(),
+                   [&](size_t a, size_t b) { return robots_[a].last.measured_at_s < robots_[b].last.measured_at_s; });
+  if (options_.static_rescans_per_cycle > 0 &&
+      static_due.size() > static_cast<size_t>(options_.static_rescans_per_cycle))
     static_due.resize(static_cast<size_t>(options_.static_rescans_per_cycle));
   roi_robots.insert(roi_robots.end(), static_due.begin(), static_due.end());
   const bool do_full_scan = !scan_robots.empty() && t_s - last_full_scan_s_ >= options_.full_scan_retry_s - 1e-9;
@@ -497,7 +512,8 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     for (const auto& r : robots_) all_tags.push_back(r.robot.tag_id);
     for (size_t c = 0; c < captures.size(); ++c) {
       captures[c].wanted = true;
-      if (is_remote(c)) captures[c].rects = {cv::Rect(cv::Point(0, 0), cameras_[c].model.size())}, captures[c].tags = {all_tags};
+      if (is_remote(c))
+        captures[c].rects = {cv::Rect(cv::Point(0, 0), cameras_[c].model.size())}, captures[c].tags = {all_tags};
     }
   } else {
     for (const auto& [k, js] : jobs)
@@ -534,7 +550,8 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
         // Too little of it in any one downscaled frame (a 4-camera corner):
         // full-resolution ROIs around where its matches were, or else around
         // the caller's prediction.
-        jobs[k] = rois_for(candidates[i] ? *candidates[i] : pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
+        jobs[k] =
+            rois_for(candidates[i] ? *candidates[i] : pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
         roi_robots.push_back(k);
       } else {
         scan_failure[scan_robots[i]] = "not found in a full scan of every camera";
@@ -550,7 +567,8 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
     if (js.empty()) {
       RobotTrack t;
       t.robot_id = robots_[k].robot.id;
-      t.reason = "predicted pose " + pose_text(pred[k] ? pred[k]->pose : robots_[k].last.pose) + " is outside every camera";
+      t.reason =
+          "predicted pose " + pose_text(pred[k] ? pred[k]->pose : robots_[k].last.pose) + " is outside every camera";
       result[k] = t;
       return;
     }

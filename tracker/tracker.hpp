@@ -104,27 +104,27 @@ struct Prediction {
 
 struct RobotTrack {
   std::string robot_id;
-  bool lost = true;          // no trustworthy pose (pose then holds the last good one, if any)
-  bool measured = false;     // measured this cycle (static nodes between rescans: false)
-  double measured_at_s = -1; // time of the measurement `pose` comes from
-  Pose2 pose;                // arena inches, radians
+  bool lost = true;                               // no trustworthy pose (pose then holds the last good one, if any)
+  bool measured = false;                          // measured this cycle (static nodes between rescans: false)
+  double measured_at_s = -1;                      // time of the measurement `pose` comes from
+  Pose2 pose;                                     // arena inches, radians
   cv::Matx33d covariance = cv::Matx33d::zeros();  // (x, y, theta)
-  double error_in = 0.0;     // 1-sigma position error estimate
-  double error_deg = 0.0;    // 1-sigma heading error estimate
-  int features = 0;          // matched features pooled from all cameras
+  double error_in = 0.0;                          // 1-sigma position error estimate
+  double error_deg = 0.0;                         // 1-sigma heading error estimate
+  int features = 0;                               // matched features pooled from all cameras
   int inliers = 0;
   std::vector<std::string> cameras;  // cameras that contributed inliers
-  std::string reason;        // why lost
-  bool fallback = false;     // the fast SIFT scale failed; the fallback scale was tried
+  std::string reason;                // why lost
+  bool fallback = false;             // the fast SIFT scale failed; the fallback scale was tried
 };
 
 struct TrackerOptions {
-  double roi_margin_in = 1.5;      // position error allowed around the predicted tag square
-  double heading_margin_deg = 12;  // heading error allowed for it
-  double velocity_margin_s = 0.03; // ROIs also reach this far along the predicted velocity (timing error)
+  double roi_margin_in = 1.5;          // position error allowed around the predicted tag square
+  double heading_margin_deg = 12;      // heading error allowed for it
+  double velocity_margin_s = 0.03;     // ROIs also reach this far along the predicted velocity (timing error)
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   int lost_searches_before_scan = 0;   // cheap searches around the prediction before a full scan (0: scan at once)
-  double static_rescan_s = 1.0;    // how often a static node is re-measured
+  double static_rescan_s = 1.0;        // how often a static node is re-measured
   // Static nodes re-measured in one cycle at most (the most overdue first;
   // 0: all that are due). Spreading them keeps every cycle as short as one
   // with the moving nodes and a static one, which is what bounds the
@@ -133,12 +133,12 @@ struct TrackerOptions {
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
   int max_cameras_per_node = 4;
   int max_cameras_per_static_node = 2;  // a static node's rescan: the cameras seeing most of it
-  int min_roi_px = 16;             // narrower ROIs (a sliver at an image edge) are skipped
-  MatchOptions match;              // ROI SIFT and matching
-  double fallback_roi_scale = 1.0; // a failed node is retried from the same pixels at this SIFT scale (0: never)
+  int min_roi_px = 16;                  // narrower ROIs (a sliver at an image edge) are skipped
+  MatchOptions match;                   // ROI SIFT and matching
+  double fallback_roi_scale = 1.0;      // a failed node is retried from the same pixels at this SIFT scale (0: never)
   SiftOptions full_scan_sift{1500, 0.04, 0.5};  // whole-frame SIFT of a full scan (coarse, then refined)
   PoseFitOptions fit;
-  bool parallel = true;            // nodes (and cameras) on OpenCV's worker threads
+  bool parallel = true;  // nodes (and cameras) on OpenCV's worker threads
 };
 
 struct CycleStats {
@@ -146,10 +146,11 @@ struct CycleStats {
   int cameras_captured = 0;
   int rois = 0;
   int nodes_measured = 0;
-  int fallbacks = 0;       // nodes retried at the fallback SIFT scale
-  double capture_ms = 0;   // getting pixels (rendering, for virtual cameras) and the camera servers' replies
-  double process_ms = 0;   // the tracker's own cost (wall): the whole cycle (ROI planning, SIFT, matching, fusion) minus capture_ms
-  double process_cpu_ms = 0;  // the same in CPU time of all threads (robust to a loaded machine)
+  int fallbacks = 0;      // nodes retried at the fallback SIFT scale
+  double capture_ms = 0;  // getting pixels (rendering, for virtual cameras) and the camera servers' replies
+  double process_ms =
+      0;  // the tracker's own cost (wall): the whole cycle (ROI planning, SIFT, matching, fusion) minus capture_ms
+  double process_cpu_ms = 0;               // the same in CPU time of all threads (robust to a loaded machine)
   std::vector<std::string> camera_errors;  // cameras that failed this cycle
   // When this cycle's frames were in hand (steady clock): after the local
   // cameras' capture (a virtual camera's rendering is its exposure), or
@@ -167,8 +168,8 @@ class Tracker {
   // model, duplicate ids, a robot whose tag is not in the library, two
   // robots carrying the same tag. `remote` adds the cameras it serves
   // (their ids must differ from the local ones); `cameras` may then be empty.
-  Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots, TrackerOptions options = {},
-          std::shared_ptr<RemoteCameras> remote = nullptr);
+  Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vector<TrackedRobot> robots,
+          TrackerOptions options = {}, std::shared_ptr<RemoteCameras> remote = nullptr);
 
   // One tracking cycle at time t (injected clock). Returns one track per
   // robot, in construction order. A camera that fails is listed in
@@ -205,8 +206,8 @@ class Tracker {
     bool wanted = false;
     bool ok = false;
     std::string error;
-    Frame frame;                   // local cameras
-    std::vector<cv::Rect> rects;   // empty: the whole frame (local cameras)
+    Frame frame;                  // local cameras
+    std::vector<cv::Rect> rects;  // empty: the whole frame (local cameras)
     // Remote cameras, per rect: the tags asked for and the pairs served.
     std::vector<std::vector<std::string>> tags;
     std::vector<std::vector<TagMatches>> served;
@@ -222,7 +223,8 @@ class Tracker {
   bool is_remote(size_t camera) const { return !cameras_[camera].source; }
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
-  RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures, double t_s) const;
+  RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
+                     double t_s) const;
   template <class F>
   void for_each_index(size_t n, F&& f) const;
 
@@ -234,8 +236,8 @@ class Tracker {
   static ArenaBox reach_of(const CameraModel& model);
   std::shared_ptr<RemoteCameras> remote_;
   uint64_t cycle_ = 0;
-  TagLibrary tags_;        // trained for ROI SIFT (options_.match.sift.roi_scale)
-  TagLibrary scan_tags_;   // trained for full-frame SIFT (options_.full_scan_sift.roi_scale)
+  TagLibrary tags_;           // trained for ROI SIFT (options_.match.sift.roi_scale)
+  TagLibrary scan_tags_;      // trained for full-frame SIFT (options_.full_scan_sift.roi_scale)
   TagLibrary fallback_tags_;  // trained for options_.fallback_roi_scale (empty: no retry)
   std::vector<RobotState> robots_;
   TrackerOptions options_;

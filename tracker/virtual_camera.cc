@@ -67,7 +67,10 @@ RenderOptions clean_render_options() {
 }
 
 VirtualCamera::VirtualCamera(VirtualCameraConfig config, const Scene& scene, uint64_t seed)
-    : config_(std::move(config)), scene_(scene), seed_(seed), model_(config_.id, config_.size, config_.image_to_arena, config_.lens) {
+    : config_(std::move(config)),
+      scene_(scene),
+      seed_(seed),
+      model_(config_.id, config_.size, config_.image_to_arena, config_.lens) {
   validate(config_.render, config_.id);
   if (config_.lens) {
     const int w = config_.size.width + 2, h = config_.size.height + 2;
@@ -102,7 +105,8 @@ cv::Mat VirtualCamera::arena_grid(const cv::Rect& region, int ss) const {
         const double fx = gx - ix, fy = gy - iy;
         const auto* r0 = ideal_map_.ptr<cv::Vec2d>(iy);
         const auto* r1 = ideal_map_.ptr<cv::Vec2d>(iy + 1);
-        const cv::Vec2d p = (1 - fy) * ((1 - fx) * r0[ix] + fx * r0[ix + 1]) + fy * ((1 - fx) * r1[ix] + fx * r1[ix + 1]);
+        const cv::Vec2d p =
+            (1 - fy) * ((1 - fx) * r0[ix] + fx * r0[ix + 1]) + fy * ((1 - fx) * r1[ix] + fx * r1[ix + 1]);
         x = p[0], y = p[1];
       }
       const double w = h(2, 0) * x + h(2, 1) * y + h(2, 2);
@@ -125,7 +129,8 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
   cv::Mat floor_map;
   cv::transform(arena, floor_map, to_floor);
   cv::Mat floor8, out;
-  cv::remap(scene_.floor_bgr(), floor8, floor_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(35, 35, 38));
+  cv::remap(scene_.floor_bgr(), floor8, floor_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar(35, 35, 38));
   floor8.convertTo(out, CV_32FC3);
 
   // Robots: supersampled over their bounding box, averaged over sub-exposures
@@ -135,7 +140,8 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
     if (!robot.present || robot.top_bgra.empty()) continue;
     const double speed = std::hypot(robot.velocity_in_s.x, robot.velocity_in_s.y);
     const double travel_in = o.exposure_s * (speed + std::abs(robot.omega_rad_s) * robot_top::kDiscRadiusIn);
-    const cv::Rect box = model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
+    const cv::Rect box =
+        model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
     if (box.empty()) continue;
     const cv::Mat arena_ss = arena_grid(box, ss);
     const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
@@ -148,11 +154,12 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
       const double px = robot.pose.x + robot.velocity_in_s.x * dt, py = robot.pose.y + robot.velocity_in_s.y * dt;
       const double ct = std::cos(th), st = std::sin(th);
       // arena -> robot frame -> texture pixel
-      const cv::Matx23d m(tppi * ct, tppi * st, c - tppi * (ct * px + st * py),
-                          tppi * st, -tppi * ct, c - tppi * (st * px - ct * py));
+      const cv::Matx23d m(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st, -tppi * ct,
+                          c - tppi * (st * px - ct * py));
       cv::Mat tex_map, sample;
       cv::transform(arena_ss, tex_map, m);
-      cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0, 0));
+      cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                cv::Scalar(0, 0, 0, 0));
       for (int j = 0; j < sample.rows; ++j) {
         const auto* sp = sample.ptr<cv::Vec4b>(j);
         auto* ap = acc.ptr<cv::Vec4f>(j);
@@ -192,7 +199,8 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
     if (pts.size() < 3) continue;
     cv::Mat cover(region.size(), CV_8UC1, cv::Scalar(0));
     cv::fillPoly(cover, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255), cv::LINE_AA, 4);
-    const cv::Vec3f colour(static_cast<float>(occ.bgr[0]), static_cast<float>(occ.bgr[1]), static_cast<float>(occ.bgr[2]));
+    const cv::Vec3f colour(static_cast<float>(occ.bgr[0]), static_cast<float>(occ.bgr[1]),
+                           static_cast<float>(occ.bgr[2]));
     for (int j = 0; j < out.rows; ++j) {
       const auto* cp = cover.ptr<uchar>(j);
       auto* p = out.ptr<cv::Vec3f>(j);
@@ -234,7 +242,8 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
     for (int j = 0; j < out.rows; ++j) {
       auto* p = out.ptr<cv::Vec3f>(j);
       for (int i = 0; i < out.cols; ++i) {
-        const uint64_t h = splitmix64(frame_key ^ (static_cast<uint64_t>(region.y + j) * 65536u + static_cast<uint64_t>(region.x + i)));
+        const uint64_t h = splitmix64(
+            frame_key ^ (static_cast<uint64_t>(region.y + j) * 65536u + static_cast<uint64_t>(region.x + i)));
         p[i][0] += sigma * table[h & 4095];
         p[i][1] += sigma * table[(h >> 12) & 4095];
         p[i][2] += sigma * table[(h >> 24) & 4095];

@@ -19,13 +19,13 @@
 namespace mint::tracker {
 
 struct RenderOptions {
-  int supersample = 3;           // samples per pixel per axis (anti-aliasing)
-  double noise_sigma = 3.0;      // sensor noise, gray levels (0 = none)
-  double blur_sigma = 0.7;       // optical blur, px (0 = none)
-  double exposure_s = 0.010;     // motion blur of moving robots (0 = none)
-  int jpeg_quality = 85;         // MJPEG compression (0 = none)
-  double vignetting = 0.25;      // relative darkening in the image corners
-  bool lighting = true;          // scene lighting (spot, flicker) on/off
+  int supersample = 3;        // samples per pixel per axis (anti-aliasing)
+  double noise_sigma = 3.0;   // sensor noise, gray levels (0 = none)
+  double blur_sigma = 0.7;    // optical blur, px (0 = none)
+  double exposure_s = 0.010;  // motion blur of moving robots (0 = none)
+  int jpeg_quality = 85;      // MJPEG compression (0 = none)
+  double vignetting = 0.25;   // relative darkening in the image corners
+  bool lighting = true;       // scene lighting (spot, flicker) on/off
 };
 
 // Clean renders: no noise, blur, compression or lighting (still anti-aliased).

@@ -19,7 +19,8 @@ struct Rejected {
 
 // Throws Rejected (INVALID_ARGUMENT) naming `field` unless v is finite.
 inline void require_finite(double v, const char* field) {
-  if (!std::isfinite(v)) throw Rejected{mint::v1::Error::INVALID_ARGUMENT, std::string(field) + " is not a finite number"};
+  if (!std::isfinite(v))
+    throw Rejected{mint::v1::Error::INVALID_ARGUMENT, std::string(field) + " is not a finite number"};
 }
 
 }  // namespace mint::zmqlink

@@ -65,8 +65,8 @@ void write_curve_key(const std::string& path, const std::string& key_z85);
 // connects afresh ("lazy pirate").
 struct RequesterOptions {
   int timeout_ms = 1000;
-  std::string server_public_z85;         // set: the server speaks CURVE
-  std::optional<CurveKeyPair> curve;     // client keys (generated when a server key is set)
+  std::string server_public_z85;      // set: the server speaks CURVE
+  std::optional<CurveKeyPair> curve;  // client keys (generated when a server key is set)
   int64_t max_reply_bytes = 16 * 1024 * 1024;
 };
 

@@ -45,8 +45,6 @@ bool is_loopback_endpoint(const std::string& endpoint) {
   return std::regex_match(endpoint, loopback);
 }
 
-
-
 ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve,
                        int64_t hard_max_message_bytes, zmq::context_t* context, const std::string& hint) {
   if (!context) {

@@ -50,16 +50,16 @@ inline void add_robot(TestbedConfig& tb, const Pose2& start, const std::string& 
 }
 
 struct RunStats {
-  double t_s = 0.0;                    // virtual time at the end
-  bool timed_out = false;              // still busy at the deadline
+  double t_s = 0.0;                                                    // virtual time at the end
+  bool timed_out = false;                                              // still busy at the deadline
   double min_separation_in = std::numeric_limits<double>::infinity();  // true centres, any pair
-  int collisions = 0;                  // pairs that came closer than a diameter (counted once per contact)
-  int left_arena = 0;                  // robots whose true centre left the arena (counted once)
+  int collisions = 0;                          // pairs that came closer than a diameter (counted once per contact)
+  int left_arena = 0;                          // robots whose true centre left the arena (counted once)
   std::map<std::string, double> true_path_in;  // distance the true pose travelled
   std::vector<MoveOutcome> outcomes;
   std::vector<AgentEvent> events;
-  long poses = 0;                      // tracked poses reported
-  double tracker_process_ms = 0.0;     // summed over cycles
+  long poses = 0;                   // tracked poses reported
+  double tracker_process_ms = 0.0;  // summed over cycles
   long tracker_cycles = 0;
   long nodes_measured = 0;
 };
@@ -116,7 +116,8 @@ RunStats run(VirtualTestbed& tb, const TestbedConfig& cfg, double until_s, OnCyc
 }
 
 inline RunStats run(VirtualTestbed& tb, const TestbedConfig& cfg, double until_s, double start_s = 0.0) {
-  return run(tb, cfg, until_s, [](double) { return true; }, start_s);
+  return run(
+      tb, cfg, until_s, [](double) { return true; }, start_s);
 }
 
 inline bool has_event(const RunStats& s, const std::string& robot, const std::string& kind) {

@@ -43,7 +43,8 @@ using namespace mint::agent::navbench;
 
 namespace {
 
-constexpr double kArenaW = kScenarioArenaW, kArenaH = kScenarioArenaH;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
+constexpr double kArenaW = kScenarioArenaW,
+                 kArenaH = kScenarioArenaH;  // the thesis arena, 6 cameras as in testbed-virtual.yaml
 constexpr double kDiamondEdgeIn = 93.7;
 // Per robot count (6 and 12). One scenario per size let a single 12-robot
 // plan decide the mean path excess; 5 per size (90 robots) is the fewest
@@ -86,23 +87,30 @@ Options parse(int argc, char** argv) {
       } catch (const std::exception&) {
         usage(a + " '" + v + "' is not a number");
       }
-      if (used != v.size() || n < lo || n > hi) usage(a + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+      if (used != v.size() || n < lo || n > hi)
+        usage(a + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
       return n;
     };
-    if (a == "--json") o.json = value();
+    if (a == "--json")
+      o.json = value();
     else if (a == "--scenarios") {
       o.scenarios = static_cast<int>(integer(value(), 0, 1000));
       o.scenarios_given = true;
-    } else if (a == "--plan-only") o.plan_only = true;
-    else if (a == "--seed") o.seed = static_cast<unsigned>(integer(value(), 0, 4294967295L));
+    } else if (a == "--plan-only")
+      o.plan_only = true;
+    else if (a == "--seed")
+      o.seed = static_cast<unsigned>(integer(value(), 0, 4294967295L));
     else if (a == "--only") {
       o.only = value();
       if (o.only != "diamond" && o.only != "speed" && o.only != "random")
         usage("--only '" + o.only + "' is not one of diamond, speed, random");
-    } else if (a == "-h" || a == "--help") usage("help");
-    else usage("unknown argument '" + a + "'");
+    } else if (a == "-h" || a == "--help")
+      usage("help");
+    else
+      usage("unknown argument '" + a + "'");
   }
-  if (!o.only.empty() && !o.json.empty()) usage("--json needs the whole run (its figures come from one run), not --only");
+  if (!o.only.empty() && !o.json.empty())
+    usage("--json needs the whole run (its figures come from one run), not --only");
   if (o.plan_only && (!o.json.empty() || !o.only.empty())) usage("--plan-only takes neither --json nor --only");
   if (o.plan_only && !o.scenarios_given) o.scenarios = kDefaultPlanOnlyScenarios;
   return o;
@@ -114,7 +122,9 @@ class SectionClock {
   SectionClock() : wall0_(std::chrono::steady_clock::now()), cpu0_(std::clock()) {}
   double wall_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count(); }
   double cpu_s() const { return static_cast<double>(std::clock() - cpu0_) / CLOCKS_PER_SEC; }
-  void print(const char* section) const { std::printf("  [%s: %.1f s wall, %.1f s CPU]\n", section, wall_s(), cpu_s()); }
+  void print(const char* section) const {
+    std::printf("  [%s: %.1f s wall, %.1f s CPU]\n", section, wall_s(), cpu_s());
+  }
 
  private:
   std::chrono::steady_clock::time_point wall0_;
@@ -164,8 +174,10 @@ double diamond(unsigned seed, Tally& tally) {
     const Pose2 p = tb.true_pose("r0");
     const double err = std::hypot(p.x - goal.x, p.y - goal.y);
     tally.add_move(err);
-    if (o && o->arrived) ++tally.arrived;
-    else tally.failures.push_back("diamond edge " + std::to_string(e + 1) + ": " + (o ? o->reason : "timed out"));
+    if (o && o->arrived)
+      ++tally.arrived;
+    else
+      tally.failures.push_back("diamond edge " + std::to_string(e + 1) + ": " + (o ? o->reason : "timed out"));
     const double path = s.true_path_in.at("r0");
     excess_sum += 100.0 * (path - kDiamondEdgeIn) / kDiamondEdgeIn;
     std::printf("  diamond edge %d: true path %.2f in on %.1f in, final error %.3f in, %.1f s\n", e + 1, path,
@@ -238,10 +250,11 @@ void print_excess_breakdown(const RunStats& s, const planning::PathPlanner& shor
     true_sum += s.true_path_in.at(id);
   }
   if (best_sum <= 0.0) return;
-  std::printf("      excess over the shortest paths (summed): %.1f %% = joint plan at t=0 %.1f %% + closed loop %.1f %%;"
-              " %d halts, %d replans after t=0, %d corrections\n",
-              100.0 * (true_sum - best_sum) / best_sum, 100.0 * (planned_sum - best_sum) / best_sum,
-              100.0 * (true_sum - planned_sum) / best_sum, halts, replans, corrections);
+  std::printf(
+      "      excess over the shortest paths (summed): %.1f %% = joint plan at t=0 %.1f %% + closed loop %.1f %%;"
+      " %d halts, %d replans after t=0, %d corrections\n",
+      100.0 * (true_sum - best_sum) / best_sum, 100.0 * (planned_sum - best_sum) / best_sum,
+      100.0 * (true_sum - planned_sum) / best_sum, halts, replans, corrections);
 }
 
 void random_run(int robots, unsigned seed, Tally& tally) {
@@ -324,22 +337,25 @@ int plan_only(const Options& opt) {
       best_sum += sc_best;
       worst = std::max(worst, sc_mean);
       refusals += static_cast<int>(joint.refused.size());
-      std::printf("  %2d robots, seed %u: planned excess %.2f %% (mean per robot), %.2f %% (summed), %d planned,"
-                  " %zu refused, %.2f s wall, %.2f s CPU\n",
-                  robots, seed, sc_mean, sc_best > 0 ? 100.0 * (sc_planned - sc_best) / sc_best : 0.0, sc_n,
-                  joint.refused.size(), plan_s, plan_cpu_s);
+      std::printf(
+          "  %2d robots, seed %u: planned excess %.2f %% (mean per robot), %.2f %% (summed), %d planned,"
+          " %zu refused, %.2f s wall, %.2f s CPU\n",
+          robots, seed, sc_mean, sc_best > 0 ? 100.0 * (sc_planned - sc_best) / sc_best : 0.0, sc_n,
+          joint.refused.size(), plan_s, plan_cpu_s);
       for (const std::string& r : joint.refused) std::printf("      refused %s\n", r.c_str());
     }
     all_mean_sum += mean_sum;
     all_n += excess_n;
-    std::printf("%2d robots, %d scenarios from seed %u: planned excess %.2f %% mean per robot (worst scenario %.2f %%),"
-                " %.2f %% summed\n",
-                robots, opt.scenarios, opt.seed, excess_n ? mean_sum / excess_n : 0.0, worst,
-                best_sum > 0 ? 100.0 * (planned_sum - best_sum) / best_sum : 0.0);
+    std::printf(
+        "%2d robots, %d scenarios from seed %u: planned excess %.2f %% mean per robot (worst scenario %.2f %%),"
+        " %.2f %% summed\n",
+        robots, opt.scenarios, opt.seed, excess_n ? mean_sum / excess_n : 0.0, worst,
+        best_sum > 0 ? 100.0 * (planned_sum - best_sum) / best_sum : 0.0);
   }
-  std::printf("joint plans at t = 0: planned excess %.2f %% mean per robot over both sizes, %d refused requests;"
-              " %.1f s wall, %.1f s CPU\n",
-              all_n ? all_mean_sum / all_n : 0.0, refusals, whole.wall_s(), whole.cpu_s());
+  std::printf(
+      "joint plans at t = 0: planned excess %.2f %% mean per robot over both sizes, %d refused requests;"
+      " %.1f s wall, %.1f s CPU\n",
+      all_n ? all_mean_sum / all_n : 0.0, refusals, whole.wall_s(), whole.cpu_s());
   return 0;
 }
 
@@ -381,8 +397,8 @@ int main(int argc, char** argv) {
         for (double v : speeds) {
           const SpeedRun r = ring(k, v, opt.seed);
           inputs[k] = std::max(inputs[k], r.inputs_per_s);
-          std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n", k,
-                      v, r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
+          std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n",
+                      k, v, r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
           if (r.clean) {
             best = v;
             break;

@@ -47,7 +47,8 @@ class NavScenariosTest : public CppUnit::TestFixture {
         for (size_t i = 0; i < sc.starts.size(); ++i) {
           const Point2 s{sc.starts[i].x, sc.starts[i].y};
           CPPUNIT_ASSERT_MESSAGE(where + ": start of r" + std::to_string(i) + " not free", planner.is_free(s, {}));
-          CPPUNIT_ASSERT_MESSAGE(where + ": target of r" + std::to_string(i) + " not free", planner.is_free(sc.goals[i], {}));
+          CPPUNIT_ASSERT_MESSAGE(where + ": target of r" + std::to_string(i) + " not free",
+                                 planner.is_free(sc.goals[i], {}));
           CPPUNIT_ASSERT_MESSAGE(where + ": trip of r" + std::to_string(i) + " too short",
                                  distance(s, sc.goals[i]) >= kMinTripIn);
           CPPUNIT_ASSERT_MESSAGE(where + ": r" + std::to_string(i) + " cannot reach its target",

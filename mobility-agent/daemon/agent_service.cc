@@ -98,7 +98,8 @@ void AgentService::dispatch(const mint::v1::AgentRequest& request, mint::v1::Age
       require_finite(t, "advance.t_s");
       if (t < now_s_)
         throw Rejected{Error::INVALID_ARGUMENT, "advance to t = " + std::to_string(t) +
-                                                    " s goes back in time (agent is at " + std::to_string(now_s_) + " s)"};
+                                                    " s goes back in time (agent is at " + std::to_string(now_s_) +
+                                                    " s)"};
       const StepReport step = agent_.advance_to(t);
       now_s_ = t;
       wire::to_proto(step, *reply.mutable_step());

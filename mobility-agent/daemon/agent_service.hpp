@@ -25,8 +25,7 @@ class AgentService {
 
   // `agent` and `testbed` must outlive the service. `log` receives one line
   // per rejected request (default: std::cerr).
-  AgentService(MobilityAgent& agent, const TestbedConfig& testbed, AgentServiceOptions options = {},
-               LogFn log = {});
+  AgentService(MobilityAgent& agent, const TestbedConfig& testbed, AgentServiceOptions options = {}, LogFn log = {});
 
   std::string handle(const void* data, size_t size);
   // The reply to a request that could not even be read as one frame.

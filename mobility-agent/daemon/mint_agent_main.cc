@@ -36,7 +36,6 @@ mint.v1.AgentRequest/AgentReply messages. The client owns simulation time.
 volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
 void on_signal(int) { g_stop_signal = 1; }
 
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,7 +75,7 @@ int main(int argc, char** argv) {
     transport.endpoint = bind;
     if (!keys_dir.empty())
       transport.curve = mint::zmqlink::CurveKeyPair{mint::zmqlink::read_curve_key(keys_dir + "/agent.public"),
-                                                   mint::zmqlink::read_curve_key(keys_dir + "/agent.secret")};
+                                                    mint::zmqlink::read_curve_key(keys_dir + "/agent.secret")};
     // Check the bind policy before the (slow) testbed comes up.
     if (!mint::zmqlink::is_loopback_endpoint(bind) && !transport.curve)
       throw std::runtime_error("refusing to bind " + bind +
@@ -89,9 +88,8 @@ int main(int argc, char** argv) {
     mint::agent::AgentServer server(service, transport);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    std::cerr << "mint-agent: serving " << config.file << " (" << agent->pose_source() << ", "
-              << config.robots.size() << " robots) on " << server.endpoint() << (transport.curve ? " (CURVE)" : "")
-              << "\n";
+    std::cerr << "mint-agent: serving " << config.file << " (" << agent->pose_source() << ", " << config.robots.size()
+              << " robots) on " << server.endpoint() << (transport.curve ? " (CURVE)" : "") << "\n";
     while (!g_stop_signal) server.serve_one(100);
     std::cerr << "mint-agent: stopped\n";
     return 0;

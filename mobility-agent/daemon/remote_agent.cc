@@ -11,10 +11,10 @@ namespace mint::agent {
 RemoteAgent::RemoteAgent(std::string endpoint, RemoteAgentOptions options)
     : endpoint_(std::move(endpoint)), options_(std::move(options)), context_(std::make_unique<zmq::context_t>(1)) {
   try {
-    requester_ = std::make_unique<zmqlink::Requester>(
-        *context_, endpoint_,
-        zmqlink::RequesterOptions{options_.timeout_ms, options_.server_public_z85, options_.curve,
-                                  options_.max_reply_bytes});
+    requester_ =
+        std::make_unique<zmqlink::Requester>(*context_, endpoint_,
+                                             zmqlink::RequesterOptions{options_.timeout_ms, options_.server_public_z85,
+                                                                       options_.curve, options_.max_reply_bytes});
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("mint-agent ") + e.what());
   }
@@ -31,8 +31,7 @@ RemoteAgent::RemoteAgent(std::string endpoint, RemoteAgentOptions options)
 
 RemoteAgent::~RemoteAgent() = default;
 
-mint::v1::AgentReply RemoteAgent::call(mint::v1::AgentRequest& request,
-                                       mint::v1::AgentReply::BodyCase expected) const {
+mint::v1::AgentReply RemoteAgent::call(mint::v1::AgentRequest& request, mint::v1::AgentReply::BodyCase expected) const {
   request.set_schema_version(wire::kSchemaVersion);
   request.set_request_id(next_request_id_++);
   std::string bytes, problem;
@@ -47,8 +46,7 @@ mint::v1::AgentReply RemoteAgent::call(mint::v1::AgentRequest& request,
                std::to_string(wire::kSchemaVersion));
   if (reply.request_id() != request.request_id()) throw fail("reply to another request");
   if (reply.has_error() && reply.error().code() != mint::v1::Error::OK) {
-    if (reply.error().code() == mint::v1::Error::INVALID_ARGUMENT)
-      throw std::invalid_argument(reply.error().message());
+    if (reply.error().code() == mint::v1::Error::INVALID_ARGUMENT) throw std::invalid_argument(reply.error().message());
     throw fail(reply.error().message());
   }
   if (reply.body_case() != expected) throw fail("reply does not answer the request sent");

@@ -21,8 +21,8 @@ struct RemoteAgentOptions {
   // Per request. advance_to() makes the agent run the testbed up to the new
   // time, so this bounds one step of the remote testbed too.
   int timeout_ms = 5000;
-  std::string server_public_z85;                // set: the agent serves with CURVE
-  std::optional<zmqlink::CurveKeyPair> curve;    // client keys (generated when needed)
+  std::string server_public_z85;               // set: the agent serves with CURVE
+  std::optional<zmqlink::CurveKeyPair> curve;  // client keys (generated when needed)
   int64_t max_reply_bytes = 64 * 1024 * 1024;
 };
 

@@ -20,12 +20,11 @@ double signed_area(const Polygon& poly) {
 }
 
 Polygon convex_hull(std::vector<Point2> pts) {
-  std::sort(pts.begin(), pts.end(), [](const Point2& a, const Point2& b) {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
-  });
-  pts.erase(std::unique(pts.begin(), pts.end(),
-                        [](const Point2& a, const Point2& b) { return a.x == b.x && a.y == b.y; }),
-            pts.end());
+  std::sort(pts.begin(), pts.end(),
+            [](const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  pts.erase(
+      std::unique(pts.begin(), pts.end(), [](const Point2& a, const Point2& b) { return a.x == b.x && a.y == b.y; }),
+      pts.end());
   if (pts.size() < 3) return pts;
   Polygon hull(2 * pts.size());
   size_t k = 0;
@@ -77,8 +76,8 @@ bool proper_or_touching_intersection(const Point2& a, const Point2& b, const Poi
     return std::min(p.x, q.x) <= r.x && r.x <= std::max(p.x, q.x) && std::min(p.y, q.y) <= r.y &&
            r.y <= std::max(p.y, q.y);
   };
-  return (d1 == 0 && on_segment(c, d, a)) || (d2 == 0 && on_segment(c, d, b)) ||
-         (d3 == 0 && on_segment(a, b, c)) || (d4 == 0 && on_segment(a, b, d));
+  return (d1 == 0 && on_segment(c, d, a)) || (d2 == 0 && on_segment(c, d, b)) || (d3 == 0 && on_segment(a, b, c)) ||
+         (d4 == 0 && on_segment(a, b, d));
 }
 
 bool point_in_triangle(const Point2& p, const Point2& a, const Point2& b, const Point2& c) {
@@ -183,8 +182,7 @@ ConvexRegion disc_region(const Point2& center, double radius, int segments, cons
   return make_region(disc_polygon(center, radius, segments), label);
 }
 
-ConvexRegion capsule_region(const Point2& a, const Point2& b, double radius, int segments,
-                            const std::string& label) {
+ConvexRegion capsule_region(const Point2& a, const Point2& b, double radius, int segments, const std::string& label) {
   Polygon pts = disc_polygon(a, radius, segments);
   const Polygon other = disc_polygon(b, radius, segments);
   pts.insert(pts.end(), other.begin(), other.end());

@@ -12,9 +12,9 @@ namespace mint::agent::planning {
 
 // A convex region the robot's CENTRE must not enter (already inflated).
 struct ConvexRegion {
-  Polygon vertices;   // counter-clockwise, no repeated or collinear vertices
-  std::string label;  // what it came from: "obstacle 2", "robot r1", ...
-  Point2 box_min, box_max;  // bounding box, for quick rejection
+  Polygon vertices;                 // counter-clockwise, no repeated or collinear vertices
+  std::string label;                // what it came from: "obstacle 2", "robot r1", ...
+  Point2 box_min, box_max;          // bounding box, for quick rejection
   std::vector<double> edge_length;  // edge i runs from vertex i to i+1 (filled by make_region)
 };
 
@@ -43,13 +43,11 @@ ConvexRegion inflate_convex(const Polygon& convex, double radius, int segments, 
 
 // Inflates any simple polygon: convex ones directly, others piece by piece
 // (the union of the returned regions contains polygon ⊕ disc).
-std::vector<ConvexRegion> inflate_polygon(const Polygon& simple, double radius, int segments,
-                                          const std::string& label);
+std::vector<ConvexRegion> inflate_polygon(const Polygon& simple, double radius, int segments, const std::string& label);
 
 ConvexRegion disc_region(const Point2& center, double radius, int segments, const std::string& label);
 // Region containing every point within `radius` of the segment a-b.
-ConvexRegion capsule_region(const Point2& a, const Point2& b, double radius, int segments,
-                            const std::string& label);
+ConvexRegion capsule_region(const Point2& a, const Point2& b, double radius, int segments, const std::string& label);
 // The only way to build a region: fills the bounding box and edge lengths.
 ConvexRegion make_region(const Polygon& convex_ccw, const std::string& label);
 

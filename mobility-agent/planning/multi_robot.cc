@@ -49,8 +49,7 @@ void MultiRobotConfig::validate() const {
   positive(max_wait_s, "max_wait_s");
   if (tie_orders < 1) throw std::invalid_argument("multi-robot config tie_orders must be >= 1");
   if (max_rounds_per_robot < 1 || max_restarts_per_robot < 0)
-    throw std::invalid_argument(
-        "multi-robot config max_rounds_per_robot must be >= 1 and max_restarts_per_robot >= 0");
+    throw std::invalid_argument("multi-robot config max_rounds_per_robot must be >= 1 and max_restarts_per_robot >= 0");
 }
 
 const RobotSchedule* MultiRobotPlan::find(const std::string& id) const {
@@ -221,9 +220,9 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
     auto detour_around_parked_other = [&]() -> std::optional<Outcome> {
       const Point2 parked{other->trajectory.final_pose().x, other->trajectory.final_pose().y};
       if (distance(parked, goal) < thr + buffer)
-        return fail(PathStatus::target_in_obstacle,
-                    "target " + point_text(goal) + " is within the collision threshold of robot " + other_id +
-                        "'s target " + point_text(parked));
+        return fail(PathStatus::target_in_obstacle, "target " + point_text(goal) +
+                                                        " is within the collision threshold of robot " + other_id +
+                                                        "'s target " + point_text(parked));
       detoured.insert(other_id);
       avoid.push_back(disc_region(parked, thr + buffer, segments, "robot " + other_id + " (at its target)"));
       PathResult detour = planner_.plan(start, goal, avoid);
@@ -240,8 +239,8 @@ MultiRobotPlanner::Outcome MultiRobotPlanner::schedule_one(const RobotTask& task
       route.waypoints = detour.waypoints;
       route.pauses = base_pauses;
       sidestepped = false;
-      event("replan", "detour around robot " + other_id + " parked at its target " + point_text(parked) + " (" +
-                          why + ")");
+      event("replan",
+            "detour around robot " + other_id + " parked at its target " + point_text(parked) + " (" + why + ")");
       return std::nullopt;
     };
 
@@ -416,7 +415,8 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
       keep_off.push_back(capsule_region(path[i - 1], path[i], clear, segments, "path"));
     // Nor where another robot is going to park.
     for (size_t o = 0; o < work.size(); ++o) {
-      if (o != s && work[o].goal) keep_off.push_back(disc_region(*work[o].goal, clear, segments, "target of robot " + work[o].id));
+      if (o != s && work[o].goal)
+        keep_off.push_back(disc_region(*work[o].goal, clear, segments, "target of robot " + work[o].id));
     }
     const auto spot = planner_.nearest_free_point({work[s].pose.x, work[s].pose.y}, keep_off);
     if (!spot) return false;
@@ -563,8 +563,8 @@ std::vector<size_t> MultiRobotPlanner::planning_order(const std::vector<RobotTas
   return order;
 }
 
-MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s,
-                                             bool reorder_first, std::vector<size_t> order) const {
+MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first,
+                                             std::vector<size_t> order) const {
   const double thr = config_.collision_threshold_in;
   const int segments = planner_.config().circle_segments;
   std::map<std::string, std::string> failed;  // id -> reason (from earlier passes)
@@ -589,8 +589,9 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
       // A deferred robot moves later: the others are checked against it as
       // a moving robot then, with the sampling buffer; keep that much away.
       const bool moves_later = deferred.count(t.id) && !failed.count(t.id);
-      static_regions.push_back(disc_region({t.pose.x, t.pose.y}, thr + (moves_later ? max_sampling_buffer_in(config_) : 0.0) + 0.01,
-                                           segments, "robot " + t.id));
+      static_regions.push_back(disc_region({t.pose.x, t.pose.y},
+                                           thr + (moves_later ? max_sampling_buffer_in(config_) : 0.0) + 0.01, segments,
+                                           "robot " + t.id));
     }
     bool new_failure = false;
     for (size_t k : order) {
@@ -607,8 +608,7 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
             }
             continue;
           }
-          failed[t.id] = "target " + point_text(*t.goal) + " is occupied by robot " + s.id +
-                         " (parked); move it first";
+          failed[t.id] = "target " + point_text(*t.goal) + " is occupied by robot " + s.id + " (parked); move it first";
           failed_status[t.id] = PathStatus::target_in_obstacle;
           new_failure = true;
           break;
@@ -698,9 +698,9 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
         for (const std::string& g : gone) moved = moved || r.label == "robot " + g;
         if (!moved) others_static.push_back(r);
       }
-      Outcome o = schedule_one(t, planned, others_done - now_s + config_.wait_step_s,
-                               "wait at start until the other robots have arrived", no_reordering, false,
-                               others_static, now_s);
+      Outcome o =
+          schedule_one(t, planned, others_done - now_s + config_.wait_step_s,
+                       "wait at start until the other robots have arrived", no_reordering, false, others_static, now_s);
       if (o.kind != Outcome::ok) {
         failed[t.id] = o.kind == Outcome::failed ? o.schedule.failure
                                                  : "no conflict-free schedule, not even after the others arrived";
@@ -708,7 +708,8 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
         new_failure = true;
         break;
       }
-      o.events.push_back({now_s, t.id, "pause", "deferred: no conflict-free way among the others, goes after they arrive"});
+      o.events.push_back(
+          {now_s, t.id, "pause", "deferred: no conflict-free way among the others, goes after they arrive"});
       gone.insert(t.id);
       planned.push_back({&t, o.schedule.route, o.schedule.trajectory});
       outcomes.push_back(std::move(o));
@@ -737,7 +738,9 @@ MultiRobotPlan MultiRobotPlanner::plan_tasks(const std::vector<RobotTask>& tasks
       result.events.insert(result.events.end(), o.events.begin(), o.events.end());
     }
     for (const auto& [id, d] : delays) {
-      if (d > 0.0) result.events.push_back({now_s, id, "pause", fmt("will wait %.2f s at its start so a lower-priority robot can step aside", d)});
+      if (d > 0.0)
+        result.events.push_back(
+            {now_s, id, "pause", fmt("will wait %.2f s at its start so a lower-priority robot can step aside", d)});
     }
     result.min_separation_in = std::numeric_limits<double>::infinity();
     result.end_s = now_s;

@@ -44,7 +44,7 @@ struct MultiRobotConfig {
   double wait_step_s = 0.25;             // granularity of pause lengths
   double max_wait_s = 120.0;
   int max_rounds_per_robot = 60;
-  int max_restarts_per_robot = 3;        // re-plans (reorderings, start delays) per moving robot
+  int max_restarts_per_robot = 3;  // re-plans (reorderings, start delays) per moving robot
   // Among equal priorities, plan first the robots that stand on others' way
   // and last those whose targets are on others' way (fewer pauses and detours).
   bool order_by_blocking = true;
@@ -53,17 +53,17 @@ struct MultiRobotConfig {
   // least way beyond the static shortest paths, is kept.
   int tie_orders = 8;
   bool move_parked_robots_off_targets = true;
-  void validate() const;                 // throws std::invalid_argument naming the field
+  void validate() const;  // throws std::invalid_argument naming the field
 };
 
 struct RobotSchedule {
   std::string id;
-  bool moving = false;   // had a goal
-  bool ok = true;        // false: not planned (see failure); it stays where it is
+  bool moving = false;  // had a goal
+  bool ok = true;       // false: not planned (see failure); it stays where it is
   PathStatus path_status = PathStatus::ok;
   std::string failure;
-  Route route;            // waypoints + pauses
-  Trajectory trajectory;  // timed steps; stationary for static/failed robots
+  Route route;                    // waypoints + pauses
+  Trajectory trajectory;          // timed steps; stationary for static/failed robots
   double shortest_path_in = 0.0;  // shortest static-obstacle path, for excess figures
   std::string moved_aside_for;    // set if this parked robot is moved off that robot's target
 };
@@ -103,8 +103,8 @@ class MultiRobotPlanner {
   std::vector<size_t> planning_order(const std::vector<RobotTask>& tasks, int order_variant) const;
   MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first,
                             std::vector<size_t> order) const;  // re-ordered as it plans
-  std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc,
-                                  const Planned& other, double now_s) const;
+  std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc, const Planned& other,
+                                  double now_s) const;
   double sampling_buffer(const Trajectory& a, const Trajectory& b) const;
 
   const PathPlanner& planner_;

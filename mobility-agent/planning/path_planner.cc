@@ -11,14 +11,22 @@ namespace mint::agent::planning {
 
 const char* to_string(PathStatus status) {
   switch (status) {
-    case PathStatus::ok: return "ok";
-    case PathStatus::invalid_input: return "invalid input";
-    case PathStatus::start_outside_arena: return "start outside arena";
-    case PathStatus::start_in_obstacle: return "start inside obstacle";
-    case PathStatus::target_outside_arena: return "target outside arena";
-    case PathStatus::target_too_close_to_wall: return "target too close to the arena wall";
-    case PathStatus::target_in_obstacle: return "target inside obstacle";
-    case PathStatus::unreachable: return "target unreachable";
+    case PathStatus::ok:
+      return "ok";
+    case PathStatus::invalid_input:
+      return "invalid input";
+    case PathStatus::start_outside_arena:
+      return "start outside arena";
+    case PathStatus::start_in_obstacle:
+      return "start inside obstacle";
+    case PathStatus::target_outside_arena:
+      return "target outside arena";
+    case PathStatus::target_too_close_to_wall:
+      return "target too close to the arena wall";
+    case PathStatus::target_in_obstacle:
+      return "target inside obstacle";
+    case PathStatus::unreachable:
+      return "target unreachable";
   }
   return "unknown";
 }
@@ -87,7 +95,8 @@ std::optional<Point2> PathPlanner::nearest_free_point(const Point2& p, const std
   std::vector<std::pair<Point2, Point2>> edges = {
       {lo, {hi.x, lo.y}}, {{hi.x, lo.y}, hi}, {hi, {lo.x, hi.y}}, {{lo.x, hi.y}, lo}};
   auto add_region = [&edges](const ConvexRegion& r) {
-    for (size_t i = 0; i < r.vertices.size(); ++i) edges.push_back({r.vertices[i], r.vertices[(i + 1) % r.vertices.size()]});
+    for (size_t i = 0; i < r.vertices.size(); ++i)
+      edges.push_back({r.vertices[i], r.vertices[(i + 1) % r.vertices.size()]});
   };
   for (const ConvexRegion& r : regions_) add_region(r);
   for (const ConvexRegion& r : extra) add_region(r);
@@ -193,7 +202,8 @@ PathResult PathPlanner::plan(const Point2& start, const Point2& target, const st
     for (size_t vi = 0; vi < v.size(); ++vi) {
       if (!in_free_arena(v[vi])) continue;
       bool buried = false;
-      for (size_t rj = 0; rj < regions.size() && !buried; ++rj) buried = rj != ri && strictly_inside(*regions[rj], v[vi]);
+      for (size_t rj = 0; rj < regions.size() && !buried; ++rj)
+        buried = rj != ri && strictly_inside(*regions[rj], v[vi]);
       if (!buried) nodes.push_back({v[vi], static_cast<int>(ri), static_cast<int>(vi)});
     }
   }
@@ -225,9 +235,8 @@ PathResult PathPlanner::plan(const Point2& start, const Point2& target, const st
     }
   }
   if (!closed[1]) {
-    return failure(PathStatus::unreachable,
-                   "target " + fmt_point(target) + " is unreachable from " + fmt_point(start) +
-                       ": obstacles or the arena wall separate them");
+    return failure(PathStatus::unreachable, "target " + fmt_point(target) + " is unreachable from " + fmt_point(start) +
+                                                ": obstacles or the arena wall separate them");
   }
   std::vector<Point2> rev;
   for (int i = 1; i >= 0; i = parent[static_cast<size_t>(i)]) rev.push_back(nodes[static_cast<size_t>(i)].p);

@@ -40,11 +40,11 @@ const char* to_string(PathStatus status);
 
 struct PathResult {
   PathStatus status = PathStatus::unreachable;
-  std::string reason;              // user-facing: what was wrong and where
-  std::vector<Point2> waypoints;   // start, ..., target (empty unless ok)
+  std::string reason;             // user-facing: what was wrong and where
+  std::vector<Point2> waypoints;  // start, ..., target (empty unless ok)
   double length_in = 0.0;
-  bool escaped_start = false;      // first segment leaves an inflated region
-  std::string blocking;            // label of the region involved in a failure
+  bool escaped_start = false;  // first segment leaves an inflated region
+  std::string blocking;        // label of the region involved in a failure
   bool ok() const { return status == PathStatus::ok; }
 };
 
@@ -54,8 +54,7 @@ class PathPlanner {
   // polygon, or if the arena/config values are not positive.
   PathPlanner(Arena arena, const std::vector<Polygon>& obstacles, PlannerConfig config = {});
 
-  PathResult plan(const Point2& start, const Point2& target,
-                  const std::vector<ConvexRegion>& extra_regions = {}) const;
+  PathResult plan(const Point2& start, const Point2& target, const std::vector<ConvexRegion>& extra_regions = {}) const;
 
   // Nearest point (to p) of the free space: inside the shrunk arena and
   // outside every static and extra region. nullopt if there is none.

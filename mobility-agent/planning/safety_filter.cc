@@ -221,8 +221,8 @@ UnicycleFilterResult SafetyFilter::filter_unicycle(const std::vector<Pose2>& mea
   }
   UnicycleFilterResult out;
   if (poses.empty()) return out;
-  const Solution sol = solve(points, planar, config_.min_separation_in + 2.0 * l, config_.wall_clearance_in + l,
-                             &headings);
+  const Solution sol =
+      solve(points, planar, config_.min_separation_in + 2.0 * l, config_.wall_clearance_in + l, &headings);
   out.sweeps = sol.sweeps;
   out.commands.resize(poses.size());
   out.modified.resize(poses.size());

@@ -32,10 +32,10 @@ namespace mint::agent::planning {
 struct SafetyFilterConfig {
   double min_separation_in = 14.4;  // centre-to-centre distance to keep
   Arena arena;
-  double wall_clearance_in = 7.7;   // centre to wall: robot radius + margin
-  double dt_s = 0.05;               // control period over which the constraints hold
-  double kappa = 0.5;               // share of the remaining gap allowed to close per period
-  double lookahead_in = 2.0;        // differential drive: control point ahead of the centre
+  double wall_clearance_in = 7.7;  // centre to wall: robot radius + margin
+  double dt_s = 0.05;              // control period over which the constraints hold
+  double kappa = 0.5;              // share of the remaining gap allowed to close per period
+  double lookahead_in = 2.0;       // differential drive: control point ahead of the centre
   double max_speed_in_s = 500.0 / kMmPerInch;
   double max_turn_rate_rad_s = 3.8;  // Roomba: 500 mm/s wheel speed over half the wheelbase
   int max_sweeps = 2000;             // solver passes over all constraints
@@ -44,7 +44,7 @@ struct SafetyFilterConfig {
   // current velocities given, poses are first predicted this far ahead
   // (the robots keep their current velocities until the new ones apply).
   double latency_s = 0.0;
-  void validate() const;             // throws std::invalid_argument naming the field
+  void validate() const;  // throws std::invalid_argument naming the field
 };
 
 struct PlanarFilterResult {

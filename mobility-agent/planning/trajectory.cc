@@ -25,9 +25,12 @@ void MotionLimits::validate() const {
 
 const char* to_string(StepKind kind) {
   switch (kind) {
-    case StepKind::rotate: return "rotate";
-    case StepKind::translate: return "translate";
-    case StepKind::wait: return "wait";
+    case StepKind::rotate:
+      return "rotate";
+    case StepKind::translate:
+      return "translate";
+    case StepKind::wait:
+      return "wait";
   }
   return "unknown";
 }
@@ -152,7 +155,8 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
     const Point2& b = route.waypoints[i];
     const double seg = distance(a, b);
     // Pauses at (or before) this waypoint come before turning towards the next.
-    while (next_pause < pauses.size() && pauses[next_pause].first.at_arc_in <= arc + kMinDistance) wait_here(pauses[next_pause++]);
+    while (next_pause < pauses.size() && pauses[next_pause].first.at_arc_in <= arc + kMinDistance)
+      wait_here(pauses[next_pause++]);
     if (seg <= kMinDistance) continue;
     const double heading = std::atan2(b.y - a.y, b.x - a.x);
     const double turn = wrap_angle(heading - pose.theta);
@@ -188,8 +192,8 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
 
 const Step* Trajectory::step_at(double t_s) const {
   // Last step starting at or before t.
-  auto it = std::upper_bound(steps_.begin(), steps_.end(), t_s,
-                             [](double t, const Step& s) { return t < s.t_start_s; });
+  auto it =
+      std::upper_bound(steps_.begin(), steps_.end(), t_s, [](double t, const Step& s) { return t < s.t_start_s; });
   if (it == steps_.begin()) return nullptr;
   return &*(it - 1);
 }
@@ -224,8 +228,8 @@ Velocity Trajectory::command_at(double t_s) const {
       return {};
     case StepKind::rotate:
       // Wheel speed over half the wheelbase is the turn rate.
-      return {0.0, (s->amount > 0 ? 1.0 : -1.0) * s->profile.speed_at(local) * std::abs(s->amount) /
-                       s->profile.distance};
+      return {0.0,
+              (s->amount > 0 ? 1.0 : -1.0) * s->profile.speed_at(local) * std::abs(s->amount) / s->profile.distance};
     case StepKind::translate:
       return {s->profile.speed_at(local), 0.0};
   }

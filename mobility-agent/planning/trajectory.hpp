@@ -13,11 +13,11 @@ namespace mint::agent::planning {
 
 struct MotionLimits {
   // Defaults follow roomba::DriverConfig: gentle start against wheel slip.
-  double accel_mm_s2 = 150.0;       // wheel acceleration (ramp up)
-  double decel_mm_s2 = 250.0;       // wheel deceleration (ramp down)
-  double max_speed_mm_s = 200.0;    // cruise speed while driving straight
+  double accel_mm_s2 = 150.0;        // wheel acceleration (ramp up)
+  double decel_mm_s2 = 250.0;        // wheel deceleration (ramp down)
+  double max_speed_mm_s = 200.0;     // cruise speed while driving straight
   double rotate_speed_mm_s = 100.0;  // wheel speed while turning in place
-  double wheelbase_mm = 258.0;      // Roomba wheel separation (SCI spec)
+  double wheelbase_mm = 258.0;       // Roomba wheel separation (SCI spec)
   // Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
@@ -47,7 +47,7 @@ struct Step {
   double duration_s = 0.0;
   Pose2 from;
   Pose2 to;
-  double amount = 0.0;  // rotate: signed radians (CCW > 0); translate: inches; wait: 0
+  double amount = 0.0;   // rotate: signed radians (CCW > 0); translate: inches; wait: 0
   SpeedProfile profile;  // rotate: wheel travel in inches; translate: inches
   std::string reason;    // wait: why the planner paused here
   std::string yield_to;  // wait: the robot it waits for (see Pause)
@@ -65,7 +65,7 @@ struct Pause {
   double at_arc_in = 0.0;
   double duration_s = 0.0;
   std::string reason;
-  std::string yield_to;            // robot id, empty if not waiting for anyone
+  std::string yield_to;  // robot id, empty if not waiting for anyone
   double until_other_arc_in = 0.0;
 };
 
@@ -77,8 +77,8 @@ struct Route {
 };
 
 struct Velocity {
-  double v_in_s = 0.0;         // forward speed
-  double omega_rad_s = 0.0;    // CCW turn rate
+  double v_in_s = 0.0;       // forward speed
+  double omega_rad_s = 0.0;  // CCW turn rate
 };
 
 class Trajectory {
@@ -86,15 +86,14 @@ class Trajectory {
   Trajectory() = default;
   // Builds the timed steps; throws std::invalid_argument on bad limits or an
   // empty route. The robot starts at `start` (its heading matters for the first turn).
-  static Trajectory from_route(const Pose2& start, const Route& route, const MotionLimits& limits,
-                               double t_start_s);
+  static Trajectory from_route(const Pose2& start, const Route& route, const MotionLimits& limits, double t_start_s);
   // A robot that stays where it is.
   static Trajectory stationary(const Pose2& pose, double t_start_s);
 
-  Pose2 pose_at(double t_s) const;         // start pose before, final pose after
-  Velocity command_at(double t_s) const;   // what the driver should be doing at t
-  double arc_at(double t_s) const;         // distance driven so far along the route
-  double time_at_arc(double s_in) const;   // first time the robot reaches arc s
+  Pose2 pose_at(double t_s) const;        // start pose before, final pose after
+  Velocity command_at(double t_s) const;  // what the driver should be doing at t
+  double arc_at(double t_s) const;        // distance driven so far along the route
+  double time_at_arc(double s_in) const;  // first time the robot reaches arc s
   double start_s() const { return t_start_; }
   double end_s() const { return t_end_; }
   const Pose2& final_pose() const { return final_; }

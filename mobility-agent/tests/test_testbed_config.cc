@@ -49,7 +49,9 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
 
 }  // namespace
 
@@ -147,8 +149,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   }
 
   void bad_number_names_field_and_line() {
-    const std::string e = error_of(
-        "arena: {width_in: 144, height_in: 120}\ncycle_ms: fast\nrobots:\n  - {id: r0, start: [24, 24, 0]}\n");
+    const std::string e =
+        error_of("arena: {width_in: 144, height_in: 120}\ncycle_ms: fast\nrobots:\n  - {id: r0, start: [24, 24, 0]}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: cycle_ms must be a number, not 'fast'"));
   }
 
@@ -158,7 +160,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   }
 
   void robot_outside_arena() {
-    const std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n  - {id: r0, start: [2, 24, 0]}\n");
+    const std::string e =
+        error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n  - {id: r0, start: [2, 24, 0]}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":3: robot r0 start is outside the arena"));
   }
 
@@ -180,13 +183,15 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   }
 
   void over_limit_speed() {
-    const std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
-                                   "  - {id: r0, start: [24, 24, 0], max_speed_mm_s: 700}\n");
+    const std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\nrobots:\n"
+        "  - {id: r0, start: [24, 24, 0], max_speed_mm_s: 700}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "exceeds the Roomba's 500 mm/s"));
   }
 
   void camera_served_by_a_camera_server() {
-    TempTestbed tb(std::string(kMinimal) + "camera_server_timeout_ms: 800\ncameras:\n"
+    TempTestbed tb(std::string(kMinimal) +
+                   "camera_server_timeout_ms: 800\ncameras:\n"
                    "  - {id: c0}\n"
                    "  - {id: c1, server: \"tcp://127.0.0.1:5561\"}\n"
                    "  - {id: c2, server: \"ipc:///tmp/mint-cams.sock\"}\n");
@@ -208,7 +213,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 server tcp://10.1.2.3:5560 is not on this machine") &&
                                   contains(e, "server_public_key"));
     e = error_of(head + "  - {id: c1, server: \"tcp://10.1.2.3:5560\", server_public_key: no-such.public}\n");
-    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 server_public_key: ") && contains(e, "no-such.public: cannot read"));
+    CPPUNIT_ASSERT_MESSAGE(
+        e, contains(e, ":6: camera c1 server_public_key: ") && contains(e, "no-such.public: cannot read"));
     e = error_of(head + "  - {id: c1, server_public_key: k.public}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: camera c1 has a server_public_key but no server"));
     e = error_of(head + "camera_server_timeout_ms: 0\n");
@@ -220,8 +226,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     const std::string d = mkdtemp(dir);
     const std::string key = d + "/cam.public";
     std::ofstream(key) << std::string(40, 'a') << "\n";
-    TempTestbed tb(std::string(kMinimal) + "cameras:\n  - {id: c1, server: \"tcp://10.1.2.3:5560\", server_public_key: " +
-                   key + "}\n");
+    TempTestbed tb(std::string(kMinimal) +
+                   "cameras:\n  - {id: c1, server: \"tcp://10.1.2.3:5560\", server_public_key: " + key + "}\n");
     const auto cfg = load_testbed(tb.path());
     CPPUNIT_ASSERT_EQUAL(std::string(40, 'a'), cfg.cameras[0].server_public_z85);
     CPPUNIT_ASSERT_EQUAL(key, cfg.cameras[0].server_public_key_file);
@@ -234,7 +240,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: the testbed agent tcp://10.1.2.3:5570 is not on this machine") &&
                                   contains(e, "agent_public_key"));
     e = error_of(std::string(kMinimal) + "agent: \"tcp://127.0.0.1\"\n");
-    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: agent (embedded, or a running mint-agent's) tcp://127.0.0.1 needs a port"));
+    CPPUNIT_ASSERT_MESSAGE(e,
+                           contains(e, ":4: agent (embedded, or a running mint-agent's) tcp://127.0.0.1 needs a port"));
     e = error_of(std::string(kMinimal) + "agent_public_key: agent.public\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "the testbed has a agent_public_key but no agent"));
     char dir[] = "/tmp/mint-testbed-key-XXXXXX";
@@ -252,19 +259,22 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   }
 
   void odometry_calibration() {
-    TempTestbed tb("arena: {width_in: 144, height_in: 120}\nrobots:\n"
-                   "  - {id: r0, start: [24, 24, 90], odometry: {left_scale: 0.995, right_scale: 1.004, wheelbase_mm: 259.5}}\n"
-                   "  - {id: r1, start: [84, 24, 90]}\n");
+    TempTestbed tb(
+        "arena: {width_in: 144, height_in: 120}\nrobots:\n"
+        "  - {id: r0, start: [24, 24, 90], odometry: {left_scale: 0.995, right_scale: 1.004, wheelbase_mm: 259.5}}\n"
+        "  - {id: r1, start: [84, 24, 90]}\n");
     const auto cfg = load_testbed(tb.path());
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.995, cfg.robots[0].odometry.left_scale, 1e-12);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(1.004, cfg.robots[0].odometry.right_scale, 1e-12);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(259.5, cfg.robots[0].odometry.wheelbase_mm, 1e-12);
     CPPUNIT_ASSERT(cfg.robots[1].odometry.is_nominal());
-    std::string e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
-                             "  - {id: r0, start: [24, 24, 90], odometry: {left_scale: 1.3}}\n");
+    std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\nrobots:\n"
+        "  - {id: r0, start: [24, 24, 90], odometry: {left_scale: 1.3}}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":3: robot r0 odometry left_scale must be within 10 % of 1"));
-    e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
-                 "  - {id: r0, start: [24, 24, 90], odometry: {wheel_scale: 1.0}}\n");
+    e = error_of(
+        "arena: {width_in: 144, height_in: 120}\nrobots:\n"
+        "  - {id: r0, start: [24, 24, 90], odometry: {wheel_scale: 1.0}}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "unknown field 'wheel_scale' in robot r0 odometry"));
   }
 };

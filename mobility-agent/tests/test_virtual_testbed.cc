@@ -115,7 +115,8 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
       const tracker::Frame f = rendering.camera("cam0").capture(0.0, {});
       CPPUNIT_ASSERT(cv::imwrite(still, f.images.at(0)));
       const cv::Matx33d h = rendering.camera("cam0").true_model().image_to_arena_homography();
-      real.homography = std::array<double, 9>{h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), h(2, 2)};
+      real.homography =
+          std::array<double, 9>{h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), h(2, 2)};
     }
     real.id = "still";
     real.source = still;

@@ -198,8 +198,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
         return fail("mint-testbed", "unknown scheduler mode \"" + mode + "\"");
       real_time_ = mode == "real-time";
       auto testbed = mint::agent::load_testbed(argv[2]);
-      auto agent = mint::agent::make_agent(testbed, real_time_ ? mint::agent::TestbedTime::Wall
-                                                               : mint::agent::TestbedTime::Virtual);
+      auto agent = mint::agent::make_agent(
+          testbed, real_time_ ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
       const std::string log_path = argv[3];
       auto log = std::make_unique<std::ofstream>(log_path);
       if (!*log) return fail("mint-testbed", "cannot write " + log_path);
@@ -210,7 +210,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
-      if (argc != 3) return fail("mint-testbed-needs-real-time", "wrong # args: should be \"mint-testbed-needs-real-time FILE\"");
+      if (argc != 3)
+        return fail("mint-testbed-needs-real-time", "wrong # args: should be \"mint-testbed-needs-real-time FILE\"");
       Tcl::instance().resultf("%d", mint::agent::load_testbed(argv[2]).has_real_cameras() ? 1 : 0);
       return TCL_OK;
     }

@@ -121,8 +121,9 @@ class SessionTest : public CppUnit::TestFixture {
 
   void binding_errors() {
     Fixture f;
-    CPPUNIT_ASSERT_EQUAL(std::string("node 0 has no robot: call \"$node mint-attach ROBOT\" first"),
-                         error_of([&] { f.session.move(0, {"100", "100"}, 0.0); }));
+    CPPUNIT_ASSERT_EQUAL(std::string("node 0 has no robot: call \"$node mint-attach ROBOT\" first"), error_of([&] {
+                           f.session.move(0, {"100", "100"}, 0.0);
+                         }));
     CPPUNIT_ASSERT_EQUAL(std::string("unknown robot \"r7\": the testbed /tmp/testbed.yaml has r0, r1"),
                          error_of([&] { f.session.attach(0, "r7", 0.0); }));
     f.session.attach(0, "r0", 0.0);

@@ -35,8 +35,8 @@ class Canvas {
  public:
   Canvas(double width_in, double height_in)
       : height_in_(height_in),
-        image_(static_cast<int>(height_in * kPxPerIn) + 2 * kMargin, static_cast<int>(width_in * kPxPerIn) + 2 * kMargin,
-               CV_8UC3, cv::Scalar(255, 255, 255)) {}
+        image_(static_cast<int>(height_in * kPxPerIn) + 2 * kMargin,
+               static_cast<int>(width_in * kPxPerIn) + 2 * kMargin, CV_8UC3, cv::Scalar(255, 255, 255)) {}
   // Arena y points up; image rows go down.
   cv::Point px(const cv::Point2d& in) const {
     return {static_cast<int>(std::lround(kMargin + in.x * kPxPerIn)),
@@ -114,14 +114,15 @@ int main(int argc, char** argv) {
   }
   if (lag.count() > 0) {
     const json s = lag.summary();
-    std::printf("real-time lag, capture -> simulation, %zu poses: mean %.2f ms, median %.2f, p95 %.2f, max %.2f; "
-                "%ld over ns-2's %.0f ms slop\n",
-                lag.count(), s["mean_ms"].get<double>(), s["p50_ms"].get<double>(), s["p95_ms"].get<double>(),
-                s["max_ms"].get<double>(), s["over_slop"].get<long>(), s["slop_ms"].get<double>());
+    std::printf(
+        "real-time lag, capture -> simulation, %zu poses: mean %.2f ms, median %.2f, p95 %.2f, max %.2f; "
+        "%ld over ns-2's %.0f ms slop\n",
+        lag.count(), s["mean_ms"].get<double>(), s["p50_ms"].get<double>(), s["p95_ms"].get<double>(),
+        s["max_ms"].get<double>(), s["over_slop"].get<long>(), s["slop_ms"].get<double>());
     std::printf("  histogram:");
     for (const auto& bin : s["histogram_ms"])
-      std::printf(" %s%g:%ld", bin.contains("le") ? "<=" : ">", bin.contains("le") ? bin["le"].get<double>() : bin["gt"].get<double>(),
-                  bin["count"].get<long>());
+      std::printf(" %s%g:%ld", bin.contains("le") ? "<=" : ">",
+                  bin.contains("le") ? bin["le"].get<double>() : bin["gt"].get<double>(), bin["count"].get<long>());
     std::printf(" (ms:poses)\n");
   }
   const double w = header["arena"]["width_in"], h = header["arena"]["height_in"];
@@ -129,10 +130,8 @@ int main(int argc, char** argv) {
   cv::Mat& img = canvas.image();
 
   // Grid every foot, arena border, obstacles.
-  for (double x = 0; x <= w + 1e-9; x += 12)
-    cv::line(img, canvas.px({x, 0}), canvas.px({x, h}), {235, 235, 235}, 1);
-  for (double y = 0; y <= h + 1e-9; y += 12)
-    cv::line(img, canvas.px({0, y}), canvas.px({w, y}), {235, 235, 235}, 1);
+  for (double x = 0; x <= w + 1e-9; x += 12) cv::line(img, canvas.px({x, 0}), canvas.px({x, h}), {235, 235, 235}, 1);
+  for (double y = 0; y <= h + 1e-9; y += 12) cv::line(img, canvas.px({0, y}), canvas.px({w, y}), {235, 235, 235}, 1);
   cv::rectangle(img, canvas.px({0, h}), canvas.px({w, 0}), {0, 0, 0}, 2);
   for (const auto& poly : header["obstacles"]) {
     std::vector<cv::Point> pts;

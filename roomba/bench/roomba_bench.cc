@@ -53,8 +53,7 @@ double open_loop_moved(const Row& row, Protocol protocol, unsigned seed) {
       clock.advance_to(std::min(t, clock.now() + 0.005));
       robot.service();
       std::uint8_t sink[256];
-      while (client->read_some(sink, sizeof sink) > 0) {
-      }
+      while (client->read_some(sink, sizeof sink) > 0) {}
     }
   };
   send(cmd::start());
@@ -70,8 +69,8 @@ double open_loop_moved(const Row& row, Protocol protocol, unsigned seed) {
 }
 
 struct Corrected {
-  double error_in;      // true final position vs target
-  double odometry_in;   // what the driver believed vs target
+  double error_in;     // true final position vs target
+  double odometry_in;  // what the driver believed vs target
   double time_s;
   bool completed;
 };
@@ -126,7 +125,7 @@ Corrected corrected_move(const Row& row, Protocol protocol, bool oi_stream, unsi
   const double t0 = clock.now();
   link.driver().enqueue_translate(d, row.velocity_mm_s);
   bool completed = false;
-  for (double t = t0; t < t0 + 60.0; ) {
+  for (double t = t0; t < t0 + 60.0;) {
     t += 0.05;
     link.advance_to(t);
     for (const StepEvent& e : link.driver().drain_events())
@@ -207,25 +206,31 @@ int main(int argc, char** argv) {
         err.push_back(c.error_in);
         times.push_back(c.time_s);
         if (!c.completed) ++incomplete;
-        corrected_rows.push_back({{"protocol", variant}, {"velocity_mm_s", row.velocity_mm_s},
-                                  {"duration_ms", row.duration_ms}, {"seed", seed}, {"err_in", c.error_in},
-                                  {"odometry_err_in", c.odometry_in}, {"time_s", c.time_s},
+        corrected_rows.push_back({{"protocol", variant},
+                                  {"velocity_mm_s", row.velocity_mm_s},
+                                  {"duration_ms", row.duration_ms},
+                                  {"seed", seed},
+                                  {"err_in", c.error_in},
+                                  {"odometry_err_in", c.odometry_in},
+                                  {"time_s", c.time_s},
                                   {"completed", c.completed}});
       }
     }
     const double cmd_in = commanded_in(row);
     const double moved_in = mean(moved);
-    out["open_loop"].push_back({{"velocity_mm_s", row.velocity_mm_s}, {"duration_ms", row.duration_ms},
-                                {"commanded_in", cmd_in}, {"moved_in", moved_in},
+    out["open_loop"].push_back({{"velocity_mm_s", row.velocity_mm_s},
+                                {"duration_ms", row.duration_ms},
+                                {"commanded_in", cmd_in},
+                                {"moved_in", moved_in},
                                 {"thesis_moved_in", row.thesis_moved_in},
                                 {"moved_in_min", *std::min_element(moved.begin(), moved.end())},
                                 {"moved_in_max", *std::max_element(moved.begin(), moved.end())}});
     all_err.insert(all_err.end(), err.begin(), err.end());
-    (row.velocity_mm_s == 200 ? err_200 : err_100).insert((row.velocity_mm_s == 200 ? err_200 : err_100).end(),
-                                                         err.begin(), err.end());
+    (row.velocity_mm_s == 200 ? err_200 : err_100)
+        .insert((row.velocity_mm_s == 200 ? err_200 : err_100).end(), err.begin(), err.end());
     std::printf("%-6d %-6d %-9.2f | %-9.2f %-9.2f | %-9.2f %-9.2f | %-9.3f %-10.3f %-9.2f%s\n", row.velocity_mm_s,
-                row.duration_ms, cmd_in, row.thesis_moved_in, cmd_in - row.thesis_moved_in, moved_in,
-                cmd_in - moved_in, mean(err), *std::max_element(err.begin(), err.end()), mean(times),
+                row.duration_ms, cmd_in, row.thesis_moved_in, cmd_in - row.thesis_moved_in, moved_in, cmd_in - moved_in,
+                mean(err), *std::max_element(err.begin(), err.end()), mean(times),
                 incomplete ? "  (some steps did not complete)" : "");
   }
   const auto max_of = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
@@ -249,18 +254,21 @@ int main(int argc, char** argv) {
                       {"runs", corrected_rows}};
   out["seeds_per_row_and_variant"] = seeds;
   out["variants"] = {"SCI", "OI", "OI stream"};
-  std::printf("\ncorrected placement error (odometry only during the move; odometry calibrated once per robot\n"
-              "against the camera: 60 in straight and 2 turns), %d seeds x (SCI, OI, OI stream) per row:\n", seeds);
+  std::printf(
+      "\ncorrected placement error (odometry only during the move; odometry calibrated once per robot\n"
+      "against the camera: 60 in straight and 2 turns), %d seeds x (SCI, OI, OI stream) per row:\n",
+      seeds);
   std::printf("  all:      mean %.3f in, max %.3f in\n", mean(all_err), max_of(all_err));
-  std::printf("  200 mm/s: mean %.3f in, max %.3f in, %.1f%% of runs <= 0.5 in (goal <= 0.5 in: %s)\n",
-              mean(err_200), max_of(err_200), 100.0 * within(err_200, 0.5),
+  std::printf("  200 mm/s: mean %.3f in, max %.3f in, %.1f%% of runs <= 0.5 in (goal <= 0.5 in: %s)\n", mean(err_200),
+              max_of(err_200), 100.0 * within(err_200, 0.5),
               max_of(err_200) <= 0.5 ? "met by every run" : (mean(err_200) <= 0.5 ? "met on average" : "NOT met"));
   std::printf("  100 mm/s: mean %.3f in, max %.3f in\n", mean(err_100), max_of(err_100));
   std::printf("  200 mm/s without the calibration (worn tyres, nominal odometry): mean %.3f in, max %.3f in\n",
               mean(uncalibrated_err_200), max_of(uncalibrated_err_200));
-  std::printf("  200 mm/s with nominal tyres (no wheel diameter / wheelbase error, which odometry\n"
-              "  cannot see): mean %.3f in, max %.3f in\n",
-              mean(nominal_tyre_err_200), max_of(nominal_tyre_err_200));
+  std::printf(
+      "  200 mm/s with nominal tyres (no wheel diameter / wheelbase error, which odometry\n"
+      "  cannot see): mean %.3f in, max %.3f in\n",
+      mean(nominal_tyre_err_200), max_of(nominal_tyre_err_200));
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     if (!f) {

@@ -71,9 +71,8 @@ OdometryCalibration parse_odometry(const std::string& text) {
   return {v[0], v[1], v[2]};  // the driver checks they are plausible
 }
 
-
 struct Flags {
-  std::string robot;          // "virtual" or a device
+  std::string robot;  // "virtual" or a device
   std::string protocol;
   bool have_start = false;
   Pose2 start;
@@ -95,7 +94,8 @@ Flags parse_flags(int argc, char** argv, bool& help) {
   Flags f;
   cli::FlagReader args(argc, argv);
   while (args.next()) {
-    if (args.take("--bind", f.bind) || args.take("--curve-keys", f.keys_dir) || args.take("--gen-curve-keys", f.gen_keys_dir))
+    if (args.take("--bind", f.bind) || args.take("--curve-keys", f.keys_dir) ||
+        args.take("--gen-curve-keys", f.gen_keys_dir))
       continue;
     const std::string& flag = args.flag();
     if (args.help()) {
@@ -106,7 +106,8 @@ Flags parse_flags(int argc, char** argv, bool& help) {
       if (f.robot.empty()) throw UsageError("--robot needs 'virtual' or a device path");
     } else if (flag == "--protocol") {
       f.protocol = args.value();
-      if (f.protocol != "sci" && f.protocol != "oi") throw UsageError("--protocol must be sci or oi, not '" + f.protocol + "'");
+      if (f.protocol != "sci" && f.protocol != "oi")
+        throw UsageError("--protocol must be sci or oi, not '" + f.protocol + "'");
     } else if (flag == "--start") {
       f.start = parse_start(args.value());
       f.have_start = true;
@@ -136,7 +137,8 @@ Flags parse_flags(int argc, char** argv, bool& help) {
   const bool is_virtual = f.robot == "virtual";
   if (is_virtual && !f.have_start) throw UsageError("--robot virtual needs --start X,Y,DEG");
   if (!is_virtual && f.have_seed) throw UsageError("--seed is for --robot virtual only");
-  if (is_virtual && f.have_agent_timeout) throw UsageError("--agent-timeout is for serial robots (virtual time has no silence)");
+  if (is_virtual && f.have_agent_timeout)
+    throw UsageError("--agent-timeout is for serial robots (virtual time has no silence)");
   if (f.oi_stream && f.protocol != "oi") throw UsageError("--oi-stream needs --protocol oi");
   return f;
 }
@@ -204,8 +206,9 @@ int main(int argc, char** argv) {
               << ") serving on " << replier.endpoint() << (curve ? " (CURVE)" : "") << "\n";
     std::cout << replier.endpoint() << std::endl;
     const auto handler = [&](const void* data, size_t size, bool multipart) {
-      return multipart ? service.reject(mint::v1::Error::MALFORMED, "multipart message: expected one NodedRequest frame")
-                       : service.handle(data, size);
+      return multipart
+                 ? service.reject(mint::v1::Error::MALFORMED, "multipart message: expected one NodedRequest frame")
+                 : service.handle(data, size);
     };
     while (!g_stop_signal) {
       if (robot->virtual_time()) {

@@ -15,10 +15,10 @@ NodedClient::NodedClient(std::string endpoint, NodedClientOptions options)
     : endpoint_(std::move(endpoint)), options_(std::move(options)), context_(std::make_unique<zmq::context_t>(1)) {
   if (!(options_.timeout_ms > 0)) throw std::invalid_argument("noded " + endpoint_ + ": timeout must be > 0 ms");
   try {
-    requester_ = std::make_unique<zmqlink::Requester>(
-        *context_, endpoint_,
-        zmqlink::RequesterOptions{options_.timeout_ms, options_.server_public_z85, options_.curve,
-                                  options_.max_reply_bytes});
+    requester_ =
+        std::make_unique<zmqlink::Requester>(*context_, endpoint_,
+                                             zmqlink::RequesterOptions{options_.timeout_ms, options_.server_public_z85,
+                                                                       options_.curve, options_.max_reply_bytes});
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("noded ") + e.what());
   }

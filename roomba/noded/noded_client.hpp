@@ -32,8 +32,8 @@
 namespace mint::roomba {
 
 struct NodedClientOptions {
-  int timeout_ms = 1000;                      // per request (an advance runs the noded's lockstep)
-  std::string server_public_z85;              // set: the noded serves with CURVE
+  int timeout_ms = 1000;                       // per request (an advance runs the noded's lockstep)
+  std::string server_public_z85;               // set: the noded serves with CURVE
   std::optional<zmqlink::CurveKeyPair> curve;  // client keys (generated when needed)
   int64_t max_reply_bytes = 1024 * 1024;
 };

@@ -18,23 +18,34 @@ Pose2 from_proto(const mint::v1::AgentPose& in) { return {in.x_in(), in.y_in(), 
 
 NodedDriverStatus::State to_proto(DriverState s) {
   switch (s) {
-    case DriverState::Starting: return NodedDriverStatus::STARTING;
-    case DriverState::Idle: return NodedDriverStatus::IDLE;
-    case DriverState::Moving: return NodedDriverStatus::MOVING;
-    case DriverState::Paused: return NodedDriverStatus::PAUSED;
-    case DriverState::Failed: return NodedDriverStatus::FAILED;
+    case DriverState::Starting:
+      return NodedDriverStatus::STARTING;
+    case DriverState::Idle:
+      return NodedDriverStatus::IDLE;
+    case DriverState::Moving:
+      return NodedDriverStatus::MOVING;
+    case DriverState::Paused:
+      return NodedDriverStatus::PAUSED;
+    case DriverState::Failed:
+      return NodedDriverStatus::FAILED;
   }
   return NodedDriverStatus::STATE_UNSPECIFIED;
 }
 
 DriverState from_proto(NodedDriverStatus::State s) {
   switch (s) {
-    case NodedDriverStatus::STARTING: return DriverState::Starting;
-    case NodedDriverStatus::IDLE: return DriverState::Idle;
-    case NodedDriverStatus::MOVING: return DriverState::Moving;
-    case NodedDriverStatus::PAUSED: return DriverState::Paused;
-    case NodedDriverStatus::FAILED: return DriverState::Failed;
-    default: break;
+    case NodedDriverStatus::STARTING:
+      return DriverState::Starting;
+    case NodedDriverStatus::IDLE:
+      return DriverState::Idle;
+    case NodedDriverStatus::MOVING:
+      return DriverState::Moving;
+    case NodedDriverStatus::PAUSED:
+      return DriverState::Paused;
+    case NodedDriverStatus::FAILED:
+      return DriverState::Failed;
+    default:
+      break;
   }
   throw std::invalid_argument("driver state " + std::to_string(static_cast<int>(s)) + " is not a known state");
 }
@@ -42,10 +53,18 @@ DriverState from_proto(NodedDriverStatus::State s) {
 void to_proto(const StepEvent& in, NodedStepEvent& out) {
   out.set_step_id(in.id);
   switch (in.kind) {
-    case StepEvent::Kind::Started: out.set_kind(NodedStepEvent::STARTED); break;
-    case StepEvent::Kind::Completed: out.set_kind(NodedStepEvent::COMPLETED); break;
-    case StepEvent::Kind::Failed: out.set_kind(NodedStepEvent::FAILED); break;
-    case StepEvent::Kind::Cancelled: out.set_kind(NodedStepEvent::CANCELLED); break;
+    case StepEvent::Kind::Started:
+      out.set_kind(NodedStepEvent::STARTED);
+      break;
+    case StepEvent::Kind::Completed:
+      out.set_kind(NodedStepEvent::COMPLETED);
+      break;
+    case StepEvent::Kind::Failed:
+      out.set_kind(NodedStepEvent::FAILED);
+      break;
+    case StepEvent::Kind::Cancelled:
+      out.set_kind(NodedStepEvent::CANCELLED);
+      break;
   }
   out.set_t_s(in.t_s);
   out.set_residual(in.residual);
@@ -58,10 +77,18 @@ StepEvent from_proto(const NodedStepEvent& in) {
   StepEvent e;
   e.id = in.step_id();
   switch (in.kind()) {
-    case NodedStepEvent::STARTED: e.kind = StepEvent::Kind::Started; break;
-    case NodedStepEvent::COMPLETED: e.kind = StepEvent::Kind::Completed; break;
-    case NodedStepEvent::FAILED: e.kind = StepEvent::Kind::Failed; break;
-    case NodedStepEvent::CANCELLED: e.kind = StepEvent::Kind::Cancelled; break;
+    case NodedStepEvent::STARTED:
+      e.kind = StepEvent::Kind::Started;
+      break;
+    case NodedStepEvent::COMPLETED:
+      e.kind = StepEvent::Kind::Completed;
+      break;
+    case NodedStepEvent::FAILED:
+      e.kind = StepEvent::Kind::Failed;
+      break;
+    case NodedStepEvent::CANCELLED:
+      e.kind = StepEvent::Kind::Cancelled;
+      break;
     default:
       throw std::invalid_argument("step event kind " + std::to_string(static_cast<int>(in.kind())) +
                                   " is not a known kind");

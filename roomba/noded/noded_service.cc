@@ -177,10 +177,18 @@ void NodedService::dispatch(const mint::v1::NodedRequest& request, mint::v1::Nod
     }
     case R::kCommand:
       switch (request.command().kind()) {
-        case mint::v1::NodedCommandRequest::CANCEL_ALL: driver.cancel_all(); return;
-        case mint::v1::NodedCommandRequest::STOP_NOW: driver.stop_now(); return;
-        case mint::v1::NodedCommandRequest::PAUSE: driver.pause(); return;
-        case mint::v1::NodedCommandRequest::RESUME: driver.resume(); return;
+        case mint::v1::NodedCommandRequest::CANCEL_ALL:
+          driver.cancel_all();
+          return;
+        case mint::v1::NodedCommandRequest::STOP_NOW:
+          driver.stop_now();
+          return;
+        case mint::v1::NodedCommandRequest::PAUSE:
+          driver.pause();
+          return;
+        case mint::v1::NodedCommandRequest::RESUME:
+          driver.resume();
+          return;
         default:
           throw Rejected{Error::INVALID_ARGUMENT,
                          "command kind " + std::to_string(static_cast<int>(request.command().kind())) + " is unknown"};

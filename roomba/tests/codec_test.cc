@@ -80,9 +80,15 @@ class CodecTest : public CppUnit::TestFixture {
 
   void round_trip_through_parser() {
     Bytes all;
-    const std::vector<Bytes> cmds = {cmd::start(), cmd::safe(), cmd::drive(123, -456), cmd::drive_direct(-300, 250),
-                                     cmd::song(3, {{31, 1}, {127, 255}, {64, 8}}), cmd::query_list({7, 35, 43, 44}),
-                                     cmd::stream({19, 20}), cmd::sensors(Protocol::Oi, 100), cmd::stop()};
+    const std::vector<Bytes> cmds = {cmd::start(),
+                                     cmd::safe(),
+                                     cmd::drive(123, -456),
+                                     cmd::drive_direct(-300, 250),
+                                     cmd::song(3, {{31, 1}, {127, 255}, {64, 8}}),
+                                     cmd::query_list({7, 35, 43, 44}),
+                                     cmd::stream({19, 20}),
+                                     cmd::sensors(Protocol::Oi, 100),
+                                     cmd::stop()};
     for (const Bytes& c : cmds) all.insert(all.end(), c.begin(), c.end());
     const auto parsed = parse(Protocol::Oi, all);
     CPPUNIT_ASSERT_EQUAL(cmds.size(), parsed.size());

@@ -48,8 +48,8 @@ class DriverLineErrorsTest : public CppUnit::TestFixture {
     auto [robot, link] = FdTransport::socket_pair("scripted");
     Driver driver(clock, std::move(link), DriverConfig{});
     run_scripted(clock, driver, *robot, 100, [](int n, Bytes& r) {
-      if (n == 5) r.pop_back();   // a byte lost on the line
-      if (n == 9) r[16] = 9;      // charging state 9: corrupt
+      if (n == 5) r.pop_back();  // a byte lost on the line
+      if (n == 9) r[16] = 9;     // charging state 9: corrupt
     });
     CPPUNIT_ASSERT_MESSAGE(driver.failure_reason(), driver.state() == DriverState::Idle);
     CPPUNIT_ASSERT_EQUAL(2L, driver.counters().corrupt_replies);

@@ -30,10 +30,18 @@ void mutate(std::mt19937& rng, Bytes& b) {
   std::uniform_int_distribution<std::size_t> pos(0, b.size() - 1);
   std::uniform_int_distribution<int> kind(0, 3), byte(0, 255);
   switch (kind(rng)) {
-    case 0: b[pos(rng)] = static_cast<std::uint8_t>(byte(rng)); break;
-    case 1: b[pos(rng)] ^= static_cast<std::uint8_t>(1u << (byte(rng) % 8)); break;
-    case 2: b.erase(b.begin() + static_cast<std::ptrdiff_t>(pos(rng))); break;
-    default: b.insert(b.begin() + static_cast<std::ptrdiff_t>(pos(rng)), static_cast<std::uint8_t>(byte(rng))); break;
+    case 0:
+      b[pos(rng)] = static_cast<std::uint8_t>(byte(rng));
+      break;
+    case 1:
+      b[pos(rng)] ^= static_cast<std::uint8_t>(1u << (byte(rng) % 8));
+      break;
+    case 2:
+      b.erase(b.begin() + static_cast<std::ptrdiff_t>(pos(rng)));
+      break;
+    default:
+      b.insert(b.begin() + static_cast<std::ptrdiff_t>(pos(rng)), static_cast<std::uint8_t>(byte(rng)));
+      break;
   }
 }
 
@@ -126,10 +134,10 @@ class FuzzTest : public CppUnit::TestFixture {
       VirtualRoombaConfig cfg;
       cfg.protocol = p;
       VirtualRoomba robot(clock, std::move(robot_end), cfg);
-      const std::vector<Bytes> valid = {cmd::start(), cmd::control(), cmd::safe(), cmd::full(),
-                                        cmd::drive(300, -200), cmd::drive_straight(-500), cmd::spin(100, true),
-                                        cmd::sensors(p, 0), cmd::song(2, {{60, 10}, {70, 20}}), cmd::play(2),
-                                        cmd::leds(1, 2, 3), cmd::motors(true, true, true)};
+      const std::vector<Bytes> valid = {cmd::start(),         cmd::control(),        cmd::safe(),
+                                        cmd::full(),          cmd::drive(300, -200), cmd::drive_straight(-500),
+                                        cmd::spin(100, true), cmd::sensors(p, 0),    cmd::song(2, {{60, 10}, {70, 20}}),
+                                        cmd::play(2),         cmd::leds(1, 2, 3),    cmd::motors(true, true, true)};
       const std::vector<Bytes> oi = {cmd::drive_direct(-400, 400), cmd::stream({19, 20, 35}),
                                      cmd::query_list({7, 43, 44}), cmd::pause_resume_stream(true)};
       std::uint8_t sink[4096];
@@ -145,8 +153,7 @@ class FuzzTest : public CppUnit::TestFixture {
         client->write_some(b.data(), b.size());
         clock.advance_to(clock.now() + 0.01);
         robot.service();
-        while (client->read_some(sink, sizeof sink) > 0) {
-        }
+        while (client->read_some(sink, sizeof sink) > 0) {}
         const Pose2 t = robot.true_pose();
         CPPUNIT_ASSERT(std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.theta));
         CPPUNIT_ASSERT(std::abs(robot.commanded_left_mm_s()) <= 500);
@@ -186,8 +193,7 @@ class FuzzTest : public CppUnit::TestFixture {
       std::uint8_t sink[4096];
       for (int i = 0; i < 2000 && driver.state() != DriverState::Failed; ++i) {
         clock.advance_to(clock.now() + 0.025);
-        while (robot_end->read_some(sink, sizeof sink) > 0) {
-        }
+        while (robot_end->read_some(sink, sizeof sink) > 0) {}
         Bytes reply = random_bytes(rng, 40);
         robot_end->write_some(reply.data(), reply.size());
         driver.poll();

@@ -37,12 +37,16 @@ class SensorsTest : public CppUnit::TestFixture {
     Bytes reply(26, 0);
     reply[0] = kBumpLeft | kWheelDropCaster;
     reply[10] = 255;
-    reply[12] = 0x01; reply[13] = 0x00;   // distance 256
-    reply[16] = 2;                        // charging
-    reply[17] = 0x3A; reply[18] = 0x98;   // 15000 mV
-    reply[19] = 0xFC; reply[20] = 0x18;   // -1000 mA
-    reply[21] = 0xEC;                     // -20 C
-    reply[24] = 0x0B; reply[25] = 0xB8;   // capacity 3000 mAh
+    reply[12] = 0x01;
+    reply[13] = 0x00;  // distance 256
+    reply[16] = 2;     // charging
+    reply[17] = 0x3A;
+    reply[18] = 0x98;  // 15000 mV
+    reply[19] = 0xFC;
+    reply[20] = 0x18;  // -1000 mA
+    reply[21] = 0xEC;  // -20 C
+    reply[24] = 0x0B;
+    reply[25] = 0xB8;  // capacity 3000 mAh
     SensorFrame f;
     const DecodeResult r = decode_reply(Protocol::Sci, {0}, reply.data(), reply.size(), f);
     CPPUNIT_ASSERT_MESSAGE(r.error, r.ok);
@@ -63,7 +67,7 @@ class SensorsTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(r.error.find("5 bytes") != std::string::npos);
     r = decode_reply(Protocol::Sci, {2}, reply.data(), 7, f);
     CPPUNIT_ASSERT(!r.ok);
-    CPPUNIT_ASSERT_EQUAL(7, *f.find(pkt::kDistance));  // untouched on error
+    CPPUNIT_ASSERT_EQUAL(7, *f.find(pkt::kDistance));           // untouched on error
     r = decode_reply(Protocol::Sci, {19}, reply.data(), 2, f);  // SCI has no packet 19
     CPPUNIT_ASSERT(!r.ok);
   }

@@ -198,8 +198,8 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(std::uint8_t{0}, r[1]);    // no buttons
     CPPUNIT_ASSERT_EQUAL(std::int16_t{0}, s16_at(r, 2));
     CPPUNIT_ASSERT_EQUAL(std::int16_t{50}, s16_at(r, 4));  // (R - L) / 2 = 50 mm
-    b.robot->set_buttons(0x02);  // clean
-    b.send(cmd::sensors(Protocol::Sci, 2));  // cleared by the read
+    b.robot->set_buttons(0x02);                            // clean
+    b.send(cmd::sensors(Protocol::Sci, 2));                // cleared by the read
     b.run_for(0.05);
     r = b.take();
     CPPUNIT_ASSERT_EQUAL(std::int16_t{0}, s16_at(r, 4));

@@ -127,8 +127,8 @@ std::vector<BaselinePose> ColorBlobTracker::track(const std::vector<CameraView>&
     const cv::Point2d centre_px(0.5 * (view.model->size().width - 1), 0.5 * (view.model->size().height - 1));
     const double ppi = view.model->px_per_in_at(view.model->image_to_arena(centre_px));
     const double area0 = kPi * std::pow(rt::kFrontPatchRadiusIn * ppi, 2);
-    const auto back = blobs(hue_mask(rt::kBackPatchHueDeg), options_.min_area_fraction * area0,
-                            options_.max_area_fraction * area0);
+    const auto back =
+        blobs(hue_mask(rt::kBackPatchHueDeg), options_.min_area_fraction * area0, options_.max_area_fraction * area0);
     std::vector<Point2> back_in;
     for (const auto& b : back) back_in.push_back(view.model->image_to_arena(b.centroid_px));
     for (size_t r = 0; r < robots_.size(); ++r) {

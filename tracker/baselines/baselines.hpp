@@ -41,9 +41,9 @@ struct ColorBlobOptions {
   double hue_tolerance_deg = 15.0;
   double min_saturation = 0.5;
   double min_value = 0.2;
-  double min_area_fraction = 0.25;   // of the patch's expected image area
+  double min_area_fraction = 0.25;  // of the patch's expected image area
   double max_area_fraction = 2.5;
-  double pair_tolerance_in = 1.5;    // |front-back distance - layout distance|
+  double pair_tolerance_in = 1.5;  // |front-back distance - layout distance|
 };
 
 class ColorBlobTracker {

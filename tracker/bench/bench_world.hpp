@@ -19,8 +19,8 @@
 namespace mint::bench {
 
 struct RigCamera {
-  tracker::CameraPose pose;                      // where it hangs (truth)
-  std::optional<tracker::LensDistortion> lens;   // truth
+  tracker::CameraPose pose;                     // where it hangs (truth)
+  std::optional<tracker::LensDistortion> lens;  // truth
 };
 
 struct Rig {

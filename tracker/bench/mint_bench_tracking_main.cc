@@ -33,7 +33,8 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: mint-bench-tracking [--json FILE] [--tags DIR] [--seed N] [--exposure-ms MS] [--cycles N] [--roi-scale S]
+constexpr const char* kUsage =
+    R"(usage: mint-bench-tracking [--json FILE] [--tags DIR] [--seed N] [--exposure-ms MS] [--cycles N] [--roi-scale S]
 
   --json FILE       write the figures here (JSON)
   --tags DIR        use the image files of DIR (sorted by name) as the robots'
@@ -168,9 +169,9 @@ std::vector<std::string> tag_specs_from(const std::string& dir) {
 struct Bench {
   unsigned seed = 1;
   int cycles = 40;
-  std::vector<std::string> specs;     // at least 12
-  tracker::TagLibrary library;        // all specs, trained at the cameras' scale
-  tracker::TrackerOptions options;    // the tracker's defaults unless --roi-scale
+  std::vector<std::string> specs;   // at least 12
+  tracker::TagLibrary library;      // all specs, trained at the cameras' scale
+  tracker::TrackerOptions options;  // the tracker's defaults unless --roi-scale
   std::mt19937 rng;
 
   // Runs one case: SIFT (predictive, after a first full scan) and both
@@ -185,8 +186,8 @@ struct Bench {
     for (size_t k = 0; k < c.rig->truth.size(); ++k) {
       tracker::VirtualCameraConfig cfg = c.rig->truth[k];
       cfg.render = c.render;
-      cams.push_back(std::make_shared<FullFrameCamera>(
-          std::make_shared<tracker::VirtualCamera>(cfg, scene, seed * 1000 + k)));
+      cams.push_back(
+          std::make_shared<FullFrameCamera>(std::make_shared<tracker::VirtualCamera>(cfg, scene, seed * 1000 + k)));
       tcams.push_back({c.rig->models[k], cams.back()});
     }
     std::vector<tracker::TrackedRobot> robots;
@@ -265,8 +266,8 @@ struct Bench {
       for (size_t i = 0; i < paths.size(); ++i) {
         const PathState s = paths[i](t);
         scene.set_robot_state(robots[i].id, s.pose, s.velocity_in_s, s.omega_rad_s);
-        predictions.push_back({robots[i].id, {s.pose.x + plan_err(rng), s.pose.y + plan_err(rng), s.pose.theta},
-                               s.velocity_in_s, true});
+        predictions.push_back(
+            {robots[i].id, {s.pose.x + plan_err(rng), s.pose.y + plan_err(rng), s.pose.theta}, s.velocity_in_s, true});
       }
       const auto r0 = std::chrono::steady_clock::now();
       for (auto& cam : cams) cam->prepare(t);
@@ -407,7 +408,8 @@ int main(int argc, char** argv) {
         if (exposure_ms < 0 || exposure_ms > 100) throw std::invalid_argument("--exposure-ms must be in 0..100");
       } else if (flag == "--cycles") {
         const double n = number(value());
-        if (n < 1 || n > 10000 || n != std::floor(n)) throw std::invalid_argument("--cycles must be an integer 1..10000");
+        if (n < 1 || n > 10000 || n != std::floor(n))
+          throw std::invalid_argument("--cycles must be an integer 1..10000");
         bench.cycles = static_cast<int>(n);
       } else if (flag == "--roi-scale") {
         const double r = number(value());
@@ -445,14 +447,14 @@ int main(int argc, char** argv) {
     }
 
     auto a = std::chrono::steady_clock::now();
-    bench.library = tracker::TagLibrary(bench.specs, kTagIn,
-                                        tracker::training_for(kPxPerIn, bench.options.match.sift.roi_scale));
+    bench.library =
+        tracker::TagLibrary(bench.specs, kTagIn, tracker::training_for(kPxPerIn, bench.options.match.sift.roi_scale));
     std::printf("training: %zu tags in %.0f ms\n", bench.specs.size(), ms_since(a));
 
     // Every degradation at once.
     tracker::RenderOptions render;  // supersampled, noise, optical blur, vignetting, lighting, MJPEG
     render.exposure_s = exposure_ms / 1000.0;
-    tracker::Lighting lighting;     // uneven (a pool of light) and changing (flicker)
+    tracker::Lighting lighting;  // uneven (a pool of light) and changing (flicker)
     lighting.flicker_amplitude = 0.1;
     lighting.flicker_period_s = 3.0;
 
@@ -479,57 +481,73 @@ int main(int argc, char** argv) {
       }
       json gaps = json::array();
       for (const auto& g : rig->coverage.gaps)
-        gaps.push_back({{"min_x_in", g.min_x_in}, {"max_x_in", g.max_x_in}, {"min_y_in", g.min_y_in},
-                        {"max_y_in", g.max_y_in}, {"area_in2", g.area_in2}});
-      std::printf("%-10s coverage %.1f%%, seams %.1f%%; %s", rig->rig.name.c_str(), 100 * rig->coverage.covered_fraction,
-                  100 * rig->coverage.overlap_fraction, calib::describe_gaps(rig->coverage).c_str());
-      calibration_json[rig->rig.name] = {{"cameras", cams}, {"covered_fraction", rig->coverage.covered_fraction},
-                                         {"gaps", gaps}};
+        gaps.push_back({{"min_x_in", g.min_x_in},
+                        {"max_x_in", g.max_x_in},
+                        {"min_y_in", g.min_y_in},
+                        {"max_y_in", g.max_y_in},
+                        {"area_in2", g.area_in2}});
+      std::printf("%-10s coverage %.1f%%, seams %.1f%%; %s", rig->rig.name.c_str(),
+                  100 * rig->coverage.covered_fraction, 100 * rig->coverage.overlap_fraction,
+                  calib::describe_gaps(rig->coverage).c_str());
+      calibration_json[rig->rig.name] = {
+          {"cameras", cams}, {"covered_fraction", rig->coverage.covered_fraction}, {"gaps", gaps}};
     }
 
     // Robot peak speeds up to 500 mm/s.
     const double v500 = mm_s(500), v450 = mm_s(450), v400 = mm_s(400), v350 = mm_s(350), v300 = mm_s(300),
                  v250 = mm_s(250);
     std::vector<Case> cases;
-    cases.push_back({"one_camera", &rig_a,
+    cases.push_back({"one_camera",
+                     &rig_a,
                      {shuttle({24, 22}, 0.3, 6, v500, 0.0), circle({48, 34}, 6, v250, 1.0),
                       shuttle({96, 20}, 2.0, 6, v450, 2.0), circle({120, 36}, 6, v300, 0.5),
                       shuttle({30, 80}, -1.0, 6, v400, 1.5), shuttle({112, 86}, 1.2, 6, v350, 2.5)},
-                     render, lighting});
-    cases.push_back({"seam_2_cameras", &rig_a,
+                     render,
+                     lighting});
+    cases.push_back({"seam_2_cameras",
+                     &rig_a,
                      {shuttle({71, 22}, 0.0, 7, v500, 0.0), circle({71, 86}, 6, v300, 1.0),
                       shuttle({24, 54}, kPi / 2, 7, v450, 2.0), circle({118, 54}, 5, v250, 0.5),
                       shuttle({45, 28}, 1.0, 5, v400, 1.5), shuttle({100, 82}, 2.5, 5, v350, 2.5)},
-                     render, lighting});
-    cases.push_back({"corner_4_cameras", &rig_a,
+                     render,
+                     lighting});
+    cases.push_back({"corner_4_cameras",
+                     &rig_a,
                      {circle({71, 54}, 4, v300, 0.0), shuttle({50, 54}, kPi / 2, 5, v450, 1.0),
                       shuttle({92, 54}, kPi / 2, 5, v500, 2.0), shuttle({71, 33}, 0.0, 5, v400, 0.5),
                       shuttle({71, 76}, 0.0, 5, v350, 1.5), circle({30, 25}, 6, v250, 2.5)},
-                     render, lighting});
-    cases.push_back({"rotated_cameras", &rig_b,
+                     render,
+                     lighting});
+    cases.push_back({"rotated_cameras",
+                     &rig_b,
                      {shuttle({36, 30}, 0.5, 6, v500, 0.0), shuttle({72, 30}, 0.0, 5, v450, 1.0),
                       circle({106, 28}, 5, v250, 2.0), shuttle({38, 84}, kPi / 2, 6, v400, 0.5),
                       circle({104, 86}, 6, v300, 1.5), shuttle({22, 100}, 0.0, 4, v350, 2.5)},
-                     render, lighting});
+                     render,
+                     lighting});
     tracker::Lighting changing = lighting;
     changing.gain = 0.85;
     changing.flicker_amplitude = 0.35;
     changing.flicker_period_s = 1.2;
     changing.spot_gain = 0.5;
     changing.spot_in = {100, 40};
-    cases.push_back({"lighting_change", &rig_a,
+    cases.push_back({"lighting_change",
+                     &rig_a,
                      {shuttle({24, 22}, 1.3, 6, v450, 0.7), circle({48, 34}, 6, v300, 2.0),
                       shuttle({96, 20}, 0.4, 6, v500, 1.1), circle({120, 36}, 6, v250, 0.2),
                       shuttle({30, 80}, 0.2, 6, v350, 2.2), shuttle({112, 86}, -0.6, 6, v400, 0.9)},
-                     render, changing});
+                     render,
+                     changing});
     tracker::RenderOptions rough = render;
     rough.noise_sigma = 7.0;
     rough.blur_sigma = 1.4;
-    cases.push_back({"blur_noise", &rig_a,
+    cases.push_back({"blur_noise",
+                     &rig_a,
                      {shuttle({71, 22}, 0.2, 7, v450, 0.3), circle({71, 86}, 6, v250, 1.3),
                       shuttle({24, 54}, 1.4, 7, v500, 2.3), circle({118, 54}, 5, v300, 0.8),
                       shuttle({45, 28}, 2.2, 5, v350, 1.8), shuttle({100, 82}, -2.0, 5, v400, 2.8)},
-                     rough, lighting});
+                     rough,
+                     lighting});
 
     std::vector<CaseResult> results;
     Stats totals[3];
@@ -566,14 +584,16 @@ int main(int argc, char** argv) {
     std::vector<Path> twelve;
     for (int i = 0; i < 12; ++i) {
       const Point2 centre{35.0 + 70.0 * (i % 5) + (i >= 10 ? 20.0 : 0.0), i < 5 ? 24.0 : (i < 10 ? 84.0 : 54.0)};
-      twelve.push_back(i % 3 == 1 ? circle(centre, 5, v300, 0.4 * i) : shuttle(centre, 0.5 * i, 6, v500 - 10.0 * i, 0.3 * i));
+      twelve.push_back(i % 3 == 1 ? circle(centre, 5, v300, 0.4 * i)
+                                  : shuttle(centre, 0.5 * i, 6, v500 - 10.0 * i, 0.3 * i));
     }
     const Bench::Timing twelve_timing = bench.time_predictive(rig_c, twelve, 2000.0);
     const double load_after = load_average();
     std::fprintf(stderr, "timing: %.1f s\n", ms_since(a) / 1000);
 
-    std::printf("\ntiming (tracker process time per cycle, wall clock; rendering reported apart; load average %.2f -> %.2f on %u cores)\n",
-                load_before, load_after, std::thread::hardware_concurrency());
+    std::printf(
+        "\ntiming (tracker process time per cycle, wall clock; rendering reported apart; load average %.2f -> %.2f on %u cores)\n",
+        load_before, load_after, std::thread::hardware_concurrency());
     std::printf("  %-34s %9s %9s %9s %10s %9s %9s\n", "", "mean_ms", "median_ms", "cpu_ms", "render_ms", "detect",
                 "goal_ms");
     const auto row = [](const char* label, const Bench::Timing& t, const char* goal) {
@@ -587,19 +607,23 @@ int main(int argc, char** argv) {
       row(label, predictive[k], k == 4 ? "<= 12" : "");
     }
     row("predictive, 12 nodes, 10 cameras", twelve_timing, "<= 40");
-    std::printf("  (mean/median: wall clock of the tracker's processing; cpu: CPU time of the whole cycle on all\n"
-                "   threads, cropping the cameras' frames included, rendering excluded)\n");
+    std::printf(
+        "  (mean/median: wall clock of the tracker's processing; cpu: CPU time of the whole cycle on all\n"
+        "   threads, cropping the cameras' frames included, rendering excluded)\n");
     std::printf("  %-34s %9.1f\n", "colour-blob baseline (4 full frames)", mean(colour_ms));
     std::printf("  %-34s %9.1f\n", "fiducial baseline (4 full frames)", mean(fiducial_ms));
 
     const Stats& s = totals[0];
     std::printf("\nSIFT against the goals\n");
-    std::printf("  mean position error %.4f in (goal <= 0.03), p95 %.4f in (<= 0.08), mean heading error %.3f deg (<= 0.2)\n",
-                mean(s.pos_in), p95(s.pos_in), mean(s.ori_deg));
-    std::printf("  detection %.2f%% (>= 99%%), identity swaps %ld (0); baselines' mean error: colour %.4f in, fiducial %.4f in\n",
-                s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, mean(totals[1].pos_in), mean(totals[2].pos_in));
-    std::printf("  predictive 4 nodes %.2f ms (<= 12, <= 3 per node: %.2f), full scan %.1f ms (<= 100), 12 nodes/10 cameras %.2f ms (<= 40)\n",
-                predictive[4].process_ms, predictive[4].process_ms / 4, full_scan_ms, twelve_timing.process_ms);
+    std::printf(
+        "  mean position error %.4f in (goal <= 0.03), p95 %.4f in (<= 0.08), mean heading error %.3f deg (<= 0.2)\n",
+        mean(s.pos_in), p95(s.pos_in), mean(s.ori_deg));
+    std::printf(
+        "  detection %.2f%% (>= 99%%), identity swaps %ld (0); baselines' mean error: colour %.4f in, fiducial %.4f in\n",
+        s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, mean(totals[1].pos_in), mean(totals[2].pos_in));
+    std::printf(
+        "  predictive 4 nodes %.2f ms (<= 12, <= 3 per node: %.2f), full scan %.1f ms (<= 100), 12 nodes/10 cameras %.2f ms (<= 40)\n",
+        predictive[4].process_ms, predictive[4].process_ms / 4, full_scan_ms, twelve_timing.process_ms);
 
     if (!json_path.empty()) {
       json out;

@@ -57,16 +57,16 @@ struct LensDistortion {
 
 struct CameraCalibration {
   std::string camera_id;
-  std::string source;             // carried into the testbed file ("virtual", /dev/video0, ...)
+  std::string source;  // carried into the testbed file ("virtual", /dev/video0, ...)
   cv::Size image_size;
   cv::Matx33d image_to_arena = cv::Matx33d::eye();  // undistorted px -> inches
   std::optional<LensDistortion> distortion;
-  int markers_seen = 0;           // known markers detected in the images
-  int corners_used = 0;           // RANSAC inliers the final fit used
-  int corners_rejected = 0;       // outliers (misplaced marker, bad detection)
+  int markers_seen = 0;      // known markers detected in the images
+  int corners_used = 0;      // RANSAC inliers the final fit used
+  int corners_rejected = 0;  // outliers (misplaced marker, bad detection)
   double rms_reprojection_px = 0.0;
   double max_reprojection_px = 0.0;
-  double rms_error_in = 0.0;      // the same residuals measured on the floor
+  double rms_error_in = 0.0;  // the same residuals measured on the floor
   // Detected corners sit this many pixels inside the true ones (subpixel
   // corner refinement on blurred L-corners); fitted, not part of the model.
   double corner_inset_px = 0.0;
@@ -79,7 +79,7 @@ struct CameraCalibration {
 struct CalibrationOptions {
   bool fit_distortion = false;
   double ransac_threshold_px = 3.0;
-  int min_markers = 4;            // fewer known markers visible -> error
+  int min_markers = 4;  // fewer known markers visible -> error
 };
 
 // A detected marker corner paired with its surveyed arena position.
@@ -98,8 +98,7 @@ std::vector<CornerCorrespondence> detect_marker_corners(const cv::Mat& image, co
 // the same (fixed) camera. Throws CalibrationError when too few markers are
 // visible or the fit is degenerate.
 CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
-                             const std::vector<CornerCorrespondence>& corners,
-                             const CalibrationOptions& options = {});
+                             const std::vector<CornerCorrespondence>& corners, const CalibrationOptions& options = {});
 
 // Detection + fit for one camera from its images (all the same size).
 CameraCalibration calibrate_camera(const std::string& camera_id, const std::vector<cv::Mat>& images,

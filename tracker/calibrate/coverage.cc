@@ -17,7 +17,7 @@ std::vector<cv::Point2f> to_cv(const Polygon& poly) {
   return out;
 }
 
-const cv::Scalar kPalette[] = {{230, 120, 40}, {60, 170, 60}, {40, 130, 230}, {180, 80, 180},
+const cv::Scalar kPalette[] = {{230, 120, 40}, {60, 170, 60},  {40, 130, 230}, {180, 80, 180},
                                {30, 190, 200}, {140, 140, 30}, {90, 90, 220},  {200, 150, 100}};
 
 }  // namespace
@@ -40,8 +40,7 @@ Footprint camera_footprint(const CameraCalibration& camera, int samples_per_edge
 
 CoverageReport check_coverage(const std::vector<CameraCalibration>& cameras, double arena_width_in,
                               double arena_height_in, const CoverageOptions& options) {
-  if (!(arena_width_in > 0) || !(arena_height_in > 0))
-    throw CalibrationError("arena size must be positive");
+  if (!(arena_width_in > 0) || !(arena_height_in > 0)) throw CalibrationError("arena size must be positive");
   if (!(options.grid_in > 0)) throw CalibrationError("coverage grid step must be positive");
   CoverageReport report;
   report.arena_width_in = arena_width_in;

@@ -29,15 +29,15 @@ struct CoverageOptions {
 
 struct GapRegion {
   double min_x_in = 0, min_y_in = 0, max_x_in = 0, max_y_in = 0;  // bounding rectangle
-  double area_in2 = 0;      // sampled area
-  Polygon outline_in;       // outer boundary of the sampled cells (holes not listed)
+  double area_in2 = 0;                                            // sampled area
+  Polygon outline_in;  // outer boundary of the sampled cells (holes not listed)
 };
 
 struct CoverageReport {
   double arena_width_in = 0, arena_height_in = 0;
   std::vector<Footprint> footprints;
-  std::vector<GapRegion> gaps;   // largest first
-  double covered_fraction = 0;   // of sampled cells
+  std::vector<GapRegion> gaps;  // largest first
+  double covered_fraction = 0;  // of sampled cells
   // Cells covered by >= 2 cameras (seams), as a fraction of all cells.
   double overlap_fraction = 0;
   // The sampling grid: 255 = uncovered; row 0 samples y = grid_in / 2.

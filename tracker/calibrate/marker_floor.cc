@@ -12,8 +12,7 @@ cv::Matx33d arena_to_floor_px(double arena_height_in, double px_per_in) {
   return cv::Matx33d(px_per_in, 0, -0.5, 0, -px_per_in, arena_height_in * px_per_in - 0.5, 0, 0, 1);
 }
 
-cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, double arena_height_in,
-                          double px_per_in) {
+cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, double arena_height_in, double px_per_in) {
   if (!(arena_width_in > 0) || !(arena_height_in > 0) || !(px_per_in > 0))
     throw CalibrationError("marker floor: arena size and resolution must be positive");
   const cv::Size size(static_cast<int>(std::ceil(arena_width_in * px_per_in)),
@@ -43,8 +42,8 @@ cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, dou
     const cv::Mat m = cv::getPerspectiveTransform(src, dst);
     cv::Mat warped, coverage;
     cv::warpPerspective(marker, warped, m, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(255));
-    cv::warpPerspective(cv::Mat(marker.size(), CV_8UC1, cv::Scalar(255)), coverage, m, box.size(),
-                        cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::warpPerspective(cv::Mat(marker.size(), CV_8UC1, cv::Scalar(255)), coverage, m, box.size(), cv::INTER_LINEAR,
+                        cv::BORDER_CONSTANT, cv::Scalar(0));
     // Blend by coverage so marker edges stay anti-aliased on the floor.
     cv::Mat region = floor(box), f32, w32, c32;
     region.convertTo(f32, CV_32F);

@@ -11,8 +11,7 @@ namespace mint::calib {
 
 // Grayscale image covering the arena at `px_per_in`; pixel (u, v) has its
 // centre at arena ((u + 0.5) / px_per_in, height_in - (v + 0.5) / px_per_in).
-cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, double arena_height_in,
-                          double px_per_in);
+cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, double arena_height_in, double px_per_in);
 
 // The arena -> floor-image pixel transform draw_marker_floor() uses.
 cv::Matx33d arena_to_floor_px(double arena_height_in, double px_per_in);

@@ -19,7 +19,8 @@
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: mint-calibrate --markers LAYOUT.yml --camera ID=IMAGE [--camera ID=IMAGE ...] [options]
+constexpr const char* kUsage =
+    R"(usage: mint-calibrate --markers LAYOUT.yml --camera ID=IMAGE [--camera ID=IMAGE ...] [options]
 
 Fits each camera's mapping image pixels -> arena inches from images of ArUco
 markers lying on the floor at known positions, reports the reprojection
@@ -141,8 +142,8 @@ int main(int argc, char** argv) {
       const cv::Mat floor = mint::calib::draw_marker_floor(layout, args.width_in, args.height_in, args.floor_ppi);
       if (!cv::imwrite(args.print_floor, floor))
         throw mint::calib::CalibrationError(args.print_floor + ": cannot write image");
-      std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x"
-                << floor.rows << " px, " << args.floor_ppi << " px/in)\n";
+      std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x" << floor.rows
+                << " px, " << args.floor_ppi << " px/in)\n";
       return 0;
     }
     if (!args.render_testbed.empty()) {

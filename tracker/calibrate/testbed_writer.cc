@@ -41,8 +41,8 @@ std::string calibration_file_yaml(const CameraCalibration& c) {
   out << YAML::Comment("written by mint-calibrate: homography maps undistorted image px to arena inches");
   out << YAML::BeginMap;
   out << YAML::Key << "camera" << YAML::Value << c.camera_id;
-  out << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.image_size.width
-      << c.image_size.height << YAML::EndSeq;
+  out << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.image_size.width << c.image_size.height
+      << YAML::EndSeq;
   out << YAML::Key << "homography" << YAML::Value;
   emit_matrix(out, c.image_to_arena);
   if (c.distortion) {
@@ -139,7 +139,8 @@ std::string write_testbed_cameras(const std::vector<CameraCalibration>& cameras,
 
 tracker::CameraModel to_camera_model(const CameraCalibration& c) {
   std::optional<tracker::LensDistortion> lens;
-  if (c.distortion) lens = tracker::LensDistortion{c.distortion->camera_matrix, {c.distortion->k1, c.distortion->k2, 0.0, 0.0}};
+  if (c.distortion)
+    lens = tracker::LensDistortion{c.distortion->camera_matrix, {c.distortion->k1, c.distortion->k2, 0.0, 0.0}};
   return tracker::CameraModel(c.camera_id, c.image_size, c.image_to_arena, lens);
 }
 

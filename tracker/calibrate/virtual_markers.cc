@@ -54,7 +54,8 @@ std::vector<tracker::Occluder> marker_polygons(const MarkerLayout& layout, doubl
     if (near && distance(centre, *near) > radius_in) continue;
     const cv::Point2f unit[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
     cv::Point2f dst[4];
-    for (int k = 0; k < 4; ++k) dst[k] = cv::Point2f(static_cast<float>(corners[k].x), static_cast<float>(corners[k].y));
+    for (int k = 0; k < 4; ++k)
+      dst[k] = cv::Point2f(static_cast<float>(corners[k].x), static_cast<float>(corners[k].y));
     cv::Mat m = cv::getPerspectiveTransform(unit, dst);
     MarkerFrame frame{cv::Matx33d(m.ptr<double>())};
     const double edge_in = distance(corners[0], corners[1]);
@@ -71,8 +72,8 @@ std::vector<tracker::Occluder> marker_polygons(const MarkerLayout& layout, doubl
         }
         int end = c;
         while (end < bits && code.at<uchar>(r, end)) ++end;
-        out.push_back({rect_polygon(frame, (c + 1) * q, (r + 1) * q, (end + 1) * q, (r + 2) * q, edge_in, max_edge_in),
-                       white});
+        out.push_back(
+            {rect_polygon(frame, (c + 1) * q, (r + 1) * q, (end + 1) * q, (r + 2) * q, edge_in, max_edge_in), white});
         c = end;
       }
     }
@@ -91,8 +92,8 @@ CameraCalibration calibrate_virtual_camera(const tracker::VirtualCameraConfig& c
   for (size_t l = 0; l < layouts.size(); ++l) {
     tracker::Scene floor(arena_width_in, arena_height_in, {}, seed + static_cast<unsigned>(l));
     const bool cull = options.marker_radius_in > 0;
-    floor.occluders = marker_polygons(layouts[l], 0.5, cull ? &options.nominal_center_in : nullptr,
-                                      options.marker_radius_in);
+    floor.occluders =
+        marker_polygons(layouts[l], 0.5, cull ? &options.nominal_center_in : nullptr, options.marker_radius_in);
     tracker::VirtualCamera cam(camera, floor, seed * 7919u + static_cast<unsigned>(l));
     cv::Mat sum;
     for (int k = 0; k < options.frames_per_layout; ++k, t += 0.05) {

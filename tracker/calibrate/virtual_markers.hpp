@@ -20,8 +20,8 @@ std::vector<tracker::Occluder> marker_polygons(const MarkerLayout& layout, doubl
 
 struct VirtualCalibrationOptions {
   CalibrationOptions fit;
-  int frames_per_layout = 4;   // frames of the still floor averaged into one image (cuts sensor noise)
-  double first_time_s = 0.0;   // capture times: first_time_s + k * 0.05
+  int frames_per_layout = 4;  // frames of the still floor averaged into one image (cuts sensor noise)
+  double first_time_s = 0.0;  // capture times: first_time_s + k * 0.05
   // Only markers within this radius of the camera's nominal aim are laid
   // (rendering cost); <= 0 lays all.
   double marker_radius_in = 0;

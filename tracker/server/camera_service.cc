@@ -81,8 +81,8 @@ mint::v1::CameraReply CameraService::handle(const mint::v1::CameraRequest& reque
   const uint64_t id = request.request_id();
   if (request.schema_version() != kSchemaVersion)
     return error_reply(id, Error::UNSUPPORTED_VERSION,
-                       "schema version " + std::to_string(request.schema_version()) + " not supported (this server speaks " +
-                           std::to_string(kSchemaVersion) + ")");
+                       "schema version " + std::to_string(request.schema_version()) +
+                           " not supported (this server speaks " + std::to_string(kSchemaVersion) + ")");
   mint::v1::CameraReply reply;
   reply.set_schema_version(kSchemaVersion);
   reply.set_request_id(id);
@@ -124,7 +124,8 @@ int CameraService::find_camera(const std::string& id) const {
 
 std::string CameraService::check_virtual_scene(const mint::v1::VirtualScene& scene) const {
   if (static_cast<size_t>(scene.robots_size()) > options_.max_scene_robots)
-    return std::to_string(scene.robots_size()) + " robots exceed the limit of " + std::to_string(options_.max_scene_robots);
+    return std::to_string(scene.robots_size()) + " robots exceed the limit of " +
+           std::to_string(options_.max_scene_robots);
   for (const auto& r : scene.robots()) {
     const bool known = std::any_of(virtual_scene_->robots().begin(), virtual_scene_->robots().end(),
                                    [&](const tracker::SceneRobot& s) { return s.id == r.robot_id(); });
@@ -240,7 +241,8 @@ void CameraService::track(const mint::v1::TrackRequest& request, mint::v1::Track
       std::vector<std::vector<tracker::TagMatches>> matches;
       for (size_t k = 0; k < jobs.size(); ++k) {
         tracker::MatchOptions mo = options_.match;
-        if (const uint32_t n = request.rois(by_camera[cam][k]).max_features()) mo.sift.max_features = static_cast<int>(n);
+        if (const uint32_t n = request.rois(by_camera[cam][k]).max_features())
+          mo.sift.max_features = static_cast<int>(n);
         matches.push_back(tracker::match_features_in_rois({frame.images[k]}, {jobs[k]}, tags_, mo).at(0));
       }
       const double per_roi_ms = ms_since(t0) / rects.size();

@@ -38,7 +38,8 @@ PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expe
   for (const auto& f : failures) problems += (problems.empty() ? "" : "; ") + f;
   for (const auto& e : expected) {
     const auto& cams = pool_->cameras();
-    const auto it = std::find_if(cams.begin(), cams.end(), [&](const RemoteCamera& c) { return c.camera_id == e.camera_id; });
+    const auto it =
+        std::find_if(cams.begin(), cams.end(), [&](const RemoteCamera& c) { return c.camera_id == e.camera_id; });
     if (it == cams.end()) {
       const bool answered = std::none_of(failures.begin(), failures.end(),
                                          [&](const std::string& f) { return f.rfind(e.endpoint + ":", 0) == 0; });
@@ -80,7 +81,7 @@ void PooledCameraServers::set_virtual_scene(const std::vector<VirtualRobotState>
 }
 
 std::vector<tracker::RemoteCameras::Result> PooledCameraServers::match(uint64_t cycle, double t_s,
-                                                                        const std::vector<Roi>& rois) {
+                                                                       const std::vector<Roi>& rois) {
   std::vector<CameraRoi> wire;
   for (size_t k = 0; k < rois.size(); ++k)
     wire.push_back({static_cast<uint32_t>(k), rois[k].camera_id, rois[k].rect, rois[k].tag_ids,

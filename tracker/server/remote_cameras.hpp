@@ -33,16 +33,16 @@ struct ExpectedCamera {
 
 struct VirtualRobotState {
   std::string robot_id;
-  Pose2 pose;             // true pose at the cycle's time
-  Point2 velocity_in_s;   // true velocity (motion blur)
+  Pose2 pose;            // true pose at the cycle's time
+  Point2 velocity_in_s;  // true velocity (motion blur)
   double omega_rad_s = 0.0;
 };
 
 struct RemoteCameraOptions {
-  int timeout_ms = 250;           // per tracking cycle (wall clock)
-  int full_scan_timeout_ms = 1500; // a cycle asking for whole frames (full scan: start-up, a robot lost)
-  int startup_timeout_ms = 15000; // how long the constructor waits for every server to describe itself
-  int max_backoff_cycles = 20;    // longest a failed server is left out (1 s of 50 ms cycles)
+  int timeout_ms = 250;             // per tracking cycle (wall clock)
+  int full_scan_timeout_ms = 1500;  // a cycle asking for whole frames (full scan: start-up, a robot lost)
+  int startup_timeout_ms = 15000;   // how long the constructor waits for every server to describe itself
+  int max_backoff_cycles = 20;      // longest a failed server is left out (1 s of 50 ms cycles)
   // Where re-descriptions are reported (default: stderr, "camera servers: ...").
   std::function<void(const std::string&)> log;
 };

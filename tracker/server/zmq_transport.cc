@@ -12,7 +12,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 }  // namespace
 
 ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context)
@@ -55,7 +54,8 @@ CameraClientPool::CameraClientPool(std::vector<ServerAddress> servers, ClientOpt
       throw std::invalid_argument("camera client pool: server key of " + s.endpoint + " is not a 40-character Z85 key");
     if (!s.server_public_z85.empty() && !options_.curve) options_.curve = generate_curve_keypair();
   }
-  if (options_.max_backoff_rounds < 0) throw std::invalid_argument("camera client pool: max_backoff_rounds must be >= 0");
+  if (options_.max_backoff_rounds < 0)
+    throw std::invalid_argument("camera client pool: max_backoff_rounds must be >= 0");
   connections_.resize(servers_.size());
   state_.assign(servers_.size(), ServerState{});
 }
@@ -150,7 +150,8 @@ mint::v1::CameraRequest CameraClientPool::describe_request() {
 namespace {
 
 bool same_model(const RemoteCamera& a, const RemoteCamera& b) {
-  if (a.size != b.size || a.image_to_arena != b.image_to_arena || a.lens.has_value() != b.lens.has_value()) return false;
+  if (a.size != b.size || a.image_to_arena != b.image_to_arena || a.lens.has_value() != b.lens.has_value())
+    return false;
   return !a.lens || (a.lens->camera_matrix == b.lens->camera_matrix && a.lens->coefficients == b.lens->coefficients);
 }
 
@@ -348,7 +349,8 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
           tracker::TagMatches tm;
           tm.tag_id = m.tag_id();
           for (const auto& p : m.pairs())
-            tm.pairs.push_back({cv::Point2f(p.image_x(), p.image_y()), cv::Point2f(p.tag_x(), p.tag_y()), p.response()});
+            tm.pairs.push_back(
+                {cv::Point2f(p.image_x(), p.image_y()), cv::Point2f(p.tag_x(), p.tag_y()), p.response()});
           res.matches.push_back(std::move(tm));
         }
       }

@@ -65,12 +65,12 @@ struct ServerAddress {
 };
 
 struct ClientOptions {
-  int timeout_ms = 250;                   // per request round, wall clock
+  int timeout_ms = 250;  // per request round, wall clock
   // A round with a whole-frame ROI (a full scan: SIFT over every frame, at
   // start-up and while a robot is lost) waits this long instead.
   int full_scan_timeout_ms = 1500;
-  int max_backoff_rounds = 20;            // longest a failed server is left out (rounds)
-  std::optional<CurveKeyPair> curve;      // client keys (generated if a server needs CURVE and none given)
+  int max_backoff_rounds = 20;        // longest a failed server is left out (rounds)
+  std::optional<CurveKeyPair> curve;  // client keys (generated if a server needs CURVE and none given)
   int64_t max_reply_bytes = 16 * 1024 * 1024;
 };
 
@@ -86,25 +86,25 @@ struct RoiMatches {
   uint32_t roi_id = 0;
   std::string camera_id;
   bool ok = false;
-  std::string error;                 // why not ok
+  std::string error;  // why not ok
   std::vector<tracker::TagMatches> matches;
   double server_ms = 0;
 };
 
 struct PoolReply {
-  std::vector<RoiMatches> results;            // one per requested ROI, in request order
-  std::vector<std::string> failed_servers;    // "endpoint: reason" of servers that did not answer usefully
-  std::vector<std::string> redescribed;       // what a returning server's description changed (to log)
-  std::vector<size_t> changed_models;         // indices into cameras() whose model a re-description changed
+  std::vector<RoiMatches> results;          // one per requested ROI, in request order
+  std::vector<std::string> failed_servers;  // "endpoint: reason" of servers that did not answer usefully
+  std::vector<std::string> redescribed;     // what a returning server's description changed (to log)
+  std::vector<size_t> changed_models;       // indices into cameras() whose model a re-description changed
 };
 
 struct RemoteCamera {
   std::string camera_id;
   cv::Size size;
-  cv::Matx33d image_to_arena;                  // undistorted px -> arena in
+  cv::Matx33d image_to_arena;  // undistorted px -> arena in
   std::optional<tracker::LensDistortion> lens;
-  size_t server = 0;  // index into the pool's servers
-  bool served = true; // false: its server, re-described, no longer serves it
+  size_t server = 0;   // index into the pool's servers
+  bool served = true;  // false: its server, re-described, no longer serves it
   // The camera model to convert its pairs' image points to the arena.
   // Throws tracker::CameraModelError for a bad description.
   tracker::CameraModel model() const { return tracker::CameraModel(camera_id, size, image_to_arena, lens); }
@@ -112,8 +112,7 @@ struct RemoteCamera {
 
 class CameraClientPool {
  public:
-  CameraClientPool(std::vector<ServerAddress> servers, ClientOptions options = {},
-                   zmq::context_t* context = nullptr);
+  CameraClientPool(std::vector<ServerAddress> servers, ClientOptions options = {}, zmq::context_t* context = nullptr);
   ~CameraClientPool();
 
   // Asks every server not yet described for its cameras (in parallel, one
@@ -155,8 +154,8 @@ class CameraClientPool {
   struct ServerState {
     bool described = false;  // false: (re-)describe it before tracking
     bool ever_described = false;
-    int failures = 0;        // rounds lost in a row (reset by an answered track round)
-    int skip_left = 0;       // rounds still to leave it out
+    int failures = 0;   // rounds lost in a row (reset by an answered track round)
+    int skip_left = 0;  // rounds still to leave it out
   };
   std::vector<ServerState> state_;
   std::vector<RemoteCamera> cameras_;

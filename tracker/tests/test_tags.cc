@@ -90,7 +90,8 @@ class TagsTest : public CppUnit::TestFixture {
       cv::Mat img(81, 81, CV_32FC1);
       for (int y = 0; y < img.rows; ++y)
         for (int x = 0; x < img.cols; ++x)
-          img.at<float>(y, x) = static_cast<float>(40 + 180 * std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (2 * 3.0 * 3.0)));
+          img.at<float>(y, x) =
+              static_cast<float>(40 + 180 * std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (2 * 3.0 * 3.0)));
       cv::Mat img8;
       img.convertTo(img8, CV_8U);
       SiftOptions o;

@@ -82,8 +82,9 @@ class TrackerTest : public CppUnit::TestFixture {
       cfg.image_to_arena = homography_from_pose(pose);
       cams_.push_back(std::make_shared<VirtualCamera>(cfg, *scene_, 40 + c));
     }
-    tracker_ = std::make_unique<Tracker>(tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
-                                         std::vector<TrackedRobot>{{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}});
+    tracker_ = std::make_unique<Tracker>(
+        tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
+        std::vector<TrackedRobot>{{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}});
   }
 
   void full_scan_finds_single_seam_and_corner_robots() {
@@ -146,9 +147,10 @@ class TrackerTest : public CppUnit::TestFixture {
     // Unlimited, as before: every due node in the same cycle.
     TrackerOptions all_at_once;
     all_at_once.static_rescans_per_cycle = 0;
-    tracker_ = std::make_unique<Tracker>(tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
-                                         std::vector<TrackedRobot>{{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}},
-                                         all_at_once);
+    tracker_ = std::make_unique<Tracker>(
+        tracker_cameras(), TagLibrary({"builtin:3", "builtin:4", "builtin:5"}, 8.0),
+        std::vector<TrackedRobot>{{"single", "builtin:3"}, {"seam", "builtin:4"}, {"corner", "builtin:5"}},
+        all_at_once);
     tracker_->track(0.0, predictions());
     const auto due = tracker_->track(1.0, predictions());
     CPPUNIT_ASSERT_EQUAL(3, tracker_->last_cycle().nodes_measured);
@@ -201,7 +203,8 @@ class TrackerTest : public CppUnit::TestFixture {
     preds[1].moving = true;
     const auto t2 = tracker_->track(0.10, preds);
     CPPUNIT_ASSERT(t2[1].lost);
-    CPPUNIT_ASSERT(t2[1].reason.find("inliers") != std::string::npos || t2[1].reason.find("features") != std::string::npos);
+    CPPUNIT_ASSERT(t2[1].reason.find("inliers") != std::string::npos ||
+                   t2[1].reason.find("features") != std::string::npos);
   }
 
   void failing_cameras_are_reported_by_name() {

@@ -43,7 +43,8 @@ class VirtualCameraTest : public CppUnit::TestFixture {
   void same_seed_same_pixels() {
     VirtualCamera a(config_, *scene_, 11), b(config_, *scene_, 11), c(config_, *scene_, 12);
     const cv::Rect r(100, 100, 160, 120);
-    const cv::Mat fa = a.capture(0.5, {r}).images[0], fb = b.capture(0.5, {r}).images[0], fc = c.capture(0.5, {r}).images[0];
+    const cv::Mat fa = a.capture(0.5, {r}).images[0], fb = b.capture(0.5, {r}).images[0],
+                  fc = c.capture(0.5, {r}).images[0];
     CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(fa, fb, cv::NORM_INF));
     CPPUNIT_ASSERT(cv::norm(fa, fc, cv::NORM_L1) > 0);  // other sensor noise
     const cv::Mat later = a.capture(0.55, {r}).images[0];
@@ -64,7 +65,8 @@ class VirtualCameraTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(cv::mean(diff)[0] < 0.3);
     CPPUNIT_ASSERT(cv::norm(diff, cv::NORM_INF) <= 10.0);
     cv::Mat inner;
-    cv::absdiff(part.images[0](cv::Rect(4, 4, r.width - 8, r.height - 8)), full.images[0](r)(cv::Rect(4, 4, r.width - 8, r.height - 8)), inner);
+    cv::absdiff(part.images[0](cv::Rect(4, 4, r.width - 8, r.height - 8)),
+                full.images[0](r)(cv::Rect(4, 4, r.width - 8, r.height - 8)), inner);
     CPPUNIT_ASSERT(cv::norm(inner, cv::NORM_INF) <= 4.0);
     // Without compression they are exactly the same.
     RenderOptions raw = cam.options();

@@ -47,8 +47,9 @@ struct Errors {
     return v[std::min(v.size() - 1, static_cast<size_t>(0.95 * v.size()))];
   }
   void print(const char* name) const {
-    std::printf("%-28s n=%4zu lost=%3d wrong=%d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg   (estimated 1-sigma %.4f in)\n",
-                name, pos.size(), lost, wrong, mean(pos), p95(pos), mean(ori), p95(ori), mean(est));
+    std::printf(
+        "%-28s n=%4zu lost=%3d wrong=%d  pos mean %.4f p95 %.4f in   ori mean %.3f p95 %.3f deg   (estimated 1-sigma %.4f in)\n",
+        name, pos.size(), lost, wrong, mean(pos), p95(pos), mean(ori), p95(ori), mean(est));
   }
 };
 
@@ -64,19 +65,33 @@ int main(int argc, char** argv) {
   int cycles = 40;
   int threads = -1;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--seed") && i + 1 < argc) seed = static_cast<unsigned>(std::stoul(argv[++i]));
-    else if (!std::strcmp(argv[i], "--clean")) clean = true;
-    else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
-    else if (!std::strcmp(argv[i], "--serial")) serial = true;
-    else if (!std::strcmp(argv[i], "--roi-scale") && i + 1 < argc) roi_scale = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--max-features") && i + 1 < argc) max_features = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--octave-layers") && i + 1 < argc) layers = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--contrast") && i + 1 < argc) contrast = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc) cycles = std::stoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::stoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+      seed = static_cast<unsigned>(std::stoul(argv[++i]));
+    else if (!std::strcmp(argv[i], "--clean"))
+      clean = true;
+    else if (!std::strcmp(argv[i], "--verbose"))
+      verbose = true;
+    else if (!std::strcmp(argv[i], "--serial"))
+      serial = true;
+    else if (!std::strcmp(argv[i], "--roi-scale") && i + 1 < argc)
+      roi_scale = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc)
+      margin = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-features") && i + 1 < argc)
+      max_features = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--octave-layers") && i + 1 < argc)
+      layers = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--contrast") && i + 1 < argc)
+      contrast = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--cycles") && i + 1 < argc)
+      cycles = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N] [--octave-layers N] [--contrast C]\n", argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--seed N] [--clean] [--cycles N] [--threads N] [--serial] [--verbose] [--roi-scale S] [--margin IN] [--max-features N] [--octave-layers N] [--contrast C]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -109,8 +124,10 @@ int main(int argc, char** argv) {
     tcams.push_back({CameraModel(cfg.id, cfg.size, cfg.image_to_arena), cams.back()});
   }
   // Robots: one inside a camera, on a vertical seam, on a horizontal seam, at the 4-corner, two more.
-  const Pose2 starts[n_robots] = {{30, 25, 0.3}, {71, 30, 1.2}, {110, 54, -0.7}, {71, 54, 2.5}, {40, 85, -2.0}, {105, 88, 0.9}};
-  for (int i = 0; i < n_robots; ++i) scene.add_robot("r" + std::to_string(i), load_tag_image(specs[i]), tag_in, i, starts[i]);
+  const Pose2 starts[n_robots] = {{30, 25, 0.3}, {71, 30, 1.2},  {110, 54, -0.7},
+                                  {71, 54, 2.5}, {40, 85, -2.0}, {105, 88, 0.9}};
+  for (int i = 0; i < n_robots; ++i)
+    scene.add_robot("r" + std::to_string(i), load_tag_image(specs[i]), tag_in, i, starts[i]);
 
   auto t0 = std::chrono::steady_clock::now();
   TagLibrary lib(specs, tag_in, training_for(ppi, SiftOptions{}.roi_scale));
@@ -132,10 +149,16 @@ int main(int argc, char** argv) {
 
   // Cost breakdown of one node's ROI in one camera.
   {
-    const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + TrackerOptions{}.roi_margin_in);
+    const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y},
+                                                     tag_in * std::sqrt(0.5) + TrackerOptions{}.roi_margin_in);
     const Frame f = cams[0]->capture(0.0, {roi});
-    struct Cfg { double scale; int maxf; double contrast; };
-    for (const Cfg& cfg : {Cfg{1.0, 80, 0.04}, Cfg{0.75, 80, 0.04}, Cfg{0.75, 60, 0.04}, Cfg{0.75, 40, 0.04}, Cfg{0.6, 60, 0.04}}) {
+    struct Cfg {
+      double scale;
+      int maxf;
+      double contrast;
+    };
+    for (const Cfg& cfg :
+         {Cfg{1.0, 80, 0.04}, Cfg{0.75, 80, 0.04}, Cfg{0.75, 60, 0.04}, Cfg{0.75, 40, 0.04}, Cfg{0.6, 60, 0.04}}) {
       SiftOptions so;
       so.roi_scale = cfg.scale;
       so.max_features = cfg.maxf;
@@ -153,8 +176,8 @@ int main(int argc, char** argv) {
       for (int r = 0; r < reps; ++r) m = match_features(feats, {specs[0]}, scaled);
       auto c = std::chrono::steady_clock::now();
       std::printf("maxf %d contrast %.2f ", cfg.maxf, cfg.contrast);
-      std::printf("ROI %dx%d scale %.2f: SIFT %.2f ms (%zu features), match %.2f ms (%zu pairs)\n", roi.width, roi.height, scale,
-                  sift_ms, feats.points.size(),
+      std::printf("ROI %dx%d scale %.2f: SIFT %.2f ms (%zu features), match %.2f ms (%zu pairs)\n", roi.width,
+                  roi.height, scale, sift_ms, feats.points.size(),
                   std::chrono::duration<double, std::milli>(c - b).count() / reps, m[0].pairs.size());
     }
   }
@@ -163,14 +186,25 @@ int main(int argc, char** argv) {
   {
     const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + 2.5);
     const RenderOptions base = cams[0]->options();
-    struct Variant { const char* name; RenderOptions o; };
+    struct Variant {
+      const char* name;
+      RenderOptions o;
+    };
     std::vector<Variant> variants;
     variants.push_back({"all degradations", base});
-    RenderOptions o = base; o.noise_sigma = 0; variants.push_back({"- noise", o});
-    o.jpeg_quality = 0; variants.push_back({"- noise - jpeg", o});
-    o.lighting = false; o.vignetting = 0; variants.push_back({"- noise - jpeg - light", o});
-    o.blur_sigma = 0; o.exposure_s = 0; variants.push_back({"- all but supersampling", o});
-    o.supersample = 1; variants.push_back({"bare, no supersampling", o});
+    RenderOptions o = base;
+    o.noise_sigma = 0;
+    variants.push_back({"- noise", o});
+    o.jpeg_quality = 0;
+    variants.push_back({"- noise - jpeg", o});
+    o.lighting = false;
+    o.vignetting = 0;
+    variants.push_back({"- noise - jpeg - light", o});
+    o.blur_sigma = 0;
+    o.exposure_s = 0;
+    variants.push_back({"- all but supersampling", o});
+    o.supersample = 1;
+    variants.push_back({"bare, no supersampling", o});
     for (const auto& v : variants) {
       cams[0]->set_options(v.o);
       auto a = std::chrono::steady_clock::now();
@@ -178,7 +212,8 @@ int main(int argc, char** argv) {
       auto b = std::chrono::steady_clock::now();
       for (int r = 0; r < 5; ++r) cams[0]->capture(0.0, {roi});
       auto c = std::chrono::steady_clock::now();
-      std::printf("render %-26s full %.1f ms, ROI %.2f ms\n", v.name, std::chrono::duration<double, std::milli>(b - a).count(),
+      std::printf("render %-26s full %.1f ms, ROI %.2f ms\n", v.name,
+                  std::chrono::duration<double, std::milli>(b - a).count(),
                   std::chrono::duration<double, std::milli>(c - b).count() / 5);
     }
     cams[0]->set_options(base);
@@ -200,8 +235,8 @@ int main(int argc, char** argv) {
         if (tracks[i].lost && verbose) std::printf("  full scan r%d lost: %s\n", i, tracks[i].reason.c_str());
       }
     }
-    std::printf("full scan (4 cameras): process %.1f ms (CPU %.1f ms), render %.1f ms per scan\n", proc / scans, cpu / scans,
-                cap / scans);
+    std::printf("full scan (4 cameras): process %.1f ms (CPU %.1f ms), render %.1f ms per scan\n", proc / scans,
+                cpu / scans, cap / scans);
     e.print("full scan poses");
   }
 
@@ -261,8 +296,9 @@ int main(int argc, char** argv) {
     const double median = cycle_ms[cycle_ms.size() / 2];
     std::sort(cycle_cpu.begin(), cycle_cpu.end());
     const double median_cpu = cycle_cpu[cycle_cpu.size() / 2];
-    std::printf("%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node; CPU %.2f ms/node), render %.2f ms/cycle\n",
-                name, proc / n, median, median / k, median_cpu / k, cap / n);
+    std::printf(
+        "%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node; CPU %.2f ms/node), render %.2f ms/cycle\n",
+        name, proc / n, median, median / k, median_cpu / k, cap / n);
     e.print(name);
     std::printf("%-28s %d node measurements retried at the fallback scale\n", name, fallbacks);
   }
@@ -319,7 +355,8 @@ int main(int argc, char** argv) {
     }
     std::sort(ms.begin(), ms.end());
     std::sort(cpu.begin(), cpu.end());
-    std::printf("%-28s process median %.2f ms/cycle (CPU %.2f ms)\n", "12 moving, 10 cameras", ms[ms.size() / 2], cpu[cpu.size() / 2]);
+    std::printf("%-28s process median %.2f ms/cycle (CPU %.2f ms)\n", "12 moving, 10 cameras", ms[ms.size() / 2],
+                cpu[cpu.size() / 2]);
     e.print("12 moving, 10 cameras");
   }
   return 0;

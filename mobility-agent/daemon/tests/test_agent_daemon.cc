@@ -43,8 +43,13 @@ TestbedConfig two_robots() {
 class InProcessAgent {
  public:
   explicit InProcessAgent(const TestbedConfig& config, AgentServerOptions options = loopback())
-      : config_(config), agent_(make_agent(config_)),
-        service_(*agent_, config_, {}, [this](const std::string& line) { log_count_++; last_log_ = line; }),
+      : config_(config),
+        agent_(make_agent(config_)),
+        service_(*agent_, config_, {},
+                 [this](const std::string& line) {
+                   log_count_++;
+                   last_log_ = line;
+                 }),
         server_(service_, std::move(options)) {
     thread_ = std::thread([this] { server_.serve(stop_); });
   }
@@ -231,7 +236,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(mint::v1::Error::INVALID_ARGUMENT, reply.error().code());
 
     CPPUNIT_ASSERT_EQUAL(5, server.log_count());  // one line per rejection
-    RemoteAgent remote(server.endpoint());         // and it keeps serving
+    RemoteAgent remote(server.endpoint());        // and it keeps serving
     CPPUNIT_ASSERT(!remote.busy());
   }
 

@@ -123,8 +123,9 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
         for (size_t j = i + 1; j < tasks.size(); ++j) {
           const double m = min_separation(plan.robots[i].trajectory, plan.robots[j].trajectory, 0.0, 1e9, 0.01);
           if (m < thr)
-            std::printf("      %s (%s) vs %s (%s): %.2f in\n", tasks[i].id.c_str(), plan.robots[i].ok ? "moving" : "static",
-                        tasks[j].id.c_str(), plan.robots[j].ok ? "moving" : "static", m);
+            std::printf("      %s (%s) vs %s (%s): %.2f in\n", tasks[i].id.c_str(),
+                        plan.robots[i].ok ? "moving" : "static", tasks[j].id.c_str(),
+                        plan.robots[j].ok ? "moving" : "static", m);
         }
     }
     for (size_t i = 0; i < tasks.size(); ++i) {
@@ -180,9 +181,10 @@ int main(int argc, char** argv) {
     std::printf(
         "%2d robots, %d scenarios: failed %d/%d, not arrived %d, collisions %d, min separation %.2f in, "
         "pauses %d, sidesteps %d, detours around parked %d, moved aside %d, path excess over own shortest: mean %.2f %%, total %.2f %%, mean time to goal %.1f s, plan %.1f ms mean / %.1f ms max\n",
-        n, t.scenarios, t.failed, t.robots, t.not_arrived, t.collisions, t.min_sep, t.pauses, t.sidesteps, t.detours, t.moved_aside,
-        t.excess_n ? t.excess_sum / t.excess_n : 0.0, t.shortest_sum > 0 ? 100.0 * (t.route_sum / t.shortest_sum - 1.0) : 0.0, moved ? t.time_to_goal_sum / moved : 0.0,
-        t.scenarios ? t.plan_ms_sum / t.scenarios : 0.0, t.plan_ms_max);
+        n, t.scenarios, t.failed, t.robots, t.not_arrived, t.collisions, t.min_sep, t.pauses, t.sidesteps, t.detours,
+        t.moved_aside, t.excess_n ? t.excess_sum / t.excess_n : 0.0,
+        t.shortest_sum > 0 ? 100.0 * (t.route_sum / t.shortest_sum - 1.0) : 0.0,
+        moved ? t.time_to_goal_sum / moved : 0.0, t.scenarios ? t.plan_ms_sum / t.scenarios : 0.0, t.plan_ms_max);
   }
   return 0;
 }

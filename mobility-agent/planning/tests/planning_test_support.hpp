@@ -69,7 +69,8 @@ inline SimResult simulate(const std::vector<const Trajectory*>& plans, const std
           std::min({r.min_wall_clearance, pose[i].x, pose[i].y, arena_w - pose[i].x, arena_h - pose[i].y});
     }
     for (size_t i = 0; i < pose.size(); ++i)
-      for (size_t j = i + 1; j < pose.size(); ++j) r.min_separation = std::min(r.min_separation, distance(pose[i], pose[j]));
+      for (size_t j = i + 1; j < pose.size(); ++j)
+        r.min_separation = std::min(r.min_separation, distance(pose[i], pose[j]));
   }
   r.final_poses = pose;
   return r;

@@ -72,9 +72,9 @@ class ConvexGeometryTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(std::abs(signed_area(u)), area_sum(tris), 1e-9);
     const auto regions = inflate_polygon(u, 2.0, 16, "U");
     CPPUNIT_ASSERT(regions.size() >= 2);
-    CPPUNIT_ASSERT(inside_any(regions, {15, 11.9}));   // within 2 in of the notch floor
-    CPPUNIT_ASSERT(!inside_any(regions, {15, 20}));    // the middle of the notch stays free
-    CPPUNIT_ASSERT(inside_any(regions, {21.9, 20}));   // close to the right arm's inner side
+    CPPUNIT_ASSERT(inside_any(regions, {15, 11.9}));  // within 2 in of the notch floor
+    CPPUNIT_ASSERT(!inside_any(regions, {15, 20}));   // the middle of the notch stays free
+    CPPUNIT_ASSERT(inside_any(regions, {21.9, 20}));  // close to the right arm's inner side
   }
 
   void self_intersecting_polygon_is_rejected() {
@@ -87,7 +87,7 @@ class ConvexGeometryTest : public CppUnit::TestFixture {
   void segment_may_graze_but_not_cross() {
     const ConvexRegion sq = make_region({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, "sq");
     CPPUNIT_ASSERT(segment_crosses_interior(sq, {-5, 5}, {15, 5}));
-    CPPUNIT_ASSERT(!segment_crosses_interior(sq, {-5, 10}, {15, 10}));  // along the top edge
+    CPPUNIT_ASSERT(!segment_crosses_interior(sq, {-5, 10}, {15, 10}));   // along the top edge
     CPPUNIT_ASSERT(segment_crosses_interior(sq, {-5, 15}, {15, -5}));    // diagonal through it
     CPPUNIT_ASSERT(!segment_crosses_interior(sq, {-10, 10}, {10, 30}));  // passes beside it
     CPPUNIT_ASSERT(!segment_crosses_interior(sq, {0, 20}, {20, 0}));     // touches corner (10, 10)

@@ -62,7 +62,8 @@ SimResult plan_and_simulate(const PathPlanner& planner, const std::vector<RobotT
     plans.push_back(&out->robots[i].trajectory);
     starts.push_back(tasks[i].pose);
   }
-  SimResult sim = simulate(plans, starts, 0.0, out->end_s + 0.5, planner.arena().width_in, planner.arena().height_in, 0.01);
+  SimResult sim =
+      simulate(plans, starts, 0.0, out->end_s + 0.5, planner.arena().width_in, planner.arena().height_in, 0.01);
   for (size_t i = 0; i < tasks.size(); ++i) {
     const RobotSchedule& s = out->robots[i];
     if (!tasks[i].goal) continue;
@@ -100,8 +101,7 @@ class MultiRobotTest : public CppUnit::TestFixture {
   void independent_robots_keep_their_shortest_paths() {
     PathPlanner planner({144, 120}, {}, planner_config());
     MultiRobotPlan plan;
-    plan_and_simulate(planner,
-                      {moving("r0", {20, 20, 0}, {120, 20}), moving("r1", {20, 100, 0}, {120, 100})}, &plan);
+    plan_and_simulate(planner, {moving("r0", {20, 20, 0}, {120, 20}), moving("r1", {20, 100, 0}, {120, 100})}, &plan);
     for (const RobotSchedule& s : plan.robots) {
       CPPUNIT_ASSERT(s.route.pauses.empty());
       CPPUNIT_ASSERT_DOUBLES_EQUAL(100.0, s.route.length_in(), 1e-9);
@@ -112,8 +112,8 @@ class MultiRobotTest : public CppUnit::TestFixture {
     PathPlanner planner({144, 120}, {}, planner_config());
     // Perpendicular paths crossing at (72, 60), same timing: they would meet.
     MultiRobotPlan plan;
-    plan_and_simulate(planner,
-                      {moving("r0", {22, 60, 0}, {122, 60}), moving("r1", {72, 10, kPi / 2}, {72, 110})}, &plan);
+    plan_and_simulate(planner, {moving("r0", {22, 60, 0}, {122, 60}), moving("r1", {72, 10, kPi / 2}, {72, 110})},
+                      &plan);
     const RobotSchedule* r0 = plan.find("r0");
     const RobotSchedule* r1 = plan.find("r1");
     CPPUNIT_ASSERT(r0->route.pauses.empty());  // higher priority keeps going
@@ -230,7 +230,8 @@ class MultiRobotTest : public CppUnit::TestFixture {
   void duplicate_ids_are_rejected() {
     PathPlanner planner({144, 120}, {}, planner_config());
     MultiRobotPlanner multi(planner, multi_config());
-    CPPUNIT_ASSERT_THROW(multi.plan({parked("r0", {20, 20, 0}), parked("r0", {50, 50, 0})}, 0.0), std::invalid_argument);
+    CPPUNIT_ASSERT_THROW(multi.plan({parked("r0", {20, 20, 0}), parked("r0", {50, 50, 0})}, 0.0),
+                         std::invalid_argument);
     MultiRobotConfig bad = multi_config();
     bad.collision_threshold_in = -1.0;
     try {
@@ -252,7 +253,8 @@ class MultiRobotTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(here.robots[0].trajectory.steps().empty());
     CPPUNIT_ASSERT_DOUBLES_EQUAL(7.0, here.robots[0].trajectory.end_s(), 1e-12);
     // A start outside the arena fails that robot only, with the reason.
-    const MultiRobotPlan out = multi.plan({moving("r0", {-5, 50, 0}, {50, 50}), moving("r1", {20, 100, 0}, {120, 100})}, 0.0);
+    const MultiRobotPlan out =
+        multi.plan({moving("r0", {-5, 50, 0}, {50, 50}), moving("r1", {20, 100, 0}, {120, 100})}, 0.0);
     CPPUNIT_ASSERT(!out.robots[0].ok);
     CPPUNIT_ASSERT(out.robots[0].path_status == PathStatus::start_outside_arena);
     CPPUNIT_ASSERT(out.robots[1].ok);
@@ -261,7 +263,8 @@ class MultiRobotTest : public CppUnit::TestFixture {
   void schedule_steps_carry_pause_reasons() {
     PathPlanner planner({144, 120}, {}, planner_config());
     MultiRobotPlanner multi(planner, multi_config());
-    const MultiRobotPlan plan = multi.plan({moving("r0", {22, 60, 0}, {122, 60}), moving("r1", {72, 10, kPi / 2}, {72, 110})}, 0.0);
+    const MultiRobotPlan plan =
+        multi.plan({moving("r0", {22, 60, 0}, {122, 60}), moving("r1", {72, 10, kPi / 2}, {72, 110})}, 0.0);
     const RobotSchedule* r1 = plan.find("r1");
     bool found = false;
     for (const Step& s : r1->trajectory.steps()) {

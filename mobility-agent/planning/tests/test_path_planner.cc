@@ -65,8 +65,8 @@ class PathPlannerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(r.reason, r.ok());
     const double exact = exact_detour_length(7.7);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(r.length_in, path_length(r.waypoints), 1e-9);
-    CPPUNIT_ASSERT(r.length_in >= exact - 1e-6);      // cannot beat the true shortest path
-    CPPUNIT_ASSERT(r.length_in <= exact * 1.002);     // 32-gon: within 0.2 %
+    CPPUNIT_ASSERT(r.length_in >= exact - 1e-6);   // cannot beat the true shortest path
+    CPPUNIT_ASSERT(r.length_in <= exact * 1.002);  // 32-gon: within 0.2 %
     CPPUNIT_ASSERT(path_clearance(r.waypoints, kBox) >= 7.7 - 1e-6);
     // Straight-line distance is 84 in; the detour is longer but not wildly.
     CPPUNIT_ASSERT(r.length_in > 84.0);
@@ -80,7 +80,8 @@ class PathPlannerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(r.reason, r.ok());
     CPPUNIT_ASSERT(r.waypoints.size() >= 4);  // around a corner of the cup and back in
     CPPUNIT_ASSERT(path_clearance(r.waypoints, cup) >= 7.7 - 1e-6);
-    for (const Point2& p : r.waypoints) CPPUNIT_ASSERT(p.x >= 7.7 - 1e-6 && p.y >= 7.7 - 1e-6 && p.y <= 120 - 7.7 + 1e-6);
+    for (const Point2& p : r.waypoints)
+      CPPUNIT_ASSERT(p.x >= 7.7 - 1e-6 && p.y >= 7.7 - 1e-6 && p.y <= 120 - 7.7 + 1e-6);
   }
 
   void target_outside_arena_is_reported() {

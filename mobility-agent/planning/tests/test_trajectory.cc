@@ -54,7 +54,7 @@ class TrajectoryTest : public CppUnit::TestFixture {
       } else {
         CPPUNIT_ASSERT(prev_v - v <= decel * dt + 1e-9);  // ramp down no faster than decel
       }
-      CPPUNIT_ASSERT(s + 1e-12 >= prev_s);  // never backwards
+      CPPUNIT_ASSERT(s + 1e-12 >= prev_s);                                            // never backwards
       CPPUNIT_ASSERT(std::abs((s - prev_s) / dt - 0.5 * (v + prev_v)) < decel * dt);  // position integrates speed
       prev_v = v;
       prev_s = s;

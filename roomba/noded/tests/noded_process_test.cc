@@ -141,7 +141,7 @@ class NodedProcessTest : public CppUnit::TestFixture {
     }
     CPPUNIT_ASSERT(client.state() == DriverState::Idle);
     client.enqueue_translate(100, 100);  // 25 s of driving if nobody stopped it
-    for (int k = 0; k < 50; ++k) {  // 1 s of heartbeats: it drives (ramped up to 100 mm/s)
+    for (int k = 0; k < 50; ++k) {       // 1 s of heartbeats: it drives (ramped up to 100 mm/s)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       client.refresh();
     }
@@ -185,8 +185,10 @@ class NodedProcessTest : public CppUnit::TestFixture {
     fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "1,2"}, "--start needs X,Y,DEG");
     fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "1,2,x"}, "--start needs a number");
     fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--seed", "-3"}, "--seed");
-    fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--bogus"}, "unknown option '--bogus'");
-    fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--max-speed", "900"}, "--max-speed");
+    fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--bogus"},
+               "unknown option '--bogus'");
+    fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--max-speed", "900"},
+               "--max-speed");
     fails_with(2, {"--robot", "/dev/ttyUSB0", "--protocol", "sci", "--oi-stream"}, "--oi-stream needs --protocol oi");
     fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--bind"}, "--bind needs a value");
     fails_with(1, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--bind", "tcp://0.0.0.0:5599"},

@@ -152,8 +152,8 @@ class NodedProtocolTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(0.5, back.lateral_in);
     CPPUNIT_ASSERT_EQUAL(-2.25, back.pose.y);
     CPPUNIT_ASSERT_EQUAL(std::string("done"), back.reason);
-    for (DriverState s : {DriverState::Starting, DriverState::Idle, DriverState::Moving, DriverState::Paused,
-                          DriverState::Failed})
+    for (DriverState s :
+         {DriverState::Starting, DriverState::Idle, DriverState::Moving, DriverState::Paused, DriverState::Failed})
       CPPUNIT_ASSERT(noded::from_proto(noded::to_proto(s)) == s);
     CPPUNIT_ASSERT_THROW(noded::from_proto(mint::v1::NodedDriverStatus::STATE_UNSPECIFIED), std::invalid_argument);
     back_wire.set_kind(static_cast<mint::v1::NodedStepEvent::Kind>(99));

@@ -82,13 +82,14 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     const fs::path key = dir.path / "noded.public";
     std::ofstream(key) << std::string(40, 'k') << "\n";
     const fs::path file = dir.path / "testbed.yaml";
-    std::ofstream(file) << "arena: {width_in: 72, height_in: 54}\n"
-                           "noded_timeout_ms: 300\n"
-                           "robots:\n"
-                           "  - {id: r0, noded: \"ipc:///tmp/r0.sock\"}\n"
-                           "  - {id: r1, noded: \"tcp://10.1.2.3:5580\", noded_public_key: noded.public, protocol: oi,\n"
-                           "     start: [20, 20, 90]}\n"
-                           "  - {id: r2, start: [50, 30, 0]}\n";
+    std::ofstream(file)
+        << "arena: {width_in: 72, height_in: 54}\n"
+           "noded_timeout_ms: 300\n"
+           "robots:\n"
+           "  - {id: r0, noded: \"ipc:///tmp/r0.sock\"}\n"
+           "  - {id: r1, noded: \"tcp://10.1.2.3:5580\", noded_public_key: noded.public, protocol: oi,\n"
+           "     start: [20, 20, 90]}\n"
+           "  - {id: r2, start: [50, 30, 0]}\n";
     const TestbedConfig cfg = load_testbed(file.string());
     CPPUNIT_ASSERT_EQUAL(300, cfg.noded_timeout_ms);
     CPPUNIT_ASSERT_EQUAL(std::string("ipc:///tmp/r0.sock"), cfg.robots[0].noded);
@@ -113,7 +114,8 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot r1 noded tcp://10.1.2.3:5580 is not on this machine") &&
                                   contains(e, "noded_public_key"));
     e = error_of(file, head + "  - {id: r1, noded: \"tcp://10.1.2.3:5580\", noded_public_key: none.public}\n");
-    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot r1 noded_public_key: ") && contains(e, "none.public: cannot read"));
+    CPPUNIT_ASSERT_MESSAGE(e,
+                           contains(e, ":4: robot r1 noded_public_key: ") && contains(e, "none.public: cannot read"));
     e = error_of(file, head + "  - {id: r1, start: [40, 20, 0], noded_public_key: k.public}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":4: robot r1 has a noded_public_key but no noded"));
     e = error_of(file, head + "  - {id: r1, noded: \"ipc:///tmp/r1\", link: /dev/ttyUSB0}\n");
@@ -136,8 +138,8 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     cfg.robots[0].noded = noded.endpoint;
     cfg.robots[0].line = 9;
     std::string e = construction_error(cfg);
-    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":9: robot r0 noded " + noded.endpoint + " speaks OI") &&
-                                  contains(e, "says protocol sci"));
+    CPPUNIT_ASSERT_MESSAGE(
+        e, contains(e, ":9: robot r0 noded " + noded.endpoint + " speaks OI") && contains(e, "says protocol sci"));
     cfg.robots[0].protocol = "oi";
     cfg.robots[0].start = {30, 20, 0};
     cfg.robots[0].start_given = true;
@@ -216,7 +218,8 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     const MoveOutcome* failed = outcome_of(s, 1);
     CPPUNIT_ASSERT(failed);
     CPPUNIT_ASSERT(!failed->arrived);
-    CPPUNIT_ASSERT_MESSAGE(failed->reason, contains(failed->reason, "driver process " + n0.endpoint + " not answering"));
+    CPPUNIT_ASSERT_MESSAGE(failed->reason,
+                           contains(failed->reason, "driver process " + n0.endpoint + " not answering"));
     CPPUNIT_ASSERT(failed->t_s < 1.2);  // reported in the cycle that found it silent
     const MoveOutcome* other = outcome_of(s, 2);
     CPPUNIT_ASSERT(other);

@@ -32,7 +32,8 @@ struct World {
       models.emplace_back(cfg.id, cfg.size, cfg.image_to_arena);
     }
     for (int i = 0; i < 3; ++i)
-      scene.add_robot("r" + std::to_string(i), tracker::load_tag_image("builtin:" + std::to_string(i)), 8.0, i, poses[i]);
+      scene.add_robot("r" + std::to_string(i), tracker::load_tag_image("builtin:" + std::to_string(i)), 8.0, i,
+                      poses[i]);
   }
   std::vector<CameraView> views(double t) {
     std::vector<CameraView> out;

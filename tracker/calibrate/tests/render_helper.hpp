@@ -33,8 +33,7 @@ struct FloorTexture {
   double px_per_in = 0;
 };
 
-inline FloorTexture marker_floor(const MarkerLayout& layout, double width_in, double height_in,
-                                 double px_per_in = 24) {
+inline FloorTexture marker_floor(const MarkerLayout& layout, double width_in, double height_in, double px_per_in = 24) {
   return {draw_marker_floor(layout, width_in, height_in, px_per_in), height_in, px_per_in};
 }
 

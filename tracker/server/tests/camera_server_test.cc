@@ -37,8 +37,7 @@ struct World {
     p.px_per_in = 8.89;
     return p;
   }
-  explicit World(const std::string& id = "cam0")
-      : model(id, {640, 480}, tracker::homography_from_pose(pose())) {
+  explicit World(const std::string& id = "cam0") : model(id, {640, 480}, tracker::homography_from_pose(pose())) {
     scene.add_robot("r0", tracker::load_tag_image("builtin:0"), 8.0, 0, kRobotPose);
     tracker::VirtualCameraConfig cfg;
     cfg.id = id;
@@ -57,7 +56,8 @@ struct World {
   cv::Rect robot_roi() const { return model.roi_for_disc({kRobotPose.x, kRobotPose.y}, 8.0); }
 };
 
-mint::v1::CameraRequest track_request(const std::string& camera, cv::Rect r, std::vector<std::string> tags = {"builtin:0"}) {
+mint::v1::CameraRequest track_request(const std::string& camera, cv::Rect r,
+                                      std::vector<std::string> tags = {"builtin:0"}) {
   mint::v1::CameraRequest req;
   req.set_schema_version(kSchemaVersion);
   req.set_request_id(42);
@@ -205,11 +205,11 @@ class CameraServerTest : public CppUnit::TestFixture {
       roi->set_x(r.x), roi->set_y(r.y), roi->set_width(r.width), roi->set_height(r.height);
       roi->add_tag_ids(tag);
     };
-    add("cam0", {700, 10, 50, 50}, "builtin:0");                    // outside the frame
-    add("cam0", {10, 10, -5, 50}, "builtin:0");                     // negative size
-    add("cam0", {2147483600, 10, 2147483000, 50}, "builtin:0");     // would overflow int
+    add("cam0", {700, 10, 50, 50}, "builtin:0");                 // outside the frame
+    add("cam0", {10, 10, -5, 50}, "builtin:0");                  // negative size
+    add("cam0", {2147483600, 10, 2147483000, 50}, "builtin:0");  // would overflow int
     add("cam0", {10, 10, 50, 50}, "no-such-tag");
-    add("cam0", world_->robot_roi(), "builtin:0");                  // the good one
+    add("cam0", world_->robot_roi(), "builtin:0");  // the good one
     const auto reply = service.handle(req);
     const auto& res = reply.track().results();
     CPPUNIT_ASSERT_EQUAL(6, res.size());
@@ -244,7 +244,8 @@ class CameraServerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(pool.discover().empty());
     CPPUNIT_ASSERT_EQUAL(size_t(1), pool.cameras().size());
     CPPUNIT_ASSERT_EQUAL(std::string("cam0"), pool.cameras()[0].camera_id);
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(world_->model.image_to_arena_homography()(0, 0), pool.cameras()[0].image_to_arena(0, 0), 1e-12);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(world_->model.image_to_arena_homography()(0, 0),
+                                 pool.cameras()[0].image_to_arena(0, 0), 1e-12);
     CPPUNIT_ASSERT(!pool.cameras()[0].lens);
     const PoolReply reply = pool.track(9, 2.0, {{5, "cam0", world_->robot_roi(), {"builtin:0"}}});
     CPPUNIT_ASSERT(reply.failed_servers.empty());
@@ -443,7 +444,8 @@ class CameraServerTest : public CppUnit::TestFixture {
     robot->set_robot_id("r0");
     robot->set_x_in(20.0);
     robot->set_y_in(40.0);
-    const PoolReply reply = pool.track(1, 0.0, {{1, "cam0", world_->model.roi_for_disc({20, 40}, 8.0), {"builtin:0"}}}, &scene);
+    const PoolReply reply =
+        pool.track(1, 0.0, {{1, "cam0", world_->model.roi_for_disc({20, 40}, 8.0), {"builtin:0"}}}, &scene);
     CPPUNIT_ASSERT_MESSAGE(reply.results[0].error, reply.results[0].ok);
     CPPUNIT_ASSERT(distance(world_->scene.robot("r0").pose, Pose2{20, 40, 0}) < 1e-9);
   }
@@ -465,7 +467,9 @@ class CameraServerTest : public CppUnit::TestFixture {
       auto described = std::async(std::launch::async, [&] { return pool.discover(); });
       CPPUNIT_ASSERT(server.serve_one(2000));
       CPPUNIT_ASSERT(described.get().empty());
-      auto tracked = std::async(std::launch::async, [&] { return pool.track(1, 0.5, {{1, "cam0", roi, {"builtin:0"}}}); });
+      auto tracked = std::async(std::launch::async, [&] {
+        return pool.track(1, 0.5, {{1, "cam0", roi, {"builtin:0"}}});
+      });
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
       CPPUNIT_ASSERT(server.serve_one(2000));
       const PoolReply reply = tracked.get();

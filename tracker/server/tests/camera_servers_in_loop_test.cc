@@ -40,8 +40,8 @@ class ServerProcess {
  public:
   ServerProcess(const std::string& testbed, const std::string& cameras, const std::string& log_file)
       : child_(std::in_place,
-               std::vector<std::string>{MINT_CAMERA_SERVER_BIN, "--testbed", testbed, "--cameras", cameras, "--server-id",
-                                        "server-" + cameras},
+               std::vector<std::string>{MINT_CAMERA_SERVER_BIN, "--testbed", testbed, "--cameras", cameras,
+                                        "--server-id", "server-" + cameras},
                log_file, /*append=*/true) {}
   void kill_now() { child_.reset(); }
 
@@ -62,8 +62,10 @@ std::string write_testbed(const TempDir& dir, const std::string& name, const std
          // machine must not miss it (an outage then costs this per cycle).
          "camera_server_timeout_ms: 2500\n"
          "cameras:\n";
-  out << "  - {id: cam0, center_in: [36, 27]" << (cam0_server.empty() ? "" : ", server: \"" + cam0_server + "\"") << "}\n";
-  out << "  - {id: cam1, center_in: [64, 27]" << (cam1_server.empty() ? "" : ", server: \"" + cam1_server + "\"") << "}\n";
+  out << "  - {id: cam0, center_in: [36, 27]" << (cam0_server.empty() ? "" : ", server: \"" + cam0_server + "\"")
+      << "}\n";
+  out << "  - {id: cam1, center_in: [64, 27]" << (cam1_server.empty() ? "" : ", server: \"" + cam1_server + "\"")
+      << "}\n";
   out << "robots:\n" << robots;
   return file.string();
 }
@@ -126,7 +128,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
   void server_killed_mid_move_rejoins_and_the_move_completes() {
     TempDir dir;
     const std::string a = ipc(dir, "a.sock"), b = ipc(dir, "b.sock");
-    const std::string file = write_testbed(dir, "testbed.yaml", a, b, "  - {id: r0, tag: \"builtin:0\", start: [18, 27, 0]}\n");
+    const std::string file =
+        write_testbed(dir, "testbed.yaml", a, b, "  - {id: r0, tag: \"builtin:0\", start: [18, 27, 0]}\n");
     const std::string log_a = (dir.path / "a.log").string();
     auto server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
     ServerProcess server_b(file, "cam1", (dir.path / "b.log").string());
@@ -165,7 +168,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       for (const auto& o : rep.outcomes) outcome = o;
     }
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::string why = "t=" + std::to_string(t) + " wall=" + std::to_string(wall_s) + " s; server A log: " + log_of(log_a);
+    const std::string why =
+        "t=" + std::to_string(t) + " wall=" + std::to_string(wall_s) + " s; server A log: " + log_of(log_a);
     CPPUNIT_ASSERT_MESSAGE(why, phase == kRejoined);        // killed, restarted, and back in the fit
     CPPUNIT_ASSERT_MESSAGE(why, faulted_cam0);              // the dead server was reported
     CPPUNIT_ASSERT_MESSAGE(why, poses_on_cam1_alone >= 3);  // tracking went on through cam1
@@ -186,7 +190,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       CPPUNIT_FAIL("expected an error");
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
-      CPPUNIT_ASSERT_MESSAGE(what, what.find("none.sock") != std::string::npos && what.find("no reply") != std::string::npos);
+      CPPUNIT_ASSERT_MESSAGE(what,
+                             what.find("none.sock") != std::string::npos && what.find("no reply") != std::string::npos);
     }
     // A server that serves cam0 where the testbed expects cam1.
     const std::string wrong = write_testbed(dir, "wrong.yaml", ipc(dir, "w.sock"), ipc(dir, "w.sock"), robots);
@@ -196,7 +201,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       CPPUNIT_FAIL("expected an error");
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
-      CPPUNIT_ASSERT_MESSAGE(what, what.find("camera cam1 is not served by " + ipc(dir, "w.sock") + " (it serves cam0)") != std::string::npos);
+      CPPUNIT_ASSERT_MESSAGE(what, what.find("camera cam1 is not served by " + ipc(dir, "w.sock") +
+                                             " (it serves cam0)") != std::string::npos);
     }
   }
 
