@@ -9,6 +9,9 @@ add_library(mint_roomba STATIC
   fd_transport.cc
   serial_transport.cc
   virtual_roomba.cc
+  sensor_link.cc
+  odometry.cc
+  step_controller.cc
   driver.cc
   odometry_calibration.cc
   lockstep.cc
@@ -30,6 +33,7 @@ mint_add_cppunit_test(roomba_sensors_test SOURCES tests/sensors_test.cc LIBS min
 mint_add_cppunit_test(roomba_transport_test SOURCES tests/transport_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_virtual_roomba_test SOURCES tests/virtual_roomba_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_odometry_calibration_test SOURCES tests/odometry_calibration_test.cc LIBS mint_roomba)
+mint_add_cppunit_test(roomba_step_controller_test SOURCES tests/step_controller_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_driver_test SOURCES tests/driver_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_driver_line_errors_test SOURCES tests/driver_line_errors_test.cc LIBS mint_roomba)
 mint_add_cppunit_test(roomba_lockstep_test SOURCES tests/lockstep_test.cc LIBS mint_roomba)

@@ -12,19 +12,43 @@
 namespace mint::roomba {
 namespace {
 
-constexpr double kEps = 1e-9;
-constexpr double kRefreshCommandS = 0.5;     // resend an unchanged drive command this often
-constexpr double kStandstillMm = 0.5;        // wheel motion per sample below which the robot stands
-constexpr double kSteerMinRemainingMm = 25;  // no steering in the last inch (it would only wiggle)
-constexpr double kMinSteerRadiusMm = 300;    // gentle curves only while translating
+constexpr double kRefreshCommandS = 0.5;  // resend an unchanged drive command this often
+constexpr double kStandstillMm = 0.5;     // wheel motion per sample below which the robot stands
 constexpr int kMaxSettleRetries = 3;
 
-// OI poll: bumps/drops, the four cliffs, OI mode, both encoders (10 bytes).
-const std::vector<std::uint8_t> kOiPoll = {pkt::kBumpsWheelDrops, pkt::kCliffLeft,   pkt::kCliffFrontLeft,
-                                           pkt::kCliffFrontRight, pkt::kCliffRight,  pkt::kOiMode,
-                                           pkt::kLeftEncoder,     pkt::kRightEncoder};
-// SCI poll: packet 0 (all 26 bytes: bumps, cliffs, distance, angle, battery).
-const std::vector<std::uint8_t> kSciPoll = {0};
+// The checks of the constructor, in order; throws std::invalid_argument.
+const DriverConfig& checked(const DriverConfig& config, const Transport* link) {
+  if (!link) throw std::invalid_argument("roomba driver: no link");
+  if (!(config.poll_period_s > 0) || !(config.reply_timeout_s > 0) || !(config.controller_timeout_s > 0))
+    throw std::invalid_argument("roomba driver: poll period and timeouts must be > 0");
+  if (!(config.accel_mm_s2 > 0) || !(config.decel_mm_s2 > 0))
+    throw std::invalid_argument("roomba driver: acceleration and deceleration must be > 0");
+  if (!(config.max_speed_mm_s > 0) || config.max_speed_mm_s > kMaxVelocityMmS)
+    throw std::invalid_argument("roomba driver: max_speed_mm_s must be in (0, 500]");
+  const OdometryCalibration& odo = config.odometry;
+  const auto near_one = [](double scale) { return std::fabs(scale - 1.0) <= 0.1; };
+  if (!near_one(odo.left_scale) || !near_one(odo.right_scale))
+    throw std::invalid_argument("roomba driver: odometry wheel scales must be within 10 % of 1");
+  const double nominal = geometry_of(config.protocol).wheelbase_mm;
+  if (odo.wheelbase_mm != 0.0 && !(std::fabs(odo.wheelbase_mm / nominal - 1.0) <= 0.1))
+    throw std::invalid_argument("roomba driver: calibrated wheelbase must be within 10 % of the nominal " +
+                                std::to_string(nominal) + " mm");
+  return config;
+}
+
+// The calibrated wheelbase (if any) sets the turn rates, in odometry and in commands.
+RobotGeometry effective_geometry(const DriverConfig& config) {
+  RobotGeometry g = geometry_of(config.protocol);
+  if (config.odometry.wheelbase_mm != 0.0) g.wheelbase_mm = config.odometry.wheelbase_mm;
+  return g;
+}
+
+// SCI reports the angle in whole mm of wheel difference: a tolerance below
+// that resolution could never be met.
+double effective_angle_tolerance(const DriverConfig& config) {
+  if (config.protocol != Protocol::Sci) return config.angle_tolerance_rad;
+  return std::max(config.angle_tolerance_rad, 0.6 * 2.0 / geometry_of(Protocol::Sci).wheelbase_mm);
+}
 
 std::string seconds(double s) {
   std::ostringstream o;
@@ -32,8 +56,6 @@ std::string seconds(double s) {
   o << s << " s";
   return o.str();
 }
-
-double sign_of(double v) { return v < 0 ? -1.0 : 1.0; }
 
 }  // namespace
 
@@ -56,40 +78,20 @@ const char* to_string(DriverState s) {
 Driver::Driver(const Clock& clock, std::unique_ptr<Transport> link, DriverConfig config)
     : clock_(clock),
       link_(std::move(link)),
-      config_(config),
-      geometry_(geometry_of(config.protocol)),
-      pose_(config.initial_pose),
-      ref_(config.initial_pose),
-      speed_limit_(config.max_speed_mm_s),
-      // SCI reports the angle in whole mm of wheel difference: a tolerance
-      // below that resolution could never be met.
-      angle_tolerance_(config.protocol == Protocol::Sci
-                           ? std::max(config.angle_tolerance_rad, 0.6 * 2.0 / geometry_of(Protocol::Sci).wheelbase_mm)
-                           : config.angle_tolerance_rad) {
-  if (!link_) throw std::invalid_argument("roomba driver: no link");
-  if (!(config_.poll_period_s > 0) || !(config_.reply_timeout_s > 0) || !(config_.controller_timeout_s > 0))
-    throw std::invalid_argument("roomba driver: poll period and timeouts must be > 0");
-  if (!(config_.accel_mm_s2 > 0) || !(config_.decel_mm_s2 > 0))
-    throw std::invalid_argument("roomba driver: acceleration and deceleration must be > 0");
-  if (!(config_.max_speed_mm_s > 0) || config_.max_speed_mm_s > kMaxVelocityMmS)
-    throw std::invalid_argument("roomba driver: max_speed_mm_s must be in (0, 500]");
-  const OdometryCalibration& odo = config_.odometry;
-  const auto near_one = [](double scale) { return std::fabs(scale - 1.0) <= 0.1; };
-  if (!near_one(odo.left_scale) || !near_one(odo.right_scale))
-    throw std::invalid_argument("roomba driver: odometry wheel scales must be within 10 % of 1");
-  if (odo.wheelbase_mm != 0.0) {
-    if (!(std::fabs(odo.wheelbase_mm / geometry_.wheelbase_mm - 1.0) <= 0.1))
-      throw std::invalid_argument("roomba driver: calibrated wheelbase must be within 10 % of the nominal " +
-                                  std::to_string(geometry_.wheelbase_mm) + " mm");
-    geometry_.wheelbase_mm = odo.wheelbase_mm;  // turn rates, in odometry and in commands
-  }
-}
+      config_(checked(config, link_.get())),
+      geometry_(effective_geometry(config_)),
+      sensor_link_(SensorLink::make(config_)),
+      odometry_(config_.protocol, geometry_.wheelbase_mm, geometry_.mm_per_count, config_.odometry,
+                config_.initial_pose),
+      controller_(config_, geometry_.wheelbase_mm, effective_angle_tolerance(config_)),
+      ref_(config_.initial_pose),
+      speed_limit_(config_.max_speed_mm_s) {}
 
 Driver::~Driver() {
   if (!link_ || state_ == DriverState::Starting) return;
   try {  // stop, then passive: a passive robot ignores stray drive commands
     out_.clear();
-    if (streaming()) send(cmd::stream({}));
+    send(sensor_link_->stop_sending());
     send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
     send(cmd::start());
     link_->write_some(out_.data(), out_.size());
@@ -105,7 +107,11 @@ StepId Driver::enqueue(bool rotate, double amount, double speed_mm_s) {
     throw std::invalid_argument(std::string("roomba step: ") + (rotate ? "angle" : "distance") + " is not finite");
   if (!(speed_mm_s > 0) || speed_mm_s > kMaxVelocityMmS)
     throw std::invalid_argument("roomba step: speed " + std::to_string(speed_mm_s) + " mm/s is outside (0, 500]");
-  ActiveStep s{next_id_++, rotate, amount, speed_mm_s, false, {}};
+  ActiveStep s;
+  s.id = next_id_++;
+  s.target.rotate = rotate;
+  s.target.amount = amount;
+  s.target.speed_mm_s = speed_mm_s;
   if (state_ == DriverState::Failed) {
     emit(StepEvent::Kind::Failed, s, clock_.now(), 0, 0, "driver failed: " + failure_);
     return s.id;
@@ -122,8 +128,9 @@ void Driver::set_speed_limit(double mm_s) {
 
 void Driver::reset_pose(const Pose2& p) {
   const Lock lock(mutex_);
-  if (!steps_.empty() && steps_.front().started) steps_.front().remaining_turn -= wrap_angle(p.theta - pose_.theta);
-  pose_ = p;
+  if (!steps_.empty() && steps_.front().started)
+    steps_.front().target.remaining_turn -= wrap_angle(p.theta - odometry_.pose().theta);
+  odometry_.reset(p);
   if (steps_.empty() || !steps_.front().started) ref_ = p;
 }
 
@@ -182,10 +189,10 @@ void Driver::cancel_queue(double now, const std::string& reason) {
   if (!steps_.empty() && steps_.front().started) finish_step(now, StepEvent::Kind::Cancelled, reason);
   for (const ActiveStep& s : steps_) emit(StepEvent::Kind::Cancelled, s, now, 0, 0, reason);
   steps_.clear();
-  ref_ = pose_;  // what follows starts from where the robot is
+  ref_ = odometry_.pose();  // what follows starts from where the robot is
   stop_requested_ = cancel_after_stop_ = false;
   phase_ = Phase::Run;
-  cmd_speed_ = 0;
+  wheels_.ramp_mm_s = 0;
 }
 
 bool Driver::restart() {
@@ -195,16 +202,13 @@ bool Driver::restart() {
   failure_.clear();
   handshake_index_ = 0;
   last_mode_command_s_ = -1e9;
-  in_.clear();
   out_.clear();
   out_blocked_since_s_ = -1;
-  request_outstanding_ = false;
-  have_encoders_ = false;
-  corrupt_in_row_ = 0;
-  quiet_until_s_ = -1e9;
+  sensor_link_->reset();
+  odometry_.forget_encoders();
   phase_ = Phase::Run;
   stop_requested_ = cancel_after_stop_ = false;
-  ref_ = pose_;
+  ref_ = odometry_.pose();
   return true;
 }
 
@@ -220,20 +224,9 @@ void Driver::poll() {
     if (state_ == DriverState::Failed) return;
     if (state_ == DriverState::Starting) {
       handshake_step(now);
-    } else if (streaming()) {
-      if (now - last_sample_s_ > config_.reply_timeout_s + kEps)
-        fail(now, "robot silent: no stream frame for " + seconds(now - last_sample_s_));
-    } else if (request_outstanding_) {
-      if (now - request_sent_s_ > config_.reply_timeout_s + kEps) {
-        if (in_.empty()) {
-          fail(now, "robot silent: no answer to the sensor request for " + seconds(now - request_sent_s_));
-        } else {  // bytes lost on the line: resynchronise rather than give up
-          reject_reply(
-              now, "short reply (" + std::to_string(in_.size()) + " of " + std::to_string(expected_reply_) + " bytes)");
-        }
-      }
-    } else if (now - request_sent_s_ >= config_.poll_period_s - kEps && now >= quiet_until_s_ - kEps) {
-      send_request(now);
+    } else {
+      const std::string silent = sensor_link_->tick(now, out_);
+      if (!silent.empty()) fail(now, silent);
     }
     if (state_ != DriverState::Failed) flush(now);
   } catch (const TransportError& e) {
@@ -248,7 +241,7 @@ bool Driver::check_watchdog() {
 }
 
 bool Driver::check_controller_silence(double now) {
-  const bool wheels_turning = cmd_left_ != 0 || cmd_right_ != 0;
+  const bool wheels_turning = wheels_.left_mm_s != 0 || wheels_.right_mm_s != 0;
   if (last_poll_s_ < 0 || !wheels_turning || now - last_poll_s_ <= config_.controller_timeout_s ||
       state_ == DriverState::Failed)
     return false;
@@ -258,12 +251,12 @@ bool Driver::check_controller_silence(double now) {
 
 Pose2 Driver::pose() const {
   const Lock lock(mutex_);
-  return pose_;
+  return odometry_.pose();
 }
 
 Driver::WheelTravel Driver::wheel_travel() const {
   const Lock lock(mutex_);
-  return wheel_travel_;
+  return odometry_.wheel_travel();
 }
 
 double Driver::speed_limit() const {
@@ -293,7 +286,8 @@ SensorFrame Driver::sensors() const {
 
 Driver::Counters Driver::counters() const {
   const Lock lock(mutex_);
-  return counters_;
+  const SensorLink::Counters& link = sensor_link_->counters();
+  return {link.replies, link.corrupt_replies, link.stray_bytes, commands_};
 }
 
 void Driver::handshake_step(double now) {
@@ -304,192 +298,86 @@ void Driver::handshake_step(double now) {
   } else {
     sequence.push_back(config_.full_mode ? cmd::full() : cmd::safe());
   }
-  if (now - last_mode_command_s_ < config_.mode_command_gap_s - kEps) return;
+  if (now - last_mode_command_s_ < config_.mode_command_gap_s - 1e-9) return;
   if (handshake_index_ < static_cast<int>(sequence.size())) {
-    if (handshake_index_ == 0) in_.clear();
     send(sequence[static_cast<std::size_t>(handshake_index_++)]);
     last_mode_command_s_ = now;
     return;
   }
   state_ = DriverState::Idle;
-  have_encoders_ = false;
-  odometry_baseline_ = true;  // the first reply only sets the baseline
-  cmd_left_ = cmd_right_ = 0;
-  last_sample_s_ = now;
-  if (streaming()) {
-    stream_parser_ = StreamParser{};
-    send(cmd::stream(kOiPoll));
-  } else {
-    send_request(now);
-  }
-}
-
-void Driver::send_request(double now) {
-  in_.clear();
-  send(config_.protocol == Protocol::Sci ? cmd::sensors(Protocol::Sci, 0) : cmd::query_list(kOiPoll));
-  expected_reply_ =
-      static_cast<std::size_t>(reply_size(config_.protocol, config_.protocol == Protocol::Sci ? kSciPoll : kOiPoll));
-  request_outstanding_ = true;
-  request_sent_s_ = now;
+  odometry_.restart_baseline();  // the first reply only sets the baseline
+  wheels_.left_mm_s = wheels_.right_mm_s = 0;
+  sensor_link_->start(now, out_);
 }
 
 void Driver::read_link(double now) {
-  std::uint8_t buf[256];
-  if (streaming()) {
-    std::vector<StreamParser::Event> frames;
-    for (std::size_t got; (got = link_->read_some(buf, sizeof buf)) > 0;) stream_parser_.feed(buf, got, frames);
-    double motion = 0;
-    bool fresh = false;
-    for (const StreamParser::Event& f : frames) {
-      if (!f.ok) {
-        ++counters_.corrupt_replies;
-        if (++corrupt_in_row_ >= config_.max_corrupt_replies) return fail(now, "robot stream is corrupt: " + f.error);
-        continue;
-      }
-      if (!f.frame.has(pkt::kLeftEncoder) || !f.frame.has(pkt::kRightEncoder)) continue;  // not our stream
-      corrupt_in_row_ = 0;
-      ++counters_.replies;
-      last_sample_s_ = now;
-      if (!apply_sample(now, f.frame)) return;
-      motion += last_motion_mm_;
-      fresh = true;
-    }
-    if (fresh) {
-      last_motion_mm_ = motion;
-      control(now);
-    }
-    return;
-  }
-  for (std::size_t got; (got = link_->read_some(buf, sizeof buf)) > 0;) {
-    if (!request_outstanding_) {  // late or unasked-for bytes: wait for the line to go quiet
-      counters_.stray_bytes += static_cast<long>(got);
-      quiet_until_s_ = now + config_.poll_period_s;
-      continue;
-    }
-    in_.insert(in_.end(), buf, buf + got);
-  }
-  if (request_outstanding_ && in_.size() >= expected_reply_) {
-    request_outstanding_ = false;
-    counters_.stray_bytes += static_cast<long>(in_.size() - expected_reply_);
-    const Bytes reply(in_.begin(), in_.begin() + static_cast<std::ptrdiff_t>(expected_reply_));
-    in_.clear();
-    SensorFrame frame;
-    const bool sci = config_.protocol == Protocol::Sci;
-    const DecodeResult r = decode_reply(config_.protocol, sci ? kSciPoll : kOiPoll, reply.data(), reply.size(), frame);
-    if (!r) return reject_reply(now, r.error);
-    corrupt_in_row_ = 0;
-    ++counters_.replies;
-    last_sample_s_ = now;
-    if (apply_sample(now, frame)) control(now);
-  }
-}
-
-void Driver::reject_reply(double now, const std::string& why) {
-  // SCI replies have no framing: after a bad one, let the line go quiet for
-  // a period before asking again, so a late remainder cannot misalign the next.
-  ++counters_.corrupt_replies;
-  request_outstanding_ = false;
-  in_.clear();
-  quiet_until_s_ = now + config_.poll_period_s;
-  if (++corrupt_in_row_ >= config_.max_corrupt_replies) fail(now, "robot replies are corrupt: " + why);
+  double motion = 0;
+  const SensorLink::ReadEnd end = sensor_link_->read(now, *link_, [&](const SensorFrame& frame) {
+    if (!apply_sample(now, frame)) return false;
+    motion += last_motion_mm_;
+    return true;
+  });
+  if (!end.failure.empty()) return fail(now, end.failure);
+  if (!end.fresh) return;
+  last_motion_mm_ = motion;  // a stream may deliver several frames per poll
+  control(now);
 }
 
 bool Driver::apply_sample(double now, const SensorFrame& frame) {
-  const bool sci = config_.protocol == Protocol::Sci;
   for (int id = kFirstSinglePacket; id <= kLastSinglePacket; ++id)
     if (auto v = frame.find(static_cast<std::uint8_t>(id))) sensors_.set(static_cast<std::uint8_t>(id), *v);
+  const Odometry::Motion m = odometry_.apply(frame);
+  if (!steps_.empty() && steps_.front().started) steps_.front().target.remaining_turn -= m.dtheta_rad;
+  last_motion_mm_ = m.wheel_mm;
+  return !stop_for_hazard(now, frame);
+}
 
-  // Odometry.
-  double left_mm = 0, right_mm = 0;
-  if (sci) {
-    const double distance = frame.get_or(pkt::kDistance, 0);
-    const double angle = frame.get_or(pkt::kAngle, 0);  // (R - L) / 2 in mm
-    left_mm = distance - angle;
-    right_mm = distance + angle;
-  } else {
-    const std::int32_t l = frame.get_or(pkt::kLeftEncoder, 0), rr = frame.get_or(pkt::kRightEncoder, 0);
-    if (have_encoders_) {  // counts wrap at 16 bits
-      left_mm = static_cast<std::int16_t>(static_cast<std::uint16_t>(l - last_left_counts_)) * geometry_.mm_per_count;
-      right_mm =
-          static_cast<std::int16_t>(static_cast<std::uint16_t>(rr - last_right_counts_)) * geometry_.mm_per_count;
-    }
-    last_left_counts_ = l;
-    last_right_counts_ = rr;
-    have_encoders_ = true;
-  }
-  if (odometry_baseline_) {
-    odometry_baseline_ = false;
-    left_mm = right_mm = 0;
-  }
-  left_mm *= config_.odometry.left_scale;
-  right_mm *= config_.odometry.right_scale;
-  last_motion_mm_ = std::abs(left_mm) + std::abs(right_mm);
-  wheel_travel_.left_mm += left_mm;
-  wheel_travel_.right_mm += right_mm;
-  integrate((left_mm + right_mm) / 2.0, (right_mm - left_mm) / geometry_.wheelbase_mm);
-
-  // Hazards. Wheel drops and cliffs: a safe-mode robot has already stopped
-  // and gone passive; a full-mode one must not go on either.
+bool Driver::stop_for_hazard(double now, const SensorFrame& frame) {
+  // Wheel drops and cliffs: a safe-mode robot has already stopped and gone
+  // passive; a full-mode one must not go on either.
   const std::int32_t bumps = frame.get_or(pkt::kBumpsWheelDrops, 0);
   const bool cliff = frame.get_or(pkt::kCliffLeft, 0) || frame.get_or(pkt::kCliffFrontLeft, 0) ||
                      frame.get_or(pkt::kCliffFrontRight, 0) || frame.get_or(pkt::kCliffRight, 0);
   if (bumps & (kWheelDropLeft | kWheelDropRight | kWheelDropCaster)) {
     fail(now, "robot reports a wheel drop");
-    return false;
+    return true;
   }
   if (cliff) {
     fail(now, "robot reports a cliff");
-    return false;
+    return true;
   }
-  if (!sci) {
+  if (config_.protocol == Protocol::Oi) {
     const Mode expected = config_.full_mode ? Mode::Full : Mode::Safe;
     const auto mode = static_cast<Mode>(frame.get_or(pkt::kOiMode, static_cast<int>(expected)));
     if (mode != expected) {
       fail(now, std::string("robot left ") + to_string(expected) + " mode (now " + to_string(mode) + ")");
-      return false;
+      return true;
     }
   }
-  if ((bumps & (kBumpLeft | kBumpRight)) && state_ == DriverState::Moving && !steps_.empty() &&
-      steps_.front().started && !steps_.front().rotate && steps_.front().amount > 0) {
+  const bool driving_forward = state_ == DriverState::Moving && !steps_.empty() && steps_.front().started &&
+                               !steps_.front().target.rotate && steps_.front().target.amount > 0;
+  if ((bumps & (kBumpLeft | kBumpRight)) && driving_forward) {
     command_wheels(now, 0, 0);
     finish_step(now, StepEvent::Kind::Failed, "bumper pressed");
     cancel_queue(now, "bumper pressed");
     state_ = DriverState::Idle;
-    return false;
+    return true;
   }
-  return true;
-}
-
-void Driver::integrate(double distance_mm, double dtheta_rad) {
-  if (!steps_.empty() && steps_.front().started) steps_.front().remaining_turn -= dtheta_rad;
-  const double mid = pose_.theta + dtheta_rad / 2.0;
-  pose_.x += distance_mm * std::cos(mid) / kMmPerInch;
-  pose_.y += distance_mm * std::sin(mid) / kMmPerInch;
-  pose_.theta = wrap_angle(pose_.theta + dtheta_rad);
-}
-
-double Driver::step_residual(const ActiveStep& s, double* lateral) const {
-  if (s.rotate) {
-    if (lateral) *lateral = 0;
-    return s.remaining_turn;
-  }
-  const double ux = std::cos(s.goal.theta), uy = std::sin(s.goal.theta);
-  const double dx = s.goal.x - pose_.x, dy = s.goal.y - pose_.y;
-  if (lateral) *lateral = ux * (-dy) - uy * (-dx);  // cross(u, pose - goal): left positive
-  return sign_of(s.amount) * (dx * ux + dy * uy);
+  return false;
 }
 
 void Driver::start_step(double now, ActiveStep& s) {
+  StepGoal& t = s.target;
   s.started = true;
-  s.goal = ref_;
-  if (s.rotate) {
-    s.goal.theta = wrap_angle(ref_.theta + s.amount);
+  t.goal = ref_;
+  if (t.rotate) {
+    t.goal.theta = wrap_angle(ref_.theta + t.amount);
     // Turn the full amount (also beyond half a turn), plus what the
     // previous steps left over.
-    s.remaining_turn = s.amount + wrap_angle(ref_.theta - pose_.theta);
+    t.remaining_turn = t.amount + wrap_angle(ref_.theta - odometry_.pose().theta);
   } else {
-    s.goal.x += s.amount * std::cos(ref_.theta);
-    s.goal.y += s.amount * std::sin(ref_.theta);
+    t.goal.x += t.amount * std::cos(ref_.theta);
+    t.goal.y += t.amount * std::sin(ref_.theta);
   }
   phase_ = Phase::Run;
   settle_retries_ = 0;
@@ -501,11 +389,11 @@ void Driver::finish_step(double now, StepEvent::Kind kind, const std::string& re
   const ActiveStep s = steps_.front();
   steps_.pop_front();
   double lateral = 0;
-  const double residual = step_residual(s, &lateral);
-  if (kind == StepEvent::Kind::Completed) ref_ = s.goal;  // the residual is corrected by the next step
+  const double residual = controller_.residual(s.target, odometry_.pose(), &lateral);
+  if (kind == StepEvent::Kind::Completed) ref_ = s.target.goal;  // the residual is corrected by the next step
   emit(kind, s, now, residual, lateral, reason);
   phase_ = Phase::Run;
-  cmd_speed_ = 0;
+  wheels_.ramp_mm_s = 0;
 }
 
 void Driver::emit(StepEvent::Kind kind, const ActiveStep& s, double now, double residual, double lateral,
@@ -516,134 +404,84 @@ void Driver::emit(StepEvent::Kind kind, const ActiveStep& s, double now, double 
   e.t_s = now;
   e.residual = residual;
   e.lateral_in = lateral;
-  e.pose = pose_;
+  e.pose = odometry_.pose();
   e.reason = reason;
   events_.push_back(std::move(e));
 }
 
+// One controller update: stand when there is nothing to do, start the
+// next step, let a finished one settle, else drive toward its goal.
 void Driver::control(double now) {
-  const double dt =
-      last_control_s_ < 0 ? config_.poll_period_s : std::clamp(now - last_control_s_, 0.0, 4 * config_.poll_period_s);
-  last_control_s_ = now;
+  const double dt = control_interval(now);
   if (state_ == DriverState::Starting || state_ == DriverState::Failed) return;
-  if (steps_.empty() || (state_ == DriverState::Paused && phase_ == Phase::Run && !stop_requested_)) {
-    command_wheels(now, 0, 0);
-    if (steps_.empty() && state_ != DriverState::Paused) state_ = DriverState::Idle;
-    return;
-  }
+  if (stand_if_nothing_to_do(now)) return;
   state_ = DriverState::Moving;
   ActiveStep& s = steps_.front();
   if (!s.started) start_step(now, s);
+  if (phase_ == Phase::Settle && !settle(now, s)) return;
+  drive(now, s, dt);
+}
 
-  if (phase_ == Phase::Settle) {
-    command_wheels(now, 0, 0);
-    if (last_motion_mm_ >= kStandstillMm && now - settle_start_s_ < config_.settle_timeout_s) return;
-    if (stop_requested_) {
-      const bool cancel = cancel_after_stop_;
-      stop_requested_ = cancel_after_stop_ = false;
-      phase_ = Phase::Run;
-      if (cancel) {
-        cancel_queue(now, "cancelled");
-        state_ = DriverState::Idle;
-      } else {
-        state_ = DriverState::Paused;
-      }
-      return;
-    }
-    const double residual = step_residual(s, nullptr);
-    const double tolerance = s.rotate ? angle_tolerance_ : config_.position_tolerance_in;
-    if (std::abs(residual) > 2 * tolerance && settle_retries_ < kMaxSettleRetries) {
-      ++settle_retries_;  // coasted off the target: creep back
-      phase_ = Phase::Run;
+double Driver::control_interval(double now) {
+  const double dt =
+      last_control_s_ < 0 ? config_.poll_period_s : std::clamp(now - last_control_s_, 0.0, 4 * config_.poll_period_s);
+  last_control_s_ = now;
+  return dt;
+}
+
+// No step, or paused at standstill: wheels 0. True when so.
+bool Driver::stand_if_nothing_to_do(double now) {
+  if (!steps_.empty() && !(state_ == DriverState::Paused && phase_ == Phase::Run && !stop_requested_)) return false;
+  command_wheels(now, 0, 0);
+  if (steps_.empty() && state_ != DriverState::Paused) state_ = DriverState::Idle;
+  return true;
+}
+
+// The wheels are stopped: wait for them to stand (at most settle_timeout_s),
+// then end the ramped stop (paused / cancelled) or the step, or creep back
+// when it coasted off its target. True: drive on (creeping back).
+bool Driver::settle(double now, ActiveStep& s) {
+  command_wheels(now, 0, 0);
+  if (last_motion_mm_ >= kStandstillMm && now - settle_start_s_ < config_.settle_timeout_s) return false;
+  if (stop_requested_) {
+    const bool cancel = cancel_after_stop_;
+    stop_requested_ = cancel_after_stop_ = false;
+    phase_ = Phase::Run;
+    if (cancel) {
+      cancel_queue(now, "cancelled");
+      state_ = DriverState::Idle;
     } else {
-      finish_step(now, StepEvent::Kind::Completed, "");
-      if (steps_.empty()) state_ = DriverState::Idle;
-      return;
+      state_ = DriverState::Paused;
     }
+    return false;
   }
+  const double residual = controller_.residual(s.target, odometry_.pose(), nullptr);
+  if (std::abs(residual) > 2 * controller_.tolerance(s.target) && settle_retries_ < kMaxSettleRetries) {
+    ++settle_retries_;  // coasted off the target: creep back
+    phase_ = Phase::Run;
+    return true;
+  }
+  finish_step(now, StepEvent::Kind::Completed, "");
+  if (steps_.empty()) state_ = DriverState::Idle;
+  return false;
+}
 
-  const double half_base = geometry_.wheelbase_mm / 2.0;
-  const double cap = std::min({s.speed_mm_s, speed_limit_, config_.max_speed_mm_s});
-  auto begin_settle = [&] {
-    command_wheels(now, 0, 0);
-    cmd_speed_ = 0;
+// Toward the step's goal under the speed cap; a ramped stop when asked to
+// (pause / cancel); standing, step kept, under a speed limit of 0.
+void Driver::drive(double now, const ActiveStep& s, double dt) {
+  const double cap = std::min({s.target.speed_mm_s, speed_limit_, config_.max_speed_mm_s});
+  if (stop_requested_) return apply(now, controller_.ramped_stop(wheels_, cap, dt));
+  if (cap <= 0) return apply(now, WheelCommand{});
+  apply(now, controller_.toward_goal(s.target, odometry_.pose(), wheels_, cap, dt));
+}
+
+void Driver::apply(double now, const WheelCommand& c) {
+  command_wheels(now, c.left_mm_s, c.right_mm_s);
+  wheels_.ramp_mm_s = c.ramp_mm_s;
+  if (c.settle) {
     phase_ = Phase::Settle;
     settle_start_s_ = now;
-  };
-  // Speed along the remaining way: ramp down to stop at the target, ramp up
-  // gently from standstill, never below the speed the robot still obeys.
-  auto profile = [&](double remaining_mm, double direction) {
-    const double lookahead = std::abs(cmd_speed_) * config_.poll_period_s * 0.5;
-    double v = std::sqrt(2.0 * config_.decel_mm_s2 * std::max(0.0, remaining_mm - lookahead));
-    v = std::min(v, cap);
-    const bool same_direction = cmd_speed_ * direction > 0;
-    const double current = same_direction ? std::abs(cmd_speed_) : 0.0;
-    v = std::min(v, std::max(config_.min_speed_mm_s, current + config_.accel_mm_s2 * dt));
-    if (v < config_.min_speed_mm_s) v = std::min(config_.min_speed_mm_s, cap);
-    return v;
-  };
-
-  if (stop_requested_) {  // ramped stop for pause / cancel, keeping the last steering ratio
-    const double v = std::max(0.0, std::abs(cmd_speed_) - config_.decel_mm_s2 * dt);
-    if (v < config_.min_speed_mm_s || cap <= 0) return begin_settle();
-    const double scale = v / std::abs(cmd_speed_);
-    cmd_speed_ = sign_of(cmd_speed_) * v;
-    command_wheels(now, cmd_left_ * scale, cmd_right_ * scale);
-    return;
   }
-  if (cap <= 0) {  // speed limit 0: stand, step kept
-    command_wheels(now, 0, 0);
-    cmd_speed_ = 0;
-    return;
-  }
-
-  // Stop at the sample nearest the target: within tolerance, or closer
-  // than half of what the next period would cover.
-  const double travel_next_mm = std::abs(cmd_speed_) * config_.poll_period_s;
-  // Asked to go the other way while moving: slow down first, no slamming
-  // into reverse.
-  auto reversing = [&](double direction) {
-    if (cmd_speed_ * direction >= 0 || std::abs(cmd_speed_) <= config_.min_speed_mm_s) return false;
-    const double v = std::abs(cmd_speed_) - config_.decel_mm_s2 * dt;
-    if (v < config_.min_speed_mm_s) {
-      command_wheels(now, 0, 0);
-      cmd_speed_ = 0;
-      return true;
-    }
-    const double scale = v / std::abs(cmd_speed_);
-    cmd_speed_ *= scale;
-    command_wheels(now, cmd_left_ * scale, cmd_right_ * scale);
-    return true;
-  };
-
-  if (s.rotate) {
-    const double error = s.remaining_turn;
-    if (std::abs(error) < std::max(angle_tolerance_, 0.5 * travel_next_mm / half_base)) return begin_settle();
-    const double direction = sign_of(error);
-    if (reversing(direction)) return;
-    const double v = profile(std::abs(error) * half_base, direction);
-    cmd_speed_ = direction * v;
-    command_wheels(now, -cmd_speed_, cmd_speed_);
-    return;
-  }
-
-  double lateral = 0;
-  const double remaining_in = step_residual(s, &lateral);
-  if (std::abs(remaining_in) * kMmPerInch < std::max(config_.position_tolerance_in * kMmPerInch, 0.5 * travel_next_mm))
-    return begin_settle();
-  const double direction = sign_of(s.amount) * sign_of(remaining_in);  // +1: forward along the heading
-  if (reversing(direction)) return;
-  const double remaining_mm = std::abs(remaining_in) * kMmPerInch;
-  const double v = profile(remaining_mm, direction);
-  cmd_speed_ = direction * v;
-  double omega = 0;
-  if (remaining_mm > kSteerMinRemainingMm && v > config_.min_speed_mm_s) {
-    const double heading = s.goal.theta - direction * std::atan(config_.cross_track_gain_per_in * lateral);
-    omega = config_.heading_gain_per_s * wrap_angle(heading - pose_.theta);
-    const double max_omega = std::min(config_.max_turn_rate_rad_s, v / kMinSteerRadiusMm);
-    omega = std::clamp(omega, -max_omega, max_omega);
-  }
-  command_wheels(now, cmd_speed_ - omega * half_base, cmd_speed_ + omega * half_base);
 }
 
 void Driver::command_wheels(double now, double left_mm_s, double right_mm_s) {
@@ -651,7 +489,7 @@ void Driver::command_wheels(double now, double left_mm_s, double right_mm_s) {
     return static_cast<int>(std::lround(std::clamp(v, -double(kMaxVelocityMmS), double(kMaxVelocityMmS))));
   };
   int left = clamp_speed(left_mm_s), right = clamp_speed(right_mm_s);
-  if (left == cmd_left_ && right == cmd_right_ && now - last_command_s_ < kRefreshCommandS) return;
+  if (left == wheels_.left_mm_s && right == wheels_.right_mm_s && now - last_command_s_ < kRefreshCommandS) return;
   if (config_.protocol == Protocol::Oi) {
     send(cmd::drive_direct(right, left));
   } else if (left == right) {
@@ -674,10 +512,10 @@ void Driver::command_wheels(double now, double left_mm_s, double right_mm_s) {
       send(cmd::drive(v_int, r));
     }
   }
-  cmd_left_ = left;
-  cmd_right_ = right;
+  wheels_.left_mm_s = left;
+  wheels_.right_mm_s = right;
   last_command_s_ = now;
-  ++counters_.commands;
+  ++commands_;
 }
 
 void Driver::send(const Bytes& b) { out_.insert(out_.end(), b.begin(), b.end()); }
@@ -704,22 +542,21 @@ void Driver::fail(double now, const std::string& reason) {
     try {  // stop as far as the link still allows
       out_.clear();
       send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
-      if (streaming()) send(cmd::stream({}));
+      send(sensor_link_->stop_sending());
       link_->write_some(out_.data(), out_.size());
     } catch (const TransportError&) {
       link_.reset();
     }
     out_.clear();
   }
-  cmd_left_ = cmd_right_ = 0;
-  cmd_speed_ = 0;
+  wheels_ = WheelState{};
   state_ = DriverState::Failed;
   failure_ = reason;
   if (!steps_.empty() && steps_.front().started) finish_step(now, StepEvent::Kind::Failed, reason);
   for (const ActiveStep& s : steps_) emit(StepEvent::Kind::Failed, s, now, 0, 0, "driver failed: " + reason);
   steps_.clear();
-  ref_ = pose_;
-  request_outstanding_ = false;
+  ref_ = odometry_.pose();
+  sensor_link_->reset();
   stop_requested_ = cancel_after_stop_ = false;
   phase_ = Phase::Run;
 }

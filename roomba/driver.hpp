@@ -12,6 +12,11 @@
 // wheel slip on hard starts, Table 4) and down near the target so the robot
 // does not overshoot; a translation steers back onto its line.
 //
+// Parts (libcreate's split): a SensorLink (sensor_link.hpp: polling or
+// streaming, framing and resync), Odometry (odometry.hpp), the pure
+// StepController (step_controller.hpp); the Driver is the façade that
+// holds the step queue, the hazards and the watchdogs.
+//
 // Time and threads: every period, timeout and watchdog is measured on the
 // injected mint::Clock; nothing blocks or sleeps. All work happens in
 // poll(), which the owner calls: in real time from its loop (at least every
@@ -35,41 +40,18 @@
 #include "mint/clock.hpp"
 #include "mint/geometry.hpp"
 #include "roomba/codec.hpp"
+#include "roomba/driver_config.hpp"
+#include "roomba/odometry.hpp"
 #include "roomba/robot_port.hpp"
+#include "roomba/sensor_link.hpp"
 #include "roomba/sensors.hpp"
+#include "roomba/step_controller.hpp"
 #include "roomba/transport.hpp"
-#include "roomba/odometry_calibration.hpp"
 #include "roomba/types.hpp"
 
 namespace mint::roomba {
 
-struct DriverConfig {
-  Protocol protocol = Protocol::Sci;
-  bool full_mode = false;  // safe mode (the robot stops itself on cliffs and wheel drops) unless set
-  // OI only: odometry from a sensor stream (a frame every 15 ms) instead of
-  // one QUERY_LIST per poll period.
-  bool oi_stream = false;
-  Pose2 initial_pose;            // odometry starts here (arena inches / radians)
-  OdometryCalibration odometry;  // tyre wear measured against the camera (nominal: none)
-
-  double poll_period_s = 0.025;       // one sensor request and control update per period
-  double reply_timeout_s = 0.1;       // robot silent this long: failure
-  double write_timeout_s = 0.1;       // bytes the link would not take for this long: failure
-  double controller_timeout_s = 0.5;  // poll() gap while moving: stop and failure
-  double mode_command_gap_s = 0.05;   // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
-  int max_corrupt_replies = 3;        // bad or short replies in a row before the link counts as broken
-
-  double accel_mm_s2 = 150.0;    // ramp up: below the wheels' grip, so no start slip
-  double decel_mm_s2 = 250.0;    // ramp down near the target
-  double min_speed_mm_s = 20.0;  // slowest commanded speed (the robot ignores |v| <= 10)
-  double max_speed_mm_s = 500.0;
-  double position_tolerance_in = 0.04;
-  double angle_tolerance_rad = 0.003;    // SCI: at least 0.6 of its angle resolution (0.0047 rad)
-  double max_turn_rate_rad_s = 0.35;     // steering authority while translating
-  double heading_gain_per_s = 2.0;       // heading error -> turn rate
-  double cross_track_gain_per_in = 0.3;  // lateral offset -> heading correction (rad per inch, atan-limited)
-  double settle_timeout_s = 0.3;         // after a stop: wait this long at most for the wheels to stand still
-};
+// DriverConfig: roomba/driver_config.hpp.
 
 // DriverState, StepId and to_string(DriverState): roomba/robot_port.hpp.
 
@@ -121,10 +103,7 @@ class Driver : public RobotPort {
   Pose2 pose() const override;
   // Each wheel's travel since the driver started, as odometry measured it
   // (after the calibration scales): the raw data of an odometry calibration.
-  struct WheelTravel {
-    double left_mm = 0;
-    double right_mm = 0;
-  };
+  using WheelTravel = roomba::WheelTravel;
   WheelTravel wheel_travel() const;
   const DriverConfig& config() const { return config_; }
   // Re-anchors odometry to an outside (camera) pose. While steps run their
@@ -159,12 +138,8 @@ class Driver : public RobotPort {
  private:
   struct ActiveStep {
     StepId id;
-    bool rotate;
-    double amount;
-    double speed_mm_s;
     bool started = false;
-    Pose2 goal;                 // where the step should leave the robot (absolute)
-    double remaining_turn = 0;  // rotate: radians still to turn (odometry)
+    StepGoal target;  // goal and remaining_turn set when it starts
   };
   enum class Phase { Run, Settle };
 
@@ -172,23 +147,25 @@ class Driver : public RobotPort {
   void handshake_step(double now);
   void read_link(double now);
   bool check_controller_silence(double now);
-  void reject_reply(double now, const std::string& why);
-  // Odometry and hazards of one sensor sample; false when it stopped the step.
+  // Sensors, odometry and hazards of one sample; false when it stopped the step.
   bool apply_sample(double now, const SensorFrame& frame);
-  bool streaming() const { return config_.protocol == Protocol::Oi && config_.oi_stream; }
-  void integrate(double distance_mm, double dtheta_rad);
+  bool stop_for_hazard(double now, const SensorFrame& frame);
+  // control(): the named steps of one controller update.
   void control(double now);
+  double control_interval(double now);
+  bool stand_if_nothing_to_do(double now);
+  bool settle(double now, ActiveStep& s);
+  void drive(double now, const ActiveStep& s, double dt);
+  void apply(double now, const WheelCommand& c);
   void start_step(double now, ActiveStep& s);
   void finish_step(double now, StepEvent::Kind kind, const std::string& reason);
   void cancel_queue(double now, const std::string& reason);
   void command_wheels(double now, double left_mm_s, double right_mm_s);
   void send(const Bytes& b);
   void flush(double now);
-  void send_request(double now);
   void fail(double now, const std::string& reason);
   void emit(StepEvent::Kind kind, const ActiveStep& s, double now, double residual, double lateral,
             const std::string& reason);
-  double step_residual(const ActiveStep& s, double* lateral) const;
 
   using Lock = std::lock_guard<std::mutex>;
   mutable std::mutex mutex_;  // every public call; uncontended unless a watchdog thread runs
@@ -196,48 +173,36 @@ class Driver : public RobotPort {
   std::unique_ptr<Transport> link_;
   DriverConfig config_;
   RobotGeometry geometry_;
+  std::unique_ptr<SensorLink> sensor_link_;
+  Odometry odometry_;
+  StepController controller_;
 
   DriverState state_ = DriverState::Starting;
   std::string failure_;
   int handshake_index_ = 0;
   double last_mode_command_s_ = -1e9;
 
-  Pose2 pose_;  // odometry estimate
-  Pose2 ref_;   // where the finished steps should have left the robot
+  Pose2 ref_;  // where the finished steps should have left the robot
   std::deque<ActiveStep> steps_;
   StepId next_id_ = 1;
   std::vector<StepEvent> events_;
   Phase phase_ = Phase::Run;
   double settle_start_s_ = 0;
+  int settle_retries_ = 0;
   bool stop_requested_ = false;  // ramped stop in progress (pause / cancel)
   bool cancel_after_stop_ = false;
   double speed_limit_;
-  double angle_tolerance_;  // effective (protocol resolution)
 
-  double cmd_left_ = 0, cmd_right_ = 0;  // last commanded wheel speeds
-  double cmd_speed_ = 0;                 // signed travel / wheel speed magnitude of the ramp
+  WheelState wheels_;  // last command (ramp speed, wheel speeds as sent)
   double last_command_s_ = -1e9;
   double last_control_s_ = -1;
-  double last_motion_mm_ = 0;  // wheel motion in the last odometry sample
-  WheelTravel wheel_travel_;
+  double last_motion_mm_ = 0;  // wheel motion in the last odometry sample(s)
 
   Bytes out_;
   double out_blocked_since_s_ = -1;
-  Bytes in_;
-  bool request_outstanding_ = false;
-  std::size_t expected_reply_ = 0;
-  double request_sent_s_ = -1e9;
-  double last_sample_s_ = -1e9;  // last good reply or stream frame
-  double quiet_until_s_ = -1e9;  // no request before this (resynchronising)
-  StreamParser stream_parser_;
   double last_poll_s_ = -1;
-  int corrupt_in_row_ = 0;
-  bool have_encoders_ = false;
-  bool odometry_baseline_ = true;
-  int settle_retries_ = 0;
-  std::int32_t last_left_counts_ = 0, last_right_counts_ = 0;
   SensorFrame sensors_;
-  Counters counters_;
+  long commands_ = 0;
 };
 
 }  // namespace mint::roomba
