@@ -2,6 +2,8 @@
 # mint — MiNT mobility: ns-2 experiments that move (virtual or real) Roombas.
 #
 #   ./mint run SCRIPT.tcl [args]   run an experiment; output in out/<script>/
+#                                  (--view: watch it live in the browser)
+#   ./mint view out/NAME           replay a finished run in the browser
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment
 #   ./mint camera-server|agent|noded|roomba-sim|calibrate [--help]
@@ -50,20 +52,45 @@ case "$cmd" in
     name=$(basename "$script" .tcl)
     out="$repo/out/$name"
     mkdir -p "$out"
-    rm -f "$out"/mint.jsonl "$out"/trajectories.png
+    rm -f "$out"/mint.jsonl "$out"/trajectories.png "$out"/view.url
     say "running $script (output in out/$name/)"
     t0=$SECONDS
     # ns runs in the output directory: a script's relative output files land
     # there, and arguments naming files (a testbed file) are made absolute.
-    args=()
-    for a in "$@"; do
-      if [ -e "$a" ]; then args+=("$(cd "$(dirname "$a")" && pwd)/$(basename "$a")"); else args+=("$a"); fi
+    # --view and its --view-* options are ours, not the script's.
+    args=() view_env=() view=0
+    view_bind=127.0.0.1 view_port=8470 view_token= view_pace=realtime
+    while [ $# -gt 0 ]; do
+      case "$1" in
+        --view) view=1 ;;
+        --view-bind|--view-port|--view-token|--view-pace)
+          [ $# -ge 2 ] || { say "$1 needs a value"; exit 2; }
+          view=1
+          case "$1" in
+            --view-bind) view_bind=$2 ;;
+            --view-port) view_port=$2 ;;
+            --view-token) view_token=$2 ;;
+            --view-pace) view_pace=$2 ;;
+          esac
+          shift ;;
+        *) if [ -e "$1" ]; then args+=("$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"); else args+=("$1"); fi ;;
+      esac
+      shift
     done
-    (cd "$out" && MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" "$bin/ns" "$script_abs" ${args[@]+"${args[@]}"})
+    if [ $view = 1 ]; then
+      view_env=(MINT_VIEW="$view_bind:$view_port" MINT_VIEW_TOKEN="$view_token" MINT_VIEW_PACE="$view_pace")
+      say "--view: open the URL printed below; a virtual run goes at $view_pace pace (1x, fast or pause on the page)"
+    fi
+    (cd "$out" && env ${view_env[@]+"${view_env[@]}"} MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" "$bin/ns" "$script_abs" ${args[@]+"${args[@]}"})
     if [ -f "$out/mint.jsonl" ]; then
       "$bin/mint-plot" "$out/mint.jsonl" "$out/trajectories.png"
     fi
     say "done in $((SECONDS - t0)) s: $(cd "$out" && ls | tr '\n' ' ')"
+    ;;
+  view)
+    [ $# -ge 1 ] || { say "usage: ./mint view out/NAME [--bind ADDR] [--port N] [--token TEXT]"; exit 2; }
+    setup
+    exec "$bin/mint-view" "$@"
     ;;
   test)
     setup

@@ -11,6 +11,7 @@ PACKAGES=(
   libserialport-dev libcppunit-dev
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libyaml-cpp-dev libapriltag-dev nlohmann-json3-dev
+  libcpp-httplib-dev chromium
 )
 
 missing=()

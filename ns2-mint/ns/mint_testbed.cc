@@ -19,6 +19,7 @@
 
 #include "mobility-agent/agent_factory.hpp"
 #include "ns2-mint/session.hpp"
+#include "view/live_view.hpp"
 
 namespace {
 
@@ -66,7 +67,11 @@ class MintTestbed : public TclObject, public Handler {
   // summary) ends before the process does; ns never deletes this object.
   static void on_exit(ClientData self);
 
+  // Starts the browser view when `./mint run --view` asked for one.
+  void start_view(const std::string& run_dir);
+
   std::unique_ptr<mint::ns2::Session> session_;
+  std::unique_ptr<mint::view::LiveView> view_;  // ends before the session
   std::map<int, MobileNode*> nodes_;
   Event tick_event_;
   bool tick_scheduled_ = false;
@@ -130,6 +135,7 @@ void MintTestbed::check_scheduler_mode() const {
 }
 
 MintTestbed::~MintTestbed() {
+  view_.reset();
   if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
   Tcl_DeleteExitHandler(on_exit, this);
 }
@@ -145,6 +151,7 @@ void MintTestbed::schedule_tick(double now) {
 
 void MintTestbed::collect_reports() {
   mint::ns2::TickResult result;
+  if (view_) view_->serve(Scheduler::instance().clock());  // operator commands, pacing
   {
     IeeeFloatingPoint ieee;
     result = session_->tick(Scheduler::instance().clock());
@@ -155,7 +162,10 @@ void MintTestbed::collect_reports() {
 void MintTestbed::handle(Event*) {
   tick_scheduled_ = false;
   collect_reports();
-  if (session_->busy()) schedule_tick(Scheduler::instance().clock());
+  // A view keeps the cycles going while the simulation has events left, so
+  // it paces and answers the operator between moves too.
+  if (session_->busy() || (view_ && Scheduler::instance().head()))
+    schedule_tick(Scheduler::instance().clock());
 }
 
 void MintTestbed::watch_reports(int fd) {
@@ -181,7 +191,14 @@ void MintTestbed::on_exit(ClientData self) {
   if (testbed->watched_fd_ >= 0) Tcl_DeleteFileHandler(testbed->watched_fd_);
   testbed->watched_fd_ = -1;
   IeeeFloatingPoint ieee;
+  testbed->view_.reset();
   testbed->session_.reset();
+}
+
+void MintTestbed::start_view(const std::string& run_dir) {
+  mint::view::LiveLink::Handlers handlers;
+  view_ = mint::view::LiveView::from_environment(run_dir, !real_time_, session_->cycle_s(), std::move(handlers));
+  if (view_) schedule_tick(Scheduler::instance().clock());
 }
 
 int MintTestbed::command(int argc, const char* const* argv) {
@@ -207,6 +224,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
       session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log));
       Tcl_CreateExitHandler(on_exit, this);
       if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
+      const auto slash = log_path.find_last_of('/');
+      start_view(slash == std::string::npos ? "." : log_path.substr(0, slash));
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
