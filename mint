@@ -81,7 +81,7 @@ case "$cmd" in
       view_env=(MINT_VIEW="$view_bind:$view_port" MINT_VIEW_TOKEN="$view_token" MINT_VIEW_PACE="$view_pace")
       say "--view: open the URL printed below; a virtual run goes at $view_pace pace (1x, fast or pause on the page)"
     fi
-    (cd "$out" && env ${view_env[@]+"${view_env[@]}"} MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" "$bin/ns" "$script_abs" ${args[@]+"${args[@]}"})
+    (cd "$out" && env ${view_env[@]+"${view_env[@]}"} MINT_BIN_DIR="$bin" MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" "$bin/ns" "$script_abs" ${args[@]+"${args[@]}"})
     if [ -f "$out/mint.jsonl" ]; then
       "$bin/mint-plot" "$out/mint.jsonl" "$out/trajectories.png"
     fi
@@ -101,6 +101,7 @@ case "$cmd" in
     name=$1; shift
     setup
     if [ "$name" = experiment ]; then exec bash "$repo/tests/bench/experiment.sh" "$bin" "$@"; fi
+    if [ "$name" = view ]; then exec /usr/bin/python3 "$repo/view/bench/view_cost.py" "$bin" "$@"; fi
     [ -x "$bin/mint-bench-$name" ] || { say "unknown benchmark '$name' (have: $(cd "$bin" && ls mint-bench-* 2>/dev/null | sed 's/mint-bench-//' | tr '\n' ' '))"; exit 2; }
     exec "$bin/mint-bench-$name" "$@"
     ;;

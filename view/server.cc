@@ -1,6 +1,7 @@
 #include "view/server.hpp"
 
 #include <httplib.h>
+#include <pthread.h>
 
 #include <atomic>
 #include <chrono>
@@ -269,7 +270,12 @@ void ViewServer::start() {
                                : (s.http.bind_to_port(s.options.bind, s.options.port) ? s.options.port : -1);
   if (s.port <= 0)
     throw std::runtime_error("view: cannot listen on " + where + " (in use? another --port, or 0 for any)");
-  s.thread = std::thread([&s] { s.http.listen_after_bind(); });
+  s.thread = std::thread([&s] {
+    // Named so its CPU can be told from the run's (`./mint bench view`); the
+    // worker threads httplib starts from here inherit the name.
+    pthread_setname_np(pthread_self(), "mint-view");
+    s.http.listen_after_bind();
+  });
 }
 
 void ViewServer::stop() {

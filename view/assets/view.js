@@ -23,7 +23,7 @@ function el(name, attrs, parent) {
 }
 
 const run = {
-  header: null, robots: new Map(), requests: [], outcomes: new Map(), events: [], lag: null, operator: [],
+  header: null, robots: new Map(), requests: [], outcomes: new Map(), events: [], lag: null,
   tmax: 0, hops: [], rx: [], rxT: [], txByKey: new Map(), staticNodes: {}, logOffset: 0, traceOffset: 0,
 };
 const view = { t: 0, playing: false, selected: null, live: false, state: null, layers: null, lastFrame: 0 };
@@ -62,7 +62,6 @@ function ingest(rec) {
     case 'outcome': run.outcomes.set(rec.id, rec); break;
     case 'event': run.events.push(rec); break;
     case 'lag': run.lag = rec; break;
-    case 'operator': run.operator.push(rec); run.events.push({ t: rec.t, robot: '', kind: 'operator', detail: rec.action }); break;
     default: break;
   }
 }
@@ -341,8 +340,10 @@ async function pollTrace() {
 }
 
 function startLive() {
-  const source = new EventSource(api('/api/stream?from=' + run.logOffset));
+  const fraction = new URLSearchParams(location.search).get('fraction');
+  const source = new EventSource(api('/api/stream?from=' + run.logOffset + (fraction ? '&fraction=' + fraction : '')));
   source.addEventListener('log', (e) => {
+    window.mintUpdates = (window.mintUpdates || 0) + 1;  // read by ./mint bench view
     ingestText(e.data);
     if (document.getElementById('follow').checked) setTime(run.tmax);
     panel();
