@@ -437,13 +437,7 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   return track;
 }
 
-std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>& predictions) {
-  stats_ = CycleStats{};
-  ++cycle_;
-  // The tracker's cost is the whole cycle (ROI planning included) minus
-  // getting the pixels, which a real camera delivers at no CPU cost to us.
-  const auto t_cycle = std::chrono::steady_clock::now();
-  const double cpu_cycle = process_cpu_ms();
+std::vector<const Prediction*> Tracker::index_predictions(const std::vector<Prediction>& predictions) const {
   std::vector<const Prediction*> pred(robots_.size(), nullptr);
   for (const auto& p : predictions) {
     size_t k = 0;
@@ -453,60 +447,64 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
       throw TrackerError("tracker: prediction for robot '" + p.robot_id + "' is not finite");
     pred[k] = &p;
   }
+  return pred;
+}
 
-  // Who is measured this cycle, and how: known robots from their prediction;
-  // lost ones first searched (wider) around the caller's prediction, then by
-  // full scans of every camera.
-  std::vector<size_t> scan_robots, roi_robots, search_robots, static_due;
+double Tracker::edge_of(size_t robot) const { return tags_.at(robots_[robot].robot.tag_id).edge_in; }
+
+void Tracker::choose_robots(double t_s, CyclePlan& plan) const {
+  // Known robots from their prediction; lost ones first searched (wider)
+  // around the caller's prediction, then by full scans of every camera.
+  const auto& pred = plan.pred;
+  std::vector<size_t> search_robots;
   for (size_t k = 0; k < robots_.size(); ++k) {
     const RobotState& s = robots_[k];
     if (!s.known) {
       if (pred[k] && s.failed_searches < options_.lost_searches_before_scan)
         search_robots.push_back(k);
       else
-        scan_robots.push_back(k);
+        plan.scan_robots.push_back(k);
       continue;
     }
     if (pred[k] && pred[k]->moving)
-      roi_robots.push_back(k);
+      plan.roi_robots.push_back(k);
     else if (t_s - s.last.measured_at_s >= options_.static_rescan_s - 1e-9)
-      static_due.push_back(k);
+      plan.static_due.push_back(k);
   }
-  std::stable_sort(static_due.begin(), static_due.end(),
+  std::stable_sort(plan.static_due.begin(), plan.static_due.end(),
                    [&](size_t a, size_t b) { return robots_[a].last.measured_at_s < robots_[b].last.measured_at_s; });
   if (options_.static_rescans_per_cycle > 0 &&
-      static_due.size() > static_cast<size_t>(options_.static_rescans_per_cycle))
-    static_due.resize(static_cast<size_t>(options_.static_rescans_per_cycle));
-  roi_robots.insert(roi_robots.end(), static_due.begin(), static_due.end());
-  const bool do_full_scan = !scan_robots.empty() && t_s - last_full_scan_s_ >= options_.full_scan_retry_s - 1e-9;
-  stats_.full_scan = do_full_scan;
+      plan.static_due.size() > static_cast<size_t>(options_.static_rescans_per_cycle))
+    plan.static_due.resize(static_cast<size_t>(options_.static_rescans_per_cycle));
+  plan.roi_robots.insert(plan.roi_robots.end(), plan.static_due.begin(), plan.static_due.end());
+  plan.full_scan = !plan.scan_robots.empty() && t_s - last_full_scan_s_ >= options_.full_scan_retry_s - 1e-9;
 
-  auto edge_of = [&](size_t k) { return tags_.at(robots_[k].robot.tag_id).edge_in; };
-  std::map<size_t, std::vector<RoiJob>> jobs;
-  std::vector<RobotTrack> result(robots_.size());
-  for (size_t k : roi_robots) {
+  for (size_t k : plan.roi_robots) {
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
-    jobs[k] = rois_for(at, edge_of(k), options_.roi_margin_in, true, pred[k] ? pred[k]->velocity_in_s : Point2{});
+    auto& js = plan.jobs[k] =
+        rois_for(at, edge_of(k), options_.roi_margin_in, true, pred[k] ? pred[k]->velocity_in_s : Point2{});
     // A static node's rescan only confirms it is still there: its best views suffice.
-    const bool static_rescan = std::find(static_due.begin(), static_due.end(), k) != static_due.end();
-    if (static_rescan && jobs[k].size() > static_cast<size_t>(options_.max_cameras_per_static_node))
-      jobs[k].resize(static_cast<size_t>(options_.max_cameras_per_static_node));
+    const bool static_rescan = std::find(plan.static_due.begin(), plan.static_due.end(), k) != plan.static_due.end();
+    if (static_rescan && js.size() > static_cast<size_t>(options_.max_cameras_per_static_node))
+      js.resize(static_cast<size_t>(options_.max_cameras_per_static_node));
   }
   for (size_t k : search_robots) {
-    jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
-    roi_robots.push_back(k);
+    plan.jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
+    plan.roi_robots.push_back(k);
   }
   // Between full scans, robots waiting for one are still looked for around
   // a prediction if there is one.
-  if (!do_full_scan)
-    for (size_t k : scan_robots)
+  if (!plan.full_scan)
+    for (size_t k : plan.scan_robots)
       if (pred[k]) {
-        jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
-        roi_robots.push_back(k);
+        plan.jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
+        plan.roi_robots.push_back(k);
       }
+}
 
+std::vector<Tracker::CameraCapture> Tracker::captures_for(const CyclePlan& plan) const {
   std::vector<CameraCapture> captures(cameras_.size());
-  if (do_full_scan) {
+  if (plan.full_scan) {
     // Whole frames; a camera server matches its whole frame against every tag.
     std::vector<std::string> all_tags;
     for (const auto& r : robots_) all_tags.push_back(r.robot.tag_id);
@@ -516,65 +514,64 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
         captures[c].rects = {cv::Rect(cv::Point(0, 0), cameras_[c].model.size())}, captures[c].tags = {all_tags};
     }
   } else {
-    for (const auto& [k, js] : jobs)
+    for (const auto& [k, js] : plan.jobs)
       for (const auto& j : js) {
         captures[j.camera].wanted = true;
         captures[j.camera].rects.push_back(j.rect);
         captures[j.camera].tags.push_back({robots_[k].robot.tag_id});
       }
   }
-  for (const auto& c : captures) stats_.rois += static_cast<int>(c.rects.size());
-  const auto t_capture = std::chrono::steady_clock::now();
-  const double cpu_capture = process_cpu_ms();
-  capture_all(t_s, captures);
-  bool served = false;
-  for (size_t c = 0; c < captures.size(); ++c) served = served || (captures[c].wanted && is_remote(c));
-  stats_.frames_at = served ? t_capture : std::chrono::steady_clock::now();
-  stats_.capture_ms = ms_since(t_capture);
-  const double capture_cpu_ms = process_cpu_ms() - cpu_capture;
+  return captures;
+}
 
-  std::vector<std::string> scan_failure(robots_.size());
-  if (do_full_scan) {
-    last_full_scan_s_ = t_s;
-    std::vector<Pose2> found;
-    std::vector<bool> ok;
-    std::vector<std::optional<Pose2>> candidates;
-    full_scan(captures, scan_robots, found, ok, candidates);
-    for (size_t i = 0; i < scan_robots.size(); ++i) {
-      const size_t k = scan_robots[i];
-      if (ok[i]) {
-        // Refine from the full frame's pixels exactly as a predictive cycle would.
-        jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in, true);
-        roi_robots.push_back(k);
-      } else if (candidates[i] || pred[k]) {
-        // Too little of it in any one downscaled frame (a 4-camera corner):
-        // full-resolution ROIs around where its matches were, or else around
-        // the caller's prediction.
-        jobs[k] =
-            rois_for(candidates[i] ? *candidates[i] : pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
-        roi_robots.push_back(k);
-      } else {
-        scan_failure[scan_robots[i]] = "not found in a full scan of every camera";
-      }
+void Tracker::refine_full_scan(double t_s, std::vector<CameraCapture>& captures, CyclePlan& plan) {
+  last_full_scan_s_ = t_s;
+  std::vector<Pose2> found;
+  std::vector<bool> ok;
+  std::vector<std::optional<Pose2>> candidates;
+  full_scan(captures, plan.scan_robots, found, ok, candidates);
+  for (size_t i = 0; i < plan.scan_robots.size(); ++i) {
+    const size_t k = plan.scan_robots[i];
+    if (ok[i]) {
+      // Refine from the full frame's pixels exactly as a predictive cycle would.
+      plan.jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in, true);
+      plan.roi_robots.push_back(k);
+    } else if (candidates[i] || plan.pred[k]) {
+      // Too little of it in any one downscaled frame (a 4-camera corner):
+      // full-resolution ROIs around where its matches were, or else around
+      // the caller's prediction.
+      plan.jobs[k] = rois_for(candidates[i] ? *candidates[i] : plan.pred[k]->pose, edge_of(k),
+                              options_.lost_search_margin_in, false);
+      plan.roi_robots.push_back(k);
+    } else {
+      plan.scan_failure[k] = "not found in a full scan of every camera";
     }
   }
+}
 
-  std::vector<size_t> measured(roi_robots.begin(), roi_robots.end());
+std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
+                                             const std::vector<CameraCapture>& captures,
+                                             std::vector<RobotTrack>& result) const {
+  std::vector<size_t> measured(plan.roi_robots.begin(), plan.roi_robots.end());
   std::sort(measured.begin(), measured.end());
   for_each_index(measured.size(), [&](size_t i) {
     const size_t k = measured[i];
-    const auto& js = jobs[k];
+    const auto& js = plan.jobs.at(k);
     if (js.empty()) {
       RobotTrack t;
       t.robot_id = robots_[k].robot.id;
-      t.reason =
-          "predicted pose " + pose_text(pred[k] ? pred[k]->pose : robots_[k].last.pose) + " is outside every camera";
+      t.reason = "predicted pose " + pose_text(plan.pred[k] ? plan.pred[k]->pose : robots_[k].last.pose) +
+                 " is outside every camera";
       result[k] = t;
       return;
     }
     result[k] = measure(k, js, captures, t_s);
   });
+  return measured;
+}
 
+void Tracker::update_states(const std::vector<size_t>& measured, const CyclePlan& plan,
+                            std::vector<RobotTrack>& result) {
   std::vector<bool> is_measured(robots_.size(), false);
   for (size_t k : measured) is_measured[k] = true;
   for (size_t k = 0; k < robots_.size(); ++k) {
@@ -598,11 +595,42 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
       result[k].measured = false;
       if (!s.known) {
         result[k].lost = true;
-        if (!scan_failure[k].empty()) result[k].reason = scan_failure[k];
+        if (!plan.scan_failure[k].empty()) result[k].reason = plan.scan_failure[k];
         s.last.reason = result[k].reason;
       }
     }
   }
+}
+
+std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>& predictions) {
+  stats_ = CycleStats{};
+  ++cycle_;
+  // The tracker's cost is the whole cycle (ROI planning included) minus
+  // getting the pixels, which a real camera delivers at no CPU cost to us.
+  const auto t_cycle = std::chrono::steady_clock::now();
+  const double cpu_cycle = process_cpu_ms();
+
+  CyclePlan plan;
+  plan.pred = index_predictions(predictions);
+  plan.scan_failure.assign(robots_.size(), {});
+  choose_robots(t_s, plan);
+  stats_.full_scan = plan.full_scan;
+  std::vector<CameraCapture> captures = captures_for(plan);
+  for (const auto& c : captures) stats_.rois += static_cast<int>(c.rects.size());
+
+  const auto t_capture = std::chrono::steady_clock::now();
+  const double cpu_capture = process_cpu_ms();
+  capture_all(t_s, captures);
+  bool served = false;
+  for (size_t c = 0; c < captures.size(); ++c) served = served || (captures[c].wanted && is_remote(c));
+  stats_.frames_at = served ? t_capture : std::chrono::steady_clock::now();
+  stats_.capture_ms = ms_since(t_capture);
+  const double capture_cpu_ms = process_cpu_ms() - cpu_capture;
+
+  if (plan.full_scan) refine_full_scan(t_s, captures, plan);
+  std::vector<RobotTrack> result(robots_.size());
+  const std::vector<size_t> measured = measure_planned(t_s, plan, captures, result);
+  update_states(measured, plan, result);
   stats_.process_ms = ms_since(t_cycle) - stats_.capture_ms;
   stats_.process_cpu_ms = process_cpu_ms() - cpu_cycle - capture_cpu_ms;
   return result;

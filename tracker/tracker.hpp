@@ -36,6 +36,7 @@
 // Not thread-safe: one track() at a time, and the Scene must not change
 // during it.
 #include <chrono>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -212,6 +213,26 @@ class Tracker {
     std::vector<std::vector<std::string>> tags;
     std::vector<std::vector<TagMatches>> served;
   };
+
+  // One cycle's decisions: who is measured from which ROIs, who waits for a full scan.
+  struct CyclePlan {
+    std::vector<const Prediction*> pred;  // per robot (null: none given)
+    std::vector<size_t> scan_robots;      // lost, for a full scan
+    std::vector<size_t> roi_robots;       // measured from ROIs this cycle
+    std::vector<size_t> static_due;       // static nodes rescanned this cycle
+    bool full_scan = false;
+    std::map<size_t, std::vector<RoiJob>> jobs;  // per measured robot
+    std::vector<std::string> scan_failure;       // per robot: why a full scan did not find it
+  };
+  // The steps of track(), in order.
+  std::vector<const Prediction*> index_predictions(const std::vector<Prediction>& predictions) const;
+  void choose_robots(double t_s, CyclePlan& plan) const;
+  std::vector<CameraCapture> captures_for(const CyclePlan& plan) const;
+  void refine_full_scan(double t_s, std::vector<CameraCapture>& captures, CyclePlan& plan);
+  std::vector<size_t> measure_planned(double t_s, const CyclePlan& plan, const std::vector<CameraCapture>& captures,
+                                      std::vector<RobotTrack>& result) const;
+  void update_states(const std::vector<size_t>& measured, const CyclePlan& plan, std::vector<RobotTrack>& result);
+  double edge_of(size_t robot) const;
 
   // heading_known: the ROI follows the tag square at the predicted heading
   // (+- heading_margin); otherwise its circumcircle.
