@@ -72,15 +72,33 @@ VirtualCamera::VirtualCamera(VirtualCameraConfig config, const Scene& scene, uin
       seed_(seed),
       model_(config_.id, config_.size, config_.image_to_arena, config_.lens) {
   validate(config_.render, config_.id);
-  if (config_.lens) {
-    const int w = config_.size.width + 2, h = config_.size.height + 2;
-    std::vector<cv::Point2d> grid;
-    grid.reserve(static_cast<size_t>(w) * h);
-    for (int j = 0; j < h; ++j)
-      for (int i = 0; i < w; ++i) grid.emplace_back(i - 1, j - 1);
-    const std::vector<cv::Point2d> ideal = undistort_image_points(grid, *config_.lens);
-    ideal_map_ = cv::Mat(ideal, true).reshape(2, h);
+  // Where every pixel centre (and a one-pixel border) looks in the arena:
+  // undistorted, then through the true homography.
+  const int w = config_.size.width + 2, h = config_.size.height + 2;
+  std::vector<cv::Point2d> grid;
+  grid.reserve(static_cast<size_t>(w) * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) grid.emplace_back(i - 1, j - 1);
+  if (config_.lens) grid = undistort_image_points(grid, *config_.lens);
+  layers_.arena.create(h, w, CV_32FC2);
+  const cv::Matx33d& hm = config_.image_to_arena;
+  for (int j = 0; j < h; ++j) {
+    auto* row = layers_.arena.ptr<cv::Vec2f>(j);
+    for (int i = 0; i < w; ++i) {
+      const cv::Point2d& p = grid[static_cast<size_t>(j) * w + i];
+      const double d = hm(2, 0) * p.x + hm(2, 1) * p.y + hm(2, 2);
+      row[i] = cv::Vec2f(static_cast<float>((hm(0, 0) * p.x + hm(0, 1) * p.y + hm(0, 2)) / d),
+                         static_cast<float>((hm(1, 0) * p.x + hm(1, 1) * p.y + hm(1, 2)) / d));
+    }
   }
+  // The floor (obstacles painted in) at one sample per pixel: its texture is
+  // smooth at camera scale; edges that need anti-aliasing are the robots'.
+  const double fppi = Scene::kFloorPxPerIn;
+  const cv::Matx23d to_floor(fppi, 0, -0.5, 0, -fppi, scene_.height_in() * fppi - 0.5);
+  cv::Mat floor_map;
+  cv::transform(arena_grid(cv::Rect(cv::Point(0, 0), config_.size)), floor_map, to_floor);
+  cv::remap(scene_.floor_bgr(), layers_.floor, floor_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar(35, 35, 38));
 }
 
 void VirtualCamera::set_options(const RenderOptions& options) {
@@ -88,105 +106,134 @@ void VirtualCamera::set_options(const RenderOptions& options) {
   config_.render = options;
 }
 
-cv::Mat VirtualCamera::arena_grid(const cv::Rect& region, int ss) const {
-  cv::Mat out(region.height * ss, region.width * ss, CV_32FC2);
-  const cv::Matx33d& h = config_.image_to_arena;
-  const double inv = 1.0 / ss;
-  for (int j = 0; j < out.rows; ++j) {
-    auto* row = out.ptr<cv::Vec2f>(j);
-    const double v = region.y - 0.5 + (j + 0.5) * inv;
-    for (int i = 0; i < out.cols; ++i) {
-      double x = region.x - 0.5 + (i + 0.5) * inv, y = v;
-      if (!ideal_map_.empty()) {
-        // Bilinear lookup of the undistortion (smooth at pixel scale).
-        const double gx = std::min(std::max(x + 1.0, 0.0), ideal_map_.cols - 1.001);
-        const double gy = std::min(std::max(y + 1.0, 0.0), ideal_map_.rows - 1.001);
-        const int ix = static_cast<int>(gx), iy = static_cast<int>(gy);
-        const double fx = gx - ix, fy = gy - iy;
-        const auto* r0 = ideal_map_.ptr<cv::Vec2d>(iy);
-        const auto* r1 = ideal_map_.ptr<cv::Vec2d>(iy + 1);
-        const cv::Vec2d p =
-            (1 - fy) * ((1 - fx) * r0[ix] + fx * r0[ix + 1]) + fy * ((1 - fx) * r1[ix] + fx * r1[ix + 1]);
-        x = p[0], y = p[1];
+std::vector<double> VirtualCamera::light_key() const {
+  const RenderOptions& o = config_.render;
+  const Lighting& l = scene_.lighting;
+  return {o.vignetting, o.lighting ? 1.0 : 0.0, l.spot_in.x, l.spot_in.y, l.spot_gain, l.spot_radius_in};
+}
+
+void VirtualCamera::prepare_static_layers() {
+  std::vector<double> key = light_key();
+  if (key == layers_.light_key) return;
+  const RenderOptions& o = config_.render;
+  layers_.light_key = std::move(key);
+  layers_.light.release();
+  if (!o.lighting && o.vignetting <= 0) return;
+  // Vignetting of the lens and the scene's pool of light; the gain over time
+  // multiplies it frame by frame.
+  const Lighting& l = scene_.lighting;
+  const double cx = (config_.size.width - 1) / 2.0, cy = (config_.size.height - 1) / 2.0, r2max = cx * cx + cy * cy;
+  const double s2 = 2.0 * l.spot_radius_in * l.spot_radius_in;
+  layers_.light.create(config_.size, CV_32FC1);
+  const cv::Mat arena = arena_grid(cv::Rect(cv::Point(0, 0), config_.size));
+  for (int v = 0; v < config_.size.height; ++v) {
+    auto* g = layers_.light.ptr<float>(v);
+    const auto* a = arena.ptr<cv::Vec2f>(v);
+    for (int u = 0; u < config_.size.width; ++u) {
+      double f = 1.0 - o.vignetting * ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / r2max;
+      if (o.lighting) {
+        const double dx = a[u][0] - l.spot_in.x, dy = a[u][1] - l.spot_in.y;
+        f *= 1.0 + l.spot_gain * std::exp(-(dx * dx + dy * dy) / s2);
       }
-      const double w = h(2, 0) * x + h(2, 1) * y + h(2, 2);
-      row[i] = cv::Vec2f(static_cast<float>((h(0, 0) * x + h(0, 1) * y + h(0, 2)) / w),
-                         static_cast<float>((h(1, 0) * x + h(1, 1) * y + h(1, 2)) / w));
+      g[u] = static_cast<float>(f);
     }
   }
-  return out;
+}
+
+cv::Mat VirtualCamera::arena_grid(const cv::Rect& region) const { return layers_.arena(region + cv::Point(1, 1)); }
+
+cv::Mat VirtualCamera::sample_grid(const cv::Rect& box, int ss) const {
+  // The per-pixel arena layer (with its one-pixel border) interpolated to
+  // ss x ss samples per pixel: the arena position is smooth at pixel scale.
+  // Sample (i, j) of pixel (u, v) sits at (u - 0.5 + (i + 0.5) / ss, ...),
+  // which is where cv::resize's INTER_LINEAR puts it.
+  const cv::Rect grown(box.x, box.y, box.width + 2, box.height + 2);  // layer coordinates: pixel - 1
+  if (ss == 1) return layers_.arena(grown)(cv::Rect(1, 1, box.width, box.height));
+  cv::Mat fine;
+  cv::resize(layers_.arena(grown), fine, cv::Size(grown.width * ss, grown.height * ss), 0, 0, cv::INTER_LINEAR);
+  return fine(cv::Rect(ss, ss, box.width * ss, box.height * ss));
+}
+
+void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out) const {
+  // Supersampled over its bounding box (ss x ss point samples per pixel) and
+  // over the exposure along its motion, then box-filtered down and
+  // composited. The exposure is sampled stratified: `steps` sub-exposure
+  // times (a multiple of ss when moving) in sets of ss; in one pass each
+  // sample of a pixel sees the robot at one time of a set, the times taken
+  // in turn along the sample rows and columns (and shifted pixel to pixel).
+  // A robot costs one pass per set, not one per sub-exposure.
+  const RenderOptions& o = config_.render;
+  const int ss = o.supersample;
+  const double tppi = Scene::kRobotTexturePxPerIn;
+  const double speed = std::hypot(robot.velocity_in_s.x, robot.velocity_in_s.y);
+  const double travel_in = o.exposure_s * (speed + std::abs(robot.omega_rad_s) * robot_top::kDiscRadiusIn);
+  const cv::Rect box =
+      model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
+  if (box.empty()) return;
+  const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
+  int steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * ss)), 1, 12);
+  const int per_pass = steps > 1 ? ss : 1;
+  steps = (steps + per_pass - 1) / per_pass * per_pass;
+  // arena -> robot frame -> texture pixel, at each sub-exposure time
+  const double c = (robot.top_bgra.cols - 1) / 2.0;
+  std::vector<cv::Matx23f> to_texture;
+  for (int k = 0; k < steps; ++k) {
+    const double dt = o.exposure_s * ((k + 0.5) / steps - 0.5);
+    const double th = robot.pose.theta + robot.omega_rad_s * dt;
+    const double px = robot.pose.x + robot.velocity_in_s.x * dt, py = robot.pose.y + robot.velocity_in_s.y * dt;
+    const double ct = std::cos(th), st = std::sin(th);
+    to_texture.emplace_back(cv::Matx23d(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st, -tppi * ct,
+                                        c - tppi * (st * px - ct * py)));
+  }
+  const cv::Mat arena_ss = sample_grid(box, ss);
+  cv::Mat tex_map(arena_ss.size(), CV_32FC2), sample;
+  cv::Mat acc(arena_ss.size(), CV_32FC4, cv::Scalar::all(0));  // premultiplied colour + coverage
+  for (int pass = 0; pass < steps / per_pass; ++pass) {
+    for (int j = 0; j < arena_ss.rows; ++j) {
+      const auto* a = arena_ss.ptr<cv::Vec2f>(j);
+      auto* t = tex_map.ptr<cv::Vec2f>(j);
+      for (int i = 0; i < arena_ss.cols; ++i) {
+        const cv::Matx23f& m = to_texture[static_cast<size_t>(pass * per_pass + (i + j + i / ss + j / ss) % per_pass)];
+        t[i] =
+            cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
+      }
+    }
+    cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar(0, 0, 0, 0));
+    for (int j = 0; j < sample.rows; ++j) {
+      const auto* sp = sample.ptr<cv::Vec4b>(j);
+      auto* ap = acc.ptr<cv::Vec4f>(j);
+      for (int i = 0; i < sample.cols; ++i) {
+        if (!sp[i][3]) continue;
+        const float al = sp[i][3] * (1.0f / 255.0f);
+        ap[i] += cv::Vec4f(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, al);
+      }
+    }
+  }
+  cv::Mat small;
+  if (ss > 1)
+    cv::resize(acc, small, box.size(), 0, 0, cv::INTER_AREA);  // exact box average of ss x ss samples
+  else
+    small = acc;
+  const float inv_passes = static_cast<float>(per_pass) / static_cast<float>(steps);
+  cv::Mat dst = out(box - region.tl());
+  for (int j = 0; j < dst.rows; ++j) {
+    const auto* ap = small.ptr<cv::Vec4f>(j);
+    auto* p = dst.ptr<cv::Vec3f>(j);
+    for (int i = 0; i < dst.cols; ++i) {
+      const float al = ap[i][3] * inv_passes;
+      if (al <= 0) continue;
+      p[i] = p[i] * (1.0f - al) + cv::Vec3f(ap[i][0], ap[i][1], ap[i][2]) * inv_passes;
+    }
+  }
 }
 
 cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
   const RenderOptions& o = config_.render;
-  const int ss = o.supersample;
-  const cv::Mat arena = arena_grid(region, 1);
-
-  // Floor (obstacles painted in) at one sample per pixel: its texture is
-  // smooth at camera scale; edges that need anti-aliasing are the robots'.
-  const double fppi = Scene::kFloorPxPerIn;
-  const cv::Matx23d to_floor(fppi, 0, -0.5, 0, -fppi, scene_.height_in() * fppi - 0.5);
-  cv::Mat floor_map;
-  cv::transform(arena, floor_map, to_floor);
-  cv::Mat floor8, out;
-  cv::remap(scene_.floor_bgr(), floor8, floor_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-            cv::Scalar(35, 35, 38));
-  floor8.convertTo(out, CV_32FC3);
-
-  // Robots: supersampled over their bounding box, averaged over sub-exposures
-  // along their motion, then box-filtered down and composited.
-  const double tppi = Scene::kRobotTexturePxPerIn;
-  for (const auto& robot : scene_.robots()) {
-    if (!robot.present || robot.top_bgra.empty()) continue;
-    const double speed = std::hypot(robot.velocity_in_s.x, robot.velocity_in_s.y);
-    const double travel_in = o.exposure_s * (speed + std::abs(robot.omega_rad_s) * robot_top::kDiscRadiusIn);
-    const cv::Rect box =
-        model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
-    if (box.empty()) continue;
-    const cv::Mat arena_ss = arena_grid(box, ss);
-    const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
-    const int steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * ss)), 1, 12);
-    cv::Mat acc(arena_ss.size(), CV_32FC4, cv::Scalar::all(0));  // premultiplied colour + coverage
-    const double c = (robot.top_bgra.cols - 1) / 2.0;
-    for (int k = 0; k < steps; ++k) {
-      const double dt = o.exposure_s * ((k + 0.5) / steps - 0.5);
-      const double th = robot.pose.theta + robot.omega_rad_s * dt;
-      const double px = robot.pose.x + robot.velocity_in_s.x * dt, py = robot.pose.y + robot.velocity_in_s.y * dt;
-      const double ct = std::cos(th), st = std::sin(th);
-      // arena -> robot frame -> texture pixel
-      const cv::Matx23d m(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st, -tppi * ct,
-                          c - tppi * (st * px - ct * py));
-      cv::Mat tex_map, sample;
-      cv::transform(arena_ss, tex_map, m);
-      cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                cv::Scalar(0, 0, 0, 0));
-      for (int j = 0; j < sample.rows; ++j) {
-        const auto* sp = sample.ptr<cv::Vec4b>(j);
-        auto* ap = acc.ptr<cv::Vec4f>(j);
-        for (int i = 0; i < sample.cols; ++i) {
-          if (!sp[i][3]) continue;
-          const float al = sp[i][3] * (1.0f / 255.0f);
-          ap[i] += cv::Vec4f(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, al);
-        }
-      }
-    }
-    cv::Mat small;
-    if (ss > 1)
-      cv::resize(acc, small, box.size(), 0, 0, cv::INTER_AREA);  // exact box average of ss x ss samples
-    else
-      small = acc;
-    const float inv_steps = 1.0f / steps;
-    cv::Mat dst = out(box - region.tl());
-    for (int j = 0; j < dst.rows; ++j) {
-      const auto* ap = small.ptr<cv::Vec4f>(j);
-      auto* p = dst.ptr<cv::Vec3f>(j);
-      for (int i = 0; i < dst.cols; ++i) {
-        const float al = ap[i][3] * inv_steps;
-        if (al <= 0) continue;
-        p[i] = p[i] * (1.0f - al) + cv::Vec3f(ap[i][0], ap[i][1], ap[i][2]) * inv_steps;
-      }
-    }
-  }
+  cv::Mat out;
+  layers_.floor(region).convertTo(out, CV_32FC3);
+  for (const auto& robot : scene_.robots())
+    if (robot.present && !robot.top_bgra.empty()) draw_robot(robot, region, out);
 
   // Occluders, projected through the same camera, anti-aliased coverage.
   for (const auto& occ : scene_.occluders) {
@@ -212,26 +259,13 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
     }
   }
 
-  // Lighting: vignetting of the lens, the scene's pool of light and its gain over time.
-  if (o.lighting || o.vignetting > 0) {
-    const cv::Mat& arena1 = arena;
-    const Lighting& l = scene_.lighting;
-    const double g0 = o.lighting ? l.gain_at(t_s) : 1.0;
-    const double cx = (config_.size.width - 1) / 2.0, cy = (config_.size.height - 1) / 2.0, r2max = cx * cx + cy * cy;
-    const double s2 = 2.0 * l.spot_radius_in * l.spot_radius_in;
+  // Lighting: the static layer times the scene's gain at this time.
+  if (!layers_.light.empty()) {
+    const float g0 = static_cast<float>(o.lighting ? scene_.lighting.gain_at(t_s) : 1.0);
     for (int j = 0; j < out.rows; ++j) {
       auto* p = out.ptr<cv::Vec3f>(j);
-      const double v = region.y + j;
-      for (int i = 0; i < out.cols; ++i) {
-        const double u = region.x + i;
-        double g = g0 * (1.0 - o.vignetting * ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / r2max);
-        if (o.lighting) {
-          const auto a = arena1.at<cv::Vec2f>(j, i);
-          const double dx = a[0] - l.spot_in.x, dy = a[1] - l.spot_in.y;
-          g *= 1.0 + l.spot_gain * std::exp(-(dx * dx + dy * dy) / s2);
-        }
-        p[i] *= static_cast<float>(g);
-      }
+      const float* g = layers_.light.ptr<float>(region.y + j) + region.x;
+      for (int i = 0; i < out.cols; ++i) p[i] *= g0 * g[i];
     }
   }
   if (o.blur_sigma > 0) cv::GaussianBlur(out, out, cv::Size(), o.blur_sigma, o.blur_sigma, cv::BORDER_REFLECT_101);
@@ -266,6 +300,7 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   const cv::Rect all(0, 0, config_.size.width, config_.size.height);
   const RenderOptions& o = config_.render;
   const int margin = static_cast<int>(std::ceil(3.0 * o.blur_sigma)) + 2;
+  prepare_static_layers();
   Frame f;
   f.camera_id = config_.id;
   f.index = index_++;

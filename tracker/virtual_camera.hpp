@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tracker/camera_model.hpp"
 #include "tracker/frame_source.hpp"
@@ -57,14 +58,30 @@ class VirtualCamera final : public FrameSource {
   void set_options(const RenderOptions& options);
 
  private:
+  // What a frame of this camera shares with every other: where each pixel
+  // looks in the arena, the floor it sees there, and the lighting that does
+  // not change over time (vignetting, the pool of light). Built on first
+  // use, rebuilt when the lighting or the options change. Robots, occluders,
+  // the lighting's gain over time, blur, sensor noise and compression are
+  // rendered anew in every frame: a camera never repeats a frame.
+  struct StaticLayers {
+    cv::Mat arena;                  // CV_32FC2 (H+2)x(W+2): arena inches of pixel centres -1..W x -1..H
+    cv::Mat floor;                  // CV_8UC3 HxW: the floor (obstacles painted in)
+    cv::Mat light;                  // CV_32FC1 HxW: vignetting x light pool (empty: neither)
+    std::vector<double> light_key;  // the lighting and options `light` was made for
+  };
+  void prepare_static_layers();
+  std::vector<double> light_key() const;
   cv::Mat render_region(double t_s, const cv::Rect& region) const;
-  cv::Mat arena_grid(const cv::Rect& region, int ss) const;  // CV_32FC2 arena inches per sample
+  cv::Mat arena_grid(const cv::Rect& region) const;        // CV_32FC2 arena inches per pixel (a view of the layer)
+  cv::Mat sample_grid(const cv::Rect& box, int ss) const;  // CV_32FC2 arena inches of ss x ss samples per pixel
+  void draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out) const;
 
   VirtualCameraConfig config_;
   const Scene& scene_;
   uint64_t seed_;
   CameraModel model_;
-  cv::Mat ideal_map_;  // CV_64FC2, (W+2)x(H+2): undistorted px of captured px (-1..W, -1..H)
+  StaticLayers layers_;
   bool connected_ = true;
   uint64_t index_ = 0;
 };

@@ -20,6 +20,7 @@ class VirtualCameraTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(robot_layout_is_where_the_pose_says);
   CPPUNIT_TEST(motion_blur_smears_a_moving_robot);
   CPPUNIT_TEST(unplugged_camera_names_itself);
+  CPPUNIT_TEST(cached_layers_follow_the_scene);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<Scene> scene_;
@@ -120,6 +121,33 @@ class VirtualCameraTest : public CppUnit::TestFixture {
     scene_->set_robot_state("r0", {30, 25, 0.6}, {19.7, 0}, 0);  // 500 mm/s
     const double moving = sharpness();
     CPPUNIT_ASSERT(moving < 0.8 * still);
+  }
+
+  // What a camera keeps between frames (floor, vignetting, pool of light)
+  // follows changes of the lighting and options, and never freezes a frame.
+  void cached_layers_follow_the_scene() {
+    const cv::Rect r(100, 100, 160, 120);
+    VirtualCamera warm(config_, *scene_, 11);
+    const cv::Mat before = warm.capture(0.5, {r}).images[0];
+    scene_->lighting.spot_gain = 0.6;
+    scene_->lighting.spot_in = {30, 30};
+    const cv::Mat after = warm.capture(0.5, {r}).images[0];
+    VirtualCamera fresh(config_, *scene_, 11);
+    CPPUNIT_ASSERT(cv::norm(before, after, cv::NORM_L1) > 0);
+    CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(after, fresh.capture(0.5, {r}).images[0], cv::NORM_INF));
+    RenderOptions o = warm.options();
+    o.vignetting = 0.6;
+    warm.set_options(o);
+    fresh.set_options(o);
+    const cv::Mat darker = warm.capture(0.5, {r}).images[0];
+    CPPUNIT_ASSERT(cv::norm(darker, after, cv::NORM_L1) > 0);
+    CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(darker, fresh.capture(0.5, {r}).images[0], cv::NORM_INF));
+    // A robot moving between two frames is drawn where it is now.
+    const cv::Rect robot = warm.true_model().roi_for_disc({30, 25}, 7);
+    const cv::Mat still = warm.capture(0.5, {robot}).images[0];
+    scene_->set_robot_state("r0", {31, 25, 0.6}, {7.9, 0}, 0);
+    const cv::Mat moved = warm.capture(0.5, {robot}).images[0];
+    CPPUNIT_ASSERT(cv::norm(moved, still, cv::NORM_L1) > 10.0 * robot.area());
   }
 
   void unplugged_camera_names_itself() {
