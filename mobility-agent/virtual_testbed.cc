@@ -1,6 +1,8 @@
 #include "mobility-agent/virtual_testbed.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -112,6 +114,22 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
   return noded;
 }
 
+// What decides how hard the twin's tracking is and how often it runs: the
+// virtual cameras' degradations, the cycle and the tracker's scan and
+// rescan rates (benchmarks print a hash of it: same text, same conditions).
+std::string fidelity_text(const TestbedConfig& tb, const tracker::TrackerOptions& t) {
+  const tracker::RenderOptions r = tracker::VirtualCameraConfig{}.render;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "virtual cameras: supersample %d, noise %.2f, blur %.2f px, exposure %.4f s, jpeg %d, vignetting %.2f, "
+                "lighting %s; cycle %.0f ms; tracker: roi sift scale %.2f, static rescan %.2f s (%d per cycle), full "
+                "scan retry %.2f s, max cameras %d (static %d)",
+                r.supersample, r.noise_sigma, r.blur_sigma, r.exposure_s, r.jpeg_quality, r.vignetting,
+                r.lighting ? "on" : "off", tb.cycle_s * 1000.0, t.match.sift.roi_scale, t.static_rescan_s,
+                t.static_rescans_per_cycle, t.full_scan_retry_s, t.max_cameras_per_node, t.max_cameras_per_static_node);
+  return text;
+}
+
 }  // namespace
 
 VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
@@ -209,6 +227,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
   } catch (const std::exception& e) {
     throw TestbedError(config.file + ": cannot set up the virtual testbed: " + e.what());
   }
+  pending_.events.push_back({0.0, "", "fidelity", fidelity_text(config_, tracker::TrackerOptions{})});
   // The first cycle is a full scan of every camera.
   cycle(0.0, pending_);
 }
@@ -250,11 +269,13 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
   }
   if (camera_servers_) camera_servers_->set_virtual_scene(truth_for_servers);
   std::vector<tracker::RobotTrack> tracks;
+  const std::vector<tracker::Prediction> predictions = controller_->predictions(t_s);
   try {
-    tracks = tracker_->track(t_s, controller_->predictions(t_s));
+    tracks = tracker_->track(t_s, predictions);
   } catch (const tracker::TrackerError& e) {
     report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
   }
+  score_tracking(t_s, predictions, tracks, report);
   for (const auto& failed : tracker_->last_cycle().camera_errors)
     report.events.push_back({t_s, "", "fault", "camera: " + failed});
   now_s_ = t_s;
@@ -264,6 +285,32 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
   if (time_ != TestbedTime::Wall) return;
   const double frames_at_s = std::chrono::duration<double>(tracker_->last_cycle().frames_at.time_since_epoch()).count();
   for (size_t k = first_pose; k < report.poses.size(); ++k) report.poses[k].captured_wall_s = frames_at_s;
+}
+
+void VirtualTestbed::score_tracking(double t_s, const std::vector<tracker::Prediction>& predictions,
+                                    const std::vector<tracker::RobotTrack>& tracks, StepReport& report) {
+  // Moving virtual robots only: a static one is re-measured now and then.
+  for (const auto& p : predictions) {
+    if (!p.moving) continue;
+    const size_t i = index_of(p.robot_id);
+    const std::optional<Pose2> truth = truth_of(i);
+    if (!truth || !links_[i]) continue;
+    ++truth_score_.moving;
+    if (i >= tracks.size() || !tracks[i].measured || tracks[i].lost) continue;
+    ++truth_score_.detected;
+    const double err = distance(tracks[i].pose, *truth);
+    truth_score_.err_sum_in += err;
+    truth_score_.err_max_in = std::max(truth_score_.err_max_in, err);
+  }
+  if (t_s < truth_score_.next_report_s - 1e-9 || truth_score_.moving == 0) return;
+  truth_score_.next_report_s = t_s + kTruthReportEveryS;
+  const double mean = truth_score_.detected ? truth_score_.err_sum_in / truth_score_.detected : 0.0;
+  char detail[200];
+  std::snprintf(detail, sizeof detail,
+                "against the virtual truth since the start: %ld of %ld moving-robot cycles detected; tracked vs true "
+                "%.4f in mean, %.4f in max",
+                truth_score_.detected, truth_score_.moving, mean, truth_score_.err_max_in);
+  report.events.push_back({t_s, "", "tracking", detail});
 }
 
 StepReport VirtualTestbed::advance_to(double t_s) {

@@ -73,6 +73,18 @@ class VirtualTestbed final : public MobilityAgent {
 
  private:
   void cycle(double t_s, StepReport& report);
+  // The tracker against the renderer's truth (virtual robots in this
+  // process), summed since the start and reported every kTruthReportEveryS
+  // as a "tracking" event: how good the twin's tracking was, for benchmarks.
+  void score_tracking(double t_s, const std::vector<tracker::Prediction>& predictions,
+                      const std::vector<tracker::RobotTrack>& tracks, StepReport& report);
+  static constexpr double kTruthReportEveryS = 1.0;
+  struct TruthScore {
+    long moving = 0, detected = 0;
+    double err_sum_in = 0, err_max_in = 0;
+    double next_report_s = kTruthReportEveryS;
+  };
+  TruthScore truth_score_;
   size_t index_of(const std::string& robot) const;
   std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
 

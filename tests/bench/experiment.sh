@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
-# ./mint bench experiment [--json FILE] [--script SCRIPT.tcl]
+# ./mint bench experiment [--json FILE] [--script SCRIPT.tcl] [--scaling N,N,..] [--scaling-s S] [--sweep RUNS]
 # How fast a whole experiment runs on the virtual testbed: the diamond
 # example (or SCRIPT) in virtual-time lockstep, simulated seconds per wall
-# second, tracked poses per wall second, and how its moves ended.
+# second, tracked poses per wall second, and how its moves ended. Then the
+# scaling suite (tests/bench/scaling.tcl): 1, 4 and 12 robots (--scaling;
+# "none" skips it) moving at once for 60 simulated s (--scaling-s), full
+# vision: wall ms per cycle, tracked-vs-true error and detection rate.
+# Then sweep throughput: RUNS seeds (default 4; 0 skips) of the diamond
+# through ./mint sweep -j 2, in runs per hour.
 set -euo pipefail
 bin=$1; shift
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-json="" script="$repo/examples/diamond.tcl"
+json="" script="$repo/examples/diamond.tcl" scaling="1,4,12" scaling_s=60 sweep_runs=4
 while [ $# -gt 0 ]; do
   case "$1" in
     --json) json=$2; shift 2 ;;
     --script) script=$(cd "$(dirname "$2")" && pwd)/$(basename "$2"); shift 2 ;;
-    -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --scaling) scaling=$2; shift 2 ;;
+    --scaling-s) scaling_s=$2; shift 2 ;;
+    --sweep) sweep_runs=$2; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench experiment: unknown argument $1" >&2; exit 2 ;;
   esac
 done
+[ "$scaling" = none ] || [[ "$scaling" =~ ^[0-9]+(,[0-9]+)*$ ]] \
+  || { echo "bench experiment: --scaling wants robot counts like 1,4,12 (or none), not '$scaling'" >&2; exit 2; }
+[[ "$sweep_runs" =~ ^[0-9]+$ ]] || { echo "bench experiment: --sweep wants a number of runs, not '$sweep_runs'" >&2; exit 2; }
 work=$(mktemp -d /tmp/mint-bench-experiment.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 start=$(date +%s.%N)
@@ -22,3 +33,39 @@ start=$(date +%s.%N)
   || { tail -20 "$work/ns.log"; echo "bench experiment: the experiment failed" >&2; exit 1; }
 end=$(date +%s.%N)
 tclsh8.6 "$repo/tests/bench/experiment-summary.tcl" "$work/mint.jsonl" "$start" "$end" "$(basename "$script")" "$json"
+
+# The scaling suite: one run per robot count, the same 6-camera arena.
+if [ "$scaling" != none ]; then
+echo
+echo "scaling suite: robots shuttling in lanes of their own, full vision, ${scaling_s} simulated s each (load $(cut -d' ' -f1-3 /proc/loadavg))"
+printf '%-8s %9s %9s %10s %9s %12s %12s %9s\n' robots sim_s wall_s speedup ms/cycle track_err_in err_max_in detected
+for n in ${scaling//,/ }; do
+  run="$work/scaling-$n"
+  mkdir -p "$run"
+  start=$(date +%s.%N)
+  (cd "$run" && MINT_OUT_DIR="$run" "$bin/ns" "$repo/tests/bench/scaling.tcl" "$n" "$scaling_s" > ns.log 2>&1) \
+    || { tail -20 "$run/ns.log"; echo "bench experiment: the scaling run with $n robots failed" >&2; exit 1; }
+  end=$(date +%s.%N)
+  tclsh8.6 "$repo/tests/bench/scaling-row.tcl" "$run/mint.jsonl" "$start" "$end" "$n" 0.05 "$work/scaling-rows"
+done
+[ -z "$json" ] || tclsh8.6 "$repo/tests/bench/scaling-row.tcl" --merge "$json" "$work/scaling-rows" "$work/scaling-${scaling%%,*}/mint.jsonl"
+fi
+
+# Sweep throughput: seeds of the diamond, two at a time.
+[ "$sweep_runs" -gt 0 ] || exit 0
+echo
+echo "sweep throughput: $sweep_runs seeds of $(basename "$script") through ./mint sweep -j 2 (load $(cut -d' ' -f1-3 /proc/loadavg))"
+bash "$repo/scripts/sweep.sh" "$script" --seeds "1-$sweep_runs" -j 2 --out "$work/sweep" > "$work/sweep.log" 2>&1 \
+  || { tail -20 "$work/sweep.log"; echo "bench experiment: the sweep failed" >&2; exit 1; }
+tail -1 "$work/sweep.log"
+per_hour=$(sed -n 's/.*"runs_per_hour":\([0-9.]*\).*/\1/p' "$work/sweep/summary.json")
+ok=$(sed -n 's/.*"succeeded":\([0-9]*\).*/\1/p' "$work/sweep/summary.json")
+printf '%-28s %10s\n' "runs per hour (-j 2)" "$per_hour" "runs exited 0" "$ok/$sweep_runs"
+if [ -n "$json" ]; then
+  tclsh8.6 - "$json" "$per_hour" "$sweep_runs" "$ok" <<'TCL'
+lassign $argv file per_hour runs ok
+set f [open $file r]; set doc [string trim [read $f]]; close $f
+set doc "[string range $doc 0 end-1],\"sweep\":{\"jobs\":2,\"runs\":$runs,\"succeeded\":$ok,\"runs_per_hour\":$per_hour}\}"
+set f [open $file w]; puts $f $doc; close $f
+TCL
+fi
