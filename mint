@@ -6,6 +6,9 @@
 #   ./mint view out/NAME           replay a finished run in the browser
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment
+#   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
+#                                  replicas of an experiment (out/<script>/sweep/),
+#                                  summary table, plot, GNU parallel / Slurm job lists
 #   ./mint camera-server|agent|noded|roomba-sim|calibrate [--help]
 #   ./mint setup                   only install, fetch and build
 #
@@ -34,7 +37,7 @@ setup() {
   [ $((SECONDS - t0)) -lt 5 ] || say "set-up and build took $((SECONDS - t0)) s"
 }
 
-usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
 
 cmd=${1:-}
 [ -n "$cmd" ] || { usage; exit 2; }
@@ -95,6 +98,11 @@ case "$cmd" in
   test)
     setup
     ctest --test-dir "$build" --output-on-failure -j"$(nproc 2>/dev/null || echo 2)" "$@"
+    ;;
+  sweep)
+    case "${1:-}" in -h|--help|"") exec bash "$repo/scripts/sweep.sh" --help ;; esac
+    setup
+    exec bash "$repo/scripts/sweep.sh" "$@"
     ;;
   bench)
     [ $# -ge 1 ] || { say "usage: ./mint bench tracking|navigation|roomba|experiment [--json FILE]"; exit 2; }

@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <iomanip>
 #include <sstream>
 
@@ -130,6 +132,21 @@ void Session::on_arrival(int node, const std::string& script) {
     arrival_script_.erase(node);
   else
     arrival_script_[node] = script;
+}
+
+void Session::report(const std::string& name, const std::string& value, double now_s) {
+  const bool identifier = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '_' || c == '-' || c == '.';
+  });
+  if (!identifier) throw ArgumentError("name \"" + name + "\" must be letters, digits, _ - or . (and not empty)");
+  json line = {{"t", r6(now_s)}, {"type", "report"}, {"name", name}};
+  char* end = nullptr;
+  const double number = std::strtod(value.c_str(), &end);
+  if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(number))
+    line["value"] = number;
+  else
+    line["value"] = value;
+  log_line(line.dump());
 }
 
 std::string Session::position(int node) const {

@@ -57,6 +57,10 @@ class Session {
   void on_arrival(int node, const std::string& script);
   // "x y heading_deg" of the node's robot, in simulation metres / degrees.
   std::string position(int node) const;
+  // mint-report NAME VALUE: a figure of the experiment's own, as a "report"
+  // record in mint.jsonl (a number when VALUE is one). Throws ArgumentError
+  // for an empty or non-identifier name.
+  void report(const std::string& name, const std::string& value, double now_s);
   const std::string& robot_of(int node) const;
 
   // One lockstep tick: advance the testbed to now_s and collect its reports.

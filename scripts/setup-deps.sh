@@ -12,6 +12,7 @@ PACKAGES=(
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libyaml-cpp-dev libapriltag-dev nlohmann-json3-dev
   libcpp-httplib-dev chromium
+  parallel
 )
 
 missing=()

@@ -11,6 +11,15 @@
 #                                  when a move ends (result: arrived, or why not)
 #   $node mint-position            "x y heading_deg" last tracked
 #   mint-replay FILE               setdest / BonnMotion movements as mint-move
+#   mint-param NAME DEFAULT        a named parameter of the experiment: the
+#                                  value ./mint sweep --set NAME=... gives this
+#                                  run, else DEFAULT
+#   mint-report NAME VALUE         a figure of the experiment's own, logged as
+#                                  a "report" record in mint.jsonl (./mint
+#                                  sweep tabulates them per run)
+#   MINT_SEED (environment)        a replica's seed (./mint sweep sets it):
+#                                  replaces the testbed file's seed and seeds
+#                                  ns-2's defaultRNG
 
 # Files named relative to the experiment script's directory are found too.
 proc mint-resolve-path {file} {
@@ -54,7 +63,10 @@ proc mint-testbed {args} {
     if {[llength $args] != 1} { error "mint-testbed: wrong # args: should be \"mint-testbed FILE\"" }
     if {[info exists mint_testbed_]} { error "mint-testbed: a testbed is already loaded" }
     set tb [new MintTestbed]
-    if {[catch {$tb cmd load [mint-resolve-path [lindex $args 0]] [mint-output mint.jsonl] [mint-scheduler-mode]} msg]} {
+    set seed {}
+    global env
+    if {[info exists env(MINT_SEED)]} { set seed [list $env(MINT_SEED)] }
+    if {[catch {$tb cmd load [mint-resolve-path [lindex $args 0]] [mint-output mint.jsonl] [mint-scheduler-mode] {*}$seed} msg]} {
         delete $tb
         error $msg
     }
@@ -105,3 +117,32 @@ Node instproc mint-robot {args} {
 # use the Calendar scheduler's.
 Scheduler/RealTime set adjust_new_width_interval_ [Scheduler/Calendar set adjust_new_width_interval_]
 Scheduler/RealTime set min_bin_width_ [Scheduler/Calendar set min_bin_width_]
+
+# A sweep's replica seed also drives ns-2's own random numbers (traffic, MAC).
+if {[info exists env(MINT_SEED)]} {
+    # (ns-2 takes seed 0 as "pick one from the clock": not a replica.)
+    if {![string is wideinteger -strict $env(MINT_SEED)] || $env(MINT_SEED) < 1 || $env(MINT_SEED) > 2147483647} {
+        error "MINT_SEED: \"$env(MINT_SEED)\" is not a seed (a whole number 1..2147483647)"
+    }
+    $defaultRNG seed $env(MINT_SEED)
+}
+
+# A named parameter of the experiment: ./mint sweep --set NAME=V1,V2 runs the
+# script once per value with MINT_PARAM_NAME=V in the environment.
+proc mint-param {args} {
+    if {[llength $args] != 2} { error "mint-param: wrong # args: should be \"mint-param NAME DEFAULT\"" }
+    lassign $args name default
+    if {![regexp {^[A-Za-z_][A-Za-z0-9_]*$} $name]} {
+        error "mint-param: name \"$name\" must be letters, digits and _ (not starting with a digit)"
+    }
+    global env
+    if {[info exists env(MINT_PARAM_$name)]} { return $env(MINT_PARAM_$name) }
+    return $default
+}
+
+# A figure of the experiment's own (delivery ratio, delay, ...), logged as
+# {"type":"report","name":NAME,"value":VALUE} in mint.jsonl at the current time.
+proc mint-report {args} {
+    if {[llength $args] != 2} { error "mint-report: wrong # args: should be \"mint-report NAME VALUE\"" }
+    return [[mint-current-testbed mint-report] cmd report {*}$args]
+}

@@ -207,14 +207,21 @@ int MintTestbed::command(int argc, const char* const* argv) {
   std::optional<IeeeFloatingPoint> ieee;
   if (cmd != "move") ieee.emplace();  // move applies its results (MobileNode, Tcl) outside
   try {
-    if (cmd == "load") {  // load FILE LOG MODE (tcl/mint.tcl)
-      if (argc != 5) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
+    if (cmd == "load") {  // load FILE LOG MODE ?SEED? (tcl/mint.tcl; SEED: MINT_SEED, a sweep's replica)
+      if (argc != 5 && argc != 6) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
       if (session_) return fail("mint-testbed", "a testbed is already loaded");
       const std::string mode = argv[4];
       if (mode != "real-time" && mode != "virtual-time")
         return fail("mint-testbed", "unknown scheduler mode \"" + mode + "\"");
       real_time_ = mode == "real-time";
       auto testbed = mint::agent::load_testbed(argv[2]);
+      if (argc == 6) {
+        char* end = nullptr;
+        const unsigned long seed = std::strtoul(argv[5], &end, 10);
+        if (!*argv[5] || *end || argv[5][0] == '-' || seed > 0xffffffffUL)
+          return fail("mint-testbed", std::string("seed \"") + argv[5] + "\" is not a number 0..4294967295");
+        testbed.seed = static_cast<unsigned>(seed);
+      }
       auto agent = mint::agent::make_agent(
           testbed, real_time_ ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
       const std::string log_path = argv[3];
@@ -279,6 +286,11 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (argc != 3) return fail("mint-robot", "wrong # args: should be \"$node mint-robot\"");
       const std::string& robot = session_->robot_of(mobile_node(argv[2])->nodeid());
       Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(robot.c_str(), -1));
+      return TCL_OK;
+    }
+    if (cmd == "report") {
+      if (argc != 4) return fail("mint-report", "wrong # args: should be \"mint-report NAME VALUE\"");
+      session_->report(argv[2], argv[3], now);
       return TCL_OK;
     }
     if (cmd == "cycle") {

@@ -10,6 +10,8 @@ if(TARGET ns)
            --fails "mint-move: speed must be a number, not \"fast\"")
   add_test(NAME tcl_example_diamond COMMAND ${runner} ${ns_bin} ${PROJECT_SOURCE_DIR}/examples/diamond.tcl
            --check ${CMAKE_CURRENT_SOURCE_DIR}/check_diamond.tcl)
+  add_test(NAME tcl_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh)
+  set_tests_properties(tcl_sweep PROPERTIES TIMEOUT 600)
   if(TARGET mint-agent)
     add_test(NAME tcl_remote_agent COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_agent.sh ${CMAKE_BINARY_DIR}/bin)
     set_tests_properties(tcl_remote_agent PROPERTIES TIMEOUT 600)
