@@ -43,10 +43,9 @@ while [ $# -gt 0 ]; do
   esac
 done
 sweep=${out_dir:-$repo/out/$name/sweep}
-mkdir -p "$sweep"
-sweep=$(cd "$sweep" && pwd)
 if [ $summary_only = 1 ]; then
-  exec tclsh8.6 "$repo/scripts/sweep-summary.tcl" "$sweep" "$plot"
+  [ -d "$sweep" ] || { say "no sweep in $sweep"; exit 1; }
+  exec tclsh8.6 "$repo/scripts/sweep-summary.tcl" "$(cd "$sweep" && pwd)" "$plot"
 fi
 [ -n "$seeds" ] || { say "--seeds A-B is required"; exit 2; }
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || { say "-j wants a whole number >= 1, not '$jobs'"; exit 2; }
@@ -85,6 +84,8 @@ for spec in ${sets[@]+"${sets[@]}"}; do
   combos=("${next[@]}")
 done
 
+mkdir -p "$sweep"
+sweep=$(cd "$sweep" && pwd)
 # A new sweep replaces the previous one's runs (directories sSEED...).
 rm -rf "$sweep"/s[0-9]* "$sweep/jobs.txt" "$sweep/joblog.tsv" "$sweep"/summary.* "$sweep/plot.svg"
 quote() { printf '%q' "$1"; }
