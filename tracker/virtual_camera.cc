@@ -187,15 +187,25 @@ void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, 
   }
   const cv::Mat arena_ss = sample_grid(box, ss);
   cv::Mat tex_map(arena_ss.size(), CV_32FC2), sample;
-  cv::Mat acc(arena_ss.size(), CV_32FC4, cv::Scalar::all(0));  // premultiplied colour + coverage
+  cv::Mat acc(arena_ss.size(), CV_32FC4);  // premultiplied colour + coverage, summed over the passes
   for (int pass = 0; pass < steps / per_pass; ++pass) {
-    for (int j = 0; j < arena_ss.rows; ++j) {
-      const auto* a = arena_ss.ptr<cv::Vec2f>(j);
-      auto* t = tex_map.ptr<cv::Vec2f>(j);
-      for (int i = 0; i < arena_ss.cols; ++i) {
-        const cv::Matx23f& m = to_texture[static_cast<size_t>(pass * per_pass + (i + j + i / ss + j / ss) % per_pass)];
-        t[i] =
-            cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
+    const cv::Matx23f* mats = &to_texture[static_cast<size_t>(pass * per_pass)];
+    if (per_pass == 1) {
+      cv::transform(arena_ss, tex_map, cv::Matx23d(mats[0]));
+    } else {
+      for (int j = 0; j < arena_ss.rows; ++j) {
+        const auto* a = arena_ss.ptr<cv::Vec2f>(j);
+        auto* t = tex_map.ptr<cv::Vec2f>(j);
+        // Sample (i, j) sees sub-exposure (i + j + i / ss + j / ss) % per_pass of this pass.
+        int phase = (j + j / ss) % per_pass, si = 0;
+        for (int i = 0; i < arena_ss.cols; ++i) {
+          const cv::Matx23f& m = mats[phase];
+          t[i] = cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2),
+                           m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
+          ++phase;
+          if (++si == ss) si = 0, ++phase;
+          while (phase >= per_pass) phase -= per_pass;
+        }
       }
     }
     cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
@@ -204,9 +214,9 @@ void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, 
       const auto* sp = sample.ptr<cv::Vec4b>(j);
       auto* ap = acc.ptr<cv::Vec4f>(j);
       for (int i = 0; i < sample.cols; ++i) {
-        if (!sp[i][3]) continue;
         const float al = sp[i][3] * (1.0f / 255.0f);
-        ap[i] += cv::Vec4f(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, al);
+        const cv::Vec4f v(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, al);
+        ap[i] = pass == 0 ? v : ap[i] + v;
       }
     }
   }
