@@ -45,7 +45,7 @@ endfunction()
 set(MINT_SKIP_MODULES "" CACHE STRING "modules (directory names) to leave out of this build")
 
 add_subdirectory(common)
-foreach(module proto roomba tracker mobility-agent view ns2-mint tests)
+foreach(module proto roomba tracker radio mobility-agent view ns2-mint tests)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT module IN_LIST MINT_SKIP_MODULES)
     add_subdirectory(${module})
   endif()

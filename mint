@@ -9,7 +9,7 @@
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
 #                                  replicas of an experiment (out/<script>/sweep/),
 #                                  summary table, plot, GNU parallel / Slurm job lists
-#   ./mint camera-server|agent|noded|roomba-sim|calibrate [--help]
+#   ./mint camera-server|agent|noded|roomba-sim|calibrate|radiod|air [--help]
 #   ./mint setup                   only install, fetch and build
 #
 # Every command first sets itself up (idempotently): Debian packages, the
@@ -113,7 +113,7 @@ case "$cmd" in
     [ -x "$bin/mint-bench-$name" ] || { say "unknown benchmark '$name' (have: $(cd "$bin" && ls mint-bench-* 2>/dev/null | sed 's/mint-bench-//' | tr '\n' ' '))"; exit 2; }
     exec "$bin/mint-bench-$name" "$@"
     ;;
-  camera-server|agent|noded|roomba-sim|calibrate|plot)
+  camera-server|agent|noded|roomba-sim|calibrate|plot|radiod|air)
     setup
     [ -x "$bin/mint-$cmd" ] || { say "mint-$cmd is not built"; exit 1; }
     exec "$bin/mint-$cmd" "$@"

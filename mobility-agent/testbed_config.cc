@@ -154,7 +154,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   if (!n.IsMap()) r.fail(n, "each robot must be a mapping");
   r.only_keys(n,
               {"id", "tag", "tag_in", "radius_in", "link", "protocol", "baud", "start", "max_speed_mm_s", "noded",
-               "noded_public_key", "odometry"},
+               "noded_public_key", "odometry", "radio"},
               "a robot");
   RobotConfig rc;
   rc.line = n.Mark().line + 1;
@@ -206,6 +206,16 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
           o,
           who +
               " has a noded: its odometry calibration is the noded's (mint-noded --odometry), not the testbed file's");
+  }
+  if (const auto& radio = n["radio"]) {
+    if (!radio.IsMap()) r.fail(radio, who + " radio must be a mapping {daemon: ENDPOINT, interface: IF}");
+    r.only_keys(radio, {"daemon", "interface", "daemon_public_key"}, who + " radio");
+    RobotConfig::Radio rr;
+    rr.daemon = r.endpoint(radio["daemon"], who + " radio daemon");
+    rr.interface = r.text(radio["interface"], who + " radio interface");
+    rr.daemon_public_z85 = r.curve_key(who + " radio", "daemon", radio["daemon"], rr.daemon, radio["daemon_public_key"], dir,
+                                       &rr.daemon_public_key_file);
+    rc.radio = rr;
   }
   if (n["start"]) {
     rc.start_given = true;

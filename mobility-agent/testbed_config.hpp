@@ -76,10 +76,27 @@ struct RobotConfig {
   // Tyre wear measured against the camera (roomba/odometry_calibration.hpp):
   // `odometry: {left_scale, right_scale, wheelbase_mm}`; nominal when absent.
   roomba::OdometryCalibration odometry;
+  // A real radio under the node this robot carries (hybrid experiments,
+  // radio/): `radio: {daemon: ENDPOINT, interface: IF}` names the
+  // mint-radiod beside the robot and the interface it drives; off loopback
+  // also `daemon_public_key: FILE`.
+  struct Radio {
+    std::string daemon;
+    std::string interface;
+    std::string daemon_public_key_file;
+    std::string daemon_public_z85;
+  };
+  std::optional<Radio> radio;
   int line = 0;
 };
 
 struct TestbedConfig {
+  // Any robot with a radio: the experiment is hybrid (real time only).
+  bool has_radios() const {
+    for (const auto& r : robots)
+      if (r.radio) return true;
+    return false;
+  }
   std::string file;          // absolute path of the testbed file
   double width_in = 144.0;   // arena x extent
   double height_in = 120.0;  // arena y extent

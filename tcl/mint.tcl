@@ -95,7 +95,9 @@ proc mint-current-testbed {command} {
 
 # Defined on Node so that a wired node gets our error, not "unknown method".
 Node instproc mint-attach {args} {
-    return [[mint-current-testbed mint-attach] cmd attach $self {*}$args]
+    set result [[mint-current-testbed mint-attach] cmd attach $self {*}$args]
+    mint-radio-attach $self [lindex $args 0]  ;# tcl/mint-radio.tcl: hybrid nodes
+    return $result
 }
 Node instproc mint-move {args} {
     return [[mint-current-testbed mint-move] cmd move $self {*}$args]

@@ -1,4 +1,5 @@
 add_subdirectory(tcl)
+add_subdirectory(radio)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

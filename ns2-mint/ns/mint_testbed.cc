@@ -222,6 +222,10 @@ int MintTestbed::command(int argc, const char* const* argv) {
           return fail("mint-testbed", std::string("seed \"") + argv[5] + "\" is not a number 0..4294967295");
         testbed.seed = static_cast<unsigned>(seed);
       }
+      if (!real_time_ && testbed.has_radios())
+        return fail("mint-testbed", testbed.file +
+                                        " gives robots real radios (a hybrid experiment), which runs on the wall "
+                                        "clock: call \"$ns use-scheduler RealTime\" before mint-testbed");
       auto agent = mint::agent::make_agent(
           testbed, real_time_ ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
       const std::string log_path = argv[3];
@@ -238,7 +242,10 @@ int MintTestbed::command(int argc, const char* const* argv) {
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
       if (argc != 3)
         return fail("mint-testbed-needs-real-time", "wrong # args: should be \"mint-testbed-needs-real-time FILE\"");
-      Tcl::instance().resultf("%d", mint::agent::load_testbed(argv[2]).has_real_cameras() ? 1 : 0);
+      {
+        const auto tb = mint::agent::load_testbed(argv[2]);
+        Tcl::instance().resultf("%d", tb.has_real_cameras() || tb.has_radios() ? 1 : 0);
+      }
       return TCL_OK;
     }
     if (!session_) return fail("mint-" + cmd, "no testbed loaded: call \"mint-testbed FILE\" first");
@@ -291,6 +298,18 @@ int MintTestbed::command(int argc, const char* const* argv) {
     if (cmd == "report") {
       if (argc != 4) return fail("mint-report", "wrong # args: should be \"mint-report NAME VALUE\"");
       session_->report(argv[2], argv[3], now);
+      return TCL_OK;
+    }
+    if (cmd == "radio") {  // radio ROBOT: "daemon interface ?key?" or "" (tcl/mint-radio.tcl)
+      if (argc != 3) return fail("mint-attach", "wrong # args: should be \"radio ROBOT\"");
+      for (const auto& r : session_->testbed().robots) {
+        if (r.id != argv[2] || !r.radio) continue;
+        std::vector<const char*> parts = {r.radio->daemon.c_str(), r.radio->interface.c_str()};
+        if (!r.radio->daemon_public_z85.empty()) parts.push_back(r.radio->daemon_public_z85.c_str());
+        char* list = Tcl_Merge(static_cast<int>(parts.size()), parts.data());
+        Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(list, -1));
+        Tcl_Free(list);
+      }
       return TCL_OK;
     }
     if (cmd == "cycle") {

@@ -1,0 +1,233 @@
+#include "radio/radio_link.hpp"
+
+#include <chrono>
+#include <map>
+#include <stdexcept>
+
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <zmq.hpp>
+
+#include "mint.pb.h"
+#include "common/mint/zmq_link.hpp"
+
+namespace mint::radio {
+
+struct RadioLink::Socket {
+  zmq::context_t context{1};
+  zmq::socket_t dealer{context, zmq::socket_type::dealer};
+};
+
+double RadioLink::wall_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+namespace {
+
+void send_request(zmq::socket_t& s, v1::RadioRequest& request) {
+  request.set_schema_version(v1::SCHEMA_VERSION_CURRENT);
+  const std::string bytes = request.SerializeAsString();
+  s.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
+}
+
+void signal_fd(int fd) {
+  const uint64_t one = 1;
+  [[maybe_unused]] ssize_t n = ::write(fd, &one, sizeof one);
+}
+
+void clear_fd(int fd) {
+  uint64_t value;
+  [[maybe_unused]] ssize_t n = ::read(fd, &value, sizeof value);
+}
+
+}  // namespace
+
+RadioLink::RadioLink(RadioLinkConfig config) : config_(std::move(config)), socket_(new Socket) {
+  const std::string who = "radio daemon " + config_.endpoint;
+  auto& s = socket_->dealer;
+  s.set(zmq::sockopt::linger, 0);
+  if (!config_.server_public_key_z85.empty())
+    zmqlink::apply_client_curve(s, config_.server_public_key_z85, zmqlink::generate_curve_keypair());
+  else if (!zmqlink::is_loopback_endpoint(config_.endpoint)) {
+    delete socket_;
+    throw std::runtime_error(
+        who + " is not on loopback: the testbed file must name its public key (radio: {daemon_public_key: FILE})");
+  }
+  s.connect(config_.endpoint);
+  v1::RadioRequest hello;
+  hello.mutable_hello()->set_experiment_id(config_.experiment_id);
+  hello.mutable_hello()->set_mac_address(config_.mac_address);
+  send_request(s, hello);
+  zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+  zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<int>(config_.hello_timeout_s * 1000)));
+  zmq::message_t message;
+  v1::RadioReply reply;
+  if (!(item.revents & ZMQ_POLLIN) || !s.recv(message, zmq::recv_flags::dontwait) ||
+      !reply.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+    delete socket_;
+    throw std::runtime_error(who + " did not answer within " + std::to_string(config_.hello_timeout_s) +
+                             " s (is mint-radiod running there?)");
+  }
+  if (reply.has_error()) {
+    delete socket_;
+    throw std::runtime_error(who + " refused: " + reply.error().message());
+  }
+  if (!config_.interface.empty() && reply.hello().interface() != config_.interface) {
+    delete socket_;
+    throw std::runtime_error(who + " drives interface " + reply.hello().interface() + ", not " + config_.interface +
+                             " as the testbed file says");
+  }
+  retry_limit_ = reply.hello().retry_limit();
+  notify_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  thread_ = std::thread([this] { loop(); });
+}
+
+RadioLink::~RadioLink() {
+  stop_.store(true);
+  if (wake_fd_ >= 0) signal_fd(wake_fd_);
+  if (thread_.joinable()) thread_.join();
+  delete socket_;
+  if (notify_fd_ >= 0) ::close(notify_fd_);
+  if (wake_fd_ >= 0) ::close(wake_fd_);
+}
+
+void RadioLink::transmit(uint64_t frame_id, int32_t dst_mac, std::string ns_packet) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    outgoing_.push_back({frame_id, dst_mac, std::move(ns_packet)});
+  }
+  signal_fd(wake_fd_);
+}
+
+std::vector<RadioEvent> RadioLink::drain() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clear_fd(notify_fd_);
+  std::vector<RadioEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+double RadioLink::clock_offset_s() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return clock_.offset_s();
+}
+
+double RadioLink::clock_uncertainty_s() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return clock_.uncertainty_s();
+}
+
+void RadioLink::push(RadioEvent event) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    events_.push_back(std::move(event));
+  }
+  signal_fd(notify_fd_);
+}
+
+void RadioLink::loop() {
+  auto& s = socket_->dealer;
+  std::map<uint64_t, double> in_flight;  // frame id -> when it was handed over
+  double last_reply = wall_s(), next_probe = 0.0;
+  bool silent = false;
+  while (!stop_.load()) {
+    const double now = wall_s();
+    if (now >= next_probe) {
+      v1::RadioRequest probe;
+      probe.mutable_clock_probe()->set_client_send_s(now);
+      send_request(s, probe);
+      next_probe = now + 1.0;
+    }
+    zmq::pollitem_t items[] = {{s.handle(), 0, ZMQ_POLLIN, 0}, {nullptr, wake_fd_, ZMQ_POLLIN, 0}};
+    zmq::poll(items, 2, std::chrono::milliseconds(50));
+    if (items[1].revents & ZMQ_POLLIN) {
+      clear_fd(wake_fd_);
+      std::deque<Outgoing> batch;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        batch.swap(outgoing_);
+      }
+      for (auto& o : batch) {
+        v1::RadioRequest request;
+        request.mutable_transmit()->set_frame_id(o.frame_id);
+        request.mutable_transmit()->set_dst_mac(o.dst_mac);
+        request.mutable_transmit()->set_ns_packet(std::move(o.ns_packet));
+        send_request(s, request);
+        in_flight[o.frame_id] = wall_s();
+      }
+    }
+    zmq::message_t message;
+    while (s.recv(message, zmq::recv_flags::dontwait)) {
+      v1::RadioReply reply;
+      const double t1 = wall_s();
+      if (!reply.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
+        RadioEvent e;
+        e.kind = RadioEvent::Kind::Rejected;
+        e.message = "a reply that is not a RadioReply";
+        push(std::move(e));
+        continue;
+      }
+      last_reply = t1;
+      if (silent) {
+        silent = false;
+        RadioEvent e;
+        e.kind = RadioEvent::Kind::DaemonBack;
+        push(std::move(e));
+      }
+      if (reply.has_clock()) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        clock_.add(reply.clock().client_send_s(), reply.clock().server_s(), t1);
+      } else if (reply.has_transmit_status()) {
+        const auto& st = reply.transmit_status();
+        if (!in_flight.erase(st.frame_id())) continue;  // already given up on
+        RadioEvent e;
+        e.kind = RadioEvent::Kind::TransmitResult;
+        e.frame_id = st.frame_id();
+        e.delivered = st.delivered();
+        e.attempts = st.attempts();
+        push(std::move(e));
+      } else if (reply.has_received()) {
+        const auto& r = reply.received();
+        RadioEvent e;
+        e.kind = RadioEvent::Kind::Received;
+        e.src_mac = r.src_mac();
+        e.dst_mac = r.dst_mac();
+        e.ns_packet = r.ns_packet();
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          e.arrival_local_s = clock_.to_local(r.arrival_s());
+        }
+        push(std::move(e));
+      } else if (reply.has_error()) {
+        RadioEvent e;
+        e.kind = RadioEvent::Kind::Rejected;
+        e.message = reply.error().message();
+        push(std::move(e));
+      }
+    }
+    const double after = wall_s();
+    for (auto it = in_flight.begin(); it != in_flight.end();) {
+      if (after - it->second < config_.transmit_timeout_s) {
+        ++it;
+        continue;
+      }
+      RadioEvent e;
+      e.kind = RadioEvent::Kind::TransmitResult;
+      e.frame_id = it->first;
+      e.timed_out = true;
+      push(std::move(e));
+      it = in_flight.erase(it);
+    }
+    if (!silent && after - last_reply > config_.silent_after_s) {
+      silent = true;
+      RadioEvent e;
+      e.kind = RadioEvent::Kind::DaemonSilent;
+      e.message = "radio daemon " + config_.endpoint + " silent for " + std::to_string(config_.silent_after_s) + " s";
+      push(std::move(e));
+    }
+  }
+}
+
+}  // namespace mint::radio
