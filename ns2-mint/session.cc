@@ -25,6 +25,20 @@ std::string num(double v) {
   return s.str();
 }
 
+// A move asked for while the operator stop latches ends where the robot stands.
+agent::MoveOutcome refused_by_operator_stop(const agent::MoveRequest& request, const agent::MobilityAgent& agent,
+                                            const agent::RobotConfig& robot) {
+  agent::MoveOutcome outcome;
+  outcome.id = request.id;
+  outcome.robot = request.robot;
+  outcome.t_s = request.issued_at_s;
+  outcome.arrived = false;
+  outcome.reason = agent::kOperatorStopReason;
+  const auto pose = agent.last_pose(request.robot);
+  outcome.final_pose = pose ? pose->pose : robot.start;
+  return outcome;
+}
+
 }  // namespace
 
 Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent,
@@ -107,7 +121,10 @@ agent::RequestId Session::move(int node, const std::vector<std::string>& args, d
   const MoveTarget target = check_move(node, args);
   agent::MoveRequest request{next_request_, robot, target.target_in, target.speed_mm_s, now_s};
   try {
-    agent_->submit(request);
+    if (agent_->operator_stopped())
+      refused_.push_back(refused_by_operator_stop(request, *agent_, *testbed_.find_robot(robot)));
+    else
+      agent_->submit(request);
   } catch (const std::invalid_argument& e) {
     throw ArgumentError(std::string("mint-move rejected by the testbed: ") + e.what());
   }
@@ -159,7 +176,9 @@ std::string Session::position(int node) const {
 
 TickResult Session::tick(double now_s) {
   TickResult result;
-  const agent::StepReport report = agent_->advance_to(now_s);
+  agent::StepReport report = agent_->advance_to(now_s);
+  report.outcomes.insert(report.outcomes.begin(), refused_.begin(), refused_.end());
+  refused_.clear();
   for (const auto& e : report.events)
     log_line(
         json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());

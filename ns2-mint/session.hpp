@@ -72,6 +72,14 @@ class Session {
   static constexpr double kLagSummaryEveryS = 5.0;
   bool busy() const { return agent_->busy(); }
 
+  // The operator's stop (the browser view's button; `source` says who):
+  // the agent halts every robot within a cycle, ending each move with
+  // reason "operator stop", and refuses moves until operator_resume(). A
+  // move asked for meanwhile is no Tcl error: it ends at once the same way,
+  // its outcome and callback coming with the next tick.
+  void operator_stop(const std::string& source) { agent_->operator_stop(source); }
+  void operator_resume(const std::string& source) { agent_->operator_resume(source); }
+
  private:
   void log_line(const std::string& json);
   void log_lag_summary(double now_s);
@@ -85,6 +93,7 @@ class Session {
   std::map<int, std::string> arrival_script_;
   std::map<std::string, agent::PoseReport> last_pose_;  // previous report, for velocity
   agent::RequestId next_request_ = 1;
+  std::vector<agent::MoveOutcome> refused_;  // moves the operator stop refused, reported by the next tick
   LagMeter lag_;
   double last_lag_summary_s_ = 0.0;
 };

@@ -20,6 +20,7 @@
 #include "mobility-agent/agent_factory.hpp"
 #include "ns2-mint/session.hpp"
 #include "view/live_view.hpp"
+#include "view/stop_nodeds.hpp"
 
 namespace {
 
@@ -164,8 +165,7 @@ void MintTestbed::handle(Event*) {
   collect_reports();
   // A view keeps the cycles going while the simulation has events left, so
   // it paces and answers the operator between moves too.
-  if (session_->busy() || (view_ && Scheduler::instance().head()))
-    schedule_tick(Scheduler::instance().clock());
+  if (session_->busy() || (view_ && Scheduler::instance().head())) schedule_tick(Scheduler::instance().clock());
 }
 
 void MintTestbed::watch_reports(int fd) {
@@ -197,6 +197,17 @@ void MintTestbed::on_exit(ClientData self) {
 
 void MintTestbed::start_view(const std::string& run_dir) {
   mint::view::LiveLink::Handlers handlers;
+  // Both run on ns's thread, inside collect_reports(): the tick right after
+  // reports the moves the stop ended.
+  handlers.stop = [this] {
+    IeeeFloatingPoint ieee;
+    session_->operator_stop("browser view");
+  };
+  handlers.resume = [this] {
+    IeeeFloatingPoint ieee;
+    session_->operator_resume("browser view");
+  };
+  handlers.stop_without_run = [file = session_->testbed().file] { return mint::view::stop_nodeds(file); };
   view_ = mint::view::LiveView::from_environment(run_dir, !real_time_, session_->cycle_s(), std::move(handlers));
   if (view_) schedule_tick(Scheduler::instance().clock());
 }

@@ -63,6 +63,7 @@ class SessionTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(attach_places_node_at_robot);
   CPPUNIT_TEST(move_tick_and_arrival_callback);
   CPPUNIT_TEST(binding_errors);
+  CPPUNIT_TEST(operator_stop_ends_moves_and_refuses_new_ones_as_outcomes);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -131,6 +132,39 @@ class SessionTest : public CppUnit::TestFixture {
                          error_of([&] { f.session.attach(1, "r0", 0.0); }));
     CPPUNIT_ASSERT_EQUAL(std::string("node 5 has no robot: call \"$node mint-attach ROBOT\" first"),
                          error_of([&] { f.session.on_arrival(5, "x"); }));
+  }
+
+  // The browser view's stop: the move driving ends "operator stop"; a move
+  // asked for while it latches is no Tcl error but ends the same way at the
+  // next tick, where the robot stands; after resume moves drive again.
+  void operator_stop_ends_moves_and_refuses_new_ones_as_outcomes() {
+    Fixture f;
+    f.session.attach(0, "r0", 0.0);
+    f.session.on_arrival(0, "done");
+    f.session.move(0, {"400", "160", "80"}, 0.0);
+    f.session.tick(1.0);
+    f.session.operator_stop("test");
+    TickResult r = f.session.tick(1.05);
+    CPPUNIT_ASSERT_EQUAL(size_t(1), r.callbacks.size());
+    CPPUNIT_ASSERT_EQUAL(std::string("operator stop"), r.callbacks[0].args[1]);
+    const std::string stood = f.session.position(0);
+    const auto refused = f.session.move(0, {"160", "400", "80"}, 1.5);  // no throw
+    r = f.session.tick(1.55);
+    CPPUNIT_ASSERT_EQUAL(size_t(1), r.callbacks.size());
+    CPPUNIT_ASSERT_EQUAL(std::to_string(refused), r.callbacks[0].args[0]);
+    CPPUNIT_ASSERT_EQUAL(std::string("operator stop"), r.callbacks[0].args[1]);
+    for (double t = 1.6; t < 3.0; t += 0.05) f.session.tick(t);
+    CPPUNIT_ASSERT_EQUAL(stood, f.session.position(0));
+    const auto outcomes = f.records("outcome");
+    CPPUNIT_ASSERT_EQUAL(size_t(2), outcomes.size());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(1.5, outcomes[1]["t"].get<double>(), 1e-9);
+    CPPUNIT_ASSERT(!outcomes[1]["arrived"].get<bool>());
+    f.session.operator_resume("test");
+    f.session.move(0, {"400", "160", "80"}, 3.0);
+    std::vector<ArrivalCallback> callbacks;
+    for (double t = 3.05; callbacks.empty() && t < 10; t += 0.05) callbacks = f.session.tick(t).callbacks;
+    CPPUNIT_ASSERT_EQUAL(size_t(1), callbacks.size());
+    CPPUNIT_ASSERT_EQUAL(std::string("arrived"), callbacks[0].args[1]);
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(SessionTest);

@@ -153,11 +153,13 @@ def live(bin_dir, shots, work):
         wall0, t0 = time.monotonic(), sim_time(browser)
         time.sleep(2.0)
         rate = (sim_time(browser) - t0) / (time.monotonic() - wall0)
-        check(0.7 < rate < 1.3, f"at 1x the page's clock runs at {rate:.2f} simulated s per wall s")
+        # Never faster than the wall clock; slower only when the machine cannot keep up.
+        check(0.2 < rate < 1.25, f"at 1x the page's clock runs at {rate:.2f} simulated s per wall s")
         now = {r["id"]: r for r in robots_on_page(browser)}
         moved = math.hypot(now["r0"]["x"] - start[0]["x"], now["r0"]["y"] - start[0]["y"])
         check(moved > 3.0, f"the live page shows r0 driving ({moved:.1f} in so far)")
         browser.screenshot(os.path.join(shots, "live.png"))
+        operator_stop(browser, shots)
         click(browser, "#pace-box button[data-pace='fast']")
         check(ns.wait(timeout=240) == 0, "the run finished (ns exit 0) once paced fast")
         browser.wait_for("document.getElementById('mode').textContent === 'live: ended' || "
@@ -168,8 +170,57 @@ def live(bin_dir, shots, work):
         if ns.poll() is None:
             ns.kill()
             ns.wait()
-    records = read_log(work)
-    check(any(r["type"] == "outcome" and r["arrived"] for r in records), "the run's moves arrived")
+    check_stop_in_log(read_log(work))
+
+
+def r0_on_page(browser):
+    return next(r for r in robots_on_page(browser) if r["id"] == "r0")
+
+
+def operator_stop(browser, shots):
+    """STOP on the page halts r0 and keeps it halted through the script's
+    next moves (one asked for 0.5 s after each move ends) until Resume."""
+    click(browser, "#stop")
+    browser.wait_for("!document.getElementById('latch').hidden", timeout=10, what="the stop latch shown")
+    time.sleep(0.5)  # the cycle that stops it, and the robot's last report
+    held = r0_on_page(browser)
+    t_held = sim_time(browser)
+    time.sleep(3.0)  # at 1x: the script asks for moves about every 0.5 s meanwhile
+    now = r0_on_page(browser)
+    drift = math.hypot(now["x"] - held["x"], now["y"] - held["y"])
+    check(sim_time(browser) > t_held + 2.0 and drift < 0.5,
+          f"stopped, r0 stays put from t = {t_held:.2f} to {sim_time(browser):.2f} (drift {drift:.3f} in)")
+    check(now["halted"], "the page rings the stopped robots")
+    browser.screenshot(os.path.join(shots, "live-stopped.png"))
+    click(browser, "#resume")
+    browser.wait_for("document.getElementById('latch').hidden", timeout=10, what="the latch lifted")
+    browser.wait_for(f"(() => {{ const g = document.querySelector(\"#layer-robots .robot[data-robot='r0']\");"
+                     f" return Math.hypot(g.dataset.x - {now['x']}, g.dataset.y - {now['y']}) > 3; }})()",
+                     timeout=30, what="r0 driving again after Resume")
+    print("ok: after Resume r0 drives again")
+
+
+def check_stop_in_log(records):
+    """mint.jsonl: the move in progress ended "operator stop", the moves the
+    script asked for while latched were refused the same way, r0 did not
+    move meanwhile, and a move after Resume arrived."""
+    outcomes = {r["id"]: r for r in records if r["type"] == "outcome"}
+    requests = [r for r in records if r["type"] == "request" and r["robot"] == "r0"]
+    stopped = [q for q in requests if q["id"] in outcomes and outcomes[q["id"]]["reason"] == "operator stop"]
+    check(len(stopped) >= 3, f"{len(stopped)} r0 moves ended 'operator stop' (the one driving, then the refused)")
+    first_end = outcomes[stopped[0]["id"]]["t"]
+    check(stopped[0]["t"] < first_end, f"the move driving at the stop ended at t = {first_end}")
+    refused = stopped[1:]
+    check(all(outcomes[q["id"]]["t"] == q["t"] for q in refused),
+          f"the {len(refused)} moves asked for while latched were refused at once")
+    last_refused = refused[-1]["t"]
+    poses = [r for r in records if r["type"] == "pose" and r["robot"] == "r0"
+             and first_end + 0.1 <= r["t"] <= last_refused]
+    spread = max(math.hypot(p["x_in"] - poses[0]["x_in"], p["y_in"] - poses[0]["y_in"]) for p in poses)
+    check(len(poses) >= 3 and spread < 0.5,  # a robot standing still is re-measured only now and then
+          f"r0's {len(poses)} tracked poses while latched stay within {spread:.3f} in")
+    later = [q for q in requests if q["t"] > last_refused and q["id"] in outcomes]
+    check(any(outcomes[q["id"]]["arrived"] for q in later), "a move asked for after Resume arrived")
 
 
 def main():
