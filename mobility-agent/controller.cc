@@ -360,7 +360,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     p.robot = id;
     p.t_s = track.measured_at_s >= 0 ? track.measured_at_s : t_s;
     p.pose = track.pose;
-    p.source = "sift";
+    p.source = track.source;
     p.error_in = track.error_in;
     p.inliers = track.inliers;
     p.cameras = static_cast<int>(track.cameras.size());

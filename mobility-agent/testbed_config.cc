@@ -253,10 +253,11 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   if (!root.IsMap())
     throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
-  r.only_keys(root,
-              {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-               "agent_public_key", "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
-              "the testbed file");
+  r.only_keys(
+      root,
+      {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
+       "agent_public_key", "pose_source", "error_model", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
+      "the testbed file");
 
   TestbedConfig tb;
   tb.file = abs.string();
@@ -318,8 +319,18 @@ TestbedConfig load_testbed(const std::string& path) {
                                     root["agent_public_key"], dir, &tb.agent_public_key_file);
   if (root["pose_source"]) {
     tb.pose_source = r.text(root["pose_source"], "pose_source");
-    if (tb.pose_source != "ground-truth" && tb.pose_source != "sift")
-      r.fail(root["pose_source"], "pose_source must be ground-truth or sift, not " + tb.pose_source);
+    if (tb.pose_source != "ground-truth" && tb.pose_source != "sift" && tb.pose_source != "model")
+      r.fail(root["pose_source"], "pose_source must be sift, model or ground-truth, not " + tb.pose_source);
+  }
+  if (const auto& m = root["error_model"]) {
+    if (tb.pose_source != "model")
+      r.fail(m, "error_model is the file of pose_source: model, and pose_source is " + tb.pose_source);
+    tb.error_model_file = resolve(dir, r.text(m, "error_model"));
+    if (!fs::is_regular_file(tb.error_model_file))
+      r.fail(m, "error_model " + tb.error_model_file +
+                    " does not exist (make one with ./mint bench tracking "
+                    "--write-error-model FILE)");
+    tb.error_model_line = m.Mark().line + 1;
   }
   // The kinematic model moves its robots without drivers: a noded would sit there unused.
   if (tb.pose_source == "ground-truth")

@@ -101,9 +101,14 @@ struct TestbedConfig {
   // not answered by then is lost, and its robot Failed.
   int noded_timeout_ms = 1000;
   // What the embedded agent reports: "sift" (the closed loop: drivers,
-  // virtual Roombas, virtual cameras, tracker) or "ground-truth" (the
-  // kinematic model, no cameras).
+  // virtual Roombas, virtual cameras, tracker), "model" (the same loop with
+  // the tracker's measured error model instead of rendering and SIFT) or
+  // "ground-truth" (the kinematic model, no cameras).
   std::string pose_source = "sift";
+  // pose_source: model: `error_model: FILE` (resolved; empty: the built-in
+  // tracker/error_model.yaml) and its line, for errors found reading it.
+  std::string error_model_file;
+  int error_model_line = 0;
   unsigned seed = 1;
 
   const RobotConfig* find_robot(const std::string& id) const;

@@ -9,6 +9,7 @@
 
 #include "tracker/calibrate/testbed_writer.hpp"
 #include "tracker/camera_model.hpp"
+#include "tracker/model_tracker.hpp"
 #include "tracker/server/remote_cameras.hpp"
 #include "tracker/tags.hpp"
 
@@ -130,13 +131,33 @@ std::string fidelity_text(const TestbedConfig& tb, const tracker::TrackerOptions
   return text;
 }
 
+// pose_source: model: the tracker's measured error model over the cameras'
+// views (their true geometry for virtual cameras, calibration for real ones).
+std::unique_ptr<tracker::ModelTracker> model_tracker(const TestbedConfig& tb) {
+  tracker::ErrorModel model;
+  try {
+    model =
+        tb.error_model_file.empty() ? tracker::default_error_model() : tracker::load_error_model(tb.error_model_file);
+  } catch (const tracker::ErrorModelError& e) {
+    throw TestbedError(where(tb, tb.error_model_line) + "error_model: " + e.what());
+  }
+  std::vector<tracker::CameraModel> views;
+  for (const CameraConfig& cc : tb.cameras)
+    views.push_back(believed_model(tb, cc, tracker::homography_from_pose(camera_pose(cc))));
+  std::vector<std::string> ids;
+  for (const RobotConfig& rc : tb.robots) ids.push_back(rc.id);
+  return std::make_unique<tracker::ModelTracker>(model, ids, views, tb.seed);
+}
+
 }  // namespace
 
 VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
     : config_(config), time_(time) {
   if (config.cameras.empty()) throw TestbedError(config.file + ": the virtual testbed needs cameras (none configured)");
+  const bool model = config.pose_source == "model";  // no scene, cameras or SIFT: the error model
   try {
-    scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);
+    if (!model)
+      scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);
 
     // Robots: a virtual Roomba and its driver each, and the tag it carries.
     tracker::TagLibrary tags;
@@ -160,6 +181,14 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
         driven = &links_.back()->driver();
       }
       previous_true_.push_back(rc.start);
+      controlled.push_back({rc, driven});
+      if (model) {
+        if (!truth_of(i))
+          throw TestbedError(where(config, rc.line) + "robot " + rc.id +
+                             " is a real robot: pose_source: model predicts the tracker from a virtual robot's true "
+                             "pose; use pose_source: sift");
+        continue;
+      }
 
       cv::Mat tag;
       try {
@@ -173,7 +202,6 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       if (truth_of(i)) scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);  // virtual ones only
       tags.add(tracker::train_tag(rc.tag, tag, rc.tag_in));
       tracked.push_back({rc.id, rc.tag});
-      controlled.push_back({rc, driven});
     }
 
     // Cameras: the renderer keeps the true geometry; the tracker gets what
@@ -181,7 +209,8 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
     // Cameras with a server are that server's (it reads this file too).
     std::vector<tracker::TrackerCamera> tracker_cameras;
     std::vector<camsrv::ExpectedCamera> served;
-    for (size_t c = 0; c < config.cameras.size(); ++c) {
+    if (model) model_ = model_tracker(config_);
+    for (size_t c = 0; c < config.cameras.size() && !model; ++c) {
       const CameraConfig& cc = config.cameras[c];
       if (!cc.server.empty()) {
         served.push_back({cc.id, cc.server, cc.server_public_z85});
@@ -219,15 +248,20 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
         throw TestbedError(config.file + ": " + e.what());
       }
     }
-    tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked,
-                                                  tracker::TrackerOptions{}, camera_servers_);
+    if (!model)
+      tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked,
+                                                    tracker::TrackerOptions{}, camera_servers_);
     controller_ = std::make_unique<Controller>(config_, controlled, controller_config);
   } catch (const TestbedError&) {
     throw;
   } catch (const std::exception& e) {
     throw TestbedError(config.file + ": cannot set up the virtual testbed: " + e.what());
   }
-  pending_.events.push_back({0.0, "", "fidelity", fidelity_text(config_, tracker::TrackerOptions{})});
+  pending_.events.push_back({0.0, "", "fidelity",
+                             model_ ? "pose_source model: the tracker's error model measured " +
+                                          model_->model().measured_at + " by " + model_->model().measured_by +
+                                          "; cycle " + std::to_string(config_.cycle_s * 1000.0) + " ms"
+                                    : fidelity_text(config_, tracker::TrackerOptions{})});
   // The first cycle is a full scan of every camera.
   cycle(0.0, pending_);
 }
@@ -263,27 +297,34 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
       v = {(truth.x - previous_true_[i].x) / dt, (truth.y - previous_true_[i].y) / dt};
       omega = wrap_angle(truth.theta - previous_true_[i].theta) / dt;
     }
-    scene_->set_robot_state(config_.robots[i].id, truth, v, omega);
+    if (scene_) scene_->set_robot_state(config_.robots[i].id, truth, v, omega);
     truth_for_servers.push_back({config_.robots[i].id, truth, v, omega});
     previous_true_[i] = truth;
   }
   if (camera_servers_) camera_servers_->set_virtual_scene(truth_for_servers);
   std::vector<tracker::RobotTrack> tracks;
   const std::vector<tracker::Prediction> predictions = controller_->predictions(t_s);
+  // Real time: a modelled pose is as old as the tracker's measured latency.
+  const double model_latency_s = model_ && time_ == TestbedTime::Wall ? model_->model().latency_ms / 1000 : 0.0;
   try {
-    tracks = tracker_->track(t_s, predictions);
+    if (model_)
+      tracks = track_by_model(t_s, predictions, truth_for_servers, model_latency_s);
+    else
+      tracks = tracker_->track(t_s, predictions);
   } catch (const tracker::TrackerError& e) {
     report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
   }
   score_tracking(t_s, predictions, tracks, report);
-  for (const auto& failed : tracker_->last_cycle().camera_errors)
+  for (const auto& failed : last_tracking_cycle().camera_errors)
     report.events.push_back({t_s, "", "fault", "camera: " + failed});
   now_s_ = t_s;
   const size_t first_pose = report.poses.size();
   controller_->update(t_s, tracks, report);
   // Real time: the poses of this cycle date from its frames.
   if (time_ != TestbedTime::Wall) return;
-  const double frames_at_s = std::chrono::duration<double>(tracker_->last_cycle().frames_at.time_since_epoch()).count();
+  const double frames_at_s =
+      model_ ? monotonic_now_s() - model_latency_s
+             : std::chrono::duration<double>(tracker_->last_cycle().frames_at.time_since_epoch()).count();
   for (size_t k = first_pose; k < report.poses.size(); ++k) report.poses[k].captured_wall_s = frames_at_s;
 }
 
@@ -311,6 +352,26 @@ void VirtualTestbed::score_tracking(double t_s, const std::vector<tracker::Predi
                 "%.4f in mean, %.4f in max",
                 truth_score_.detected, truth_score_.moving, mean, truth_score_.err_max_in);
   report.events.push_back({t_s, "", "tracking", detail});
+}
+
+std::vector<tracker::RobotTrack> VirtualTestbed::track_by_model(double t_s,
+                                                                const std::vector<tracker::Prediction>& predictions,
+                                                                const std::vector<camsrv::VirtualRobotState>& truth,
+                                                                double latency_s) {
+  std::vector<Pose2> poses;
+  std::vector<Point2> velocities;
+  for (const auto& robot : truth) poses.push_back(robot.pose), velocities.push_back(robot.velocity_in_s);
+  return model_->track(t_s, predictions, poses, velocities, latency_s);
+}
+
+const tracker::CycleStats& VirtualTestbed::last_tracking_cycle() const {
+  static const tracker::CycleStats none;  // the error model renders and captures nothing
+  return tracker_ ? tracker_->last_cycle() : none;
+}
+
+tracker::Scene& VirtualTestbed::scene() {
+  if (!scene_) throw std::logic_error("pose_source: model has no scene (nothing is rendered)");
+  return *scene_;
 }
 
 StepReport VirtualTestbed::advance_to(double t_s) {

@@ -44,6 +44,10 @@
 
 namespace mint::camsrv {
 class PooledCameraServers;
+struct VirtualRobotState;
+}  // namespace mint::camsrv
+namespace mint::tracker {
+class ModelTracker;
 }
 
 namespace mint::agent {
@@ -62,14 +66,14 @@ class VirtualTestbed final : public MobilityAgent {
   StepReport advance_to(double t_s) override;
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
-  std::string pose_source() const override { return "sift"; }
+  std::string pose_source() const override { return model_ ? "model" : "sift"; }
 
   // For tests and benchmarks (never for the controller): the true pose.
   Pose2 true_pose(const std::string& robot) const;
   roomba::VirtualRobotLink& link(const std::string& robot);  // in-process robots only
   tracker::VirtualCamera& camera(const std::string& id);     // a local camera
-  tracker::Scene& scene() { return *scene_; }
-  const tracker::CycleStats& last_tracking_cycle() const { return tracker_->last_cycle(); }
+  tracker::Scene& scene();                                   // not with pose_source: model (std::logic_error)
+  const tracker::CycleStats& last_tracking_cycle() const;    // empty with pose_source: model
 
  private:
   void cycle(double t_s, StepReport& report);
@@ -85,6 +89,9 @@ class VirtualTestbed final : public MobilityAgent {
     double next_report_s = kTruthReportEveryS;
   };
   TruthScore truth_score_;
+  std::vector<tracker::RobotTrack> track_by_model(double t_s, const std::vector<tracker::Prediction>& predictions,
+                                                  const std::vector<camsrv::VirtualRobotState>& truth,
+                                                  double latency_s);
   size_t index_of(const std::string& robot) const;
   std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
 
@@ -98,7 +105,8 @@ class VirtualTestbed final : public MobilityAgent {
   std::unique_ptr<tracker::Scene> scene_;
   std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;  // the local ones
   std::shared_ptr<camsrv::PooledCameraServers> camera_servers_;   // null when no camera has a server
-  std::unique_ptr<tracker::Tracker> tracker_;
+  std::unique_ptr<tracker::Tracker> tracker_;                     // pose_source: sift
+  std::unique_ptr<tracker::ModelTracker> model_;  // pose_source: model (then no scene, cameras or tracker)
   std::unique_ptr<Controller> controller_;
   std::vector<Pose2> previous_true_;
   double now_s_ = 0.0;

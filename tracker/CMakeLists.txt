@@ -14,6 +14,15 @@ add_library(mint_tracker STATIC
 target_link_libraries(mint_tracker PUBLIC mint_common ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
 target_include_directories(mint_tracker PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+# pose_source: model: the tracker's measured error model and the tracker it
+# stands in for (no rendering, no SIFT). The measured default,
+# tracker/error_model.yaml, is built in.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/error_model.yaml MINT_ERROR_MODEL_YAML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS error_model.yaml)
+configure_file(error_model_builtin.cc.in ${CMAKE_CURRENT_BINARY_DIR}/error_model_builtin.cc @ONLY)
+add_library(mint_error_model STATIC error_model.cc model_tracker.cc ${CMAKE_CURRENT_BINARY_DIR}/error_model_builtin.cc)
+target_link_libraries(mint_error_model PUBLIC mint_tracker yaml-cpp)
+
 # Timing executable (a benchmark, never a test).
 add_executable(mint-tracker-timing tools/tracker_timing.cc)
 target_link_libraries(mint-tracker-timing PRIVATE mint_tracker)
@@ -24,6 +33,8 @@ foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source)
     mint_add_cppunit_test(test_tracker_${unit} SOURCES tests/test_${unit}.cc LIBS mint_tracker)
   endif()
 endforeach()
+
+mint_add_cppunit_test(test_tracker_error_model SOURCES tests/test_error_model.cc LIBS mint_error_model)
 
 # Owned by the second tracker engineer; plugged in when present.
 foreach(sub baselines server calibrate bench)

@@ -117,6 +117,7 @@ struct RobotTrack {
   std::vector<std::string> cameras;  // cameras that contributed inliers
   std::string reason;                // why lost
   bool fallback = false;             // the fast SIFT scale failed; the fallback scale was tried
+  std::string source = "sift";       // what measured it: "sift", or "model" (tracker/model_tracker.hpp)
 };
 
 struct TrackerOptions {

@@ -24,6 +24,7 @@
 
 #include "tracker/baselines/baselines.hpp"
 #include "tracker/bench/bench_world.hpp"
+#include "tracker/bench/measured_error_model.hpp"
 #include "tracker/tags.hpp"
 #include "tracker/tracker.hpp"
 
@@ -35,6 +36,7 @@ namespace {
 
 constexpr const char* kUsage =
     R"(usage: mint-bench-tracking [--json FILE] [--tags DIR] [--seed N] [--exposure-ms MS] [--cycles N] [--roi-scale S]
+                           [--write-error-model FILE]
 
   --json FILE       write the figures here (JSON)
   --tags DIR        use the image files of DIR (sorted by name) as the robots'
@@ -45,6 +47,9 @@ constexpr const char* kUsage =
   --cycles N        tracking cycles per case (default 40; 50 ms each)
   --roi-scale S     SIFT resampling of the predictive ROIs (default: the
                     tracker's, 0.6): trades cost per node against accuracy
+  --write-error-model FILE
+                    write the SIFT tracker's error model measured here
+                    (pose_source: model; the default is tracker/error_model.yaml)
 )";
 
 constexpr double kPxPerIn = 8.89;
@@ -173,6 +178,7 @@ struct Bench {
   tracker::TagLibrary library;      // all specs, trained at the cameras' scale
   tracker::TrackerOptions options;  // the tracker's defaults unless --roi-scale
   std::mt19937 rng;
+  tracker::ErrorModelEstimator sift_samples;  // every SIFT sample of the cases, for --write-error-model
 
   // Runs one case: SIFT (predictive, after a first full scan) and both
   // baselines on the same frames of every cycle.
@@ -221,7 +227,11 @@ struct Bench {
       if (cycle == 0) continue;
       result.sift_process_ms.push_back(sift.last_cycle().process_ms);
       result.sift_capture_ms.push_back(sift.last_cycle().capture_ms);
-      for (size_t i = 0; i < tracks.size(); ++i) result.methods[0].add(!tracks[i].lost, tracks[i].pose, i, truth);
+      for (size_t i = 0; i < tracks.size(); ++i) {
+        result.methods[0].add(!tracks[i].lost, tracks[i].pose, i, truth);
+        sift_samples.add(c.name + "/" + robots[i].id, !tracks[i].lost, tracks[i].pose, truth[i], tracks[i].error_in,
+                         tracks[i].inliers);
+      }
 
       // The baselines see the very same frames, whole.
       std::vector<baselines::CameraView> views;
@@ -376,7 +386,7 @@ void print_stats_row(const std::string& label, const Stats& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string json_path, tags_dir;
+  std::string json_path, tags_dir, error_model_path;
   Bench bench;
   double exposure_ms = 10.0;
   try {
@@ -397,6 +407,8 @@ int main(int argc, char** argv) {
         return 0;
       } else if (flag == "--json") {
         json_path = value();
+      } else if (flag == "--write-error-model") {
+        error_model_path = value();
       } else if (flag == "--tags") {
         tags_dir = value();
       } else if (flag == "--seed") {
@@ -625,6 +637,14 @@ int main(int argc, char** argv) {
         "  predictive 4 nodes %.2f ms (<= 12, <= 3 per node: %.2f), full scan %.1f ms (<= 100), 12 nodes/10 cameras %.2f ms (<= 40)\n",
         predictive[4].process_ms, predictive[4].process_ms / 4, full_scan_ms, twelve_timing.process_ms);
 
+    if (!error_model_path.empty()) {
+      std::string command = "mint-bench-tracking";
+      for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+      const auto m =
+          write_measured_error_model(bench.sift_samples, command, kCycleS, predictive[4].cpu_ms, error_model_path);
+      std::printf("\nwrote the error model (%ld samples, along %.4f in, across %.4f in, heading %.3f deg) to %s\n",
+                  m.samples, m.along_in.sigma, m.across_in.sigma, m.heading_deg.sigma, error_model_path.c_str());
+    }
     if (!json_path.empty()) {
       json out;
       for (int m = 0; m < 3; ++m) out["methods"][kMethods[m]] = totals[m].to_json();
