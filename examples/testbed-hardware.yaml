@@ -14,11 +14,14 @@
 #        ./mint noded --robot /dev/ttyUSB1 --protocol oi --baud 115200 --bind tcp://127.0.0.1:5581
 #   3. ./mint run examples/diamond.tcl examples/testbed-hardware.yaml
 #      (real cameras: the script switches to ns-2's RealTime scheduler).
-# A camera on another machine: serve it there with
-#   ./mint camera-server --gen-curve-keys cam3-server      (once: cam3-server.public/.secret)
+# A camera on another machine: make the agent's client identity once here
+#   ./mint noded --gen-client-keys keys                    (keys/client.public/.secret)
+# and add `client_keys: keys` to this file; serve the camera there with
+#   ./mint camera-server --gen-curve-keys cam3-keys        (once: cam3-keys/camera-server.public/.secret)
 #   ./mint camera-server --testbed testbed-hardware.yaml --cameras cam3 --bind tcp://0.0.0.0:5560 \
-#       --curve-public cam3-server.public --curve-secret cam3-server.secret
-# and add to its entry below: server: tcp://HOST:5560, server_public_key: cam3-server.public
+#       --curve-keys cam3-keys --allow-client-key client.public
+# and add to its entry below: server: tcp://HOST:5560, server_public_key: cam3-keys/camera-server.public
+# Emergency (software) stop of both robots without the agent: ./mint stop examples/testbed-hardware.yaml
 arena:   {width_in: 144, height_in: 120}          # x: 12 ft, y: 10 ft
 scale:   {sim_m_per_arena_in: 8.0, origin_sim_m: [0, 0]}   # 1152 m x 960 m in ns
 cycle_ms: 50                                      # one tracking/control tick

@@ -12,6 +12,7 @@ std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config,
     try {
       RemoteAgentOptions options;
       options.server_public_z85 = config.agent_public_z85;
+      options.curve = config.client_keys;
       return std::make_unique<RemoteAgent>(config.agent, options);
     } catch (const std::runtime_error& e) {
       throw TestbedError(config.file + ": " + e.what());

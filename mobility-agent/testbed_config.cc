@@ -255,7 +255,7 @@ TestbedConfig load_testbed(const std::string& path) {
     throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
   r.only_keys(root,
               {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-               "agent_public_key", "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
+               "agent_public_key", "client_keys", "pose_source", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
               "the testbed file");
 
   TestbedConfig tb;
@@ -316,6 +316,14 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   tb.agent_public_z85 = r.curve_key("the testbed", "agent", root["agent"], tb.agent == "embedded" ? "" : tb.agent,
                                     root["agent_public_key"], dir, &tb.agent_public_key_file);
+  if (root["client_keys"]) {
+    tb.client_keys_dir = resolve(dir, r.text(root["client_keys"], "client_keys"));
+    try {
+      tb.client_keys = zmqlink::read_curve_keypair(tb.client_keys_dir, "client");
+    } catch (const std::exception& e) {
+      r.fail(root["client_keys"], std::string("client_keys: ") + e.what());
+    }
+  }
   if (root["pose_source"]) {
     tb.pose_source = r.text(root["pose_source"], "pose_source");
     if (tb.pose_source != "ground-truth" && tb.pose_source != "sift")

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
+#include "mint/zmq_link.hpp"
 #include "roomba/odometry_calibration.hpp"
 
 namespace mint::agent {
@@ -94,6 +95,11 @@ struct TestbedConfig {
   // (its DIR/agent.public).
   std::string agent_public_key_file;  // resolved path, empty when none
   std::string agent_public_z85;       // the key read from it
+  // `client_keys: DIR`: the agent's (and ns2-mint's) CURVE identity toward
+  // daemons that serve only allow-listed clients (--allow-client-key
+  // DIR/client.public): DIR/client.public and DIR/client.secret (0600).
+  std::string client_keys_dir;                      // resolved, empty when none
+  std::optional<zmqlink::CurveKeyPair> client_keys;  // read from it
   // Wall-clock deadline of one round of requests to the camera servers: a
   // server that has not answered by then is missing for that cycle.
   int camera_server_timeout_ms = 250;

@@ -80,6 +80,7 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
   roomba::NodedClientOptions options;
   options.timeout_ms = tb.noded_timeout_ms;
   options.server_public_z85 = rc.noded_public_z85;
+  options.curve = tb.client_keys;
   std::unique_ptr<roomba::NodedClient> noded;
   try {
     noded = std::make_unique<roomba::NodedClient>(rc.noded, options);
@@ -213,6 +214,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
     if (!served.empty()) {
       camsrv::RemoteCameraOptions remote;
       remote.timeout_ms = config.camera_server_timeout_ms;
+      remote.client_keys = config.client_keys;
       try {
         camera_servers_ = std::make_shared<camsrv::PooledCameraServers>(served, remote);
       } catch (const std::exception& e) {

@@ -4,12 +4,16 @@
 //
 // Security: a server binds to loopback (tcp://127.0.0.1:PORT, ipc://,
 // inproc://) without keys; any other address requires CURVE keys, and
-// clients must then know the server's public key.
+// clients must then know the server's public key. With an allow-list of
+// client public keys a ZAP handler (ZeroMQ's authentication protocol, on
+// inproc://zeromq.zap.01 of the server's context) admits only those
+// clients: any other gets no reply (its handshake fails) and is logged.
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <zmq.hpp>
 
@@ -23,6 +27,17 @@ CurveKeyPair generate_curve_keypair();
 // Reads a key file: its first line, a 40-character Z85 key. Throws
 // std::runtime_error naming the file.
 std::string read_curve_key(const std::string& path);
+// Reads a secret key file; refuses (std::runtime_error naming the file and
+// its mode) one that the group or others may read or write.
+std::string read_secret_curve_key(const std::string& path);
+// Both halves: DIR/NAME.public and DIR/NAME.secret.
+CurveKeyPair read_curve_keypair(const std::string& dir, const std::string& name);
+// Writes DIR/NAME.public (0644) and DIR/NAME.secret (0600, created so:
+// never readable by others, not even for a moment).
+void write_curve_keypair(const std::string& dir, const std::string& name, const CurveKeyPair& keys);
+
+// Called with one line per refused client (ZAP) or other security event.
+using SecurityLog = std::function<void(const std::string&)>;
 
 // True for tcp://127.x.x.x:*, tcp://localhost:*, tcp://[::1]:*, ipc:// and inproc://.
 bool is_loopback_endpoint(const std::string& endpoint);
@@ -42,22 +57,28 @@ class ZmqReplier {
   // CURVE keys (`hint` is appended: how to give keys), or when the bind
   // fails (naming the endpoint). Messages over hard_max_message_bytes make
   // ZeroMQ drop the connection (the services reply OVERSIZED below it).
+  // `allowed_clients` (Z85 public keys; CURVE only): when not empty, only
+  // these clients are served; refusals go to `log` (default std::cerr).
   ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve, int64_t hard_max_message_bytes,
-             zmq::context_t* context, const std::string& hint = "");
+             zmq::context_t* context, const std::string& hint = "", std::vector<std::string> allowed_clients = {},
+             SecurityLog log = {});
+  ~ZmqReplier();
   // The bound endpoint (with the real port when bound to port 0 / '*').
   const std::string& endpoint() const { return endpoint_; }
   // Answers at most one request, waiting up to timeout_ms for it.
   bool serve_one(int timeout_ms, const Handler& handler);
 
  private:
+  class ZapHandler;
   std::unique_ptr<zmq::context_t> own_context_;
+  std::unique_ptr<ZapHandler> zap_;  // before socket_: it must outlive the socket's handshakes
   zmq::socket_t socket_;
   std::string endpoint_;
 };
 
-// Writes a key file (the key and a newline); throws std::runtime_error
-// naming the file.
-void write_curve_key(const std::string& path, const std::string& key_z85);
+// Writes a key file (the key and a newline) with mode `mode`; throws
+// std::runtime_error naming the file.
+void write_curve_key(const std::string& path, const std::string& key_z85, unsigned mode = 0644);
 
 // The client end of one REQ/REP link with a wall-clock deadline per round
 // trip. A REQ socket that missed its reply is out of step and can never send

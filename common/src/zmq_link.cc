@@ -1,10 +1,20 @@
 #include "mint/zmq_link.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <fstream>
+#include <iostream>
 #include <regex>
+#include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace mint::zmqlink {
 namespace {
@@ -12,6 +22,27 @@ namespace {
 void apply_server_curve(zmq::socket_t& s, const CurveKeyPair& keys) {
   s.set(zmq::sockopt::curve_server, 1);
   s.set(zmq::sockopt::curve_secretkey, keys.secret_z85);
+}
+
+std::string octal_mode(unsigned mode) {
+  std::ostringstream o;
+  o << "0" << std::oct << (mode & 0777);
+  return o.str();
+}
+
+// A Z85 key as the 32 bytes ZAP hands over; throws naming the key.
+std::string z85_to_binary(const std::string& z85) {
+  std::uint8_t bin[32];
+  if (z85.size() != 40 || !zmq_z85_decode(bin, z85.c_str()))
+    throw std::invalid_argument("client key '" + z85 + "' is not a 40-character Z85 key");
+  return std::string(reinterpret_cast<const char*>(bin), sizeof bin);
+}
+
+std::string binary_to_z85(const std::string& bin) {
+  if (bin.size() != 32) return "(" + std::to_string(bin.size()) + "-byte key)";
+  char z85[41] = {};
+  zmq_z85_encode(z85, reinterpret_cast<const std::uint8_t*>(bin.data()), bin.size());
+  return z85;
 }
 
 }  // namespace
@@ -39,14 +70,103 @@ std::string read_curve_key(const std::string& path) {
   return key;
 }
 
+std::string read_secret_curve_key(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw std::runtime_error(path + ": cannot read CURVE secret key file: " + std::strerror(errno));
+  if (st.st_mode & 077)
+    throw std::runtime_error(path + ": CURVE secret key file has mode " + octal_mode(st.st_mode) +
+                             ", readable or writable by others; refusing it (chmod 600 " + path + ")");
+  return read_curve_key(path);
+}
+
+CurveKeyPair read_curve_keypair(const std::string& dir, const std::string& name) {
+  return {read_curve_key(dir + "/" + name + ".public"), read_secret_curve_key(dir + "/" + name + ".secret")};
+}
+
+void write_curve_keypair(const std::string& dir, const std::string& name, const CurveKeyPair& keys) {
+  write_curve_key(dir + "/" + name + ".public", keys.public_z85, 0644);
+  write_curve_key(dir + "/" + name + ".secret", keys.secret_z85, 0600);
+}
+
 bool is_loopback_endpoint(const std::string& endpoint) {
   if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
   static const std::regex loopback(R"(^tcp://(127\.\d{1,3}\.\d{1,3}\.\d{1,3}|localhost|\[::1\]):(\d+|\*)$)");
   return std::regex_match(endpoint, loopback);
 }
 
+// ZAP (RFC 27) for CURVE: admits the clients whose public key is on the
+// list, refuses (and logs) any other. One thread per server socket, bound
+// to the context's inproc://zeromq.zap.01.
+class ZmqReplier::ZapHandler {
+ public:
+  ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed_z85, const std::string& endpoint,
+             SecurityLog log)
+      : socket_(context, zmq::socket_type::rep), endpoint_(endpoint), log_(std::move(log)) {
+    for (const std::string& k : allowed_z85) allowed_.push_back(z85_to_binary(k));
+    socket_.set(zmq::sockopt::linger, 0);
+    try {
+      socket_.bind("inproc://zeromq.zap.01");
+    } catch (const zmq::error_t& e) {
+      throw std::runtime_error("cannot start the CURVE client check (ZAP) for " + endpoint + ": " + e.what());
+    }
+    thread_ = std::thread([this] { run(); });
+  }
+  ~ZapHandler() {
+    stop_ = true;
+    thread_.join();
+  }
+
+ private:
+  void run() {
+    while (!stop_) {
+      zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
+      try {
+        zmq::poll(&item, 1, std::chrono::milliseconds(50));
+        if (item.revents & ZMQ_POLLIN) answer_one();
+      } catch (const zmq::error_t& e) {
+        if (e.num() == ETERM) return;
+        if (e.num() != EINTR) log_("CURVE client check (ZAP) on " + endpoint_ + ": " + e.what());
+      }
+    }
+  }
+
+  void answer_one() {
+    std::vector<std::string> frames;
+    do {
+      zmq::message_t m;
+      if (!socket_.recv(m, zmq::recv_flags::none)) return;
+      frames.emplace_back(static_cast<const char*>(m.data()), m.size());
+    } while (socket_.get(zmq::sockopt::rcvmore));
+    // version, request id, domain, address, identity, mechanism, credentials...
+    const std::string version = frames.size() > 0 ? frames[0] : "";
+    const std::string request_id = frames.size() > 1 ? frames[1] : "";
+    const std::string address = frames.size() > 3 ? frames[3] : "?";
+    const std::string mechanism = frames.size() > 5 ? frames[5] : "";
+    const std::string key = frames.size() > 6 ? frames[6] : "";
+    const bool allowed = frames.size() >= 7 && version == "1.0" && mechanism == "CURVE" &&
+                         std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end();
+    if (!allowed)
+      log_("refused a client from " + address + " on " + endpoint_ + ": " +
+           (mechanism == "CURVE" ? "public key " + binary_to_z85(key) + " is not on the allow-list"
+                                 : "mechanism '" + mechanism + "' (CURVE required)"));
+    const std::vector<std::string> reply = {
+        "1.0", request_id, allowed ? "200" : "400", allowed ? "OK" : "client not allowed", allowed ? "client" : "", ""};
+    for (std::size_t i = 0; i < reply.size(); ++i)
+      socket_.send(zmq::buffer(reply[i]), i + 1 < reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  }
+
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  SecurityLog log_;
+  std::vector<std::string> allowed_;  // binary, 32 bytes each
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve,
-                       int64_t hard_max_message_bytes, zmq::context_t* context, const std::string& hint) {
+                       int64_t hard_max_message_bytes, zmq::context_t* context, const std::string& hint,
+                       std::vector<std::string> allowed_clients, SecurityLog log) {
   if (!context) {
     own_context_ = std::make_unique<zmq::context_t>(1);
     context = own_context_.get();
@@ -54,10 +174,15 @@ ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKey
   if (!is_loopback_endpoint(endpoint) && !curve)
     throw std::runtime_error("refusing to bind " + endpoint +
                              " without CURVE keys: only loopback addresses may be served unencrypted" + hint);
+  if (!allowed_clients.empty() && !curve)
+    throw std::runtime_error(endpoint + ": a client allow-list needs CURVE keys (clients are known by their key)");
+  if (!log) log = [](const std::string& line) { std::cerr << line << "\n"; };
+  if (!allowed_clients.empty()) zap_ = std::make_unique<ZapHandler>(*context, allowed_clients, endpoint, log);
   socket_ = zmq::socket_t(*context, zmq::socket_type::rep);
   socket_.set(zmq::sockopt::linger, 0);
   socket_.set(zmq::sockopt::maxmsgsize, hard_max_message_bytes);
   if (curve) apply_server_curve(socket_, *curve);
+  if (zap_) socket_.set(zmq::sockopt::zap_domain, "mint");
   try {
     socket_.bind(endpoint);
   } catch (const zmq::error_t& e) {
@@ -65,6 +190,8 @@ ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKey
   }
   endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
 }
+
+ZmqReplier::~ZmqReplier() { socket_.close(); }
 
 bool ZmqReplier::serve_one(int timeout_ms, const Handler& handler) {
   zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
@@ -88,9 +215,16 @@ bool ZmqReplier::serve_one(int timeout_ms, const Handler& handler) {
   return true;
 }
 
-void write_curve_key(const std::string& path, const std::string& key_z85) {
-  std::ofstream f(path);
-  if (!(f << key_z85 << "\n")) throw std::runtime_error(path + ": cannot write");
+void write_curve_key(const std::string& path, const std::string& key_z85, unsigned mode) {
+  // Created with its final mode (umask may only narrow it), then forced to
+  // it: an existing file keeps no wider mode.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, static_cast<mode_t>(mode));
+  if (fd < 0) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+  const std::string text = key_z85 + "\n";
+  const bool ok = ::fchmod(fd, static_cast<mode_t>(mode)) == 0 &&
+                  ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  const int saved = errno;
+  if (::close(fd) != 0 || !ok) throw std::runtime_error(path + ": cannot write: " + std::strerror(ok ? errno : saved));
 }
 
 Requester::Requester(zmq::context_t& context, std::string endpoint, RequesterOptions options)

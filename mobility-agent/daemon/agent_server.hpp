@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <zmq.hpp>
 
@@ -22,6 +23,7 @@ struct AgentServerOptions {
   // Transport cap: ZeroMQ drops larger messages (and the peer) outright.
   // Requests between the service's limit and this get an OVERSIZED reply.
   int64_t hard_max_message_bytes = 1024 * 1024;
+  std::vector<std::string> allowed_clients = {};  // CURVE: serve only these client keys (Z85; empty: any)
 };
 
 class AgentServer {

@@ -1,19 +1,20 @@
 // mint-agent: serves one MobilityAgent (the testbed file's embedded agent)
 // over ZeroMQ REQ/REP + protobuf, for ns2-mint on this or another machine.
-#include <csignal>
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
 #include <string>
 
 #include "mint/cli_args.hpp"
+#include "mint/daemon.hpp"
 #include "mobility-agent/agent_factory.hpp"
 #include "mobility-agent/daemon/agent_protocol.hpp"
 #include "mobility-agent/daemon/agent_server.hpp"
 
 namespace {
 
-const char* kUsage = R"(usage: mint-agent --testbed FILE [--bind ENDPOINT] [--curve-keys DIR] [--wall-clock]
+const char* kUsage =
+    R"(usage: mint-agent --testbed FILE [--bind ENDPOINT] [--curve-keys DIR] [--allow-client-key FILE] [--wall-clock]
        mint-agent --gen-curve-keys DIR
 
 Serves the testbed's mobility agent (the embedded virtual testbed, or the
@@ -33,22 +34,22 @@ mint.v1.AgentRequest/AgentReply messages. The client owns simulation time.
   --help                this text
 )";
 
-volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
-void on_signal(int) { g_stop_signal = 1; }
+std::string usage() {
+  return kUsage + mint::daemon::curve_flags_help("agent") + "  Clients (ns2-mint) need agent.public.\n";
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string testbed_file, bind = mint::agent::wire::kDefaultEndpoint, keys_dir, gen_keys_dir;
+  std::string testbed_file, bind = mint::agent::wire::kDefaultEndpoint;
+  mint::daemon::CurveFlags curve("mint-agent");
   bool wall_clock = false;
   try {
     mint::cli::FlagReader args(argc, argv);
     while (args.next()) {
-      if (args.take("--testbed", testbed_file) || args.take("--bind", bind) || args.take("--curve-keys", keys_dir) ||
-          args.take("--gen-curve-keys", gen_keys_dir))
-        continue;
+      if (args.take("--testbed", testbed_file) || args.take("--bind", bind) || curve.take(args)) continue;
       if (args.help()) {
-        std::cout << kUsage;
+        std::cout << usage();
         return 0;
       } else if (args.flag() == "--wall-clock") {
         wall_clock = true;
@@ -56,41 +57,32 @@ int main(int argc, char** argv) {
         throw args.unknown();
       }
     }
-    if (gen_keys_dir.empty() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
+    if (!curve.generating() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
   } catch (const std::exception& e) {
-    std::cerr << "mint-agent: " << e.what() << "\n" << kUsage;
+    std::cerr << "mint-agent: " << e.what() << "\n" << usage();
     return 2;
   }
   try {
-    if (!gen_keys_dir.empty()) {
-      const auto keys = mint::zmqlink::generate_curve_keypair();
-      mint::zmqlink::write_curve_key(gen_keys_dir + "/agent.public", keys.public_z85);
-      mint::zmqlink::write_curve_key(gen_keys_dir + "/agent.secret", keys.secret_z85);
-      std::cout << "wrote " << gen_keys_dir << "/agent.public and " << gen_keys_dir << "/agent.secret\n";
-      return 0;
-    }
+    if (curve.generating()) return mint::daemon::generate_keys(curve, "agent", std::cout);
     auto config = mint::agent::load_testbed(testbed_file);
     config.agent = "embedded";  // this process is the agent the file may point to
     mint::agent::AgentServerOptions transport;
     transport.endpoint = bind;
-    if (!keys_dir.empty())
-      transport.curve = mint::zmqlink::CurveKeyPair{mint::zmqlink::read_curve_key(keys_dir + "/agent.public"),
-                                                    mint::zmqlink::read_curve_key(keys_dir + "/agent.secret")};
+    transport.curve = curve.server_keys("agent");
+    // The testbed file's own clients (ns2-mint with client_keys) are allowed too.
+    transport.allowed_clients = curve.allowed_clients(
+        config.client_keys ? std::vector<std::string>{config.client_keys->public_z85} : std::vector<std::string>{});
     // Check the bind policy before the (slow) testbed comes up.
-    if (!mint::zmqlink::is_loopback_endpoint(bind) && !transport.curve)
-      throw std::runtime_error("refusing to bind " + bind +
-                               " without CURVE keys: only loopback addresses may be served unencrypted "
-                               "(give --curve-keys DIR; make keys with --gen-curve-keys DIR)");
+    mint::daemon::check_bind(bind, transport.curve, transport.allowed_clients);
     // The client steps it (and paces the steps in real time).
     const auto agent = mint::agent::make_stepped_testbed(
         config, wall_clock ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
     mint::agent::AgentService service(*agent, config);
     mint::agent::AgentServer server(service, transport);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    const mint::daemon::StopSignals stop;
     std::cerr << "mint-agent: serving " << config.file << " (" << agent->pose_source() << ", " << config.robots.size()
               << " robots) on " << server.endpoint() << (transport.curve ? " (CURVE)" : "") << "\n";
-    while (!g_stop_signal) server.serve_one(100);
+    mint::daemon::serve_until_stopped(stop, [&](int timeout_ms) { server.serve_one(timeout_ms); });
     std::cerr << "mint-agent: stopped\n";
     return 0;
   } catch (const std::exception& e) {

@@ -1,7 +1,6 @@
 // mint-camera-server: serves ROI-tracking requests for the cameras of a
 // testbed file over ZeroMQ REQ/REP (mint.v1 protobuf).
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "mint/cli_args.hpp"
+#include "mint/daemon.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "tracker/server/testbed_cameras.hpp"
 #include "tracker/server/zmq_transport.hpp"
@@ -17,7 +17,7 @@
 namespace {
 
 constexpr const char* kUsage = R"(usage: mint-camera-server --testbed FILE [options]
-       mint-camera-server --gen-curve-keys PREFIX
+       mint-camera-server --gen-curve-keys DIR
 
 Owns the cameras of a testbed file and answers ROI-tracking requests
 (mint.v1.CameraRequest over ZeroMQ REQ/REP): for each ROI, the SIFT features
@@ -27,21 +27,22 @@ matched to the requested tags, as pairs of image pixels and tag inches.
   --cameras ID,ID,...    serve only these cameras (default: all)
   --bind ENDPOINT        default: the `server:` of the served cameras in the
                          testbed file, else tcp://127.0.0.1:5560; a non-loopback
-                         address requires --curve-secret (clients need the public key)
-  --curve-public FILE    this server's CURVE public key (Z85, first line)
-  --curve-secret FILE    this server's CURVE secret key (Z85, first line)
-  --gen-curve-keys P     write a new key pair to P.public and P.secret, then exit
+                         address requires --curve-keys and --allow-client-key
   --server-id NAME       name in replies and log lines (default camera-server)
   --max-request-bytes N  larger requests get an OVERSIZED error reply (default 65536)
   --help                 this text
 
 Virtual cameras render the testbed's robots where the requests' virtual
 scene puts them (the agent's virtual robots), at their start poses until a
-request brings one. Stops on SIGINT/SIGTERM.
+request brings one. Stops on SIGINT/SIGTERM/SIGHUP.
+
 )";
 
-volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
-void on_signal(int) { g_stop_signal = 1; }
+std::string usage() {
+  return kUsage + mint::daemon::curve_flags_help("camera-server") +
+         "  (deprecated: --curve-public FILE --curve-secret FILE)\n"
+         "  Clients need camera-server.public (testbed file: server_public_key).\n";
+}
 
 std::vector<std::string> split_ids(const std::string& s) {
   std::vector<std::string> out;
@@ -55,17 +56,17 @@ std::vector<std::string> split_ids(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string testbed_file, cameras, bind, curve_public, curve_secret, gen_keys;
+  std::string testbed_file, cameras, bind;
+  mint::daemon::CurveFlags curve("mint-camera-server");
   mint::camsrv::ServiceOptions service_options;
   try {
     mint::cli::FlagReader args(argc, argv);
     while (args.next()) {
       if (args.take("--testbed", testbed_file) || args.take("--cameras", cameras) || args.take("--bind", bind) ||
-          args.take("--curve-public", curve_public) || args.take("--curve-secret", curve_secret) ||
-          args.take("--gen-curve-keys", gen_keys) || args.take("--server-id", service_options.server_id))
+          curve.take(args) || args.take("--server-id", service_options.server_id))
         continue;
       if (args.help()) {
-        std::cout << kUsage;
+        std::cout << usage();
         return 0;
       } else if (args.flag() == "--max-request-bytes") {
         service_options.max_request_bytes = static_cast<size_t>(args.integer(1, 1L << 30));
@@ -73,41 +74,34 @@ int main(int argc, char** argv) {
         throw mint::cli::UsageError(args.unknown().what() + std::string(" (see --help)"));
       }
     }
-    if (gen_keys.empty() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
-    if (curve_public.empty() != curve_secret.empty())
-      throw std::invalid_argument("--curve-public and --curve-secret go together");
+    if (!curve.generating() && testbed_file.empty()) throw std::invalid_argument("--testbed is required");
   } catch (const std::exception& e) {
     std::cerr << "mint-camera-server: " << e.what() << "\n";
     return 2;
   }
 
   try {
-    if (!gen_keys.empty()) {
-      const auto keys = mint::camsrv::generate_curve_keypair();
-      mint::zmqlink::write_curve_key(gen_keys + ".public", keys.public_z85);
-      mint::zmqlink::write_curve_key(gen_keys + ".secret", keys.secret_z85);
-      std::cout << "wrote " << gen_keys << ".public and " << gen_keys << ".secret\n";
-      return 0;
-    }
+    if (curve.generating()) return mint::daemon::generate_keys(curve, "camera-server", std::cout);
     const auto testbed = mint::agent::load_testbed(testbed_file);
     auto owned = mint::camsrv::open_testbed_cameras(testbed, split_ids(cameras));
     std::string served;
     for (const auto& c : owned.cameras) served += (served.empty() ? "" : ",") + c.model.id();
     if (bind.empty()) bind = mint::camsrv::default_bind_endpoint(testbed, split_ids(cameras));
+    mint::camsrv::ServerTransportOptions transport;
+    transport.endpoint = bind;
+    transport.curve = curve.server_keys("camera-server");
+    // The testbed file's agent (client_keys) is allowed too.
+    transport.allowed_clients = curve.allowed_clients(
+        testbed.client_keys ? std::vector<std::string>{testbed.client_keys->public_z85} : std::vector<std::string>{});
+    mint::daemon::check_bind(bind, transport.curve, transport.allowed_clients);
     mint::camsrv::CameraService service(std::move(owned.cameras), std::move(owned.tags), service_options, nullptr,
                                         owned.scene.get());
 
-    mint::camsrv::ServerTransportOptions transport;
-    transport.endpoint = bind;
-    if (!curve_secret.empty())
-      transport.curve = mint::camsrv::CurveKeyPair{mint::camsrv::read_curve_key(curve_public),
-                                                   mint::camsrv::read_curve_key(curve_secret)};
     mint::camsrv::ZmqCameraServer server(service, transport);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    const mint::daemon::StopSignals stop;
     std::cerr << service_options.server_id << ": serving cameras " << served << " on " << server.endpoint()
               << (transport.curve ? " (CURVE)" : "") << "\n";
-    while (!g_stop_signal) server.serve_one(100);
+    mint::daemon::serve_until_stopped(stop, [&](int timeout_ms) { server.serve_one(timeout_ms); });
     std::cerr << service_options.server_id << ": stopped\n";
     return 0;
   } catch (const std::exception& e) {

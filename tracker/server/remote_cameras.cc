@@ -25,6 +25,7 @@ PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expe
   client.timeout_ms = options.timeout_ms;
   client.full_scan_timeout_ms = options.full_scan_timeout_ms;
   client.max_backoff_rounds = options.max_backoff_cycles;
+  client.curve = options.client_keys;
   pool_ = std::make_unique<CameraClientPool>(servers, client);
 
   // Freshly started servers may still be loading their tags: ask until all answered.

@@ -43,6 +43,9 @@ struct RemoteCameraOptions {
   int full_scan_timeout_ms = 1500;  // a cycle asking for whole frames (full scan: start-up, a robot lost)
   int startup_timeout_ms = 15000;   // how long the constructor waits for every server to describe itself
   int max_backoff_cycles = 20;      // longest a failed server is left out (1 s of 50 ms cycles)
+  // The agent's CURVE identity toward servers with an allow-list (testbed
+  // file: client_keys); generated per run when not given.
+  std::optional<zmqlink::CurveKeyPair> client_keys;
   // Where re-descriptions are reported (default: stderr, "camera servers: ...").
   std::function<void(const std::string&)> log;
 };

@@ -15,7 +15,8 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 ZmqCameraServer::ZmqCameraServer(CameraService& service, ServerTransportOptions options, zmq::context_t* context)
-    : service_(service), replier_(options.endpoint, options.curve, options.hard_max_message_bytes, context) {}
+    : service_(service), replier_(options.endpoint, options.curve, options.hard_max_message_bytes, context, "",
+                options.allowed_clients) {}
 
 std::string ZmqCameraServer::reply_to(const void* data, size_t size, bool multipart) {
   if (!multipart) return service_.handle(data, size);

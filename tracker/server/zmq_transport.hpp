@@ -40,6 +40,7 @@ struct ServerTransportOptions {
   // Transport cap: larger messages make ZeroMQ drop the connection outright.
   // Requests between the service's limit and this one get an OVERSIZED reply.
   int64_t hard_max_message_bytes = 16 * 1024 * 1024;
+  std::vector<std::string> allowed_clients = {};  // CURVE: serve only these client keys (Z85; empty: any)
 };
 
 class ZmqCameraServer {
