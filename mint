@@ -9,6 +9,7 @@
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
 #                                  replicas of an experiment (out/<script>/sweep/),
 #                                  summary table, plot, GNU parallel / Slurm job lists
+#   ./mint stop TESTBED.yaml       software stop: every noded of the file, and its running experiments
 #   ./mint camera-server|agent|noded|roomba-sim|calibrate [--help]
 #   ./mint setup                   only install, fetch and build
 #
@@ -37,7 +38,40 @@ setup() {
   [ $((SECONDS - t0)) -lt 5 ] || say "set-up and build took $((SECONDS - t0)) s"
 }
 
-usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
+
+# The pids of our ns and mint-agent processes whose arguments name FILE
+# (./mint run makes file arguments absolute).
+processes_on() {
+  local file=$1 pid exe arg
+  for pid in /proc/[0-9]*; do
+    pid=${pid#/proc/}
+    exe=$(readlink "/proc/$pid/exe" 2>/dev/null) || continue
+    case "$(basename "$exe")" in ns|mint-agent) ;; *) continue ;; esac
+    while IFS= read -r -d '' arg; do
+      if [ "$arg" = "$file" ]; then echo "$pid"; break; fi
+    done < "/proc/$pid/cmdline" 2>/dev/null || true
+  done
+}
+
+# ./mint stop: no set-up first when the tool is built (an emergency stop
+# must not wait for a build).
+stop() {
+  [ $# -ge 1 ] && [ -f "$1" ] || { say "usage: ./mint stop TESTBED.yaml [--timeout-ms MS]"; exit 2; }
+  local file
+  file=$(cd "$(dirname "$1")" && pwd)/$(basename "$1"); shift
+  [ -x "$bin/mint-stop" ] || setup
+  local pid status=0
+  # Running experiments and agents on this file: SIGTERM makes them stop
+  # every robot they drive in process (then flush their output).
+  for pid in $(processes_on "$file"); do
+    say "stopping $(basename "$(readlink "/proc/$pid/exe")") (pid $pid) running $file"
+    kill -TERM "$pid" 2>/dev/null || true
+  done
+  "$bin/mint-stop" "$file" "$@" || status=$?
+  say "a software stop: a lab also needs a hardware one (see README, Safety)"
+  exit "$status"
+}
 
 cmd=${1:-}
 [ -n "$cmd" ] || { usage; exit 2; }
@@ -46,6 +80,7 @@ shift
 case "$cmd" in
   -h|--help|help) usage ;;
   setup) setup ;;
+  stop) stop "$@" ;;
   run)
     [ $# -ge 1 ] || { say "usage: ./mint run SCRIPT.tcl [args, e.g. a testbed file]"; exit 2; }
     script=$1; shift

@@ -21,6 +21,8 @@ const DriverConfig& checked(const DriverConfig& config, const Transport* link) {
   if (!link) throw std::invalid_argument("roomba driver: no link");
   if (!(config.poll_period_s > 0) || !(config.reply_timeout_s > 0) || !(config.controller_timeout_s > 0))
     throw std::invalid_argument("roomba driver: poll period and timeouts must be > 0");
+  if (!(config.command_lease_s >= 0) || !std::isfinite(config.command_lease_s))
+    throw std::invalid_argument("roomba driver: command_lease_s must be >= 0 (0: no lease)");
   if (!(config.accel_mm_s2 > 0) || !(config.decel_mm_s2 > 0))
     throw std::invalid_argument("roomba driver: acceleration and deceleration must be > 0");
   if (!(config.max_speed_mm_s > 0) || config.max_speed_mm_s > kMaxVelocityMmS)
@@ -75,6 +77,18 @@ const char* to_string(DriverState s) {
   return "unknown";
 }
 
+const char* to_string(DriverEvent::Kind k) {
+  switch (k) {
+    case DriverEvent::Kind::WatchdogStop:
+      return "watchdog_stop";
+    case DriverEvent::Kind::LinkLost:
+      return "link_lost";
+    case DriverEvent::Kind::LinkRestored:
+      return "link_restored";
+  }
+  return "unknown";
+}
+
 Driver::Driver(const Clock& clock, std::unique_ptr<Transport> link, DriverConfig config)
     : clock_(clock),
       link_(std::move(link)),
@@ -117,7 +131,13 @@ StepId Driver::enqueue(bool rotate, double amount, double speed_mm_s) {
     return s.id;
   }
   steps_.push_back(s);
+  lease_until_s_ = clock_.now() + config_.command_lease_s;
   return s.id;
+}
+
+void Driver::renew_lease() {
+  const Lock lock(mutex_);
+  lease_until_s_ = clock_.now() + config_.command_lease_s;
 }
 
 void Driver::set_speed_limit(double mm_s) {
@@ -141,6 +161,13 @@ std::vector<StepEvent> Driver::drain_events() {
   return out;
 }
 
+std::vector<DriverEvent> Driver::drain_driver_events() {
+  const Lock lock(mutex_);
+  std::vector<DriverEvent> out;
+  out.swap(driver_events_);
+  return out;
+}
+
 void Driver::pause() {
   const Lock lock(mutex_);
   if (state_ == DriverState::Moving) {
@@ -153,6 +180,7 @@ void Driver::pause() {
 
 void Driver::resume() {
   const Lock lock(mutex_);
+  lease_until_s_ = clock_.now() + config_.command_lease_s;
   if (state_ == DriverState::Paused) state_ = DriverState::Idle;
   if (stop_requested_ && !cancel_after_stop_) stop_requested_ = false;
 }
@@ -177,7 +205,7 @@ void Driver::stop_now() {
       command_wheels(now, 0, 0);
       flush(now);
     } catch (const TransportError& e) {
-      fail(now, std::string("serial link lost: ") + e.what());
+      fail(now, std::string("serial link lost: ") + e.what(), Failure::LinkLost);
       return;
     }
     state_ = DriverState::Idle;
@@ -212,10 +240,27 @@ bool Driver::restart() {
   return true;
 }
 
+bool Driver::link_lost() const {
+  const Lock lock(mutex_);
+  return state_ == DriverState::Failed && link_was_lost_;
+}
+
+void Driver::reconnect(std::unique_ptr<Transport> link) {
+  if (!link) throw std::invalid_argument("roomba driver: reconnect without a link");
+  {
+    const Lock lock(mutex_);
+    link_ = std::move(link);
+    link_was_lost_ = true;
+    last_command_s_ = -1e9;  // the first command after the handshake goes out whatever it is
+  }
+  restart();
+}
+
 void Driver::poll() {
   const Lock lock(mutex_);
   const double now = clock_.now();
   check_controller_silence(now);
+  check_lease(now);
   last_poll_s_ = now;
   if (state_ == DriverState::Failed || !link_) return;
   try {
@@ -226,18 +271,43 @@ void Driver::poll() {
       handshake_step(now);
     } else {
       const std::string silent = sensor_link_->tick(now, out_);
-      if (!silent.empty()) fail(now, silent);
+      if (!silent.empty()) fail(now, silent, Failure::LinkLost);
     }
     if (state_ != DriverState::Failed) flush(now);
   } catch (const TransportError& e) {
     link_.reset();
-    fail(now, std::string("serial link lost: ") + e.what());
+    fail(now, std::string("serial link lost: ") + e.what(), Failure::LinkLost);
   }
 }
 
 bool Driver::check_watchdog() {
   const Lock lock(mutex_);
-  return check_controller_silence(clock_.now());
+  const double now = clock_.now();
+  const bool silent = check_controller_silence(now);
+  return check_lease(now) || silent;
+}
+
+bool Driver::check_lease(double now) {
+  if (config_.command_lease_s <= 0 || now <= lease_until_s_) return false;
+  if (state_ == DriverState::Failed || state_ == DriverState::Starting) return false;
+  const bool wheels_turning = wheels_.left_mm_s != 0 || wheels_.right_mm_s != 0;
+  if (steps_.empty() && !wheels_turning) return false;
+  const std::string why =
+      "command lease expired: not renewed for " + seconds(now - lease_until_s_ + config_.command_lease_s);
+  try {
+    command_wheels(now, 0, 0);
+    flush(now);
+  } catch (const TransportError& e) {
+    link_.reset();
+    fail(now, std::string("serial link lost: ") + e.what(), Failure::LinkLost);
+  }
+  if (state_ != DriverState::Failed) {
+    cancel_queue(now, why);
+    state_ = DriverState::Idle;
+  }
+  ++lease_stops_;
+  driver_events_.push_back({DriverEvent::Kind::WatchdogStop, now, why + "; robot stopped, its steps cancelled"});
+  return true;
 }
 
 bool Driver::check_controller_silence(double now) {
@@ -287,7 +357,7 @@ SensorFrame Driver::sensors() const {
 Driver::Counters Driver::counters() const {
   const Lock lock(mutex_);
   const SensorLink::Counters& link = sensor_link_->counters();
-  return {link.replies, link.corrupt_replies, link.stray_bytes, commands_};
+  return {link.replies, link.corrupt_replies, link.stray_bytes, commands_, lease_stops_};
 }
 
 void Driver::handshake_step(double now) {
@@ -308,6 +378,11 @@ void Driver::handshake_step(double now) {
   odometry_.restart_baseline();  // the first reply only sets the baseline
   wheels_.left_mm_s = wheels_.right_mm_s = 0;
   sensor_link_->start(now, out_);
+  if (link_was_lost_) {
+    link_was_lost_ = false;
+    send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));  // the stop, again
+    driver_events_.push_back({DriverEvent::Kind::LinkRestored, now, link_->name() + " answers again; robot stopped"});
+  }
 }
 
 void Driver::read_link(double now) {
@@ -317,7 +392,7 @@ void Driver::read_link(double now) {
     motion += last_motion_mm_;
     return true;
   });
-  if (!end.failure.empty()) return fail(now, end.failure);
+  if (!end.failure.empty()) return fail(now, end.failure, Failure::LinkLost);
   if (!end.fresh) return;
   last_motion_mm_ = motion;  // a stream may deliver several frames per poll
   control(now);
@@ -536,7 +611,7 @@ void Driver::flush(double now) {
   }
 }
 
-void Driver::fail(double now, const std::string& reason) {
+void Driver::fail(double now, const std::string& reason, Failure kind) {
   if (state_ == DriverState::Failed) return;
   if (link_) {
     try {  // stop as far as the link still allows
@@ -552,6 +627,10 @@ void Driver::fail(double now, const std::string& reason) {
   wheels_ = WheelState{};
   state_ = DriverState::Failed;
   failure_ = reason;
+  if (kind == Failure::LinkLost) {
+    link_was_lost_ = true;
+    driver_events_.push_back({DriverEvent::Kind::LinkLost, now, reason});
+  }
   if (!steps_.empty() && steps_.front().started) finish_step(now, StepEvent::Kind::Failed, reason);
   for (const ActiveStep& s : steps_) emit(StepEvent::Kind::Failed, s, now, 0, 0, "driver failed: " + reason);
   steps_.clear();

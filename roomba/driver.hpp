@@ -51,23 +51,8 @@
 
 namespace mint::roomba {
 
-// DriverConfig: roomba/driver_config.hpp.
-
-// DriverState, StepId and to_string(DriverState): roomba/robot_port.hpp.
-
-struct StepEvent {
-  enum class Kind { Started, Completed, Failed, Cancelled };
-  StepId id = 0;
-  Kind kind = Kind::Started;
-  double t_s = 0;
-  // Odometry error left at the end of the step (0 for Started): rotate:
-  // radians still to turn; translate: inches still to go along the step
-  // (negative = overshot) and the lateral offset (left positive).
-  double residual = 0;
-  double lateral_in = 0;
-  Pose2 pose;          // odometry estimate at the event
-  std::string reason;  // Failed / Cancelled: why
-};
+// DriverConfig: roomba/driver_config.hpp. DriverState, StepId, StepEvent,
+// DriverEvent: roomba/robot_port.hpp.
 
 class Driver : public RobotPort {
  public:
@@ -111,14 +96,29 @@ class Driver : public RobotPort {
   // corrects toward them; when idle, the next steps start from `p`.
   void reset_pose(const Pose2& p) override;
 
-  // Step events since the last call, oldest first.
-  std::vector<StepEvent> drain_events();
+  std::vector<StepEvent> drain_events() override;
+  std::vector<DriverEvent> drain_driver_events() override;
+
+  // The command lease (config.command_lease_s > 0): every step, resume()
+  // and renew_lease() grants the drive command another lease; when it runs
+  // out while the robot has steps, poll() (or check_watchdog(), from a
+  // watchdog thread) stops the robot, cancels its steps ("command lease
+  // expired") and reports a DriverEvent::WatchdogStop. Only the control
+  // loop may renew it: a thread that renews on its own defeats it.
+  void renew_lease();
 
   DriverState state() const override;
   std::string failure_reason() const override;
   std::size_t pending_steps() const override;  // current + queued
   // After a failure: forget it and redo the handshake (false when the link is gone).
   bool restart();
+  // Failed because the link or the robot's answers were lost (device
+  // unplugged, peer closed, robot silent): reopening the device may help.
+  bool link_lost() const;
+  // A re-plugged device: takes the new link and redoes the handshake, which
+  // ends with the wheels commanded to 0 (the stop, retried); a
+  // DriverEvent::LinkRestored when it completes. Odometry keeps its pose.
+  void reconnect(std::unique_ptr<Transport> link);
 
   // Last sensor values (battery, bumps, mode, ...), for telemetry.
   SensorFrame sensors() const;
@@ -127,12 +127,14 @@ class Driver : public RobotPort {
     long corrupt_replies = 0;
     long stray_bytes = 0;
     long commands = 0;
+    long lease_stops = 0;  // WatchdogStop events so far
   };
   Counters counters() const;
 
   // Real time: called from another thread (see DriverWatchdog) to stop the
   // robot and fail when poll() has not been called for controller_timeout_s
-  // while the wheels turn; true if it did. poll() makes the same check.
+  // while the wheels turn, and to stop it when its command lease ran out;
+  // true if it did. poll() makes the same checks.
   bool check_watchdog();
 
  private:
@@ -147,6 +149,7 @@ class Driver : public RobotPort {
   void handshake_step(double now);
   void read_link(double now);
   bool check_controller_silence(double now);
+  bool check_lease(double now);
   // Sensors, odometry and hazards of one sample; false when it stopped the step.
   bool apply_sample(double now, const SensorFrame& frame);
   bool stop_for_hazard(double now, const SensorFrame& frame);
@@ -163,7 +166,10 @@ class Driver : public RobotPort {
   void command_wheels(double now, double left_mm_s, double right_mm_s);
   void send(const Bytes& b);
   void flush(double now);
-  void fail(double now, const std::string& reason);
+  // LinkLost: the link or the robot's answers are gone (a DriverEvent, the
+  // robot may still be moving); Robot: the robot or the watchdog said stop.
+  enum class Failure { Robot, LinkLost };
+  void fail(double now, const std::string& reason, Failure kind = Failure::Robot);
   void emit(StepEvent::Kind kind, const ActiveStep& s, double now, double residual, double lateral,
             const std::string& reason);
 
@@ -203,6 +209,10 @@ class Driver : public RobotPort {
   double last_poll_s_ = -1;
   SensorFrame sensors_;
   long commands_ = 0;
+  double lease_until_s_ = 0;  // command_lease_s > 0: drive commands expire then
+  long lease_stops_ = 0;
+  std::vector<DriverEvent> driver_events_;
+  bool link_was_lost_ = false;  // a LinkRestored is due when the handshake completes
 };
 
 }  // namespace mint::roomba

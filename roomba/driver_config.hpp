@@ -21,8 +21,12 @@ struct DriverConfig {
   double reply_timeout_s = 0.1;       // robot silent this long: failure
   double write_timeout_s = 0.1;       // bytes the link would not take for this long: failure
   double controller_timeout_s = 0.5;  // poll() gap while moving: stop and failure
-  double mode_command_gap_s = 0.05;   // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
-  int max_corrupt_replies = 3;        // bad or short replies in a row before the link counts as broken
+  // > 0: a drive command expires unless the control loop renews it within
+  // this (Driver::renew_lease); the robot is then stopped. 0: never (virtual
+  // time, where a hung loop stops the clock too).
+  double command_lease_s = 0;
+  double mode_command_gap_s = 0.05;  // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
+  int max_corrupt_replies = 3;       // bad or short replies in a row before the link counts as broken
 
   double accel_mm_s2 = 150.0;    // ramp up: below the wheels' grip, so no start slip
   double decel_mm_s2 = 250.0;    // ramp down near the target

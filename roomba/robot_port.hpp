@@ -5,6 +5,7 @@
 // The semantics are the Driver's; see there.
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "mint/geometry.hpp"
 
@@ -20,6 +21,42 @@ enum class DriverState {
   Failed,    // robot or link lost; see failure_reason()
 };
 const char* to_string(DriverState s);
+
+// One step's life: Started, then Completed, Failed or Cancelled.
+struct StepEvent {
+  enum class Kind { Started, Completed, Failed, Cancelled };
+  StepId id = 0;
+  Kind kind = Kind::Started;
+  double t_s = 0;
+  // Odometry error left at the end of the step (0 for Started): rotate:
+  // radians still to turn; translate: inches still to go along the step
+  // (negative = overshot) and the lateral offset (left positive).
+  double residual = 0;
+  double lateral_in = 0;
+  Pose2 pose;          // odometry estimate at the event
+  std::string reason;  // Failed / Cancelled: why
+};
+
+// What happened to the driver itself rather than to one step, for the
+// controller to act on (the steps concerned also get their StepEvents).
+struct DriverEvent {
+  enum class Kind {
+    // The control loop did not renew its drive command in time (its lease,
+    // DriverConfig::command_lease_s, ran out): the robot was stopped and its
+    // steps cancelled. Not a fault of the robot: new steps are taken.
+    WatchdogStop,
+    // The driver lost the robot (serial link gone, robot silent, noded not
+    // answering): it may still be moving on its last command.
+    LinkLost,
+    // The link answers again (device reopened, noded back); the robot
+    // stands and takes steps, its pose must be re-measured.
+    LinkRestored,
+  };
+  Kind kind = Kind::WatchdogStop;
+  double t_s = 0;
+  std::string detail;  // why, for the log
+};
+const char* to_string(DriverEvent::Kind k);  // "watchdog_stop", "link_lost", "link_restored"
 
 class RobotPort {
  public:
@@ -46,6 +83,10 @@ class RobotPort {
   virtual DriverState state() const = 0;
   virtual std::string failure_reason() const = 0;
   virtual std::size_t pending_steps() const = 0;  // current + queued
+
+  // Events since the last call, oldest first (each call drains them).
+  virtual std::vector<StepEvent> drain_events() = 0;
+  virtual std::vector<DriverEvent> drain_driver_events() = 0;
 };
 
 }  // namespace mint::roomba

@@ -11,3 +11,7 @@ mint_add_cppunit_test(test_agent_daemon SOURCES tests/test_agent_daemon.cc LIBS 
 mint_add_cppunit_test(test_mint_agent_process SOURCES tests/test_mint_agent_process.cc LIBS mint_agent_factory)
 target_compile_definitions(test_mint_agent_process PRIVATE MINT_AGENT_BIN="$<TARGET_FILE:mint-agent>")
 add_dependencies(test_mint_agent_process mint-agent)
+
+# mint-stop (./mint stop): STOP_NOW straight to every noded of a testbed file.
+add_executable(mint-stop mint_stop_main.cc)
+target_link_libraries(mint-stop PRIVATE mint_agent mint_noded mint_proto mint_zmq)

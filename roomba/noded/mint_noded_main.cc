@@ -1,6 +1,5 @@
 // mint-noded: one robot's driver in its own process, serving the agent over
 // ZeroMQ REQ/REP + protobuf (mint.v1.NodedRequest / NodedReply).
-#include <csignal>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -9,6 +8,7 @@
 #include <vector>
 
 #include "mint/cli_args.hpp"
+#include "mint/daemon.hpp"
 #include "mint/geometry.hpp"
 #include "mint/zmq_link.hpp"
 #include "roomba/noded/noded_protocol.hpp"
@@ -43,21 +43,19 @@ Prints the bound endpoint on stdout once it serves.
   --odometry L,R,WB     odometry calibration: left and right wheel scales and
                         the effective wheelbase in mm (measured against the
                         camera; roomba/odometry_calibration.hpp)
-  --agent-timeout S     serial: stop the robot after S seconds without a
-                        request while it has steps (default 0.5)
+  --agent-timeout S     serial: every drive command's lease; the robot stops
+                        when no valid request of the agent's control loop
+                        renewed it for S seconds while it has steps
+                        (default 0.5; garbage and Hello probes renew nothing)
   --bind ENDPOINT       default tcp://127.0.0.1:5580; tcp://127.0.0.1:* picks
                         a free port; a non-loopback address requires
-                        --curve-keys
-  --curve-keys DIR      serve with CURVE: DIR/noded.public, DIR/noded.secret
-                        (Z85, first line); the agent needs noded.public
-                        (testbed file: noded_public_key)
-  --gen-curve-keys DIR  write a new key pair to DIR/noded.public and
-                        DIR/noded.secret, then exit
+                        --curve-keys and --allow-client-key
+)";
+const char* kUsageEnd = R"(  The agent needs noded.public (testbed file: noded_public_key).
   --help                this text
 )";
 
-volatile std::sig_atomic_t g_stop_signal = 0;  // set by the signal handler only
-void on_signal(int) { g_stop_signal = 1; }
+std::string usage() { return kUsage + mint::daemon::curve_flags_help("noded") + kUsageEnd; }
 
 using cli::UsageError;
 
@@ -85,8 +83,7 @@ struct Flags {
   double agent_timeout_s = 0.5;
   bool have_agent_timeout = false;
   std::string bind = roomba::noded::kDefaultEndpoint;
-  std::string keys_dir;
-  std::string gen_keys_dir;
+  mint::daemon::CurveFlags curve{"mint-noded"};
 };
 
 // Throws UsageError naming the flag.
@@ -94,9 +91,7 @@ Flags parse_flags(int argc, char** argv, bool& help) {
   Flags f;
   cli::FlagReader args(argc, argv);
   while (args.next()) {
-    if (args.take("--bind", f.bind) || args.take("--curve-keys", f.keys_dir) ||
-        args.take("--gen-curve-keys", f.gen_keys_dir))
-      continue;
+    if (args.take("--bind", f.bind) || f.curve.take(args)) continue;
     const std::string& flag = args.flag();
     if (args.help()) {
       help = true;
@@ -131,7 +126,7 @@ Flags parse_flags(int argc, char** argv, bool& help) {
       throw args.unknown();
     }
   }
-  if (!f.gen_keys_dir.empty()) return f;
+  if (f.curve.generating()) return f;
   if (f.robot.empty()) throw UsageError("--robot is required (virtual, or a serial device)");
   if (f.protocol.empty()) throw UsageError("--protocol is required (sci or oi)");
   const bool is_virtual = f.robot == "virtual";
@@ -151,30 +146,19 @@ int main(int argc, char** argv) {
     bool help = false;
     flags = parse_flags(argc, argv, help);
     if (help) {
-      std::cout << kUsage;
+      std::cout << usage();
       return 0;
     }
   } catch (const UsageError& e) {
-    std::cerr << "mint-noded: " << e.what() << "\n" << kUsage;
+    std::cerr << "mint-noded: " << e.what() << "\n" << usage();
     return 2;
   }
   try {
-    if (!flags.gen_keys_dir.empty()) {
-      const auto keys = zmqlink::generate_curve_keypair();
-      mint::zmqlink::write_curve_key(flags.gen_keys_dir + "/noded.public", keys.public_z85);
-      mint::zmqlink::write_curve_key(flags.gen_keys_dir + "/noded.secret", keys.secret_z85);
-      std::cout << "wrote " << flags.gen_keys_dir << "/noded.public and " << flags.gen_keys_dir << "/noded.secret\n";
-      return 0;
-    }
-    std::optional<zmqlink::CurveKeyPair> curve;
-    if (!flags.keys_dir.empty())
-      curve = zmqlink::CurveKeyPair{zmqlink::read_curve_key(flags.keys_dir + "/noded.public"),
-                                    zmqlink::read_curve_key(flags.keys_dir + "/noded.secret")};
+    if (flags.curve.generating()) return mint::daemon::generate_keys(flags.curve, "noded", std::cout);
+    const std::optional<zmqlink::CurveKeyPair> curve = flags.curve.server_keys("noded");
+    const std::vector<std::string> allowed = flags.curve.allowed_clients();
     // The bind rule before the robot is opened (a serial robot would start its handshake).
-    if (!zmqlink::is_loopback_endpoint(flags.bind) && !curve)
-      throw std::runtime_error("refusing to bind " + flags.bind +
-                               " without CURVE keys: only loopback addresses may be served unencrypted "
-                               "(give --curve-keys DIR; make keys with --gen-curve-keys DIR)");
+    mint::daemon::check_bind(flags.bind, curve, allowed);
 
     DriverConfig driver;
     driver.protocol = parse_protocol(flags.protocol);
@@ -182,6 +166,7 @@ int main(int argc, char** argv) {
     driver.initial_pose = flags.start;
     driver.max_speed_mm_s = flags.max_speed_mm_s;
     driver.odometry = flags.odometry;
+    if (flags.robot != "virtual") driver.command_lease_s = flags.agent_timeout_s;  // every drive command expires
     std::unique_ptr<noded::NodedRobot> robot;
     if (flags.robot == "virtual") {
       VirtualRoombaConfig sim;
@@ -197,29 +182,29 @@ int main(int argc, char** argv) {
     noded::NodedServiceOptions service_options;
     service_options.agent_timeout_s = flags.agent_timeout_s;
     noded::NodedService service(*robot, service_options);
-    zmqlink::ZmqReplier replier(flags.bind, curve, 64 * 1024, nullptr, " (give --curve-keys DIR)");
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-    std::signal(SIGHUP, on_signal);
+    zmqlink::ZmqReplier replier(flags.bind, curve, 64 * 1024, nullptr, " (give --curve-keys DIR)", allowed,
+                                [](const std::string& line) { std::cerr << "mint-noded: " << line << "\n"; });
+    const mint::daemon::StopSignals stop;
     std::cerr << "mint-noded: " << (robot->virtual_time() ? "virtual Roomba on " : "robot on ") << robot->device()
               << " (" << flags.protocol << ", " << (robot->virtual_time() ? "virtual time" : "wall clock")
-              << ") serving on " << replier.endpoint() << (curve ? " (CURVE)" : "") << "\n";
+              << ") serving on " << replier.endpoint() << (curve ? " (CURVE)" : "")
+              << (allowed.empty() ? "" : ", " + std::to_string(allowed.size()) + " client key(s) allowed") << "\n";
     std::cout << replier.endpoint() << std::endl;
     const auto handler = [&](const void* data, size_t size, bool multipart) {
       return multipart
                  ? service.reject(mint::v1::Error::MALFORMED, "multipart message: expected one NodedRequest frame")
                  : service.handle(data, size);
     };
-    while (!g_stop_signal) {
+    mint::daemon::serve_until_stopped(stop, [&](int timeout_ms) {
       if (robot->virtual_time()) {
-        replier.serve_one(100, handler);  // time moves only inside the requests
-        continue;
+        replier.serve_one(timeout_ms, handler);  // time moves only inside the requests
+        return;
       }
       const double wait_s = robot->poll_if_due();
       replier.serve_one(static_cast<int>(std::ceil(wait_s * 1000.0)), handler);
       robot->poll_if_due();
       service.check_agent_silence();
-    }
+    });
     std::cerr << "mint-noded: stopped\n";
     return 0;
   } catch (const std::exception& e) {

@@ -74,8 +74,29 @@ std::optional<NodedReply> NodedClient::exchange(const NodedRequest& request, std
   return reply;
 }
 
+bool NodedClient::try_rejoin() {
+  // Virtual time cannot resume: the noded's clock and robot are gone.
+  if (virtual_time_ || std::chrono::steady_clock::now() < next_rejoin_) return false;
+  next_rejoin_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(retry_lost_s * 1000));
+  NodedRequest hello;
+  hello.mutable_hello();
+  stamp(hello);
+  std::string problem;
+  const auto reply = exchange(hello, problem);
+  if (!reply || (reply->has_error() && reply->error().code() != Error::OK) || !reply->has_status()) return false;
+  try {
+    apply(*reply);
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+  lost_ = false;
+  driver_events_.push_back(
+      {DriverEvent::Kind::LinkRestored, status_.t_s, "driver process " + endpoint_ + " answers again"});
+  return true;
+}
+
 std::optional<NodedReply> NodedClient::call(NodedRequest& request) {
-  if (lost_) return std::nullopt;
+  if (lost_ && !try_rejoin()) return std::nullopt;
   stamp(request);
   std::string problem;
   auto reply = exchange(request, problem);
@@ -109,13 +130,18 @@ void NodedClient::apply(const NodedReply& reply) {
   next.speed_limit_mm_s = s.speed_limit_mm_s();
   std::vector<StepEvent> events;
   for (const auto& e : s.events()) events.push_back(noded::from_proto(e));
+  std::vector<DriverEvent> driver_events;
+  for (const auto& e : s.driver_events()) driver_events.push_back(noded::from_proto(e));
   status_ = next;
   events_.insert(events_.end(), events.begin(), events.end());
+  driver_events_.insert(driver_events_.end(), driver_events.begin(), driver_events.end());
   if (reply.has_renderer_truth()) truth_ = noded::from_proto(reply.renderer_truth().true_pose());
 }
 
 void NodedClient::lose(const std::string& why) {
+  if (!lost_) driver_events_.push_back({DriverEvent::Kind::LinkLost, status_.t_s, why});
   lost_ = true;
+  next_rejoin_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(retry_lost_s * 1000));
   status_.state = DriverState::Failed;
   status_.failure_reason = why;
   status_.pending_steps = 0;
@@ -171,6 +197,12 @@ void NodedClient::refresh() {
 std::vector<StepEvent> NodedClient::drain_events() {
   std::vector<StepEvent> out;
   out.swap(events_);
+  return out;
+}
+
+std::vector<DriverEvent> NodedClient::drain_driver_events() {
+  std::vector<DriverEvent> out;
+  out.swap(driver_events_);
   return out;
 }
 

@@ -12,15 +12,21 @@
 // also the heartbeat the noded stops the robot without).
 //
 // A noded that does not answer within the deadline (killed, hung, network
-// gone) is lost for good: state() turns Failed with the reason "driver
-// process <endpoint> not answering ...", commands do nothing and new steps
-// get id 0. Other robots are not affected. A noded restarted would have
-// forgotten its queue and odometry, so the client does not reconnect.
+// gone) is lost: state() turns Failed with the reason "driver process
+// <endpoint> not answering ...", a DriverEvent::LinkLost is reported,
+// commands do nothing and new steps get id 0. Other robots are not
+// affected. A virtual-time noded is lost for good (its clock and robot are
+// gone); a wall-clock one is asked again every retry_lost_s and, when it
+// answers, the robot rejoins (DriverEvent::LinkRestored) with the noded's
+// state: a restarted noded has forgotten its steps and odometry, so the
+// controller re-measures the robot before moving it again.
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <chrono>
 
 #include <zmq.hpp>
 
@@ -67,8 +73,10 @@ class NodedClient final : public RobotPort {
   // Fetches the status (wall-clock nodeds: call every control cycle).
   void refresh();
 
-  // Step events reported by the noded since the last call, oldest first.
-  std::vector<StepEvent> drain_events();
+  // Events reported by the noded since the last call, oldest first; a
+  // noded that stops answering is a DriverEvent::LinkLost of its own.
+  std::vector<StepEvent> drain_events() override;
+  std::vector<DriverEvent> drain_driver_events() override;
 
   // What the noded said in its Hello.
   bool virtual_time() const { return virtual_time_; }
@@ -81,6 +89,10 @@ class NodedClient final : public RobotPort {
   // the virtual cameras' renderer only, never for the controller.
   std::optional<Pose2> renderer_truth() const { return truth_; }
   bool lost() const { return lost_; }
+  // Wall-clock nodeds: a lost noded is asked again (Hello) at most every
+  // this often by the next call; when it answers the robot rejoins (a
+  // DriverEvent::LinkRestored; its driver state is the noded's).
+  static constexpr double retry_lost_s = 1.0;
 
  private:
   struct Status {
@@ -98,6 +110,7 @@ class NodedClient final : public RobotPort {
   std::optional<mint::v1::NodedReply> exchange(const mint::v1::NodedRequest& request, std::string& problem);
   void apply(const mint::v1::NodedReply& reply);
   void lose(const std::string& why);
+  bool try_rejoin();
   void command(mint::v1::NodedCommandRequest::Kind kind);
   void stamp(mint::v1::NodedRequest& request);
   StepId enqueue(bool rotate, double amount, double speed_mm_s);
@@ -105,16 +118,18 @@ class NodedClient final : public RobotPort {
   std::string endpoint_;
   NodedClientOptions options_;
   std::unique_ptr<zmq::context_t> context_;
-  // A miss loses the noded (the client does not try it again).
+  // A miss loses the noded (wall clock: asked again every retry_lost_s).
   std::unique_ptr<zmqlink::Requester> requester_;
   uint64_t next_request_id_ = 1;
   bool lost_ = false;
+  std::chrono::steady_clock::time_point next_rejoin_;
   bool virtual_time_ = false;
   Protocol protocol_ = Protocol::Sci;
   std::string device_;
   Status status_;
   std::optional<Pose2> truth_;
   std::vector<StepEvent> events_;
+  std::vector<DriverEvent> driver_events_;
 };
 
 }  // namespace mint::roomba

@@ -101,4 +101,43 @@ StepEvent from_proto(const NodedStepEvent& in) {
   return e;
 }
 
+void to_proto(const DriverEvent& in, mint::v1::NodedDriverEvent& out) {
+  using P = mint::v1::NodedDriverEvent;
+  switch (in.kind) {
+    case DriverEvent::Kind::WatchdogStop:
+      out.set_kind(P::WATCHDOG_STOP);
+      break;
+    case DriverEvent::Kind::LinkLost:
+      out.set_kind(P::LINK_LOST);
+      break;
+    case DriverEvent::Kind::LinkRestored:
+      out.set_kind(P::LINK_RESTORED);
+      break;
+  }
+  out.set_t_s(in.t_s);
+  out.set_detail(in.detail);
+}
+
+DriverEvent from_proto(const mint::v1::NodedDriverEvent& in) {
+  using P = mint::v1::NodedDriverEvent;
+  DriverEvent e;
+  switch (in.kind()) {
+    case P::WATCHDOG_STOP:
+      e.kind = DriverEvent::Kind::WatchdogStop;
+      break;
+    case P::LINK_LOST:
+      e.kind = DriverEvent::Kind::LinkLost;
+      break;
+    case P::LINK_RESTORED:
+      e.kind = DriverEvent::Kind::LinkRestored;
+      break;
+    default:
+      throw std::invalid_argument("driver event kind " + std::to_string(static_cast<int>(in.kind())) +
+                                  " is not a known kind");
+  }
+  e.t_s = in.t_s();
+  e.detail = in.detail();
+  return e;
+}
+
 }  // namespace mint::roomba::noded

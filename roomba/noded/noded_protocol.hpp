@@ -23,4 +23,8 @@ void to_proto(const StepEvent& in, mint::v1::NodedStepEvent& out);
 // Throws std::invalid_argument for an unknown kind.
 StepEvent from_proto(const mint::v1::NodedStepEvent& in);
 
+void to_proto(const DriverEvent& in, mint::v1::NodedDriverEvent& out);
+// Throws std::invalid_argument for an unknown kind.
+DriverEvent from_proto(const mint::v1::NodedDriverEvent& in);
+
 }  // namespace mint::roomba::noded

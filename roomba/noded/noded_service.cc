@@ -49,6 +49,7 @@ std::unique_ptr<NodedRobot> NodedRobot::open_serial_robot(const std::string& dev
   r->protocol_ = driver.protocol;
   r->poll_period_s_ = driver.poll_period_s;
   r->device_ = device;
+  r->baud_ = baud;
   r->wall_clock_ = std::make_unique<WallClock>();
   r->serial_driver_ = std::make_unique<Driver>(*r->wall_clock_, open_serial(device, baud), driver);
   r->driver_ = r->serial_driver_.get();
@@ -76,6 +77,13 @@ std::optional<Pose2> NodedRobot::true_pose() const {
 double NodedRobot::poll_if_due() {
   if (link_) throw std::logic_error("poll_if_due: this noded's robot runs on virtual time");
   const double now = wall_clock_->now();
+  if (driver_->link_lost() && now >= next_reopen_s_) {
+    next_reopen_s_ = now + reopen_period_s;
+    try {
+      driver_->reconnect(open_serial(device_, baud_));
+    } catch (const TransportError&) {  // not back yet
+    }
+  }
   if (now >= next_poll_s_) {
     driver_->poll();
     // A late poll does not make the next ones come faster.
@@ -101,8 +109,6 @@ std::string NodedService::reject(Error::Code code, const std::string& message) {
 }
 
 std::string NodedService::handle(const void* data, std::size_t size) {
-  last_request_s_ = robot_.now();  // any request shows the agent is there
-  silence_handled_ = false;
   if (size > options_.max_request_bytes)
     return reject(Error::OVERSIZED, "request of " + std::to_string(size) + " bytes exceeds the limit of " +
                                         std::to_string(options_.max_request_bytes) + " bytes");
@@ -112,6 +118,13 @@ std::string NodedService::handle(const void* data, std::size_t size) {
   if (request.schema_version() != kSchemaVersion)
     return reject(Error::UNSUPPORTED_VERSION, "schema version " + std::to_string(request.schema_version()) +
                                                   " (this noded speaks " + std::to_string(kSchemaVersion) + ")");
+  // Only a request that parsed and speaks this schema is the agent's
+  // (garbage, a stranger's bytes or a Hello probe renew nothing); off
+  // loopback the ZAP allow-list has already admitted only the agent's key.
+  if (request.body_case() != mint::v1::NodedRequest::kHello) {
+    last_request_s_ = robot_.now();
+    robot_.driver().renew_lease();
+  }
   mint::v1::NodedReply reply;
   reply.set_schema_version(kSchemaVersion);
   reply.set_request_id(request.request_id());
@@ -125,7 +138,9 @@ std::string NodedService::handle(const void* data, std::size_t size) {
   };
   try {
     dispatch(request, reply);
-    fill_status(reply);
+    // A Hello (a probe, perhaps from another connection) leaves the events
+    // for the agent's control loop.
+    fill_status(reply, request.body_case() != mint::v1::NodedRequest::kHello);
   } catch (const Rejected& r) {
     refuse(r.code, r.message, "refused");
   } catch (const std::invalid_argument& e) {  // the driver's own refusal (speed out of range, ...)
@@ -213,7 +228,7 @@ void NodedService::dispatch(const mint::v1::NodedRequest& request, mint::v1::Nod
   throw Rejected{Error::MALFORMED, "request carries no body"};
 }
 
-void NodedService::fill_status(mint::v1::NodedReply& reply) {
+void NodedService::fill_status(mint::v1::NodedReply& reply, bool with_events) {
   Driver& driver = robot_.driver();
   auto& status = *reply.mutable_status();
   status.set_t_s(robot_.now());
@@ -222,19 +237,20 @@ void NodedService::fill_status(mint::v1::NodedReply& reply) {
   to_proto(driver.pose(), *status.mutable_odometry());
   status.set_pending_steps(static_cast<uint32_t>(driver.pending_steps()));
   status.set_speed_limit_mm_s(driver.speed_limit());
-  for (const StepEvent& e : driver.drain_events()) to_proto(e, *status.add_events());
+  if (with_events) {
+    for (const StepEvent& e : driver.drain_events()) to_proto(e, *status.add_events());
+    for (const DriverEvent& e : driver.drain_driver_events()) to_proto(e, *status.add_driver_events());
+  }
   if (const auto truth = robot_.true_pose()) to_proto(*truth, *reply.mutable_renderer_truth()->mutable_true_pose());
 }
 
 bool NodedService::check_agent_silence() {
-  if (robot_.virtual_time() || silence_handled_) return false;
-  const double silent = robot_.now() - last_request_s_;
-  if (silent <= options_.agent_timeout_s) return false;
-  Driver& driver = robot_.driver();
-  if (driver.state() != DriverState::Moving && driver.pending_steps() == 0) return false;
-  driver.stop_now();
-  silence_handled_ = true;
-  log_("agent silent for " + seconds(silent) + ": robot stopped, its steps cancelled");
+  if (robot_.virtual_time()) return false;
+  const long stops = robot_.driver().counters().lease_stops;
+  if (stops == lease_stops_seen_) return false;
+  lease_stops_seen_ = stops;
+  log_("agent silent for " + seconds(robot_.now() - last_request_s_) +
+       " (no valid request renewed the command lease): robot stopped, its steps cancelled");
   return true;
 }
 

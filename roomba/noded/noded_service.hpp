@@ -40,8 +40,12 @@ class NodedRobot {
   std::optional<Pose2> true_pose() const;
 
   // Wall clock only: polls the driver when its poll period is due; returns
-  // the seconds until the next poll.
+  // the seconds until the next poll. A link that failed for good (device
+  // unplugged) is reopened at the same path (or udev by-id link) every
+  // reopen_period_s; the driver then redoes its handshake and stops the
+  // robot (a LinkRestored driver event).
   double poll_if_due();
+  static constexpr double reopen_period_s = 1.0;
 
  private:
   NodedRobot() = default;
@@ -51,6 +55,8 @@ class NodedRobot {
   std::string device_;
   double poll_period_s_ = 0.025;
   double next_poll_s_ = 0.0;
+  int baud_ = 0;
+  double next_reopen_s_ = 0.0;
   std::unique_ptr<VirtualClock> virtual_clock_;
   std::unique_ptr<VirtualRobotLink> link_;
   std::unique_ptr<WallClock> wall_clock_;
@@ -65,8 +71,10 @@ struct NodedServiceOptions {
   // Virtual time: one advance runs at most this much simulated time (so a
   // wild t_s cannot keep the noded from answering for hours).
   double max_advance_s = 60.0;
-  // Wall clock: no request from the agent for this long while the robot
-  // has steps: the robot is stopped (stop_now, steps cancelled).
+  // Wall clock: the serial driver's command lease (DriverConfig::
+  // command_lease_s): no valid request from the agent's control loop for
+  // this long while the robot has steps stops it (steps cancelled, a
+  // WatchdogStop driver event). Set the driver's lease to the same value.
   double agent_timeout_s = 0.5;
 };
 
@@ -82,19 +90,21 @@ class NodedService {
   // The reply to a request that could not even be read as one frame.
   std::string reject(mint::v1::Error::Code code, const std::string& message);
 
-  // Wall clock: stops the robot when the agent has been silent for
-  // agent_timeout_s while it has steps; true if it did.
+  // Wall clock: logs a stop by the driver's command lease (the agent's
+  // control loop silent for agent_timeout_s while the robot had steps);
+  // true if there was one since the last call. The lease itself is
+  // enforced by the driver (its poll and its watchdog thread).
   bool check_agent_silence();
 
  private:
   void dispatch(const mint::v1::NodedRequest& request, mint::v1::NodedReply& reply);
-  void fill_status(mint::v1::NodedReply& reply);
+  void fill_status(mint::v1::NodedReply& reply, bool with_events);
 
   NodedRobot& robot_;
   NodedServiceOptions options_;
   LogFn log_;
-  double last_request_s_;
-  bool silence_handled_ = false;  // one stop per silence
+  double last_request_s_;  // last request that renewed the lease
+  long lease_stops_seen_ = 0;
 };
 
 }  // namespace mint::roomba::noded
