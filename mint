@@ -38,7 +38,7 @@ setup() {
   [ $((SECONDS - t0)) -lt 5 ] || say "set-up and build took $((SECONDS - t0)) s"
 }
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
 
 # The pids of our ns and mint-agent processes whose arguments name FILE
 # (./mint run makes file arguments absolute).
