@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # mint — MiNT mobility: ns-2 experiments that move (virtual or real) Roombas.
 #
-#   ./mint run SCRIPT.tcl [args]   run an experiment; output in out/<script>/
+#   ./mint run [-q] SCRIPT.tcl [args]
+#                                  run an experiment; output in out/<script>/
 #                                  (--view: watch it live in the browser)
 #   ./mint view out/NAME           replay a finished run in the browser
+#   ./mint check SCRIPT.tcl [testbed.yaml]
+#                                  try it on the testbed's virtual twin first;
+#                                  exit 1 when a move would fail
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
@@ -19,10 +23,13 @@ set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 build="$repo/build"
 bin="$build/bin"
+out_root=${MINT_OUT_ROOT:-$repo/out}  # where out/<script>/ directories go
 
 say() { echo "mint: $*" >&2; }
 
 setup() {
+  # The test suite runs ./mint commands inside the build it is testing.
+  [ -z "${MINT_NO_SETUP:-}" ] || return 0
   local t0=$SECONDS
   bash "$repo/scripts/setup-deps.sh"
   bash "$repo/scripts/fetch-ns2.sh" "$build/ns2-source"
@@ -37,7 +44,7 @@ setup() {
   [ $((SECONDS - t0)) -lt 5 ] || say "set-up and build took $((SECONDS - t0)) s"
 }
 
-usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
 
 cmd=${1:-}
 [ -n "$cmd" ] || { usage; exit 2; }
@@ -47,13 +54,14 @@ case "$cmd" in
   -h|--help|help) usage ;;
   setup) setup ;;
   run)
-    [ $# -ge 1 ] || { say "usage: ./mint run SCRIPT.tcl [args, e.g. a testbed file]"; exit 2; }
+    [ "${1:-}" = "-q" ] && { export MINT_QUIET=1; shift; }  # no progress line
+    [ $# -ge 1 ] || { say "usage: ./mint run [-q] SCRIPT.tcl [args, e.g. a testbed file]"; exit 2; }
     script=$1; shift
     [ -f "$script" ] || { say "no such script: $script"; exit 2; }
     setup
     script_abs=$(cd "$(dirname "$script")" && pwd)/$(basename "$script")
     name=$(basename "$script" .tcl)
-    out="$repo/out/$name"
+    out="$out_root/$name"
     mkdir -p "$out"
     rm -f "$out"/mint.jsonl "$out"/trajectories.png "$out"/view.url
     say "running $script (output in out/$name/)"
@@ -88,12 +96,32 @@ case "$cmd" in
     if [ -f "$out/mint.jsonl" ]; then
       "$bin/mint-plot" "$out/mint.jsonl" "$out/trajectories.png"
     fi
+    tclsh8.6 "$repo/scripts/manifest.tcl" "$out" "$repo" "$script_abs" ${args[@]+"${args[@]}"}
     say "done in $((SECONDS - t0)) s: $(cd "$out" && ls | tr '\n' ' ')"
     ;;
   view)
     [ $# -ge 1 ] || { say "usage: ./mint view out/NAME [--bind ADDR] [--port N] [--token TEXT]"; exit 2; }
     setup
     exec "$bin/mint-view" "$@"
+    ;;
+  check)
+    [ $# -ge 1 ] || { say "usage: ./mint check SCRIPT.tcl [testbed.yaml]"; exit 2; }
+    script=$1; shift
+    [ -f "$script" ] || { say "no such script: $script"; exit 2; }
+    setup
+    script_abs=$(cd "$(dirname "$script")" && pwd)/$(basename "$script")
+    out="$out_root/check-$(basename "$script" .tcl)"
+    mkdir -p "$out"
+    rm -f "$out"/mint.jsonl
+    args=()
+    for a in "$@"; do
+      if [ -e "$a" ]; then args+=("$(cd "$(dirname "$a")" && pwd)/$(basename "$a")"); else args+=("$a"); fi
+    done
+    say "checking $script on its testbed's virtual twin (output in out/$(basename "$out")/)"
+    rc=0
+    (cd "$out" && MINT_CHECK=1 MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$(dirname "$script_abs")" \
+      "$bin/ns" "$script_abs" ${args[@]+"${args[@]}"} > "$out/ns.log" 2>&1) || rc=$?
+    exec tclsh8.6 "$repo/scripts/check-report.tcl" "$out/mint.jsonl" "$rc" "$out/ns.log"
     ;;
   test)
     setup

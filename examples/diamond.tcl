@@ -41,7 +41,8 @@ set testbed_file [expr {$argc > 0 ? [lindex $argv 0] : "testbed-virtual.yaml"}]
 
 set ns [new Simulator]
 # Real cameras see only the present: the experiment then runs on the wall clock.
-if {[mint-testbed-needs-real-time $testbed_file]} { $ns use-scheduler RealTime }
+# (examples/realtime.tcl sets mint_real_time to run it so on the virtual testbed.)
+if {[info exists mint_real_time] || [mint-testbed-needs-real-time $testbed_file]} { $ns use-scheduler RealTime }
 set tracefd [open trace.tr w]
 set namfd   [open trace.nam w]
 $ns trace-all $tracefd

@@ -269,7 +269,15 @@ TestbedConfig load_testbed(const std::string& path) {
   tb.height_in = r.positive(arena["height_in"], "arena height_in");
 
   if (const auto& s = root["scale"]) {
-    r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m"}, "scale");
+    r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m", "fit_field_m"}, "scale");
+    if (s["fit_field_m"]) {
+      if (s["sim_m_per_arena_in"] || s["origin_sim_m"])
+        r.fail(s, "scale fit_field_m replaces sim_m_per_arena_in and origin_sim_m: give one or the other");
+      const Point2 field = r.point(s["fit_field_m"], "scale fit_field_m");
+      if (!(field.x > 0 && field.y > 0))
+        r.fail(s["fit_field_m"], "scale fit_field_m needs a positive width and height");
+      tb.scale.fit_field_m = field;
+    }
     if (s["sim_m_per_arena_in"])
       tb.scale.sim_m_per_arena_in = r.positive(s["sim_m_per_arena_in"], "scale sim_m_per_arena_in");
     if (s["origin_sim_m"]) tb.scale.origin_sim_m = r.point(s["origin_sim_m"], "scale origin_sim_m");

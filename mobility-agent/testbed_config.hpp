@@ -21,6 +21,9 @@ class TestbedError : public std::runtime_error {
 struct ScaleConfig {
   double sim_m_per_arena_in = 8.0;  // miniaturization factor
   Point2 origin_sim_m;              // simulation coordinates of arena (0, 0)
+  // `fit_field_m: [W, H]` instead of the two above: fitted so that a W x H
+  // field from (0, 0) fills the part of the arena robots reach (ns2-mint/fit.hpp).
+  std::optional<Point2> fit_field_m;
 };
 
 struct CameraConfig {

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "roomba/driver.hpp"
+
 namespace mint::ns2 {
 namespace {
 
@@ -33,6 +35,8 @@ double clearance(const Polygon& poly, const Point2& p) {
 }
 
 }  // namespace
+
+double min_drive_speed_mm_s(const agent::RobotConfig&) { return roomba::DriverConfig{}.min_speed_mm_s; }
 
 double parse_number(const std::string& text, const std::string& what) {
   const char* begin = text.c_str();

@@ -26,6 +26,9 @@ struct MoveTarget {
   double speed_mm_s = 0.0;
 };
 
+// The slowest speed the robot's driver commands (roomba::DriverConfig).
+double min_drive_speed_mm_s(const agent::RobotConfig& robot);
+
 // `mint-move x y ?speed?` (simulation metres, m/s) for the given robot.
 MoveTarget check_move(const std::vector<std::string>& args, const agent::TestbedConfig& testbed,
                       const agent::RobotConfig& robot, const CoordinateMap& map);

@@ -1,9 +1,13 @@
 #include "ns2-mint/session.hpp"
 
+#include "ns2-mint/fit.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <optional>
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
@@ -25,11 +29,58 @@ std::string num(double v) {
   return s.str();
 }
 
+// A node is late when it is more than a robot's diameter off its intended
+// position: then it is visibly somewhere else.
+double late_threshold_m(const agent::TestbedConfig& testbed) {
+  double r = agent::RobotConfig{}.radius_in;
+  for (const auto& robot : testbed.robots) r = std::max(r, robot.radius_in);
+  return 2.0 * r * testbed.scale.sim_m_per_arena_in;
+}
+
+// The testbed file's scale: {fit_field_m: [W, H]} becomes the scale that fits it.
+agent::TestbedConfig fitted(agent::TestbedConfig testbed) {
+  if (testbed.scale.fit_field_m) {
+    testbed.scale = fit_scale(testbed, {0, 0}, *testbed.scale.fit_field_m);
+  }
+  return testbed;
+}
+
+// The arena quadrilateral a camera's image covers, for the pictures: from an
+// inline homography, or a virtual camera looking straight down; none for a
+// calibration file's camera or a tilted one (the tracker's business).
+std::optional<Polygon> camera_footprint(const agent::CameraConfig& c) {
+  const double w = c.width_px, h = c.height_px;
+  const Point2 corners_px[] = {{-0.5, -0.5}, {w - 0.5, -0.5}, {w - 0.5, h - 0.5}, {-0.5, h - 0.5}};
+  Polygon out;
+  if (c.homography) {
+    const auto& m = *c.homography;
+    for (const auto& p : corners_px) {
+      const double z = m[6] * p.x + m[7] * p.y + m[8];
+      if (!(std::abs(z) > 1e-12)) return std::nullopt;
+      out.push_back({(m[0] * p.x + m[1] * p.y + m[2]) / z, (m[3] * p.x + m[4] * p.y + m[5]) / z});
+    }
+    return out;
+  }
+  if (c.source != "virtual" || !c.calibration_file.empty() || c.tilt_deg != 0.0 || !(c.px_per_in > 0))
+    return std::nullopt;
+  const double yaw = c.yaw_deg * kPi / 180.0;
+  for (const auto& p : corners_px) {
+    const double dx = (p.x - (w - 1) / 2) / c.px_per_in, dy = (p.y - (h - 1) / 2) / c.px_per_in;
+    out.push_back({c.center_in.x + dx * std::cos(yaw) - dy * std::sin(yaw),
+                   c.center_in.y + dx * std::sin(yaw) + dy * std::cos(yaw)});
+  }
+  return out;
+}
+
 }  // namespace
 
 Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent,
                  std::unique_ptr<std::ostream> log)
-    : testbed_(std::move(testbed)), map_(testbed_.scale), agent_(std::move(agent)), log_(std::move(log)) {
+    : testbed_(fitted(std::move(testbed))),
+      map_(testbed_.scale),
+      agent_(std::move(agent)),
+      log_(std::move(log)),
+      fidelity_(late_threshold_m(testbed_)) {
   json header = {{"t", 0.0},
                  {"type", "testbed"},
                  {"file", testbed_.file},
@@ -52,7 +103,15 @@ Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAg
     robots.push_back({{"id", r.id}, {"radius_in", r.radius_in}, {"start", {r.start.x, r.start.y, deg(r.start.theta)}}});
   header["robots"] = robots;
   json cameras = json::array();
-  for (const auto& c : testbed_.cameras) cameras.push_back({{"id", c.id}, {"source", c.source}});
+  for (const auto& c : testbed_.cameras) {
+    json camera = {{"id", c.id}, {"source", c.source}};
+    if (const auto footprint = camera_footprint(c)) {
+      json pts = json::array();
+      for (const auto& p : *footprint) pts.push_back({r6(p.x), r6(p.y)});
+      camera["footprint_in"] = pts;
+    }
+    cameras.push_back(camera);
+  }
   header["cameras"] = cameras;
   log_line(header.dump());
 }
@@ -112,6 +171,7 @@ agent::RequestId Session::move(int node, const std::vector<std::string>& args, d
     throw ArgumentError(std::string("mint-move rejected by the testbed: ") + e.what());
   }
   ++next_request_;
+  fidelity_.request(node, now_s);
   const Point2 sim = map_.to_sim(target.target_in);
   log_line(json{{"t", r6(now_s)},
                 {"type", "request"},
@@ -195,7 +255,10 @@ TickResult Session::tick(double now_s) {
       line["cameras"] = pose.cameras;
     }
     log_line(line.dump());
-    if (node >= 0) result.updates.push_back(update);
+    if (node >= 0) {
+      result.updates.push_back(update);
+      fidelity_.observe(node, pose.t_s, sim);
+    }
   }
   for (const auto& outcome : report.outcomes) {
     const int node = node_of(outcome.robot);
@@ -212,6 +275,11 @@ TickResult Session::tick(double now_s) {
                  {"y_m", r6(sim.y)},
                  {"path_in", r6(outcome.path_in)}};
     if (node >= 0) line["node"] = node;
+    ended_[outcome.id] = outcome.reason;
+    if (const auto due = fidelity_.outcome(outcome.id, outcome.t_s, outcome.reason)) {
+      line["due_s"] = r6(*due);
+      line["late_s"] = r6(std::max(0.0, outcome.t_s - *due));
+    }
     log_line(line.dump());
     auto script = arrival_script_.find(node);
     if (node >= 0 && script != arrival_script_.end())
@@ -230,6 +298,65 @@ void Session::log_lag_summary(double now_s) {
   line["t"] = r6(now_s);
   line["type"] = "lag";
   log_line(line.dump());
+}
+
+std::pair<double, double> Session::speed_limits_m_s(int node) const {
+  const agent::RobotConfig& robot = *testbed_.find_robot(robot_of(node));
+  return {map_.speed_to_sim_m_s(min_drive_speed_mm_s(robot)), map_.speed_to_sim_m_s(robot.max_speed_mm_s)};
+}
+
+void Session::replay_refused(int node, double t_s, const std::string& why) {
+  fidelity_.refused(node, t_s);
+  log_line(json{{"t", r6(t_s)}, {"type", "replay"}, {"node", node}, {"kind", "refused"}, {"detail", why}}.dump());
+}
+
+void Session::note(const std::string& type, const json& fields, double t_s) {
+  json line = {{"t", r6(t_s)}, {"type", type}};
+  for (const auto& [key, value] : fields.items()) line[key] = value;
+  log_line(line.dump());
+}
+
+std::string Session::finish_fidelity(double now_s) {
+  if (fidelity_.empty()) return "";
+  std::ostringstream table;
+  table << "fidelity of the replay at t = " << num(r6(now_s)) << " s (distance from the intended trajectory, sim m):\n"
+        << "  node robot   mean_m    max_m  late_wp_mean_s  late_wp_max_s  late%  blocked%  slow_legs\n";
+  for (const auto& f : fidelity_.summary(now_s)) {
+    auto robot = robot_by_node_.find(f.node);
+    const std::string robot_id = robot == robot_by_node_.end() ? "-" : robot->second;
+    if (!fidelity_written_) {
+      json intended = json::array();
+      for (const auto& w : fidelity_.plan(f.node)) intended.push_back({r6(w[0]), r6(w[1]), r6(w[2])});
+      json line = {{"t", r6(now_s)},
+                   {"type", "fidelity"},
+                   {"node", f.node},
+                   {"robot", robot_id},
+                   {"mean_m", r6(f.mean_m)},
+                   {"max_m", r6(f.max_m)},
+                   {"observed_s", r6(f.observed_s)},
+                   {"waypoints", f.waypoints},
+                   {"mean_late_s", r6(f.mean_late_s)},
+                   {"max_late_s", r6(f.max_late_s)},
+                   {"late_share", r6(f.late_share)},
+                   {"blocked_share", r6(f.blocked_share)},
+                   {"blocked_legs", f.blocked_legs},
+                   {"slow_legs", f.slow_legs}};
+      line["intended_m"] = intended;  // {t, x, y} corners of the scenario's trajectory
+      log_line(line.dump());
+    }
+    char row[200];
+    std::snprintf(row, sizeof row, "  %4d %-5s %8.2f %8.2f %15.2f %14.2f %6.1f %9.1f %10d\n", f.node, robot_id.c_str(),
+                  f.mean_m, f.max_m, f.mean_late_s, f.max_late_s, 100 * f.late_share, 100 * f.blocked_share,
+                  f.slow_legs);
+    table << row;
+  }
+  fidelity_written_ = true;
+  return table.str();
+}
+
+std::string Session::outcome_of(agent::RequestId id) const {
+  auto it = ended_.find(id);
+  return it == ended_.end() ? "" : it->second;
 }
 
 Session::~Session() {

@@ -5,6 +5,8 @@
 // layer (ns/mint_testbed.cc) turns its results into MobileNode updates and
 // Tcl callbacks.
 #include <map>
+#include <nlohmann/json.hpp>
+#include <utility>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -13,6 +15,7 @@
 #include "mobility-agent/agent.hpp"
 #include "mobility-agent/testbed_config.hpp"
 #include "ns2-mint/coordinates.hpp"
+#include "ns2-mint/fidelity.hpp"
 #include "ns2-mint/lag_meter.hpp"
 #include "ns2-mint/move_arguments.hpp"
 
@@ -71,6 +74,27 @@ class Session {
   const LagMeter& lag() const { return lag_; }
   static constexpr double kLagSummaryEveryS = 5.0;
   bool busy() const { return agent_->busy(); }
+  // No move was submitted yet: the testbed may still be rebuilt (fit, staging).
+  bool untouched() const { return next_request_ == 1; }
+  long moves_submitted() const { return next_request_ - 1; }
+  long moves_ended() const { return static_cast<long>(ended_.size()); }
+  const std::map<int, std::string>& arrival_scripts() const { return arrival_script_; }
+  const std::map<int, std::string>& robots_by_node() const { return robot_by_node_; }
+  // The slowest and fastest speeds the node's robot drives, in m/s.
+  std::pair<double, double> speed_limits_m_s(int node) const;
+
+  // A replayed scenario (mint-replay): the intended trajectories, which
+  // requests carry its legs, and legs the testbed refused; see fidelity.hpp.
+  Fidelity& fidelity() { return fidelity_; }
+  void replay_refused(int node, double t_s, const std::string& why);
+  // A record of the given type with these fields (replay notes: the fit,
+  // staging, which nodes ride robots).
+  void note(const std::string& type, const nlohmann::json& fields, double t_s);
+  // The fidelity figures up to now_s: one "fidelity" record per replayed node
+  // in mint.jsonl (once) and the table for the terminal ("" without a replay).
+  std::string finish_fidelity(double now_s);
+  // How a request ended ("" while it is under way or unknown).
+  std::string outcome_of(agent::RequestId id) const;
 
  private:
   void log_line(const std::string& json);
@@ -87,6 +111,9 @@ class Session {
   agent::RequestId next_request_ = 1;
   LagMeter lag_;
   double last_lag_summary_s_ = 0.0;
+  std::map<agent::RequestId, std::string> ended_;  // outcome reason by request
+  Fidelity fidelity_;
+  bool fidelity_written_ = false;
 };
 
 }  // namespace mint::ns2

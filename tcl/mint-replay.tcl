@@ -1,83 +1,168 @@
-# mint-replay FILE ?-format setdest|bonnmotion? ?-nodes ARRAY?
+# mint-replay FILE ?-format setdest|ns|bonnmotion? ?-nodes ARRAY? ?-fit?
+#             ?-params FILE? ?-stage place|drive|none?
 #
-# Replays a movement file through mint-move. setdest/ns-2 movement files
-# ("$ns_ at T \"$node_(i) setdest x y v\"", "$node_(i) set X_ x") and
-# BonnMotion's native format (one line per node: t1 x1 y1 t2 x2 y2 ...).
-# Nodes are looked up in the global array node_ (ns-2's convention) unless
-# -nodes names another. A robot cannot teleport: a file's initial position
-# becomes a move at time 0. Returns the number of moves scheduled.
+# Replays an ordinary ns-2 movement file on the testbed, with setdest's
+# semantics: a leg starts at its "$ns_ at" time, from wherever the node is
+# then, at its speed; a node rests between legs. Formats: what ns-2's setdest
+# writes (and BonnMotion's ns-2 export, "bm NSFile": the same lines), and
+# BonnMotion's native file (one line per node: t1 x1 y1 t2 x2 y2 ...).
+#
+#   -fit     maps the file's field (setdest's "max x"/"max y" header, the
+#            BonnMotion .params file, else the bounding box of every position)
+#            onto the part of the arena a robot's centre reaches; the script
+#            keeps its metres.
+#   -stage   where the robots are before the scenario's first second:
+#            place (virtual testbed: they start at the file's initial
+#            positions, the default there), drive (they drive there first and
+#            the scenario starts when all are there, the default on hardware),
+#            none (the initial position is an ordinary first move at 0).
+#
+# Nodes that ride no robot keep the file's movements as ns-2's own setdest.
+# A leg slower than the robot can drive is driven at its minimum speed and
+# the robot waits until the leg would have ended. A move the testbed refuses
+# because of other robots is logged and counted as blocked, not an error.
+# Returns the number of legs scheduled on robots.
 proc mint-replay {file args} {
-    set format ""
-    set array node_
-    foreach {opt value} $args {
-        switch -- $opt {
-            -format { set format $value }
-            -nodes  { set array $value }
-            default { error "mint-replay: unknown option \"$opt\": use -format setdest|bonnmotion or -nodes ARRAY" }
+    set opt [dict create -format "" -nodes node_ -fit 0 -params "" -stage ""]
+    for {set i 0} {$i < [llength $args]} {incr i} {
+        set name [lindex $args $i]
+        switch -- $name {
+            -fit { dict set opt -fit 1 }
+            -format - -nodes - -params - -stage {
+                if {$i + 1 >= [llength $args]} { error "mint-replay: option $name needs a value" }
+                dict set opt $name [lindex $args [incr i]]
+            }
+            default {
+                error "mint-replay: unknown option \"$name\": use -format setdest|ns|bonnmotion, -nodes ARRAY, -fit, -params FILE or -stage place|drive|none"
+            }
         }
     }
+    set tb [mint-current-testbed mint-replay]
     set path [mint-resolve-path $file]
     if {![file readable $path]} { error "mint-replay: cannot read movement file \"$file\"" }
     set f [open $path r]
     set lines [split [read $f] \n]
     close $f
+    set format [dict get $opt -format]
     if {$format eq ""} {
         set format bonnmotion
         foreach line $lines {
             if {[regexp {setdest|set [XY]_} $line]} { set format setdest; break }
         }
     }
+    # BonnMotion's parameter file: the field, and whether positions are 3-D.
+    lassign {{} 2} field dim
+    set params_path [mint-replay-params-file $path [dict get $opt -params]]
+    if {$params_path ne ""} { lassign [mint-replay-read-params $params_path] field dim }
+    set field_from [expr {$field eq "" ? "" : "its parameter file [file tail $params_path]"}]
     switch -- $format {
-        setdest    { return [mint-replay-setdest $path $lines $array] }
-        bonnmotion { return [mint-replay-bonnmotion $path $lines $array] }
-        default    { error "mint-replay: unknown format \"$format\": use setdest or bonnmotion" }
+        setdest - ns { set scenario [mint-replay-parse-setdest $path $lines] }
+        bonnmotion   { set scenario [mint-replay-parse-bonnmotion $path $lines [expr {$dim == 3 ? 4 : 3}]] }
+        default      { error "mint-replay: unknown format \"$format\": use setdest, ns or bonnmotion" }
     }
-}
-
-proc mint-replay-node {array index where} {
-    upvar #0 $array nodes
-    if {![info exists nodes($index)]} { error "mint-replay: $where: there is no node ${array}($index)" }
-    return $nodes($index)
-}
-
-# One scheduled mint-move; validated now so a bad file fails before the run.
-proc mint-replay-schedule {t node x y speed where} {
-    set ns [Simulator instance]
-    if {[catch {[mint-current-testbed mint-replay] cmd check-move $node $x $y {*}$speed} msg]} {
-        error "mint-replay: $where: $msg"
+    if {[dict get $scenario field] eq ""} {
+        dict set scenario field $field
+        dict set scenario field_from $field_from
+    } else {
+        dict set scenario field_from "its header"
     }
-    $ns at $t [list $node mint-move $x $y {*}$speed]
+    return [mint-replay-run $tb $path $scenario $opt]
 }
 
-proc mint-replay-setdest {path lines array} {
-    set n 0
-    set initial {}
+# --- parsing: a scenario is a dict: field {xlo ylo xhi yhi} or {}, nodes
+# {index {initial {x y where} legs {{t x y v where} ...}}}.
+
+proc mint-replay-number {text what where {min ""}} {
+    if {![string is double -strict $text] || [string match -nocase *inf* $text] || [string match -nocase *nan* $text]} {
+        error "mint-replay: $where: $what \"$text\" is not a finite number"
+    }
+    if {$min ne "" && $text < $min} { error "mint-replay: $where: $what $text is negative" }
+    return $text
+}
+
+proc mint-replay-parse-setdest {path lines} {
+    set nodes [dict create]
+    set legs_of [dict create]
+    set field {}
     set lineno 0
+    set num {(\S+)}
     foreach line $lines {
         incr lineno
         set where "[file tail $path]:$lineno"
-        if {[regexp {^\s*\$ns_? at ([-0-9.eE+]+) "\$node_\((\d+)\) setdest ([-0-9.eE+]+) ([-0-9.eE+]+) ([-0-9.eE+]+)"} \
-                $line -> t i x y v]} {
-            if {$v <= 0} { continue }   ;# a pause: the robot simply stays
-            mint-replay-schedule $t [mint-replay-node $array $i $where] $x $y $v $where
-            incr n
-        } elseif {[regexp {^\s*\$node_\((\d+)\) set ([XY])_ ([-0-9.eE+]+)} $line -> i axis value]} {
-            dict set initial $i $axis $value
-            dict set initial $i where $where
+        set text [string trim $line]
+        if {[regexp {^#.*max x:\s*([-0-9.eE+]+),\s*max y:\s*([-0-9.eE+]+)} $text -> mx my]} {
+            set field [list 0.0 0.0 [mint-replay-number $mx "max x" $where 0] [mint-replay-number $my "max y" $where 0]]
+        }
+        if {$text eq "" || [string index $text 0] eq "#" || [string match {*$god_*} $text]} { continue }
+        if {[regexp {^\$node_\((\d+)\)\s+set\s+([XYZ])_\s+(\S+)$} $text -> i axis value]} {
+            set value [mint-replay-number $value "${axis}_" $where]
+            if {$axis ne "Z"} { dict set nodes $i initial $axis $value; dict set nodes $i initial where $where }
+        } elseif {[regexp "^\\\$ns_?\\s+at\\s+$num\\s+\"\\\$node_\\((\\d+)\\)\\s+setdest\\s+$num\\s+$num\\s+$num\\s*\"\$" \
+                       $text -> t i x y v]} {
+            set leg [list [mint-replay-number $t time $where 0] [mint-replay-number $x x $where] \
+                         [mint-replay-number $y y $where] [mint-replay-number $v speed $where 0] $where]
+            dict lappend legs_of $i $leg
+        } elseif {[regexp {setdest|node_|\$ns_?\s+at|\m[XYZ]_\M} $text]} {
+            error "mint-replay: $where: cannot parse this movement line (setdest writes \"\$node_(i) set X_ x\" and \"\$ns_ at T \\\"\$node_(i) setdest x y v\\\"\"): $text"
         }
     }
-    dict for {i pos} $initial {
-        if {[dict exists $pos X] && [dict exists $pos Y]} {
-            mint-replay-schedule 0.0 [mint-replay-node $array $i [dict get $pos where]] \
-                [dict get $pos X] [dict get $pos Y] {} [dict get $pos where]
-            incr n
+    dict for {i legs} $legs_of {
+        # Legs in time order (setdest writes them so; lsort is stable: ties keep their order).
+        dict set nodes $i legs [lsort -real -index 0 $legs]
+    }
+    dict for {i node} $nodes {
+        if {[dict exists $node initial] && !([dict exists $node initial X] && [dict exists $node initial Y])} {
+            error "mint-replay: [dict get $node initial where]: node $i has only one of X_ and Y_"
         }
     }
-    return $n
+    return [dict create field $field nodes $nodes]
 }
 
-proc mint-replay-bonnmotion {path lines array} {
-    set n 0
+# BonnMotion's .params file: "x=1150.0" lines (its ns-2 export's .ns_params:
+# "set val(x) 1150.0"). Returns {field dim}: the field {0 0 x y} or {}, and
+# the number of coordinates per position.
+proc mint-replay-read-params {path} {
+    set f [open $path r]
+    set params [dict create]
+    set lineno 0
+    while {[gets $f line] >= 0} {
+        incr lineno
+        if {[regexp {^\s*(\w+)\s*=\s*(\S+)\s*$} $line -> key value] ||
+            [regexp {^\s*set\s+val\((\w+)\)\s+(\S+)\s*$} $line -> key value]} {
+            dict set params $key [list $value "[file tail $path]:$lineno"]
+        }
+    }
+    close $f
+    set field {}
+    if {[dict exists $params x] && [dict exists $params y]} {
+        lassign [dict get $params x] x where
+        set x [mint-replay-number $x x $where 0]
+        lassign [dict get $params y] y where
+        set field [list 0.0 0.0 $x [mint-replay-number $y y $where 0]]
+    }
+    set dim 2
+    if {[dict exists $params dim]} { set dim [lindex [dict get $params dim] 0] }
+    return [list $field $dim]
+}
+
+proc mint-replay-params-file {path given} {
+    if {$given ne ""} {
+        set p [mint-resolve-path $given]
+        if {![file readable $p]} { error "mint-replay: cannot read BonnMotion parameter file \"$given\"" }
+        return $p
+    }
+    foreach {suffix params} {.movements .params .ns_movements .ns_params} {
+        if {[string match *$suffix $path]} {
+            set p "[string range $path 0 end-[string length $suffix]]$params"
+            if {[file readable $p]} { return $p }
+        }
+    }
+    return ""
+}
+
+# tuple: numbers per waypoint (3: t x y; 4 for BonnMotion's 3-D files, z ignored).
+proc mint-replay-parse-bonnmotion {path lines tuple} {
+    set nodes [dict create]
     set index 0
     set lineno 0
     foreach line $lines {
@@ -85,24 +170,298 @@ proc mint-replay-bonnmotion {path lines array} {
         set where "[file tail $path]:$lineno"
         set values [regexp -all -inline {\S+} $line]
         if {[llength $values] == 0 || [string index [lindex $values 0] 0] eq "#"} { continue }
-        if {[llength $values] % 3 != 0} { error "mint-replay: $where: expected triples \"t x y\", got [llength $values] numbers" }
-        foreach v $values {
-            if {![string is double -strict $v]} { error "mint-replay: $where: \"$v\" is not a number" }
+        if {[llength $values] % $tuple != 0} {
+            error "mint-replay: $where: expected [expr {$tuple == 3 ? {triples "t x y"} : {quadruples "t x y z"}}], got [llength $values] numbers"
         }
-        set node [mint-replay-node $array $index $where]
-        lassign [lrange $values 0 2] t0 x0 y0
-        mint-replay-schedule $t0 $node $x0 $y0 {} $where
-        incr n
-        foreach {t x y} [lrange $values 3 end] {
-            set d [expr {hypot($x - $x0, $y - $y0)}]
-            if {$t <= $t0} { error "mint-replay: $where: time $t does not increase" }
-            if {$d > 0} {
-                mint-replay-schedule $t0 $node $x $y [expr {$d / ($t - $t0)}] $where
-                incr n
+        set t0 -1
+        set legs {}
+        set k 0
+        while {$k < [llength $values]} {
+            lassign [lrange $values $k [expr {$k + 2}]] t x y
+            incr k $tuple
+            set t [mint-replay-number $t time $where 0]
+            set x [mint-replay-number $x x $where]
+            set y [mint-replay-number $y y $where]
+            if {$t0 < 0} {
+                dict set nodes $index initial [dict create X $x Y $y where $where]
+            } elseif {$t < $t0} {
+                error "mint-replay: $where: time $t goes back (after $t0)"
+            } elseif {$t > $t0} {
+                set d [expr {hypot($x - $x0, $y - $y0)}]
+                # The leg to (x, y) starts at the previous waypoint's time.
+                if {$d > 0} { lappend legs [list $t0 $x $y [expr {$d / ($t - $t0)}] $where] }
             }
             lassign [list $t $x $y] t0 x0 y0
         }
+        dict set nodes $index legs $legs
         incr index
     }
-    return $n
+    return [dict create field {} nodes $nodes]
+}
+
+# --- running a parsed scenario.
+
+proc mint-replay-run {tb path scenario opt} {
+    set ns [Simulator instance]
+    set array [dict get $opt -nodes]
+    upvar #0 $array nodes
+    set nodes_dict [dict get $scenario nodes]
+    # Which nodes ride robots.
+    set riding {}
+    set ground {}
+    dict for {i node} $nodes_dict {
+        if {![info exists nodes($i)]} {
+            set where [expr {[dict exists $node initial] ? [dict get $node initial where] : [lindex [dict get $node legs] 0 4]}]
+            error "mint-replay: $where: there is no node ${array}($i)"
+        }
+        if {[catch {$nodes($i) mint-robot} robot]} { lappend ground $i } else { lappend riding $i $robot }
+    }
+    if {[dict get $opt -fit]} { mint-replay-fit $tb $scenario }
+    set stage [dict get $opt -stage]
+    if {$stage eq ""} { set stage [expr {[mint-replay-can-place $tb] ? "place" : "drive"}] }
+    if {$stage ni {place drive none}} { error "mint-replay: unknown staging \"$stage\": use place, drive or none" }
+
+    # Every robot leg checked now, so that a bad file fails before the run.
+    set legs 0
+    foreach {i robot} $riding {
+        lassign [$tb cmd replay-speed-limits $nodes($i)] vmin vmax
+        set checked {}
+        set node [dict get $nodes_dict $i]
+        if {[dict exists $node initial] && $stage eq "none"} {
+            set p [dict get $node initial]
+            mint-replay-check $tb $nodes($i) [dict get $p X] [dict get $p Y] {} [dict get $p where]
+        }
+        foreach leg [expr {[dict exists $node legs] ? [dict get $node legs] : {}}] {
+            lassign $leg t x y v where
+            set slow [expr {$v > 0 && $v < $vmin}]
+            set drive [expr {$slow ? $vmin : $v}]
+            if {$v > 0} { mint-replay-check $tb $nodes($i) $x $y $drive $where }
+            lappend checked [list $t $x $y $v $drive $slow $where]
+            incr legs
+        }
+        dict set nodes_dict $i checked $checked
+    }
+    set names {}
+    foreach {i robot} $riding { lappend names "[$nodes($i) id]:$robot" }
+    set n [llength $names]
+    set said "[file tail $path]: $n [expr {$n == 1 ? "node rides a robot" : "nodes ride robots"}] ([join $names {, }])"
+    if {[llength $ground]} { append said "; [llength $ground] ride none and keep ns-2's setdest: nodes [join $ground {, }]" }
+    puts "mint-replay: $said"
+    $tb cmd replay-note replay [mint-replay-json file [file tail $path] riding [lmap {i r} $riding {set i}] \
+                                    robots [lmap {i r} $riding {set r}] ground $ground legs $legs stage $stage]
+
+    foreach i $ground { mint-replay-ground $ns $nodes($i) [dict get $nodes_dict $i] }
+    # The replay's own view: index -> {object robot initial checked}.
+    set replayed [dict create]
+    foreach {i robot} $riding {
+        set node [dict get $nodes_dict $i]
+        dict set replayed $i [dict create object $nodes($i) checked [dict get $node checked] \
+                                  initial [expr {[dict exists $node initial] ? [dict get $node initial] : {}}]]
+    }
+    switch -- $stage {
+        place { mint-replay-place $tb $replayed; mint-replay-schedule $tb $replayed 0.0 }
+        none  { mint-replay-first-moves $tb $replayed; mint-replay-schedule $tb $replayed 0.0 }
+        drive { mint-replay-drive $tb $replayed }
+    }
+    return $legs
+}
+
+# A JSON object from key value pairs; lists of numbers become arrays.
+proc mint-replay-json {args} {
+    set parts {}
+    foreach {k v} $args {
+        if {[string is double -strict $v]} {
+            lappend parts "\"$k\":$v"
+        } elseif {$k in {riding robots ground}} {
+            set items [lmap x $v { expr {[string is double -strict $x] ? $x : "\"$x\""} }]
+            lappend parts "\"$k\":\[[join $items ,]\]"
+        } else {
+            lappend parts "\"$k\":\"[string map {\\ \\\\ \" \\\"} $v]\""
+        }
+    }
+    return "{[join $parts ,]}"
+}
+
+proc mint-replay-check {tb node x y speed where} {
+    if {[catch {$tb cmd check-move $node $x $y {*}$speed} msg]} { error "mint-replay: $where: $msg" }
+}
+
+proc mint-replay-can-place {tb} {
+    # Placing is rebuilding the virtual twin with other start poses: only an
+    # embedded virtual testbed can; the check is the C++ side's.
+    return [expr {[mint-scheduler-mode] eq "virtual-time"}]
+}
+
+proc mint-replay-fit {tb scenario} {
+    set field [dict get $scenario field]
+    if {$field eq ""} {
+        set xs {}; set ys {}
+        dict for {i node} [dict get $scenario nodes] {
+            if {[dict exists $node initial]} { lappend xs [dict get $node initial X]; lappend ys [dict get $node initial Y] }
+            foreach leg [expr {[dict exists $node legs] ? [dict get $node legs] : {}}] {
+                lappend xs [lindex $leg 1]; lappend ys [lindex $leg 2]
+            }
+        }
+        if {![llength $xs]} { error "mint-replay: -fit: the file has no positions" }
+        set xs [lsort -real $xs]; set ys [lsort -real $ys]
+        set field [list [lindex $xs 0] [lindex $ys 0] [lindex $xs end] [lindex $ys end]]
+        set from "the bounding box of its positions"
+    } else {
+        set from [dict get $scenario field_from]
+    }
+    if {[catch {$tb cmd replay-fit {*}$field} said]} { error "mint-replay: -fit: $said" }
+    puts "mint-replay: fit ($from): $said"
+}
+
+# The robots' wanted initial positions: "index x y ..." for replay-stage.
+proc mint-replay-wanted {replayed} {
+    set wanted {}
+    dict for {i r} $replayed {
+        set p [dict get $r initial]
+        if {$p ne ""} { lappend wanted $i [dict get $p X] [dict get $p Y] }
+    }
+    return $wanted
+}
+
+# The intended trajectories start at the file's initial positions.
+proc mint-replay-initials {tb replayed} {
+    dict for {i r} $replayed {
+        set p [dict get $r initial]
+        if {$p ne ""} { $tb cmd replay-initial [dict get $r object] [dict get $p X] [dict get $p Y] }
+    }
+}
+
+proc mint-replay-staged {tb mode took said} {
+    puts "mint-replay: $said"
+    $tb cmd replay-note staging [mint-replay-json mode $mode duration_s $took detail $said]
+}
+
+# Virtual testbed: the robots start at the file's initial positions (as near
+# as the others and the obstacles allow; the log says how far off).
+proc mint-replay-place {tb replayed} {
+    set wanted [mint-replay-wanted $replayed]
+    if {![llength $wanted]} { return }
+    if {[catch {$tb cmd replay-stage place $wanted} placed]} { error "mint-replay: staging: $placed" }
+    set moved {}
+    foreach {robot x y off} $placed {
+        if {$off > 0.005} { lappend moved [format "%s %.1f m" $robot $off] }
+    }
+    set said "staged [expr {[llength $placed] / 4}] robots at the file's initial positions in 0 s (placed)"
+    if {[llength $moved]} { append said "; kept apart from each other and the obstacles: [join $moved {, }] off" }
+    mint-replay-staged $tb place 0 $said
+    mint-replay-initials $tb $replayed
+}
+
+# -stage none: the initial position is the first move, at 0.
+proc mint-replay-first-moves {tb replayed} {
+    set ns [Simulator instance]
+    mint-replay-initials $tb $replayed
+    dict for {i r} $replayed {
+        set p [dict get $r initial]
+        if {$p ne ""} { $ns at 0.0 [list mint-replay-leg $tb [dict get $r object] [dict get $p X] [dict get $p Y] {} {} 0] }
+    }
+}
+
+# Hardware: the robots drive to the initial positions first (conflicts
+# resolved by the planner); the scenario starts, its times kept, once all
+# are there.
+proc mint-replay-drive {tb replayed} {
+    set ns [Simulator instance]
+    set wanted [mint-replay-wanted $replayed]
+    if {![llength $wanted]} { mint-replay-schedule $tb $replayed 0.0; return }
+    if {[catch {$tb cmd replay-stage plan $wanted} placed]} { error "mint-replay: staging: $placed" }
+    foreach {i x y} $wanted {robot px py off} $placed {
+        $ns at 0.0 [list mint-replay-stage-move [dict get $replayed $i object] $px $py]
+    }
+    $ns at 0.0 [list mint-replay-stage-wait $tb $replayed [$ns now]]
+}
+
+proc mint-replay-stage-move {node x y} {
+    global mint_replay_staging_
+    lappend mint_replay_staging_ [$node mint-move $x $y]
+}
+
+proc mint-replay-stage-wait {tb replayed t0} {
+    global mint_replay_staging_
+    set ns [Simulator instance]
+    foreach id $mint_replay_staging_ {
+        if {[$tb cmd replay-outcome $id] eq ""} {
+            $ns at [expr {[$ns now] + 0.25}] [list mint-replay-stage-wait $tb $replayed $t0]
+            return
+        }
+    }
+    set took [expr {[$ns now] - $t0}]
+    mint-replay-staged $tb drive $took [format \
+        "staged %d robots by driving to the file's initial positions in %.1f s; the scenario starts at %.1f s" \
+        [llength $mint_replay_staging_] $took [$ns now]]
+    mint-replay-initials $tb $replayed
+    mint-replay-schedule $tb $replayed [$ns now]
+}
+
+proc mint-replay-schedule {tb replayed offset} {
+    set ns [Simulator instance]
+    dict for {i r} $replayed {
+        foreach leg [dict get $r checked] {
+            lassign $leg t x y v drive slow where
+            $ns at [expr {$t + $offset}] [list mint-replay-leg $tb [dict get $r object] $x $y $v $drive $slow]
+        }
+    }
+}
+
+# One leg, at its time: the move, and its intended course for the fidelity
+# figures. A speed of 0 ends the intended motion; the robot is not moved.
+proc mint-replay-leg {tb node x y v drive slow} {
+    set id 0
+    if {$drive eq "" || $drive > 0} {
+        if {[catch {$node mint-move $x $y {*}$drive} msg]} {
+            # Only conflicts with other robots get here (the rest was checked
+            # before the run): the leg is blocked, the experiment goes on.
+            puts "mint-replay: t=[[Simulator instance] now]: node [$node id]'s leg refused: $msg"
+            $tb cmd replay-refused $node $msg
+        } else {
+            set id $msg
+        }
+    }
+    if {$v ne ""} { $tb cmd replay-leg $node $x $y $v $slow $id }
+}
+
+# A node without a robot: ns-2's own mobility, as the file says.
+proc mint-replay-ground {ns node scenario} {
+    if {[dict exists $scenario initial]} {
+        $node set X_ [dict get $scenario initial X]
+        $node set Y_ [dict get $scenario initial Y]
+    }
+    foreach leg [expr {[dict exists $scenario legs] ? [dict get $scenario legs] : {}}] {
+        lassign $leg t x y v
+        $ns at $t [list $node setdest $x $y $v]
+    }
+}
+
+# The replay's fidelity figures so far (a table; also written to mint.jsonl
+# at exit).
+proc mint-fidelity {} {
+    return [[mint-current-testbed mint-fidelity] cmd replay-fidelity]
+}
+
+# mint-setdest-to-testbed on|off: an existing script's own "$node setdest x y
+# v" calls drive the node's robot (mint-move) when the node rides one. Off by
+# default; nodes without a robot keep ns-2's setdest either way.
+proc mint-setdest-to-testbed {state} {
+    if {$state ni {on off}} { error "mint-setdest-to-testbed: use on or off, not \"$state\"" }
+    global mint_setdest_to_testbed_
+    set mint_setdest_to_testbed_ [expr {$state eq "on"}]
+    return $state
+}
+set mint_setdest_to_testbed_ 0
+Node/MobileNode instproc setdest {args} {
+    global mint_setdest_to_testbed_
+    if {$mint_setdest_to_testbed_ && [llength $args] == 3 && ![catch {$self mint-robot}]} {
+        lassign $args x y v
+        set tb [mint-current-testbed setdest]
+        lassign [$tb cmd replay-speed-limits $self] vmin vmax
+        if {$v > 0 && $v < $vmin} { set v $vmin }
+        if {$v == 0} { return }
+        return [$self mint-move $x $y $v]
+    }
+    return [$self cmd setdest {*}$args]
 }

@@ -49,6 +49,13 @@ proc mint-output {name} {
     return $name
 }
 
+# 1 under ./mint check (MINT_CHECK in the environment): experiments run on
+# their testbed's virtual twin.
+proc mint-checking {} {
+    global env
+    return [expr {[info exists env(MINT_CHECK)] && $env(MINT_CHECK) ne "" && $env(MINT_CHECK) ne "0"}]
+}
+
 # "real-time" under "$ns use-scheduler RealTime", else "virtual-time".
 proc mint-scheduler-mode {} {
     set sims [Simulator info instances]
@@ -66,7 +73,9 @@ proc mint-testbed {args} {
     set seed {}
     global env
     if {[info exists env(MINT_SEED)]} { set seed [list $env(MINT_SEED)] }
-    if {[catch {$tb cmd load [mint-resolve-path [lindex $args 0]] [mint-output mint.jsonl] [mint-scheduler-mode] {*}$seed} msg]} {
+    # ./mint check: the testbed's virtual twin (kinematic model, virtual time).
+    set twin [expr {[mint-checking] ? "twin" : ""}]
+    if {[catch {$tb cmd load [mint-resolve-path [lindex $args 0]] [mint-output mint.jsonl] [mint-scheduler-mode] {*}$seed {*}$twin} msg]} {
         delete $tb
         error $msg
     }
@@ -78,6 +87,7 @@ proc mint-testbed {args} {
 # run on the wall clock, "$ns use-scheduler RealTime" before mint-testbed.
 proc mint-testbed-needs-real-time {args} {
     if {[llength $args] != 1} { error "mint-testbed-needs-real-time: wrong # args: should be \"mint-testbed-needs-real-time FILE\"" }
+    if {[mint-checking]} { return 0 }  ;# the twin runs in virtual time
     set tb [new MintTestbed]
     set failed [catch {$tb cmd needs-real-time [mint-resolve-path [lindex $args 0]]} result]
     delete $tb

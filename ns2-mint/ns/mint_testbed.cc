@@ -6,6 +6,7 @@
 #include <cfenv>
 #include <cstdio>
 #include <cstdlib>
+#include <unistd.h>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -18,7 +19,10 @@
 #include "tclcl.h"
 
 #include "mobility-agent/agent_factory.hpp"
+#include "ns2-mint/fit.hpp"
+#include "ns2-mint/progress_line.hpp"
 #include "ns2-mint/session.hpp"
+#include "ns2-mint/twin.hpp"
 #include "view/live_view.hpp"
 
 namespace {
@@ -70,8 +74,26 @@ class MintTestbed : public TclObject, public Handler {
   // Starts the browser view when `./mint run --view` asked for one.
   void start_view(const std::string& run_dir);
 
+  std::unique_ptr<mint::view::LiveView> view_;  // ends before the session
+  // Before the first move: the same testbed with another scale or other
+  // start poses (mint-replay -fit, staging). A fresh session and agent over a
+  // fresh mint.jsonl, the nodes attached and their callbacks kept.
+  void rebuild(mint::agent::TestbedConfig config);
+  int replay_command(const std::string& cmd, int argc, const char* const* argv);
+  // Fits the field onto the reachable arena (rebuilds); returns the mapping said.
+  std::string replay_fit(const mint::Point2& lo, const mint::Point2& hi);
+  // Robots for "node x y ..." at (or near) those positions: placed (rebuilds)
+  // or only planned; returns "robot x_m y_m moved_m ..." for each.
+  std::string replay_stage(bool place, const std::vector<std::string>& list);
+
   std::unique_ptr<mint::ns2::Session> session_;
   std::unique_ptr<mint::view::LiveView> view_;  // ends before the session
+  std::string log_path_;
+  std::unique_ptr<mint::ns2::ProgressLine> progress_;
+  // Records noted before the first move (the fit, staging): a rebuild's
+  // fresh mint.jsonl gets them again.
+  std::vector<std::pair<std::string, nlohmann::json>> early_notes_;
+  void note(const std::string& type, const nlohmann::json& fields);
   std::map<int, MobileNode*> nodes_;
   Event tick_event_;
   bool tick_scheduled_ = false;
@@ -151,11 +173,13 @@ void MintTestbed::schedule_tick(double now) {
 
 void MintTestbed::collect_reports() {
   mint::ns2::TickResult result;
-  if (view_) view_->serve(Scheduler::instance().clock());  // operator commands, pacing
+  const double now = Scheduler::instance().clock();
+  if (view_) view_->serve(now);  // operator commands, pacing
   {
     IeeeFloatingPoint ieee;
-    result = session_->tick(Scheduler::instance().clock());
+    result = session_->tick(now);
   }
+  if (progress_) progress_->update(now, session_->moves_ended(), session_->moves_submitted());
   apply(result);
 }
 
@@ -164,8 +188,7 @@ void MintTestbed::handle(Event*) {
   collect_reports();
   // A view keeps the cycles going while the simulation has events left, so
   // it paces and answers the operator between moves too.
-  if (session_->busy() || (view_ && Scheduler::instance().head()))
-    schedule_tick(Scheduler::instance().clock());
+  if (session_->busy() || (view_ && Scheduler::instance().head())) schedule_tick(Scheduler::instance().clock());
 }
 
 void MintTestbed::watch_reports(int fd) {
@@ -191,7 +214,12 @@ void MintTestbed::on_exit(ClientData self) {
   if (testbed->watched_fd_ >= 0) Tcl_DeleteFileHandler(testbed->watched_fd_);
   testbed->watched_fd_ = -1;
   IeeeFloatingPoint ieee;
+  if (testbed->progress_) testbed->progress_->end();
   testbed->view_.reset();
+  if (!testbed->session_) return;
+  // A replay's fidelity figures, on the terminal and in mint.jsonl.
+  const std::string fidelity = testbed->session_->finish_fidelity(Scheduler::instance().clock());
+  if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
   testbed->session_.reset();
 }
 
@@ -201,38 +229,175 @@ void MintTestbed::start_view(const std::string& run_dir) {
   if (view_) schedule_tick(Scheduler::instance().clock());
 }
 
+void MintTestbed::rebuild(mint::agent::TestbedConfig config) {
+  if (!session_->untouched())
+    throw ArgumentError("the testbed has moved robots already: fit and stage before any move");
+  const auto bindings = session_->robots_by_node();
+  const auto scripts = session_->arrival_scripts();
+  auto agent =
+      mint::agent::make_agent(config, real_time_ ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
+  if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
+  watched_fd_ = -1;
+  session_.reset();
+  const int ready_fd = agent->reports_ready_fd();
+  session_ = std::make_unique<mint::ns2::Session>(std::move(config), std::move(agent),
+                                                  std::make_unique<std::ofstream>(log_path_));
+  if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
+  const double now = Scheduler::instance().clock();
+  for (const auto& [node, robot] : bindings) {
+    const auto update = session_->attach(node, robot, now);
+    nodes_.at(node)->set_tracked_position(update.x_m, update.y_m, update.heading_rad, 0.0, 0.0, session_->cycle_s());
+  }
+  for (const auto& [node, script] : scripts) session_->on_arrival(node, script);
+  for (const auto& [type, fields] : early_notes_) session_->note(type, fields, now);
+}
+
+void MintTestbed::note(const std::string& type, const nlohmann::json& fields) {
+  if (session_->untouched()) early_notes_.push_back({type, fields});
+  session_->note(type, fields, Scheduler::instance().clock());
+}
+
+std::string MintTestbed::replay_fit(const mint::Point2& lo, const mint::Point2& hi) {
+  mint::agent::TestbedConfig config = session_->testbed();
+  config.scale = mint::ns2::fit_scale(config, lo, hi);
+  const std::string said = mint::ns2::describe_fit(config.scale, lo, hi, mint::ns2::reachable_rect(config));
+  rebuild(config);
+  note("fit", {{"field_m", {lo.x, lo.y, hi.x, hi.y}},
+               {"sim_m_per_arena_in", config.scale.sim_m_per_arena_in},
+               {"origin_sim_m", {config.scale.origin_sim_m.x, config.scale.origin_sim_m.y}},
+               {"detail", said}});
+  return said;
+}
+
+std::string MintTestbed::replay_stage(bool place, const std::vector<std::string>& list) {
+  using mint::ns2::parse_number;
+  if (list.size() % 3 != 0) throw ArgumentError("staging wants node x y triples");
+  std::vector<std::pair<std::string, mint::Point2>> wanted;
+  for (size_t i = 0; i < list.size(); i += 3) {
+    const int node = static_cast<int>(parse_number(list[i], "node"));
+    wanted.push_back({session_->robot_of(node),
+                      session_->map().to_arena({parse_number(list[i + 1], "x"), parse_number(list[i + 2], "y")})});
+  }
+  std::vector<mint::Point2> others;  // robots that keep their places
+  for (const auto& r : session_->testbed().robots) {
+    bool moved = false;
+    for (const auto& w : wanted) moved = moved || w.first == r.id;
+    if (!moved) others.push_back({r.start.x, r.start.y});
+  }
+  const auto placed = mint::ns2::place_robots(session_->testbed(), wanted, others, mint::ns2::staging_separation_in());
+  mint::agent::TestbedConfig config = session_->testbed();
+  std::string out;
+  for (const auto& p : placed) {
+    const mint::Point2 sim = session_->map().to_sim(p.placed_in);
+    out += p.robot + " " + std::to_string(sim.x) + " " + std::to_string(sim.y) + " " +
+           std::to_string(session_->map().length_to_sim(p.moved_in())) + " ";
+    for (auto& r : config.robots)
+      if (r.id == p.robot) r.start = {p.placed_in.x, p.placed_in.y, r.start.theta};
+  }
+  if (place) {
+    for (const auto& r : config.robots)
+      if (r.link != "virtual" || !r.noded.empty() || config.agent != "embedded")
+        throw ArgumentError("robot " + r.id + " is not an embedded virtual robot: it cannot be placed, only driven");
+    rebuild(config);
+  }
+  return out;
+}
+
+// The commands behind mint-replay (tcl/mint-replay.tcl).
+int MintTestbed::replay_command(const std::string& cmd, int argc, const char* const* argv) {
+  using mint::ns2::parse_number;
+  Tcl& tcl = Tcl::instance();
+  const double now = Scheduler::instance().clock();
+  const auto number = [&](int i, const char* what) { return parse_number(argv[i], what); };
+  const auto result = [&](const std::string& text) {
+    Tcl_SetObjResult(tcl.interp(), Tcl_NewStringObj(text.c_str(), -1));
+    return TCL_OK;
+  };
+  if (cmd == "replay-fit" && argc == 6)  // replay-fit XLO YLO XHI YHI: returns the mapping said
+    return result(replay_fit({number(2, "field x min"), number(3, "field y min")},
+                             {number(4, "field x max"), number(5, "field y max")}));
+  if (cmd == "replay-stage" && argc == 4) {  // replay-stage place|plan {node x y ...}: "robot x y moved_m" each
+    int count = 0;
+    const char** items = nullptr;
+    if (Tcl_SplitList(tcl.interp(), argv[3], &count, &items) != TCL_OK) return TCL_ERROR;
+    const std::vector<std::string> list(items, items + count);
+    Tcl_Free(reinterpret_cast<char*>(items));
+    return result(replay_stage(std::string(argv[2]) == "place", list));
+  }
+  if (cmd == "replay-speed-limits" && argc == 3) {
+    const auto [lo, hi] = session_->speed_limits_m_s(mobile_node(argv[2])->nodeid());
+    return result(std::to_string(lo) + " " + std::to_string(hi));
+  }
+  if (cmd == "replay-initial" && argc == 5) {  // replay-initial NODE X Y
+    session_->fidelity().set_initial(mobile_node(argv[2])->nodeid(), now, {number(3, "x"), number(4, "y")});
+    return TCL_OK;
+  }
+  if (cmd == "replay-leg" && argc == 8) {  // replay-leg NODE X Y SPEED SLOW ID: the leg starting now
+    const int node = mobile_node(argv[2])->nodeid();
+    const mint::Point2 target{number(3, "x"), number(4, "y")};
+    const double speed = number(5, "speed");
+    session_->fidelity().add_leg(node, now, target, speed, std::string(argv[6]) == "1");
+    const mint::Point2 from = session_->fidelity().intended(node, now);
+    const long id = static_cast<long>(number(7, "request id"));
+    if (id > 0 && speed > 0) session_->fidelity().expect(id, node, now + mint::distance(from, target) / speed);
+    return TCL_OK;
+  }
+  if (cmd == "replay-refused" && argc == 4) {  // replay-refused NODE WHY
+    session_->replay_refused(mobile_node(argv[2])->nodeid(), now, argv[3]);
+    return TCL_OK;
+  }
+  if (cmd == "replay-note" && argc == 4) {  // replay-note TYPE JSON-OBJECT
+    note(argv[2], nlohmann::json::parse(argv[3]));
+    return TCL_OK;
+  }
+  if (cmd == "replay-outcome" && argc == 3)  // "" while the move is under way
+    return result(session_->outcome_of(static_cast<long>(number(2, "request id"))));
+  if (cmd == "replay-fidelity" && argc == 2) return result(session_->finish_fidelity(now));
+  return fail("mint-replay", "bad internal call \"" + cmd + "\" with " + std::to_string(argc - 2) + " arguments");
+}
+
 int MintTestbed::command(int argc, const char* const* argv) {
   const std::string cmd = argc > 1 ? argv[1] : "";
   const double now = Scheduler::instance().clock();
   std::optional<IeeeFloatingPoint> ieee;
   if (cmd != "move") ieee.emplace();  // move applies its results (MobileNode, Tcl) outside
   try {
-    if (cmd == "load") {  // load FILE LOG MODE ?SEED? (tcl/mint.tcl; SEED: MINT_SEED, a sweep's replica)
-      if (argc != 5 && argc != 6) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
+    if (cmd ==
+        "load") {  // load FILE LOG MODE ?SEED? ?twin? (tcl/mint.tcl; SEED: MINT_SEED, a sweep's replica; twin: ./mint check)
+      if (argc < 5 || argc > 7) return fail("mint-testbed", "wrong # args: should be \"mint-testbed FILE\"");
       if (session_) return fail("mint-testbed", "a testbed is already loaded");
       const std::string mode = argv[4];
       if (mode != "real-time" && mode != "virtual-time")
         return fail("mint-testbed", "unknown scheduler mode \"" + mode + "\"");
       real_time_ = mode == "real-time";
       auto testbed = mint::agent::load_testbed(argv[2]);
-      if (argc == 6) {
+      bool twin = false;
+      for (int i = 5; i < argc; ++i) {
+        if (std::string(argv[i]) == "twin") {
+          twin = true;
+          continue;
+        }
         char* end = nullptr;
-        const unsigned long seed = std::strtoul(argv[5], &end, 10);
-        if (!*argv[5] || *end || argv[5][0] == '-' || seed > 0xffffffffUL)
-          return fail("mint-testbed", std::string("seed \"") + argv[5] + "\" is not a number 0..4294967295");
+        const unsigned long seed = std::strtoul(argv[i], &end, 10);
+        if (!*argv[i] || *end || argv[i][0] == '-' || seed > 0xffffffffUL)
+          return fail("mint-testbed", std::string("seed \"") + argv[i] + "\" is not a number 0..4294967295");
         testbed.seed = static_cast<unsigned>(seed);
       }
+      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed));
       auto agent = mint::agent::make_agent(
           testbed, real_time_ ? mint::agent::TestbedTime::Wall : mint::agent::TestbedTime::Virtual);
-      const std::string log_path = argv[3];
-      auto log = std::make_unique<std::ofstream>(log_path);
-      if (!*log) return fail("mint-testbed", "cannot write " + log_path);
+      log_path_ = argv[3];
+      auto log = std::make_unique<std::ofstream>(log_path_);
+      if (!*log) return fail("mint-testbed", "cannot write " + log_path_);
       const int ready_fd = agent->reports_ready_fd();
       session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log));
       Tcl_CreateExitHandler(on_exit, this);
+      const char* quiet = std::getenv("MINT_QUIET");
+      progress_ = std::make_unique<mint::ns2::ProgressLine>(isatty(STDOUT_FILENO) == 1 &&
+                                                            !(quiet && *quiet && std::string(quiet) != "0"));
       if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
-      const auto slash = log_path.find_last_of('/');
-      start_view(slash == std::string::npos ? "." : log_path.substr(0, slash));
+      const auto slash = log_path_.find_last_of('/');
+      start_view(slash == std::string::npos ? "." : log_path_.substr(0, slash));
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
@@ -293,6 +458,7 @@ int MintTestbed::command(int argc, const char* const* argv) {
       session_->report(argv[2], argv[3], now);
       return TCL_OK;
     }
+    if (cmd.rfind("replay-", 0) == 0) return replay_command(cmd, argc, argv);
     if (cmd == "cycle") {
       Tcl::instance().resultf("%.6f", session_->cycle_s());
       return TCL_OK;

@@ -2,3 +2,4 @@ mint_add_cppunit_test(test_coordinates SOURCES test_coordinates.cc LIBS mint_ns2
 mint_add_cppunit_test(test_move_arguments SOURCES test_move_arguments.cc LIBS mint_ns2core)
 mint_add_cppunit_test(test_session SOURCES test_session.cc LIBS mint_ns2core)
 mint_add_cppunit_test(test_lag_meter SOURCES test_lag_meter.cc LIBS mint_ns2core)
+mint_add_cppunit_test(test_fit SOURCES test_fit.cc LIBS mint_ns2core)

@@ -1,7 +1,10 @@
 // mint-plot: draws an experiment's mint.jsonl as trajectories.png — the arena
 // and its obstacles, each robot's requested moves (thin dashed lines from
 // where the robot was to the target, X at the target) and its tracked path
-// (solid), with start (circle) and end (filled disc) marked.
+// (solid), with start (circle) and end (filled disc) marked; each camera's
+// footprint (thin grey, labelled), pauses (bar) and halts (square) where
+// they happened, blocked targets (red ring), and for a replay the scenario's
+// intended trajectory (dotted) beside the tracked one.
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -25,8 +28,18 @@ constexpr int kMargin = 60;
 struct RobotTrack {
   std::vector<cv::Point2d> tracked;
   std::vector<std::pair<cv::Point2d, cv::Point2d>> requested;  // from, to
+  std::map<long, cv::Point2d> target_by_request;
+  std::vector<cv::Point2d> pauses, halts, blocked_targets;
+  std::vector<cv::Point2d> intended;  // a replay's scenario, arena inches
   double radius_in = 6.7;
 };
+
+// Simulation metres -> arena inches by the header's scale.
+cv::Point2d to_arena(const json& header, double x_m, double y_m) {
+  const double s = header["scale"]["sim_m_per_arena_in"].get<double>();
+  const auto& o = header["scale"]["origin_sim_m"];
+  return {(x_m - o[0].get<double>()) / s, (y_m - o[1].get<double>()) / s};
+}
 
 const cv::Scalar kPalette[] = {{200, 80, 20}, {30, 30, 220}, {40, 160, 40}, {180, 40, 180},
                                {0, 140, 220}, {140, 140, 0}, {90, 60, 160}, {60, 120, 200}};
@@ -57,6 +70,12 @@ void dashed_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& color
     const cv::Point q = a + (b - a) * (static_cast<double>(std::min(i + 1, dashes)) / dashes);
     cv::line(img, p, q, color, 1, cv::LINE_AA);
   }
+}
+
+void dotted_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& color) {
+  const double len = cv::norm(b - a);
+  const int dots = std::max(1, static_cast<int>(len / 5));
+  for (int i = 0; i <= dots; ++i) cv::circle(img, a + (b - a) * (static_cast<double>(i) / dots), 1, color, cv::FILLED);
 }
 
 }  // namespace
@@ -105,7 +124,22 @@ int main(int argc, char** argv) {
     } else if (type == "request") {
       auto& r = robots[rec["robot"]];
       const cv::Point2d from = r.tracked.empty() ? cv::Point2d() : r.tracked.back();
-      r.requested.push_back({from, {rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()}});
+      const cv::Point2d to{rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()};
+      r.requested.push_back({from, to});
+      r.target_by_request[rec.value("id", 0L)] = to;
+    } else if (type == "event" && robots.count(rec.value("robot", ""))) {
+      auto& r = robots[rec["robot"]];
+      const std::string kind = rec.value("kind", "");
+      if (!r.tracked.empty() && kind == "pause") r.pauses.push_back(r.tracked.back());
+      if (!r.tracked.empty() && kind == "halt") r.halts.push_back(r.tracked.back());
+    } else if (type == "outcome" && rec.value("reason", "") == "blocked") {
+      auto& r = robots[rec["robot"]];
+      auto target = r.target_by_request.find(rec.value("id", 0L));
+      if (target != r.target_by_request.end()) r.blocked_targets.push_back(target->second);
+    } else if (type == "fidelity" && !header.is_null() && rec.contains("intended_m")) {
+      auto& r = robots[rec.value("robot", "")];
+      for (const auto& w : rec["intended_m"])
+        r.intended.push_back(to_arena(header, w[1].get<double>(), w[2].get<double>()));
     }
   }
   if (header.is_null()) {
@@ -139,6 +173,15 @@ int main(int argc, char** argv) {
     cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, {170, 170, 170}, cv::LINE_AA);
   }
 
+  for (const auto& camera : header["cameras"]) {
+    if (!camera.contains("footprint_in")) continue;
+    std::vector<cv::Point> pts;
+    for (const auto& p : camera["footprint_in"]) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
+    cv::polylines(img, pts, true, {150, 150, 150}, 1, cv::LINE_AA);
+    cv::putText(img, camera.value("id", ""), pts[0] + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.4, {130, 130, 130},
+                1, cv::LINE_AA);
+  }
+
   int index = 0;
   for (const auto& id : order) {
     const RobotTrack& r = robots[id];
@@ -148,6 +191,16 @@ int main(int argc, char** argv) {
       const cv::Point t = canvas.px(to);
       cv::drawMarker(img, t, color, cv::MARKER_TILTED_CROSS, 12, 2, cv::LINE_AA);
     }
+    for (size_t i = 1; i < r.intended.size(); ++i)
+      dotted_line(img, canvas.px(r.intended[i - 1]), canvas.px(r.intended[i]), color);
+    for (const auto& p : r.pauses) {
+      const cv::Point c = canvas.px(p);
+      cv::rectangle(img, c + cv::Point(-4, -6), c + cv::Point(-2, 6), color, cv::FILLED);
+      cv::rectangle(img, c + cv::Point(2, -6), c + cv::Point(4, 6), color, cv::FILLED);
+    }
+    for (const auto& p : r.halts) cv::drawMarker(img, canvas.px(p), color, cv::MARKER_SQUARE, 10, 2, cv::LINE_AA);
+    for (const auto& p : r.blocked_targets)
+      cv::circle(img, canvas.px(p), static_cast<int>(r.radius_in * kPxPerIn), {0, 0, 230}, 2, cv::LINE_AA);
     std::vector<cv::Point> path;
     for (const auto& p : r.tracked) path.push_back(canvas.px(p));
     if (path.size() > 1) cv::polylines(img, path, false, color, 2, cv::LINE_AA);
@@ -160,7 +213,9 @@ int main(int argc, char** argv) {
   char title[256];
   std::snprintf(title, sizeof(title), "%.0f x %.0f in arena, 1 ft grid, %.1f s; dashed: requested, solid: tracked (%s)",
                 w, h, t_end, header.value("pose_source", "?").c_str());
-  cv::putText(img, title, {kMargin, kMargin / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, title, {kMargin, kMargin / 2 - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "dotted: intended (replay); grey: camera footprints; bars: pauses, squares: halts, red: blocked",
+              {kMargin, kMargin / 2 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   if (!cv::imwrite(argv[2], img)) {
     std::cerr << "mint-plot: cannot write " << argv[2] << "\n";
     return 1;

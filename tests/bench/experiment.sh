@@ -1,38 +1,59 @@
 #!/usr/bin/env bash
-# ./mint bench experiment [--json FILE] [--script SCRIPT.tcl] [--scaling N,N,..] [--scaling-s S] [--sweep RUNS]
-# How fast a whole experiment runs on the virtual testbed: the diamond
-# example (or SCRIPT) in virtual-time lockstep, simulated seconds per wall
-# second, tracked poses per wall second, and how its moves ended. Then the
-# scaling suite (tests/bench/scaling.tcl): 1, 4 and 12 robots (--scaling;
-# "none" skips it) moving at once for 60 simulated s (--scaling-s), full
-# vision: wall ms per cycle, tracked-vs-true error and detection rate.
-# Then sweep throughput: RUNS seeds (default 4; 0 skips) of the diamond
-# through ./mint sweep -j 2, in runs per hour.
+# ./mint bench experiment [--json FILE] [--script SCRIPT.tcl]... [--scaling N,N,..] [--scaling-s S] [--sweep RUNS]
+# Runs the example suite (or the scripts named) on the virtual testbed, in
+# virtual-time lockstep, and prints per example: simulated s, wall s, their
+# ratio, robots, moves, collisions (robot centres closer than a diameter),
+# blocked moves, mean final error of arrived moves (in), and for a replay
+# its fidelity (mean / max distance from the intended trajectory, sim m).
+# JSON: {"examples": [{"name", "sim_s", "wall_s", "speedup", "robots",
+# "moves", "collisions", "blocked", "mean_final_err_in", "fidelity_mean_m",
+# "fidelity_max_m", ...}]}
+# Then the scaling suite (tests/bench/scaling.tcl): 1, 4 and 12 robots
+# (--scaling; "none" skips it) moving at once for 60 simulated s
+# (--scaling-s), full vision: wall ms per cycle, tracked-vs-true error and
+# detection rate. Then sweep throughput: RUNS seeds (default 4; 0 skips) of
+# the diamond through ./mint sweep -j 2, in runs per hour.
 set -euo pipefail
 bin=$1; shift
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-json="" script="$repo/examples/diamond.tcl" scaling="1,4,12" scaling_s=60 sweep_runs=4
+json="" scripts=() scaling="1,4,12" scaling_s=60 sweep_runs=4 script="$repo/examples/diamond.tcl"
 while [ $# -gt 0 ]; do
   case "$1" in
     --json) json=$2; shift 2 ;;
-    --script) script=$(cd "$(dirname "$2")" && pwd)/$(basename "$2"); shift 2 ;;
+    --script) scripts+=("$(cd "$(dirname "$2")" && pwd)/$(basename "$2")"); shift 2 ;;
     --scaling) scaling=$2; shift 2 ;;
     --scaling-s) scaling_s=$2; shift 2 ;;
     --sweep) sweep_runs=$2; shift 2 ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench experiment: unknown argument $1" >&2; exit 2 ;;
   esac
 done
 [ "$scaling" = none ] || [[ "$scaling" =~ ^[0-9]+(,[0-9]+)*$ ]] \
   || { echo "bench experiment: --scaling wants robot counts like 1,4,12 (or none), not '$scaling'" >&2; exit 2; }
 [[ "$sweep_runs" =~ ^[0-9]+$ ]] || { echo "bench experiment: --sweep wants a number of runs, not '$sweep_runs'" >&2; exit 2; }
+if [ ${#scripts[@]} -eq 0 ]; then
+  # The suite: every example that runs unattended on the virtual testbed.
+  for name in $(cat "$repo/examples/suite.txt"); do scripts+=("$repo/examples/$name"); done
+fi
 work=$(mktemp -d /tmp/mint-bench-experiment.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-start=$(date +%s.%N)
-(cd "$work" && MINT_OUT_DIR="$work" MINT_SCRIPT_DIR="$(dirname "$script")" "$bin/ns" "$script" > ns.log 2>&1) \
-  || { tail -20 "$work/ns.log"; echo "bench experiment: the experiment failed" >&2; exit 1; }
-end=$(date +%s.%N)
-tclsh8.6 "$repo/tests/bench/experiment-summary.tcl" "$work/mint.jsonl" "$start" "$end" "$(basename "$script")" "$json"
+rows="$work/rows.jsonl"
+: > "$rows"
+printf '%-22s %8s %8s %8s %6s %6s %6s %7s %9s %9s %9s\n' example sim_s wall_s speedup robots moves coll blocked final_in fid_mean fid_max
+for script in "${scripts[@]}"; do
+  name=$(basename "$script" .tcl)
+  dir="$work/$name"
+  mkdir -p "$dir"
+  start=$(date +%s.%N)
+  (cd "$dir" && MINT_OUT_DIR="$dir" MINT_SCRIPT_DIR="$(dirname "$script")" "$bin/ns" "$script" > ns.log 2>&1) \
+    || { tail -20 "$dir/ns.log"; echo "bench experiment: $name failed" >&2; exit 1; }
+  end=$(date +%s.%N)
+  tclsh8.6 "$repo/tests/bench/experiment-summary.tcl" "$dir/mint.jsonl" "$start" "$end" "$name" "$rows"
+done
+if [ -n "$json" ]; then
+  { echo '{"examples": ['; sed '$!s/$/,/' "$rows"; echo ']}'; } > "$json"
+  echo "bench experiment: wrote $json"
+fi
 
 # The scaling suite: one run per robot count, the same 6-camera arena.
 if [ "$scaling" != none ]; then

@@ -12,6 +12,34 @@ if(TARGET ns)
            --check ${CMAKE_CURRENT_SOURCE_DIR}/check_diamond.tcl)
   add_test(NAME tcl_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh)
   set_tests_properties(tcl_sweep PROPERTIES TIMEOUT 600)
+  # ns-2's own setdest, built from the ns-2 source tree ns is built from:
+  # the replay tests replay the scenarios it writes.
+  set(setdest_src ${MINT_NS_DIR}/indep-utils/cmu-scen-gen/setdest/setdest.cc)
+  set(setdest_bin ${CMAKE_BINARY_DIR}/bin/setdest)
+  add_custom_command(OUTPUT ${setdest_bin}
+    COMMAND ${CMAKE_CXX_COMPILER} -std=gnu++98 -fpermissive -O2 -w -Dstand_alone -DCPP_NAMESPACE=std -I${MINT_NS_DIR}
+            ${setdest_src} ${MINT_NS_DIR}/tools/rng.cc -o ${setdest_bin} -lm
+    DEPENDS ${setdest_src} COMMENT "Building ns-2's setdest" VERBATIM)
+  add_custom_target(setdest ALL DEPENDS ${setdest_bin})
+  foreach(size "6 6" "14 12")
+    string(REPLACE " " ";" args ${size})
+    list(GET args 0 nodes)
+    list(GET args 1 robots)
+    add_test(NAME tcl_replay_setdest_${nodes}_on_${robots}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_setdest.sh ${ns_bin} ${setdest_bin} ${nodes} ${robots} 60)
+    set_tests_properties(tcl_replay_setdest_${nodes}_on_${robots} PROPERTIES TIMEOUT 600)
+  endforeach()
+  foreach(file replay-bm.movements replay-bm.ns_movements)
+    add_test(NAME tcl_replay_bonnmotion_${file} COMMAND ${runner} ${ns_bin} ${CMAKE_CURRENT_SOURCE_DIR}/replay_bonnmotion.tcl)
+    set_tests_properties(tcl_replay_bonnmotion_${file} PROPERTIES TIMEOUT 600 ENVIRONMENT MINT_BM_FILE=${file})
+  endforeach()
+  # The example suite: each example end to end, its claims checked on its outputs.
+  foreach(example replay-setdest)
+    string(REPLACE "-" "_" check ${example})
+    add_test(NAME tcl_example_${check} COMMAND ${runner} ${ns_bin} ${PROJECT_SOURCE_DIR}/examples/${example}.tcl
+             --check ${CMAKE_CURRENT_SOURCE_DIR}/check_${check}.tcl)
+    set_tests_properties(tcl_example_${check} PROPERTIES TIMEOUT 900)
+  endforeach()
   if(TARGET mint-agent)
     add_test(NAME tcl_remote_agent COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/remote_agent.sh ${CMAKE_BINARY_DIR}/bin)
     set_tests_properties(tcl_remote_agent PROPERTIES TIMEOUT 600)
