@@ -8,6 +8,7 @@
 #   ./mint check SCRIPT.tcl [testbed.yaml]
 #                                  try it on the testbed's virtual twin first;
 #                                  exit 1 when a move would fail
+#   ./mint render out/NAME         the run as a video (out/NAME/run.avi)
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
@@ -44,7 +45,7 @@ setup() {
   [ $((SECONDS - t0)) -lt 5 ] || say "set-up and build took $((SECONDS - t0)) s"
 }
 
-usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
 
 cmd=${1:-}
 [ -n "$cmd" ] || { usage; exit 2; }
@@ -103,6 +104,12 @@ case "$cmd" in
     [ $# -ge 1 ] || { say "usage: ./mint view out/NAME [--bind ADDR] [--port N] [--token TEXT]"; exit 2; }
     setup
     exec "$bin/mint-view" "$@"
+    ;;
+  render)
+    [ $# -ge 1 ] && [ -f "$1/mint.jsonl" ] || { say "usage: ./mint render out/NAME [--fps N] [--speed X] (a run's output directory)"; exit 2; }
+    dir=$1; shift
+    setup
+    exec "$bin/mint-render" "$dir/mint.jsonl" "$dir/run.avi" "$@"
     ;;
   check)
     [ $# -ge 1 ] || { say "usage: ./mint check SCRIPT.tcl [testbed.yaml]"; exit 2; }

@@ -67,3 +67,6 @@ endif()
 
 add_executable(mint-plot tools/mint_plot.cc)
 target_link_libraries(mint-plot PRIVATE mint_ns2core nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+add_executable(mint-render tools/mint_render.cc)
+target_link_libraries(mint-render PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_videoio)
+target_include_directories(mint-render PRIVATE ${PROJECT_SOURCE_DIR})

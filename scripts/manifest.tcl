@@ -72,7 +72,7 @@ puts $f "{
   \"command\": \[$command\],
   \"seed\": [field $header seed],
   \"pose_source\": [field $header pose_source],
-  \"started_utc\": [str [clock format [clock seconds] -gmt 1 -format %Y-%m-%dT%H:%M:%SZ]],
+  \"finished_utc\": [str [clock format [clock seconds] -gmt 1 -format %Y-%m-%dT%H:%M:%SZ]],
   \"files\": \[
 [join $entries ",\n"]
   \]

@@ -217,8 +217,11 @@ void MintTestbed::on_exit(ClientData self) {
   if (testbed->progress_) testbed->progress_->end();
   testbed->view_.reset();
   if (!testbed->session_) return;
-  // A replay's fidelity figures, on the terminal and in mint.jsonl.
-  const std::string fidelity = testbed->session_->finish_fidelity(Scheduler::instance().clock());
+  // A replay's fidelity figures, on the terminal and in mint.jsonl, and
+  // when the simulation ended (the last record of every run).
+  const double end_s = Scheduler::instance().clock();
+  const std::string fidelity = testbed->session_->finish_fidelity(end_s);
+  testbed->session_->note("end", nlohmann::json::object(), end_s);
   if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
   testbed->session_.reset();
 }

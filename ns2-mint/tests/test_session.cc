@@ -63,6 +63,8 @@ class SessionTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(attach_places_node_at_robot);
   CPPUNIT_TEST(move_tick_and_arrival_callback);
   CPPUNIT_TEST(binding_errors);
+  CPPUNIT_TEST(fit_field_sets_the_scale);
+  CPPUNIT_TEST(replayed_leg_fidelity_and_lateness);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -131,6 +133,58 @@ class SessionTest : public CppUnit::TestFixture {
                          error_of([&] { f.session.attach(1, "r0", 0.0); }));
     CPPUNIT_ASSERT_EQUAL(std::string("node 5 has no robot: call \"$node mint-attach ROBOT\" first"),
                          error_of([&] { f.session.on_arrival(5, "x"); }));
+  }
+
+  // scale: {fit_field_m: [1150, 950]}: the header says the fitted scale, and
+  // a virtual camera's footprint is in it.
+  void fit_field_sets_the_scale() {
+    agent::TestbedConfig tb = testbed();
+    tb.scale.fit_field_m = Point2{1150, 950};
+    agent::CameraConfig cam;
+    cam.id = "cam0";
+    cam.center_in = {27, 36};
+    cam.yaw_deg = 90;
+    tb.cameras.push_back(cam);
+    auto* log = new std::ostringstream;
+    Session s(tb, std::make_unique<agent::KinematicTestbed>(tb), std::unique_ptr<std::ostream>(log));
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(950.0 / 104.6, s.testbed().scale.sim_m_per_arena_in, 1e-9);
+    const json header = json::parse(log->str().substr(0, log->str().find('\n')));
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(950.0 / 104.6, header["scale"]["sim_m_per_arena_in"].get<double>(), 1e-6);
+    const auto& footprint = header["cameras"][0]["footprint_in"];
+    CPPUNIT_ASSERT_EQUAL(size_t(4), footprint.size());
+    // 640 x 480 px at 8.89 px/in turned 90 deg: 54 in wide (x), 72 in high (y).
+    double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9;
+    for (const auto& p : footprint) {
+      xmin = std::min(xmin, p[0].get<double>()), xmax = std::max(xmax, p[0].get<double>());
+      ymin = std::min(ymin, p[1].get<double>()), ymax = std::max(ymax, p[1].get<double>());
+    }
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(54.0, xmax - xmin, 0.01);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(72.0, ymax - ymin, 0.01);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(27.0, (xmax + xmin) / 2, 1e-6);
+  }
+
+  // A replayed leg: its outcome carries when it was due and how late it
+  // was; the fidelity record covers the run.
+  void replayed_leg_fidelity_and_lateness() {
+    Fixture f;
+    f.session.attach(0, "r0", 0.0);
+    f.session.fidelity().set_initial(0, 0.0, {160, 160});
+    const auto id = f.session.move(0, {"400", "160", "80"}, 0.0);  // 240 m at 80 m/s: due at 3 s
+    f.session.fidelity().add_leg(0, 0.0, {400, 160}, 80.0, false);
+    f.session.fidelity().expect(id, 0, 3.0);
+    for (double t = 0.05; t < 5.0; t += 0.05) f.session.tick(t);
+    const auto outcomes = f.records("outcome");
+    CPPUNIT_ASSERT_EQUAL(size_t(1), outcomes.size());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(3.0, outcomes[0]["due_s"].get<double>(), 1e-9);
+    CPPUNIT_ASSERT(outcomes[0]["late_s"].get<double>() < 0.2);  // the model turns nothing here
+    const std::string table = f.session.finish_fidelity(5.0);
+    CPPUNIT_ASSERT(table.find("fidelity of the replay") != std::string::npos);
+    const auto fid = f.records("fidelity");
+    CPPUNIT_ASSERT_EQUAL(size_t(1), fid.size());
+    CPPUNIT_ASSERT(fid[0]["max_m"].get<double>() < 20.0);  // the kinematic model drives the plan
+    CPPUNIT_ASSERT_EQUAL(std::string("r0"), fid[0]["robot"].get<std::string>());
+    f.session.finish_fidelity(6.0);
+    CPPUNIT_ASSERT_EQUAL(size_t(1), f.records("fidelity").size());  // written once
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(SessionTest);

@@ -17,13 +17,12 @@
 #include <vector>
 
 #include "ns2-mint/lag_meter.hpp"
+#include "ns2-mint/tools/arena_drawing.hpp"
 
 namespace {
 
 using nlohmann::json;
-
-constexpr double kPxPerIn = 6.0;
-constexpr int kMargin = 60;
+using namespace mint::ns2::drawing;
 
 struct RobotTrack {
   std::vector<cv::Point2d> tracked;
@@ -33,50 +32,6 @@ struct RobotTrack {
   std::vector<cv::Point2d> intended;  // a replay's scenario, arena inches
   double radius_in = 6.7;
 };
-
-// Simulation metres -> arena inches by the header's scale.
-cv::Point2d to_arena(const json& header, double x_m, double y_m) {
-  const double s = header["scale"]["sim_m_per_arena_in"].get<double>();
-  const auto& o = header["scale"]["origin_sim_m"];
-  return {(x_m - o[0].get<double>()) / s, (y_m - o[1].get<double>()) / s};
-}
-
-const cv::Scalar kPalette[] = {{200, 80, 20}, {30, 30, 220}, {40, 160, 40}, {180, 40, 180},
-                               {0, 140, 220}, {140, 140, 0}, {90, 60, 160}, {60, 120, 200}};
-
-class Canvas {
- public:
-  Canvas(double width_in, double height_in)
-      : height_in_(height_in),
-        image_(static_cast<int>(height_in * kPxPerIn) + 2 * kMargin,
-               static_cast<int>(width_in * kPxPerIn) + 2 * kMargin, CV_8UC3, cv::Scalar(255, 255, 255)) {}
-  // Arena y points up; image rows go down.
-  cv::Point px(const cv::Point2d& in) const {
-    return {static_cast<int>(std::lround(kMargin + in.x * kPxPerIn)),
-            static_cast<int>(std::lround(kMargin + (height_in_ - in.y) * kPxPerIn))};
-  }
-  cv::Mat& image() { return image_; }
-
- private:
-  double height_in_;
-  cv::Mat image_;
-};
-
-void dashed_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& color) {
-  const double len = cv::norm(b - a);
-  const int dashes = std::max(1, static_cast<int>(len / 8));
-  for (int i = 0; i < dashes; i += 2) {
-    const cv::Point p = a + (b - a) * (static_cast<double>(i) / dashes);
-    const cv::Point q = a + (b - a) * (static_cast<double>(std::min(i + 1, dashes)) / dashes);
-    cv::line(img, p, q, color, 1, cv::LINE_AA);
-  }
-}
-
-void dotted_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& color) {
-  const double len = cv::norm(b - a);
-  const int dots = std::max(1, static_cast<int>(len / 5));
-  for (int i = 0; i <= dots; ++i) cv::circle(img, a + (b - a) * (static_cast<double>(i) / dots), 1, color, cv::FILLED);
-}
 
 }  // namespace
 
@@ -163,29 +118,12 @@ int main(int argc, char** argv) {
   Canvas canvas(w, h);
   cv::Mat& img = canvas.image();
 
-  // Grid every foot, arena border, obstacles.
-  for (double x = 0; x <= w + 1e-9; x += 12) cv::line(img, canvas.px({x, 0}), canvas.px({x, h}), {235, 235, 235}, 1);
-  for (double y = 0; y <= h + 1e-9; y += 12) cv::line(img, canvas.px({0, y}), canvas.px({w, y}), {235, 235, 235}, 1);
-  cv::rectangle(img, canvas.px({0, h}), canvas.px({w, 0}), {0, 0, 0}, 2);
-  for (const auto& poly : header["obstacles"]) {
-    std::vector<cv::Point> pts;
-    for (const auto& p : poly) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
-    cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, {170, 170, 170}, cv::LINE_AA);
-  }
-
-  for (const auto& camera : header["cameras"]) {
-    if (!camera.contains("footprint_in")) continue;
-    std::vector<cv::Point> pts;
-    for (const auto& p : camera["footprint_in"]) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
-    cv::polylines(img, pts, true, {150, 150, 150}, 1, cv::LINE_AA);
-    cv::putText(img, camera.value("id", ""), pts[0] + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.4, {130, 130, 130},
-                1, cv::LINE_AA);
-  }
+  draw_arena(canvas, header);
 
   int index = 0;
   for (const auto& id : order) {
     const RobotTrack& r = robots[id];
-    const cv::Scalar color = kPalette[index++ % (sizeof(kPalette) / sizeof(kPalette[0]))];
+    const cv::Scalar color = palette(index++);
     for (const auto& [from, to] : r.requested) {
       dashed_line(img, canvas.px(from), canvas.px(to), color);
       const cv::Point t = canvas.px(to);

@@ -4,8 +4,13 @@ source [file join [file dirname [info script]] checklib.tcl]
 set outcomes [of-type outcome]
 expect {[llength $outcomes] == 2} "two outcomes: $outcomes"
 foreach o $outcomes { expect {[runlog-get $o reason] eq "arrived"} "arrived: $o" }
-set pauses [lmap e [of-type event] { expr {[runlog-get $e kind] eq "pause" ? [runlog-get $e robot] : [continue]} }]
-expect {[llength [lsort -unique $pauses]] == 1} "exactly one robot yields (pauses): $pauses"
+# Yielding: a planned pause, or a step aside "to let robot rX pass".
+set yields [lmap e [of-type event] {
+    expr {[runlog-get $e kind] eq "pause" || [string match "*to let robot * pass*" [runlog-get $e detail]]
+          ? [runlog-get $e robot] : [continue]}
+}]
+expect {[llength [lsort -unique $yields]] == 1} "exactly one robot yields (pauses or steps aside): $yields"
+set pauses $yields
 set close [runlog-close-pairs $recs 13.4]
 expect {[llength $close] == 0} "no approach under a diameter: $close"
 set closest 1e9
