@@ -57,7 +57,10 @@ if {$status != 0} {
     set failed 1
     set tail {}
     if {[file readable $log]} {
-        set f [open $log]; set tail [lrange [split [string trimright [read $f]] \n] end-4 end]; close $f
+        set f [open $log]; set lines [split [string trimright [read $f]] \n]; close $f
+        # The error itself (ns prints "ns: COMMAND: message" before the stack).
+        set tail [lrange [lsearch -all -inline -regexp $lines {^ns: }] 0 2]
+        if {![llength $tail]} { set tail [lrange $lines end-4 end] }
     }
     lappend fail_lines "  the script ended with an error (status $status):" {*}[lmap l $tail {string cat "    " $l}]
 }

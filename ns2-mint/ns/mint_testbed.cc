@@ -74,7 +74,6 @@ class MintTestbed : public TclObject, public Handler {
   // Starts the browser view when `./mint run --view` asked for one.
   void start_view(const std::string& run_dir);
 
-  std::unique_ptr<mint::view::LiveView> view_;  // ends before the session
   // Before the first move: the same testbed with another scale or other
   // start poses (mint-replay -fit, staging). A fresh session and agent over a
   // fresh mint.jsonl, the nodes attached and their callbacks kept.

@@ -15,7 +15,7 @@ grep -q "check: nothing would fail" <<<"$out" || fail "no verdict"
 grep -q "^duration: 90.0 s of simulated time" <<<"$out" || fail "no duration"
 grep -q "^not promised: " <<<"$out" || fail "no caveat"
 grep -q '"pose_source":"ground-truth"' "$work/check-diamond/mint.jsonl" || fail "the twin is not the kinematic model"
-grep -q '"type":"outcome".*"reason":"arrived"' "$work/check-diamond/mint.jsonl" || fail "no arrival on the twin"
+grep -q '"reason":"arrived".*"type":"outcome"' "$work/check-diamond/mint.jsonl" || fail "no arrival on the twin"
 out=$("$repo/mint" check "$repo/tests/tcl/check_fails.tcl" 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 1 ] || fail "an impossible move: exit $rc, not 1"
