@@ -1,7 +1,10 @@
 // mint-plot: draws an experiment's mint.jsonl as trajectories.png — the arena
 // and its obstacles, each robot's requested moves (thin dashed lines from
 // where the robot was to the target, X at the target) and its tracked path
-// (solid), with start (circle) and end (filled disc) marked.
+// (solid), with start (circle) and end (filled disc) marked; each camera's
+// footprint (thin grey, labelled), pauses (bar) and halts (square) where
+// they happened, blocked targets (red ring), and for a replay the scenario's
+// intended trajectory (dotted) beside the tracked one.
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -14,50 +17,21 @@
 #include <vector>
 
 #include "ns2-mint/lag_meter.hpp"
+#include "ns2-mint/tools/arena_drawing.hpp"
 
 namespace {
 
 using nlohmann::json;
-
-constexpr double kPxPerIn = 6.0;
-constexpr int kMargin = 60;
+using namespace mint::ns2::drawing;
 
 struct RobotTrack {
   std::vector<cv::Point2d> tracked;
   std::vector<std::pair<cv::Point2d, cv::Point2d>> requested;  // from, to
+  std::map<long, cv::Point2d> target_by_request;
+  std::vector<cv::Point2d> pauses, halts, blocked_targets;
+  std::vector<cv::Point2d> intended;  // a replay's scenario, arena inches
   double radius_in = 6.7;
 };
-
-const cv::Scalar kPalette[] = {{200, 80, 20}, {30, 30, 220}, {40, 160, 40}, {180, 40, 180},
-                               {0, 140, 220}, {140, 140, 0}, {90, 60, 160}, {60, 120, 200}};
-
-class Canvas {
- public:
-  Canvas(double width_in, double height_in)
-      : height_in_(height_in),
-        image_(static_cast<int>(height_in * kPxPerIn) + 2 * kMargin,
-               static_cast<int>(width_in * kPxPerIn) + 2 * kMargin, CV_8UC3, cv::Scalar(255, 255, 255)) {}
-  // Arena y points up; image rows go down.
-  cv::Point px(const cv::Point2d& in) const {
-    return {static_cast<int>(std::lround(kMargin + in.x * kPxPerIn)),
-            static_cast<int>(std::lround(kMargin + (height_in_ - in.y) * kPxPerIn))};
-  }
-  cv::Mat& image() { return image_; }
-
- private:
-  double height_in_;
-  cv::Mat image_;
-};
-
-void dashed_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& color) {
-  const double len = cv::norm(b - a);
-  const int dashes = std::max(1, static_cast<int>(len / 8));
-  for (int i = 0; i < dashes; i += 2) {
-    const cv::Point p = a + (b - a) * (static_cast<double>(i) / dashes);
-    const cv::Point q = a + (b - a) * (static_cast<double>(std::min(i + 1, dashes)) / dashes);
-    cv::line(img, p, q, color, 1, cv::LINE_AA);
-  }
-}
 
 }  // namespace
 
@@ -105,7 +79,22 @@ int main(int argc, char** argv) {
     } else if (type == "request") {
       auto& r = robots[rec["robot"]];
       const cv::Point2d from = r.tracked.empty() ? cv::Point2d() : r.tracked.back();
-      r.requested.push_back({from, {rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()}});
+      const cv::Point2d to{rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()};
+      r.requested.push_back({from, to});
+      r.target_by_request[rec.value("id", 0L)] = to;
+    } else if (type == "event" && robots.count(rec.value("robot", ""))) {
+      auto& r = robots[rec["robot"]];
+      const std::string kind = rec.value("kind", "");
+      if (!r.tracked.empty() && kind == "pause") r.pauses.push_back(r.tracked.back());
+      if (!r.tracked.empty() && kind == "halt") r.halts.push_back(r.tracked.back());
+    } else if (type == "outcome" && rec.value("reason", "") == "blocked") {
+      auto& r = robots[rec["robot"]];
+      auto target = r.target_by_request.find(rec.value("id", 0L));
+      if (target != r.target_by_request.end()) r.blocked_targets.push_back(target->second);
+    } else if (type == "fidelity" && !header.is_null() && rec.contains("intended_m")) {
+      auto& r = robots[rec.value("robot", "")];
+      for (const auto& w : rec["intended_m"])
+        r.intended.push_back(to_arena(header, w[1].get<double>(), w[2].get<double>()));
     }
   }
   if (header.is_null()) {
@@ -129,25 +118,27 @@ int main(int argc, char** argv) {
   Canvas canvas(w, h);
   cv::Mat& img = canvas.image();
 
-  // Grid every foot, arena border, obstacles.
-  for (double x = 0; x <= w + 1e-9; x += 12) cv::line(img, canvas.px({x, 0}), canvas.px({x, h}), {235, 235, 235}, 1);
-  for (double y = 0; y <= h + 1e-9; y += 12) cv::line(img, canvas.px({0, y}), canvas.px({w, y}), {235, 235, 235}, 1);
-  cv::rectangle(img, canvas.px({0, h}), canvas.px({w, 0}), {0, 0, 0}, 2);
-  for (const auto& poly : header["obstacles"]) {
-    std::vector<cv::Point> pts;
-    for (const auto& p : poly) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
-    cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, {170, 170, 170}, cv::LINE_AA);
-  }
+  draw_arena(canvas, header);
 
   int index = 0;
   for (const auto& id : order) {
     const RobotTrack& r = robots[id];
-    const cv::Scalar color = kPalette[index++ % (sizeof(kPalette) / sizeof(kPalette[0]))];
+    const cv::Scalar color = palette(index++);
     for (const auto& [from, to] : r.requested) {
       dashed_line(img, canvas.px(from), canvas.px(to), color);
       const cv::Point t = canvas.px(to);
       cv::drawMarker(img, t, color, cv::MARKER_TILTED_CROSS, 12, 2, cv::LINE_AA);
     }
+    for (size_t i = 1; i < r.intended.size(); ++i)
+      dotted_line(img, canvas.px(r.intended[i - 1]), canvas.px(r.intended[i]), color);
+    for (const auto& p : r.pauses) {
+      const cv::Point c = canvas.px(p);
+      cv::rectangle(img, c + cv::Point(-4, -6), c + cv::Point(-2, 6), color, cv::FILLED);
+      cv::rectangle(img, c + cv::Point(2, -6), c + cv::Point(4, 6), color, cv::FILLED);
+    }
+    for (const auto& p : r.halts) cv::drawMarker(img, canvas.px(p), color, cv::MARKER_SQUARE, 10, 2, cv::LINE_AA);
+    for (const auto& p : r.blocked_targets)
+      cv::circle(img, canvas.px(p), static_cast<int>(r.radius_in * kPxPerIn), {0, 0, 230}, 2, cv::LINE_AA);
     std::vector<cv::Point> path;
     for (const auto& p : r.tracked) path.push_back(canvas.px(p));
     if (path.size() > 1) cv::polylines(img, path, false, color, 2, cv::LINE_AA);
@@ -160,7 +151,9 @@ int main(int argc, char** argv) {
   char title[256];
   std::snprintf(title, sizeof(title), "%.0f x %.0f in arena, 1 ft grid, %.1f s; dashed: requested, solid: tracked (%s)",
                 w, h, t_end, header.value("pose_source", "?").c_str());
-  cv::putText(img, title, {kMargin, kMargin / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, title, {kMargin, kMargin / 2 - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "dotted: intended (replay); grey: camera footprints; bars: pauses, squares: halts, red: blocked",
+              {kMargin, kMargin / 2 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   if (!cv::imwrite(argv[2], img)) {
     std::cerr << "mint-plot: cannot write " << argv[2] << "\n";
     return 1;
