@@ -41,6 +41,8 @@ agent::MoveOutcome refused_by_operator_stop(const agent::MoveRequest& request, c
   const auto pose = agent.last_pose(request.robot);
   outcome.final_pose = pose ? pose->pose : robot.start;
   return outcome;
+}
+
 // A node is late when it is more than a robot's diameter off its intended
 // position: then it is visibly somewhere else.
 double late_threshold_m(const agent::TestbedConfig& testbed) {

@@ -167,6 +167,8 @@ class SessionTest : public CppUnit::TestFixture {
     for (double t = 3.05; callbacks.empty() && t < 10; t += 0.05) callbacks = f.session.tick(t).callbacks;
     CPPUNIT_ASSERT_EQUAL(size_t(1), callbacks.size());
     CPPUNIT_ASSERT_EQUAL(std::string("arrived"), callbacks[0].args[1]);
+  }
+
   // scale: {fit_field_m: [1150, 950]}: the header says the fitted scale, and
   // a virtual camera's footprint is in it.
   void fit_field_sets_the_scale() {
