@@ -108,30 +108,45 @@ Controller::Robot& Controller::robot(const std::string& id) {
 
 Pose2 Controller::current_pose(const Robot& r) const { return r.pose ? r.pose->pose : r.controlled.driver->pose(); }
 
+bool Controller::unstarted_aside(const Robot& r) const {
+  return r.move && r.move->request.id == 0 && r.move->next_step == 0;
+}
+
+bool Controller::planned_moving(const Robot& r, const Robot& requester) const {
+  return &r != &requester && r.move && !unstarted_aside(r);
+}
+
 void Controller::submit(const MoveRequest& request, double now_s, StepReport& report) {
   Robot& requester = robot(request.robot);
+  check_request(requester, request);
+  const planning::MultiRobotPlan plan = plan_jointly(requester, request, now_s);
+  require_plan_holds(requester, request, plan);
+  commit(requester, request, plan, now_s, report);
+}
+
+void Controller::check_request(const Robot& requester, const MoveRequest& request) const {
   if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > requester.controlled.config.max_speed_mm_s)
     throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is outside (0, " +
                                 fmt(requester.controlled.config.max_speed_mm_s) + "]");
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
     throw std::invalid_argument("robot " + request.robot +
                                 " has failed: " + requester.controlled.driver->failure_reason());
+}
 
-  // Plan everyone. Requests issued earlier plan first, so they keep their
-  // paths; requests issued at the same instant have equal standing (the
-  // planner chooses their order, to keep the paths short), which is what
-  // priority = rank of the issue time gives.
-  // A robot on a move aside (for an earlier request) that has no step in
-  // progress stands still: it plans as parked, so the planner picks its
-  // spot afresh, off every target it now knows of (the spot chosen before
-  // may be where this request goes).
-  auto unstarted_aside = [&](const Robot& r) { return r.move && r.move->request.id == 0 && r.move->next_step == 0; };
-  auto planned_moving = [&](const Robot& r) { return &r != &requester && r.move && !unstarted_aside(r); };
+// Plan everyone. Requests issued earlier plan first, so they keep their
+// paths; requests issued at the same instant have equal standing (the
+// planner chooses their order, to keep the paths short), which is what
+// priority = rank of the issue time gives.
+// A robot on a move aside (for an earlier request) that has no step in
+// progress stands still: it plans as parked, so the planner picks its
+// spot afresh, off every target it now knows of (the spot chosen before
+// may be where this request goes).
+planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const MoveRequest& request, double now_s) {
   std::vector<planning::RobotTask> tasks;
   std::vector<double> issued;  // distinct issue times of the moving robots
   auto issued_at = [&](const Robot& r) { return &r == &requester ? request.issued_at_s : r.move->request.issued_at_s; };
   for (const auto& r : robots_)
-    if (&r == &requester || planned_moving(r)) issued.push_back(issued_at(r));
+    if (&r == &requester || planned_moving(r, requester)) issued.push_back(issued_at(r));
   std::sort(issued.begin(), issued.end());
   issued.erase(std::unique(issued.begin(), issued.end()), issued.end());
   auto rank = [&](double t) {
@@ -146,38 +161,43 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
       task.goal = request.target;
       task.limits.max_speed_mm_s = request.speed_mm_s;
       task.priority = rank(issued_at(r));
-    } else if (planned_moving(r)) {
+    } else if (planned_moving(r, requester)) {
       task.goal = r.move->request.target;
       task.limits.max_speed_mm_s = r.move->request.speed_mm_s;
       task.priority = rank(issued_at(r));
     }
     tasks.push_back(task);
   }
-  // Commit only if the requester's plan works and every robot already on
-  // its way still has one. A robot the new joint plan cannot fit in would
-  // otherwise drive on along its old schedule, which the new plan (the one
-  // everyone else follows) did not account for. Refusing the newcomer keeps
-  // every running plan valid and puts the failure where it arose; halting
-  // and failing the earlier request instead would let a later request
-  // cancel an accepted one.
-  const planning::MultiRobotPlan plan = multi_planner_.plan(tasks, now_s);
+  return multi_planner_.plan(tasks, now_s);
+}
+
+// Commit only if the requester's plan works and every robot already on
+// its way still has one. A robot the new joint plan cannot fit in would
+// otherwise drive on along its old schedule, which the new plan (the one
+// everyone else follows) did not account for. Refusing the newcomer keeps
+// every running plan valid and puts the failure where it arose; halting
+// and failing the earlier request instead would let a later request
+// cancel an accepted one.
+void Controller::require_plan_holds(const Robot& requester, const MoveRequest& request,
+                                    const planning::MultiRobotPlan& plan) const {
   const planning::RobotSchedule* mine = plan.find(request.robot);
   if (!mine || !mine->ok) throw std::invalid_argument(mine ? mine->failure : "no plan for robot " + request.robot);
   // A halted robot is exempt: it stands still and is marked to re-plan
   // before it goes on (two robots halted next to each other must be able to
   // re-plan one after the other).
   for (const auto& r : robots_) {
-    if (!planned_moving(r) || r.halted) continue;
+    if (!planned_moving(r, requester) || r.halted) continue;
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
     if (!s || !s->ok)
       throw std::invalid_argument("robot " + request.robot + "'s move would strand robot " + r.controlled.config.id +
                                   " on its way to " + at(r.move->request.target) + ": " +
                                   (s ? s->failure : "no plan for it"));
   }
+}
 
-  if (requester.move) {
-    finish(requester, now_s, false, "superseded", report);
-  }
+void Controller::commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
+                        double now_s, StepReport& report) {
+  if (requester.move) finish(requester, now_s, false, "superseded", report);
   for (const auto& e : plan.events) report.events.push_back(e);
   for (auto& r : robots_) {
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
@@ -189,26 +209,12 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
       continue;
     }
     if (!s || !s->ok) {
-      if (planned_moving(r)) r.move->stale = true;  // halted (see above)
+      if (planned_moving(r, requester)) r.move->stale = true;  // halted (see require_plan_holds)
       continue;
     }
     const bool moved_aside = !s->moved_aside_for.empty() && (!r.move || unstarted_aside(r));
     if (!is_requester && !moved_aside) {
-      // Another moving robot: the joint plan may have given it a pause or a
-      // detour for the requester; it must follow it for the plan to hold.
-      if (!r.move) continue;
-      if (same_plan_ahead(r.move->schedule.trajectory, r.move->next_step, s->trajectory)) {
-        r.move->stale = false;
-        continue;
-      }
-      Move& m = *r.move;
-      m.schedule = *s;
-      m.next_step = 0;
-      m.wait_until_s = -1.0;
-      m.stale = false;
-      r.controlled.driver->cancel_all();
-      report.events.push_back(
-          {now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + request.robot});
+      if (r.move) follow_joint_plan(r, *s, request.robot, now_s, report);
       continue;
     }
     Move move;
@@ -224,6 +230,23 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     r.controlled.driver->cancel_all();
     r.move = move;
   }
+}
+
+// Another moving robot: the joint plan may have given it a pause or a
+// detour for the requester; it must follow it for the plan to hold.
+void Controller::follow_joint_plan(Robot& r, const planning::RobotSchedule& s, const std::string& requester,
+                                   double now_s, StepReport& report) {
+  Move& m = *r.move;
+  if (same_plan_ahead(m.schedule.trajectory, m.next_step, s.trajectory)) {
+    m.stale = false;
+    return;
+  }
+  m.schedule = s;
+  m.next_step = 0;
+  m.wait_until_s = -1.0;
+  m.stale = false;
+  r.controlled.driver->cancel_all();
+  report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + requester});
 }
 
 std::vector<tracker::Prediction> Controller::predictions(double t_s) const {

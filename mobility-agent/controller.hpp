@@ -106,7 +106,17 @@ class Controller {
 
   Robot& robot(const std::string& id);
   Pose2 current_pose(const Robot& r) const;
-  void plan(double now_s, StepReport& report, const std::string& requester);
+  // The steps of submit().
+  bool unstarted_aside(const Robot& r) const;  // a move aside with no step sent yet: stands as parked
+  bool planned_moving(const Robot& r, const Robot& requester) const;
+  void check_request(const Robot& requester, const MoveRequest& request) const;
+  planning::MultiRobotPlan plan_jointly(const Robot& requester, const MoveRequest& request, double now_s);
+  void require_plan_holds(const Robot& requester, const MoveRequest& request,
+                          const planning::MultiRobotPlan& plan) const;
+  void commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan, double now_s,
+              StepReport& report);
+  void follow_joint_plan(Robot& r, const planning::RobotSchedule& s, const std::string& requester, double now_s,
+                         StepReport& report);
   void feed(Robot& r, double now_s, StepReport& report);
   // How far `id` has come along its current route (arc length, inches), as
   // the camera sees it; infinite when it has no move (arrived, failed).
