@@ -47,6 +47,10 @@ struct PoseReport {
   double captured_wall_s = 0.0;
 };
 
+// The reason of every move an operator stop ends, and the start of every
+// refusal while it latches.
+inline const std::string kOperatorStopReason = "operator stop";
+
 struct MoveOutcome {
   RequestId id = 0;
   std::string robot;
@@ -94,6 +98,15 @@ class MobilityAgent {
 
   // What this agent reports poses from ("ground-truth", "sift", ...), for the log header.
   virtual std::string pose_source() const = 0;
+
+  // Operator stop (the browser view's stop button, a daemon's stop command;
+  // `source` names who pressed it, for the log): within one cycle every
+  // robot stands, each move in progress ends with reason "operator stop",
+  // and the stop latches: submit() refuses every request, naming the
+  // operator stop, until operator_resume(). RealTimeAgent: from any thread.
+  virtual void operator_stop(const std::string& source) = 0;
+  virtual void operator_resume(const std::string& source) = 0;
+  virtual bool operator_stopped() const = 0;
 
   // A file descriptor that is readable while reports wait for advance_to(),
   // for an event loop to wait on instead of polling (ns-2's RealTime

@@ -25,6 +25,18 @@ std::string fmt(double v, int precision = 2) {
 
 std::string at(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ") in"; }
 
+std::string battery_text(const roomba::BatteryLevel& b) {
+  return fmt(b.charge_mah, 0) + " of " + fmt(b.capacity_mah, 0) + " mAh, " +
+         fmt(100.0 * b.charge_mah / b.capacity_mah, 1) + " %";
+}
+
+// The outcome of a move whose driver failed: its hazard first, when it names one.
+std::string driver_failure_reason(const std::string& why) {
+  for (const char* hazard : {"cliff", "wheel drop"})
+    if (why.find(hazard) != std::string::npos) return std::string(hazard) + ": " + why;
+  return "robot failed: " + why;
+}
+
 double max_radius(const std::vector<ControlledRobot>& robots) {
   double r = 0.0;
   for (const auto& c : robots) r = std::max(r, c.config.radius_in);
@@ -128,9 +140,19 @@ void Controller::check_request(const Robot& requester, const MoveRequest& reques
   if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > requester.controlled.config.max_speed_mm_s)
     throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is outside (0, " +
                                 fmt(requester.controlled.config.max_speed_mm_s) + "]");
+  if (request.speed_mm_s < roomba::kMinDriveSpeedMmS)
+    throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is below the slowest a Roomba drives, " +
+                                fmt(roomba::kMinDriveSpeedMmS, 0) + " mm/s: the move would never end");
+  if (operator_stopped_)
+    throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
+                                " takes no move until the operator resumes");
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
     throw std::invalid_argument("robot " + request.robot +
                                 " has failed: " + requester.controlled.driver->failure_reason());
+  if (requester.low_battery)
+    throw std::invalid_argument("robot " + request.robot + "'s battery is low (" +
+                                battery_text(*requester.controlled.driver->battery()) + ", below " +
+                                fmt(100.0 * config_.low_battery_fraction, 0) + " %): it takes no new move");
 }
 
 // Plan everyone. Requests issued earlier plan first, so they keep their
@@ -314,7 +336,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (!r.move || r.lost || r.halted) return;
   roomba::RobotPort& driver = *r.controlled.driver;
   if (driver.state() == roomba::DriverState::Failed) {
-    finish(r, now_s, false, "robot failed: " + driver.failure_reason(), report);
+    finish(r, now_s, false, driver_failure_reason(driver.failure_reason()), report);
     return;
   }
   if (driver.state() != roomba::DriverState::Idle || driver.pending_steps() > 0) return;
@@ -396,6 +418,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     report.poses.push_back(p);
     r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
     r.unseen_cycles = 0;
+    r.seen_s = t_s;
     if (r.lost) {
       r.lost = false;
       report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});
@@ -404,16 +427,64 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     return;
   }
   const bool expected = r.move.has_value() || track.lost;
-  if (!expected) return;  // a static robot between rescans
+  if (!expected) {  // a static robot between rescans
+    r.seen_s = t_s;
+    return;
+  }
   ++r.unseen_cycles;
-  if (!r.lost && r.unseen_cycles >= config_.lost_cycles) {
+  const double unseen_s = t_s - r.seen_s;
+  // Counted in cycles and in time: one slow cycle (a wait for a full scan)
+  // must not leave a robot driving blind.
+  if (!r.lost && (r.unseen_cycles >= config_.lost_cycles || unseen_s >= config_.blind_pause_s)) {
     r.lost = true;
     r.velocity_in_s = {};
     r.controlled.driver->pause();
     report.events.push_back({t_s, id, "lost",
-                             "no pose for " + std::to_string(r.unseen_cycles) + " cycles (" +
+                             "no pose for " + std::to_string(r.unseen_cycles) + " cycles, " + fmt(unseen_s) + " s (" +
                                  (track.reason.empty() ? "not found" : track.reason) + "): robot stopped"});
   }
+  if (r.lost && r.move && unseen_s >= config_.lost_timeout_s)
+    finish(r, t_s, false, "lost: no pose for " + fmt(unseen_s, 1) + " s", report);
+}
+
+void Controller::read_driver(Robot& r, double t_s, StepReport& report) {
+  roomba::RobotPort& driver = *r.controlled.driver;
+  for (const roomba::StepEvent& e : driver.drain_events()) {
+    if (e.kind == roomba::StepEvent::Kind::Completed) r.progress_s = t_s;
+    // The driver stops a translation on a bumper and cancels the rest; the
+    // move cannot go on as planned (something is in the way).
+    if (e.kind == roomba::StepEvent::Kind::Failed && r.move && driver.state() != roomba::DriverState::Failed &&
+        e.reason.find("bumper") != std::string::npos)
+      finish(r, t_s, false, "bump: " + e.reason, report);
+  }
+  const auto battery = driver.battery();
+  if (!battery || r.low_battery || battery->charge_mah >= config_.low_battery_fraction * battery->capacity_mah) return;
+  r.low_battery = true;
+  report.events.push_back({t_s, r.controlled.config.id, "battery",
+                           "battery low (" + battery_text(*battery) + ", below " +
+                               fmt(100.0 * config_.low_battery_fraction, 0) +
+                               " %): " + (r.move ? "finishes its move, then" : "it") + " takes no new move"});
+}
+
+void Controller::watch_progress(Robot& r, double t_s, StepReport& report) {
+  const Pose2 here = current_pose(r);
+  const roomba::RobotPort& driver = *r.controlled.driver;
+  // Capped below a drivable speed by the safety filter: waiting for another robot.
+  const bool driving = r.move && r.pose && !r.lost && !r.halted && r.move->wait_until_s < 0 &&
+                       driver.state() == roomba::DriverState::Moving &&
+                       driver.speed_limit() >= roomba::kMinDriveSpeedMmS;
+  const bool progressed = distance(here, r.progress_pose) > config_.stall_progress_in ||
+                          std::fabs(wrap_angle(here.theta - r.progress_pose.theta)) > config_.stall_progress_rad;
+  if (!driving || progressed) {
+    r.progress_pose = here;
+    r.progress_s = t_s;
+    return;
+  }
+  if (t_s - r.progress_s < config_.stall_timeout_s) return;
+  finish(r, t_s, false,
+         "no progress: driven for " + fmt(t_s - r.progress_s, 1) + " s and still within " +
+             fmt(config_.stall_progress_in) + " in of " + at({r.progress_pose.x, r.progress_pose.y}),
+         report);
 }
 
 void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport& report) {
@@ -537,10 +608,12 @@ void Controller::apply_safety_filter() {
 }
 
 void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& tracks, StepReport& report) {
+  for (auto& r : robots_) read_driver(r, t_s, report);
   for (const auto& track : tracks) {
     for (auto& r : robots_)
       if (r.controlled.config.id == track.robot_id) observe(r, track, t_s, report);
   }
+  for (auto& r : robots_) watch_progress(r, t_s, report);
   for (auto& r : robots_) {
     if (!r.move || r.lost || r.halted || !r.pose) continue;
     // Off the plan? (only while translating: the plan's timing is not the robot's)
@@ -571,6 +644,29 @@ std::optional<PoseReport> Controller::last_pose(const std::string& id) const {
       return PoseReport{id, 0.0, r.controlled.config.start, "start", 0.0, 0, 0};
     }
   return std::nullopt;
+}
+
+void Controller::operator_stop(double now_s, const std::string& source, StepReport& report) {
+  int ended = 0;
+  for (auto& r : robots_) {
+    if (r.move) {
+      ended += r.move->request.id > 0;
+      finish(r, now_s, false, kOperatorStopReason, report);
+    }
+    // Not the ramped stop of finish(): an operator stop is an emergency.
+    if (r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->stop_now();
+  }
+  if (!operator_stopped_)
+    report.events.push_back({now_s, "", "operator",
+                             kOperatorStopReason + " by " + source + ": " + std::to_string(ended) +
+                                 " moves ended, every robot stopped; new moves are refused until resumed"});
+  operator_stopped_ = true;
+}
+
+void Controller::operator_resume(double now_s, const std::string& source, StepReport& report) {
+  if (!operator_stopped_) return;
+  operator_stopped_ = false;
+  report.events.push_back({now_s, "", "operator", "resumed by " + source + ": new moves are accepted again"});
 }
 
 bool Controller::busy() const {

@@ -42,6 +42,12 @@ struct ControllerConfig {
   double replan_deviation_in = 3.0;      // tracked vs planned pose
   double replan_after_halt_s = 1.5;      // a halt lasting longer triggers a re-plan
   int lost_cycles = 6;                   // cycles without a pose before the robot stops
+  double blind_pause_s = 1.0;            // ... or this long (a slow cycle, a wait for a full scan)
+  double lost_timeout_s = 10.0;          // unseen this long: its move fails ("lost")
+  double stall_timeout_s = 6.0;          // commanded to drive, no progress this long: "no progress"
+  double stall_progress_in = 0.5;        // progress: this far from where it last progressed,
+  double stall_progress_rad = 0.1;       //   or turned this much, or a step completed
+  double low_battery_fraction = 0.15;    // charge / capacity below this: finishes its move, takes no new one
   double arrival_tolerance_in = 0.15;
   int max_corrections = 4;
   int max_failed_replans = 4;  // a stuck robot's re-plans that may fail before its move does
@@ -82,6 +88,13 @@ class Controller {
   std::optional<PoseReport> last_pose(const std::string& robot) const;
   bool busy() const;
 
+  // MobilityAgent::operator_stop: every move ends ("operator stop"), every
+  // driver stops its wheels at once (stop_now), and submit() refuses until
+  // operator_resume().
+  void operator_stop(double now_s, const std::string& source, StepReport& report);
+  void operator_resume(double now_s, const std::string& source, StepReport& report);
+  bool operator_stopped() const { return operator_stopped_; }
+
  private:
   struct Move {
     MoveRequest request;
@@ -102,6 +115,10 @@ class Controller {
     bool lost = false;
     bool halted = false;
     double halted_since_s = 0.0;
+    double seen_s = 0.0;      // last cycle it was seen (or not looked for)
+    Pose2 progress_pose;      // where it last made progress ...
+    double progress_s = 0.0;  // ... and when (or last stood still on purpose)
+    bool low_battery = false;
   };
 
   Robot& robot(const std::string& id);
@@ -124,6 +141,11 @@ class Controller {
   void finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report);
   void replan(Robot& r, double t_s, const std::string& why, StepReport& report);
   void observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);
+  // The driver's step events and battery: a bumper ends the move.
+  void read_driver(Robot& r, double t_s, StepReport& report);
+  // A move that drives and gets nowhere ends ("no progress"); waiting on
+  // purpose (a planned pause, a halt, lost, capped to a stand) is not that.
+  void watch_progress(Robot& r, double t_s, StepReport& report);
   void monitor_separation(double t_s, StepReport& report);
   void apply_safety_filter();
 
@@ -133,6 +155,7 @@ class Controller {
   planning::MultiRobotPlanner multi_planner_;
   planning::SafetyFilter safety_;
   std::vector<Robot> robots_;
+  bool operator_stopped_ = false;
 };
 
 }  // namespace mint::agent

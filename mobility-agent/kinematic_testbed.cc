@@ -16,6 +16,9 @@ void KinematicTestbed::submit(const MoveRequest& request) {
   if (it == robots_.end()) throw std::invalid_argument("unknown robot '" + request.robot + "'");
   if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > it->second.config.max_speed_mm_s)
     throw std::invalid_argument("speed must be in (0, " + std::to_string(it->second.config.max_speed_mm_s) + "] mm/s");
+  if (operator_stopped_)
+    throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
+                                " takes no move until the operator resumes");
   Robot& robot = it->second;
   if (robot.move) {
     MoveOutcome superseded{robot.move->request.id, robot.config.id, now_s_, false, "superseded", robot.pose,
@@ -27,6 +30,23 @@ void KinematicTestbed::submit(const MoveRequest& request) {
   detail << "turn then drive straight to (" << request.target.x << ", " << request.target.y << ") in at "
          << request.speed_mm_s << " mm/s";
   pending_.events.push_back({now_s_, robot.config.id, "plan", detail.str()});
+}
+
+void KinematicTestbed::operator_stop(const std::string& source) {
+  for (auto& [id, robot] : robots_) {
+    if (!robot.move) continue;
+    pending_.outcomes.push_back(
+        {robot.move->request.id, id, now_s_, false, kOperatorStopReason, robot.pose, robot.move->path_in});
+    robot.move.reset();
+    robot.report_pending = true;
+  }
+  if (!operator_stopped_) pending_.events.push_back({now_s_, "", "operator", kOperatorStopReason + " by " + source});
+  operator_stopped_ = true;
+}
+
+void KinematicTestbed::operator_resume(const std::string& source) {
+  if (operator_stopped_) pending_.events.push_back({now_s_, "", "operator", "resumed by " + source});
+  operator_stopped_ = false;
 }
 
 std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, double t_end) {

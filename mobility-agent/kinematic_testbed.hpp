@@ -21,6 +21,9 @@ class KinematicTestbed final : public MobilityAgent {
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
   std::string pose_source() const override { return "ground-truth"; }
+  void operator_stop(const std::string& source) override;
+  void operator_resume(const std::string& source) override;
+  bool operator_stopped() const override { return operator_stopped_; }
 
   // Half the Roomba's 258 mm wheel base: turning in place at wheel speed v
   // gives an angular rate of v / kHalfWheelBaseMm rad/s.
@@ -46,6 +49,7 @@ class KinematicTestbed final : public MobilityAgent {
   std::map<std::string, Robot> robots_;
   double now_s_ = 0.0;
   StepReport pending_;  // what submit() produced (e.g. superseded outcomes)
+  bool operator_stopped_ = false;
 };
 
 }  // namespace mint::agent

@@ -44,6 +44,20 @@ void RealTimeAgent::submit(const MoveRequest& request) {
   inner_busy_ = true;
 }
 
+void RealTimeAgent::operator_stop(const std::string& source) {
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  inner_->operator_stop(source);
+  operator_stopped_ = inner_->operator_stopped();
+}
+
+void RealTimeAgent::operator_resume(const std::string& source) {
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  inner_->operator_resume(source);
+  operator_stopped_ = inner_->operator_stopped();
+}
+
+bool RealTimeAgent::operator_stopped() const { return operator_stopped_; }
+
 std::optional<PoseReport> RealTimeAgent::last_pose(const std::string& robot) const {
   const std::lock_guard<std::mutex> lock(inner_mutex_);
   return inner_->last_pose(robot);

@@ -12,6 +12,7 @@
 // (t0, wall0) is the first call (ns-2's RealTime scheduler keeps its clock
 // on the wall clock the same way). advance_to(T) never waits: it returns
 // every report whose time is <= T.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -37,6 +38,11 @@ class RealTimeAgent final : public MobilityAgent {
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
   std::string pose_source() const override;
+  // Forwarded to the inner agent at once (after a running cycle); the stop
+  // reaches the robots before the next cycle starts.
+  void operator_stop(const std::string& source) override;
+  void operator_resume(const std::string& source) override;
+  bool operator_stopped() const override;  // never waits for a running cycle
   // Readable from when a cycle's report is queued until advance_to() has
   // taken every queued report (an eventfd).
   int reports_ready_fd() const override { return ready_fd_; }
@@ -62,7 +68,8 @@ class RealTimeAgent final : public MobilityAgent {
   bool inner_busy_ = false;        // as of the last report queued (or a submit since)
   bool stop_ = false;
   long overruns_ = 0;
-  std::string failure_;  // the inner agent threw on the thread: reported, then the loop ends
+  std::string failure_;                        // the inner agent threw on the thread: reported, then the loop ends
+  std::atomic<bool> operator_stopped_{false};  // mirrors the inner agent's latch
   bool started_ = false;
   double t0_s_ = 0;
   WallClock::time_point wall0_;

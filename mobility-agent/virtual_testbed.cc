@@ -242,6 +242,14 @@ size_t VirtualTestbed::index_of(const std::string& robot) const {
 
 void VirtualTestbed::submit(const MoveRequest& request) { controller_->submit(request, now_s_, pending_); }
 
+void VirtualTestbed::operator_stop(const std::string& source) { controller_->operator_stop(now_s_, source, pending_); }
+
+void VirtualTestbed::operator_resume(const std::string& source) {
+  controller_->operator_resume(now_s_, source, pending_);
+}
+
+bool VirtualTestbed::operator_stopped() const { return controller_->operator_stopped(); }
+
 void VirtualTestbed::cycle(double t_s, StepReport& report) {
   roomba::advance_lockstep(clock_, link_ptrs_, t_s, kLockstepSubStepS);
   for (auto& noded : nodeds_) {

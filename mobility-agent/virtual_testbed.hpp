@@ -63,6 +63,9 @@ class VirtualTestbed final : public MobilityAgent {
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
   std::string pose_source() const override { return "sift"; }
+  void operator_stop(const std::string& source) override;
+  void operator_resume(const std::string& source) override;
+  bool operator_stopped() const override;
 
   // For tests and benchmarks (never for the controller): the true pose.
   Pose2 true_pose(const std::string& robot) const;

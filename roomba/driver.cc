@@ -279,6 +279,13 @@ std::size_t Driver::pending_steps() const {
   return steps_.size();
 }
 
+std::optional<BatteryLevel> Driver::battery() const {
+  const Lock lock(mutex_);
+  const auto charge = sensors_.find(pkt::kCharge), capacity = sensors_.find(pkt::kCapacity);
+  if (!charge || !capacity || *capacity <= 0) return std::nullopt;
+  return BatteryLevel{static_cast<double>(*charge), static_cast<double>(*capacity)};
+}
+
 SensorFrame Driver::sensors() const {
   const Lock lock(mutex_);
   return sensors_;

@@ -34,6 +34,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,21 +54,8 @@ namespace mint::roomba {
 
 // DriverConfig: roomba/driver_config.hpp.
 
-// DriverState, StepId and to_string(DriverState): roomba/robot_port.hpp.
-
-struct StepEvent {
-  enum class Kind { Started, Completed, Failed, Cancelled };
-  StepId id = 0;
-  Kind kind = Kind::Started;
-  double t_s = 0;
-  // Odometry error left at the end of the step (0 for Started): rotate:
-  // radians still to turn; translate: inches still to go along the step
-  // (negative = overshot) and the lateral offset (left positive).
-  double residual = 0;
-  double lateral_in = 0;
-  Pose2 pose;          // odometry estimate at the event
-  std::string reason;  // Failed / Cancelled: why
-};
+// DriverState, StepId, StepEvent, BatteryLevel and to_string(DriverState):
+// roomba/robot_port.hpp.
 
 class Driver : public RobotPort {
  public:
@@ -112,7 +100,9 @@ class Driver : public RobotPort {
   void reset_pose(const Pose2& p) override;
 
   // Step events since the last call, oldest first.
-  std::vector<StepEvent> drain_events();
+  std::vector<StepEvent> drain_events() override;
+  // From the last sensor sample with packets 25 and 26.
+  std::optional<BatteryLevel> battery() const override;
 
   DriverState state() const override;
   std::string failure_reason() const override;

@@ -4,6 +4,7 @@
 // controller), so each can be read without the others.
 #include "mint/geometry.hpp"
 #include "roomba/odometry_calibration.hpp"
+#include "roomba/robot_port.hpp"
 #include "roomba/types.hpp"
 
 namespace mint::roomba {
@@ -24,9 +25,9 @@ struct DriverConfig {
   double mode_command_gap_s = 0.05;   // between START / CONTROL / SAFE / FULL (spec: >= 20 ms)
   int max_corrupt_replies = 3;        // bad or short replies in a row before the link counts as broken
 
-  double accel_mm_s2 = 150.0;    // ramp up: below the wheels' grip, so no start slip
-  double decel_mm_s2 = 250.0;    // ramp down near the target
-  double min_speed_mm_s = 20.0;  // slowest commanded speed (the robot ignores |v| <= 10)
+  double accel_mm_s2 = 150.0;                 // ramp up: below the wheels' grip, so no start slip
+  double decel_mm_s2 = 250.0;                 // ramp down near the target
+  double min_speed_mm_s = kMinDriveSpeedMmS;  // slowest commanded speed (the robot ignores |v| <= 10)
   double max_speed_mm_s = 500.0;
   double position_tolerance_in = 0.04;
   double angle_tolerance_rad = 0.003;    // SCI: at least 0.6 of its angle resolution (0.0047 rad)

@@ -4,7 +4,9 @@
 // own mint-noded process, roomba/noded/noded_client.hpp) both provide it.
 // The semantics are the Driver's; see there.
 #include <cstddef>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "mint/geometry.hpp"
 
@@ -20,6 +22,34 @@ enum class DriverState {
   Failed,    // robot or link lost; see failure_reason()
 };
 const char* to_string(DriverState s);
+
+// The slowest speed (mm/s) a Roomba drives at: both protocols take
+// velocities in 1 mm/s steps, but the motors do not turn for |v| <= 10 mm/s,
+// and a wheel running slow under load (gain error and droop, up to ~12 %)
+// would bring a speed just above that back into it. The driver never
+// commands less (DriverConfig::min_speed_mm_s), and a move asking for less
+// is refused: it would never end.
+inline constexpr double kMinDriveSpeedMmS = 20.0;
+
+struct StepEvent {
+  enum class Kind { Started, Completed, Failed, Cancelled };
+  StepId id = 0;
+  Kind kind = Kind::Started;
+  double t_s = 0;
+  // Odometry error left at the end of the step (0 for Started): rotate:
+  // radians still to turn; translate: inches still to go along the step
+  // (negative = overshot) and the lateral offset (left positive).
+  double residual = 0;
+  double lateral_in = 0;
+  Pose2 pose;          // odometry estimate at the event
+  std::string reason;  // Failed / Cancelled: why
+};
+
+// The robot's battery as it reports it (SCI/OI packets 25 and 26).
+struct BatteryLevel {
+  double charge_mah = 0;
+  double capacity_mah = 0;  // > 0
+};
 
 class RobotPort {
  public:
@@ -46,6 +76,10 @@ class RobotPort {
   virtual DriverState state() const = 0;
   virtual std::string failure_reason() const = 0;
   virtual std::size_t pending_steps() const = 0;  // current + queued
+  // Step events since the last call, oldest first (the caller must drain them).
+  virtual std::vector<StepEvent> drain_events() = 0;
+  // Last reported charge, or nullopt before the robot has reported one.
+  virtual std::optional<BatteryLevel> battery() const = 0;
 };
 
 }  // namespace mint::roomba

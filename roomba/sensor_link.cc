@@ -9,10 +9,11 @@ namespace {
 
 constexpr double kEps = 1e-9;
 
-// OI: bumps/drops, the four cliffs, OI mode, both encoders (10 bytes).
-const std::vector<std::uint8_t> kOiPoll = {pkt::kBumpsWheelDrops, pkt::kCliffLeft,   pkt::kCliffFrontLeft,
-                                           pkt::kCliffFrontRight, pkt::kCliffRight,  pkt::kOiMode,
-                                           pkt::kLeftEncoder,     pkt::kRightEncoder};
+// OI: bumps/drops, the four cliffs, OI mode, both encoders, battery charge
+// and capacity (14 bytes).
+const std::vector<std::uint8_t> kOiPoll = {
+    pkt::kBumpsWheelDrops, pkt::kCliffLeft,   pkt::kCliffFrontLeft, pkt::kCliffFrontRight, pkt::kCliffRight,
+    pkt::kOiMode,          pkt::kLeftEncoder, pkt::kRightEncoder,   pkt::kCharge,          pkt::kCapacity};
 // SCI: packet 0 (all 26 bytes: bumps, cliffs, distance, angle, battery).
 const std::vector<std::uint8_t> kSciPoll = {0};
 

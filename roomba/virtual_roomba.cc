@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "roomba/packets.hpp"
 
@@ -106,6 +107,11 @@ void VirtualRoomba::set_wheel_drop(bool dropped) {
 
 void VirtualRoomba::set_cliff(bool cliff) { cliff_ = cliff; }
 
+void VirtualRoomba::set_battery_charge(double mah) {
+  if (!std::isfinite(mah)) throw std::invalid_argument("battery charge must be a number of mAh");
+  charge_mah_ = std::clamp(mah, 0.0, kBatteryCapacityMah);
+}
+
 void VirtualRoomba::service() {
   const double now = clock_.now();
   const double h = config_.physics_step_s;
@@ -176,7 +182,7 @@ void VirtualRoomba::step_physics(double dt) {
     const double tau = n.slip_recovery_s * (1.0 + std::pow(v / n.slip_recovery_speed_mm_s, 2));
     w.slip = v < 1.0 ? 0.0 : std::clamp(w.slip - w.slip * dt / tau, 0.0, n.slip_max);
     encoder_mm[i] = w.speed * dt;
-    body_mm[i] = encoder_mm[i] * w.diameter * (1.0 - w.slip);
+    body_mm[i] = held_ ? 0.0 : encoder_mm[i] * w.diameter * (1.0 - w.slip);
     if (geometry_.mm_per_count > 0)  // counts follow the commanded direction [OI600 p.30]
       w.encoder_counts += std::abs(encoder_mm[i]) / geometry_.mm_per_count * (w.commanded < 0 ? -1.0 : 1.0);
   }

@@ -115,6 +115,11 @@ class VirtualRoomba {
   void set_bumpers(bool left, bool right);
   void set_wheel_drop(bool dropped);  // e.g. lifted off the floor
   void set_cliff(bool cliff);
+  // Held in place (stuck wheels on a cable, an obstacle no camera sees): the
+  // wheels turn and the encoders count, the body does not move.
+  void set_held(bool held) { held_ = held; }
+  // Battery charge (mAh, clamped to [0, capacity]); it drains from there.
+  void set_battery_charge(double mah);
   // Buttons held down, as the protocol's packet 18 encodes them (SCI: b0
   // max, b1 clean, b2 spot, b3 power; 500/600: b0 clean, b1 spot, b2 dock, ...).
   void set_buttons(std::uint8_t bits) { buttons_ = bits; }
@@ -188,6 +193,7 @@ class VirtualRoomba {
   std::uint8_t buttons_ = 0;
   int requested_velocity_ = 0, requested_radius_ = 0;
   double charge_mah_ = 2500.0;
+  bool held_ = false;
   double load_s_ = 0;  // continuous driving time (decays at rest)
   std::uint8_t song_number_ = 0;
 

@@ -115,6 +115,26 @@ void AgentService::dispatch(const mint::v1::AgentRequest& request, mint::v1::Age
     case mint::v1::AgentRequest::kBusy:
       reply.mutable_busy()->set_busy(agent_.busy());
       return;
+    case mint::v1::AgentRequest::kStop: {
+      const auto& stop = request.stop();
+      const std::string source = stop.source().empty() ? "a remote client" : stop.source();
+      switch (stop.action()) {
+        case mint::v1::AgentStopRequest::STOP:
+          agent_.operator_stop(source);
+          log_("operator stop by " + source);
+          break;
+        case mint::v1::AgentStopRequest::RESUME:
+          agent_.operator_resume(source);
+          log_("operator resume by " + source);
+          break;
+        case mint::v1::AgentStopRequest::QUERY:
+          break;
+        default:
+          throw Rejected{Error::MALFORMED, "stop request without an action (STOP, RESUME or QUERY)"};
+      }
+      reply.mutable_stop()->set_stopped(agent_.operator_stopped());
+      return;
+    }
     case mint::v1::AgentRequest::BODY_NOT_SET:
       break;
   }

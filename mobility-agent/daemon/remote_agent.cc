@@ -59,6 +59,19 @@ void RemoteAgent::submit(const MoveRequest& move) {
   call(request, mint::v1::AgentReply::kSubmit);
 }
 
+bool RemoteAgent::stop_call(mint::v1::AgentStopRequest::Action action, const std::string& source) const {
+  mint::v1::AgentRequest request;
+  request.mutable_stop()->set_action(action);
+  request.mutable_stop()->set_source(source);
+  return call(request, mint::v1::AgentReply::kStop).stop().stopped();
+}
+
+void RemoteAgent::operator_stop(const std::string& source) { stop_call(mint::v1::AgentStopRequest::STOP, source); }
+
+void RemoteAgent::operator_resume(const std::string& source) { stop_call(mint::v1::AgentStopRequest::RESUME, source); }
+
+bool RemoteAgent::operator_stopped() const { return stop_call(mint::v1::AgentStopRequest::QUERY, ""); }
+
 StepReport RemoteAgent::advance_to(double t_s) {
   mint::v1::AgentRequest request;
   request.mutable_advance()->set_t_s(t_s);

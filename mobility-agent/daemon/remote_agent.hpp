@@ -46,6 +46,9 @@ class RemoteAgent final : public MobilityAgent {
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
   std::string pose_source() const override { return info_.pose_source; }
+  void operator_stop(const std::string& source) override;
+  void operator_resume(const std::string& source) override;
+  bool operator_stopped() const override;
 
   const RemoteAgentInfo& info() const { return info_; }
   const std::string& endpoint() const { return endpoint_; }
@@ -54,6 +57,8 @@ class RemoteAgent final : public MobilityAgent {
   // One round trip; throws as described above, returns a reply carrying
   // the `expected` body.
   mint::v1::AgentReply call(mint::v1::AgentRequest& request, mint::v1::AgentReply::BodyCase expected) const;
+
+  bool stop_call(mint::v1::AgentStopRequest::Action action, const std::string& source) const;
 
   std::string endpoint_;
   RemoteAgentOptions options_;

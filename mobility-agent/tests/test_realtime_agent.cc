@@ -32,9 +32,13 @@ class BrokenTestbed final : public MobilityAgent {
   std::optional<PoseReport> last_pose(const std::string&) const override { return std::nullopt; }
   bool busy() const override { return true; }
   std::string pose_source() const override { return "test"; }
+  void operator_stop(const std::string&) override { stopped_ = true; }
+  void operator_resume(const std::string&) override { stopped_ = false; }
+  bool operator_stopped() const override { return stopped_; }
 
  private:
   int calls_ = 0;
+  bool stopped_ = false;
 };
 
 void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }

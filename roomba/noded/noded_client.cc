@@ -1,5 +1,6 @@
 #include "roomba/noded/noded_client.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "roomba/noded/noded_protocol.hpp"
@@ -107,6 +108,12 @@ void NodedClient::apply(const NodedReply& reply) {
   next.pose = noded::from_proto(s.odometry());
   next.pending_steps = s.pending_steps();
   next.speed_limit_mm_s = s.speed_limit_mm_s();
+  if (s.battery_capacity_mah() > 0) {
+    if (!std::isfinite(s.battery_capacity_mah()) || !std::isfinite(s.battery_charge_mah()) ||
+        s.battery_charge_mah() < 0)
+      throw std::invalid_argument("driver status carries a battery charge that is not a number of mAh");
+    next.battery = BatteryLevel{s.battery_charge_mah(), s.battery_capacity_mah()};
+  }
   std::vector<StepEvent> events;
   for (const auto& e : s.events()) events.push_back(noded::from_proto(e));
   status_ = next;

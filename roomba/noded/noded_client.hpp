@@ -60,6 +60,7 @@ class NodedClient final : public RobotPort {
   DriverState state() const override { return status_.state; }
   std::string failure_reason() const override { return status_.failure_reason; }
   std::size_t pending_steps() const override { return status_.pending_steps; }
+  std::optional<BatteryLevel> battery() const override { return status_.battery; }
 
   // Virtual-time nodeds: runs the noded's robot and driver up to t_s
   // (lockstep sub-steps of its poll period).
@@ -68,7 +69,7 @@ class NodedClient final : public RobotPort {
   void refresh();
 
   // Step events reported by the noded since the last call, oldest first.
-  std::vector<StepEvent> drain_events();
+  std::vector<StepEvent> drain_events() override;
 
   // What the noded said in its Hello.
   bool virtual_time() const { return virtual_time_; }
@@ -90,6 +91,7 @@ class NodedClient final : public RobotPort {
     Pose2 pose;
     std::size_t pending_steps = 0;
     double speed_limit_mm_s = 0;
+    std::optional<BatteryLevel> battery;
   };
   // One round trip; the reply is applied to the status. Returns nullopt
   // when the noded is (or now turns) lost; throws std::invalid_argument for

@@ -222,6 +222,10 @@ void NodedService::fill_status(mint::v1::NodedReply& reply) {
   to_proto(driver.pose(), *status.mutable_odometry());
   status.set_pending_steps(static_cast<uint32_t>(driver.pending_steps()));
   status.set_speed_limit_mm_s(driver.speed_limit());
+  if (const auto battery = driver.battery()) {
+    status.set_battery_charge_mah(battery->charge_mah);
+    status.set_battery_capacity_mah(battery->capacity_mah);
+  }
   for (const StepEvent& e : driver.drain_events()) to_proto(e, *status.add_events());
   if (const auto truth = robot_.true_pose()) to_proto(*truth, *reply.mutable_renderer_truth()->mutable_true_pose());
 }

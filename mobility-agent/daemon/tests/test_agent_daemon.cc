@@ -130,6 +130,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(remote_moves_match_embedded);
   CPPUNIT_TEST(unknown_robot_is_an_invalid_argument);
   CPPUNIT_TEST(time_cannot_go_back);
+  CPPUNIT_TEST(operator_stop_over_the_wire);
   CPPUNIT_TEST(malformed_oversized_and_wrong_version_get_error_replies);
   CPPUNIT_TEST(absent_agent_fails_within_timeout);
   CPPUNIT_TEST(killed_agent_fails_within_timeout);
@@ -152,6 +153,36 @@ class AgentDaemonTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(100.0, start->pose.x, 1e-9);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(1.0, start->pose.theta, 1e-9);
     CPPUNIT_ASSERT(!remote.last_pose("nobody"));
+  }
+
+  // The view's stop button on a remote agent: both moves end with reason
+  // "operator stop", new moves are refused naming it until resumed.
+  void operator_stop_over_the_wire() {
+    InProcessAgent server(two_robots());
+    RemoteAgent remote(server.endpoint());
+    remote.submit({1, "r0", {70, 20}, 254.0, 0.0});
+    remote.submit({2, "r1", {60, 40}, 300.0, 0.0});
+    remote.advance_to(0.5);
+    CPPUNIT_ASSERT(!remote.operator_stopped());
+    remote.operator_stop("test");
+    CPPUNIT_ASSERT(remote.operator_stopped());
+    const StepReport step = remote.advance_to(0.55);
+    CPPUNIT_ASSERT_EQUAL(size_t(2), step.outcomes.size());
+    for (const MoveOutcome& o : step.outcomes) {
+      CPPUNIT_ASSERT(!o.arrived);
+      CPPUNIT_ASSERT_EQUAL(kOperatorStopReason, o.reason);
+    }
+    CPPUNIT_ASSERT(!remote.busy());
+    try {
+      remote.submit({3, "r0", {70, 20}, 254.0, 0.6});
+      CPPUNIT_FAIL("a move was accepted during an operator stop");
+    } catch (const std::invalid_argument& e) {
+      CPPUNIT_ASSERT_MESSAGE(e.what(), std::string(e.what()).find(kOperatorStopReason) != std::string::npos);
+    }
+    remote.operator_resume("test");
+    CPPUNIT_ASSERT(!remote.operator_stopped());
+    remote.submit({4, "r0", {70, 20}, 254.0, 0.6});
+    CPPUNIT_ASSERT(remote.busy());
   }
 
   void remote_moves_match_embedded() {
