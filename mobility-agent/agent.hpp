@@ -20,6 +20,10 @@ struct MoveRequest {
   Point2 target;             // arena inches
   double speed_mm_s = 0.0;   // cruise speed on the arena floor
   double issued_at_s = 0.0;  // simulation time the script asked for it
+  // Refuse a target other robots block for now (today's refusal) instead of
+  // accepting it, waiting as near as is safe and ending "blocked" if the
+  // way has not cleared when the next move comes.
+  bool strict = false;
 };
 
 // Which clock a testbed's cycles follow.
@@ -56,9 +60,15 @@ struct MoveOutcome {
   std::string robot;
   double t_s = 0.0;
   bool arrived = false;
-  std::string reason;  // "arrived", or why it failed ("superseded", "lost tracking", ...)
+  // "arrived", "blocked" (other robots kept it from its target until the
+  // next move came), "superseded" (late when the next move came), or why it
+  // failed ("operator stop", "bump: ...", "no progress: ...", "lost: ...", ...)
+  std::string reason;
   Pose2 final_pose;
-  double path_in = 0.0;  // distance actually travelled for this request
+  double path_in = 0.0;           // distance actually travelled for this request
+  double closest_in = 0.0;        // closest tracked approach to the target
+  std::string blocked_by;         // the robot in the way, when it was ever blocked
+  double blocked_since_s = -1.0;  // when it was first blocked (-1: never)
 };
 
 // Everything else worth a line in mint.jsonl: steps, pauses, replans, halts,

@@ -14,6 +14,9 @@ constexpr double kMinRotateRad = 0.005;  // smaller heading changes are left to 
 // velocities differenced from tracked poses (a robot turning in place next
 // to another must not halt itself), below any cruise speed (>= 10 mm/s).
 constexpr double kClosingSpeedInS = 0.4;
+// Points tried on the way to a target other robots block, half a collision
+// threshold apart back from it.
+constexpr int kApproachCandidates = 8;
 
 std::string fmt(double v, int precision = 2) {
   std::ostringstream s;
@@ -24,6 +27,20 @@ std::string fmt(double v, int precision = 2) {
 }
 
 std::string at(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ") in"; }
+
+// The point `back_in` before the end of a polyline, or nullopt when it is shorter.
+std::optional<Point2> point_back_along(const std::vector<Point2>& path, double back_in) {
+  for (size_t i = path.size(); i-- > 1;) {
+    const Point2 a = path[i - 1], b = path[i];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    if (back_in <= len && len > 0) {
+      const double u = 1.0 - back_in / len;
+      return Point2{a.x + u * (b.x - a.x), a.y + u * (b.y - a.y)};
+    }
+    back_in -= len;
+  }
+  return std::nullopt;
+}
 
 std::string battery_text(const roomba::BatteryLevel& b) {
   return fmt(b.charge_mah, 0) + " of " + fmt(b.capacity_mah, 0) + " mAh, " +
@@ -109,7 +126,12 @@ Controller::Controller(const TestbedConfig& testbed, std::vector<ControlledRobot
                path_planner_config(max_radius(robots), config)),
       multi_planner_(planner_, multi_robot_config(config)),
       safety_(safety_config(testbed, robots, config)) {
-  for (auto& c : robots) robots_.push_back(Robot{c, std::nullopt, {}, std::nullopt, 0, false, false, 0.0});
+  for (auto& c : robots) {
+    Robot r;
+    r.controlled = c;
+    r.progress_pose = c.config.start;
+    robots_.push_back(r);
+  }
 }
 
 Controller::Robot& Controller::robot(const std::string& id) {
@@ -125,15 +147,109 @@ bool Controller::unstarted_aside(const Robot& r) const {
 }
 
 bool Controller::planned_moving(const Robot& r, const Robot& requester) const {
-  return &r != &requester && r.move && !unstarted_aside(r);
+  return &r != &requester && r.move && r.move->goal && !unstarted_aside(r);
 }
 
 void Controller::submit(const MoveRequest& request, double now_s, StepReport& report) {
   Robot& requester = robot(request.robot);
   check_request(requester, request);
-  const planning::MultiRobotPlan plan = plan_jointly(requester, request, now_s);
-  require_plan_holds(requester, request, plan);
-  commit(requester, request, plan, now_s, report);
+  const planning::MultiRobotPlan plan = plan_jointly(requester, request, request.target, now_s);
+  const std::string problem = plan_problem(requester, request, plan);
+  if (problem.empty()) return commit(requester, request, plan, request.target, now_s, report);
+  if (request.strict || !reachable_alone(requester, request.target)) throw std::invalid_argument(problem);
+  approach(requester, request, problem, now_s, report);
+}
+
+bool Controller::reachable_alone(const Robot& r, const Point2& target) const {
+  const Pose2 here = current_pose(r);
+  return planner_.plan({here.x, here.y}, target).ok();
+}
+
+std::string Controller::nearest_other(const Robot& r, const Point2& target) const {
+  std::string id;
+  double best = HUGE_VAL;
+  for (const auto& o : robots_) {
+    if (&o == &r) continue;
+    double d = distance(current_pose(o), Pose2{target.x, target.y, 0.0});
+    if (o.move && o.move->goal) d = std::min(d, std::hypot(o.move->goal->x - target.x, o.move->goal->y - target.y));
+    if (d < best) best = d, id = o.controlled.config.id;
+  }
+  return id;
+}
+
+// Only other robots stand in the way (the target is free and reachable on
+// its own): the move is accepted, the robot drives as near as a joint plan
+// allows (points back along its static path, nearest the target first) or
+// stands, and retry_blocked() tries the target again while the move lasts.
+void Controller::approach(Robot& requester, const MoveRequest& request, const std::string& problem, double now_s,
+                          StepReport& report) {
+  const Pose2 here = current_pose(requester);
+  const planning::PathResult path = planner_.plan({here.x, here.y}, request.target);
+  std::optional<Point2> chosen;
+  std::optional<planning::MultiRobotPlan> plan;
+  for (int k = 1; k <= kApproachCandidates && !plan; ++k) {
+    const auto c = point_back_along(path.waypoints, 0.5 * k * config_.collision_threshold_in);
+    if (!c) break;
+    planning::MultiRobotPlan p = plan_jointly(requester, request, *c, now_s);
+    if (plan_problem(requester, request, p).empty()) plan = std::move(p), chosen = c;
+  }
+  if (!plan) {  // nowhere nearer: it stands, planned as parked
+    planning::MultiRobotPlan p = plan_jointly(requester, request, std::nullopt, now_s);
+    if (plan_problem(requester, request, p).empty()) plan = std::move(p);
+  }
+  const std::string blocker = nearest_other(requester, request.target);
+  if (plan) {
+    commit(requester, request, *plan, chosen, now_s, report);
+  } else {  // not even standing fits a joint plan: stand, and let the halts keep everyone apart
+    if (requester.move) finish(requester, now_s, false, requester.move->blocked ? "blocked" : "superseded", report);
+    Move move;
+    move.request = request;
+    requester.controlled.driver->cancel_all();
+    requester.move = move;
+  }
+  Move& m = *requester.move;
+  m.blocked = true;
+  m.blocked_by = blocker;
+  m.blocked_since_s = now_s;
+  m.retry_at_s = now_s + config_.replan_after_halt_s;
+  report.events.push_back({now_s, request.robot, "blocked",
+                           "target " + at(request.target) + " blocked by robot " + blocker + " for now (" + problem +
+                               "); " + (chosen ? "waits at " + at(*chosen) : std::string("waits where it is")) +
+                               " and tries again"});
+}
+
+void Controller::retry_blocked(Robot& r, double t_s, StepReport& report) {
+  if (!r.move || !r.move->blocked || r.lost || r.halted || t_s < r.move->retry_at_s) return;
+  const Move& m = *r.move;
+  if (r.controlled.driver->pending_steps() > 0 || m.next_step < m.schedule.trajectory.steps().size()) return;
+  const Move old = *r.move;
+  r.move.reset();
+  StepReport attempt;
+  try {
+    submit(old.request, t_s, attempt);
+  } catch (const std::invalid_argument& e) {  // e.g. the battery ran low meanwhile
+    r.move = old;
+    r.move->retry_at_s = t_s + config_.replan_after_halt_s;
+    return;
+  }
+  Move& fresh = *r.move;
+  fresh.path_in = old.path_in;
+  fresh.closest_in = old.closest_in;
+  if (fresh.blocked) {
+    fresh.blocked_since_s = old.blocked_since_s;
+    const bool same_spot = fresh.goal.has_value() == old.goal.has_value() &&
+                           (!fresh.goal || std::hypot(fresh.goal->x - old.goal->x, fresh.goal->y - old.goal->y) < 0.5);
+    if (same_spot) return;  // nothing changed: not news
+  } else {
+    fresh.blocked_by = old.blocked_by;
+    fresh.blocked_since_s = old.blocked_since_s;
+    report.events.push_back({t_s, r.controlled.config.id, "resume",
+                             "target " + at(old.request.target) + " free again after " +
+                                 fmt(t_s - old.blocked_since_s) + " s blocked by robot " + old.blocked_by});
+  }
+  for (auto& e : attempt.events)
+    if (e.kind != "blocked" || !fresh.blocked) report.events.push_back(e);
+  for (auto& o : attempt.outcomes) report.outcomes.push_back(o);
 }
 
 void Controller::check_request(const Robot& requester, const MoveRequest& request) const {
@@ -163,7 +279,8 @@ void Controller::check_request(const Robot& requester, const MoveRequest& reques
 // progress stands still: it plans as parked, so the planner picks its
 // spot afresh, off every target it now knows of (the spot chosen before
 // may be where this request goes).
-planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const MoveRequest& request, double now_s) {
+planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const MoveRequest& request,
+                                                  const std::optional<Point2>& goal, double now_s) {
   std::vector<planning::RobotTask> tasks;
   std::vector<double> issued;  // distinct issue times of the moving robots
   auto issued_at = [&](const Robot& r) { return &r == &requester ? request.issued_at_s : r.move->request.issued_at_s; };
@@ -180,11 +297,11 @@ planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const 
     task.pose = current_pose(r);
     task.limits.rotate_speed_mm_s = config_.rotate_speed_mm_s;
     if (&r == &requester) {
-      task.goal = request.target;
+      task.goal = goal;
       task.limits.max_speed_mm_s = request.speed_mm_s;
       task.priority = rank(issued_at(r));
     } else if (planned_moving(r, requester)) {
-      task.goal = r.move->request.target;
+      task.goal = r.move->goal;
       task.limits.max_speed_mm_s = r.move->request.speed_mm_s;
       task.priority = rank(issued_at(r));
     }
@@ -200,10 +317,10 @@ planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const 
 // every running plan valid and puts the failure where it arose; halting
 // and failing the earlier request instead would let a later request
 // cancel an accepted one.
-void Controller::require_plan_holds(const Robot& requester, const MoveRequest& request,
-                                    const planning::MultiRobotPlan& plan) const {
+std::string Controller::plan_problem(const Robot& requester, const MoveRequest& request,
+                                     const planning::MultiRobotPlan& plan) const {
   const planning::RobotSchedule* mine = plan.find(request.robot);
-  if (!mine || !mine->ok) throw std::invalid_argument(mine ? mine->failure : "no plan for robot " + request.robot);
+  if (!mine || !mine->ok) return mine ? mine->failure : "no plan for robot " + request.robot;
   // A halted robot is exempt: it stands still and is marked to re-plan
   // before it goes on (two robots halted next to each other must be able to
   // re-plan one after the other).
@@ -211,15 +328,17 @@ void Controller::require_plan_holds(const Robot& requester, const MoveRequest& r
     if (!planned_moving(r, requester) || r.halted) continue;
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
     if (!s || !s->ok)
-      throw std::invalid_argument("robot " + request.robot + "'s move would strand robot " + r.controlled.config.id +
-                                  " on its way to " + at(r.move->request.target) + ": " +
-                                  (s ? s->failure : "no plan for it"));
+      return "robot " + request.robot + "'s move would strand robot " + r.controlled.config.id + " on its way to " +
+             at(r.move->request.target) + ": " + (s ? s->failure : "no plan for it");
   }
+  return "";
 }
 
 void Controller::commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
-                        double now_s, StepReport& report) {
-  if (requester.move) finish(requester, now_s, false, "superseded", report);
+                        const std::optional<Point2>& goal, double now_s, StepReport& report) {
+  // A move still blocked when its successor comes ends "blocked"; one that
+  // was merely late, "superseded".
+  if (requester.move) finish(requester, now_s, false, requester.move->blocked ? "blocked" : "superseded", report);
   for (const auto& e : plan.events) report.events.push_back(e);
   for (auto& r : robots_) {
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
@@ -231,7 +350,7 @@ void Controller::commit(Robot& requester, const MoveRequest& request, const plan
       continue;
     }
     if (!s || !s->ok) {
-      if (planned_moving(r, requester)) r.move->stale = true;  // halted (see require_plan_holds)
+      if (planned_moving(r, requester)) r.move->stale = true;  // halted (see plan_problem)
       continue;
     }
     const bool moved_aside = !s->moved_aside_for.empty() && (!r.move || unstarted_aside(r));
@@ -242,9 +361,13 @@ void Controller::commit(Robot& requester, const MoveRequest& request, const plan
     Move move;
     if (is_requester) {
       move.request = request;
+      move.goal = goal;
+      if (!goal && !s->moved_aside_for.empty())
+        move.goal = Point2{s->trajectory.final_pose().x, s->trajectory.final_pose().y};
     } else {  // a parked robot moved off the requester's target: an internal move
       const Pose2 aside = s->trajectory.final_pose();
       move.request = MoveRequest{0, r.controlled.config.id, {aside.x, aside.y}, testbed_.default_speed_mm_s, now_s};
+      move.goal = move.request.target;
       report.events.push_back({now_s, r.controlled.config.id, "plan",
                                "moved aside for robot " + s->moved_aside_for + " to " + at(move.request.target)});
     }
@@ -298,6 +421,10 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
     o.reason = reason;
     o.final_pose = current_pose(r);
     o.path_in = m.path_in;
+    o.closest_in =
+        std::min(m.closest_in, std::hypot(o.final_pose.x - m.request.target.x, o.final_pose.y - m.request.target.y));
+    o.blocked_by = m.blocked_by;
+    o.blocked_since_s = m.blocked_since_s;
     report.outcomes.push_back(o);
   } else {
     report.events.push_back(
@@ -377,6 +504,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
     return;
   }
 
+  if (m.blocked) return;  // at the nearest safe point: retry_blocked() tries again
   // Steps done: the camera decides whether the robot is there.
   const Point2 goal = m.request.target;
   const double err = std::hypot(goal.x - here.x, goal.y - here.y);
@@ -414,6 +542,9 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
       r.velocity_in_s = {(p.pose.x - r.pose->pose.x) / dt, (p.pose.y - r.pose->pose.y) / dt};
       if (r.move) r.move->path_in += distance(p.pose, r.pose->pose);
     }
+    if (r.move)
+      r.move->closest_in = std::min(
+          r.move->closest_in, std::hypot(p.pose.x - r.move->request.target.x, p.pose.y - r.move->request.target.y));
     r.pose = p;
     report.poses.push_back(p);
     r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
@@ -496,6 +627,11 @@ void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport
     submit(old.request, t_s, report);
     r.move->path_in = old.path_in;
     r.move->corrections = old.corrections;
+    r.move->closest_in = old.closest_in;
+    if (old.blocked_since_s >= 0 && r.move->blocked_since_s < 0) {
+      r.move->blocked_since_s = old.blocked_since_s;
+      r.move->blocked_by = old.blocked_by;
+    }
   } catch (const std::invalid_argument& e) {
     r.move = old;
     if (++r.move->failed_replans <= config_.max_failed_replans) {
@@ -633,6 +769,7 @@ void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& trac
     }
   }
   monitor_separation(t_s, report);
+  for (auto& r : robots_) retry_blocked(r, t_s, report);
   apply_safety_filter();
   for (auto& r : robots_) feed(r, t_s, report);
 }

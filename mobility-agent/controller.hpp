@@ -20,6 +20,7 @@
 //   correction move (at most max_corrections).
 //
 // Everything it does is reported in the StepReport of the cycle.
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -105,6 +106,14 @@ class Controller {
     int failed_replans = 0;  // in a row; see Controller::replan
     bool stale = false;      // halted and left out of a joint plan: re-plan before going on
     double path_in = 0.0;
+    // Where the schedule leads: the target, or (blocked) the nearest safe
+    // point to it; none: it stands (planned as parked).
+    std::optional<Point2> goal;
+    bool blocked = false;  // other robots keep it from its target for now; retried
+    std::string blocked_by;
+    double blocked_since_s = -1.0;
+    double retry_at_s = 0.0;
+    double closest_in = HUGE_VAL;  // tracked distance to the target, least so far
   };
   struct Robot {
     ControlledRobot controlled;
@@ -127,11 +136,20 @@ class Controller {
   bool unstarted_aside(const Robot& r) const;  // a move aside with no step sent yet: stands as parked
   bool planned_moving(const Robot& r, const Robot& requester) const;
   void check_request(const Robot& requester, const MoveRequest& request) const;
-  planning::MultiRobotPlan plan_jointly(const Robot& requester, const MoveRequest& request, double now_s);
-  void require_plan_holds(const Robot& requester, const MoveRequest& request,
-                          const planning::MultiRobotPlan& plan) const;
-  void commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan, double now_s,
-              StepReport& report);
+  // The requester heads for `goal` (none: it stays, planned as parked).
+  planning::MultiRobotPlan plan_jointly(const Robot& requester, const MoveRequest& request,
+                                        const std::optional<Point2>& goal, double now_s);
+  // Why the joint plan cannot be committed, or "" when it can.
+  std::string plan_problem(const Robot& requester, const MoveRequest& request,
+                           const planning::MultiRobotPlan& plan) const;
+  void commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
+              const std::optional<Point2>& goal, double now_s, StepReport& report);
+  // Physical conflicts with other robots (issue 12): see approach().
+  bool reachable_alone(const Robot& r, const Point2& target) const;
+  std::string nearest_other(const Robot& r, const Point2& target) const;
+  void approach(Robot& requester, const MoveRequest& request, const std::string& problem, double now_s,
+                StepReport& report);
+  void retry_blocked(Robot& r, double t_s, StepReport& report);
   void follow_joint_plan(Robot& r, const planning::RobotSchedule& s, const std::string& requester, double now_s,
                          StepReport& report);
   void feed(Robot& r, double now_s, StepReport& report);

@@ -21,9 +21,7 @@ void KinematicTestbed::submit(const MoveRequest& request) {
                                 " takes no move until the operator resumes");
   Robot& robot = it->second;
   if (robot.move) {
-    MoveOutcome superseded{robot.move->request.id, robot.config.id, now_s_, false, "superseded", robot.pose,
-                           robot.move->path_in};
-    pending_.outcomes.push_back(superseded);
+    pending_.outcomes.push_back(ended(robot, "superseded"));
   }
   robot.move = Move{request, true, 0.0};
   std::ostringstream detail;
@@ -32,11 +30,22 @@ void KinematicTestbed::submit(const MoveRequest& request) {
   pending_.events.push_back({now_s_, robot.config.id, "plan", detail.str()});
 }
 
+MoveOutcome KinematicTestbed::ended(const Robot& robot, const std::string& reason) const {
+  MoveOutcome o;
+  o.id = robot.move->request.id;
+  o.robot = robot.config.id;
+  o.t_s = now_s_;
+  o.reason = reason;
+  o.final_pose = robot.pose;
+  o.path_in = robot.move->path_in;
+  o.closest_in = std::hypot(robot.pose.x - robot.move->request.target.x, robot.pose.y - robot.move->request.target.y);
+  return o;
+}
+
 void KinematicTestbed::operator_stop(const std::string& source) {
   for (auto& [id, robot] : robots_) {
     if (!robot.move) continue;
-    pending_.outcomes.push_back(
-        {robot.move->request.id, id, now_s_, false, kOperatorStopReason, robot.pose, robot.move->path_in});
+    pending_.outcomes.push_back(ended(robot, kOperatorStopReason));
     robot.move.reset();
     robot.report_pending = true;
   }
@@ -79,7 +88,9 @@ std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, 
     robot.pose.x = move.request.target.x;
     robot.pose.y = move.request.target.y;
     move.path_in += remaining;
-    MoveOutcome done{move.request.id, robot.config.id, t_end, true, "arrived", robot.pose, move.path_in};
+    MoveOutcome done = ended(robot, "arrived");
+    done.t_s = t_end;
+    done.arrived = true;
     robot.move.reset();
     robot.report_pending = true;
     return done;

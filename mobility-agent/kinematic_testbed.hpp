@@ -43,6 +43,8 @@ class KinematicTestbed final : public MobilityAgent {
     bool report_pending = true;  // report once after stopping, and at start
   };
 
+  // The outcome of the robot's move ending now, not arrived.
+  MoveOutcome ended(const Robot& robot, const std::string& reason) const;
   // Advances one robot by dt; returns an outcome when its move finishes.
   std::optional<MoveOutcome> integrate(Robot& robot, double dt, double t_end);
 

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "roomba/robot_port.hpp"
+
 namespace mint::ns2 {
 namespace {
 
@@ -47,11 +49,16 @@ double parse_number(const std::string& text, const std::string& what) {
   return v;
 }
 
-MoveTarget check_move(const std::vector<std::string>& args, const agent::TestbedConfig& testbed,
+MoveTarget check_move(std::vector<std::string> args, const agent::TestbedConfig& testbed,
                       const agent::RobotConfig& robot, const CoordinateMap& map) {
-  if (args.size() != 2 && args.size() != 3) throw ArgumentError("wrong # args: should be \"mint-move x y ?speed?\"");
-  const Point2 sim{parse_number(args[0], "x"), parse_number(args[1], "y")};
   MoveTarget move;
+  if (!args.empty() && args.back() == "-strict") {
+    move.strict = true;
+    args.pop_back();
+  }
+  if (args.size() != 2 && args.size() != 3)
+    throw ArgumentError("wrong # args: should be \"mint-move x y ?speed? ?-strict?\"");
+  const Point2 sim{parse_number(args[0], "x"), parse_number(args[1], "y")};
   move.target_in = map.to_arena(sim);
 
   const double r = robot.radius_in;
@@ -83,6 +90,10 @@ MoveTarget check_move(const std::vector<std::string>& args, const agent::Testbed
       throw ArgumentError("speed " + args[2] + " m/s exceeds robot " + robot.id + "'s limit of " + fmt(limit_m_s) +
                           " m/s (" + fmt(robot.max_speed_mm_s) + " mm/s on the arena)");
     move.speed_mm_s = map.speed_to_arena_mm_s(speed);
+    if (move.speed_mm_s < roomba::kMinDriveSpeedMmS)
+      throw ArgumentError("speed " + args[2] + " m/s is below the slowest a Roomba drives, " +
+                          fmt(map.speed_to_sim_m_s(roomba::kMinDriveSpeedMmS)) + " m/s (" +
+                          fmt(roomba::kMinDriveSpeedMmS) + " mm/s on the arena): the move would never end");
   } else {
     move.speed_mm_s = std::fmin(testbed.default_speed_mm_s, robot.max_speed_mm_s);
   }

@@ -24,10 +24,13 @@ double parse_number(const std::string& text, const std::string& what);
 struct MoveTarget {
   Point2 target_in;
   double speed_mm_s = 0.0;
+  bool strict = false;  // -strict: refuse a target other robots block for now
 };
 
-// `mint-move x y ?speed?` (simulation metres, m/s) for the given robot.
-MoveTarget check_move(const std::vector<std::string>& args, const agent::TestbedConfig& testbed,
+// `mint-move x y ?speed? ?-strict?` (simulation metres, m/s) for the given
+// robot. What no other robot could change is checked here: the arena, the
+// obstacles, the speed range (the slowest a Roomba drives to its limit).
+MoveTarget check_move(std::vector<std::string> args, const agent::TestbedConfig& testbed,
                       const agent::RobotConfig& robot, const CoordinateMap& map);
 
 }  // namespace mint::ns2

@@ -105,11 +105,11 @@ MoveTarget Session::check_move(int node, const std::vector<std::string>& args) c
 agent::RequestId Session::move(int node, const std::vector<std::string>& args, double now_s) {
   const std::string& robot = robot_of(node);
   const MoveTarget target = check_move(node, args);
-  agent::MoveRequest request{next_request_, robot, target.target_in, target.speed_mm_s, now_s};
+  agent::MoveRequest request{next_request_, robot, target.target_in, target.speed_mm_s, now_s, target.strict};
   try {
     agent_->submit(request);
   } catch (const std::invalid_argument& e) {
-    throw ArgumentError(std::string("mint-move rejected by the testbed: ") + e.what());
+    throw ArgumentError(std::string("rejected by the testbed: ") + e.what());  // the Tcl layer names mint-move
   }
   ++next_request_;
   const Point2 sim = map_.to_sim(target.target_in);
@@ -121,7 +121,8 @@ agent::RequestId Session::move(int node, const std::vector<std::string>& args, d
                 {"target_in", {r6(target.target_in.x), r6(target.target_in.y)}},
                 {"target_m", {r6(sim.x), r6(sim.y)}},
                 {"speed_mm_s", r6(target.speed_mm_s)},
-                {"speed_m_s", r6(map_.speed_to_sim_m_s(target.speed_mm_s))}}
+                {"speed_m_s", r6(map_.speed_to_sim_m_s(target.speed_mm_s))},
+                {"strict", target.strict}}
                .dump());
   return request.id;
 }
@@ -210,7 +211,13 @@ TickResult Session::tick(double now_s) {
                  {"y_in", r6(outcome.final_pose.y)},
                  {"x_m", r6(sim.x)},
                  {"y_m", r6(sim.y)},
-                 {"path_in", r6(outcome.path_in)}};
+                 {"path_in", r6(outcome.path_in)},
+                 {"closest_in", r6(outcome.closest_in)},
+                 {"closest_m", r6(map_.length_to_sim(outcome.closest_in))}};
+    if (outcome.blocked_since_s >= 0) {
+      line["blocked_by"] = outcome.blocked_by;
+      line["blocked_since"] = r6(outcome.blocked_since_s);
+    }
     if (node >= 0) line["node"] = node;
     log_line(line.dump());
     auto script = arrival_script_.find(node);

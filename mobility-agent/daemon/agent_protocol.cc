@@ -46,6 +46,9 @@ void to_proto(const StepReport& in, mint::v1::AgentStepReport& out) {
     m.set_reason(o.reason);
     to_proto(o.final_pose, *m.mutable_final_pose());
     m.set_path_in(o.path_in);
+    m.set_closest_in(o.closest_in);
+    m.set_blocked_by(o.blocked_by);
+    m.set_blocked_since_s(o.blocked_since_s);
   }
   for (const auto& e : in.events) {
     auto& m = *out.add_events();
@@ -68,6 +71,9 @@ StepReport from_proto(const mint::v1::AgentStepReport& in) {
     o.reason = m.reason();
     o.final_pose = from_proto(m.final_pose());
     o.path_in = m.path_in();
+    o.closest_in = m.closest_in();
+    o.blocked_by = m.blocked_by();
+    o.blocked_since_s = m.blocked_since_s();
     out.outcomes.push_back(std::move(o));
   }
   for (const auto& m : in.events()) out.events.push_back({m.t_s(), m.robot(), m.kind(), m.detail()});
@@ -81,6 +87,7 @@ void to_proto(const MoveRequest& in, mint::v1::AgentSubmitRequest& out) {
   out.set_target_y_in(in.target.y);
   out.set_speed_mm_s(in.speed_mm_s);
   out.set_issued_at_s(in.issued_at_s);
+  out.set_strict(in.strict);
 }
 
 MoveRequest from_proto(const mint::v1::AgentSubmitRequest& in) {
@@ -90,6 +97,7 @@ MoveRequest from_proto(const mint::v1::AgentSubmitRequest& in) {
   out.target = {in.target_x_in(), in.target_y_in()};
   out.speed_mm_s = in.speed_mm_s();
   out.issued_at_s = in.issued_at_s();
+  out.strict = in.strict();
   return out;
 }
 

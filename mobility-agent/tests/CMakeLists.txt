@@ -5,3 +5,4 @@ mint_add_cppunit_test(test_virtual_testbed SOURCES test_virtual_testbed.cc LIBS 
 mint_add_cppunit_test(test_controller SOURCES test_controller.cc LIBS mint_agent)
 mint_add_cppunit_test(test_realtime_agent SOURCES test_realtime_agent.cc LIBS mint_agent_factory)
 mint_add_cppunit_test(test_move_outcomes SOURCES test_move_outcomes.cc LIBS mint_agent)
+mint_add_cppunit_test(test_blocked_moves SOURCES test_blocked_moves.cc LIBS mint_agent)

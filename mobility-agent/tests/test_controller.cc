@@ -2,8 +2,8 @@
 // the true pose: two robots swapping places never touch, a robot the
 // cameras lose stops and resumes when seen again, and a robot that drives
 // into another's path (outside the controller's plans) makes it halt, and
-// a request whose joint plan leaves a moving robot without a schedule is
-// refused (naming that robot) while the moving robot keeps going.
+// a -strict request whose joint plan leaves a moving robot without a
+// schedule is refused (naming that robot) while the moving robot keeps going.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <cmath>
@@ -115,7 +115,9 @@ class ControllerTest : public CppUnit::TestFixture {
     const Point2 goal0{60, 12};
     tb.submit({1, "r0", goal0, 200.0, 0.0});
     try {
-      tb.submit({2, "r1", {60, 24}, 200.0, 0.0});
+      MoveRequest strict{2, "r1", {60, 24}, 200.0, 0.0};
+      strict.strict = true;  // without it the move waits ("blocked"): test_blocked_moves
+      tb.submit(strict);
       CPPUNIT_FAIL("r1's request was accepted although the joint plan drops r0");
     } catch (const std::invalid_argument& e) {
       const std::string why = e.what();

@@ -93,12 +93,18 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT_EQUAL(kOperatorStopReason, o.reason);
     }
     CPPUNIT_ASSERT(!tb.busy());
-    // Within one cycle the wheels stand: the next second adds no motion.
+    // Within one cycle both robots are told to stand (DRIVE 0, no ramp);
+    // the motors then stop within their deceleration, and nothing moves on.
+    for (const char* id : {"r0", "r1"}) {
+      CPPUNIT_ASSERT_EQUAL(0.0, tb.link(id).robot().commanded_left_mm_s());
+      CPPUNIT_ASSERT_EQUAL(0.0, tb.link(id).robot().commanded_right_mm_s());
+    }
+    for (double until = t + 0.5; t < until;) tb.advance_to(t += cfg.cycle_s);
     const Pose2 r0_stopped = tb.true_pose("r0"), r1_stopped = tb.true_pose("r1");
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(distance(r0_moving, r0_stopped)), distance(r0_moving, r0_stopped) < 2.0);
     for (double until = t + 1.0; t < until;) tb.advance_to(t += cfg.cycle_s);
-    CPPUNIT_ASSERT_MESSAGE(std::to_string(distance(r0_stopped, tb.true_pose("r0"))),
-                           distance(r0_stopped, tb.true_pose("r0")) < 0.2);
-    CPPUNIT_ASSERT(distance(r1_stopped, tb.true_pose("r1")) < 0.2);
+    CPPUNIT_ASSERT(distance(r0_stopped, tb.true_pose("r0")) < 0.02);
+    CPPUNIT_ASSERT(distance(r1_stopped, tb.true_pose("r1")) < 0.02);
     CPPUNIT_ASSERT(refused_naming(tb, {3, "r0", {62, 12}, 300.0, t}, kOperatorStopReason));
 
     tb.operator_resume("test");
@@ -167,15 +173,16 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     controller.blind_pause_s = 1.0;
     Crossing c("sci", controller);
     double lost_at = -1.0;
-    Pose2 at_lost{};
-    for (double t = c.cfg.cycle_s; t < 4.0; t += c.cfg.cycle_s) {
+    Pose2 stopped{};
+    for (double t = c.cfg.cycle_s; t < 5.0; t += c.cfg.cycle_s) {
       if (std::fabs(t - 1.55) < 1e-6) c.tb.scene().set_robot_present("r0", false);
       for (const AgentEvent& e : c.tb.advance_to(t).events)
-        if (e.kind == "lost" && lost_at < 0) lost_at = t, at_lost = c.tb.true_pose("r0");
+        if (e.kind == "lost" && lost_at < 0) lost_at = t;
+      if (lost_at > 0 && std::fabs(t - (lost_at + 1.5)) < 1e-6) stopped = c.tb.true_pose("r0");  // after its ramp
     }
     CPPUNIT_ASSERT_MESSAGE(std::to_string(lost_at), lost_at >= 2.5 - 1e-6 && lost_at < 2.5 + 2 * c.cfg.cycle_s);
-    CPPUNIT_ASSERT_MESSAGE(std::to_string(distance(at_lost, c.tb.true_pose("r0"))),
-                           distance(at_lost, c.tb.true_pose("r0")) < 1.0);  // stopped (ramped)
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(distance(stopped, c.tb.true_pose("r0"))),
+                           distance(stopped, c.tb.true_pose("r0")) < 0.02);  // stands, unseen
   }
 
   void a_low_battery_finishes_the_move_and_refuses_the_next() {

@@ -102,12 +102,20 @@ class MoveArgumentsTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(std::string("speed 158 m/s exceeds robot r0's limit of 157.48 m/s (500 mm/s on the arena)"),
                          rejection({"100", "100", "158"}));
     CPPUNIT_ASSERT_EQUAL(std::string("(accepted)"), rejection({"100", "100", "157.48"}));
+    // Slower than a Roomba drives (20 mm/s = 6.3 m/s at 8 m per inch): it would never arrive.
+    CPPUNIT_ASSERT_EQUAL(std::string("speed 2 m/s is below the slowest a Roomba drives, 6.29921 m/s (20 mm/s on "
+                                     "the arena): the move would never end"),
+                         rejection({"100", "100", "2"}));
+    CPPUNIT_ASSERT_EQUAL(std::string("(accepted)"), rejection({"100", "100", "6.3"}));
   }
 
   void arity() {
-    CPPUNIT_ASSERT_EQUAL(std::string("wrong # args: should be \"mint-move x y ?speed?\""), rejection({"100"}));
-    CPPUNIT_ASSERT_EQUAL(std::string("wrong # args: should be \"mint-move x y ?speed?\""),
+    CPPUNIT_ASSERT_EQUAL(std::string("wrong # args: should be \"mint-move x y ?speed? ?-strict?\""),
+                         rejection({"100"}));
+    CPPUNIT_ASSERT_EQUAL(std::string("wrong # args: should be \"mint-move x y ?speed? ?-strict?\""),
                          rejection({"1", "2", "3", "4"}));
+    CPPUNIT_ASSERT_EQUAL(std::string("(accepted)"), rejection({"100", "100", "-strict"}));
+    CPPUNIT_ASSERT_EQUAL(std::string("(accepted)"), rejection({"100", "100", "50", "-strict"}));
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(MoveArgumentsTest);

@@ -48,7 +48,8 @@ check-error {$node_(0) mint-move 576 480} {mint-move: destination (576, 480) is 
 check-error {$node_(0) mint-move 400 400 -1} {mint-move: speed must be positive, not -1}
 check-error {$node_(0) mint-move 400 400 0} {mint-move: speed must be positive, not 0}
 check-error {$node_(0) mint-move 400 400 200} {mint-move: speed 200 m/s exceeds robot r0's limit of 157.48 m/s (500 mm/s on the arena)}
-check-error {$node_(0) mint-move 400} {mint-move: wrong # args: should be "mint-move x y ?speed?"}
+check-error {$node_(0) mint-move 400 400 2} {mint-move: speed 2 m/s is below the slowest a Roomba drives, 6.29921 m/s (20 mm/s on the arena): the move would never end}
+check-error {$node_(0) mint-move 400} {mint-move: wrong # args: should be "mint-move x y ?speed? ?-strict?"}
 check-error {$node_(0) mint-move 400 400 10 10} {mint-move: wrong # args*}
 
 # A node that is not a MobileNode (a wired node).
