@@ -5,10 +5,13 @@
 #                                  1 if FILE names real cameras (then
 #                                  "$ns use-scheduler RealTime" first), else 0
 #   $node mint-attach ROBOT        this node rides that robot
-#   $node mint-move x y ?speed?    go there (simulation metres, m/s), now;
+#   $node mint-move x y ?speed? ?-strict?
+#                                  go there (simulation metres, m/s), now;
 #                                  returns the request id. Use $ns at.
+#                                  -strict: refuse a target other robots block
 #   $node mint-on-arrival SCRIPT   run SCRIPT with "id result x y" appended
-#                                  when a move ends (result: arrived, or why not)
+#                                  when a move ends (result: arrived, blocked,
+#                                  superseded, or why it failed)
 #   $node mint-position            "x y heading_deg" last tracked
 #   mint-replay FILE               setdest / BonnMotion movements as mint-move
 #   mint-param NAME DEFAULT        a named parameter of the experiment: the
