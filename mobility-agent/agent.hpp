@@ -20,6 +20,10 @@ struct MoveRequest {
   Point2 target;             // arena inches
   double speed_mm_s = 0.0;   // cruise speed on the arena floor
   double issued_at_s = 0.0;  // simulation time the script asked for it
+  // Refuse a target other robots block for now (today's refusal) instead of
+  // accepting it, waiting as near as is safe and ending "blocked" if the
+  // way has not cleared when the next move comes.
+  bool strict = false;
 };
 
 // Which clock a testbed's cycles follow.
@@ -47,14 +51,24 @@ struct PoseReport {
   double captured_wall_s = 0.0;
 };
 
+// The reason of every move an operator stop ends, and the start of every
+// refusal while it latches.
+inline const std::string kOperatorStopReason = "operator stop";
+
 struct MoveOutcome {
   RequestId id = 0;
   std::string robot;
   double t_s = 0.0;
   bool arrived = false;
-  std::string reason;  // "arrived", or why it failed ("superseded", "lost tracking", ...)
+  // "arrived", "blocked" (other robots kept it from its target until the
+  // next move came), "superseded" (late when the next move came), or why it
+  // failed ("operator stop", "bump: ...", "no progress: ...", "lost: ...", ...)
+  std::string reason;
   Pose2 final_pose;
-  double path_in = 0.0;  // distance actually travelled for this request
+  double path_in = 0.0;           // distance actually travelled for this request
+  double closest_in = 0.0;        // closest tracked approach to the target
+  std::string blocked_by;         // the robot in the way, when it was ever blocked
+  double blocked_since_s = -1.0;  // when it was first blocked (-1: never)
 };
 
 // Everything else worth a line in mint.jsonl: steps, pauses, replans, halts,
@@ -94,6 +108,15 @@ class MobilityAgent {
 
   // What this agent reports poses from ("ground-truth", "sift", ...), for the log header.
   virtual std::string pose_source() const = 0;
+
+  // Operator stop (the browser view's stop button, a daemon's stop command;
+  // `source` names who pressed it, for the log): within one cycle every
+  // robot stands, each move in progress ends with reason "operator stop",
+  // and the stop latches: submit() refuses every request, naming the
+  // operator stop, until operator_resume(). RealTimeAgent: from any thread.
+  virtual void operator_stop(const std::string& source) = 0;
+  virtual void operator_resume(const std::string& source) = 0;
+  virtual bool operator_stopped() const = 0;
 
   // A file descriptor that is readable while reports wait for advance_to(),
   // for an event loop to wait on instead of polling (ns-2's RealTime

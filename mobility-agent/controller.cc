@@ -14,6 +14,9 @@ constexpr double kMinRotateRad = 0.005;  // smaller heading changes are left to 
 // velocities differenced from tracked poses (a robot turning in place next
 // to another must not halt itself), below any cruise speed (>= 10 mm/s).
 constexpr double kClosingSpeedInS = 0.4;
+// Points tried on the way to a target other robots block, half a collision
+// threshold apart back from it.
+constexpr int kApproachCandidates = 8;
 
 std::string fmt(double v, int precision = 2) {
   std::ostringstream s;
@@ -24,6 +27,32 @@ std::string fmt(double v, int precision = 2) {
 }
 
 std::string at(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ") in"; }
+
+// The point `back_in` before the end of a polyline, or nullopt when it is shorter.
+std::optional<Point2> point_back_along(const std::vector<Point2>& path, double back_in) {
+  for (size_t i = path.size(); i-- > 1;) {
+    const Point2 a = path[i - 1], b = path[i];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    if (back_in <= len && len > 0) {
+      const double u = 1.0 - back_in / len;
+      return Point2{a.x + u * (b.x - a.x), a.y + u * (b.y - a.y)};
+    }
+    back_in -= len;
+  }
+  return std::nullopt;
+}
+
+std::string battery_text(const roomba::BatteryLevel& b) {
+  return fmt(b.charge_mah, 0) + " of " + fmt(b.capacity_mah, 0) + " mAh, " +
+         fmt(100.0 * b.charge_mah / b.capacity_mah, 1) + " %";
+}
+
+// The outcome of a move whose driver failed: its hazard first, when it names one.
+std::string driver_failure_reason(const std::string& why) {
+  for (const char* hazard : {"cliff", "wheel drop"})
+    if (why.find(hazard) != std::string::npos) return std::string(hazard) + ": " + why;
+  return "robot failed: " + why;
+}
 
 double max_radius(const std::vector<ControlledRobot>& robots) {
   double r = 0.0;
@@ -97,7 +126,12 @@ Controller::Controller(const TestbedConfig& testbed, std::vector<ControlledRobot
                path_planner_config(max_radius(robots), config)),
       multi_planner_(planner_, multi_robot_config(config)),
       safety_(safety_config(testbed, robots, config)) {
-  for (auto& c : robots) robots_.push_back(Robot{c, std::nullopt, {}, std::nullopt, 0, false, false, 0.0});
+  for (auto& c : robots) {
+    Robot r;
+    r.controlled = c;
+    r.progress_pose = c.config.start;
+    robots_.push_back(r);
+  }
 }
 
 Controller::Robot& Controller::robot(const std::string& id) {
@@ -108,30 +142,150 @@ Controller::Robot& Controller::robot(const std::string& id) {
 
 Pose2 Controller::current_pose(const Robot& r) const { return r.pose ? r.pose->pose : r.controlled.driver->pose(); }
 
+bool Controller::unstarted_aside(const Robot& r) const {
+  return r.move && r.move->request.id == 0 && r.move->next_step == 0;
+}
+
+bool Controller::planned_moving(const Robot& r, const Robot& requester) const {
+  return &r != &requester && r.move && r.move->goal && !unstarted_aside(r);
+}
+
 void Controller::submit(const MoveRequest& request, double now_s, StepReport& report) {
   Robot& requester = robot(request.robot);
+  check_request(requester, request);
+  const planning::MultiRobotPlan plan = plan_jointly(requester, request, request.target, now_s);
+  const std::string problem = plan_problem(requester, request, plan);
+  if (problem.empty()) return commit(requester, request, plan, request.target, now_s, report);
+  if (request.strict || !reachable_alone(requester, request.target)) throw std::invalid_argument(problem);
+  approach(requester, request, problem, now_s, report);
+}
+
+bool Controller::reachable_alone(const Robot& r, const Point2& target) const {
+  const Pose2 here = current_pose(r);
+  return planner_.plan({here.x, here.y}, target).ok();
+}
+
+std::string Controller::nearest_other(const Robot& r, const Point2& target) const {
+  std::string id;
+  double best = HUGE_VAL;
+  for (const auto& o : robots_) {
+    if (&o == &r) continue;
+    double d = distance(current_pose(o), Pose2{target.x, target.y, 0.0});
+    if (o.move && o.move->goal) d = std::min(d, std::hypot(o.move->goal->x - target.x, o.move->goal->y - target.y));
+    if (d < best) best = d, id = o.controlled.config.id;
+  }
+  return id;
+}
+
+// Only other robots stand in the way (the target is free and reachable on
+// its own): the move is accepted, the robot drives as near as a joint plan
+// allows (points back along its static path, nearest the target first) or
+// stands, and retry_blocked() tries the target again while the move lasts.
+void Controller::approach(Robot& requester, const MoveRequest& request, const std::string& problem, double now_s,
+                          StepReport& report) {
+  const Pose2 here = current_pose(requester);
+  const planning::PathResult path = planner_.plan({here.x, here.y}, request.target);
+  std::optional<Point2> chosen;
+  std::optional<planning::MultiRobotPlan> plan;
+  for (int k = 1; k <= kApproachCandidates && !plan; ++k) {
+    const auto c = point_back_along(path.waypoints, 0.5 * k * config_.collision_threshold_in);
+    if (!c) break;
+    planning::MultiRobotPlan p = plan_jointly(requester, request, *c, now_s);
+    if (plan_problem(requester, request, p).empty()) plan = std::move(p), chosen = c;
+  }
+  if (!plan) {  // nowhere nearer: it stands, planned as parked
+    planning::MultiRobotPlan p = plan_jointly(requester, request, std::nullopt, now_s);
+    if (plan_problem(requester, request, p).empty()) plan = std::move(p);
+  }
+  const std::string blocker = nearest_other(requester, request.target);
+  if (plan) {
+    commit(requester, request, *plan, chosen, now_s, report);
+  } else {  // not even standing fits a joint plan: stand, and let the halts keep everyone apart
+    if (requester.move) finish(requester, now_s, false, requester.move->blocked ? "blocked" : "superseded", report);
+    Move move;
+    move.request = request;
+    requester.controlled.driver->cancel_all();
+    requester.move = move;
+  }
+  Move& m = *requester.move;
+  m.blocked = true;
+  m.blocked_by = blocker;
+  m.blocked_since_s = now_s;
+  m.retry_at_s = now_s + config_.replan_after_halt_s;
+  report.events.push_back({now_s, request.robot, "blocked",
+                           "target " + at(request.target) + " blocked by robot " + blocker + " for now (" + problem +
+                               "); " + (chosen ? "waits at " + at(*chosen) : std::string("waits where it is")) +
+                               " and tries again"});
+}
+
+void Controller::retry_blocked(Robot& r, double t_s, StepReport& report) {
+  if (!r.move || !r.move->blocked || r.lost || r.halted || t_s < r.move->retry_at_s) return;
+  const Move& m = *r.move;
+  if (r.controlled.driver->pending_steps() > 0 || m.next_step < m.schedule.trajectory.steps().size()) return;
+  const Move old = *r.move;
+  r.move.reset();
+  StepReport attempt;
+  try {
+    submit(old.request, t_s, attempt);
+  } catch (const std::invalid_argument& e) {  // e.g. the battery ran low meanwhile
+    r.move = old;
+    r.move->retry_at_s = t_s + config_.replan_after_halt_s;
+    return;
+  }
+  Move& fresh = *r.move;
+  fresh.path_in = old.path_in;
+  fresh.closest_in = old.closest_in;
+  if (fresh.blocked) {
+    fresh.blocked_since_s = old.blocked_since_s;
+    const bool same_spot = fresh.goal.has_value() == old.goal.has_value() &&
+                           (!fresh.goal || std::hypot(fresh.goal->x - old.goal->x, fresh.goal->y - old.goal->y) < 0.5);
+    if (same_spot) return;  // nothing changed: not news
+  } else {
+    fresh.blocked_by = old.blocked_by;
+    fresh.blocked_since_s = old.blocked_since_s;
+    report.events.push_back({t_s, r.controlled.config.id, "resume",
+                             "target " + at(old.request.target) + " free again after " +
+                                 fmt(t_s - old.blocked_since_s) + " s blocked by robot " + old.blocked_by});
+  }
+  for (auto& e : attempt.events)
+    if (e.kind != "blocked" || !fresh.blocked) report.events.push_back(e);
+  for (auto& o : attempt.outcomes) report.outcomes.push_back(o);
+}
+
+void Controller::check_request(const Robot& requester, const MoveRequest& request) const {
   if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > requester.controlled.config.max_speed_mm_s)
     throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is outside (0, " +
                                 fmt(requester.controlled.config.max_speed_mm_s) + "]");
+  if (request.speed_mm_s < roomba::kMinDriveSpeedMmS)
+    throw std::invalid_argument("speed " + fmt(request.speed_mm_s) + " mm/s is below the slowest a Roomba drives, " +
+                                fmt(roomba::kMinDriveSpeedMmS, 0) + " mm/s: the move would never end");
+  if (operator_stopped_)
+    throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
+                                " takes no move until the operator resumes");
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
     throw std::invalid_argument("robot " + request.robot +
                                 " has failed: " + requester.controlled.driver->failure_reason());
+  if (requester.low_battery)
+    throw std::invalid_argument("robot " + request.robot + "'s battery is low (" +
+                                battery_text(*requester.controlled.driver->battery()) + ", below " +
+                                fmt(100.0 * config_.low_battery_fraction, 0) + " %): it takes no new move");
+}
 
-  // Plan everyone. Requests issued earlier plan first, so they keep their
-  // paths; requests issued at the same instant have equal standing (the
-  // planner chooses their order, to keep the paths short), which is what
-  // priority = rank of the issue time gives.
-  // A robot on a move aside (for an earlier request) that has no step in
-  // progress stands still: it plans as parked, so the planner picks its
-  // spot afresh, off every target it now knows of (the spot chosen before
-  // may be where this request goes).
-  auto unstarted_aside = [&](const Robot& r) { return r.move && r.move->request.id == 0 && r.move->next_step == 0; };
-  auto planned_moving = [&](const Robot& r) { return &r != &requester && r.move && !unstarted_aside(r); };
+// Plan everyone. Requests issued earlier plan first, so they keep their
+// paths; requests issued at the same instant have equal standing (the
+// planner chooses their order, to keep the paths short), which is what
+// priority = rank of the issue time gives.
+// A robot on a move aside (for an earlier request) that has no step in
+// progress stands still: it plans as parked, so the planner picks its
+// spot afresh, off every target it now knows of (the spot chosen before
+// may be where this request goes).
+planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const MoveRequest& request,
+                                                  const std::optional<Point2>& goal, double now_s) {
   std::vector<planning::RobotTask> tasks;
   std::vector<double> issued;  // distinct issue times of the moving robots
   auto issued_at = [&](const Robot& r) { return &r == &requester ? request.issued_at_s : r.move->request.issued_at_s; };
   for (const auto& r : robots_)
-    if (&r == &requester || planned_moving(r)) issued.push_back(issued_at(r));
+    if (&r == &requester || planned_moving(r, requester)) issued.push_back(issued_at(r));
   std::sort(issued.begin(), issued.end());
   issued.erase(std::unique(issued.begin(), issued.end()), issued.end());
   auto rank = [&](double t) {
@@ -143,41 +297,48 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     task.pose = current_pose(r);
     task.limits.rotate_speed_mm_s = config_.rotate_speed_mm_s;
     if (&r == &requester) {
-      task.goal = request.target;
+      task.goal = goal;
       task.limits.max_speed_mm_s = request.speed_mm_s;
       task.priority = rank(issued_at(r));
-    } else if (planned_moving(r)) {
-      task.goal = r.move->request.target;
+    } else if (planned_moving(r, requester)) {
+      task.goal = r.move->goal;
       task.limits.max_speed_mm_s = r.move->request.speed_mm_s;
       task.priority = rank(issued_at(r));
     }
     tasks.push_back(task);
   }
-  // Commit only if the requester's plan works and every robot already on
-  // its way still has one. A robot the new joint plan cannot fit in would
-  // otherwise drive on along its old schedule, which the new plan (the one
-  // everyone else follows) did not account for. Refusing the newcomer keeps
-  // every running plan valid and puts the failure where it arose; halting
-  // and failing the earlier request instead would let a later request
-  // cancel an accepted one.
-  const planning::MultiRobotPlan plan = multi_planner_.plan(tasks, now_s);
+  return multi_planner_.plan(tasks, now_s);
+}
+
+// Commit only if the requester's plan works and every robot already on
+// its way still has one. A robot the new joint plan cannot fit in would
+// otherwise drive on along its old schedule, which the new plan (the one
+// everyone else follows) did not account for. Refusing the newcomer keeps
+// every running plan valid and puts the failure where it arose; halting
+// and failing the earlier request instead would let a later request
+// cancel an accepted one.
+std::string Controller::plan_problem(const Robot& requester, const MoveRequest& request,
+                                     const planning::MultiRobotPlan& plan) const {
   const planning::RobotSchedule* mine = plan.find(request.robot);
-  if (!mine || !mine->ok) throw std::invalid_argument(mine ? mine->failure : "no plan for robot " + request.robot);
+  if (!mine || !mine->ok) return mine ? mine->failure : "no plan for robot " + request.robot;
   // A halted robot is exempt: it stands still and is marked to re-plan
   // before it goes on (two robots halted next to each other must be able to
   // re-plan one after the other).
   for (const auto& r : robots_) {
-    if (!planned_moving(r) || r.halted) continue;
+    if (!planned_moving(r, requester) || r.halted) continue;
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
     if (!s || !s->ok)
-      throw std::invalid_argument("robot " + request.robot + "'s move would strand robot " + r.controlled.config.id +
-                                  " on its way to " + at(r.move->request.target) + ": " +
-                                  (s ? s->failure : "no plan for it"));
+      return "robot " + request.robot + "'s move would strand robot " + r.controlled.config.id + " on its way to " +
+             at(r.move->request.target) + ": " + (s ? s->failure : "no plan for it");
   }
+  return "";
+}
 
-  if (requester.move) {
-    finish(requester, now_s, false, "superseded", report);
-  }
+void Controller::commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
+                        const std::optional<Point2>& goal, double now_s, StepReport& report) {
+  // A move still blocked when its successor comes ends "blocked"; one that
+  // was merely late, "superseded".
+  if (requester.move) finish(requester, now_s, false, requester.move->blocked ? "blocked" : "superseded", report);
   for (const auto& e : plan.events) report.events.push_back(e);
   for (auto& r : robots_) {
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
@@ -189,34 +350,24 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
       continue;
     }
     if (!s || !s->ok) {
-      if (planned_moving(r)) r.move->stale = true;  // halted (see above)
+      if (planned_moving(r, requester)) r.move->stale = true;  // halted (see plan_problem)
       continue;
     }
     const bool moved_aside = !s->moved_aside_for.empty() && (!r.move || unstarted_aside(r));
     if (!is_requester && !moved_aside) {
-      // Another moving robot: the joint plan may have given it a pause or a
-      // detour for the requester; it must follow it for the plan to hold.
-      if (!r.move) continue;
-      if (same_plan_ahead(r.move->schedule.trajectory, r.move->next_step, s->trajectory)) {
-        r.move->stale = false;
-        continue;
-      }
-      Move& m = *r.move;
-      m.schedule = *s;
-      m.next_step = 0;
-      m.wait_until_s = -1.0;
-      m.stale = false;
-      r.controlled.driver->cancel_all();
-      report.events.push_back(
-          {now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + request.robot});
+      if (r.move) follow_joint_plan(r, *s, request.robot, now_s, report);
       continue;
     }
     Move move;
     if (is_requester) {
       move.request = request;
+      move.goal = goal;
+      if (!goal && !s->moved_aside_for.empty())
+        move.goal = Point2{s->trajectory.final_pose().x, s->trajectory.final_pose().y};
     } else {  // a parked robot moved off the requester's target: an internal move
       const Pose2 aside = s->trajectory.final_pose();
       move.request = MoveRequest{0, r.controlled.config.id, {aside.x, aside.y}, testbed_.default_speed_mm_s, now_s};
+      move.goal = move.request.target;
       report.events.push_back({now_s, r.controlled.config.id, "plan",
                                "moved aside for robot " + s->moved_aside_for + " to " + at(move.request.target)});
     }
@@ -224,6 +375,23 @@ void Controller::submit(const MoveRequest& request, double now_s, StepReport& re
     r.controlled.driver->cancel_all();
     r.move = move;
   }
+}
+
+// Another moving robot: the joint plan may have given it a pause or a
+// detour for the requester; it must follow it for the plan to hold.
+void Controller::follow_joint_plan(Robot& r, const planning::RobotSchedule& s, const std::string& requester,
+                                   double now_s, StepReport& report) {
+  Move& m = *r.move;
+  if (same_plan_ahead(m.schedule.trajectory, m.next_step, s.trajectory)) {
+    m.stale = false;
+    return;
+  }
+  m.schedule = s;
+  m.next_step = 0;
+  m.wait_until_s = -1.0;
+  m.stale = false;
+  r.controlled.driver->cancel_all();
+  report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + requester});
 }
 
 std::vector<tracker::Prediction> Controller::predictions(double t_s) const {
@@ -253,6 +421,10 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
     o.reason = reason;
     o.final_pose = current_pose(r);
     o.path_in = m.path_in;
+    o.closest_in =
+        std::min(m.closest_in, std::hypot(o.final_pose.x - m.request.target.x, o.final_pose.y - m.request.target.y));
+    o.blocked_by = m.blocked_by;
+    o.blocked_since_s = m.blocked_since_s;
     report.outcomes.push_back(o);
   } else {
     report.events.push_back(
@@ -291,7 +463,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (!r.move || r.lost || r.halted) return;
   roomba::RobotPort& driver = *r.controlled.driver;
   if (driver.state() == roomba::DriverState::Failed) {
-    finish(r, now_s, false, "robot failed: " + driver.failure_reason(), report);
+    finish(r, now_s, false, driver_failure_reason(driver.failure_reason()), report);
     return;
   }
   if (driver.state() != roomba::DriverState::Idle || driver.pending_steps() > 0) return;
@@ -332,6 +504,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
     return;
   }
 
+  if (m.blocked) return;  // at the nearest safe point: retry_blocked() tries again
   // Steps done: the camera decides whether the robot is there.
   const Point2 goal = m.request.target;
   const double err = std::hypot(goal.x - here.x, goal.y - here.y);
@@ -369,10 +542,14 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
       r.velocity_in_s = {(p.pose.x - r.pose->pose.x) / dt, (p.pose.y - r.pose->pose.y) / dt};
       if (r.move) r.move->path_in += distance(p.pose, r.pose->pose);
     }
+    if (r.move)
+      r.move->closest_in = std::min(
+          r.move->closest_in, std::hypot(p.pose.x - r.move->request.target.x, p.pose.y - r.move->request.target.y));
     r.pose = p;
     report.poses.push_back(p);
     r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
     r.unseen_cycles = 0;
+    r.seen_s = t_s;
     if (r.lost) {
       r.lost = false;
       report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});
@@ -381,16 +558,64 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     return;
   }
   const bool expected = r.move.has_value() || track.lost;
-  if (!expected) return;  // a static robot between rescans
+  if (!expected) {  // a static robot between rescans
+    r.seen_s = t_s;
+    return;
+  }
   ++r.unseen_cycles;
-  if (!r.lost && r.unseen_cycles >= config_.lost_cycles) {
+  const double unseen_s = t_s - r.seen_s;
+  // Counted in cycles and in time: one slow cycle (a wait for a full scan)
+  // must not leave a robot driving blind.
+  if (!r.lost && (r.unseen_cycles >= config_.lost_cycles || unseen_s >= config_.blind_pause_s)) {
     r.lost = true;
     r.velocity_in_s = {};
     r.controlled.driver->pause();
     report.events.push_back({t_s, id, "lost",
-                             "no pose for " + std::to_string(r.unseen_cycles) + " cycles (" +
+                             "no pose for " + std::to_string(r.unseen_cycles) + " cycles, " + fmt(unseen_s) + " s (" +
                                  (track.reason.empty() ? "not found" : track.reason) + "): robot stopped"});
   }
+  if (r.lost && r.move && unseen_s >= config_.lost_timeout_s)
+    finish(r, t_s, false, "lost: no pose for " + fmt(unseen_s, 1) + " s", report);
+}
+
+void Controller::read_driver(Robot& r, double t_s, StepReport& report) {
+  roomba::RobotPort& driver = *r.controlled.driver;
+  for (const roomba::StepEvent& e : driver.drain_events()) {
+    if (e.kind == roomba::StepEvent::Kind::Completed) r.progress_s = t_s;
+    // The driver stops a translation on a bumper and cancels the rest; the
+    // move cannot go on as planned (something is in the way).
+    if (e.kind == roomba::StepEvent::Kind::Failed && r.move && driver.state() != roomba::DriverState::Failed &&
+        e.reason.find("bumper") != std::string::npos)
+      finish(r, t_s, false, "bump: " + e.reason, report);
+  }
+  const auto battery = driver.battery();
+  if (!battery || r.low_battery || battery->charge_mah >= config_.low_battery_fraction * battery->capacity_mah) return;
+  r.low_battery = true;
+  report.events.push_back({t_s, r.controlled.config.id, "battery",
+                           "battery low (" + battery_text(*battery) + ", below " +
+                               fmt(100.0 * config_.low_battery_fraction, 0) +
+                               " %): " + (r.move ? "finishes its move, then" : "it") + " takes no new move"});
+}
+
+void Controller::watch_progress(Robot& r, double t_s, StepReport& report) {
+  const Pose2 here = current_pose(r);
+  const roomba::RobotPort& driver = *r.controlled.driver;
+  // Capped below a drivable speed by the safety filter: waiting for another robot.
+  const bool driving = r.move && r.pose && !r.lost && !r.halted && r.move->wait_until_s < 0 &&
+                       driver.state() == roomba::DriverState::Moving &&
+                       driver.speed_limit() >= roomba::kMinDriveSpeedMmS;
+  const bool progressed = distance(here, r.progress_pose) > config_.stall_progress_in ||
+                          std::fabs(wrap_angle(here.theta - r.progress_pose.theta)) > config_.stall_progress_rad;
+  if (!driving || progressed) {
+    r.progress_pose = here;
+    r.progress_s = t_s;
+    return;
+  }
+  if (t_s - r.progress_s < config_.stall_timeout_s) return;
+  finish(r, t_s, false,
+         "no progress: driven for " + fmt(t_s - r.progress_s, 1) + " s and still within " +
+             fmt(config_.stall_progress_in) + " in of " + at({r.progress_pose.x, r.progress_pose.y}),
+         report);
 }
 
 void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport& report) {
@@ -402,6 +627,11 @@ void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport
     submit(old.request, t_s, report);
     r.move->path_in = old.path_in;
     r.move->corrections = old.corrections;
+    r.move->closest_in = old.closest_in;
+    if (old.blocked_since_s >= 0 && r.move->blocked_since_s < 0) {
+      r.move->blocked_since_s = old.blocked_since_s;
+      r.move->blocked_by = old.blocked_by;
+    }
   } catch (const std::invalid_argument& e) {
     r.move = old;
     if (++r.move->failed_replans <= config_.max_failed_replans) {
@@ -514,10 +744,12 @@ void Controller::apply_safety_filter() {
 }
 
 void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& tracks, StepReport& report) {
+  for (auto& r : robots_) read_driver(r, t_s, report);
   for (const auto& track : tracks) {
     for (auto& r : robots_)
       if (r.controlled.config.id == track.robot_id) observe(r, track, t_s, report);
   }
+  for (auto& r : robots_) watch_progress(r, t_s, report);
   for (auto& r : robots_) {
     if (!r.move || r.lost || r.halted || !r.pose) continue;
     // Off the plan? (only while translating: the plan's timing is not the robot's)
@@ -537,6 +769,7 @@ void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& trac
     }
   }
   monitor_separation(t_s, report);
+  for (auto& r : robots_) retry_blocked(r, t_s, report);
   apply_safety_filter();
   for (auto& r : robots_) feed(r, t_s, report);
 }
@@ -548,6 +781,29 @@ std::optional<PoseReport> Controller::last_pose(const std::string& id) const {
       return PoseReport{id, 0.0, r.controlled.config.start, "start", 0.0, 0, 0};
     }
   return std::nullopt;
+}
+
+void Controller::operator_stop(double now_s, const std::string& source, StepReport& report) {
+  int ended = 0;
+  for (auto& r : robots_) {
+    if (r.move) {
+      ended += r.move->request.id > 0;
+      finish(r, now_s, false, kOperatorStopReason, report);
+    }
+    // Not the ramped stop of finish(): an operator stop is an emergency.
+    if (r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->stop_now();
+  }
+  if (!operator_stopped_)
+    report.events.push_back({now_s, "", "operator",
+                             kOperatorStopReason + " by " + source + ": " + std::to_string(ended) +
+                                 " moves ended, every robot stopped; new moves are refused until resumed"});
+  operator_stopped_ = true;
+}
+
+void Controller::operator_resume(double now_s, const std::string& source, StepReport& report) {
+  if (!operator_stopped_) return;
+  operator_stopped_ = false;
+  report.events.push_back({now_s, "", "operator", "resumed by " + source + ": new moves are accepted again"});
 }
 
 bool Controller::busy() const {

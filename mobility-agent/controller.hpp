@@ -20,6 +20,7 @@
 //   correction move (at most max_corrections).
 //
 // Everything it does is reported in the StepReport of the cycle.
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -42,6 +43,12 @@ struct ControllerConfig {
   double replan_deviation_in = 3.0;      // tracked vs planned pose
   double replan_after_halt_s = 1.5;      // a halt lasting longer triggers a re-plan
   int lost_cycles = 6;                   // cycles without a pose before the robot stops
+  double blind_pause_s = 1.0;            // ... or this long (a slow cycle, a wait for a full scan)
+  double lost_timeout_s = 10.0;          // unseen this long: its move fails ("lost")
+  double stall_timeout_s = 6.0;          // commanded to drive, no progress this long: "no progress"
+  double stall_progress_in = 0.5;        // progress: this far from where it last progressed,
+  double stall_progress_rad = 0.1;       //   or turned this much, or a step completed
+  double low_battery_fraction = 0.15;    // charge / capacity below this: finishes its move, takes no new one
   double arrival_tolerance_in = 0.15;
   int max_corrections = 4;
   int max_failed_replans = 4;  // a stuck robot's re-plans that may fail before its move does
@@ -82,6 +89,13 @@ class Controller {
   std::optional<PoseReport> last_pose(const std::string& robot) const;
   bool busy() const;
 
+  // MobilityAgent::operator_stop: every move ends ("operator stop"), every
+  // driver stops its wheels at once (stop_now), and submit() refuses until
+  // operator_resume().
+  void operator_stop(double now_s, const std::string& source, StepReport& report);
+  void operator_resume(double now_s, const std::string& source, StepReport& report);
+  bool operator_stopped() const { return operator_stopped_; }
+
  private:
   struct Move {
     MoveRequest request;
@@ -92,6 +106,14 @@ class Controller {
     int failed_replans = 0;  // in a row; see Controller::replan
     bool stale = false;      // halted and left out of a joint plan: re-plan before going on
     double path_in = 0.0;
+    // Where the schedule leads: the target, or (blocked) the nearest safe
+    // point to it; none: it stands (planned as parked).
+    std::optional<Point2> goal;
+    bool blocked = false;  // other robots keep it from its target for now; retried
+    std::string blocked_by;
+    double blocked_since_s = -1.0;
+    double retry_at_s = 0.0;
+    double closest_in = HUGE_VAL;  // tracked distance to the target, least so far
   };
   struct Robot {
     ControlledRobot controlled;
@@ -102,11 +124,34 @@ class Controller {
     bool lost = false;
     bool halted = false;
     double halted_since_s = 0.0;
+    double seen_s = 0.0;      // last cycle it was seen (or not looked for)
+    Pose2 progress_pose;      // where it last made progress ...
+    double progress_s = 0.0;  // ... and when (or last stood still on purpose)
+    bool low_battery = false;
   };
 
   Robot& robot(const std::string& id);
   Pose2 current_pose(const Robot& r) const;
-  void plan(double now_s, StepReport& report, const std::string& requester);
+  // The steps of submit().
+  bool unstarted_aside(const Robot& r) const;  // a move aside with no step sent yet: stands as parked
+  bool planned_moving(const Robot& r, const Robot& requester) const;
+  void check_request(const Robot& requester, const MoveRequest& request) const;
+  // The requester heads for `goal` (none: it stays, planned as parked).
+  planning::MultiRobotPlan plan_jointly(const Robot& requester, const MoveRequest& request,
+                                        const std::optional<Point2>& goal, double now_s);
+  // Why the joint plan cannot be committed, or "" when it can.
+  std::string plan_problem(const Robot& requester, const MoveRequest& request,
+                           const planning::MultiRobotPlan& plan) const;
+  void commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
+              const std::optional<Point2>& goal, double now_s, StepReport& report);
+  // Physical conflicts with other robots (issue 12): see approach().
+  bool reachable_alone(const Robot& r, const Point2& target) const;
+  std::string nearest_other(const Robot& r, const Point2& target) const;
+  void approach(Robot& requester, const MoveRequest& request, const std::string& problem, double now_s,
+                StepReport& report);
+  void retry_blocked(Robot& r, double t_s, StepReport& report);
+  void follow_joint_plan(Robot& r, const planning::RobotSchedule& s, const std::string& requester, double now_s,
+                         StepReport& report);
   void feed(Robot& r, double now_s, StepReport& report);
   // How far `id` has come along its current route (arc length, inches), as
   // the camera sees it; infinite when it has no move (arrived, failed).
@@ -114,6 +159,11 @@ class Controller {
   void finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report);
   void replan(Robot& r, double t_s, const std::string& why, StepReport& report);
   void observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);
+  // The driver's step events and battery: a bumper ends the move.
+  void read_driver(Robot& r, double t_s, StepReport& report);
+  // A move that drives and gets nowhere ends ("no progress"); waiting on
+  // purpose (a planned pause, a halt, lost, capped to a stand) is not that.
+  void watch_progress(Robot& r, double t_s, StepReport& report);
   void monitor_separation(double t_s, StepReport& report);
   void apply_safety_filter();
 
@@ -123,6 +173,7 @@ class Controller {
   planning::MultiRobotPlanner multi_planner_;
   planning::SafetyFilter safety_;
   std::vector<Robot> robots_;
+  bool operator_stopped_ = false;
 };
 
 }  // namespace mint::agent

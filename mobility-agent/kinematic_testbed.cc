@@ -16,17 +16,46 @@ void KinematicTestbed::submit(const MoveRequest& request) {
   if (it == robots_.end()) throw std::invalid_argument("unknown robot '" + request.robot + "'");
   if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > it->second.config.max_speed_mm_s)
     throw std::invalid_argument("speed must be in (0, " + std::to_string(it->second.config.max_speed_mm_s) + "] mm/s");
+  if (operator_stopped_)
+    throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
+                                " takes no move until the operator resumes");
   Robot& robot = it->second;
   if (robot.move) {
-    MoveOutcome superseded{robot.move->request.id, robot.config.id, now_s_, false, "superseded", robot.pose,
-                           robot.move->path_in};
-    pending_.outcomes.push_back(superseded);
+    pending_.outcomes.push_back(ended(robot, "superseded"));
   }
   robot.move = Move{request, true, 0.0};
   std::ostringstream detail;
   detail << "turn then drive straight to (" << request.target.x << ", " << request.target.y << ") in at "
          << request.speed_mm_s << " mm/s";
   pending_.events.push_back({now_s_, robot.config.id, "plan", detail.str()});
+}
+
+MoveOutcome KinematicTestbed::ended(const Robot& robot, const std::string& reason) const {
+  MoveOutcome o;
+  o.id = robot.move->request.id;
+  o.robot = robot.config.id;
+  o.t_s = now_s_;
+  o.reason = reason;
+  o.final_pose = robot.pose;
+  o.path_in = robot.move->path_in;
+  o.closest_in = std::hypot(robot.pose.x - robot.move->request.target.x, robot.pose.y - robot.move->request.target.y);
+  return o;
+}
+
+void KinematicTestbed::operator_stop(const std::string& source) {
+  for (auto& [id, robot] : robots_) {
+    if (!robot.move) continue;
+    pending_.outcomes.push_back(ended(robot, kOperatorStopReason));
+    robot.move.reset();
+    robot.report_pending = true;
+  }
+  if (!operator_stopped_) pending_.events.push_back({now_s_, "", "operator", kOperatorStopReason + " by " + source});
+  operator_stopped_ = true;
+}
+
+void KinematicTestbed::operator_resume(const std::string& source) {
+  if (operator_stopped_) pending_.events.push_back({now_s_, "", "operator", "resumed by " + source});
+  operator_stopped_ = false;
 }
 
 std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, double t_end) {
@@ -59,7 +88,9 @@ std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, 
     robot.pose.x = move.request.target.x;
     robot.pose.y = move.request.target.y;
     move.path_in += remaining;
-    MoveOutcome done{move.request.id, robot.config.id, t_end, true, "arrived", robot.pose, move.path_in};
+    MoveOutcome done = ended(robot, "arrived");
+    done.t_s = t_end;
+    done.arrived = true;
     robot.move.reset();
     robot.report_pending = true;
     return done;

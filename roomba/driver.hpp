@@ -34,6 +34,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,8 +52,10 @@
 
 namespace mint::roomba {
 
-// DriverConfig: roomba/driver_config.hpp. DriverState, StepId, StepEvent,
-// DriverEvent: roomba/robot_port.hpp.
+// DriverConfig: roomba/driver_config.hpp.
+
+// DriverState, StepId, StepEvent, DriverEvent, BatteryLevel and
+// to_string(DriverState): roomba/robot_port.hpp.
 
 class Driver : public RobotPort {
  public:
@@ -106,6 +109,8 @@ class Driver : public RobotPort {
   // expired") and reports a DriverEvent::WatchdogStop. Only the control
   // loop may renew it: a thread that renews on its own defeats it.
   void renew_lease();
+  // From the last sensor sample with packets 25 and 26.
+  std::optional<BatteryLevel> battery() const override;
 
   DriverState state() const override;
   std::string failure_reason() const override;

@@ -4,6 +4,7 @@
 // own mint-noded process, roomba/noded/noded_client.hpp) both provide it.
 // The semantics are the Driver's; see there.
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,14 @@ enum class DriverState {
   Failed,    // robot or link lost; see failure_reason()
 };
 const char* to_string(DriverState s);
+
+// The slowest speed (mm/s) a Roomba drives at: both protocols take
+// velocities in 1 mm/s steps, but the motors do not turn for |v| <= 10 mm/s,
+// and a wheel running slow under load (gain error and droop, up to ~12 %)
+// would bring a speed just above that back into it. The driver never
+// commands less (DriverConfig::min_speed_mm_s), and a move asking for less
+// is refused: it would never end.
+inline constexpr double kMinDriveSpeedMmS = 20.0;
 
 // One step's life: Started, then Completed, Failed or Cancelled.
 struct StepEvent {
@@ -58,6 +67,12 @@ struct DriverEvent {
 };
 const char* to_string(DriverEvent::Kind k);  // "watchdog_stop", "link_lost", "link_restored"
 
+// The robot's battery as it reports it (SCI/OI packets 25 and 26).
+struct BatteryLevel {
+  double charge_mah = 0;
+  double capacity_mah = 0;  // > 0
+};
+
 class RobotPort {
  public:
   virtual ~RobotPort() = default;
@@ -87,6 +102,8 @@ class RobotPort {
   // Events since the last call, oldest first (each call drains them).
   virtual std::vector<StepEvent> drain_events() = 0;
   virtual std::vector<DriverEvent> drain_driver_events() = 0;
+  // Last reported charge, or nullopt before the robot has reported one.
+  virtual std::optional<BatteryLevel> battery() const = 0;
 };
 
 }  // namespace mint::roomba

@@ -237,6 +237,10 @@ void NodedService::fill_status(mint::v1::NodedReply& reply, bool with_events) {
   to_proto(driver.pose(), *status.mutable_odometry());
   status.set_pending_steps(static_cast<uint32_t>(driver.pending_steps()));
   status.set_speed_limit_mm_s(driver.speed_limit());
+  if (const auto battery = driver.battery()) {
+    status.set_battery_charge_mah(battery->charge_mah);
+    status.set_battery_capacity_mah(battery->capacity_mah);
+  }
   if (with_events) {
     for (const StepEvent& e : driver.drain_events()) to_proto(e, *status.add_events());
     for (const DriverEvent& e : driver.drain_driver_events()) to_proto(e, *status.add_driver_events());
