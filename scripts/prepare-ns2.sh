@@ -11,8 +11,9 @@ tarball="$fetch_dir/$(cat "$fetch_dir/orig-tarball")"
 stamp_of() {
   { sha256sum "$tarball" | cut -d' ' -f1
     cat "$repo/patches/series"
-    while read -r p; do [ -n "$p" ] && sha256sum "$repo/patches/$p"; done < "$repo/patches/series"
-    sha256sum "$0"; } | sha256sum | cut -d' ' -f1
+    # Contents only, never paths: a clone elsewhere must find the same stamp.
+    while read -r p; do [ -n "$p" ] && sha256sum < "$repo/patches/$p"; done < "$repo/patches/series"
+    sha256sum < "$0"; } | sha256sum | cut -d' ' -f1
 }
 want=$(stamp_of)
 if [ -f "$ns_dir/.mint-prepared" ] && [ "$(cat "$ns_dir/.mint-prepared")" = "$want" ]; then
