@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "mobility-agent/agent.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::agent {
 

@@ -30,7 +30,7 @@
 #include "mobility-agent/planning/multi_robot.hpp"
 #include "mobility-agent/planning/path_planner.hpp"
 #include "mobility-agent/planning/safety_filter.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "roomba/robot_port.hpp"
 #include "tracker/tracker.hpp"
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "mobility-agent/agent.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::agent {
 

@@ -35,7 +35,7 @@
 #include "mint/clock.hpp"
 #include "mobility-agent/agent.hpp"
 #include "mobility-agent/controller.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "roomba/lockstep.hpp"
 #include "roomba/noded/noded_client.hpp"
 #include "tracker/scene.hpp"

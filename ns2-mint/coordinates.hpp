@@ -3,7 +3,7 @@
 // scale and offset. Time is not scaled: a robot moving at v mm/s on the arena
 // moves at v / 25.4 * scale m/s in the simulation.
 #include "mint/geometry.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::ns2 {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::ns2 {
 

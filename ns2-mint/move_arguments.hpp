@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "ns2-mint/coordinates.hpp"
 
 namespace mint::ns2 {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "mobility-agent/agent.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "ns2-mint/coordinates.hpp"
 #include "ns2-mint/fidelity.hpp"
 #include "ns2-mint/lag_meter.hpp"

@@ -4,7 +4,7 @@
 // the embedded kinematic model in virtual time instead of on cameras and
 // Roombas, so that an experiment can be tried before anyone touches the
 // hardware. What it cannot promise: real timing, tracking and wheel slip.
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::ns2 {
 

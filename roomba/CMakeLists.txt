@@ -17,7 +17,7 @@ add_library(mint_roomba STATIC
   lockstep.cc
   watchdog.cc
 )
-target_link_libraries(mint_roomba PUBLIC mint_common Threads::Threads PRIVATE PkgConfig::SERIALPORT Eigen3::Eigen)
+target_link_libraries(mint_roomba PUBLIC mint_common mint_testbed_config Threads::Threads PRIVATE PkgConfig::SERIALPORT Eigen3::Eigen)
 
 # The virtual Roomba as a tool: a pty on the wall clock.
 add_executable(mint-roomba-sim tools/roomba_sim_main.cc)

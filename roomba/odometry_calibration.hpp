@@ -9,16 +9,12 @@
 #include <functional>
 
 #include "mint/geometry.hpp"
+#include "testbed/robot_model.hpp"
 
 namespace mint::roomba {
 
-struct OdometryCalibration {
-  double left_scale = 1.0;  // true travel of the left wheel per encoder-measured mm
-  double right_scale = 1.0;
-  double wheelbase_mm = 0.0;  // effective wheelbase (0: the protocol's nominal one)
-
-  bool is_nominal() const { return left_scale == 1.0 && right_scale == 1.0 && wheelbase_mm == 0.0; }
-};
+// The testbed file's type (left_scale, right_scale, wheelbase_mm): measured here.
+using testbed::OdometryCalibration;
 
 // One calibration run: what the (uncalibrated) odometry measured, and where
 // the outside reference saw the robot before and after.

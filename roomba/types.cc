@@ -22,17 +22,9 @@ const char* to_string(Mode m) {
   return "unknown";
 }
 
-Protocol parse_protocol(const std::string& text) {
-  std::string lower = text;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (lower == "sci") return Protocol::Sci;
-  if (lower == "oi") return Protocol::Oi;
-  throw std::invalid_argument("unknown Roomba protocol '" + text + "' (expected sci or oi)");
-}
-
 RobotGeometry geometry_of(Protocol p) {
-  if (p == Protocol::Sci) return {258.0, 0.0, 57600};
-  return {235.0, 3.14159265358979323846 * 72.0 / 508.8, 115200};
+  if (p == Protocol::Sci) return {testbed::nominal_wheelbase_mm(p), 0.0, 57600};
+  return {testbed::nominal_wheelbase_mm(p), 3.14159265358979323846 * 72.0 / 508.8, 115200};
 }
 
 namespace {

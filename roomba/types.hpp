@@ -7,21 +7,25 @@
 #include <string>
 #include <vector>
 
+#include "testbed/robot_model.hpp"
+
 namespace mint::roomba {
 
 using Bytes = std::vector<std::uint8_t>;
 
 // SCI: Roomba 400 / Discovery. OI: Roomba 500/600 and Create 2 (opcode 136 is
-// MAX with no data byte, IR "none" is 0, angle packet in degrees).
-enum class Protocol { Sci, Oi };
+// MAX with no data byte, IR "none" is 0, angle packet in degrees). The enum
+// is the testbed file's (testbed/robot_model.hpp), so one type names it.
+using testbed::Protocol;
 
 // The interface's mode. SCI powers up Off and listens only for START.
 enum class Mode { Off = 0, Passive = 1, Safe = 2, Full = 3 };
 
+// "SCI" / "OI", as the noded's hello and the codec's messages spell it.
 const char* to_string(Protocol p);
 const char* to_string(Mode m);
 // Parses "sci" / "oi" (case-insensitive); throws std::invalid_argument naming the text.
-Protocol parse_protocol(const std::string& text);
+using testbed::parse_protocol;
 
 namespace op {
 constexpr std::uint8_t kReset = 7;  // OI only

@@ -17,30 +17,15 @@
 
 #include <zmq.hpp>
 
+#include "mint/curve_keys.hpp"
+
 namespace mint::zmqlink {
 
-struct CurveKeyPair {
-  std::string public_z85;  // 40 characters
-  std::string secret_z85;
-};
+// Uses libzmq (zmq_curve_keypair); the file half is mint/curve_keys.hpp.
 CurveKeyPair generate_curve_keypair();
-// Reads a key file: its first line, a 40-character Z85 key. Throws
-// std::runtime_error naming the file.
-std::string read_curve_key(const std::string& path);
-// Reads a secret key file; refuses (std::runtime_error naming the file and
-// its mode) one that the group or others may read or write.
-std::string read_secret_curve_key(const std::string& path);
-// Both halves: DIR/NAME.public and DIR/NAME.secret.
-CurveKeyPair read_curve_keypair(const std::string& dir, const std::string& name);
-// Writes DIR/NAME.public (0644) and DIR/NAME.secret (0600, created so:
-// never readable by others, not even for a moment).
-void write_curve_keypair(const std::string& dir, const std::string& name, const CurveKeyPair& keys);
 
 // Called with one line per refused client (ZAP) or other security event.
 using SecurityLog = std::function<void(const std::string&)>;
-
-// True for tcp://127.x.x.x:*, tcp://localhost:*, tcp://[::1]:*, ipc:// and inproc://.
-bool is_loopback_endpoint(const std::string& endpoint);
 
 // Client side of CURVE: `socket` will only talk to the server holding the
 // secret key of `server_public_z85`, authenticating itself with `client`.
@@ -75,10 +60,6 @@ class ZmqReplier {
   zmq::socket_t socket_;
   std::string endpoint_;
 };
-
-// Writes a key file (the key and a newline) with mode `mode`; throws
-// std::runtime_error naming the file.
-void write_curve_key(const std::string& path, const std::string& key_z85, unsigned mode = 0644);
 
 // The client end of one REQ/REP link with a wall-clock deadline per round
 // trip. A REQ socket that missed its reply is out of step and can never send

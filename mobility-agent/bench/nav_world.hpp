@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
 
 namespace mint::agent::navbench {

@@ -10,7 +10,7 @@
 
 #include "mint.pb.h"
 #include "mobility-agent/agent.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::agent {
 

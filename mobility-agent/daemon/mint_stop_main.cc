@@ -9,7 +9,7 @@
 #include "mint.pb.h"
 #include "mint/cli_args.hpp"
 #include "mint/zmq_link.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "roomba/noded/noded_protocol.hpp"
 
 namespace {

@@ -2,7 +2,7 @@
 // The testbed of the suites that need one robot and nothing else (the
 // kinematic model, real-time mode): robot r0 at (20, 20) in, facing +x, on
 // the default arena.
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::agent::testing {
 

@@ -12,7 +12,7 @@ using namespace mint::ns2;
 
 namespace {
 
-agent::TestbedConfig testbed() {
+agent::TestbedConfig example_testbed() {
   agent::TestbedConfig tb;
   tb.width_in = 144;
   tb.height_in = 120;
@@ -27,7 +27,7 @@ agent::TestbedConfig testbed() {
 }
 
 std::string rejection(const std::vector<std::string>& args) {
-  const auto tb = testbed();
+  const auto tb = example_testbed();
   CoordinateMap map(tb.scale);
   try {
     check_move(args, tb, tb.robots[0], map);
@@ -64,7 +64,7 @@ class MoveArgumentsTest : public CppUnit::TestFixture {
   }
 
   void accepts_and_converts() {
-    const auto tb = testbed();
+    const auto tb = example_testbed();
     CoordinateMap map(tb.scale);
     const auto m = check_move({"800", "160", "63"}, tb, tb.robots[0], map);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(100.0, m.target_in.x, 1e-9);

@@ -16,7 +16,7 @@ using nlohmann::json;
 
 namespace {
 
-agent::TestbedConfig testbed() {
+agent::TestbedConfig example_testbed() {
   agent::TestbedConfig tb;
   tb.file = "/tmp/testbed.yaml";
   tb.width_in = 144;
@@ -32,7 +32,7 @@ agent::TestbedConfig testbed() {
 
 struct Fixture {
   std::ostringstream* log = new std::ostringstream;  // owned by the session
-  Session session{testbed(), std::make_unique<agent::KinematicTestbed>(testbed()), std::unique_ptr<std::ostream>(log)};
+  Session session{example_testbed(), std::make_unique<agent::KinematicTestbed>(example_testbed()), std::unique_ptr<std::ostream>(log)};
 
   std::vector<json> records(const std::string& type) const {
     std::vector<json> out;
@@ -172,7 +172,7 @@ class SessionTest : public CppUnit::TestFixture {
   // scale: {fit_field_m: [1150, 950]}: the header says the fitted scale, and
   // a virtual camera's footprint is in it.
   void fit_field_sets_the_scale() {
-    agent::TestbedConfig tb = testbed();
+    agent::TestbedConfig tb = example_testbed();
     tb.scale.fit_field_m = Point2{1150, 950};
     agent::CameraConfig cam;
     cam.id = "cam0";

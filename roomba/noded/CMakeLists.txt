@@ -11,11 +11,3 @@ mint_add_cppunit_test(roomba_noded_process_test SOURCES tests/noded_process_test
 target_compile_definitions(roomba_noded_process_test PRIVATE MINT_NODED_BIN="$<TARGET_FILE:mint-noded>"
                            MINT_ROOMBA_SIM_BIN="$<TARGET_FILE:mint-roomba-sim>")
 add_dependencies(roomba_noded_process_test mint-noded mint-roomba-sim)
-
-# Through the VirtualTestbed and the Controller (mint_agent comes later in
-# the build; targets resolve at generate time).
-if(EXISTS ${PROJECT_SOURCE_DIR}/mobility-agent/CMakeLists.txt AND NOT "mobility-agent" IN_LIST MINT_SKIP_MODULES)
-  mint_add_cppunit_test(roomba_noded_testbed_test SOURCES tests/noded_testbed_test.cc LIBS mint_agent)
-  target_compile_definitions(roomba_noded_testbed_test PRIVATE MINT_NODED_BIN="$<TARGET_FILE:mint-noded>")
-  add_dependencies(roomba_noded_testbed_test mint-noded)
-endif()

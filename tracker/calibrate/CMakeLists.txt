@@ -3,7 +3,7 @@ target_link_libraries(mint_calibrate PUBLIC mint_tracker mint_common ${OpenCV_LI
 target_include_directories(mint_calibrate PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(mint-calibrate mint_calibrate_main.cc)
-target_link_libraries(mint-calibrate PRIVATE mint_calibrate mint_agent)
+target_link_libraries(mint-calibrate PRIVATE mint_calibrate mint_testbed_config)
 
 mint_add_cppunit_test(tracker_calibrate_test
   SOURCES tests/calibration_test.cc tests/coverage_test.cc tests/virtual_calibration_test.cc

@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "mint/cli_args.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "tracker/calibrate/calibration.hpp"
 #include "tracker/calibrate/coverage.hpp"
 #include "tracker/calibrate/marker_floor.hpp"
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (!args.render_testbed.empty()) {
-      const auto testbed = mint::agent::load_testbed(args.render_testbed);
+      const auto testbed = mint::testbed::load_testbed(args.render_testbed);
       std::filesystem::create_directories(args.images_out);
       std::string command = "mint-calibrate --markers " + args.markers + " --distortion";
       int rendered = 0;

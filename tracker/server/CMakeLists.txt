@@ -5,7 +5,7 @@ target_link_libraries(mint_camera_service PUBLIC mint_tracker mint_proto mint_zm
 
 # The cameras of a testbed file, for the mint-camera-server process.
 add_library(mint_camera_server STATIC testbed_cameras.cc)
-target_link_libraries(mint_camera_server PUBLIC mint_camera_service mint_calibrate mint_agent)
+target_link_libraries(mint_camera_server PUBLIC mint_camera_service mint_calibrate mint_testbed_config)
 
 add_executable(mint-camera-server mint_camera_server_main.cc)
 target_link_libraries(mint-camera-server PRIVATE mint_camera_server)
@@ -13,11 +13,3 @@ target_link_libraries(mint-camera-server PRIVATE mint_camera_server)
 mint_add_cppunit_test(tracker_camera_server_test
   SOURCES tests/camera_server_test.cc
   LIBS mint_camera_server)
-
-# The agent's tracker with camera-server processes in the loop.
-mint_add_cppunit_test(tracker_camera_servers_in_loop_test
-  SOURCES tests/camera_servers_in_loop_test.cc
-  LIBS mint_camera_server)
-target_compile_definitions(tracker_camera_servers_in_loop_test
-  PRIVATE MINT_CAMERA_SERVER_BIN="$<TARGET_FILE:mint-camera-server>")
-add_dependencies(tracker_camera_servers_in_loop_test mint-camera-server)

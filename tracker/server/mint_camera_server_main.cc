@@ -10,7 +10,7 @@
 
 #include "mint/cli_args.hpp"
 #include "mint/daemon.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "tracker/server/testbed_cameras.hpp"
 #include "tracker/server/zmq_transport.hpp"
 
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
 
   try {
     if (curve.generating()) return mint::daemon::generate_keys(curve, "camera-server", std::cout);
-    const auto testbed = mint::agent::load_testbed(testbed_file);
+    const auto testbed = mint::testbed::load_testbed(testbed_file);
     auto owned = mint::camsrv::open_testbed_cameras(testbed, split_ids(cameras));
     std::string served;
     for (const auto& c : owned.cameras) served += (served.empty() ? "" : ",") + c.model.id();

@@ -9,14 +9,14 @@
 
 namespace mint::camsrv {
 
-TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const std::vector<std::string>& only) {
+TestbedCameras open_testbed_cameras(const testbed::TestbedConfig& testbed, const std::vector<std::string>& only) {
   for (const auto& id : only) {
     const bool known = std::any_of(testbed.cameras.begin(), testbed.cameras.end(),
-                                   [&](const agent::CameraConfig& c) { return c.id == id; });
+                                   [&](const testbed::CameraConfig& c) { return c.id == id; });
     if (!known) throw std::runtime_error(testbed.file + ": no camera '" + id + "'");
   }
   TestbedCameras out;
-  std::vector<const agent::CameraConfig*> chosen;
+  std::vector<const testbed::CameraConfig*> chosen;
   for (const auto& c : testbed.cameras)
     if (only.empty() || std::find(only.begin(), only.end(), c.id) != only.end()) chosen.push_back(&c);
   if (chosen.empty()) throw std::runtime_error(testbed.file + ": no cameras to serve");
@@ -32,7 +32,7 @@ TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const s
   }
   double ppi_sum = 0;
   for (size_t k = 0; k < chosen.size(); ++k) {
-    const agent::CameraConfig& c = *chosen[k];
+    const testbed::CameraConfig& c = *chosen[k];
     const cv::Size size(c.width_px, c.height_px);
     tracker::CameraPose pose;
     pose.center_in = c.center_in;
@@ -84,7 +84,7 @@ TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const s
   return out;
 }
 
-std::string default_bind_endpoint(const agent::TestbedConfig& testbed, const std::vector<std::string>& only) {
+std::string default_bind_endpoint(const testbed::TestbedConfig& testbed, const std::vector<std::string>& only) {
   std::string endpoint;
   for (const auto& c : testbed.cameras) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.id) == only.end()) continue;

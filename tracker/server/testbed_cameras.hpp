@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "tracker/scene.hpp"
 #include "tracker/server/camera_service.hpp"
 
@@ -23,11 +23,11 @@ struct TestbedCameras {
 
 // `only` restricts to those camera ids (empty = all). Throws
 // std::runtime_error naming the camera / robot / file of a problem.
-TestbedCameras open_testbed_cameras(const agent::TestbedConfig& testbed, const std::vector<std::string>& only = {});
+TestbedCameras open_testbed_cameras(const testbed::TestbedConfig& testbed, const std::vector<std::string>& only = {});
 
 // Where a server of those cameras binds when not told: their common
 // `server:` endpoint in the testbed file, else kDefaultEndpoint. Throws
 // std::runtime_error when they name different servers.
-std::string default_bind_endpoint(const agent::TestbedConfig& testbed, const std::vector<std::string>& only = {});
+std::string default_bind_endpoint(const testbed::TestbedConfig& testbed, const std::vector<std::string>& only = {});
 
 }  // namespace mint::camsrv

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "mobility-agent/bench/nav_world.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
 #include "tests/support/child_process.hpp"
 

@@ -1,9 +1,6 @@
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 #include <yaml-cpp/yaml.h>
-
-#include "mint/zmq_link.hpp"
-#include "roomba/types.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-namespace mint::agent {
+namespace mint::testbed {
 namespace {
 
 namespace fs = std::filesystem;
@@ -195,8 +192,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     scale("right_scale", rc.odometry.right_scale);
     if (o["wheelbase_mm"]) {
       rc.odometry.wheelbase_mm = r.positive(o["wheelbase_mm"], who + " odometry wheelbase_mm");
-      const double nominal =
-          roomba::geometry_of(rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci).wheelbase_mm;
+      const double nominal = nominal_wheelbase_mm(rc.protocol == "oi" ? Protocol::Oi : Protocol::Sci);
       if (std::fabs(rc.odometry.wheelbase_mm / nominal - 1.0) > 0.1)
         r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
                                       std::to_string(static_cast<int>(nominal)) + " mm");
@@ -379,4 +375,4 @@ TestbedConfig load_testbed(const std::string& path) {
   return tb;
 }
 
-}  // namespace mint::agent
+}  // namespace mint::testbed

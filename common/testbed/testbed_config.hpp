@@ -2,17 +2,24 @@
 // The testbed file (YAML): arena, scale, cameras, robots, obstacles.
 // load_testbed() validates everything and throws TestbedError naming the
 // file, line and field of the first problem.
+//
+// Its own library (mint_testbed_config, depending on common/ and yaml-cpp
+// only) because every process of a testbed reads this file: the agent and
+// ns2-mint, but also mint-camera-server and mint-calibrate, which must not
+// link the controller, the planner or the noded to do so. Dependency order:
+// common -> proto -> testbed config -> {roomba, tracker, planning} ->
+// mobility-agent -> ns2-mint.
 #include <array>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mint/curve_keys.hpp"
 #include "mint/geometry.hpp"
-#include "mint/zmq_link.hpp"
-#include "roomba/odometry_calibration.hpp"
+#include "testbed/robot_model.hpp"
 
-namespace mint::agent {
+namespace mint::testbed {
 
 class TestbedError : public std::runtime_error {
  public:
@@ -77,9 +84,9 @@ struct RobotConfig {
   std::string noded_public_key_file;  // resolved path, empty when none
   std::string noded_public_z85;       // the key read from it
   bool start_given = false;           // `start` in the file (a noded robot may leave it out)
-  // Tyre wear measured against the camera (roomba/odometry_calibration.hpp):
+  // Tyre wear measured against the camera (testbed/robot_model.hpp):
   // `odometry: {left_scale, right_scale, wheelbase_mm}`; nominal when absent.
-  roomba::OdometryCalibration odometry;
+  OdometryCalibration odometry;
   // A real radio under the node this robot carries (hybrid experiments,
   // radio/): `radio: {daemon: ENDPOINT, interface: IF}` names the
   // mint-radiod beside the robot and the interface it drives; off loopback
@@ -149,4 +156,15 @@ struct TestbedConfig {
 // calibration files) are resolved against the file's directory.
 TestbedConfig load_testbed(const std::string& path);
 
+}  // namespace mint::testbed
+
+// The agent and ns2-mint spelled these mint::agent:: when the file was the
+// agent's; the aliases keep that code unchanged across the move.
+namespace mint::agent {
+using testbed::CameraConfig;
+using testbed::load_testbed;
+using testbed::RobotConfig;
+using testbed::ScaleConfig;
+using testbed::TestbedConfig;
+using testbed::TestbedError;
 }  // namespace mint::agent

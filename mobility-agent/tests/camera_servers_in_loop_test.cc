@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "mobility-agent/virtual_testbed.hpp"
 #include "tests/support/child_process.hpp"
 #include "tracker/server/remote_cameras.hpp"

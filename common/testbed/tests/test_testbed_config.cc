@@ -8,10 +8,10 @@
 #include <vector>
 #include <unistd.h>
 
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
-using mint::agent::load_testbed;
-using mint::agent::TestbedError;
+using mint::testbed::load_testbed;
+using mint::testbed::TestbedError;
 
 namespace {
 
