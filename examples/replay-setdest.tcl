@@ -10,7 +10,10 @@
 # leg at its time. Legs slower than a robot drives (setdest draws speeds
 # from (0, 20] m/s; at the fitted scale 1 m/s is about 3 mm/s) are driven at
 # the minimum speed and the robot waits. AODV carries a CBR flow from node 0
-# to the last node over whatever the real positions allow.
+# to the last node over whatever the real positions allow. testbed-replay.yaml
+# runs the real closed loop (drivers, virtual Roombas, controller, planner)
+# with poses from the tracker's measured error model (pose_source: model);
+# a move still under way when the experiment ends is ended by it.
 #
 #   ./mint run examples/replay-setdest.tcl        -> out/replay-setdest/
 #   ./mint run examples/replay-setdest.tcl TESTBED.yaml YOUR.setdest

@@ -105,6 +105,12 @@ std::optional<double> Fidelity::outcome(long request_id, double t_s, const std::
   return due;
 }
 
+std::vector<std::pair<long, int>> Fidelity::open_requests() const {
+  std::vector<std::pair<long, int>> out;
+  for (const auto& [id, e] : expected_) out.push_back({id, e.node});
+  return out;
+}
+
 void Fidelity::refused(int node, double t_s) {
   Track& track = nodes_[node];
   ++track.blocked_legs;

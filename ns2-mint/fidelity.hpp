@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mint/geometry.hpp"
@@ -44,6 +45,8 @@ class Fidelity {
   void observe(int node, double t_s, const Point2& sim_m);
   // Returns when the outcome was due, for a request that carries a leg.
   std::optional<double> outcome(long request_id, double t_s, const std::string& reason);
+  // Requests carrying a leg whose outcome has not come: {id, node}, by id.
+  std::vector<std::pair<long, int>> open_requests() const;
   // The testbed refused the node's leg (a conflict with other robots): blocked
   // until its next move.
   void refused(int node, double t_s);

@@ -240,9 +240,12 @@ TickResult Session::tick(double now_s) {
   agent::StepReport report = agent_->advance_to(now_s);
   report.outcomes.insert(report.outcomes.begin(), refused_.begin(), refused_.end());
   refused_.clear();
-  for (const auto& e : report.events)
+  for (const auto& e : report.events) {
     log_line(
         json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());
+    if (e.kind == "blocked") blocked_now_.insert(e.robot);
+    if (e.kind == "resume") blocked_now_.erase(e.robot);
+  }
   const double arrived_wall_s = agent::monotonic_now_s();
   for (const auto& pose : report.poses) {
     const int node = node_of(pose.robot);
@@ -302,6 +305,7 @@ TickResult Session::tick(double now_s) {
     }
     if (node >= 0) line["node"] = node;
     ended_[outcome.id] = outcome.reason;
+    blocked_now_.erase(outcome.robot);
     if (const auto due = fidelity_.outcome(outcome.id, outcome.t_s, outcome.reason)) {
       line["due_s"] = r6(*due);
       line["late_s"] = r6(std::max(0.0, outcome.t_s - *due));
@@ -378,6 +382,28 @@ std::string Session::finish_fidelity(double now_s) {
   }
   fidelity_written_ = true;
   return table.str();
+}
+
+void Session::end_replay_moves(double end_s) {
+  for (const auto& [id, node] : fidelity_.open_requests()) {
+    if (ended_.count(id)) continue;
+    const std::string& robot = robot_of(node);
+    const std::string reason = blocked_now_.count(robot) ? "blocked" : "superseded";
+    const auto pose = agent_->last_pose(robot);
+    const Pose2 p = pose ? pose->pose : testbed_.find_robot(robot)->start;
+    const Point2 sim = map_.to_sim({p.x, p.y});
+    json line = {{"t", r6(end_s)},       {"type", "outcome"},   {"id", id},
+                 {"robot", robot},       {"node", node},        {"arrived", false},
+                 {"reason", reason},     {"ended_by", "end of the experiment"},
+                 {"x_in", r6(p.x)},      {"y_in", r6(p.y)},     {"x_m", r6(sim.x)},
+                 {"y_m", r6(sim.y)}};
+    ended_[id] = reason;
+    if (const auto due = fidelity_.outcome(id, end_s, reason)) {
+      line["due_s"] = r6(*due);
+      line["late_s"] = r6(std::max(0.0, end_s - *due));
+    }
+    log_line(line.dump());
+  }
 }
 
 std::string Session::outcome_of(agent::RequestId id) const {

@@ -9,6 +9,7 @@
 #include <utility>
 #include <memory>
 #include <ostream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -93,6 +94,11 @@ class Session {
   // The fidelity figures up to now_s: one "fidelity" record per replayed node
   // in mint.jsonl (once) and the table for the terminal ("" without a replay).
   std::string finish_fidelity(double now_s);
+  // The end of the experiment ends every replayed leg still under way, as a
+  // successor would: "blocked" if other robots were keeping the robot from
+  // its target then, else "superseded" (late), with "ended_by" saying the
+  // experiment's end came first. Before finish_fidelity at exit.
+  void end_replay_moves(double end_s);
   // How a request ended ("" while it is under way or unknown).
   std::string outcome_of(agent::RequestId id) const;
 
@@ -121,6 +127,7 @@ class Session {
   LagMeter lag_;
   double last_lag_summary_s_ = 0.0;
   std::map<agent::RequestId, std::string> ended_;  // outcome reason by request
+  std::set<std::string> blocked_now_;  // robots whose move is blocked ("blocked" event, until "resume" or its outcome)
   Fidelity fidelity_;
   bool fidelity_written_ = false;
 };

@@ -220,6 +220,7 @@ void MintTestbed::on_exit(ClientData self) {
   // A replay's fidelity figures, on the terminal and in mint.jsonl, and
   // when the simulation ended (the last record of every run).
   const double end_s = Scheduler::instance().clock();
+  testbed->session_->end_replay_moves(end_s);
   const std::string fidelity = testbed->session_->finish_fidelity(end_s);
   testbed->session_->note("end", nlohmann::json::object(), end_s);
   if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);

@@ -66,6 +66,7 @@ class SessionTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(operator_stop_ends_moves_and_refuses_new_ones_as_outcomes);
   CPPUNIT_TEST(fit_field_sets_the_scale);
   CPPUNIT_TEST(replayed_leg_fidelity_and_lateness);
+  CPPUNIT_TEST(end_of_experiment_ends_replayed_legs_under_way);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -219,6 +220,35 @@ class SessionTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(std::string("r0"), fid[0]["robot"].get<std::string>());
     f.session.finish_fidelity(6.0);
     CPPUNIT_ASSERT_EQUAL(size_t(1), f.records("fidelity").size());  // written once
+  }
+
+  void end_of_experiment_ends_replayed_legs_under_way() {
+    Fixture f;
+    f.session.attach(0, "r0", 0.0);
+    f.session.attach(1, "r1", 0.0);
+    f.session.fidelity().set_initial(0, 0.0, {160, 160});
+    f.session.fidelity().set_initial(1, 0.0, {800, 160});
+    const auto quick = f.session.move(0, {"400", "160", "80"}, 0.0);  // arrives at about 3 s
+    f.session.fidelity().add_leg(0, 0.0, {400, 160}, 80.0, false);
+    f.session.fidelity().expect(quick, 0, 3.0);
+    const auto slow = f.session.move(1, {"800", "800", "20"}, 0.0);  // 640 m at 20 m/s: due at 32 s
+    f.session.fidelity().add_leg(1, 0.0, {800, 800}, 20.0, false);
+    f.session.fidelity().expect(slow, 1, 32.0);
+    for (double t = 0.05; t < 5.0; t += 0.05) f.session.tick(t);
+    CPPUNIT_ASSERT_EQUAL(std::string(""), f.session.outcome_of(slow));
+    f.session.end_replay_moves(5.0);
+    const auto outcomes = f.records("outcome");
+    CPPUNIT_ASSERT_EQUAL(size_t(2), outcomes.size());  // the arrived one is not ended again
+    const json& ended = outcomes[1];
+    CPPUNIT_ASSERT_EQUAL(slow, ended["id"].get<long>());
+    CPPUNIT_ASSERT_EQUAL(std::string("superseded"), ended["reason"].get<std::string>());  // not blocked: under way
+    CPPUNIT_ASSERT_EQUAL(std::string("end of the experiment"), ended["ended_by"].get<std::string>());
+    CPPUNIT_ASSERT_EQUAL(1, ended["node"].get<int>());
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(32.0, ended["due_s"].get<double>(), 1e-9);
+    CPPUNIT_ASSERT(ended["y_m"].get<double>() > 160.0 && ended["y_m"].get<double>() < 800.0);  // where it was
+    CPPUNIT_ASSERT_EQUAL(std::string("superseded"), f.session.outcome_of(slow));
+    f.session.end_replay_moves(6.0);
+    CPPUNIT_ASSERT_EQUAL(size_t(2), f.records("outcome").size());  // once
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(SessionTest);
