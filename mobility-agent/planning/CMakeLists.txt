@@ -5,6 +5,10 @@ add_library(mint_planning STATIC
   path_planner.cc
   trajectory.cc
   multi_robot.cc
+  parked_robots.cc
+  order_search.cc
+  prioritised_pass.cc
+  conflict_resolution.cc
   safety_filter.cc)
 target_link_libraries(mint_planning PUBLIC mint_common Eigen3::Eigen)
 

@@ -91,22 +91,6 @@ class MultiRobotPlanner {
   MultiRobotPlan plan(const std::vector<RobotTask>& tasks, double now_s) const;
 
  private:
-  struct Planned;
-  struct Outcome;
-  using Swaps = std::set<std::pair<std::string, std::string>>;
-  Outcome schedule_one(const RobotTask& task, const std::vector<Planned>& higher, double delay_s,
-                       const std::string& delay_reason, const Swaps& swapped, bool reorder_first,
-                       const std::vector<ConvexRegion>& static_regions, double now_s) const;
-  MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s) const;
-  // The moving robots in planning order: by priority, then by blocking
-  // score; variant > 0 shuffles each run of equal priority (seeded by it).
-  std::vector<size_t> planning_order(const std::vector<RobotTask>& tasks, int order_variant) const;
-  MultiRobotPlan plan_tasks(const std::vector<RobotTask>& tasks, double now_s, bool reorder_first,
-                            std::vector<size_t> order) const;  // re-ordered as it plans
-  std::optional<double> find_wait(const RobotTask& task, const Route& route, double at_arc, const Planned& other,
-                                  double now_s) const;
-  double sampling_buffer(const Trajectory& a, const Trajectory& b) const;
-
   const PathPlanner& planner_;
   MultiRobotConfig config_;
 };
