@@ -21,3 +21,9 @@ target_link_libraries(mint-air PRIVATE mint_air)
 mint_add_cppunit_test(radio_air_frame_test SOURCES tests/air_frame_test.cc LIBS mint_radio_frame)
 mint_add_cppunit_test(radio_clock_sync_test SOURCES tests/clock_sync_test.cc LIBS mint_radio_frame)
 mint_add_cppunit_test(radio_position_feed_test SOURCES tests/position_feed_test.cc LIBS mint_air)
+# The radiod's client allow-list, in a network namespace of the test's own
+# (root; skipped otherwise).
+add_executable(radio_auth_test tests/radio_auth_test.cc)
+target_link_libraries(radio_auth_test PRIVATE mint_radiod mint_radio_link)
+add_test(NAME radio_auth_test COMMAND radio_auth_test)
+set_tests_properties(radio_auth_test PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)

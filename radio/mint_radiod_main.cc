@@ -1,12 +1,11 @@
 // mint-radiod: a robot's real wireless interface under its ns-2 node
 // (hybrid experiments). Runs beside mint-noded on the robot's computer.
-#include <atomic>
-#include <csignal>
 #include <iostream>
 #include <stdexcept>
 #include <string>
 
 #include "mint/cli_args.hpp"
+#include "mint/daemon.hpp"
 #include "mint/zmq_link.hpp"
 #include "radio/radio_service.hpp"
 
@@ -25,19 +24,17 @@ stdout once it serves.
   --interface IF        the radio's interface (wlan0; on the test rig a veth)
   --bind ENDPOINT       where ns reaches this daemon (default
                         tcp://127.0.0.1:5590; ipc://PATH works across network
-                        namespaces); a non-loopback address requires --curve-keys
+                        namespaces); a non-loopback address requires
+                        --curve-keys and --allow-client-key
   --port N              UDP port on the air (default 5600; the same on every robot)
   --retries N           attempts of a unicast frame before it is reported
                         undelivered (default 7, 802.11's short retry limit)
   --ack-timeout-ms MS   wait per attempt (default 5)
   --clock-offset-s S    add S to this daemon's clock (tests of the clock correction)
-  --curve-keys DIR      serve with CURVE: DIR/radiod.public, DIR/radiod.secret
-  --gen-curve-keys DIR  write a new key pair there, then exit
   --help                this text
 )";
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
+std::string usage() { return kUsage + mint::daemon::curve_flags_help("radiod"); }
 
 }  // namespace
 
@@ -45,14 +42,14 @@ int main(int argc, char** argv) {
   using namespace mint;
   try {
     radio::RadioServiceConfig config;
-    std::string bind = "tcp://127.0.0.1:5590", keys_dir, gen_dir;
+    std::string bind = "tcp://127.0.0.1:5590";
+    daemon::CurveFlags curve_flags{"mint-radiod"};
     cli::FlagReader args(argc, argv);
     while (args.next()) {
-      if (args.take("--interface", config.interface) || args.take("--bind", bind) ||
-          args.take("--curve-keys", keys_dir) || args.take("--gen-curve-keys", gen_dir))
+      if (args.take("--interface", config.interface) || args.take("--bind", bind) || curve_flags.take(args))
         continue;
       if (args.help()) {
-        std::cout << kUsage;
+        std::cout << usage();
         return 0;
       }
       if (args.flag() == "--port")
@@ -66,24 +63,18 @@ int main(int argc, char** argv) {
       else
         throw args.unknown();
     }
-    if (!gen_dir.empty()) {
-      const auto pair = zmqlink::generate_curve_keypair();
-      zmqlink::write_curve_key(gen_dir + "/radiod.public", pair.public_z85);
-      zmqlink::write_curve_key(gen_dir + "/radiod.secret", pair.secret_z85);
-      std::cout << gen_dir << "/radiod.public\n";
-      return 0;
-    }
+    if (curve_flags.generating()) return daemon::generate_keys(curve_flags, "radiod", std::cout);
     if (config.interface.empty()) throw cli::UsageError("--interface IF is required");
     if (!(config.ack_timeout_s > 0)) throw cli::UsageError("--ack-timeout-ms must be positive");
-    std::optional<zmqlink::CurveKeyPair> curve;
-    if (!keys_dir.empty())
-      curve = zmqlink::CurveKeyPair{zmqlink::read_curve_key(keys_dir + "/radiod.public"),
-                                    zmqlink::read_curve_key(keys_dir + "/radiod.secret")};
+    const std::optional<zmqlink::CurveKeyPair> curve = curve_flags.server_keys("radiod");
+    config.allowed_clients = curve_flags.allowed_clients();
+    daemon::check_bind(bind, curve, config.allowed_clients);
+    const daemon::StopSignals stop;
     radio::RadioService service(config, bind, curve);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
     std::cout << service.endpoint() << std::endl;
-    service.run(g_stop);
+    if (curve)
+      std::cerr << "mint-radiod: serving with CURVE, " << config.allowed_clients.size() << " client key(s) allowed\n";
+    daemon::serve_until_stopped(stop, [&](int timeout_ms) { service.serve_once(timeout_ms); });
     const auto& c = service.counters();
     std::cerr << "mint-radiod: " << config.interface << ": sent " << c.sent() << ", received " << c.received()
               << ", acknowledged " << c.acked() << ", undelivered " << c.failed() << ", dropped "
@@ -91,7 +82,7 @@ int main(int argc, char** argv) {
               << " malformed\n";
     return 0;
   } catch (const cli::UsageError& e) {
-    std::cerr << "mint-radiod: " << e.what() << "\n" << kUsage;
+    std::cerr << "mint-radiod: " << e.what() << "\n" << usage();
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "mint-radiod: " << e.what() << "\n";

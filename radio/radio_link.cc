@@ -1,6 +1,7 @@
 #include "radio/radio_link.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 
@@ -36,6 +37,12 @@ void signal_fd(int fd) {
   [[maybe_unused]] ssize_t n = ::write(fd, &one, sizeof one);
 }
 
+std::string seconds_text(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", s);
+  return text;
+}
+
 void clear_fd(int fd) {
   uint64_t value;
   [[maybe_unused]] ssize_t n = ::read(fd, &value, sizeof value);
@@ -48,7 +55,8 @@ RadioLink::RadioLink(RadioLinkConfig config) : config_(std::move(config)), socke
   auto& s = socket_->dealer;
   s.set(zmq::sockopt::linger, 0);
   if (!config_.server_public_key_z85.empty())
-    zmqlink::apply_client_curve(s, config_.server_public_key_z85, zmqlink::generate_curve_keypair());
+    zmqlink::apply_client_curve(s, config_.server_public_key_z85,
+                                config_.client_keys ? *config_.client_keys : zmqlink::generate_curve_keypair());
   else if (!zmqlink::is_loopback_endpoint(config_.endpoint)) {
     delete socket_;
     throw std::runtime_error(
@@ -66,8 +74,12 @@ RadioLink::RadioLink(RadioLinkConfig config) : config_(std::move(config)), socke
   if (!(item.revents & ZMQ_POLLIN) || !s.recv(message, zmq::recv_flags::dontwait) ||
       !reply.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
     delete socket_;
-    throw std::runtime_error(who + " did not answer within " + std::to_string(config_.hello_timeout_s) +
-                             " s (is mint-radiod running there?)");
+    throw std::runtime_error(who + " did not answer within " + seconds_text(config_.hello_timeout_s) + " (" +
+                             (config_.server_public_key_z85.empty()
+                                  ? std::string("is mint-radiod running there?")
+                                  : "is mint-radiod running there, and does its --allow-client-key list this "
+                                    "testbed's client_keys?") +
+                             ")");
   }
   if (reply.has_error()) {
     delete socket_;

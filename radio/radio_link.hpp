@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/mint/zmq_link.hpp"
 #include "radio/clock_sync.hpp"
 
 namespace mint::radio {
@@ -22,6 +23,10 @@ namespace mint::radio {
 struct RadioLinkConfig {
   std::string endpoint;               // the radiod's --bind
   std::string server_public_key_z85;  // off loopback: the radiod's CURVE key
+  // With a server key: who ns is to the radiod's allow-list (the testbed
+  // file's client_keys); a fresh pair (served only by a radiod without an
+  // allow-list, i.e. on loopback) when not given.
+  std::optional<zmqlink::CurveKeyPair> client_keys;
   std::string interface;              // what the testbed file says it drives (checked at hello)
   uint64_t experiment_id = 0;
   int32_t mac_address = 0;

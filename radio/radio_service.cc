@@ -15,18 +15,24 @@ double wall_s() { return std::chrono::duration<double>(std::chrono::system_clock
 
 RadioService::RadioService(RadioServiceConfig config, const std::string& endpoint,
                            const std::optional<zmqlink::CurveKeyPair>& curve)
-    : config_(std::move(config)),
-      context_(1),
-      router_(context_, zmq::socket_type::router),
-      air_(config_.interface, config_.udp_port) {
+    : config_(std::move(config)), context_(1), air_(config_.interface, config_.udp_port) {
   if (config_.retry_limit < 1) throw std::runtime_error("radio: retry limit must be at least 1");
   if (!(config_.ack_timeout_s > 0)) throw std::runtime_error("radio: the acknowledgement timeout must be positive");
-  if (!zmqlink::is_loopback_endpoint(endpoint) && !curve)
-    throw std::runtime_error("radio: " + endpoint + " is not loopback: serve it with CURVE keys (--curve-keys DIR)");
+  if (!zmqlink::is_loopback_endpoint(endpoint) && (!curve || config_.allowed_clients.empty()))
+    throw std::runtime_error("radio: " + endpoint +
+                             " is not loopback: serve it with CURVE keys and an allow-list of clients "
+                             "(--curve-keys DIR --allow-client-key FILE)");
+  if (!config_.allowed_clients.empty() && !curve)
+    throw std::runtime_error("radio: an allow-list of clients needs CURVE keys (clients are known by their key)");
+  if (!config_.allowed_clients.empty())
+    allow_list_ = std::make_unique<zmqlink::ClientAllowList>(context_, config_.allowed_clients, endpoint,
+                                                             config_.security_log);
+  router_ = zmq::socket_t(context_, zmq::socket_type::router);
   if (curve) {
     router_.set(zmq::sockopt::curve_server, 1);
     router_.set(zmq::sockopt::curve_secretkey, curve->secret_z85);
   }
+  if (allow_list_) allow_list_->guard(router_);
   router_.set(zmq::sockopt::maxmsgsize, config_.max_request_bytes);
   router_.set(zmq::sockopt::linger, 0);
   try {
@@ -38,10 +44,6 @@ RadioService::RadioService(RadioServiceConfig config, const std::string& endpoin
 }
 
 double RadioService::now_s() const { return wall_s() + config_.clock_offset_s; }
-
-void RadioService::run(const std::atomic<bool>& stop) {
-  while (!stop.load()) serve_once(100);
-}
 
 void RadioService::serve_once(int timeout_ms) {
   // Retransmissions are due within the acknowledgement timeout: wait no longer.

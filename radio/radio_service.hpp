@@ -10,11 +10,12 @@
 // is sent again up to retry_limit times before it is reported undelivered —
 // the failed-unicast callback AODV and DSR detect broken links by. Receivers
 // drop duplicates (a lost acknowledgement) and frames of other experiments.
-#include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <zmq.hpp>
 
@@ -32,17 +33,21 @@ struct RadioServiceConfig {
   double ack_timeout_s = 0.005;  // per attempt
   double clock_offset_s = 0.0;   // added to this daemon's clock: rig tests of the clock correction
   int64_t max_request_bytes = 1 << 20;
+  // CURVE only: when not empty, only ns processes holding one of these
+  // client keys (Z85; the testbed file's client_keys) are served, others
+  // get no reply and are logged to `security_log` (default std::cerr).
+  std::vector<std::string> allowed_clients;
+  zmqlink::SecurityLog security_log;
 };
 
 class RadioService {
  public:
   // Binds `endpoint` (loopback or ipc:// without keys; anything else only
-  // with CURVE keys) and opens the interface. Throws std::runtime_error
-  // naming what failed.
+  // with CURVE keys and an allow-list of clients, the rule every daemon
+  // follows: mint::daemon::check_bind) and opens the interface. Throws
+  // std::runtime_error naming what failed.
   RadioService(RadioServiceConfig config, const std::string& endpoint,
                const std::optional<zmqlink::CurveKeyPair>& curve);
-  // Serves until `stop` is set (checked at least every 100 ms).
-  void run(const std::atomic<bool>& stop);
   // One round: waits up to timeout_ms for a request or a datagram.
   void serve_once(int timeout_ms);
   double now_s() const;
@@ -68,6 +73,7 @@ class RadioService {
 
   RadioServiceConfig config_;
   zmq::context_t context_;
+  std::unique_ptr<zmqlink::ClientAllowList> allow_list_;  // before router_: outlives its handshakes
   zmq::socket_t router_;
   std::string endpoint_;
   AirSocket air_;

@@ -53,7 +53,7 @@ class CurveFlags {
   bool client_keys_ = false;
 };
 
-// --gen-curve-keys DIR: writes DIR/KEY_NAME.public (0644) and .secret (0600)
+// --gen-curve-keys DIR: makes DIR if needed, writes DIR/KEY_NAME.public (0644) and .secret (0600)
 // (--gen-client-keys DIR: DIR/client.*), says so on `out`; returns the exit
 // code (0).
 int generate_keys(const CurveFlags& flags, const std::string& key_name, std::ostream& out);

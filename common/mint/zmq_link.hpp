@@ -8,11 +8,13 @@
 // client public keys a ZAP handler (ZeroMQ's authentication protocol, on
 // inproc://zeromq.zap.01 of the server's context) admits only those
 // clients: any other gets no reply (its handshake fails) and is logged.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <zmq.hpp>
@@ -46,6 +48,35 @@ bool is_loopback_endpoint(const std::string& endpoint);
 // secret key of `server_public_z85`, authenticating itself with `client`.
 void apply_client_curve(zmq::socket_t& socket, const std::string& server_public_z85, const CurveKeyPair& client);
 
+// The allow-list of a CURVE server: a ZAP handler (ZeroMQ's authentication
+// protocol, RFC 27) on `context`'s inproc://zeromq.zap.01 that admits the
+// clients whose public key is listed and refuses any other (its handshake
+// fails: it gets no reply), logging each refusal. One per context; create
+// it before the server socket binds and keep it alive as long as that
+// socket; call guard() on the socket before bind().
+class ClientAllowList {
+ public:
+  // Throws std::runtime_error when the context already has a ZAP handler.
+  // `log` defaults to std::cerr.
+  ClientAllowList(zmq::context_t& context, const std::vector<std::string>& allowed_z85, const std::string& endpoint,
+                  SecurityLog log = {});
+  ~ClientAllowList();
+  ClientAllowList(const ClientAllowList&) = delete;
+  ClientAllowList& operator=(const ClientAllowList&) = delete;
+  // Makes `server` (a CURVE server socket, not yet bound) ask this list.
+  void guard(zmq::socket_t& server) const;
+
+ private:
+  void run();
+  void answer_one();
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  SecurityLog log_;
+  std::vector<std::string> allowed_;  // binary, 32 bytes each
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 // A REP socket bound under the rule above that answers one request at a
 // time through a handler. A multipart message reaches the handler with
 // multipart = true (it is never a valid request; the handler says so in
@@ -69,9 +100,8 @@ class ZmqReplier {
   bool serve_one(int timeout_ms, const Handler& handler);
 
  private:
-  class ZapHandler;
   std::unique_ptr<zmq::context_t> own_context_;
-  std::unique_ptr<ZapHandler> zap_;  // before socket_: it must outlive the socket's handshakes
+  std::unique_ptr<ClientAllowList> allow_list_;  // before socket_: it must outlive the socket's handshakes
   zmq::socket_t socket_;
   std::string endpoint_;
 };

@@ -1,5 +1,6 @@
 #include "mint/daemon.hpp"
 
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -64,6 +65,8 @@ std::vector<std::string> CurveFlags::allowed_clients(const std::vector<std::stri
 int generate_keys(const CurveFlags& flags, const std::string& daemon_key_name, std::ostream& out) {
   const std::string& dir = flags.gen_keys_dir();
   const std::string key_name = flags.generating_client_keys() ? "client" : daemon_key_name;
+  std::error_code error;  // a new DIR is made; writing the files then names what went wrong
+  std::filesystem::create_directories(dir, error);
   zmqlink::write_curve_keypair(dir, key_name, zmqlink::generate_curve_keypair());
   out << "wrote " << dir << "/" << key_name << ".public and " << dir << "/" << key_name << ".secret (mode 0600)\n";
   return 0;

@@ -95,74 +95,65 @@ bool is_loopback_endpoint(const std::string& endpoint) {
   return std::regex_match(endpoint, loopback);
 }
 
-// ZAP (RFC 27) for CURVE: admits the clients whose public key is on the
-// list, refuses (and logs) any other. One thread per server socket, bound
-// to the context's inproc://zeromq.zap.01.
-class ZmqReplier::ZapHandler {
- public:
-  ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed_z85, const std::string& endpoint,
-             SecurityLog log)
-      : socket_(context, zmq::socket_type::rep), endpoint_(endpoint), log_(std::move(log)) {
-    for (const std::string& k : allowed_z85) allowed_.push_back(z85_to_binary(k));
-    socket_.set(zmq::sockopt::linger, 0);
+// ZAP (RFC 27) for CURVE, one thread per server context.
+ClientAllowList::ClientAllowList(zmq::context_t& context, const std::vector<std::string>& allowed_z85,
+                                 const std::string& endpoint, SecurityLog log)
+    : socket_(context, zmq::socket_type::rep), endpoint_(endpoint), log_(std::move(log)) {
+  if (!log_) log_ = [](const std::string& line) { std::cerr << line << "\n"; };
+  for (const std::string& k : allowed_z85) allowed_.push_back(z85_to_binary(k));
+  socket_.set(zmq::sockopt::linger, 0);
+  try {
+    socket_.bind("inproc://zeromq.zap.01");
+  } catch (const zmq::error_t& e) {
+    throw std::runtime_error("cannot start the CURVE client check (ZAP) for " + endpoint + ": " + e.what());
+  }
+  thread_ = std::thread([this] { run(); });
+}
+
+ClientAllowList::~ClientAllowList() {
+  stop_ = true;
+  thread_.join();
+}
+
+void ClientAllowList::guard(zmq::socket_t& server) const { server.set(zmq::sockopt::zap_domain, "mint"); }
+
+void ClientAllowList::run() {
+  while (!stop_) {
+    zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
     try {
-      socket_.bind("inproc://zeromq.zap.01");
+      zmq::poll(&item, 1, std::chrono::milliseconds(50));
+      if (item.revents & ZMQ_POLLIN) answer_one();
     } catch (const zmq::error_t& e) {
-      throw std::runtime_error("cannot start the CURVE client check (ZAP) for " + endpoint + ": " + e.what());
-    }
-    thread_ = std::thread([this] { run(); });
-  }
-  ~ZapHandler() {
-    stop_ = true;
-    thread_.join();
-  }
-
- private:
-  void run() {
-    while (!stop_) {
-      zmq::pollitem_t item{static_cast<void*>(socket_), 0, ZMQ_POLLIN, 0};
-      try {
-        zmq::poll(&item, 1, std::chrono::milliseconds(50));
-        if (item.revents & ZMQ_POLLIN) answer_one();
-      } catch (const zmq::error_t& e) {
-        if (e.num() == ETERM) return;
-        if (e.num() != EINTR) log_("CURVE client check (ZAP) on " + endpoint_ + ": " + e.what());
-      }
+      if (e.num() == ETERM) return;
+      if (e.num() != EINTR) log_("CURVE client check (ZAP) on " + endpoint_ + ": " + e.what());
     }
   }
+}
 
-  void answer_one() {
-    std::vector<std::string> frames;
-    do {
-      zmq::message_t m;
-      if (!socket_.recv(m, zmq::recv_flags::none)) return;
-      frames.emplace_back(static_cast<const char*>(m.data()), m.size());
-    } while (socket_.get(zmq::sockopt::rcvmore));
-    // version, request id, domain, address, identity, mechanism, credentials...
-    const std::string version = frames.size() > 0 ? frames[0] : "";
-    const std::string request_id = frames.size() > 1 ? frames[1] : "";
-    const std::string address = frames.size() > 3 ? frames[3] : "?";
-    const std::string mechanism = frames.size() > 5 ? frames[5] : "";
-    const std::string key = frames.size() > 6 ? frames[6] : "";
-    const bool allowed = frames.size() >= 7 && version == "1.0" && mechanism == "CURVE" &&
-                         std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end();
-    if (!allowed)
-      log_("refused a client from " + address + " on " + endpoint_ + ": " +
-           (mechanism == "CURVE" ? "public key " + binary_to_z85(key) + " is not on the allow-list"
-                                 : "mechanism '" + mechanism + "' (CURVE required)"));
-    const std::vector<std::string> reply = {
-        "1.0", request_id, allowed ? "200" : "400", allowed ? "OK" : "client not allowed", allowed ? "client" : "", ""};
-    for (std::size_t i = 0; i < reply.size(); ++i)
-      socket_.send(zmq::buffer(reply[i]), i + 1 < reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
-  }
-
-  zmq::socket_t socket_;
-  std::string endpoint_;
-  SecurityLog log_;
-  std::vector<std::string> allowed_;  // binary, 32 bytes each
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+void ClientAllowList::answer_one() {
+  std::vector<std::string> frames;
+  do {
+    zmq::message_t m;
+    if (!socket_.recv(m, zmq::recv_flags::none)) return;
+    frames.emplace_back(static_cast<const char*>(m.data()), m.size());
+  } while (socket_.get(zmq::sockopt::rcvmore));
+  // version, request id, domain, address, identity, mechanism, credentials...
+  const std::string version = frames.size() > 0 ? frames[0] : "";
+  const std::string request_id = frames.size() > 1 ? frames[1] : "";
+  const std::string address = frames.size() > 3 ? frames[3] : "?";
+  const std::string mechanism = frames.size() > 5 ? frames[5] : "";
+  const std::string key = frames.size() > 6 ? frames[6] : "";
+  const bool allowed = frames.size() >= 7 && version == "1.0" && mechanism == "CURVE" &&
+                       std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end();
+  if (!allowed)
+    log_("refused a client from " + address + " on " + endpoint_ + ": " +
+         (mechanism == "CURVE" ? "public key " + binary_to_z85(key) + " is not on the allow-list"
+                               : "mechanism '" + mechanism + "' (CURVE required)"));
+  const std::vector<std::string> reply = {
+      "1.0", request_id, allowed ? "200" : "400", allowed ? "OK" : "client not allowed", allowed ? "client" : "", ""};
+  for (std::size_t i = 0; i < reply.size(); ++i)
+    socket_.send(zmq::buffer(reply[i]), i + 1 < reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+}
 
 ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKeyPair>& curve,
                        int64_t hard_max_message_bytes, zmq::context_t* context, const std::string& hint,
@@ -177,12 +168,12 @@ ZmqReplier::ZmqReplier(const std::string& endpoint, const std::optional<CurveKey
   if (!allowed_clients.empty() && !curve)
     throw std::runtime_error(endpoint + ": a client allow-list needs CURVE keys (clients are known by their key)");
   if (!log) log = [](const std::string& line) { std::cerr << line << "\n"; };
-  if (!allowed_clients.empty()) zap_ = std::make_unique<ZapHandler>(*context, allowed_clients, endpoint, log);
+  if (!allowed_clients.empty()) allow_list_ = std::make_unique<ClientAllowList>(*context, allowed_clients, endpoint, log);
   socket_ = zmq::socket_t(*context, zmq::socket_type::rep);
   socket_.set(zmq::sockopt::linger, 0);
   socket_.set(zmq::sockopt::maxmsgsize, hard_max_message_bytes);
   if (curve) apply_server_curve(socket_, *curve);
-  if (zap_) socket_.set(zmq::sockopt::zap_domain, "mint");
+  if (allow_list_) allow_list_->guard(socket_);
   try {
     socket_.bind(endpoint);
   } catch (const zmq::error_t& e) {

@@ -133,8 +133,8 @@ int MintRadioMac::command(int argc, const char* const* argv) {
     }
     return TCL_OK;
   }
-  // connect ROBOT NODE ENDPOINT INTERFACE EXPERIMENT_ID ?SERVER_KEY?
-  if (cmd == "connect" && (argc == 7 || argc == 8)) {
+  // connect ROBOT NODE ENDPOINT INTERFACE EXPERIMENT_ID ?SERVER_KEY? ?CLIENT_KEYS_DIR?
+  if (cmd == "connect" && argc >= 7 && argc <= 9) {
     if (!addressing_) {
       tcl.resultf("mint-radio: call addressing first");
       return TCL_ERROR;
@@ -145,9 +145,10 @@ int MintRadioMac::command(int argc, const char* const* argv) {
     config.endpoint = argv[4];
     config.interface = argv[5];
     config.experiment_id = std::strtoull(argv[6], nullptr, 10);
-    if (argc == 8) config.server_public_key_z85 = argv[7];
+    if (argc >= 8) config.server_public_key_z85 = argv[7];
     config.mac_address = index_;
     try {
+      if (argc == 9 && argv[8][0] != '\0') config.client_keys = mint::zmqlink::read_curve_keypair(argv[8], "client");
       link_ = std::make_unique<mint::radio::RadioLink>(config);
     } catch (const std::exception& e) {
       Tcl_SetObjResult(tcl.interp(), Tcl_NewStringObj(("robot " + robot_ + "'s radio: " + e.what()).c_str(), -1));

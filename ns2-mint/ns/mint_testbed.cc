@@ -483,8 +483,13 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (argc != 3) return fail("mint-attach", "wrong # args: should be \"radio ROBOT\"");
       for (const auto& r : session_->testbed().robots) {
         if (r.id != argv[2] || !r.radio) continue;
+        // daemon interface ?server-key client-keys-dir?: off loopback ns
+        // authenticates to the radiod with the testbed's client identity.
         std::vector<const char*> parts = {r.radio->daemon.c_str(), r.radio->interface.c_str()};
-        if (!r.radio->daemon_public_z85.empty()) parts.push_back(r.radio->daemon_public_z85.c_str());
+        if (!r.radio->daemon_public_z85.empty()) {
+          parts.push_back(r.radio->daemon_public_z85.c_str());
+          parts.push_back(session_->testbed().client_keys_dir.c_str());
+        }
         char* list = Tcl_Merge(static_cast<int>(parts.size()), parts.data());
         Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(list, -1));
         Tcl_Free(list);

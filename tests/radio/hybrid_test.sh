@@ -8,7 +8,9 @@
 #                              one daemon's clock 5 s off, corrected.
 #   hybrid_test.sh BIN static  every node in range, lossless air: the same
 #                              script fully simulated and hybrid finds the same
-#                              routes and delivers >= 99 % in both.
+#                              routes and delivers >= 99 % in both; the radio
+#                              daemons authenticate ns by the testbed's
+#                              client_keys (CURVE + allow-list, as in a lab).
 #   hybrid_test.sh BIN faults  a radio daemon killed mid-run: its node's frames
 #                              drop and are reported, the experiment ends
 #                              normally; a nonexistent interface and a daemon
@@ -27,10 +29,13 @@ work=$(mktemp -d /tmp/mint-hyb.XXXXXX)
 cleanup() { "$here/rig.sh" down "$work" || true; [ -n "${KEEP:-}" ] || rm -rf "$work"; }
 trap cleanup EXIT
 
-# testbed FILE RADIOS(yes|no) POSITIONS...: three robots r0..r2.
+# testbed FILE RADIOS(yes|no|curve) POSITIONS...: three robots r0..r2
+# (curve: each radio's daemon_public_key and the file's client_keys, from
+# make_keys).
 testbed() {
   local file=$1 radios=$2; shift 2
   {
+    [ "$radios" = curve ] && echo "client_keys: $work/keys/client"
     echo "arena: {width_in: 144, height_in: 120}"
     echo "scale: {sim_m_per_arena_in: 8.0, origin_sim_m: [0, 0]}"
     echo "cycle_ms: 50"
@@ -40,11 +45,19 @@ testbed() {
     for start in "$@"; do
       local radio=""
       [ "$radios" = yes ] && radio=", radio: {daemon: \"ipc://$work/radiod-r$i\", interface: radio0}"
+      [ "$radios" = curve ] && radio=", radio: {daemon: \"ipc://$work/radiod-r$i\", interface: radio0,
+          daemon_public_key: $work/keys/radiod-r$i/radiod.public}"
       echo "  - {id: r$i, tag: \"builtin:$i\", link: virtual, protocol: sci, start: [$start]$radio}"
       i=$((i + 1))
     done
     echo "seed: 3"
   } > "$file"
+}
+
+make_keys() {  # the daemons' key pairs and ns's client identity, under $work/keys
+  mkdir -p "$work/keys"
+  "$bin/mint-radiod" --gen-client-keys "$work/keys/client" > /dev/null
+  for i in 0 1 2; do "$bin/mint-radiod" --gen-curve-keys "$work/keys/radiod-r$i" > /dev/null; done
 }
 
 run_ns() {  # run_ns OUTDIR TESTBED MODE
@@ -102,11 +115,14 @@ fi
 
 if [ "$case_name" = static ]; then
   positions=("50, 60, 0" "70, 60, 0" "60, 77, 0")  # ~20 in apart: in range of each other, simulated and real
+  make_keys
   testbed "$work/sim.yaml" no "${positions[@]}"
-  testbed "$work/hybrid.yaml" yes "${positions[@]}"
+  testbed "$work/hybrid.yaml" curve "${positions[@]}"
   run_ns "$work/sim" "$work/sim.yaml" static
-  "$here/rig.sh" up "$work" "$bin" r0,r1,r2 50 0
+  RIG_CURVE_DIR="$work/keys" "$here/rig.sh" up "$work" "$bin" r0,r1,r2 50 0
   run_ns "$work/out" "$work/hybrid.yaml" static
+  grep -q "serving with CURVE, 1 client key(s) allowed" "$work/radiod-r0.log" ||
+    { cat "$work/radiod-r0.log"; echo "FAIL: the radio daemons did not serve with CURVE"; exit 1; }
   "$here/rig.sh" down "$work"
   read -r s1 r1 f1 < <(delivery "$work/sim")
   read -r s2 r2 f2 < <(delivery "$work/out")

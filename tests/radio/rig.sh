@@ -60,8 +60,13 @@ case "$cmd" in
       for o in $offsets; do [ "${o%%=*}" = "$r" ] && offset=${o#*=}; done
       ns_var="ns_$r"
       ns=$(grep "^$ns_var=" "$dir/rig.env" | cut -d= -f2)
+      # RIG_CURVE_DIR: each daemon serves with CURVE (keys DIR/radiod-ROBOT/)
+      # and only the client key DIR/client/client.public, as in a lab.
+      curve=()
+      [ -z "${RIG_CURVE_DIR:-}" ] || curve=(--curve-keys "$RIG_CURVE_DIR/radiod-$r"
+                                            --allow-client-key "$RIG_CURVE_DIR/client/client.public")
       ip netns exec "$ns" "$bin/mint-radiod" --interface radio0 --bind "ipc://$dir/radiod-$r" \
-        --ack-timeout-ms 20 --clock-offset-s "$offset" > "$dir/radiod-$r.log" 2>&1 &
+        --ack-timeout-ms 20 --clock-offset-s "$offset" "${curve[@]}" > "$dir/radiod-$r.log" 2>&1 &
       echo "pid_$r=$!" >> "$dir/rig.env"
     done
     # Up when every daemon printed its endpoint.
