@@ -127,4 +127,9 @@ std::vector<Placement> place_robots(const agent::TestbedConfig& testbed,
   return out;
 }
 
+Point2 nearest_reachable(const agent::TestbedConfig& testbed, const Point2& want_in) {
+  // One robot placed with nobody else around: the staging search's rings.
+  return place_robots(testbed, {{"the waypoint", want_in}}, {}, 0.0).front().placed_in;
+}
+
 }  // namespace mint::ns2

@@ -49,6 +49,13 @@ std::vector<Placement> place_robots(const agent::TestbedConfig& testbed,
                                     const std::vector<std::pair<std::string, Point2>>& wanted,
                                     const std::vector<Point2>& others, double separation_in);
 
+// The point nearest `want_in` where a robot's centre may stand: inside the
+// reachable rectangle and clear of every obstacle by radius + margin (what
+// a fitted replay drives to when the file's waypoint maps into an obstacle).
+// `want_in` itself when it is such a point. Throws std::invalid_argument
+// when the arena has no such point.
+Point2 nearest_reachable(const agent::TestbedConfig& testbed, const Point2& want_in);
+
 // The planner's minimum centre distance plus a little: where staged robots
 // may stand without their first moves being refused.
 double staging_separation_in();

@@ -229,14 +229,28 @@ proc mint-replay-run {tb path scenario opt} {
         set node [dict get $nodes_dict $i]
         if {[dict exists $node initial] && $stage eq "none"} {
             set p [dict get $node initial]
-            mint-replay-check $tb $nodes($i) [dict get $p X] [dict get $p Y] {} [dict get $p where]
+            if {[dict get $opt -fit]} {
+                lassign [mint-replay-reachable $tb $nodes($i) $i [dict get $p X] [dict get $p Y] {} [dict get $p where]] gx gy
+                dict set nodes_dict $i initial GX $gx
+                dict set nodes_dict $i initial GY $gy
+            } else {
+                mint-replay-check $tb $nodes($i) [dict get $p X] [dict get $p Y] {} [dict get $p where]
+            }
         }
         foreach leg [expr {[dict exists $node legs] ? [dict get $node legs] : {}}] {
             lassign $leg t x y v where
             set slow [expr {$v > 0 && $v < $vmin}]
             set drive [expr {$slow ? $vmin : $v}]
-            if {$v > 0} { mint-replay-check $tb $nodes($i) $x $y $drive $where }
-            lappend checked [list $t $x $y $v $drive $slow $where]
+            # The robot drives to (gx, gy); the intended trajectory keeps the file's (x, y).
+            lassign [list $x $y] gx gy
+            if {$v > 0} {
+                if {[dict get $opt -fit]} {
+                    lassign [mint-replay-reachable $tb $nodes($i) $i $x $y $drive $where] gx gy
+                } else {
+                    mint-replay-check $tb $nodes($i) $x $y $drive $where
+                }
+            }
+            lappend checked [list $t $x $y $v $drive $slow $where $gx $gy]
             incr legs
         }
         dict set nodes_dict $i checked $checked
@@ -270,11 +284,12 @@ proc mint-replay-run {tb path scenario opt} {
 proc mint-replay-json {args} {
     set parts {}
     foreach {k v} $args {
-        if {[string is double -strict $v]} {
-            lappend parts "\"$k\":$v"
-        } elseif {$k in {riding robots ground}} {
+        if {$k in {riding robots ground from_m to_m}} {
+            # Arrays even of one element (a single riding node is [0], not 0).
             set items [lmap x $v { expr {[string is double -strict $x] ? $x : "\"$x\""} }]
             lappend parts "\"$k\":\[[join $items ,]\]"
+        } elseif {[string is double -strict $v]} {
+            lappend parts "\"$k\":$v"
         } else {
             lappend parts "\"$k\":\"[string map {\\ \\\\ \" \\\"} $v]\""
         }
@@ -284,6 +299,26 @@ proc mint-replay-json {args} {
 
 proc mint-replay-check {tb node x y speed where} {
     if {[catch {$tb cmd check-move $node $x $y {*}$speed} msg]} { error "mint-replay: $where: $msg" }
+}
+
+# A fitted replay's waypoint the robot cannot stand on (inside an obstacle
+# or too close to one: the fit maps the field, not the obstacles) is no
+# error: the robot drives to the nearest point where it can stand, and a
+# "replay" record (kind target_moved) and the terminal say so. Returns the
+# point to drive to; what is impossible whatever the target (a speed) stays
+# an error.
+proc mint-replay-reachable {tb node index x y speed where} {
+    if {![catch {$tb cmd check-move $node $x $y {*}$speed} msg]} { return [list $x $y] }
+    if {![string match "*obstacle*" $msg]} { error "mint-replay: $where: $msg" }
+    if {[catch {$tb cmd replay-reachable $x $y} near]} { error "mint-replay: $where: $msg; and $near" }
+    lassign $near nx ny off
+    mint-replay-check $tb $node $nx $ny $speed $where
+    set why [string map {"mint-move: " ""} $msg]
+    puts [format "mint-replay: %s: node %s's waypoint (%.1f, %.1f): %s; it drives to the nearest reachable point (%.1f, %.1f), %.1f m off" \
+              $where $index $x $y $why $nx $ny $off]
+    $tb cmd replay-note replay [mint-replay-json kind target_moved node $index where $where \
+                                    from_m [list $x $y] to_m [list $nx $ny] moved_m $off detail $why]
+    return [list $nx $ny]
 }
 
 proc mint-replay-can-place {tb} {
@@ -358,7 +393,9 @@ proc mint-replay-first-moves {tb replayed} {
     mint-replay-initials $tb $replayed
     dict for {i r} $replayed {
         set p [dict get $r initial]
-        if {$p ne ""} { $ns at 0.0 [list mint-replay-leg $tb [dict get $r object] [dict get $p X] [dict get $p Y] {} {} 0] }
+        if {$p eq ""} continue
+        set goal [expr {[dict exists $p GX] ? [list [dict get $p GX] [dict get $p GY]] : [list [dict get $p X] [dict get $p Y]]}]
+        $ns at 0.0 [list mint-replay-leg $tb [dict get $r object] [dict get $p X] [dict get $p Y] {} {} 0 {*}$goal]
     }
 }
 
@@ -402,18 +439,21 @@ proc mint-replay-schedule {tb replayed offset} {
     set ns [Simulator instance]
     dict for {i r} $replayed {
         foreach leg [dict get $r checked] {
-            lassign $leg t x y v drive slow where
-            $ns at [expr {$t + $offset}] [list mint-replay-leg $tb [dict get $r object] $x $y $v $drive $slow]
+            lassign $leg t x y v drive slow where gx gy
+            $ns at [expr {$t + $offset}] [list mint-replay-leg $tb [dict get $r object] $x $y $v $drive $slow $gx $gy]
         }
     }
 }
 
-# One leg, at its time: the move, and its intended course for the fidelity
-# figures. A speed of 0 ends the intended motion; the robot is not moved.
-proc mint-replay-leg {tb node x y v drive slow} {
+# One leg, at its time: the move (to gx, gy: the waypoint, or the nearest
+# point a robot can stand on), and its intended course (the file's x, y) for
+# the fidelity figures. A speed of 0 ends the intended motion; the robot is
+# not moved.
+proc mint-replay-leg {tb node x y v drive slow {gx ""} {gy ""}} {
     set id 0
+    if {$gx eq ""} { lassign [list $x $y] gx gy }
     if {$drive eq "" || $drive > 0} {
-        if {[catch {$node mint-move $x $y {*}$drive} msg]} {
+        if {[catch {$node mint-move $gx $gy {*}$drive} msg]} {
             # Only conflicts with other robots get here (the rest was checked
             # before the run): the leg is blocked, the experiment goes on.
             puts "mint-replay: t=[[Simulator instance] now]: node [$node id]'s leg refused: $msg"

@@ -4,6 +4,7 @@
 // to the simulation clock, places each MobileNode where its robot was seen,
 // and runs arrival callbacks. Modelled on mobilenode.cc's command().
 #include <cfenv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <unistd.h>
@@ -338,6 +339,13 @@ int MintTestbed::replay_command(const std::string& cmd, int argc, const char* co
     const std::vector<std::string> list(items, items + count);
     Tcl_Free(reinterpret_cast<char*>(items));
     return result(replay_stage(std::string(argv[2]) == "place", list));
+  }
+  if (cmd == "replay-reachable" && argc == 4) {  // replay-reachable X Y: "x_m y_m moved_m", the nearest reachable point
+    const auto& map = session_->map();
+    const mint::Point2 want = map.to_arena({number(2, "x"), number(3, "y")});
+    const mint::Point2 sim = map.to_sim(mint::ns2::nearest_reachable(session_->testbed(), want));
+    return result(std::to_string(sim.x) + " " + std::to_string(sim.y) + " " +
+                  std::to_string(std::hypot(sim.x - number(2, "x"), sim.y - number(3, "y"))));
   }
   if (cmd == "replay-speed-limits" && argc == 3) {
     const auto [lo, hi] = session_->speed_limits_m_s(mobile_node(argv[2])->nodeid());

@@ -36,6 +36,7 @@ class FitTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(empty_field_is_an_error);
   CPPUNIT_TEST(close_starts_are_kept_apart);
   CPPUNIT_TEST(placement_avoids_obstacles);
+  CPPUNIT_TEST(nearest_reachable_leaves_the_obstacle);
   CPPUNIT_TEST(fidelity_follows_setdest_semantics);
   CPPUNIT_TEST(fidelity_lateness_and_blocking);
   CPPUNIT_TEST_SUITE_END();
@@ -85,6 +86,22 @@ class FitTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(7.7, placed[2].placed_in.x, 1e-9);                  // corner: into reach
     CPPUNIT_ASSERT_DOUBLES_EQUAL(7.7, placed[2].placed_in.y, 1e-9);
   }
+  void nearest_reachable_leaves_the_obstacle() {
+    const auto tb = arena(true);
+    const double clearance = reachable_rect(tb).lo.x;  // radius + margin
+    // The box's middle (72, 60): the nearest free points are a clearance
+    // beyond its long sides, 10 + clearance away.
+    const Point2 p = nearest_reachable(tb, {72, 60});
+    CPPUNIT_ASSERT(p.y <= 50 - clearance + 1e-9 || p.y >= 70 + clearance - 1e-9);
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(10.0 + clearance, distance(p, {72, 60}), 0.6);  // the search's 0.5 in rings
+    // Near a corner it goes round the corner, not across the box.
+    const Point2 q = nearest_reachable(tb, {83, 69});
+    CPPUNIT_ASSERT(distance(q, {83, 69}) < clearance + 2.0);
+    // A free point is kept.
+    const Point2 free = nearest_reachable(tb, {20, 20});
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, distance(free, {20, 20}), 1e-12);
+  }
+
   void placement_avoids_obstacles() {
     const auto tb = arena(true);
     const auto placed = place_robots(tb, {{"r0", {72, 60}}}, {{72, 85}}, staging_separation_in());
