@@ -1,10 +1,32 @@
 #include "ns2-mint/twin.hpp"
 
+#include <fstream>
 #include <stdexcept>
 
 namespace mint::ns2 {
 
-agent::TestbedConfig virtual_twin(agent::TestbedConfig testbed) {
+namespace {
+
+// Why the tracker's views cannot be modelled on this testbed ("" if they can):
+// the error model needs each camera's footprint, which a real camera has
+// only from its calibration file.
+std::string unmodelled_views(const agent::TestbedConfig& testbed) {
+  if (testbed.cameras.empty()) return "the testbed file has no cameras to model the tracker over";
+  for (const auto& camera : testbed.cameras) {
+    if (camera.calibration_file.empty()) continue;
+    std::ifstream probe(camera.calibration_file);
+    if (!probe)
+      return "camera " + camera.id + "'s calibration file " + camera.calibration_file +
+             " cannot be read (./mint calibrate writes it), so its view cannot be modelled";
+  }
+  return "";
+}
+
+}  // namespace
+
+agent::TestbedConfig virtual_twin(agent::TestbedConfig testbed, std::string* why) {
+  const std::string fallback = unmodelled_views(testbed);
+  if (why) *why = fallback;
   for (auto& robot : testbed.robots) {
     if (!robot.noded.empty() && !robot.start_given)
       throw std::invalid_argument("robot " + robot.id + " has no start pose in " + testbed.file +
@@ -25,9 +47,13 @@ agent::TestbedConfig virtual_twin(agent::TestbedConfig testbed) {
   testbed.agent = "embedded";
   testbed.agent_public_key_file.clear();
   testbed.agent_public_z85.clear();
-  // The kinematic model: the fastest honest fidelity, and labelled as such
-  // in every pose record.
-  testbed.pose_source = "ground-truth";
+  // The fastest honest fidelity that keeps the closed loop: drivers,
+  // virtual Roombas, controller and planner real, poses from the tracker's
+  // measured error model over the cameras' views (labelled "model" in every
+  // pose record). A testbed without cameras has no views to model: the
+  // kinematic model, labelled "ground-truth"; so is one whose cameras'
+  // views are unknown (a real camera not calibrated yet).
+  testbed.pose_source = fallback.empty() ? "model" : "ground-truth";
   return testbed;
 }
 

@@ -13,8 +13,12 @@ set recs [expr {[file readable $jsonl] ? [runlog-records $jsonl] : {}}]
 set radius [expr {[file readable $jsonl] ? [runlog-radius $jsonl] : 6.7}]
 set end 0.0
 set fail_lines {}; set blocked_lines {}; set pause_lines {}; set fidelity_lines {}
+set pose_source ""; set fidelity_said ""; set why_not_model ""
 foreach r $recs {
     set t [get $r t 0]
+    if {[get $r type] eq "testbed"} { set pose_source [get $r pose_source] }
+    if {[get $r type] eq "twin"} { set why_not_model [get $r why_not_model] }
+    if {[get $r type] eq "event" && [get $r kind] eq "fidelity" && $fidelity_said eq ""} { set fidelity_said [get $r detail] }
     if {$t > $end} { set end $t }
     switch -- [get $r type] {
         outcome {
@@ -71,6 +75,20 @@ section "pauses and halts" $pause_lines
 section "near misses" $near_lines
 if {[llength $fidelity_lines]} { section "replay fidelity (distance from the intended trajectory, simulation metres)" $fidelity_lines }
 puts [format "duration: %.1f s of simulated time; on the hardware, in real time, at least %.1f s (plus staging and set-up)" $end $end]
-puts "not promised: the twin is the kinematic model in virtual time; real timing, tracking and wheel slip differ."
+# Which fidelity the twin ran, and what that cannot promise.
+switch -- $pose_source {
+    model {
+        puts "fidelity: pose_source model: the real drivers, virtual Roombas (SCI/OI bytes), controller and planner, in virtual time; poses from the tracker's measured error model, no camera frame rendered ($fidelity_said)"
+        puts "not promised: real timing (the hardware runs on the wall clock), the hardware's own tracking (the error model was measured on virtual cameras: no lighting, blur, occlusion or camera faults), wheel slip and battery differ."
+    }
+    ground-truth {
+        puts "fidelity: pose_source ground-truth: the kinematic model, not the error model ([expr {$why_not_model eq "" ? "the testbed asks for it" : $why_not_model}]); it turns and drives ideally, in virtual time"
+        puts "not promised: the kinematic model has no driver, tracker or wheel slip; real timing, tracking and wheel slip differ."
+    }
+    default {
+        puts "fidelity: [expr {$pose_source eq "" ? "unknown (no testbed record)" : "pose_source $pose_source"}]"
+        puts "not promised: real timing, tracking and wheel slip differ from the twin."
+    }
+}
 puts [expr {$failed ? "check: something would fail" : "check: nothing would fail"}]
 exit $failed

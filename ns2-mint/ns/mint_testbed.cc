@@ -406,7 +406,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
           return fail("mint-testbed", std::string("seed \"") + argv[i] + "\" is not a number 0..4294967295");
         testbed.seed = static_cast<unsigned>(seed);
       }
-      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed));
+      std::string twin_fallback;
+      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed), &twin_fallback);
       if (!real_time_ && testbed.has_radios())
         return fail("mint-testbed", testbed.file +
                                         " gives robots real radios (a hybrid experiment), which runs on the wall "
@@ -425,6 +426,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
       const auto slash = log_path_.find_last_of('/');
       start_view(slash == std::string::npos ? "." : log_path_.substr(0, slash));
+      // ./mint check says which fidelity the twin ran, and why not the model.
+      if (twin) note("twin", {{"pose_source", session_->testbed().pose_source}, {"why_not_model", twin_fallback}});
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
