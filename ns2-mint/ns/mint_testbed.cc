@@ -4,6 +4,7 @@
 // to the simulation clock, places each MobileNode where its robot was seen,
 // and runs arrival callbacks. Modelled on mobilenode.cc's command().
 #include <cfenv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <unistd.h>
@@ -339,6 +340,13 @@ int MintTestbed::replay_command(const std::string& cmd, int argc, const char* co
     Tcl_Free(reinterpret_cast<char*>(items));
     return result(replay_stage(std::string(argv[2]) == "place", list));
   }
+  if (cmd == "replay-reachable" && argc == 4) {  // replay-reachable X Y: "x_m y_m moved_m", the nearest reachable point
+    const auto& map = session_->map();
+    const mint::Point2 want = map.to_arena({number(2, "x"), number(3, "y")});
+    const mint::Point2 sim = map.to_sim(mint::ns2::nearest_reachable(session_->testbed(), want));
+    return result(std::to_string(sim.x) + " " + std::to_string(sim.y) + " " +
+                  std::to_string(std::hypot(sim.x - number(2, "x"), sim.y - number(3, "y"))));
+  }
   if (cmd == "replay-speed-limits" && argc == 3) {
     const auto [lo, hi] = session_->speed_limits_m_s(mobile_node(argv[2])->nodeid());
     return result(std::to_string(lo) + " " + std::to_string(hi));
@@ -398,7 +406,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
           return fail("mint-testbed", std::string("seed \"") + argv[i] + "\" is not a number 0..4294967295");
         testbed.seed = static_cast<unsigned>(seed);
       }
-      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed));
+      std::string twin_fallback;
+      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed), &twin_fallback);
       if (!real_time_ && testbed.has_radios())
         return fail("mint-testbed", testbed.file +
                                         " gives robots real radios (a hybrid experiment), which runs on the wall "
@@ -417,6 +426,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
       const auto slash = log_path_.find_last_of('/');
       start_view(slash == std::string::npos ? "." : log_path_.substr(0, slash));
+      // ./mint check says which fidelity the twin ran, and why not the model.
+      if (twin) note("twin", {{"pose_source", session_->testbed().pose_source}, {"why_not_model", twin_fallback}});
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
