@@ -10,8 +10,8 @@
 # "fidelity_max_m", ...}]}
 # Then the scaling suite (tests/bench/scaling.tcl): 1, 4 and 12 robots
 # (--scaling; "none" skips it) moving at once for 60 simulated s
-# (--scaling-s), full vision: wall ms per cycle, tracked-vs-true error and
-# detection rate. Then sweep throughput: RUNS seeds (default 4; 0 skips) of
+# (--scaling-s), full vision and pose_source model: wall ms per cycle,
+# tracked-vs-true error and detection rate. Then sweep throughput: RUNS seeds (default 4; 0 skips) of
 # the diamond through ./mint sweep -j 2, in runs per hour.
 set -euo pipefail
 bin=$1; shift
@@ -58,18 +58,20 @@ fi
 # The scaling suite: one run per robot count, the same 6-camera arena.
 if [ "$scaling" != none ]; then
 echo
-echo "scaling suite: robots shuttling in lanes of their own, full vision, ${scaling_s} simulated s each (load $(cut -d' ' -f1-3 /proc/loadavg))"
-printf '%-8s %9s %9s %10s %9s %12s %12s %9s\n' robots sim_s wall_s speedup ms/cycle track_err_in err_max_in detected
+echo "scaling suite: robots shuttling in lanes of their own, full vision (sift) and pose_source model, ${scaling_s} simulated s each (load $(cut -d' ' -f1-3 /proc/loadavg))"
+printf '%-8s %-7s %9s %9s %10s %9s %12s %12s %9s\n' robots source sim_s wall_s speedup ms/cycle track_err_in err_max_in detected
+for source in sift model; do
 for n in ${scaling//,/ }; do
-  run="$work/scaling-$n"
+  run="$work/scaling-$source-$n"
   mkdir -p "$run"
   start=$(date +%s.%N)
-  (cd "$run" && MINT_OUT_DIR="$run" "$bin/ns" "$repo/tests/bench/scaling.tcl" "$n" "$scaling_s" > ns.log 2>&1) \
-    || { tail -20 "$run/ns.log"; echo "bench experiment: the scaling run with $n robots failed" >&2; exit 1; }
+  (cd "$run" && MINT_OUT_DIR="$run" "$bin/ns" "$repo/tests/bench/scaling.tcl" "$n" "$scaling_s" "$source" > ns.log 2>&1) \
+    || { tail -20 "$run/ns.log"; echo "bench experiment: the scaling run with $n robots ($source) failed" >&2; exit 1; }
   end=$(date +%s.%N)
-  tclsh8.6 "$repo/tests/bench/scaling-row.tcl" "$run/mint.jsonl" "$start" "$end" "$n" 0.05 "$work/scaling-rows"
+  tclsh8.6 "$repo/tests/bench/scaling-row.tcl" "$run/mint.jsonl" "$start" "$end" "$n" 0.05 "$work/scaling-rows" "$source"
 done
-[ -z "$json" ] || tclsh8.6 "$repo/tests/bench/scaling-row.tcl" --merge "$json" "$work/scaling-rows" "$work/scaling-${scaling%%,*}/mint.jsonl"
+done
+[ -z "$json" ] || tclsh8.6 "$repo/tests/bench/scaling-row.tcl" --merge "$json" "$work/scaling-rows" "$work/scaling-sift-${scaling%%,*}/mint.jsonl"
 fi
 
 # Sweep throughput: seeds of the diamond, two at a time.

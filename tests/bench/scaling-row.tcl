@@ -1,5 +1,5 @@
 # The scaling rows of ./mint bench experiment.
-#   scaling-row.tcl LOG START END MOVING_ROBOTS CYCLE_S ROWS
+#   scaling-row.tcl LOG START END MOVING_ROBOTS CYCLE_S ROWS ?POSE_SOURCE?
 #       one row from a scaling.tcl run's mint.jsonl: a table line on stdout,
 #       the row as JSON appended to the file ROWS (one per line)
 #   scaling-row.tcl --merge JSON ROWS LOG
@@ -28,7 +28,8 @@ if {[lindex $argv 0] eq "--merge"} {
     puts "conditions (hash $hash): $text"
     exit 0
 }
-lassign $argv log start end moving cycle_s rows
+lassign $argv log start end moving cycle_s rows pose_source
+if {$pose_source eq ""} { set pose_source sift }
 set wall [expr {$end - $start}]
 set f [open $log r]
 set sim 0; set moves 0; set arrived 0; set failed 0; set blocked 0
@@ -52,9 +53,9 @@ set cycles [expr {round($sim / $cycle_s)}]
 set speedup [expr {$sim / $wall}]
 set ms [expr {1000.0 * $wall / $cycles}]
 set rate [expr {double($detected) / $samples}]
-puts [format "%-8d %9.1f %9.2f %9.2fx %9.2f %12.4f %12.4f %8.1f%%" $moving $sim $wall $speedup $ms $err_mean $err_max \
+puts [format "%-8d %-7s %9.1f %9.2f %9.2fx %9.2f %12.4f %12.4f %8.1f%%" $moving $pose_source $sim $wall $speedup $ms $err_mean $err_max \
     [expr {100 * $rate}]]
 set f [open $rows a]
-puts $f [format {{"name":"scaling-%d","sim_s":%.3f,"wall_s":%.3f,"speedup":%.3f,"robots":%d,"moves":%d,"arrived":%d,"failed":%d,"blocked":%d,"moving_robots":%d,"cycles":%d,"ms_per_cycle":%.3f,"track_err_in":%.4f,"track_err_max_in":%.4f,"detect_rate":%.4f}} \
-    $moving $sim $wall $speedup $moving $moves $arrived $failed $blocked $moving $cycles $ms $err_mean $err_max $rate]
+puts $f [format {{"name":"scaling-%s-%d","pose_source":"%s","sim_s":%.3f,"wall_s":%.3f,"speedup":%.3f,"robots":%d,"moves":%d,"arrived":%d,"failed":%d,"blocked":%d,"moving_robots":%d,"cycles":%d,"ms_per_cycle":%.3f,"track_err_in":%.4f,"track_err_max_in":%.4f,"detect_rate":%.4f}} \
+    $pose_source $moving $pose_source $sim $wall $speedup $moving $moves $arrived $failed $blocked $moving $cycles $ms $err_mean $err_max $rate]
 close $f

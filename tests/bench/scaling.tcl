@@ -1,13 +1,17 @@
 # scaling.tcl N [SECONDS] — the scaling case of ./mint bench experiment:
 # N robots (1..12) shuttling back and forth at once, each in a lane of its
-# own (no conflicts), full vision (rendered frames through the SIFT tracker),
-# for SECONDS (default 60) of simulated time. The testbed is the virtual
+# own (no conflicts), full vision (rendered frames through the SIFT tracker)
+# or pose_source: model, for SECONDS (default 60) of simulated time. The testbed is the virtual
 # example's arena and six cameras without the box in the middle; lanes are
 # 20 in apart in two columns (robots are 13.4 in across). What it measures:
 # wall time per tracking cycle against the number of moving robots.
-if {$argc < 1} { error "usage: ns scaling.tcl N ?SECONDS?" }
+if {$argc < 1} { error "usage: ns scaling.tcl N ?SECONDS? ?sift|model?" }
 set n [lindex $argv 0]
 set stop [expr {$argc > 1 ? [lindex $argv 1] : 60.0}]
+# The fidelity: sift (full vision, the default) or model (the tracker's
+# error model instead of rendering and SIFT; drivers, controller, planner real).
+set pose_source [expr {$argc > 2 ? [lindex $argv 2] : "sift"}]
+if {$pose_source ni {sift model}} { error "scaling.tcl: the pose source must be sift or model, not '$pose_source'" }
 if {![string is integer -strict $n] || $n < 1 || $n > 12} { error "scaling.tcl: N must be 1..12, not '$n'" }
 if {![string is double -strict $stop] || $stop <= 1} { error "scaling.tcl: SECONDS must be a number > 1, not '$stop'" }
 
@@ -23,6 +27,7 @@ puts $testbed "arena: {width_in: 144, height_in: 120}
 scale: {sim_m_per_arena_in: 8.0, origin_sim_m: \[0, 0\]}
 cycle_ms: 50
 default_speed_mm_s: 200
+pose_source: $pose_source
 cameras:"
 set centres {{27 36} {72 36} {117 36} {27 84} {72 84} {117 84}}
 for {set c 0} {$c < 6} {incr c} {
