@@ -8,11 +8,16 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+# For clang-tidy (scripts/tidy-changed.sh).
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MINT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 if(MINT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow: a double out of an integer's range cast to it (GCC's
+  # -fsanitize=undefined leaves it out).
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(PkgConfig REQUIRED)

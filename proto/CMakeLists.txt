@@ -1,5 +1,5 @@
 # C++ for the one wire schema (mint.v1). Consumers link mint_proto and
-# include "mint.pb.h".
+# include "mint.pb.h"; proto/wire_checks.hpp is what the daemons check a parsed request with.
 find_package(Protobuf REQUIRED)
 
 add_library(mint_proto STATIC mint.proto)

@@ -1,5 +1,6 @@
 add_subdirectory(tcl)
 add_subdirectory(radio)
+add_subdirectory(structure)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

@@ -3,7 +3,7 @@
 #include <iostream>
 #include <stdexcept>
 
-#include "mint/wire_checks.hpp"
+#include "proto/wire_checks.hpp"
 #include "mobility-agent/daemon/agent_protocol.hpp"
 
 namespace mint::agent {

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mint/wire_checks.hpp"
+#include "proto/wire_checks.hpp"
 #include "roomba/noded/noded_protocol.hpp"
 
 namespace mint::roomba::noded {
