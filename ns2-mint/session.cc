@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <stdexcept>
 #include <optional>
 #include <cmath>
 #include <cstdlib>
@@ -89,11 +92,12 @@ std::optional<Polygon> camera_footprint(const agent::CameraConfig& c) {
 }  // namespace
 
 Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent,
-                 std::unique_ptr<std::ostream> log)
+                 std::unique_ptr<std::ostream> log, std::string log_name)
     : testbed_(fitted(std::move(testbed))),
       map_(testbed_.scale),
       agent_(std::move(agent)),
       log_(std::move(log)),
+      log_name_(std::move(log_name)),
       fidelity_(late_threshold_m(testbed_)) {
   json header = {{"t", 0.0},
                  {"type", "testbed"},
@@ -132,8 +136,12 @@ Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAg
 
 void Session::log_line(const std::string& line) {
   if (!log_) return;
+  errno = 0;
   *log_ << line << '\n';
   log_->flush();  // a script may end with exit at any time
+  // A record lost (disk full) ends the run: its log would not be the run's.
+  if (!*log_)
+    throw std::runtime_error("cannot write " + log_name_ + ": " + (errno ? std::strerror(errno) : "write failed"));
 }
 
 int Session::node_of(const std::string& robot) const {
@@ -386,7 +394,11 @@ std::string Session::outcome_of(agent::RequestId id) const {
 }
 
 Session::~Session() {
-  if (lag_.count() > 0) log_lag_summary(last_lag_summary_s_);
+  try {
+    if (lag_.count() > 0) log_lag_summary(last_lag_summary_s_);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mint: %s\n", e.what());  // a destructor cannot throw; the failed write was said already
+  }
 }
 
 }  // namespace mint::ns2

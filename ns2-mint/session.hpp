@@ -44,9 +44,11 @@ struct TickResult {
 
 class Session {
  public:
-  // log may be null (no mint.jsonl).
-  Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent, std::unique_ptr<std::ostream> log);
-  ~Session();  // a last lag summary (real time)
+  // log may be null (no mint.jsonl). A write to it that fails (disk full)
+  // throws std::runtime_error naming log_name.
+  Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent, std::unique_ptr<std::ostream> log,
+          std::string log_name = "mint.jsonl");
+  ~Session();  // a last lag summary (real time); a failed write is said on stderr
 
   const agent::TestbedConfig& testbed() const { return testbed_; }
   const CoordinateMap& map() const { return map_; }
@@ -113,6 +115,7 @@ class Session {
   CoordinateMap map_;
   std::unique_ptr<agent::MobilityAgent> agent_;
   std::unique_ptr<std::ostream> log_;
+  std::string log_name_;
   std::map<int, std::string> robot_by_node_;
   std::map<int, std::string> arrival_script_;
   std::map<std::string, agent::PoseReport> last_pose_;  // previous report, for velocity

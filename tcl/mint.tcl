@@ -161,3 +161,15 @@ proc mint-report {args} {
     if {[llength $args] != 2} { error "mint-report: wrong # args: should be \"mint-report NAME VALUE\"" }
     return [[mint-current-testbed mint-report] cmd report {*}$args]
 }
+
+# An uncaught error in an event: tclcl reports it through tkerror, which
+# prints it and exits 1. The exit stops the robots as any end of the run
+# does (MintTestbed's exit handler); this says why in mint.jsonl's "end".
+if {[info procs tkerror] ne "" && [info procs mint-ns-tkerror] eq ""} {
+    rename tkerror mint-ns-tkerror
+    proc tkerror {msg} {
+        global mint_testbed_
+        if {[info exists mint_testbed_]} { catch {$mint_testbed_ cmd end-reason "error: $msg"} }
+        uplevel 1 [list mint-ns-tkerror $msg]
+    }
+}

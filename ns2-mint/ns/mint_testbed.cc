@@ -3,10 +3,19 @@
 // lockstep tick: one scheduler event per tracking cycle advances the testbed
 // to the simulation clock, places each MobileNode where its robot was seen,
 // and runs arrival callbacks. Modelled on mobilenode.cc's command().
+#include <poll.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cfenv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <unistd.h>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -21,6 +30,7 @@
 #include "mobility-agent/agent_factory.hpp"
 #include "ns2-mint/fit.hpp"
 #include "ns2-mint/progress_line.hpp"
+#include "ns2-mint/run_guard.hpp"
 #include "ns2-mint/session.hpp"
 #include "ns2-mint/twin.hpp"
 #include "view/live_view.hpp"
@@ -49,6 +59,14 @@ class IeeeFloatingPoint {
   std::fenv_t saved_;
 };
 
+class MintTestbed;
+
+// The testbed whose run the process is ending, for the std::atexit hook: an
+// uncaught error in an event ends ns through tclcl's Tcl::error, which
+// calls exit(1) without Tcl's exit handlers. A C callback can reach nothing
+// else; one testbed per simulation (mint-testbed refuses a second).
+MintTestbed* testbed_at_exit = nullptr;
+
 class MintTestbed : public TclObject, public Handler {
  public:
   ~MintTestbed() override;
@@ -56,6 +74,33 @@ class MintTestbed : public TclObject, public Handler {
   void handle(Event*) override;
 
  private:
+  // Virtual time: a light event at least once per cycle while the tick is
+  // not running (never later than the simulation's next event, so it
+  // neither prolongs the run nor keeps it alive) that looks for a signal
+  // and checks the outputs.
+  struct SignalCheck : Handler {
+    explicit SignalCheck(MintTestbed* owner) : owner(owner) {}
+    void handle(Event*) override { owner->on_signal_check(); }
+    MintTestbed* owner;
+    Event event;
+    bool scheduled = false;
+  };
+  void on_signal_check();
+  void arm_signal_check();
+  // Ends the run when SIGINT/SIGTERM came: robots stopped, outputs flushed.
+  void end_if_signalled();
+  static void on_signal_ready(ClientData self, int mask);
+  // Every robot told to stop, and cycles run until every move has ended
+  // and a pose after the stop is logged (bounded). Never throws.
+  void stop_robots(const std::string& why);
+  // ns's trace files and every file Tcl writes flushed, and mint.jsonl
+  // still there; throws naming the file a write failed on.
+  void flush_outputs();
+  void check_outputs_now_and_then();
+  // The run ends with a message and this status (robots stopped, files flushed).
+  [[noreturn]] void end_run(const std::string& why, int status);
+  static void at_process_exit();
+  void end_session();
   int fail(const std::string& command, const std::string& message);
   MobileNode* mobile_node(const char* name);
   void apply(const mint::ns2::TickResult& result);
@@ -102,6 +147,10 @@ class MintTestbed : public TclObject, public Handler {
   // its descriptor says they are ready, not by ticks.
   bool real_time_ = false;
   int watched_fd_ = -1;
+  std::unique_ptr<mint::ns2::SignalGuard> signals_;
+  SignalCheck signal_check_{this};
+  double outputs_checked_wall_s_ = 0;
+  std::string end_reason_ = "exit";  // the "end" record's reason
 };
 
 class MintTestbedClass : public TclClass {
@@ -159,7 +208,10 @@ void MintTestbed::check_scheduler_mode() const {
 MintTestbed::~MintTestbed() {
   view_.reset();
   if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
+  if (signals_ && real_time_) Tcl_DeleteFileHandler(signals_->fd());
+  if (signal_check_.scheduled) Scheduler::instance().cancel(&signal_check_.event);
   Tcl_DeleteExitHandler(on_exit, this);
+  if (testbed_at_exit == this) testbed_at_exit = nullptr;
 }
 
 void MintTestbed::schedule_tick(double now) {
@@ -185,10 +237,149 @@ void MintTestbed::collect_reports() {
 
 void MintTestbed::handle(Event*) {
   tick_scheduled_ = false;
-  collect_reports();
+  end_if_signalled();
+  try {
+    collect_reports();
+    check_outputs_now_and_then();
+  } catch (const std::exception& e) {
+    // An agent that died (a remote mint-agent gone), a write that failed:
+    // no Tcl command is running to return the error to.
+    end_run(e.what(), 1);
+  }
   // A view keeps the cycles going while the simulation has events left, so
   // it paces and answers the operator between moves too.
-  if (session_->busy() || (view_ && Scheduler::instance().head())) schedule_tick(Scheduler::instance().clock());
+  if (session_->busy() || (view_ && Scheduler::instance().head()))
+    schedule_tick(Scheduler::instance().clock());
+  else
+    arm_signal_check();
+}
+
+void MintTestbed::arm_signal_check() {
+  if (real_time_ || !signals_ || signal_check_.scheduled || tick_scheduled_) return;
+  Scheduler& scheduler = Scheduler::instance();
+  const Event* next = scheduler.head();
+  if (!next) return;  // the simulation is over
+  const double delay = std::min(session_ ? session_->cycle_s() : 0.1, next->time_ - scheduler.clock());
+  scheduler.schedule(&signal_check_, &signal_check_.event, std::max(0.0, delay));
+  signal_check_.scheduled = true;
+}
+
+void MintTestbed::on_signal_check() {
+  signal_check_.scheduled = false;
+  end_if_signalled();
+  try {
+    check_outputs_now_and_then();
+  } catch (const std::exception& e) {
+    end_run(e.what(), 1);
+  }
+  if (!tick_scheduled_) arm_signal_check();  // a running tick looks itself
+}
+
+void MintTestbed::end_if_signalled() {
+  if (!signals_ || !signals_->pending()) return;
+  const int signo = signals_->pending();
+  end_run(mint::ns2::SignalGuard::name(signo), mint::ns2::SignalGuard::exit_status(signo));
+}
+
+void MintTestbed::on_signal_ready(ClientData self, int) { static_cast<MintTestbed*>(self)->end_if_signalled(); }
+
+void MintTestbed::end_run(const std::string& why, int status) {
+  std::fprintf(stderr, "mint: %s: stopping every robot, then ending the run\n", why.c_str());
+  end_reason_ = why;
+  Tcl_Exit(status);  // on_exit stops the robots and flushes; Tcl flushes its channels
+  std::abort();      // Tcl_Exit does not return
+}
+
+void MintTestbed::stop_robots(const std::string& why) {
+  if (!session_) return;
+  try {
+    // Virtual time: a robot no move drives stands, and the virtual robots
+    // end with the process. Real time: the robots drive on the wall clock.
+    if (!real_time_ && !session_->busy()) return;
+    IeeeFloatingPoint ieee;
+    session_->operator_stop(why);  // the agent tells every robot's wheels 0 now (through its noded too)
+    const double cycle = session_->cycle_s();
+    double t = Scheduler::instance().clock();
+    // A few cycles more: every move ends ("operator stop") and the poses
+    // after the stop are logged, showing the robots standing.
+    if (real_time_) {
+      const double wall0 = mint::agent::monotonic_now_s(), t0 = t;
+      const double deadline = wall0 + std::max(1.5, 10 * cycle);
+      int quiet_cycles = 0;
+      while (mint::agent::monotonic_now_s() < deadline && quiet_cycles < 3) {
+        pollfd ready{watched_fd_, POLLIN, 0};
+        poll(&ready, watched_fd_ >= 0 ? 1 : 0, static_cast<int>(std::ceil(cycle * 1000)));
+        t = t0 + (mint::agent::monotonic_now_s() - wall0);
+        session_->tick(t);
+        if (!session_->busy()) ++quiet_cycles;
+      }
+    } else {
+      for (int i = 0; i < 3 || (session_->busy() && i < 20); ++i) {
+        t = (std::floor(t / cycle + 1e-9) + 1.0) * cycle;
+        session_->tick(t);
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mint: stopping the robots: %s\n", e.what());
+  }
+}
+
+void MintTestbed::flush_outputs() {
+  Tcl_Interp* interp = Tcl::instance().interp();
+  // ns's own trace objects first ($ns flush-trace), then Tcl's channels.
+  Tcl_Eval(interp, "foreach mint_sim [Simulator info instances] { catch {$mint_sim flush-trace} }");
+  if (Tcl_Eval(interp, "file channels") != TCL_OK) return;
+  int count = 0;
+  const char** names = nullptr;
+  if (Tcl_SplitList(interp, Tcl_GetStringResult(interp), &count, &names) != TCL_OK) return;
+  const std::vector<std::string> channels(names, names + count);
+  Tcl_Free(reinterpret_cast<char*>(names));
+  for (const auto& name : channels) {
+    if (name == "stdin" || name == "stdout" || name == "stderr") continue;
+    int mode = 0;
+    Tcl_Channel channel = Tcl_GetChannel(interp, name.c_str(), &mode);
+    if (!channel || !(mode & TCL_WRITABLE)) continue;
+    // The file behind the channel, for the message.
+    ClientData handle = nullptr;
+    std::string path = name;
+    struct stat st {};
+    bool removed = false;
+    if (Tcl_GetChannelHandle(channel, TCL_WRITABLE, &handle) == TCL_OK) {
+      const int fd = static_cast<int>(reinterpret_cast<intptr_t>(handle));
+      char buf[4096];
+      const ssize_t n = readlink(("/proc/self/fd/" + std::to_string(fd)).c_str(), buf, sizeof buf - 1);
+      if (n > 0) path.assign(buf, static_cast<size_t>(n));
+      // Writes into a removed file succeed and are lost: say so.
+      removed = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_nlink == 0;
+    }
+    if (Tcl_Flush(channel) != TCL_OK)
+      throw std::runtime_error("cannot write " + path + ": " + std::strerror(Tcl_GetErrno()));
+    if (removed) throw std::runtime_error("cannot write " + path + ": the file was removed while the run wrote it");
+  }
+  if (session_ && !log_path_.empty()) {
+    struct stat st {};
+    if (stat(log_path_.c_str(), &st) != 0)
+      throw std::runtime_error("cannot write " + log_path_ + ": " + std::strerror(errno) +
+                               " (removed while the run wrote it)");
+  }
+}
+
+void MintTestbed::check_outputs_now_and_then() {
+  // Once a wall-clock second: a flush per cycle would defeat the buffering.
+  const double now = mint::agent::monotonic_now_s();
+  if (now < outputs_checked_wall_s_ + 1.0) return;
+  outputs_checked_wall_s_ = now;
+  flush_outputs();
+}
+
+void MintTestbed::at_process_exit() {
+  MintTestbed* testbed = testbed_at_exit;
+  if (!testbed || !testbed->session_) return;  // ended through Tcl's exit handlers already
+  const char* info = Tcl_GetVar(Tcl::instance().interp(), "errorInfo", TCL_GLOBAL_ONLY);
+  std::string first_line = info ? info : "";
+  first_line = first_line.substr(0, first_line.find('\n'));
+  testbed->end_reason_ = "error" + (first_line.empty() ? std::string() : ": " + first_line);
+  testbed->end_session();
 }
 
 void MintTestbed::watch_reports(int fd) {
@@ -199,31 +390,59 @@ void MintTestbed::watch_reports(int fd) {
 void MintTestbed::on_reports_ready(ClientData self, int) {
   auto* testbed = static_cast<MintTestbed*>(self);
   if (!testbed->session_) return;  // ended by exit
+  testbed->end_if_signalled();
   try {
     testbed->collect_reports();
+    testbed->check_outputs_now_and_then();
   } catch (const std::exception& e) {
     // No Tcl command is running to return the error to: end the run, as an
     // error in an event handler does.
-    std::fprintf(stderr, "mint: %s\n", e.what());
-    Tcl_Exit(1);
+    testbed->end_run(e.what(), 1);
   }
 }
 
-void MintTestbed::on_exit(ClientData self) {
-  auto* testbed = static_cast<MintTestbed*>(self);
-  if (testbed->watched_fd_ >= 0) Tcl_DeleteFileHandler(testbed->watched_fd_);
-  testbed->watched_fd_ = -1;
+void MintTestbed::on_exit(ClientData self) { static_cast<MintTestbed*>(self)->end_session(); }
+
+// Every way a run ends comes here once: Tcl's exit (the script's `exit`, an
+// uncaught error at the script's top level, a signal, a failure), or the
+// process's exit (an uncaught error in an event).
+void MintTestbed::end_session() {
   IeeeFloatingPoint ieee;
-  if (testbed->progress_) testbed->progress_->end();
-  testbed->view_.reset();
-  if (!testbed->session_) return;
-  // A replay's fidelity figures, on the terminal and in mint.jsonl, and
-  // when the simulation ended (the last record of every run).
-  const double end_s = Scheduler::instance().clock();
-  const std::string fidelity = testbed->session_->finish_fidelity(end_s);
-  testbed->session_->note("end", nlohmann::json::object(), end_s);
-  if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
-  testbed->session_.reset();
+  if (progress_) progress_->end();
+  view_.reset();
+  if (session_) stop_robots(end_reason_);  // waits on the reports descriptor in real time
+  if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
+  watched_fd_ = -1;
+  if (signals_ && real_time_) Tcl_DeleteFileHandler(signals_->fd());
+  if (!session_) return;
+  bool failed = false;
+  try {
+    // A replay's fidelity figures, on the terminal and in mint.jsonl, and
+    // when and why the simulation ended (the last record of every run).
+    const double end_s = Scheduler::instance().clock();
+    const std::string fidelity = session_->finish_fidelity(end_s);
+    session_->note("end", {{"reason", end_reason_}}, end_s);
+    if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
+    flush_outputs();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mint: %s\n", e.what());
+    failed = true;
+  }
+  try {
+    session_.reset();  // the last lag summary is written here
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mint: %s\n", e.what());
+    failed = true;
+  }
+  signals_.reset();
+  testbed_at_exit = nullptr;
+  if (failed) {
+    // A run whose outputs are incomplete must not look successful, whatever
+    // status the script exits with.
+    std::fflush(stdout);
+    std::fflush(stderr);
+    _exit(1);
+  }
 }
 
 void MintTestbed::start_view(const std::string& run_dir) {
@@ -255,7 +474,7 @@ void MintTestbed::rebuild(mint::agent::TestbedConfig config) {
   session_.reset();
   const int ready_fd = agent->reports_ready_fd();
   session_ = std::make_unique<mint::ns2::Session>(std::move(config), std::move(agent),
-                                                  std::make_unique<std::ofstream>(log_path_));
+                                                  std::make_unique<std::ofstream>(log_path_), log_path_);
   if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
   const double now = Scheduler::instance().clock();
   for (const auto& [node, robot] : bindings) {
@@ -408,8 +627,27 @@ int MintTestbed::command(int argc, const char* const* argv) {
       auto log = std::make_unique<std::ofstream>(log_path_);
       if (!*log) return fail("mint-testbed", "cannot write " + log_path_);
       const int ready_fd = agent->reports_ready_fd();
-      session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log));
+      session_ = std::make_unique<mint::ns2::Session>(std::move(testbed), std::move(agent), std::move(log), log_path_);
       Tcl_CreateExitHandler(on_exit, this);
+      static const bool at_exit_registered = std::atexit(at_process_exit) == 0;  // once per process
+      if (!at_exit_registered) std::fprintf(stderr, "mint: warning: no exit hook (an uncaught error may leave robots driving)\n");
+      testbed_at_exit = this;
+      // SIGINT/SIGTERM (./mint stop, Ctrl-C): the run's thread stops the
+      // robots; a second signal sends stop to the nodeds without it.
+      const std::string file = session_->testbed().file;
+      bool nodeds = false;
+      for (const auto& r : session_->testbed().robots) nodeds = nodeds || !r.noded.empty();
+      signals_ = std::make_unique<mint::ns2::SignalGuard>([file, nodeds](int) {
+        if (nodeds) std::fprintf(stderr, "mint: %s\n", mint::view::stop_nodeds(file, 2.0).c_str());
+      });
+      if (real_time_) {
+        Tcl_CreateFileHandler(signals_->fd(), TCL_READABLE, on_signal_ready, this);
+      } else {
+        // The script schedules its events after this: the first check one
+        // cycle in, later ones follow the simulation's events.
+        Scheduler::instance().schedule(&signal_check_, &signal_check_.event, session_->cycle_s());
+        signal_check_.scheduled = true;
+      }
       const char* quiet = std::getenv("MINT_QUIET");
       progress_ = std::make_unique<mint::ns2::ProgressLine>(isatty(STDOUT_FILENO) == 1 &&
                                                             !(quiet && *quiet && std::string(quiet) != "0"));
@@ -492,6 +730,10 @@ int MintTestbed::command(int argc, const char* const* argv) {
       return TCL_OK;
     }
     if (cmd.rfind("replay-", 0) == 0) return replay_command(cmd, argc, argv);
+    if (cmd == "end-reason" && argc == 3) {  // end-reason TEXT: why the run is ending (tcl/mint.tcl's tkerror)
+      end_reason_ = argv[2];
+      return TCL_OK;
+    }
     if (cmd == "cycle") {
       Tcl::instance().resultf("%.6f", session_->cycle_s());
       return TCL_OK;
