@@ -420,6 +420,7 @@ void MintTestbed::end_session() {
     // A replay's fidelity figures, on the terminal and in mint.jsonl, and
     // when and why the simulation ended (the last record of every run).
     const double end_s = Scheduler::instance().clock();
+    session_->end_replay_moves(end_s);
     const std::string fidelity = session_->finish_fidelity(end_s);
     session_->note("end", {{"reason", end_reason_}}, end_s);
     if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
@@ -721,8 +722,13 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (argc != 3) return fail("mint-attach", "wrong # args: should be \"radio ROBOT\"");
       for (const auto& r : session_->testbed().robots) {
         if (r.id != argv[2] || !r.radio) continue;
+        // daemon interface ?server-key client-keys-dir?: off loopback ns
+        // authenticates to the radiod with the testbed's client identity.
         std::vector<const char*> parts = {r.radio->daemon.c_str(), r.radio->interface.c_str()};
-        if (!r.radio->daemon_public_z85.empty()) parts.push_back(r.radio->daemon_public_z85.c_str());
+        if (!r.radio->daemon_public_z85.empty()) {
+          parts.push_back(r.radio->daemon_public_z85.c_str());
+          parts.push_back(session_->testbed().client_keys_dir.c_str());
+        }
         char* list = Tcl_Merge(static_cast<int>(parts.size()), parts.data());
         Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(list, -1));
         Tcl_Free(list);
