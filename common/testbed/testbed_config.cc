@@ -48,6 +48,23 @@ class Reader {
     return v;
   }
 
+  // A whole number in [lo, hi]: a double out of an int's range must never
+  // reach a cast (undefined behaviour, and a nonsense value if it survived).
+  long long integer(const YAML::Node& node, const std::string& field, long long lo, long long hi) const {
+    const double v = number(node, field);
+    if (v != std::floor(v)) fail(node, field + " must be a whole number, not " + node.Scalar());
+    if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
+      fail(node, field + " must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", not " +
+                     node.Scalar());
+    return static_cast<long long>(v);
+  }
+
+  // A mapping where one is needed (`arena: 5` is no arena).
+  const YAML::Node& mapping(const YAML::Node& node, const std::string& field, const std::string& shape) const {
+    if (!node.IsMap()) fail(node, field + " must be a mapping " + shape + (node.IsScalar() ? ", not " + node.Scalar() : ""));
+    return node;
+  }
+
   std::string text(const YAML::Node& node, const std::string& field) const {
     if (!node.IsScalar() || node.Scalar().empty()) fail(node, field + " must be a non-empty string");
     return node.Scalar();
@@ -107,6 +124,30 @@ class Reader {
   std::string file_;
 };
 
+// Large enough for any camera; small enough that width * height fits an int.
+constexpr long long kMaxImageSidePx = 16384;
+// Room between two robots' bodies at their starts (inches).
+constexpr double kStartMarginIn = 1.0;
+
+// A calibration file written by `mint calibrate` names its camera
+// (`camera: ID`): one made for another camera would place this one's robots
+// wherever that one looked. Checked when the file is there to read.
+void check_calibration_camera(const Reader& r, const YAML::Node& at, const CameraConfig& c) {
+  if (!fs::is_regular_file(c.calibration_file)) return;
+  YAML::Node calib;
+  try {
+    calib = YAML::LoadFile(c.calibration_file);
+  } catch (const YAML::Exception& e) {
+    r.fail(at, "camera " + c.id + " calibration " + c.calibration_file + " is not readable YAML: " + e.what());
+  }
+  if (!calib.IsMap() || !calib["camera"]) return;
+  const YAML::Node& id = calib["camera"];
+  if (!id.IsScalar() || id.Scalar() != c.id)
+    r.fail(at, "camera " + c.id + " calibration " + c.calibration_file + " is for camera " +
+                   (id.IsScalar() ? id.Scalar() : std::string("(not a name)")) + " (its line " +
+                   std::to_string(id.Mark().line + 1) + "), not " + c.id);
+}
+
 CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
   if (!n.IsMap()) r.fail(n, "each camera must be a mapping");
   r.only_keys(n,
@@ -121,15 +162,18 @@ CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& 
   if (n["size"]) {
     const auto& s = n["size"];
     if (!s.IsSequence() || s.size() != 2) r.fail(s, "camera " + c.id + " size must be [width, height]");
-    c.width_px = static_cast<int>(r.positive(s[0], "camera " + c.id + " width"));
-    c.height_px = static_cast<int>(r.positive(s[1], "camera " + c.id + " height"));
+    c.width_px = static_cast<int>(r.integer(s[0], "camera " + c.id + " width", 1, kMaxImageSidePx));
+    c.height_px = static_cast<int>(r.integer(s[1], "camera " + c.id + " height", 1, kMaxImageSidePx));
   }
   c.center_in = n["center_in"] ? r.point(n["center_in"], "camera " + c.id + " center_in")
                                : Point2{tb.width_in / 2, tb.height_in / 2};
   if (n["px_per_in"]) c.px_per_in = r.positive(n["px_per_in"], "camera " + c.id + " px_per_in");
   if (n["yaw_deg"]) c.yaw_deg = r.number(n["yaw_deg"], "camera " + c.id + " yaw_deg");
   if (n["tilt_deg"]) c.tilt_deg = r.number(n["tilt_deg"], "camera " + c.id + " tilt_deg");
-  if (n["calibration"]) c.calibration_file = resolve(dir, r.text(n["calibration"], "camera " + c.id + " calibration"));
+  if (n["calibration"]) {
+    c.calibration_file = resolve(dir, r.text(n["calibration"], "camera " + c.id + " calibration"));
+    check_calibration_camera(r, n["calibration"], c);
+  }
   if (n["homography"]) {
     const auto& h = n["homography"];
     if (!h.IsSequence() || h.size() != 9)
@@ -176,12 +220,13 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     if (rc.protocol != "sci" && rc.protocol != "oi")
       r.fail(n["protocol"], who + " protocol must be sci or oi, not " + rc.protocol);
   }
-  if (n["baud"]) rc.baud = static_cast<int>(r.positive(n["baud"], who + " baud"));
+  if (n["baud"]) rc.baud = static_cast<int>(r.integer(n["baud"], who + " baud", 1, 4000000));
   if (n["max_speed_mm_s"]) {
     rc.max_speed_mm_s = r.positive(n["max_speed_mm_s"], who + " max_speed_mm_s");
     if (rc.max_speed_mm_s > 500) r.fail(n["max_speed_mm_s"], who + " max_speed_mm_s exceeds the Roomba's 500 mm/s");
   }
   if (const auto& o = n["odometry"]) {
+    r.mapping(o, who + " odometry", "{left_scale, right_scale, wheelbase_mm}");
     r.only_keys(o, {"left_scale", "right_scale", "wheelbase_mm"}, who + " odometry");
     const auto scale = [&](const char* field, double& value) {
       if (!o[field]) return;
@@ -231,6 +276,30 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   return rc;
 }
 
+// Before anything moves: robots whose bodies overlap at their starts would
+// collide at t = 0, and one noded (or one serial device) drives one robot.
+void check_robots_apart(const Reader& r, const YAML::Node& robots, const TestbedConfig& tb) {
+  for (size_t i = 0; i < tb.robots.size(); ++i)
+    for (size_t j = 0; j < i; ++j) {
+      const RobotConfig &a = tb.robots[j], &b = tb.robots[i];
+      if (!b.noded.empty() && b.noded == a.noded)
+        r.fail(robots[i]["noded"], "robot " + b.id + " and robot " + a.id + " (line " + std::to_string(a.line) +
+                                       ") are on one noded " + b.noded + ": a noded drives one robot");
+      if (b.link != "virtual" && b.link == a.link)
+        r.fail(robots[i]["link"], "robot " + b.id + " and robot " + a.id + " (line " + std::to_string(a.line) +
+                                      ") share the serial link " + b.link);
+      if (!a.start_given || !b.start_given) continue;
+      const double apart = std::hypot(b.start.x - a.start.x, b.start.y - a.start.y);
+      const double needed = a.radius_in + b.radius_in + kStartMarginIn;
+      if (apart < needed) {
+        std::ostringstream msg;
+        msg << "robot " << b.id << " starts " << apart << " in from robot " << a.id << " (line " << a.line
+            << "): their bodies need " << needed << " in (two radii and " << kStartMarginIn << " in)";
+        r.fail(robots[i]["start"], msg.str());
+      }
+    }
+}
+
 }  // namespace
 
 bool TestbedConfig::has_real_cameras() const {
@@ -271,11 +340,13 @@ TestbedConfig load_testbed(const std::string& path) {
 
   const auto& arena = root["arena"];
   if (!arena) r.fail(root, "missing 'arena: {width_in, height_in}'");
+  r.mapping(arena, "arena", "{width_in, height_in}");
   r.only_keys(arena, {"width_in", "height_in"}, "arena");
   tb.width_in = r.positive(arena["width_in"], "arena width_in");
   tb.height_in = r.positive(arena["height_in"], "arena height_in");
 
   if (const auto& s = root["scale"]) {
+    r.mapping(s, "scale", "{sim_m_per_arena_in, origin_sim_m} or {fit_field_m}");
     r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m", "fit_field_m"}, "scale");
     if (s["fit_field_m"]) {
       if (s["sim_m_per_arena_in"] || s["origin_sim_m"])
@@ -301,6 +372,7 @@ TestbedConfig load_testbed(const std::string& path) {
   if (const auto& obs = root["obstacles"]) {
     if (!obs.IsSequence()) r.fail(obs, "obstacles must be a list of {polygon_in: [[x, y], ...]}");
     for (const auto& o : obs) {
+      r.mapping(o, "an obstacle", "{polygon_in: [[x, y], ...]}");
       r.only_keys(o, {"polygon_in"}, "an obstacle");
       const auto& poly = o["polygon_in"];
       if (!poly.IsSequence() || poly.size() < 3) r.fail(o, "an obstacle polygon_in needs at least 3 points");
@@ -325,6 +397,7 @@ TestbedConfig load_testbed(const std::string& path) {
     if (tb.find_robot(rc.id)) r.fail(rb, "robot id " + rc.id + " is used twice");
     tb.robots.push_back(rc);
   }
+  check_robots_apart(r, robots, tb);
   if (root["agent"]) {
     tb.agent = r.text(root["agent"], "agent");
     if (tb.agent != "embedded") tb.agent = r.endpoint(root["agent"], "agent (embedded, or a running mint-agent's)");
@@ -371,7 +444,7 @@ TestbedConfig load_testbed(const std::string& path) {
     if (ms < 1 || ms > 60000) r.fail(t, "noded_timeout_ms must be between 1 and 60000");
     tb.noded_timeout_ms = static_cast<int>(ms);
   }
-  if (root["seed"]) tb.seed = static_cast<unsigned>(r.number(root["seed"], "seed"));
+  if (root["seed"]) tb.seed = static_cast<unsigned>(r.integer(root["seed"], "seed", 0, 4294967295LL));
   return tb;
 }
 

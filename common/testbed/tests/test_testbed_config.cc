@@ -74,6 +74,11 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(camera_server_key_is_read);
   CPPUNIT_TEST(remote_agent_off_loopback_needs_its_key);
   CPPUNIT_TEST(odometry_calibration);
+  CPPUNIT_TEST(robots_overlapping_at_their_starts);
+  CPPUNIT_TEST(two_robots_on_one_noded);
+  CPPUNIT_TEST(calibration_for_another_camera);
+  CPPUNIT_TEST(scalar_where_a_mapping_is_needed);
+  CPPUNIT_TEST(values_that_do_not_fit_their_type);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -276,6 +281,90 @@ class TestbedConfigTest : public CppUnit::TestFixture {
         "arena: {width_in: 144, height_in: 120}\nrobots:\n"
         "  - {id: r0, start: [24, 24, 90], odometry: {wheel_scale: 1.0}}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "unknown field 'wheel_scale' in robot r0 odometry"));
+  }
+
+  // Checked before anything moves (issue 11.6): each an error naming the file and line.
+  void robots_overlapping_at_their_starts() {
+    const std::string head = "arena: {width_in: 144, height_in: 120}\nrobots:\n  - {id: r0, start: [24, 24, 90]}\n";
+    // Two radii of 6.7 in and the 1 in margin: 14.4 in between centres.
+    std::string e = error_of(head + "  - {id: r1, start: [36, 24, 0]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:4: robot r1 starts 12 in from robot r0 (line 3)"));
+    CPPUNIT_ASSERT_MESSAGE(e, error_of(head + "  - {id: r1, start: [39, 24, 0]}\n").empty());
+    // Smaller robots may stand closer; a noded robot without a start is not placed.
+    CPPUNIT_ASSERT(error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n"
+                            "  - {id: r0, start: [24, 24, 90], radius_in: 4}\n"
+                            "  - {id: r1, start: [34, 24, 90], radius_in: 4}\n"
+                            "  - {id: r2, noded: \"tcp://127.0.0.1:5580\"}\n")
+                   .empty());
+  }
+
+  void two_robots_on_one_noded() {
+    std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\nrobots:\n"
+        "  - {id: r0, noded: \"tcp://127.0.0.1:5580\"}\n"
+        "  - {id: r1, noded: \"tcp://127.0.0.1:5581\"}\n"
+        "  - {id: r2, noded: \"tcp://127.0.0.1:5580\"}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:5: robot r2 and robot r0 (line 3) are on one noded "
+                                          "tcp://127.0.0.1:5580"));
+    e = error_of(
+        "arena: {width_in: 144, height_in: 120}\ncameras:\n"
+        "  - {id: c0, source: /dev/video0, homography: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\nrobots:\n"
+        "  - {id: r0, link: /dev/ttyUSB0, start: [24, 24, 0]}\n"
+        "  - {id: r1, link: /dev/ttyUSB0, start: [84, 24, 0]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":6: robot r1 and robot r0 (line 5) share the serial link /dev/ttyUSB0"));
+  }
+
+  void calibration_for_another_camera() {
+    TempTestbed tb(std::string(kMinimal) +
+                   "cameras:\n  - {id: cam1, source: /dev/video1, calibration: cam.calib.yml}\n");
+    const std::string calib = tb.path().substr(0, tb.path().rfind('/')) + "/cam.calib.yml";
+    std::ofstream(calib) << "camera: cam0\nsize: [640, 480]\nhomography: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n";
+    std::string e;
+    try {
+      load_testbed(tb.path());
+    } catch (const TestbedError& ex) {
+      e = ex.what();
+    }
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:5: camera cam1 calibration " + calib +
+                                              " is for camera cam0 (its line 1), not cam1"));
+    std::ofstream(calib) << "camera: cam1\nsize: [640, 480]\nhomography: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n";
+    CPPUNIT_ASSERT_EQUAL(calib, load_testbed(tb.path()).cameras[0].calibration_file);
+    std::remove(calib.c_str());
+  }
+
+  void scalar_where_a_mapping_is_needed() {
+    const std::string robots = "robots:\n  - {id: r0, start: [24, 24, 90]}\n";
+    std::string e = error_of("arena: 5\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:1: arena must be a mapping {width_in, height_in}, not 5"));
+    e = error_of("arena: {width_in: 144, height_in: 120}\nscale: 8\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: scale must be a mapping"));
+    e = error_of("arena: {width_in: 144, height_in: 120}\nobstacles: [7]\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: an obstacle must be a mapping"));
+    e = error_of("arena: {width_in: 144, height_in: 120}\nrobots:\n  - {id: r0, start: [24, 24, 90], odometry: 1}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, ":3: robot r0 odometry must be a mapping"));
+  }
+
+  void values_that_do_not_fit_their_type() {
+    const std::string arena = "arena: {width_in: 144, height_in: 120}\n";
+    const std::string robots = "robots:\n  - {id: r0, start: [24, 24, 90]}\n";
+    // A string where a number is expected.
+    std::string e = error_of("arena: {width_in: wide, height_in: 120}\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:1: arena width_in must be a number, not 'wide'"));
+    // A negative size.
+    e = error_of(arena + "cameras:\n  - {id: c0, size: [-640, 480]}\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:3: camera c0 width must be between 1 and 16384, not -640"));
+    // Past an int: never cast.
+    e = error_of(arena + "cameras:\n  - {id: c0, size: [1e12, 480]}\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:3: camera c0 width must be between 1 and 16384, not 1e12"));
+    e = error_of(arena + "seed: 1e20\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: seed must be between 0 and 4294967295, not 1e20"));
+    e = error_of(arena + "seed: -3\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: seed must be between 0 and 4294967295, not -3"));
+    e = error_of(arena + "seed: 2.5\n" + robots);
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: seed must be a whole number, not 2.5"));
+    e = error_of(arena + "robots:\n  - {id: r0, start: [24, 24, 90], baud: 99999999999}\n");
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:3: robot r0 baud must be between 1 and 4000000"));
+    CPPUNIT_ASSERT_EQUAL(4294967295u, load_testbed(TempTestbed(arena + "seed: 4294967295\n" + robots).path()).seed);
   }
 };
 CPPUNIT_TEST_SUITE_REGISTRATION(TestbedConfigTest);
