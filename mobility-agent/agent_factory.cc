@@ -22,7 +22,7 @@ std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config,
     throw TestbedError(config.file + ": agent '" + config.agent +
                        "': expected embedded or the endpoint of a running mint-agent (tcp://host:port, ipc://path)");
   // The kinematic model is the reference without cameras or drivers.
-  if (config.pose_source == "ground-truth") return std::make_unique<KinematicTestbed>(config);
+  if (config.pose_source == PoseSource::GroundTruth) return std::make_unique<KinematicTestbed>(config);
   return std::make_unique<VirtualTestbed>(config, ControllerConfig{}, time);
 }
 

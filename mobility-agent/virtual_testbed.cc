@@ -59,10 +59,10 @@ std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, 
     throw TestbedError(where(tb, rc.line) + "robot " + rc.id + " link " + rc.link +
                        ": a serial robot is driven by its own driver process on the wall clock: run \"./mint noded "
                        "--robot " +
-                       rc.link + " --protocol " + rc.protocol +
+                       rc.link + " --protocol " + testbed::protocol_name(rc.protocol) +
                        "\" and give the robot noded: with its endpoint instead of link:");
   roomba::VirtualRoombaConfig robot;
-  robot.protocol = rc.protocol == "oi" ? roomba::Protocol::Oi : roomba::Protocol::Sci;
+  robot.protocol = rc.protocol;
   robot.start = rc.start;
   robot.seed = tb.seed * 1000 + static_cast<unsigned>(i);
   robot.baud = rc.baud;
@@ -88,9 +88,9 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
   } catch (const std::exception& e) {
     throw TestbedError(where(tb, rc.line) + "robot " + rc.id + ": " + e.what());
   }
-  if (noded->protocol() != roomba::parse_protocol(rc.protocol))
+  if (noded->protocol() != rc.protocol)
     throw TestbedError(who + " speaks " + roomba::to_string(noded->protocol()) + ", the testbed file says protocol " +
-                       rc.protocol);
+                       testbed::protocol_name(rc.protocol));
   if (!noded->virtual_time()) {  // a real robot: only on the wall clock
     if (time != TestbedTime::Wall)
       throw TestbedError(who + " drives a serial robot (" + noded->device() +
@@ -155,7 +155,7 @@ std::unique_ptr<tracker::ModelTracker> model_tracker(const TestbedConfig& tb) {
 VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
     : config_(config), time_(time) {
   if (config.cameras.empty()) throw TestbedError(config.file + ": the virtual testbed needs cameras (none configured)");
-  const bool model = config.pose_source == "model";  // no scene, cameras or SIFT: the error model
+  const bool model = config.pose_source == PoseSource::Model;  // no scene, cameras or SIFT: the error model
   try {
     if (!model)
       scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);

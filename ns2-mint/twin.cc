@@ -53,7 +53,7 @@ agent::TestbedConfig virtual_twin(agent::TestbedConfig testbed, std::string* why
   // pose record). A testbed without cameras has no views to model: the
   // kinematic model, labelled "ground-truth"; so is one whose cameras'
   // views are unknown (a real camera not calibrated yet).
-  testbed.pose_source = fallback.empty() ? "model" : "ground-truth";
+  testbed.pose_source = fallback.empty() ? agent::PoseSource::Model : agent::PoseSource::GroundTruth;
   return testbed;
 }
 

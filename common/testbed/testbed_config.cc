@@ -216,9 +216,11 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   rc.noded_public_z85 =
       r.curve_key(who, "noded", n["noded"], rc.noded, n["noded_public_key"], dir, &rc.noded_public_key_file);
   if (n["protocol"]) {
-    rc.protocol = r.text(n["protocol"], who + " protocol");
-    if (rc.protocol != "sci" && rc.protocol != "oi")
-      r.fail(n["protocol"], who + " protocol must be sci or oi, not " + rc.protocol);
+    try {
+      rc.protocol = parse_protocol(r.text(n["protocol"], who + " protocol"));
+    } catch (const std::invalid_argument&) {
+      r.fail(n["protocol"], who + " protocol must be sci or oi, not " + n["protocol"].Scalar());
+    }
   }
   if (n["baud"]) rc.baud = static_cast<int>(r.integer(n["baud"], who + " baud", 1, 4000000));
   if (n["max_speed_mm_s"]) {
@@ -237,7 +239,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     scale("right_scale", rc.odometry.right_scale);
     if (o["wheelbase_mm"]) {
       rc.odometry.wheelbase_mm = r.positive(o["wheelbase_mm"], who + " odometry wheelbase_mm");
-      const double nominal = nominal_wheelbase_mm(rc.protocol == "oi" ? Protocol::Oi : Protocol::Sci);
+      const double nominal = nominal_wheelbase_mm(rc.protocol);
       if (std::fabs(rc.odometry.wheelbase_mm / nominal - 1.0) > 0.1)
         r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
                                       std::to_string(static_cast<int>(nominal)) + " mm");
@@ -301,6 +303,24 @@ void check_robots_apart(const Reader& r, const YAML::Node& robots, const Testbed
 }
 
 }  // namespace
+
+const char* pose_source_name(PoseSource p) {
+  switch (p) {
+    case PoseSource::Sift:
+      return "sift";
+    case PoseSource::Model:
+      return "model";
+    case PoseSource::GroundTruth:
+      return "ground-truth";
+  }
+  return "sift";
+}
+
+PoseSource parse_pose_source(const std::string& text) {
+  for (PoseSource p : {PoseSource::Sift, PoseSource::Model, PoseSource::GroundTruth})
+    if (text == pose_source_name(p)) return p;
+  throw std::invalid_argument("unknown pose_source '" + text + "' (expected sift, model or ground-truth)");
+}
 
 bool TestbedConfig::has_real_cameras() const {
   return std::any_of(cameras.begin(), cameras.end(), [](const CameraConfig& c) { return c.source != "virtual"; });
@@ -413,13 +433,17 @@ TestbedConfig load_testbed(const std::string& path) {
     }
   }
   if (root["pose_source"]) {
-    tb.pose_source = r.text(root["pose_source"], "pose_source");
-    if (tb.pose_source != "ground-truth" && tb.pose_source != "sift" && tb.pose_source != "model")
-      r.fail(root["pose_source"], "pose_source must be sift, model or ground-truth, not " + tb.pose_source);
+    const std::string text = r.text(root["pose_source"], "pose_source");
+    try {
+      tb.pose_source = parse_pose_source(text);
+    } catch (const std::invalid_argument&) {
+      r.fail(root["pose_source"], "pose_source must be sift, model or ground-truth, not " + text);
+    }
   }
   if (const auto& m = root["error_model"]) {
-    if (tb.pose_source != "model")
-      r.fail(m, "error_model is the file of pose_source: model, and pose_source is " + tb.pose_source);
+    if (tb.pose_source != PoseSource::Model)
+      r.fail(m, std::string("error_model is the file of pose_source: model, and pose_source is ") +
+                    pose_source_name(tb.pose_source));
     tb.error_model_file = resolve(dir, r.text(m, "error_model"));
     if (!fs::is_regular_file(tb.error_model_file))
       r.fail(m, "error_model " + tb.error_model_file +
@@ -428,7 +452,7 @@ TestbedConfig load_testbed(const std::string& path) {
     tb.error_model_line = m.Mark().line + 1;
   }
   // The kinematic model moves its robots without drivers: a noded would sit there unused.
-  if (tb.pose_source == "ground-truth")
+  if (tb.pose_source == PoseSource::GroundTruth)
     for (size_t i = 0; i < tb.robots.size(); ++i)
       if (!tb.robots[i].noded.empty())
         r.fail(robots[i], "robot " + tb.robots[i].id +

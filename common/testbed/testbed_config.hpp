@@ -26,6 +26,16 @@ class TestbedError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// What the embedded agent reports (`pose_source:`): Sift, the closed loop
+// (drivers, virtual Roombas, virtual cameras, tracker); Model, the same loop
+// with the tracker's measured error model instead of rendering and SIFT;
+// GroundTruth, the kinematic model, no cameras.
+enum class PoseSource { Sift, Model, GroundTruth };
+// "sift" / "model" / "ground-truth": the file's and mint.jsonl's spelling.
+const char* pose_source_name(PoseSource p);
+// Throws std::invalid_argument naming the text and the accepted spellings.
+PoseSource parse_pose_source(const std::string& text);
+
 struct ScaleConfig {
   double sim_m_per_arena_in = 8.0;  // miniaturization factor
   Point2 origin_sim_m;              // simulation coordinates of arena (0, 0)
@@ -71,7 +81,7 @@ struct RobotConfig {
   double tag_in = 8.0;           // printed tag edge length
   double radius_in = 6.7;        // Roomba body radius (13.4 in diameter)
   std::string link = "virtual";  // "virtual" or a serial device path
-  std::string protocol = "sci";  // "sci" (Roomba 400) or "oi" (500/600/Create)
+  Protocol protocol = Protocol::Sci;  // sci (Roomba 400) or oi (500/600/Create)
   int baud = 0;                  // 0 = protocol default (SCI 57600, OI 115200)
   Pose2 start;                   // virtual robots: where they stand at t = 0 (theta in rad)
   double max_speed_mm_s = 500.0;
@@ -133,11 +143,7 @@ struct TestbedConfig {
   // Wall-clock deadline of one request to a robot's noded: a noded that has
   // not answered by then is lost, and its robot Failed.
   int noded_timeout_ms = 1000;
-  // What the embedded agent reports: "sift" (the closed loop: drivers,
-  // virtual Roombas, virtual cameras, tracker), "model" (the same loop with
-  // the tracker's measured error model instead of rendering and SIFT) or
-  // "ground-truth" (the kinematic model, no cameras).
-  std::string pose_source = "sift";
+  PoseSource pose_source = PoseSource::Sift;
   // pose_source: model: `error_model: FILE` (resolved; empty: the built-in
   // tracker/error_model.yaml) and its line, for errors found reading it.
   std::string error_model_file;
@@ -163,6 +169,7 @@ TestbedConfig load_testbed(const std::string& path);
 namespace mint::agent {
 using testbed::CameraConfig;
 using testbed::load_testbed;
+using testbed::PoseSource;
 using testbed::RobotConfig;
 using testbed::ScaleConfig;
 using testbed::TestbedConfig;

@@ -44,7 +44,7 @@ inline void add_robot(TestbedConfig& tb, const Pose2& start, const std::string& 
   const int n = static_cast<int>(tb.robots.size());
   r.id = "r" + std::to_string(n);
   r.tag = "builtin:" + std::to_string(n);
-  r.protocol = protocol;
+  r.protocol = testbed::parse_protocol(protocol);
   r.start = start;
   tb.robots.push_back(r);
 }

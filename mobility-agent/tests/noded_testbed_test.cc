@@ -140,7 +140,7 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     std::string e = construction_error(cfg);
     CPPUNIT_ASSERT_MESSAGE(
         e, contains(e, ":9: robot r0 noded " + noded.endpoint + " speaks OI") && contains(e, "says protocol sci"));
-    cfg.robots[0].protocol = "oi";
+    cfg.robots[0].protocol = mint::testbed::Protocol::Oi;
     cfg.robots[0].start = {30, 20, 0};
     cfg.robots[0].start_given = true;
     e = construction_error(cfg);

@@ -23,7 +23,7 @@ namespace {
 
 TestbedConfig model_testbed(unsigned seed = 1) {
   TestbedConfig cfg = make_testbed(72, 54, 1, 1, 0.0, seed);
-  cfg.pose_source = "model";
+  cfg.pose_source = PoseSource::Model;
   add_robot(cfg, {14, 14, 0});
   return cfg;
 }

@@ -664,7 +664,7 @@ int MintTestbed::command(int argc, const char* const* argv) {
       const auto slash = log_path_.find_last_of('/');
       start_view(slash == std::string::npos ? "." : log_path_.substr(0, slash));
       // ./mint check says which fidelity the twin ran, and why not the model.
-      if (twin) note("twin", {{"pose_source", session_->testbed().pose_source}, {"why_not_model", twin_fallback}});
+      if (twin) note("twin", {{"pose_source", mint::testbed::pose_source_name(session_->testbed().pose_source)}, {"why_not_model", twin_fallback}});
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)

@@ -27,7 +27,7 @@ namespace {
 TestbedConfig two_robots() {
   TestbedConfig tb;
   tb.file = "in-memory.yaml";
-  tb.pose_source = "ground-truth";
+  tb.pose_source = PoseSource::GroundTruth;
   RobotConfig r0;
   r0.id = "r0";
   r0.start = {20, 20, 0};
