@@ -5,10 +5,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mint/roomba_geometry.hpp"
+
 namespace mint::agent {
 namespace {
 
-constexpr double kHalfWheelBaseMm = 129.0;
+constexpr double kHalfWheelBaseMm = roomba_geometry::kSciWheelbaseMm / 2.0;
 constexpr double kMinRotateRad = 0.005;  // smaller heading changes are left to the translation's steering
 // Closing speed that counts as driving at another robot: above the jitter of
 // velocities differenced from tracked poses (a robot turning in place next

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "mint/roomba_geometry.hpp"
 #include "mobility-agent/agent.hpp"
 #include "mobility-agent/testbed_config.hpp"
 
@@ -25,9 +26,9 @@ class KinematicTestbed final : public MobilityAgent {
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override { return operator_stopped_; }
 
-  // Half the Roomba's 258 mm wheel base: turning in place at wheel speed v
+  // Half the Roomba's wheel base: turning in place at wheel speed v
   // gives an angular rate of v / kHalfWheelBaseMm rad/s.
-  static constexpr double kHalfWheelBaseMm = 129.0;
+  static constexpr double kHalfWheelBaseMm = roomba_geometry::kSciWheelbaseMm / 2.0;
   static constexpr double kIntegrationStepS = 0.005;
 
  private:

@@ -1,5 +1,7 @@
 #include "roomba/types.hpp"
 
+#include "mint/roomba_geometry.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -31,8 +33,8 @@ Protocol parse_protocol(const std::string& text) {
 }
 
 RobotGeometry geometry_of(Protocol p) {
-  if (p == Protocol::Sci) return {258.0, 0.0, 57600};
-  return {235.0, 3.14159265358979323846 * 72.0 / 508.8, 115200};
+  if (p == Protocol::Sci) return {roomba_geometry::kSciWheelbaseMm, 0.0, 57600};
+  return {roomba_geometry::kOiWheelbaseMm, 3.14159265358979323846 * 72.0 / 508.8, 115200};
 }
 
 namespace {

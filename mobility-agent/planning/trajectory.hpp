@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
+#include "mint/roomba_geometry.hpp"
 
 namespace mint::agent::planning {
 
@@ -17,7 +18,7 @@ struct MotionLimits {
   double decel_mm_s2 = 250.0;        // wheel deceleration (ramp down)
   double max_speed_mm_s = 200.0;     // cruise speed while driving straight
   double rotate_speed_mm_s = 100.0;  // wheel speed while turning in place
-  double wheelbase_mm = 258.0;       // Roomba wheel separation (SCI spec)
+  double wheelbase_mm = roomba_geometry::kSciWheelbaseMm;  // Roomba wheel separation
   // Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
