@@ -7,9 +7,8 @@
 #include <optional>
 #include <string>
 
-#include "mint/roomba_geometry.hpp"
 #include "mobility-agent/agent.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::agent {
 
@@ -28,7 +27,7 @@ class KinematicTestbed final : public MobilityAgent {
 
   // Half the Roomba's wheel base: turning in place at wheel speed v
   // gives an angular rate of v / kHalfWheelBaseMm rad/s.
-  static constexpr double kHalfWheelBaseMm = roomba_geometry::kSciWheelbaseMm / 2.0;
+  static constexpr double kHalfWheelBaseMm = testbed::nominal_wheelbase_mm(testbed::Protocol::Sci) / 2.0;
   static constexpr double kIntegrationStepS = 0.005;
 
  private:

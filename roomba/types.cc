@@ -1,7 +1,5 @@
 #include "roomba/types.hpp"
 
-#include "mint/roomba_geometry.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -24,17 +22,9 @@ const char* to_string(Mode m) {
   return "unknown";
 }
 
-Protocol parse_protocol(const std::string& text) {
-  std::string lower = text;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (lower == "sci") return Protocol::Sci;
-  if (lower == "oi") return Protocol::Oi;
-  throw std::invalid_argument("unknown Roomba protocol '" + text + "' (expected sci or oi)");
-}
-
 RobotGeometry geometry_of(Protocol p) {
-  if (p == Protocol::Sci) return {roomba_geometry::kSciWheelbaseMm, 0.0, 57600};
-  return {roomba_geometry::kOiWheelbaseMm, 3.14159265358979323846 * 72.0 / 508.8, 115200};
+  if (p == Protocol::Sci) return {testbed::nominal_wheelbase_mm(p), 0.0, 57600};
+  return {testbed::nominal_wheelbase_mm(p), 3.14159265358979323846 * 72.0 / 508.8, 115200};
 }
 
 namespace {
