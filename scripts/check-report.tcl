@@ -12,7 +12,7 @@ set failed 0
 set recs [expr {[file readable $jsonl] ? [runlog-records $jsonl] : {}}]
 set radius [expr {[file readable $jsonl] ? [runlog-radius $jsonl] : 6.7}]
 set end 0.0
-set fail_lines {}; set blocked_lines {}; set pause_lines {}; set fidelity_lines {}
+set fail_lines {}; set blocked_lines {}; set moved_lines {}; set pause_lines {}; set fidelity_lines {}
 set pose_source ""; set fidelity_said ""; set why_not_model ""
 foreach r $recs {
     set t [get $r t 0]
@@ -33,6 +33,9 @@ foreach r $recs {
         replay {
             if {[get $r kind] eq "refused"} {
                 lappend blocked_lines [format "  %8.2f s  node %s's leg refused: %s" $t [get $r node] [get $r detail]]
+            } elseif {[get $r kind] eq "target_moved"} {
+                lappend moved_lines [format "  %s: node %s's waypoint moved %.1f m to the nearest reachable point (%s)" \
+                    [get $r where] [get $r node] [get $r moved_m] [get $r detail]]
             }
         }
         event {
@@ -73,6 +76,7 @@ section "would fail" $fail_lines
 section "blocked" $blocked_lines
 section "pauses and halts" $pause_lines
 section "near misses" $near_lines
+if {[llength $moved_lines]} { section "replay waypoints in obstacles (fitted)" $moved_lines }
 if {[llength $fidelity_lines]} { section "replay fidelity (distance from the intended trajectory, simulation metres)" $fidelity_lines }
 puts [format "duration: %.1f s of simulated time; on the hardware, in real time, at least %.1f s (plus staging and set-up)" $end $end]
 # Which fidelity the twin ran, and what that cannot promise.
