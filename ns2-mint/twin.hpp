@@ -8,7 +8,7 @@
 // it cannot promise: real timing, the hardware's own tracking and wheel slip.
 #include <string>
 
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 namespace mint::ns2 {
 
