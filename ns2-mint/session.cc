@@ -292,6 +292,9 @@ TickResult Session::tick(double now_s) {
     }
   }
   for (const auto& outcome : report.outcomes) {
+    // A replayed leg the experiment's end already ended (end_replay_moves):
+    // the stop that follows ends it again in the agent; one outcome is enough.
+    if (ended_.count(outcome.id)) continue;
     const int node = node_of(outcome.robot);
     const Point2 sim = map_.to_sim({outcome.final_pose.x, outcome.final_pose.y});
     json line = {{"t", r6(outcome.t_s)},

@@ -99,7 +99,8 @@ class Session {
   // The end of the experiment ends every replayed leg still under way, as a
   // successor would: "blocked" if other robots were keeping the robot from
   // its target then, else "superseded" (late), with "ended_by" saying the
-  // experiment's end came first. Before finish_fidelity at exit.
+  // experiment's end came first. At exit, before the robots are stopped
+  // (the stop's own outcomes for these moves are then not logged again).
   void end_replay_moves(double end_s);
   // How a request ended ("" while it is under way or unknown).
   std::string outcome_of(agent::RequestId id) const;

@@ -410,7 +410,16 @@ void MintTestbed::end_session() {
   IeeeFloatingPoint ieee;
   if (progress_) progress_->end();
   view_.reset();
-  if (session_) stop_robots(end_reason_);  // waits on the reports descriptor in real time
+  if (session_) {
+    // A replay's legs under way end with the experiment (blocked or late)
+    // before the stop would end them as "operator stop".
+    try {
+      session_->end_replay_moves(Scheduler::instance().clock());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mint: %s\n", e.what());
+    }
+    stop_robots(end_reason_);  // waits on the reports descriptor in real time
+  }
   if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
   watched_fd_ = -1;
   if (signals_ && real_time_) Tcl_DeleteFileHandler(signals_->fd());
@@ -420,7 +429,6 @@ void MintTestbed::end_session() {
     // A replay's fidelity figures, on the terminal and in mint.jsonl, and
     // when and why the simulation ended (the last record of every run).
     const double end_s = Scheduler::instance().clock();
-    session_->end_replay_moves(end_s);
     const std::string fidelity = session_->finish_fidelity(end_s);
     session_->note("end", {{"reason", end_reason_}}, end_s);
     if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);

@@ -16,7 +16,7 @@
 set -euo pipefail
 bin=$1; shift
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-json="" scripts=() scaling="1,4,12" scaling_s=60 sweep_runs=4 script="$repo/examples/diamond.tcl"
+json="" scripts=() scaling="1,4,12" scaling_s=60 sweep_runs=4 sweep_script="$repo/examples/diamond.tcl"
 while [ $# -gt 0 ]; do
   case "$1" in
     --json) json=$2; shift 2 ;;
@@ -40,12 +40,12 @@ trap 'rm -rf "$work"' EXIT
 rows="$work/rows.jsonl"
 : > "$rows"
 printf '%-22s %8s %8s %8s %6s %6s %6s %7s %9s %9s %9s\n' example sim_s wall_s speedup robots moves coll blocked final_in fid_mean fid_max
-for script in "${scripts[@]}"; do
-  name=$(basename "$script" .tcl)
+for example in "${scripts[@]}"; do
+  name=$(basename "$example" .tcl)
   dir="$work/$name"
   mkdir -p "$dir"
   start=$(date +%s.%N)
-  (cd "$dir" && MINT_OUT_DIR="$dir" MINT_SCRIPT_DIR="$(dirname "$script")" "$bin/ns" "$script" > ns.log 2>&1) \
+  (cd "$dir" && MINT_OUT_DIR="$dir" MINT_SCRIPT_DIR="$(dirname "$example")" "$bin/ns" "$example" > ns.log 2>&1) \
     || { tail -20 "$dir/ns.log"; echo "bench experiment: $name failed" >&2; exit 1; }
   end=$(date +%s.%N)
   tclsh8.6 "$repo/tests/bench/experiment-summary.tcl" "$dir/mint.jsonl" "$start" "$end" "$name" "$rows"
@@ -77,8 +77,8 @@ fi
 # Sweep throughput: seeds of the diamond, two at a time.
 [ "$sweep_runs" -gt 0 ] || exit 0
 echo
-echo "sweep throughput: $sweep_runs seeds of $(basename "$script") through ./mint sweep -j 2 (load $(cut -d' ' -f1-3 /proc/loadavg))"
-bash "$repo/scripts/sweep.sh" "$script" --seeds "1-$sweep_runs" -j 2 --out "$work/sweep" > "$work/sweep.log" 2>&1 \
+echo "sweep throughput: $sweep_runs seeds of $(basename "$sweep_script") through ./mint sweep -j 2 (load $(cut -d' ' -f1-3 /proc/loadavg))"
+bash "$repo/scripts/sweep.sh" "$sweep_script" --seeds "1-$sweep_runs" -j 2 --out "$work/sweep" > "$work/sweep.log" 2>&1 \
   || { tail -20 "$work/sweep.log"; echo "bench experiment: the sweep failed" >&2; exit 1; }
 tail -1 "$work/sweep.log"
 per_hour=$(sed -n 's/.*"runs_per_hour":\([0-9.]*\).*/\1/p' "$work/sweep/summary.json")
