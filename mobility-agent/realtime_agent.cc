@@ -12,9 +12,10 @@
 
 namespace mint::agent {
 
-RealTimeAgent::RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_s)
-    : inner_(std::move(inner)), cycle_s_(cycle_s) {
+RealTimeAgent::RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_s, std::size_t outbox_cycles)
+    : inner_(std::move(inner)), cycle_s_(cycle_s), outbox_cycles_(outbox_cycles) {
   if (!inner_) throw std::invalid_argument("real-time agent: no inner agent");
+  if (outbox_cycles_ < 2) throw std::invalid_argument("real-time agent: the outbox must hold at least 2 cycles");
   if (!(cycle_s_ > 0)) throw std::invalid_argument("real-time agent: cycle must be > 0 s");
   ready_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (ready_fd_ < 0) throw std::system_error(errno, std::generic_category(), "real-time agent: eventfd");
@@ -31,6 +32,19 @@ RealTimeAgent::~RealTimeAgent() {
 }
 
 void RealTimeAgent::queue_locked(StepReport report) {
+  if (outbox_.size() >= outbox_cycles_) {
+    // Full: the oldest cycle goes, but not what the simulation must hear
+    // (how moves ended, faults, operator stops): those ride on the next.
+    StepReport oldest = std::move(outbox_.front());
+    outbox_.pop_front();
+    StepReport& next = outbox_.empty() ? report : outbox_.front();
+    next.outcomes.insert(next.outcomes.begin(), oldest.outcomes.begin(), oldest.outcomes.end());
+    std::vector<AgentEvent> kept;
+    for (AgentEvent& e : oldest.events)
+      if (e.kind == "fault" || e.kind == "operator" || e.kind == "overflow") kept.push_back(std::move(e));
+    next.events.insert(next.events.begin(), kept.begin(), kept.end());
+    ++dropped_;
+  }
   outbox_.push_back(std::move(report));
   const std::uint64_t one = 1;
   // Cannot fail short of the counter's 2^64 - 2 limit; advance_to() resets it.
@@ -74,6 +88,11 @@ std::string RealTimeAgent::pose_source() const { return inner_->pose_source(); }
 long RealTimeAgent::overruns() const {
   const std::lock_guard<std::mutex> lock(queue_mutex_);
   return overruns_;
+}
+
+long RealTimeAgent::dropped_cycles() const {
+  const std::lock_guard<std::mutex> lock(queue_mutex_);
+  return dropped_;
 }
 
 void RealTimeAgent::start(double t_s) {
@@ -159,6 +178,14 @@ StepReport RealTimeAgent::advance_to(double t_s) {
     out.outcomes.insert(out.outcomes.end(), r.outcomes.begin(), r.outcomes.end());
     out.events.insert(out.events.end(), r.events.begin(), r.events.end());
     outbox_.pop_front();
+  }
+  if (dropped_ > dropped_reported_) {
+    out.events.push_back({t_s, "", "overflow",
+                          "real-time outbox full (" + std::to_string(outbox_cycles_) +
+                              " cycles not taken by the simulation): the poses and events of " +
+                              std::to_string(dropped_ - dropped_reported_) +
+                              " cycles dropped, every outcome kept"});
+    dropped_reported_ = dropped_;
   }
   // A report the simulation has not reached yet keeps the descriptor readable.
   if (outbox_.empty()) {

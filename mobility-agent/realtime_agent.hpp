@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstddef>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -27,8 +28,16 @@ namespace mint::agent {
 
 class RealTimeAgent final : public MobilityAgent {
  public:
+  // The outbox holds at most this many cycles' reports (a simulation that
+  // stops draining must not grow the process without bound): when full,
+  // the oldest cycle's poses and events are dropped (its outcomes, faults
+  // and operator events are kept, carried into the next cycle), counted,
+  // and said by an "overflow" event when the simulation drains again.
+  static constexpr std::size_t kDefaultOutboxCycles = 1200;  // a minute at 50 ms
+
   // `cycle_s`: the tracking/control cycle of the inner agent.
-  RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_s);
+  RealTimeAgent(std::unique_ptr<MobilityAgent> inner, double cycle_s,
+                std::size_t outbox_cycles = kDefaultOutboxCycles);
   ~RealTimeAgent() override;  // stops the thread
 
   // Forwarded to the inner agent at once (waits for a running cycle to end).
@@ -50,6 +59,8 @@ class RealTimeAgent final : public MobilityAgent {
   // Cycles that started more than one cycle late (the testbed could not keep
   // up with the wall clock); also reported as "overrun" events.
   long overruns() const;
+  // Cycles whose poses and events the full outbox dropped.
+  long dropped_cycles() const;
 
  private:
   using WallClock = std::chrono::steady_clock;
@@ -63,7 +74,9 @@ class RealTimeAgent final : public MobilityAgent {
   mutable std::mutex inner_mutex_;  // the inner agent: one caller at a time
   mutable std::mutex queue_mutex_;  // outbox_, inner_busy_, stop_, overruns_, failure_
   std::condition_variable wake_;
-  std::deque<StepReport> outbox_;  // one entry per cycle, oldest first
+  std::deque<StepReport> outbox_;  // one entry per cycle, oldest first, at most outbox_cycles_
+  const std::size_t outbox_cycles_;
+  long dropped_ = 0, dropped_reported_ = 0;  // under queue_mutex_
   int ready_fd_ = -1;              // readable exactly while outbox_ holds a report (set and cleared under queue_mutex_)
   bool inner_busy_ = false;        // as of the last report queued (or a submit since)
   bool stop_ = false;

@@ -56,6 +56,7 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(drains_only_what_is_due);
   CPPUNIT_TEST(a_failing_testbed_is_reported_not_fatal);
   CPPUNIT_TEST(the_ready_descriptor_wakes_a_waiting_loop);
+  CPPUNIT_TEST(a_full_outbox_drops_poses_keeps_outcomes_and_says_so);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -115,6 +116,27 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
       fault = fault || (e.kind == "fault" && e.detail.find("camera cam0 is gone") != std::string::npos);
     CPPUNIT_ASSERT(fault);
     CPPUNIT_ASSERT(!agent.busy());
+  }
+
+  // A simulation that stops draining (a long Tcl handler, a stopped
+  // process) does not grow the outbox without bound: old cycles' poses go,
+  // the move's outcome stays, and an "overflow" event says what was lost.
+  void a_full_outbox_drops_poses_keeps_outcomes_and_says_so() {
+    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.01, 5);
+    agent.advance_to(0.0);
+    agent.submit({1, "r0", {25, 20}, 254.0, 0.0});  // 5 in: well under a second
+    sleep_s(1.5);                                   // ~150 cycles, nobody draining
+    const StepReport r = agent.advance_to(100.0);
+    CPPUNIT_ASSERT_MESSAGE("dropped " + std::to_string(agent.dropped_cycles()), agent.dropped_cycles() > 20);  // cycles with a report: the move and static poses
+    bool arrived = false, overflow = false;
+    for (const MoveOutcome& o : r.outcomes) arrived = arrived || (o.id == 1 && o.arrived);
+    for (const AgentEvent& e : r.events)
+      overflow = overflow || (e.kind == "overflow" && e.detail.find("dropped") != std::string::npos);
+    CPPUNIT_ASSERT_MESSAGE("the outcome survives the overflow", arrived);
+    CPPUNIT_ASSERT_MESSAGE("the overflow is reported", overflow);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(r.poses.size()) + " poses kept", r.poses.size() <= 5 * 2);
+    const StepReport again = agent.advance_to(101.0);
+    for (const AgentEvent& e : again.events) CPPUNIT_ASSERT_MESSAGE("reported once", e.kind != "overflow");
   }
 
   // ns-2's RealTime scheduler sleeps in Tcl's notifier on this descriptor:
