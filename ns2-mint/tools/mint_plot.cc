@@ -9,7 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -154,8 +156,22 @@ int main(int argc, char** argv) {
   cv::putText(img, title, {kMargin, kMargin / 2 - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
   cv::putText(img, "dotted: intended (replay); grey: camera footprints; bars: pauses, squares: halts, red: blocked",
               {kMargin, kMargin / 2 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  if (!cv::imwrite(argv[2], img)) {
-    std::cerr << "mint-plot: cannot write " << argv[2] << "\n";
+  // Encoded here and written with every step checked: imwrite can leave a
+  // truncated picture on a full disk and still say it succeeded.
+  const std::string path = argv[2];
+  const auto dot = path.find_last_of('.');
+  std::vector<uchar> encoded;
+  if (dot == std::string::npos || !cv::imencode(path.substr(dot), img, encoded)) {
+    std::cerr << "mint-plot: cannot write " << path << ": no picture format for its extension\n";
+    return 1;
+  }
+  errno = 0;
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  const bool written = out && std::fwrite(encoded.data(), 1, encoded.size(), out) == encoded.size() &&
+                       std::fflush(out) == 0;
+  const int error = errno;
+  if ((out && std::fclose(out) != 0) || !written) {
+    std::cerr << "mint-plot: cannot write " << path << ": " << std::strerror(error ? error : errno) << "\n";
     return 1;
   }
   return 0;

@@ -174,6 +174,14 @@ int main(int argc, char** argv) {
       draw_frame(frame, background, log, t);
       video.write(frame);
     }
+    // VideoWriter says nothing of a failed write (disk full): the file must
+    // read back with every frame.
+    video.release();
+    cv::VideoCapture check(argv[2], cv::CAP_OPENCV_MJPEG);  // the reader of what it wrote, no other backend
+    const int written = check.isOpened() ? static_cast<int>(check.get(cv::CAP_PROP_FRAME_COUNT)) : 0;
+    if (written != frames)
+      throw std::runtime_error(std::string("cannot write ") + argv[2] + ": " + std::to_string(written) + " of " +
+                               std::to_string(frames) + " frames in the file (disk full?)");
     std::printf("mint-render: %s: %d frames, %.1f s of simulation at %.1fx in %.1f s of video\n", argv[2], frames,
                 log.end_s, speed, frames / fps);
   } catch (const std::exception& e) {

@@ -34,3 +34,16 @@ esac
 grep -Eq "cannot write $file: No space left on device" "$work/ns.log" || fail "no message naming the file"
 grep -q "Aborted\|terminate called" "$work/ns.log" && fail "ns aborted"
 echo "full_disk ($fill): ns exited $rc: $(grep -Em1 "cannot write $file" "$work/ns.log")"
+if [ "$fill" = jsonl ]; then
+  # The pictures on the full disk: an error naming them, not a truncated file.
+  bin=$(dirname "$ns")
+  head -n 200 "$out/mint.jsonl" > "$work/log.jsonl"
+  for tool in "mint-plot:trajectories.png" "mint-render:run.avi"; do
+    rc=0
+    "$bin/${tool%%:*}" "$work/log.jsonl" "$out/${tool#*:}" > "$work/${tool%%:*}.log" 2>&1 || rc=$?
+    [ $rc -ne 0 ] || { cat "$work/${tool%%:*}.log"; echo "FAIL: ${tool%%:*} exited 0 on a full disk"; exit 1; }
+    grep -q "cannot write $out/${tool#*:}" "$work/${tool%%:*}.log" ||
+      { cat "$work/${tool%%:*}.log"; echo "FAIL: ${tool%%:*} did not name ${tool#*:}"; exit 1; }
+    echo "full_disk (${tool%%:*}): $(grep -m1 'cannot write' "$work/${tool%%:*}.log")"
+  done
+fi
