@@ -12,6 +12,8 @@
 // parking spot or start footprint), and no robot walled in by the others:
 // its target stays reachable with every other robot parked at its target
 // (as the planner treats parked robots: discs of its collision threshold).
+#include <time.h>
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -142,9 +144,24 @@ inline unsigned scenario_seed(unsigned base_seed, int robots, int n) {
 // (equal standing); with issued_at_once = false request i counts as issued
 // after request i - 1 (priority i + 1), as requests issued one after the
 // other are planned.
+// CPU time of the calling thread (planning runs on it: this is what a
+// request costs the controller, whatever else the machine does).
+inline double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// One request's joint plan: its CPU time and its work (PlanWork).
+struct RequestPlanCost {
+  double cpu_s = 0.0;
+  planning::PlanWork work;
+};
+
 struct JointPlanAtStart {
-  planning::MultiRobotPlan plan;     // of the last accepted request
-  std::vector<std::string> refused;  // "r<i>: reason", one per refused request
+  planning::MultiRobotPlan plan;       // of the last accepted request
+  std::vector<std::string> refused;    // "r<i>: reason", one per refused request
+  std::vector<RequestPlanCost> costs;  // one per request, in issue order
 };
 
 inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPlanner& planner,
@@ -165,7 +182,9 @@ inline JointPlanAtStart plan_at_start(const Scenario& sc, const planning::PathPl
     next[i].goal = sc.goals[i];
     next[i].limits.max_speed_mm_s = kScenarioSpeedMmS;
     next[i].priority = issued_at_once ? 0 : static_cast<int>(i) + 1;  // the rank of the issue time
+    const double cpu0 = thread_cpu_s();
     planning::MultiRobotPlan plan = multi.plan(next, 0.0);
+    out.costs.push_back({thread_cpu_s() - cpu0, plan.work});
     std::string refusal;
     const planning::RobotSchedule* mine = plan.find(next[i].id);
     if (!mine || !mine->ok) refusal = mine ? mine->failure : "no schedule";

@@ -22,12 +22,14 @@
 // seeds (default 20 per size).
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -62,6 +64,8 @@ struct Options {
   bool scenarios_given = false;
 };
 constexpr int kDefaultPlanOnlyScenarios = 20;
+// A mint-move may cost the controller this much planning CPU at p95 (issue 13).
+constexpr double kPlanCpuGoalMs = 50.0;
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "mint-bench-navigation: " << why << "\n"
@@ -156,8 +160,32 @@ struct Tally {
   }
 };
 
+// Plan CPU per request (ms, the calling thread's CPU time: Controller::submit
+// plans on it) by the number of robots in the testbed.
+using PlanCpu = std::map<int, std::vector<double>>;
+
+// Nearest-rank percentile of a non-empty sample.
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::ceil(p / 100.0 * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+std::string cpu_figures(const std::vector<double>& ms) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.1f / %.1f / %.1f ms", percentile(ms, 50), percentile(ms, 95), percentile(ms, 100));
+  return b;
+}
+
+// Submits and adds the CPU the controller spent on it to `cpu` (robots in the testbed).
+void timed_submit(VirtualTestbed& tb, const MoveRequest& request, size_t robots, PlanCpu& cpu) {
+  const double t0 = thread_cpu_s();
+  tb.submit(request);
+  cpu[static_cast<int>(robots)].push_back(1000.0 * (thread_cpu_s() - t0));
+}
+
 // --- the diamond: one robot around a square of 93.7 in edges ----------------
-double diamond(unsigned seed, Tally& tally) {
+double diamond(unsigned seed, Tally& tally, PlanCpu& cpu) {
   TestbedConfig cfg = arena(seed);
   const double h = kDiamondEdgeIn / 2;
   const std::vector<Point2> corners{{72 - h, 60 - h}, {72 + h, 60 - h}, {72 + h, 60 + h}, {72 - h, 60 + h}};
@@ -167,7 +195,7 @@ double diamond(unsigned seed, Tally& tally) {
   double t = 0.0;
   for (int e = 0; e < 4; ++e) {
     const Point2 goal = corners[(e + 1) % 4];
-    tb.submit({e + 1, "r0", goal, 200.0, t});
+    timed_submit(tb, {e + 1, "r0", goal, 200.0, t}, cfg.robots.size(), cpu);
     const RunStats s = run(tb, cfg, t + 120.0, t);
     tally.add_run(s);
     const MoveOutcome* o = outcome_of(s, e + 1);
@@ -194,7 +222,7 @@ struct SpeedRun {
   double poses_per_sim_s = 0.0;
 };
 
-SpeedRun ring(int k, double speed_mm_s, unsigned seed) {
+SpeedRun ring(int k, double speed_mm_s, unsigned seed, PlanCpu& cpu) {
   TestbedConfig cfg = arena(seed);
   const Point2 c{72, 60};
   const double radius = 40.0;
@@ -207,7 +235,7 @@ SpeedRun ring(int k, double speed_mm_s, unsigned seed) {
   }
   if (k == 1) goals[0] = {c.x - radius * std::cos(0.3), c.y - radius * std::sin(0.3)};
   VirtualTestbed tb(cfg);
-  for (int i = 0; i < k; ++i) tb.submit({i + 1, cfg.robots[i].id, goals[i], speed_mm_s, 0.0});
+  for (int i = 0; i < k; ++i) timed_submit(tb, {i + 1, cfg.robots[i].id, goals[i], speed_mm_s, 0.0}, cfg.robots.size(), cpu);
   const RunStats s = run(tb, cfg, 120.0);
   SpeedRun r;
   r.clean = !s.timed_out && s.collisions == 0 && s.left_arena == 0;
@@ -257,7 +285,7 @@ void print_excess_breakdown(const RunStats& s, const planning::PathPlanner& shor
       100.0 * (true_sum - planned_sum) / best_sum, halts, replans, corrections);
 }
 
-void random_run(int robots, unsigned seed, Tally& tally) {
+void random_run(int robots, unsigned seed, Tally& tally, PlanCpu& cpu) {
   std::mt19937 rng(seed);
   const Scenario sc = random_scenario(robots, rng);
   TestbedConfig cfg = arena(seed);
@@ -268,7 +296,7 @@ void random_run(int robots, unsigned seed, Tally& tally) {
   std::vector<bool> submitted(robots, false);
   for (int i = 0; i < robots; ++i) {
     try {
-      tb.submit({i + 1, cfg.robots[i].id, sc.goals[i], kScenarioSpeedMmS, 0.0});
+      timed_submit(tb, {i + 1, cfg.robots[i].id, sc.goals[i], kScenarioSpeedMmS, 0.0}, cfg.robots.size(), cpu);
       submitted[i] = true;
     } catch (const std::invalid_argument& e) {
       tally.failures.push_back("seed " + std::to_string(seed) + " " + cfg.robots[i].id + " rejected: " + e.what());
@@ -302,8 +330,36 @@ void random_run(int robots, unsigned seed, Tally& tally) {
 // Per scenario: the planned paths against the shortest static paths (mean of
 // the robots' excess percentages, as mean_path_excess_pct, and summed), the
 // refused requests and the planning time.
+// Per robot count: CPU (ms) and work (PlanWork::units) of every request's
+// joint plan, and how many searches the work bound cut short.
+struct PlanCosts {
+  std::vector<double> cpu_ms, units;
+  int truncated = 0;
+  void add(const std::vector<RequestPlanCost>& costs) {
+    for (const RequestPlanCost& c : costs) {
+      cpu_ms.push_back(1000.0 * c.cpu_s);
+      units.push_back(static_cast<double>(c.work.units));
+      truncated += c.work.truncated;
+    }
+  }
+};
+
+void print_plan_costs(const std::map<int, PlanCosts>& costs) {
+  for (const auto& [robots, c] : costs) {
+    double cpu = 0.0, units = 0.0;
+    for (size_t i = 0; i < c.cpu_ms.size(); ++i) cpu += c.cpu_ms[i], units += c.units[i];
+    std::printf(
+        "plan CPU per request, %2d robots (%zu requests): p50 %.1f ms, p95 %.1f ms, max %.1f ms%s;"
+        " work p50 %.0f, p95 %.0f, max %.0f units (%.1f us CPU per unit); %d searches cut short by the bound\n",
+        robots, c.cpu_ms.size(), percentile(c.cpu_ms, 50), percentile(c.cpu_ms, 95), percentile(c.cpu_ms, 100),
+        percentile(c.cpu_ms, 95) <= kPlanCpuGoalMs ? "" : " (p95 goal 50 ms NOT MET)", percentile(c.units, 50),
+        percentile(c.units, 95), percentile(c.units, 100), units > 0 ? 1000.0 * cpu / units : 0.0, c.truncated);
+  }
+}
+
 int plan_only(const Options& opt) {
   const SectionClock whole;
+  std::map<int, PlanCosts> costs;
   int refusals = 0;
   double all_mean_sum = 0.0;
   int all_n = 0;
@@ -318,6 +374,7 @@ int plan_only(const Options& opt) {
       const SectionClock clock;
       const JointPlanAtStart joint = plan_at_start(sc, planner);
       const double plan_s = clock.wall_s(), plan_cpu_s = clock.cpu_s();
+      costs[robots].add(joint.costs);
       double sc_mean = 0.0, sc_planned = 0.0, sc_best = 0.0;
       int sc_n = 0;
       for (size_t i = 0; i < sc.goals.size(); ++i) {
@@ -352,6 +409,15 @@ int plan_only(const Options& opt) {
         robots, opt.scenarios, opt.seed, excess_n ? mean_sum / excess_n : 0.0, worst,
         best_sum > 0 ? 100.0 * (planned_sum - best_sum) / best_sum : 0.0);
   }
+  // Plan cost also for 1 and 4 robots (the excess figures stay those of 6 and 12).
+  for (int robots : {1, 4}) {
+    for (int n = 0; n < opt.scenarios; ++n) {
+      std::mt19937 rng(scenario_seed(opt.seed, robots, n));
+      const Scenario sc = random_scenario(robots, rng);
+      costs[robots].add(plan_at_start(sc, scenario_planner(sc.obstacles)).costs);
+    }
+  }
+  print_plan_costs(costs);
   std::printf(
       "joint plans at t = 0: planned excess %.2f %% mean per robot over both sizes, %d refused requests;"
       " %.1f s wall, %.1f s CPU\n",
@@ -376,11 +442,12 @@ int main(int argc, char** argv) {
   auto wanted = [&](const char* section) { return opt.only.empty() || opt.only == section; };
   try {
     Tally tally;
+    PlanCpu plan_cpu;
     double diamond_excess = 0.0;
     if (wanted("diamond")) {
       const SectionClock clock;
       std::printf("diamond (square of %.1f in edges, 200 mm/s):\n", kDiamondEdgeIn);
-      diamond_excess = diamond(opt.seed, tally);
+      diamond_excess = diamond(opt.seed, tally, plan_cpu);
       clock.print("diamond");
     }
 
@@ -395,7 +462,7 @@ int main(int argc, char** argv) {
       for (int k = 1; k <= 4; ++k) {
         double best = 0.0;
         for (double v : speeds) {
-          const SpeedRun r = ring(k, v, opt.seed);
+          const SpeedRun r = ring(k, v, opt.seed, plan_cpu);
           inputs[k] = std::max(inputs[k], r.inputs_per_s);
           std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n",
                       k, v, r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
@@ -418,7 +485,7 @@ int main(int argc, char** argv) {
       std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
       for (int robots : {6, 12})
         for (int n = 0; n < opt.scenarios; ++n) {
-          random_run(robots, scenario_seed(opt.seed, robots, n), random);
+          random_run(robots, scenario_seed(opt.seed, robots, n), random, plan_cpu);
           ++scenarios;
         }
       clock.print("random scenarios");
@@ -466,6 +533,10 @@ int main(int argc, char** argv) {
     for (int k = 1; k <= 4; ++k)
       row(("max speed, " + std::to_string(k) + " robot(s)").c_str(),
           f(max_speed[std::to_string(k)].get<double>(), 0) + " mm/s (" + f(inputs[k], 0) + " in/s)", "", true);
+    for (const auto& [robots, ms] : plan_cpu)
+      row(("plan CPU/request, " + std::to_string(robots) + " robots").c_str(), cpu_figures(ms),
+          "p95 <= 50 ms", percentile(ms, 95) <= kPlanCpuGoalMs);
+    std::printf("  (plan CPU per request: p50 / p95 / max, the controller's CPU time inside submit)\n");
     for (const auto& failure : all.failures) std::printf("  failed: %s\n", failure.c_str());
 
     if (!opt.json.empty()) {
@@ -481,6 +552,13 @@ int main(int argc, char** argv) {
       j["mean_time_to_goal_s"] = mean_time;
       j["min_separation_in"] = min_sep;
       j["max_speed_mm_s"] = max_speed;
+      nlohmann::json pc = nlohmann::json::object();
+      for (const auto& [robots, ms] : plan_cpu)
+        pc[std::to_string(robots)] = {{"requests", ms.size()},
+                                      {"p50_ms", percentile(ms, 50)},
+                                      {"p95_ms", percentile(ms, 95)},
+                                      {"max_ms", percentile(ms, 100)}};
+      j["plan_cpu_per_request"] = pc;
       std::ofstream out(opt.json);
       if (!(out << j.dump(2) << "\n")) {
         std::cerr << "mint-bench-navigation: cannot write " << opt.json << "\n";

@@ -4,6 +4,7 @@
 // other, each re-planning everyone, as Controller::submit does).
 #include <cppunit/extensions/HelperMacros.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ class NavScenariosTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(planner_accepts_every_generated_request);
   CPPUNIT_TEST(planner_accepts_requests_issued_one_after_the_other);
   CPPUNIT_TEST(generation_is_deterministic);
+  CPPUNIT_TEST(twelve_robot_requests_stay_within_the_work_bound);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -111,6 +113,33 @@ class NavScenariosTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT_EQUAL(x.starts[i].theta, y.starts[i].theta);
     }
     CPPUNIT_ASSERT_THROW(random_scenario(0, a), std::invalid_argument);
+  }
+
+  // Issue 13: a 12-robot request costs the controller at most 50 ms of CPU
+  // at p95. Checked by work count (what the bound is in), not by time: a
+  // search that ran past the bound, or a bound set far above the
+  // calibrated one, fails here. Only the first pass may go beyond the
+  // bound (without it there is no plan).
+  void twelve_robot_requests_stay_within_the_work_bound() {
+    const long bound = multi_robot_config(ControllerConfig{}).max_search_work;
+    CPPUNIT_ASSERT_MESSAGE("the controller's order search is unbounded", bound > 0);
+    CPPUNIT_ASSERT_MESSAGE("bound " + std::to_string(bound) + " above the calibrated 8000 units", bound <= 8000);
+    std::vector<long> units;
+    for (int n = 0; n < 2; ++n) {
+      std::mt19937 rng(scenario_seed(12, n));
+      const Scenario sc = random_scenario(12, rng);
+      for (const RequestPlanCost& c : plan_at_start(sc, scenario_planner(sc.obstacles)).costs) {
+        const std::string what = "12 robots, seed " + std::to_string(scenario_seed(12, n)) + ": " +
+                                 std::to_string(c.work.units) + " units in " + std::to_string(c.work.passes) +
+                                 " passes, bound " + std::to_string(bound);
+        // A second pass starts only below the bound and is abandoned past it (by one path search at most).
+        if (c.work.passes >= 2) CPPUNIT_ASSERT_MESSAGE(what, c.work.units <= bound + 4);
+        units.push_back(c.work.units);
+      }
+    }
+    std::sort(units.begin(), units.end());
+    const long p95 = units[static_cast<size_t>(std::ceil(0.95 * static_cast<double>(units.size()))) - 1];
+    CPPUNIT_ASSERT_MESSAGE("p95 " + std::to_string(p95) + " units, bound " + std::to_string(bound), p95 <= 2 * bound);
   }
 };
 

@@ -47,7 +47,7 @@ class RobotScheduler {
   }
 
   Outcome run() {
-    PathResult path = ctx_.planner.plan(start_, goal_, avoid_);
+    PathResult path = ctx_.plan_path(start_, goal_, avoid_);
     if (!path.ok()) return fail(path.status, path.reason);
     out_.schedule.shortest_path_in = path.length_in;
     route_.waypoints = path.waypoints;
@@ -116,7 +116,7 @@ std::optional<Conflict> RobotScheduler::earliest_conflict(const Trajectory& traj
   const Planned* other = nullptr;
   double t_conflict = std::numeric_limits<double>::infinity();
   for (const Planned& h : req_.higher) {
-    const auto t = first_conflict_time(traj, h.trajectory, req_.now_s, horizon_, thr_, ctx_.config.sample_dt_s);
+    const auto t = ctx_.conflict_time(traj, h.trajectory, req_.now_s, horizon_);
     if (t && *t < t_conflict) {
       t_conflict = *t;
       other = &h;
@@ -223,8 +223,7 @@ std::optional<double> RobotScheduler::find_wait(double at_arc, const Planned& ot
     Route r = route_;
     r.pauses.push_back({at_arc, wait, "", "", 0.0});
     const Trajectory t = Trajectory::from_route(task_.pose, r, task_.limits, req_.now_s);
-    return !first_conflict_time(t, other.trajectory, req_.now_s, horizon_, cfg.collision_threshold_in,
-                                cfg.sample_dt_s);
+    return !ctx_.conflict_time(t, other.trajectory, req_.now_s, horizon_);
   };
   // Waiting longer than until the other robot has stopped cannot help against it.
   const double useful = std::min(cfg.max_wait_s, other.trajectory.end_s() - req_.now_s + 2.0 * cfg.wait_step_s);
@@ -253,7 +252,7 @@ Remedy RobotScheduler::detour_around_parked(const Conflict& c) {
   }
   detoured_.insert(other_id);
   avoid_.push_back(disc_region(parked, thr_ + c.buffer, segments_, "robot " + other_id + " (at its target)"));
-  PathResult detour = ctx_.planner.plan(start_, goal_, avoid_);
+  PathResult detour = ctx_.plan_path(start_, goal_, avoid_);
   if (!detour.ok()) {
     // No way around its parking spot: it has to arrive after we passed
     // (the pass re-plans with it waiting at its start, within budget).
@@ -314,11 +313,11 @@ Remedy RobotScheduler::step_aside(const Conflict& c) {
     if (!detoured_.count(h.task->id) && distance(parked, goal_) >= thr_ + c.buffer)
       onward_avoid.push_back(disc_region(parked, thr_ + c.buffer, segments_, "robot " + h.task->id + " (at its target)"));
   }
-  PathResult onward = ctx_.planner.plan(*refuge, goal_, onward_avoid);
+  PathResult onward = ctx_.plan_path(*refuge, goal_, onward_avoid);
   if (onward.ok()) {
     avoid_ = onward_avoid;
   } else {
-    onward = ctx_.planner.plan(*refuge, goal_, avoid_);
+    onward = ctx_.plan_path(*refuge, goal_, avoid_);
   }
   if (!onward.ok()) return Remedy::no_help;
   Route aside;
@@ -330,7 +329,7 @@ Remedy RobotScheduler::step_aside(const Conflict& c) {
   const Trajectory t_aside = Trajectory::from_route(task_.pose, aside, task_.limits, req_.now_s);
   const double at_refuge = t_aside.time_at_arc(distance(start_, *refuge));
   for (const Planned& h : req_.higher) {
-    if (first_conflict_time(t_aside, h.trajectory, req_.now_s, at_refuge, thr_, ctx_.config.sample_dt_s))
+    if (ctx_.conflict_time(t_aside, h.trajectory, req_.now_s, at_refuge))
       return ask_pass(Outcome::needs_delay, h.task->id, std::max(ctx_.config.wait_step_s, at_refuge - req_.now_s));
   }
   route_ = aside;

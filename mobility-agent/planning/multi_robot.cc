@@ -47,6 +47,8 @@ void MultiRobotConfig::validate() const {
   positive(wait_step_s, "wait_step_s");
   positive(max_wait_s, "max_wait_s");
   if (tie_orders < 1) throw std::invalid_argument("multi-robot config tie_orders must be >= 1");
+  if (max_search_work < 0) throw std::invalid_argument("multi-robot config max_search_work must be >= 0 (0: unbounded)");
+  if (rescue_work_factor < 1) throw std::invalid_argument("multi-robot config rescue_work_factor must be >= 1");
   if (max_rounds_per_robot < 1 || max_restarts_per_robot < 0)
     throw std::invalid_argument("multi-robot config max_rounds_per_robot must be >= 1 and max_restarts_per_robot >= 0");
 }
@@ -102,8 +104,13 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
     if (t.id.empty()) throw std::invalid_argument("robot task with an empty id");
     if (!ids.insert(t.id).second) throw std::invalid_argument("duplicate robot id '" + t.id + "' in plan request");
   }
-  const detail::PlanningContext ctx{planner_, config_};
-  if (!config_.move_parked_robots_off_targets) return detail::search_planning_orders(ctx, tasks, now_s);
+  detail::WorkMeter work;
+  const detail::PlanningContext ctx{planner_, config_, work};
+  if (!config_.move_parked_robots_off_targets) {
+    MultiRobotPlan result = detail::search_planning_orders(ctx, tasks, now_s);
+    result.work.units = work.used();
+    return result;
+  }
 
   // Parked robots in the way get moves of their own; they go first.
   detail::ParkedRobotMoves moves = detail::move_parked_robots_aside(ctx, tasks, now_s);
@@ -112,6 +119,7 @@ MultiRobotPlan MultiRobotPlanner::plan(const std::vector<RobotTask>& tasks, doub
     if (auto m = moves.moved_for.find(r.id); m != moves.moved_for.end()) r.moved_aside_for = m->second;
   }
   result.events.insert(result.events.begin(), moves.events.begin(), moves.events.end());
+  result.work.units = work.used();
   return result;
 }
 

@@ -53,6 +53,16 @@ struct MultiRobotConfig {
   // least way beyond the static shortest paths, is kept.
   int tie_orders = 8;
   bool move_parked_robots_off_targets = true;
+  // Bound of the order search, in work units (PlanWork::units): after the
+  // first pass (greedy order, plan-first strategy), further passes run only
+  // while the plan's work stays within it; a pass that would go beyond is
+  // abandoned and the best plan so far is kept. 0: every order is tried.
+  // Work, not time, so that the same inputs give the same plan.
+  long max_search_work = 8000;
+  // While the best plan so far leaves a moving robot out, the search may
+  // go on to this many times max_search_work: a refused request costs more
+  // than a slow one.
+  int rescue_work_factor = 1;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
@@ -68,11 +78,21 @@ struct RobotSchedule {
   std::string moved_aside_for;    // set if this parked robot is moved off that robot's target
 };
 
+// What a plan cost: one unit per pairwise conflict check, four per path
+// search (their CPU ratio, measured), and whether the order search was cut
+// short by max_search_work.
+struct PlanWork {
+  long units = 0;
+  int passes = 0;          // greedy passes planned to the end (orders x strategies)
+  bool truncated = false;  // orders or strategies left untried
+};
+
 struct MultiRobotPlan {
   std::vector<RobotSchedule> robots;  // in the order of the input tasks
   std::vector<AgentEvent> events;     // plan / pause / replan / fault, with reasons
   double min_separation_in = 0.0;     // predicted minimum over all pairs and the horizon
   double end_s = 0.0;                 // when the last robot arrives
+  PlanWork work;
   const RobotSchedule* find(const std::string& id) const;
 };
 

@@ -7,6 +7,7 @@
 //   prioritised_pass.cc     one pass in one order: restarts, deferrals, failures
 //   conflict_resolution.cc  one robot against those planned before it: pause, detour, step aside
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -26,10 +27,42 @@ constexpr double kPauseSearchStep = 0.5;
 // Largest sampling buffer of a pair (both at the driver's top speed, 500 mm/s).
 double max_sampling_buffer_in(const MultiRobotConfig& c);
 
-// The planner's fixed inputs, handed to every step.
+// The work a plan does, counted in units that follow its CPU time (see
+// PlanWork): a pairwise conflict check costs one, a path search
+// kPathSearchUnits. Counting work, not time, keeps a bounded search
+// deterministic. Once armed with a limit, charging past it throws
+// Exhausted, which abandons the pass under way.
+class WorkMeter {
+ public:
+  struct Exhausted {};
+  void charge(long units) {
+    used_ += units;
+    if (limit_ > 0 && used_ > limit_) throw Exhausted{};
+  }
+  void arm(long limit) { limit_ = limit; }  // <= 0: no limit
+  long used() const { return used_; }
+
+ private:
+  long used_ = 0;
+  long limit_ = 0;
+};
+constexpr long kPathSearchUnits = 4;
+
+// The planner's fixed inputs, handed to every step, and the meter of the
+// plan under way. The planners' calls go through here so they are counted.
 struct PlanningContext {
   const PathPlanner& planner;
   const MultiRobotConfig& config;
+  WorkMeter& work;
+
+  PathResult plan_path(const Point2& start, const Point2& goal, const std::vector<ConvexRegion>& extra = {}) const {
+    work.charge(kPathSearchUnits);
+    return planner.plan(start, goal, extra);
+  }
+  std::optional<double> conflict_time(const Trajectory& a, const Trajectory& b, double t0, double t1) const {
+    work.charge(1);
+    return first_conflict_time(a, b, t0, t1, config.collision_threshold_in, config.sample_dt_s);
+  }
 };
 
 // A robot already scheduled in the current pass.

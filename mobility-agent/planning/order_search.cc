@@ -6,6 +6,7 @@
 // in wins, and on a tie the one with less way beyond the shortest paths in
 // the static map.
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <random>
 
@@ -78,28 +79,64 @@ MultiRobotPlan search_planning_orders(const PlanningContext& ctx, const std::vec
   std::vector<double> shortest(tasks.size(), 0.0);
   for (size_t i = 0; i < tasks.size(); ++i) {
     if (!tasks[i].goal) continue;
-    const PathResult p = ctx.planner.plan({tasks[i].pose.x, tasks[i].pose.y}, *tasks[i].goal);
+    const PathResult p = ctx.plan_path({tasks[i].pose.x, tasks[i].pose.y}, *tasks[i].goal);
     if (p.ok()) shortest[i] = p.length_in;
   }
   std::optional<MultiRobotPlan> best;
   PlanScore best_score;
+  PlanWork effort;
+  // One pass; false once the work bound stops the search. The first pass
+  // always runs to the end: without it there is no plan at all. While the
+  // best plan leaves a moving robot out (its request would be refused) the
+  // search goes on up to the larger rescue bound.
+  auto bound = [&]() {
+    const long b = ctx.config.max_search_work;
+    return best && best_score.failures > 0 ? b * ctx.config.rescue_work_factor : b;
+  };
+  auto try_pass = [&](bool reorder_first, const std::vector<size_t>& order) {
+    if (best && bound() > 0 && ctx.work.used() >= bound()) return false;
+    ctx.work.arm(best ? bound() : 0);
+    std::optional<MultiRobotPlan> p;
+    try {
+      p = plan_in_order(ctx, tasks, now_s, reorder_first, order);
+    } catch (const WorkMeter::Exhausted&) {
+      return false;  // abandoned half-way: the best plan so far stands
+    }
+    ++effort.passes;
+    const PlanScore s = score_of(*p, shortest);
+    if (!best || s.better_than(best_score)) {
+      best = std::move(p);
+      best_score = s;
+    }
+    return true;
+  };
   std::vector<std::vector<size_t>> tried;
-  for (int variant = 0; variant < ctx.config.tie_orders; ++variant) {
+  for (int variant = 0; variant < ctx.config.tie_orders && !effort.truncated; ++variant) {
     // A shuffle that changes nothing (no ties, one robot moving) would only
     // plan the same again.
     std::vector<size_t> order = planning_order(ctx, tasks, variant);
     if (std::find(tried.begin(), tried.end(), order) != tried.end()) continue;
     tried.push_back(order);
     for (bool reorder_first : {true, false}) {
-      MultiRobotPlan p = plan_in_order(ctx, tasks, now_s, reorder_first, order);
-      const PlanScore s = score_of(p, shortest);
-      if (!best || s.better_than(best_score)) {
-        best = std::move(p);
-        best_score = s;
+      if (!try_pass(reorder_first, order)) {
+        effort.truncated = true;
+        break;
       }
     }
   }
-  return std::move(*best);
+  ctx.work.arm(0);
+  MultiRobotPlan& plan = *best;
+  plan.work = effort;
+  plan.min_separation_in = std::numeric_limits<double>::infinity();
+  const MultiRobotConfig& cfg = ctx.config;
+  for (size_t i = 0; i < plan.robots.size(); ++i) {
+    for (size_t j = i + 1; j < plan.robots.size(); ++j) {
+      plan.min_separation_in =
+          std::min(plan.min_separation_in, min_separation(plan.robots[i].trajectory, plan.robots[j].trajectory, now_s,
+                                                          now_s + cfg.lookahead_s, cfg.sample_dt_s));
+    }
+  }
+  return std::move(plan);
 }
 
 }  // namespace mint::agent::planning::detail

@@ -103,7 +103,7 @@ void ParkedRobotMover::clear_target(size_t k) {
   const Point2 goal = *tasks_[k].goal;
   for (size_t s = 0; s < work().size(); ++s) {
     if (work()[s].goal || distance(parked_at(s), goal) >= thr_) continue;
-    const PathResult path = ctx_.planner.plan(start_of(k), goal, parked_discs(s, k));
+    const PathResult path = ctx_.plan_path(start_of(k), goal, parked_discs(s, k));
     if (!path.ok()) continue;  // the requester fails on its own account
     move_aside(s, k, path.waypoints, "parked on robot " + tasks_[k].id + "'s target");
   }
@@ -114,15 +114,15 @@ void ParkedRobotMover::clear_only_way(size_t k) {
   const Point2 start = start_of(k);
   const Point2 goal = *tasks_[k].goal;
   PathResult open;
-  if (ctx_.planner.plan(start, goal, parked_discs(k, k)).ok()) {
+  if (ctx_.plan_path(start, goal, parked_discs(k, k)).ok()) {
     const std::vector<ConvexRegion> targets = other_targets(k, thr_ + 0.01);
     std::vector<ConvexRegion> walls = parked_discs(k, k);
     walls.insert(walls.end(), targets.begin(), targets.end());
-    if (ctx_.planner.plan(start, goal, walls).ok()) return;
-    open = ctx_.planner.plan(start, goal, targets);
+    if (ctx_.plan_path(start, goal, walls).ok()) return;
+    open = ctx_.plan_path(start, goal, targets);
     if (!open.ok()) return;  // the targets alone wall it off: moving parked robots does not help
   } else {
-    open = ctx_.planner.plan(start, goal);
+    open = ctx_.plan_path(start, goal);
     if (!open.ok()) return;  // blocked by the static map: the requester fails with that reason
   }
   for (size_t s = 0; s < work().size(); ++s) {

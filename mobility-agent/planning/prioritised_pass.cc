@@ -208,7 +208,7 @@ bool PrioritisedPass::schedule_deferred(const std::vector<ConvexRegion>& static_
 }
 
 // Every robot's schedule (stationary for parked and failed ones), the
-// events, the predicted minimum separation and the last arrival.
+// events and the last arrival.
 MultiRobotPlan PrioritisedPass::assemble(Scheduled& s) const {
   MultiRobotPlan result;
   for (const RobotTask& t : tasks_) {
@@ -236,17 +236,9 @@ MultiRobotPlan PrioritisedPass::assemble(Scheduled& s) const {
       result.events.push_back(
           {now_s_, id, "pause", fmt("will wait %.2f s at its start so a lower-priority robot can step aside", d)});
   }
-  result.min_separation_in = std::numeric_limits<double>::infinity();
+  // min_separation_in is left to the search: only the plan it keeps needs it.
   result.end_s = now_s_;
-  const MultiRobotConfig& cfg = ctx_.config;
-  for (size_t i = 0; i < result.robots.size(); ++i) {
-    result.end_s = std::max(result.end_s, result.robots[i].trajectory.end_s());
-    for (size_t j = i + 1; j < result.robots.size(); ++j) {
-      result.min_separation_in =
-          std::min(result.min_separation_in, min_separation(result.robots[i].trajectory, result.robots[j].trajectory,
-                                                            now_s_, now_s_ + cfg.lookahead_s, cfg.sample_dt_s));
-    }
-  }
+  for (const RobotSchedule& r : result.robots) result.end_s = std::max(result.end_s, r.trajectory.end_s());
   return result;
 }
 

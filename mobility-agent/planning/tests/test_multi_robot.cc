@@ -95,6 +95,7 @@ class MultiRobotTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(duplicate_ids_are_rejected);
   CPPUNIT_TEST(degenerate_requests_are_handled);
   CPPUNIT_TEST(schedule_steps_carry_pause_reasons);
+  CPPUNIT_TEST(order_search_stops_at_the_work_bound);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -281,6 +282,47 @@ class MultiRobotTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT(std::abs(r0_mid.x - 72.0) < 40.0);
     }
     CPPUNIT_ASSERT(found);
+  }
+
+  // Eight robots swapping across a ring: many orders to try. The bound cuts
+  // the search after the first pass that reaches it (a pass past it is
+  // abandoned), keeps a complete plan, and is deterministic.
+  void order_search_stops_at_the_work_bound() {
+    PathPlanner planner({144, 120}, {}, planner_config());
+    std::vector<RobotTask> tasks;
+    for (int i = 0; i < 8; ++i) {
+      const double a = 2 * kPi * i / 8 + 0.3;
+      tasks.push_back(moving("r" + std::to_string(i), {72 + 45 * std::cos(a), 60 + 45 * std::sin(a), a + kPi},
+                             {72 - 45 * std::cos(a), 60 - 45 * std::sin(a)}));
+    }
+    auto plan_with = [&](long bound) {
+      MultiRobotConfig c = multi_config();
+      c.max_search_work = bound;
+      return MultiRobotPlanner(planner, c).plan(tasks, 0.0);
+    };
+    const MultiRobotPlan full = plan_with(0);
+    CPPUNIT_ASSERT(!full.work.truncated);
+    CPPUNIT_ASSERT_EQUAL(16, full.work.passes);  // 8 orders x 2 strategies
+    const MultiRobotPlan first = plan_with(1);  // the first pass only
+    CPPUNIT_ASSERT(first.work.truncated);
+    CPPUNIT_ASSERT_EQUAL(1, first.work.passes);
+    const long bound = first.work.units + (full.work.units - first.work.units) / 4;
+    const MultiRobotPlan bounded = plan_with(bound);
+    CPPUNIT_ASSERT(bounded.work.truncated);
+    CPPUNIT_ASSERT(bounded.work.passes > 1 && bounded.work.passes < full.work.passes);
+    // Past the bound by at most one charge (a path search, 4 units).
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(bounded.work.units) + " units for a bound of " + std::to_string(bound),
+                           bounded.work.units <= bound + 4);
+    for (const RobotSchedule& r : bounded.robots) CPPUNIT_ASSERT_MESSAGE(r.id + ": " + r.failure, r.ok);
+    CPPUNIT_ASSERT(bounded.min_separation_in >= kThreshold);
+    const MultiRobotPlan again = plan_with(bound);
+    CPPUNIT_ASSERT_EQUAL(bounded.work.units, again.work.units);
+    CPPUNIT_ASSERT_EQUAL(bounded.events.size(), again.events.size());
+    for (size_t i = 0; i < bounded.events.size(); ++i)
+      CPPUNIT_ASSERT_EQUAL(bounded.events[i].detail, again.events[i].detail);
+    MultiRobotConfig bad = multi_config();
+    bad.max_search_work = -1;
+    CPPUNIT_ASSERT_THROW(MultiRobotPlanner(planner, bad), std::invalid_argument);
   }
 };
 
