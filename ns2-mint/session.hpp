@@ -9,11 +9,12 @@
 #include <utility>
 #include <memory>
 #include <ostream>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "mobility-agent/agent.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 #include "ns2-mint/coordinates.hpp"
 #include "ns2-mint/fidelity.hpp"
 #include "ns2-mint/lag_meter.hpp"
@@ -44,9 +45,11 @@ struct TickResult {
 
 class Session {
  public:
-  // log may be null (no mint.jsonl).
-  Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent, std::unique_ptr<std::ostream> log);
-  ~Session();  // a last lag summary (real time)
+  // log may be null (no mint.jsonl). A write to it that fails (disk full)
+  // throws std::runtime_error naming log_name.
+  Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent, std::unique_ptr<std::ostream> log,
+          std::string log_name = "mint.jsonl");
+  ~Session();  // a last lag summary (real time); a failed write is said on stderr
 
   const agent::TestbedConfig& testbed() const { return testbed_; }
   const CoordinateMap& map() const { return map_; }
@@ -93,6 +96,11 @@ class Session {
   // The fidelity figures up to now_s: one "fidelity" record per replayed node
   // in mint.jsonl (once) and the table for the terminal ("" without a replay).
   std::string finish_fidelity(double now_s);
+  // The end of the experiment ends every replayed leg still under way, as a
+  // successor would: "blocked" if other robots were keeping the robot from
+  // its target then, else "superseded" (late), with "ended_by" saying the
+  // experiment's end came first. Before finish_fidelity at exit.
+  void end_replay_moves(double end_s);
   // How a request ended ("" while it is under way or unknown).
   std::string outcome_of(agent::RequestId id) const;
 
@@ -113,6 +121,7 @@ class Session {
   CoordinateMap map_;
   std::unique_ptr<agent::MobilityAgent> agent_;
   std::unique_ptr<std::ostream> log_;
+  std::string log_name_;
   std::map<int, std::string> robot_by_node_;
   std::map<int, std::string> arrival_script_;
   std::map<std::string, agent::PoseReport> last_pose_;  // previous report, for velocity
@@ -121,6 +130,7 @@ class Session {
   LagMeter lag_;
   double last_lag_summary_s_ = 0.0;
   std::map<agent::RequestId, std::string> ended_;  // outcome reason by request
+  std::set<std::string> blocked_now_;  // robots whose move is blocked ("blocked" event, until "resume" or its outcome)
   Fidelity fidelity_;
   bool fidelity_written_ = false;
 };

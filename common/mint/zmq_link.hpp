@@ -8,43 +8,59 @@
 // client public keys a ZAP handler (ZeroMQ's authentication protocol, on
 // inproc://zeromq.zap.01 of the server's context) admits only those
 // clients: any other gets no reply (its handshake fails) and is logged.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <zmq.hpp>
 
+#include "mint/curve_keys.hpp"
+
 namespace mint::zmqlink {
 
-struct CurveKeyPair {
-  std::string public_z85;  // 40 characters
-  std::string secret_z85;
-};
+// Uses libzmq (zmq_curve_keypair); the file half is mint/curve_keys.hpp.
 CurveKeyPair generate_curve_keypair();
-// Reads a key file: its first line, a 40-character Z85 key. Throws
-// std::runtime_error naming the file.
-std::string read_curve_key(const std::string& path);
-// Reads a secret key file; refuses (std::runtime_error naming the file and
-// its mode) one that the group or others may read or write.
-std::string read_secret_curve_key(const std::string& path);
-// Both halves: DIR/NAME.public and DIR/NAME.secret.
-CurveKeyPair read_curve_keypair(const std::string& dir, const std::string& name);
-// Writes DIR/NAME.public (0644) and DIR/NAME.secret (0600, created so:
-// never readable by others, not even for a moment).
-void write_curve_keypair(const std::string& dir, const std::string& name, const CurveKeyPair& keys);
 
 // Called with one line per refused client (ZAP) or other security event.
 using SecurityLog = std::function<void(const std::string&)>;
 
-// True for tcp://127.x.x.x:*, tcp://localhost:*, tcp://[::1]:*, ipc:// and inproc://.
-bool is_loopback_endpoint(const std::string& endpoint);
-
 // Client side of CURVE: `socket` will only talk to the server holding the
 // secret key of `server_public_z85`, authenticating itself with `client`.
 void apply_client_curve(zmq::socket_t& socket, const std::string& server_public_z85, const CurveKeyPair& client);
+
+// The allow-list of a CURVE server: a ZAP handler (ZeroMQ's authentication
+// protocol, RFC 27) on `context`'s inproc://zeromq.zap.01 that admits the
+// clients whose public key is listed and refuses any other (its handshake
+// fails: it gets no reply), logging each refusal. One per context; create
+// it before the server socket binds and keep it alive as long as that
+// socket; call guard() on the socket before bind().
+class ClientAllowList {
+ public:
+  // Throws std::runtime_error when the context already has a ZAP handler.
+  // `log` defaults to std::cerr.
+  ClientAllowList(zmq::context_t& context, const std::vector<std::string>& allowed_z85, const std::string& endpoint,
+                  SecurityLog log = {});
+  ~ClientAllowList();
+  ClientAllowList(const ClientAllowList&) = delete;
+  ClientAllowList& operator=(const ClientAllowList&) = delete;
+  // Makes `server` (a CURVE server socket, not yet bound) ask this list.
+  void guard(zmq::socket_t& server) const;
+
+ private:
+  void run();
+  void answer_one();
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  SecurityLog log_;
+  std::vector<std::string> allowed_;  // binary, 32 bytes each
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 // A REP socket bound under the rule above that answers one request at a
 // time through a handler. A multipart message reaches the handler with
@@ -69,16 +85,11 @@ class ZmqReplier {
   bool serve_one(int timeout_ms, const Handler& handler);
 
  private:
-  class ZapHandler;
   std::unique_ptr<zmq::context_t> own_context_;
-  std::unique_ptr<ZapHandler> zap_;  // before socket_: it must outlive the socket's handshakes
+  std::unique_ptr<ClientAllowList> allow_list_;  // before socket_: it must outlive the socket's handshakes
   zmq::socket_t socket_;
   std::string endpoint_;
 };
-
-// Writes a key file (the key and a newline) with mode `mode`; throws
-// std::runtime_error naming the file.
-void write_curve_key(const std::string& path, const std::string& key_z85, unsigned mode = 0644);
 
 // The client end of one REQ/REP link with a wall-clock deadline per round
 // trip. A REQ socket that missed its reply is out of step and can never send
