@@ -349,6 +349,9 @@ void MintTestbed::flush_outputs() {
       char buf[4096];
       const ssize_t n = readlink(("/proc/self/fd/" + std::to_string(fd)).c_str(), buf, sizeof buf - 1);
       if (n > 0) path.assign(buf, static_cast<size_t>(n));
+      const std::string deleted = " (deleted)";  // how the kernel names a removed file
+      if (path.size() > deleted.size() && path.compare(path.size() - deleted.size(), deleted.size(), deleted) == 0)
+        path.resize(path.size() - deleted.size());
       // Writes into a removed file succeed and are lost: say so.
       removed = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_nlink == 0;
     }

@@ -53,7 +53,7 @@ if(TARGET ns)
     set_tests_properties(tcl_ending_${case} PROPERTIES TIMEOUT 180)
   endforeach()
   # A full disk (1 MiB tmpfs; skipped without mount) ends the run naming the file.
-  foreach(fill jsonl trace)
+  foreach(fill jsonl trace removed)
     add_test(NAME tcl_full_disk_${fill} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_disk.sh ${ns_bin} ${fill})
     set_tests_properties(tcl_full_disk_${fill} PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
   endforeach()

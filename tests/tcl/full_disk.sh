@@ -5,6 +5,7 @@
 # ends within a few seconds of it, non-zero, naming the file. Needs mount
 # (root); skipped (77) where it is refused.
 #   full_disk.sh NS FILL     FILL: trace (ns's trace.tr) | jsonl (mint.jsonl)
+#                            | removed (no tmpfs: the out directory removed mid-run)
 set -u
 ns=$(cd "$(dirname "$1")" && pwd)/$(basename "$1") fill=$2 here=$(cd "$(dirname "$0")" && pwd)
 work=$(mktemp -d /tmp/mint-full-disk.XXXXXX)
@@ -12,6 +13,23 @@ out="$work/out"
 mkdir "$out"
 cleanup() { cd /; umount "$out" 2>/dev/null; rm -rf "$work"; }
 trap cleanup EXIT
+if [ "$fill" = removed ]; then
+  # The out directory removed mid-run: writes into removed files succeed
+  # and are lost, so the run must notice and end naming the file.
+  cd "$out"
+  MINT_FILL=none MINT_OUT_DIR="$out" MINT_SCRIPT_DIR="$here" MINT_QUIET=1 timeout 300 "$ns" "$here/full_disk.tcl" \
+    > "$work/ns.log" 2>&1 &
+  pid=$!
+  # Mid-move: once r0's move is logged.
+  for _ in $(seq 600); do grep -q '"type":"request"' "$out/mint.jsonl" 2>/dev/null && break; sleep 0.1; done
+  cd / && rm -rf "$out"
+  rc=0; wait $pid || rc=$?
+  [ $rc -ne 0 ] && [ $rc -ne 124 ] || { cat "$work/ns.log"; echo "FAIL (removed): ns exited $rc"; exit 1; }
+  grep -Eq "cannot write $out/(trace\.tr|trace\.nam|mint\.jsonl): .*removed" "$work/ns.log" ||
+    { cat "$work/ns.log"; echo "FAIL (removed): no message naming the removed file"; exit 1; }
+  echo "full_disk (removed): ns exited $rc: $(grep -m1 'cannot write' "$work/ns.log")"
+  exit 0
+fi
 if ! mount -t tmpfs -o size=1m mint-full-disk "$out" 2> "$work/mount.err"; then
   echo "SKIP: cannot mount a 1 MiB tmpfs ($(cat "$work/mount.err")): needs root"
   exit 77

@@ -2,6 +2,7 @@
 # r0 drives back and forth while MINT_FILL fills the disk:
 #   trace  ns's own trace: CBR traffic, every packet's send traced by ns (C++)
 #   jsonl  mint.jsonl: a mint-report every 10 ms of simulation
+#   none   nothing more (full_disk.sh removes the out directory instead)
 source [file join [file dirname [info script]] testlib.tcl]
 wireless-scenario 2
 mint-testbed [file join [file dirname [info script]] testbed-test.yaml]
@@ -32,6 +33,7 @@ switch -- $env(MINT_FILL) {
             $ns at [expr {$i * 0.01}] [list mint-report fill [string repeat x 200]]
         }
     }
+    none {}
     default { error "MINT_FILL: unknown \"$env(MINT_FILL)\"" }
 }
 $ns at 600 {puts "FAIL: the disk never filled"; exit 0}
