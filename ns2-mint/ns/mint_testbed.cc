@@ -349,6 +349,9 @@ void MintTestbed::flush_outputs() {
       char buf[4096];
       const ssize_t n = readlink(("/proc/self/fd/" + std::to_string(fd)).c_str(), buf, sizeof buf - 1);
       if (n > 0) path.assign(buf, static_cast<size_t>(n));
+      const std::string deleted = " (deleted)";  // how the kernel names a removed file
+      if (path.size() > deleted.size() && path.compare(path.size() - deleted.size(), deleted.size(), deleted) == 0)
+        path.resize(path.size() - deleted.size());
       // Writes into a removed file succeed and are lost: say so.
       removed = fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_nlink == 0;
     }
@@ -410,7 +413,16 @@ void MintTestbed::end_session() {
   IeeeFloatingPoint ieee;
   if (progress_) progress_->end();
   view_.reset();
-  if (session_) stop_robots(end_reason_);  // waits on the reports descriptor in real time
+  if (session_) {
+    // A replay's legs under way end with the experiment (blocked or late)
+    // before the stop would end them as "operator stop".
+    try {
+      session_->end_replay_moves(Scheduler::instance().clock());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mint: %s\n", e.what());
+    }
+    stop_robots(end_reason_);  // waits on the reports descriptor in real time
+  }
   if (watched_fd_ >= 0) Tcl_DeleteFileHandler(watched_fd_);
   watched_fd_ = -1;
   if (signals_ && real_time_) Tcl_DeleteFileHandler(signals_->fd());
@@ -420,7 +432,6 @@ void MintTestbed::end_session() {
     // A replay's fidelity figures, on the terminal and in mint.jsonl, and
     // when and why the simulation ended (the last record of every run).
     const double end_s = Scheduler::instance().clock();
-    session_->end_replay_moves(end_s);
     const std::string fidelity = session_->finish_fidelity(end_s);
     session_->note("end", {{"reason", end_reason_}}, end_s);
     if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
