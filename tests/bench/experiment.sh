@@ -85,7 +85,7 @@ per_hour=$(sed -n 's/.*"runs_per_hour":\([0-9.]*\).*/\1/p' "$work/sweep/summary.
 ok=$(sed -n 's/.*"succeeded":\([0-9]*\).*/\1/p' "$work/sweep/summary.json")
 printf '%-28s %10s\n' "runs per hour (-j 2)" "$per_hour" "runs exited 0" "$ok/$sweep_runs"
 if [ -n "$json" ]; then
-  tclsh8.6 - "$json" "$per_hour" "$sweep_runs" "$ok" <<'TCL'
+  tclsh8.6 /dev/stdin "$json" "$per_hour" "$sweep_runs" "$ok" <<'TCL'
 lassign $argv file per_hour runs ok
 set f [open $file r]; set doc [string trim [read $f]]; close $f
 set doc "[string range $doc 0 end-1],\"sweep\":{\"jobs\":2,\"runs\":$runs,\"succeeded\":$ok,\"runs_per_hour\":$per_hour}\}"
