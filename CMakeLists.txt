@@ -15,6 +15,15 @@ if(MINT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The fuzz build (tests/fuzz: build/fuzz, clang-14): every library it
+# builds gets the fuzzer's coverage hooks and the sanitizers; the harnesses
+# themselves link -fsanitize=fuzzer.
+option(MINT_FUZZ "Build the libFuzzer harnesses (tests/fuzz; needs clang)" OFF)
+if(MINT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(PkgConfig REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d videoio aruco)
 find_package(Eigen3 REQUIRED NO_MODULE)

@@ -10,7 +10,8 @@
 #                                  exit 1 when a move would fail
 #   ./mint render out/NAME         the run as a video (out/NAME/run.avi)
 #   ./mint test                    the whole test suite (ctest)
-#   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment
+#   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment,
+#                                  fuzz (--seconds N per harness)
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
 #                                  replicas of an experiment (out/<script>/sweep/),
 #                                  summary table, plot, GNU parallel / Slurm job lists
@@ -46,7 +47,7 @@ setup() {
   [ $((SECONDS - t0)) -lt 5 ] || say "set-up and build took $((SECONDS - t0)) s"
 }
 
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
 
 # The pids of our ns and mint-agent processes whose arguments name FILE
 # (./mint run makes file arguments absolute).
@@ -180,6 +181,7 @@ case "$cmd" in
     setup
     if [ "$name" = experiment ]; then exec bash "$repo/tests/bench/experiment.sh" "$bin" "$@"; fi
     if [ "$name" = view ]; then exec /usr/bin/python3 "$repo/view/bench/view_cost.py" "$bin" "$@"; fi
+    if [ "$name" = fuzz ]; then exec /usr/bin/python3 "$repo/tests/fuzz/bench.py" "$@"; fi
     [ -x "$bin/mint-bench-$name" ] || { say "unknown benchmark '$name' (have: $(cd "$bin" && ls mint-bench-* 2>/dev/null | sed 's/mint-bench-//' | tr '\n' ' '))"; exit 2; }
     exec "$bin/mint-bench-$name" "$@"
     ;;

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace mint::radio {
@@ -100,16 +101,32 @@ void RadioService::reply_error(const std::string& client, v1::Error::Code code, 
   router_.send(zmq::buffer(bytes), zmq::send_flags::dontwait);
 }
 
+bool RadioService::parse_request(const void* data, size_t size, v1::RadioRequest& request, v1::Error::Code& code,
+                                 std::string& message) {
+  auto refuse = [&](v1::Error::Code c, std::string m) {
+    code = c;
+    message = std::move(m);
+    return false;
+  };
+  if (size > static_cast<size_t>(std::numeric_limits<int>::max()) ||
+      !request.ParseFromArray(data, static_cast<int>(size)))
+    return refuse(v1::Error::MALFORMED, "not a RadioRequest");
+  if (request.schema_version() != v1::SCHEMA_VERSION_CURRENT)
+    return refuse(v1::Error::UNSUPPORTED_VERSION,
+                  "schema version " + std::to_string(request.schema_version()) + " (this daemon speaks 1)");
+  if (request.has_hello() && request.hello().mac_address() < 0)
+    return refuse(v1::Error::INVALID_ARGUMENT, "negative MAC address");
+  if (request.has_transmit() && request.transmit().ns_packet().size() > kMaxAirPayloadBytes)
+    return refuse(v1::Error::OVERSIZED, "frame larger than " + std::to_string(kMaxAirPayloadBytes));
+  return true;
+}
+
 void RadioService::on_request(const std::string& client, const zmq::message_t& body) {
   v1::RadioRequest request;
-  if (!request.ParseFromArray(body.data(), static_cast<int>(body.size())))
-    return reply_error(client, v1::Error::MALFORMED, "not a RadioRequest");
-  if (request.schema_version() != v1::SCHEMA_VERSION_CURRENT)
-    return reply_error(client, v1::Error::UNSUPPORTED_VERSION,
-                       "schema version " + std::to_string(request.schema_version()) + " (this daemon speaks 1)");
+  v1::Error::Code code = v1::Error::MALFORMED;
+  std::string why;
+  if (!parse_request(body.data(), body.size(), request, code, why)) return reply_error(client, code, why);
   if (request.has_hello()) {
-    if (request.hello().mac_address() < 0)
-      return reply_error(client, v1::Error::INVALID_ARGUMENT, "negative MAC address");
     // A new hello (ns restarted, or another experiment) takes the daemon over.
     client_ = client;
     experiment_id_ = request.hello().experiment_id();
@@ -131,11 +148,7 @@ void RadioService::on_request(const std::string& client, const zmq::message_t& b
     r.mutable_clock()->set_server_s(now_s());
     return reply(r);
   }
-  if (request.has_transmit()) {
-    if (request.transmit().ns_packet().size() > kMaxAirPayloadBytes)
-      return reply_error(client, v1::Error::OVERSIZED, "frame larger than " + std::to_string(kMaxAirPayloadBytes));
-    return on_transmit(request.transmit());
-  }
+  if (request.has_transmit()) return on_transmit(request.transmit());
   reply_error(client, v1::Error::MALFORMED, "empty RadioRequest");
 }
 

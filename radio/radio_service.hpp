@@ -48,6 +48,11 @@ class RadioService {
   // std::runtime_error naming what failed.
   RadioService(RadioServiceConfig config, const std::string& endpoint,
                const std::optional<zmqlink::CurveKeyPair>& curve);
+  // The checks every request passes before it is acted on (parses, schema
+  // version, a hello's MAC, a frame's size); what on_request runs first. On
+  // a refusal, `code` and `message` say why and false is returned.
+  static bool parse_request(const void* data, size_t size, v1::RadioRequest& request, v1::Error::Code& code,
+                            std::string& message);
   // One round: waits up to timeout_ms for a request or a datagram.
   void serve_once(int timeout_ms);
   double now_s() const;

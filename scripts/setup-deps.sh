@@ -13,6 +13,7 @@ PACKAGES=(
   libyaml-cpp-dev libapriltag-dev nlohmann-json3-dev
   libcpp-httplib-dev chromium
   parallel
+  clang-14 libfuzzer-14-dev
 )
 
 missing=()

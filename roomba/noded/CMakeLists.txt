@@ -1,6 +1,6 @@
 # mint-noded: one robot's driver in its own process (ZeroMQ + protobuf), and
 # NodedClient, the agent's RobotPort for it.
-add_library(mint_noded STATIC noded_protocol.cc noded_service.cc noded_client.cc)
+add_library(mint_noded STATIC noded_protocol.cc noded_service.cc noded_client.cc noded_flags.cc)
 target_link_libraries(mint_noded PUBLIC mint_roomba mint_proto mint_zmq)
 
 add_executable(mint-noded mint_noded_main.cc)

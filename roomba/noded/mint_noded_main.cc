@@ -11,6 +11,7 @@
 #include "mint/daemon.hpp"
 #include "mint/geometry.hpp"
 #include "mint/zmq_link.hpp"
+#include "roomba/noded/noded_flags.hpp"
 #include "roomba/noded/noded_protocol.hpp"
 #include "roomba/noded/noded_service.hpp"
 
@@ -58,85 +59,8 @@ const char* kUsageEnd = R"(  The agent needs noded.public (testbed file: noded_p
 std::string usage() { return kUsage + mint::daemon::curve_flags_help("noded") + kUsageEnd; }
 
 using cli::UsageError;
-
-Pose2 parse_start(const std::string& text) {
-  const std::vector<double> v = cli::parse_numbers(text, "--start", 3, "X,Y,DEG (inches, inches, degrees)");
-  return {v[0], v[1], v[2] * kPi / 180.0};
-}
-
-OdometryCalibration parse_odometry(const std::string& text) {
-  const std::vector<double> v = cli::parse_numbers(text, "--odometry", 3, "LEFT_SCALE,RIGHT_SCALE,WHEELBASE_MM");
-  return {v[0], v[1], v[2]};  // the driver checks they are plausible
-}
-
-struct Flags {
-  std::string robot;  // "virtual" or a device
-  std::string protocol;
-  bool have_start = false;
-  Pose2 start;
-  unsigned seed = 1;
-  bool have_seed = false;
-  int baud = 0;
-  bool oi_stream = false;
-  double max_speed_mm_s = 500.0;
-  OdometryCalibration odometry;
-  double agent_timeout_s = 0.5;
-  bool have_agent_timeout = false;
-  std::string bind = roomba::noded::kDefaultEndpoint;
-  mint::daemon::CurveFlags curve{"mint-noded"};
-};
-
-// Throws UsageError naming the flag.
-Flags parse_flags(int argc, char** argv, bool& help) {
-  Flags f;
-  cli::FlagReader args(argc, argv);
-  while (args.next()) {
-    if (args.take("--bind", f.bind) || f.curve.take(args)) continue;
-    const std::string& flag = args.flag();
-    if (args.help()) {
-      help = true;
-      return f;
-    } else if (flag == "--robot") {
-      f.robot = args.value();
-      if (f.robot.empty()) throw UsageError("--robot needs 'virtual' or a device path");
-    } else if (flag == "--protocol") {
-      f.protocol = args.value();
-      if (f.protocol != "sci" && f.protocol != "oi")
-        throw UsageError("--protocol must be sci or oi, not '" + f.protocol + "'");
-    } else if (flag == "--start") {
-      f.start = parse_start(args.value());
-      f.have_start = true;
-    } else if (flag == "--seed") {
-      f.seed = static_cast<unsigned>(args.integer(0, 4294967295L));
-      f.have_seed = true;
-    } else if (flag == "--baud") {
-      f.baud = static_cast<int>(args.integer(1, 4000000));
-    } else if (flag == "--oi-stream") {
-      f.oi_stream = true;
-    } else if (flag == "--max-speed") {
-      f.max_speed_mm_s = args.number();
-      if (!(f.max_speed_mm_s > 0) || f.max_speed_mm_s > 500) throw UsageError("--max-speed must be in (0, 500] mm/s");
-    } else if (flag == "--odometry") {
-      f.odometry = parse_odometry(args.value());
-    } else if (flag == "--agent-timeout") {
-      f.agent_timeout_s = args.number();
-      if (!(f.agent_timeout_s > 0)) throw UsageError("--agent-timeout must be > 0 seconds");
-      f.have_agent_timeout = true;
-    } else {
-      throw args.unknown();
-    }
-  }
-  if (f.curve.generating()) return f;
-  if (f.robot.empty()) throw UsageError("--robot is required (virtual, or a serial device)");
-  if (f.protocol.empty()) throw UsageError("--protocol is required (sci or oi)");
-  const bool is_virtual = f.robot == "virtual";
-  if (is_virtual && !f.have_start) throw UsageError("--robot virtual needs --start X,Y,DEG");
-  if (!is_virtual && f.have_seed) throw UsageError("--seed is for --robot virtual only");
-  if (is_virtual && f.have_agent_timeout)
-    throw UsageError("--agent-timeout is for serial robots (virtual time has no silence)");
-  if (f.oi_stream && f.protocol != "oi") throw UsageError("--oi-stream needs --protocol oi");
-  return f;
-}
+using noded::Flags;
+using noded::parse_flags;
 
 }  // namespace
 

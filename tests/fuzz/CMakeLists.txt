@@ -1,0 +1,57 @@
+# libFuzzer harnesses of the parsers (README "Fuzzing").
+#
+# Two halves. In the fuzz build (MINT_FUZZ=ON, clang-14, build/fuzz) this
+# builds the harnesses, target mint_fuzz_harnesses. In the normal build it
+# registers the tests: fuzz_build (a ctest fixture that configures and
+# builds build/fuzz, only the harnesses and the libraries they link) and one
+# short seeded run per harness over its checked-in corpus.
+set(MINT_FUZZ_HARNESSES
+  roomba_codec virtual_roomba noded_service camera_service agent_service radio_request
+  testbed_config calibration_file replay_parse cli_flags)
+
+if(MINT_FUZZ)
+  find_package(TCL REQUIRED)
+  add_custom_target(mint_fuzz_harnesses)
+  foreach(h ${MINT_FUZZ_HARNESSES})
+    add_executable(${h}_fuzz ${h}_fuzz.cc)
+    target_link_options(${h}_fuzz PRIVATE -fsanitize=fuzzer)
+    target_include_directories(${h}_fuzz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    add_dependencies(mint_fuzz_harnesses ${h}_fuzz)
+  endforeach()
+  target_link_libraries(roomba_codec_fuzz PRIVATE mint_roomba)
+  target_link_libraries(virtual_roomba_fuzz PRIVATE mint_roomba)
+  target_link_libraries(noded_service_fuzz PRIVATE mint_noded)
+  target_link_libraries(camera_service_fuzz PRIVATE mint_camera_service)
+  target_link_libraries(agent_service_fuzz PRIVATE mint_agent_factory)
+  target_link_libraries(radio_request_fuzz PRIVATE mint_radiod)
+  target_link_libraries(testbed_config_fuzz PRIVATE mint_agent)
+  target_link_libraries(calibration_file_fuzz PRIVATE mint_calibrate)
+  target_link_libraries(replay_parse_fuzz PRIVATE ${TCL_LIBRARY})
+  target_include_directories(replay_parse_fuzz PRIVATE ${TCL_INCLUDE_PATH})
+  target_compile_definitions(replay_parse_fuzz PRIVATE MINT_REPLAY_TCL="${PROJECT_SOURCE_DIR}/tcl/mint-replay.tcl")
+  target_link_libraries(cli_flags_fuzz PRIVATE mint_noded mint_zmq)
+  return()
+endif()
+
+set(fuzz_dir ${CMAKE_BINARY_DIR}/fuzz)
+add_test(NAME fuzz_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build-fuzz.sh ${PROJECT_SOURCE_DIR} ${fuzz_dir})
+set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP mint_fuzz TIMEOUT 900)
+
+# Runs per harness in the suite: about 20 s or less each on a shared 2-core
+# machine (the slow ones run requests through the real tracker or agent).
+set(runs_roomba_codec 200000)
+set(runs_virtual_roomba 50000)
+set(runs_noded_service 20000)
+set(runs_camera_service 2000)
+set(runs_agent_service 5000)
+set(runs_radio_request 100000)
+set(runs_testbed_config 5000)
+set(runs_calibration_file 10000)
+set(runs_replay_parse 10000)
+set(runs_cli_flags 100000)
+foreach(h ${MINT_FUZZ_HARNESSES})
+  add_test(NAME fuzz_${h}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-fuzz.sh ${fuzz_dir}/bin/${h}_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${h}
+                   -seed=1 -runs=${runs_${h}})
+  set_tests_properties(fuzz_${h} PROPERTIES FIXTURES_REQUIRED mint_fuzz TIMEOUT 120)
+endforeach()

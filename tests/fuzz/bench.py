@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""./mint bench fuzz --seconds N [--json F] [--only NAME,...]: builds the fuzz
+harnesses (build/fuzz), runs each N seconds over a copy of its seed corpus
+(one after the other: the machine is shared) and prints executions,
+executions per second, crashes and libFuzzer's coverage (its "cov:" figure).
+A run stops at its first crash, leak or sanitizer report: crashes is then 1
+and the report is saved under build/fuzz/findings/NAME/."""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+here = os.path.dirname(os.path.abspath(__file__))
+repo = os.path.abspath(os.path.join(here, "..", ".."))
+
+
+def harnesses():
+    text = open(os.path.join(here, "CMakeLists.txt")).read()
+    m = re.search(r"set\(MINT_FUZZ_HARNESSES(.*?)\)", text, re.S)
+    return m.group(1).split()
+
+
+def run(name, exe, seconds, findings):
+    work = tempfile.mkdtemp(prefix="mint-fuzz-" + name + "-")
+    try:
+        corpus = os.path.join(work, "corpus")
+        shutil.copytree(os.path.join(here, "corpus", name), corpus)
+        os.makedirs(findings, exist_ok=True)
+        env = dict(os.environ)
+        env.setdefault("ASAN_OPTIONS", "detect_leaks=1")
+        env.setdefault("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
+        p = subprocess.run([exe, "-seed=1", "-max_total_time=%d" % seconds, "-timeout=10", "-rss_limit_mb=2048",
+                            "-print_final_stats=1", "-artifact_prefix=" + findings + "/", corpus],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, cwd=work)
+        log = p.stdout.decode(errors="replace")
+        execs = re.findall(r"stat::number_of_executed_units:\s*(\d+)", log)
+        rate = re.findall(r"stat::average_exec_per_sec:\s*(\d+)", log)
+        cov = re.findall(r"\bcov: (\d+)", log)
+        crashed = p.returncode != 0
+        if crashed:
+            with open(os.path.join(findings, "report.txt"), "w") as f:
+                f.write(log)
+        return {
+            "execs": int(execs[-1]) if execs else None,
+            "execs_per_s": int(rate[-1]) if rate else None,
+            "crashes": 1 if crashed else 0,
+            "coverage": int(cov[-1]) if cov else None,
+        }
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="./mint bench fuzz", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seconds", type=int, default=30, help="per harness (default 30)")
+    ap.add_argument("--json", metavar="F", help="write the figures to F")
+    ap.add_argument("--only", help="comma-separated harness names")
+    ap.add_argument("--build", default=os.path.join(repo, "build", "fuzz"), help="fuzz build directory")
+    a = ap.parse_args()
+    if a.seconds < 1:
+        ap.error("--seconds must be at least 1, not %d" % a.seconds)
+    names = harnesses()
+    if a.only:
+        wanted = a.only.split(",")
+        unknown = [n for n in wanted if n not in names]
+        if unknown:
+            ap.error("unknown harness %s (have: %s)" % (", ".join(unknown), " ".join(names)))
+        names = wanted
+    subprocess.run([os.path.join(here, "build-fuzz.sh"), repo, a.build], check=True)
+    results = {}
+    print("%-18s %12s %10s %8s %9s" % ("harness", "execs", "execs/s", "crashes", "coverage"))
+    for n in names:
+        r = run(n, os.path.join(a.build, "bin", n + "_fuzz"), a.seconds, os.path.join(a.build, "findings", n))
+        results[n] = r
+        print("%-18s %12s %10s %8d %9s" % (n, r["execs"], r["execs_per_s"], r["crashes"], r["coverage"]), flush=True)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"harnesses": results}, f, indent=2)
+            f.write("\n")
+    return 1 if any(r["crashes"] for r in results.values()) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

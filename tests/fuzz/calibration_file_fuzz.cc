@@ -1,0 +1,27 @@
+// The calibration loaders of tracker/calibrate: a camera's calibration file
+// and the floor-marker layout. Input: [which][file bytes].
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "fuzz_support.hpp"
+#include "tracker/calibrate/calibration.hpp"
+#include "tracker/calibrate/testbed_writer.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const mint::fuzz::ScratchFile file(".yml");
+  if (size == 0) return 0;
+  const std::string& path = file.write(data + 1, size - 1);
+  try {
+    if (data[0] & 1) {
+      (void)mint::calib::load_marker_layout(path);
+    } else {
+      const mint::calib::CameraCalibration c = mint::calib::load_calibration_file(path);
+      (void)mint::calib::to_camera_model(c);
+    }
+  } catch (const std::exception& e) {
+    if (std::string(e.what()).find(path) == std::string::npos) __builtin_trap();
+  }
+  return 0;
+}

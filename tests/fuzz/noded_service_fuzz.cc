@@ -1,0 +1,34 @@
+// The noded's request handler (bytes of a mint.v1.NodedRequest in, bytes of
+// a NodedReply out) on a virtual robot. Input: requests, each
+// [length lo][length hi][bytes], handled in turn by one service.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "fuzz_support.hpp"
+#include "mint.pb.h"
+#include "roomba/noded/noded_service.hpp"
+
+using namespace mint;
+using namespace mint::roomba;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  fuzz::Input in(data, size);
+  VirtualRoombaConfig sim;
+  sim.start = {30, 40, 0.0};
+  sim.seed = 3;
+  DriverConfig driver;
+  driver.initial_pose = sim.start;
+  auto robot = noded::NodedRobot::open_virtual(sim, driver);
+  noded::NodedService service(*robot, {}, [](const std::string&) {});
+  for (int i = 0; i < 16 && !in.empty(); ++i) {
+    const std::size_t len = in.byte() | (in.byte() << 8);
+    const std::uint8_t* req = nullptr;
+    const std::size_t n = in.take(len, req);
+    const std::string reply = service.handle(req, n);
+    // Every request gets an answer the client can parse.
+    v1::NodedReply parsed;
+    if (!parsed.ParseFromString(reply)) __builtin_trap();
+  }
+  return 0;
+}
