@@ -6,13 +6,13 @@
 #include <string>
 
 #include "fuzz_support.hpp"
-#include "mobility-agent/testbed_config.hpp"
+#include "testbed/testbed_config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const mint::fuzz::ScratchFile file(".yaml");
   const std::string& path = file.write(data, size);
   try {
-    (void)mint::agent::load_testbed(path);
+    (void)mint::testbed::load_testbed(path);
   } catch (const std::exception& e) {
     // A refusal must say which file it is about.
     if (std::string(e.what()).find(path) == std::string::npos) __builtin_trap();
