@@ -37,18 +37,19 @@ set(fuzz_dir ${CMAKE_BINARY_DIR}/fuzz)
 add_test(NAME fuzz_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build-fuzz.sh ${PROJECT_SOURCE_DIR} ${fuzz_dir})
 set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP mint_fuzz TIMEOUT 900)
 
-# Runs per harness in the suite: about 20 s or less each on a shared 2-core
-# machine (the slow ones run requests through the real tracker or agent).
-set(runs_roomba_codec 200000)
-set(runs_virtual_roomba 50000)
-set(runs_noded_service 20000)
-set(runs_camera_service 2000)
-set(runs_agent_service 5000)
-set(runs_radio_request 100000)
-set(runs_testbed_config 5000)
-set(runs_calibration_file 10000)
-set(runs_replay_parse 10000)
-set(runs_cli_flags 100000)
+# Runs per harness in the suite: 20 s or less each on a loaded 2-core
+# machine (measured: the loaders and the camera server run 10-50 inputs/s
+# under ASan, the byte parsers thousands).
+set(runs_roomba_codec 15000)
+set(runs_virtual_roomba 15000)
+set(runs_noded_service 120)
+set(runs_camera_service 150)
+set(runs_agent_service 500)
+set(runs_radio_request 30000)
+set(runs_testbed_config 150)
+set(runs_calibration_file 400)
+set(runs_replay_parse 40000)
+set(runs_cli_flags 10000)
 foreach(h ${MINT_FUZZ_HARNESSES})
   add_test(NAME fuzz_${h}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-fuzz.sh ${fuzz_dir}/bin/${h}_fuzz ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${h}

@@ -2,6 +2,7 @@
 // and the floor-marker layout. Input: [which][file bytes].
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -21,7 +22,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)mint::calib::to_camera_model(c);
     }
   } catch (const std::exception& e) {
-    if (std::string(e.what()).find(path) == std::string::npos) __builtin_trap();
+    if (std::string(e.what()).find(path) == std::string::npos) {
+      std::fprintf(stderr, "%s error that does not name the file: %s\n", "calibration", e.what());
+      __builtin_trap();
+    }
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 // (TestbedError / std::runtime_error naming the file), never a crash.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -15,7 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)mint::testbed::load_testbed(path);
   } catch (const std::exception& e) {
     // A refusal must say which file it is about.
-    if (std::string(e.what()).find(path) == std::string::npos) __builtin_trap();
+    if (std::string(e.what()).find(path) == std::string::npos) {
+      std::fprintf(stderr, "%s error that does not name the file: %s\n", "testbed", e.what());
+      __builtin_trap();
+    }
   }
   return 0;
 }
