@@ -25,9 +25,9 @@ class KinematicTestbed final : public MobilityAgent {
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override { return operator_stopped_; }
 
-  // Half the Roomba's 258 mm wheel base: turning in place at wheel speed v
+  // Half the Roomba's wheel base: turning in place at wheel speed v
   // gives an angular rate of v / kHalfWheelBaseMm rad/s.
-  static constexpr double kHalfWheelBaseMm = 129.0;
+  static constexpr double kHalfWheelBaseMm = testbed::nominal_wheelbase_mm(testbed::Protocol::Sci) / 2.0;
   static constexpr double kIntegrationStepS = 0.005;
 
  private:

@@ -16,6 +16,4 @@ Protocol parse_protocol(const std::string& text) {
   throw std::invalid_argument("unknown Roomba protocol '" + text + "' (expected sci or oi)");
 }
 
-double nominal_wheelbase_mm(Protocol p) { return p == Protocol::Sci ? 258.0 : 235.0; }
-
 }  // namespace mint::testbed

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
+#include "testbed/robot_model.hpp"
 
 namespace mint::agent::planning {
 
@@ -17,7 +18,7 @@ struct MotionLimits {
   double decel_mm_s2 = 250.0;        // wheel deceleration (ramp down)
   double max_speed_mm_s = 200.0;     // cruise speed while driving straight
   double rotate_speed_mm_s = 100.0;  // wheel speed while turning in place
-  double wheelbase_mm = 258.0;       // Roomba wheel separation (SCI spec)
+  double wheelbase_mm = testbed::nominal_wheelbase_mm(testbed::Protocol::Sci);  // Roomba wheel separation
   // Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
