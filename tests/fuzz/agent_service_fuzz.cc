@@ -19,7 +19,7 @@ namespace {
 TestbedConfig two_robots() {
   TestbedConfig tb;
   tb.file = "fuzz.yaml";
-  tb.pose_source = "ground-truth";
+  tb.pose_source = mint::testbed::PoseSource::GroundTruth;
   RobotConfig r0;
   r0.id = "r0";
   r0.start = {20, 20, 0};
