@@ -80,10 +80,38 @@ struct AgentEvent {
   std::string detail;  // human-readable; JSON-safe text
 };
 
+// A move's planned path, reported when the controller makes or changes it
+// (a new move, a replan, a joint plan that detours it): the browser view
+// draws it, mint.jsonl keeps it as a `plan` record.
+struct PlannedPath {
+  double t_s = 0.0;
+  std::string robot;
+  RequestId id = 0;                // the move it is for (0: an internal move, e.g. moved aside)
+  std::vector<Point2> waypoints;   // arena inches, first = where the robot stood, last = the target
+};
+
 struct StepReport {
   std::vector<PoseReport> poses;
   std::vector<MoveOutcome> outcomes;
   std::vector<AgentEvent> events;
+  std::vector<PlannedPath> plans;
+};
+
+// What the tracker last searched in one camera for one robot (the browser
+// view's camera panel): the ROI's pixels and the features matched there.
+struct CameraRoi {
+  std::string camera_id;
+  std::string robot_id;
+  double t_s = 0.0;
+  int x = 0, y = 0, width = 0, height = 0;  // the ROI in frame pixels
+  std::vector<unsigned char> bgr;           // width * height * 3 bytes, row by row; empty: no pixels here
+  std::vector<Point2> matched_px;           // matched features, frame pixels
+};
+
+struct CameraRois {
+  std::string unavailable;  // why there is nothing to show (no frames with pose_source: model, ...)
+  int frame_width = 0, frame_height = 0;
+  std::vector<CameraRoi> rois;
 };
 
 class MobilityAgent {
@@ -123,6 +151,17 @@ class MobilityAgent {
   // scheduler waits in Tcl's notifier), or -1: a lockstep agent reports only
   // when it is advanced.
   virtual int reports_ready_fd() const { return -1; }
+
+  // The browser view's camera panel. keep_camera_rois(true): from the next
+  // cycle on the tracker keeps a copy of the ROIs it measured robots from;
+  // false: nothing is copied. camera_rois(): the latest of one camera, or
+  // why there are none (an agent without frames says so). Same thread as
+  // advance_to().
+  virtual void keep_camera_rois(bool keep) { (void)keep; }
+  virtual CameraRois camera_rois(const std::string& camera) const {
+    (void)camera;
+    return {"this agent keeps no camera frames (poses from " + pose_source() + ")", 0, 0, {}};
+  }
 };
 
 }  // namespace mint::agent

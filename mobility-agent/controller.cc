@@ -250,6 +250,7 @@ void Controller::retry_blocked(Robot& r, double t_s, StepReport& report) {
   for (auto& e : attempt.events)
     if (e.kind != "blocked" || !fresh.blocked) report.events.push_back(e);
   for (auto& o : attempt.outcomes) report.outcomes.push_back(o);
+  for (auto& p : attempt.plans) report.plans.push_back(p);
 }
 
 void Controller::check_request(const Robot& requester, const MoveRequest& request) const {
@@ -374,6 +375,7 @@ void Controller::commit(Robot& requester, const MoveRequest& request, const plan
     move.schedule = *s;
     r.controlled.driver->cancel_all();
     r.move = move;
+    report.plans.push_back({now_s, r.controlled.config.id, move.request.id, s->route.waypoints});
   }
 }
 
@@ -392,6 +394,7 @@ void Controller::follow_joint_plan(Robot& r, const planning::RobotSchedule& s, c
   m.stale = false;
   r.controlled.driver->cancel_all();
   report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + requester});
+  report.plans.push_back({now_s, r.controlled.config.id, m.request.id, s.route.waypoints});
 }
 
 std::vector<tracker::Prediction> Controller::predictions(double t_s) const {

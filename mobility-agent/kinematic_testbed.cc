@@ -28,6 +28,7 @@ void KinematicTestbed::submit(const MoveRequest& request) {
   detail << "turn then drive straight to (" << request.target.x << ", " << request.target.y << ") in at "
          << request.speed_mm_s << " mm/s";
   pending_.events.push_back({now_s_, robot.config.id, "plan", detail.str()});
+  pending_.plans.push_back({now_s_, robot.config.id, request.id, {{robot.pose.x, robot.pose.y}, request.target}});
 }
 
 MoveOutcome KinematicTestbed::ended(const Robot& robot, const std::string& reason) const {

@@ -130,7 +130,7 @@ void RealTimeAgent::run() {
             {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
       }
       // An empty cycle (nothing moving, no static robot due) wakes no one.
-      if (!report.poses.empty() || !report.outcomes.empty() || !report.events.empty()) queue_locked(std::move(report));
+      if (!report.poses.empty() || !report.outcomes.empty() || !report.events.empty() || !report.plans.empty()) queue_locked(std::move(report));
       inner_busy_ = still_busy;  // with its report: busy() never misses the last outcome
     }
     next += cycle_s_;
@@ -139,6 +139,16 @@ void RealTimeAgent::run() {
     const double now = sim_now();
     if (now > next + cycle_s_) next = std::floor(now / cycle_s_ + 1e-9) * cycle_s_;
   }
+}
+
+void RealTimeAgent::keep_camera_rois(bool keep) {
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  inner_->keep_camera_rois(keep);
+}
+
+CameraRois RealTimeAgent::camera_rois(const std::string& camera) const {
+  const std::lock_guard<std::mutex> lock(inner_mutex_);
+  return inner_->camera_rois(camera);
 }
 
 StepReport RealTimeAgent::advance_to(double t_s) {
@@ -154,10 +164,12 @@ StepReport RealTimeAgent::advance_to(double t_s) {
     for (const PoseReport& p : r.poses) future = future || p.t_s > t_s + kSlack;
     for (const MoveOutcome& o : r.outcomes) future = future || o.t_s > t_s + kSlack;
     for (const AgentEvent& e : r.events) future = future || e.t_s > t_s + kSlack;
+    for (const PlannedPath& p : r.plans) future = future || p.t_s > t_s + kSlack;
     if (future) break;
     out.poses.insert(out.poses.end(), r.poses.begin(), r.poses.end());
     out.outcomes.insert(out.outcomes.end(), r.outcomes.begin(), r.outcomes.end());
     out.events.insert(out.events.end(), r.events.begin(), r.events.end());
+    out.plans.insert(out.plans.end(), r.plans.begin(), r.plans.end());
     outbox_.pop_front();
   }
   // A report the simulation has not reached yet keeps the descriptor readable.

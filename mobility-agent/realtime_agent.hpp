@@ -43,6 +43,8 @@ class RealTimeAgent final : public MobilityAgent {
   void operator_stop(const std::string& source) override;
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override;  // never waits for a running cycle
+  void keep_camera_rois(bool keep) override;  // between cycles
+  CameraRois camera_rois(const std::string& camera) const override;
   // Readable from when a cycle's report is queued until advance_to() has
   // taken every queued report (an eventfd).
   int reports_ready_fd() const override { return ready_fd_; }

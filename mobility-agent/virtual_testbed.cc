@@ -286,6 +286,39 @@ void VirtualTestbed::operator_resume(const std::string& source) {
 
 bool VirtualTestbed::operator_stopped() const { return controller_->operator_stopped(); }
 
+void VirtualTestbed::keep_camera_rois(bool keep) {
+  if (tracker_) tracker_->keep_rois(keep);
+}
+
+CameraRois VirtualTestbed::camera_rois(const std::string& camera) const {
+  CameraRois out;
+  if (!tracker_) {
+    out.unavailable = "no camera frames with pose_source: model (poses come from the tracker's error model)";
+    return out;
+  }
+  const auto cfg = std::find_if(config_.cameras.begin(), config_.cameras.end(),
+                                [&](const CameraConfig& c) { return c.id == camera; });
+  if (cfg == config_.cameras.end()) {
+    out.unavailable = "no camera '" + camera + "' in the testbed";
+    return out;
+  }
+  out.frame_width = cfg->width_px;
+  out.frame_height = cfg->height_px;
+  for (const auto& k : tracker_->kept_rois()) {
+    if (k.camera_id != camera) continue;
+    CameraRoi roi{k.camera_id, k.robot_id, k.t_s, k.rect.x, k.rect.y, k.rect.width, k.rect.height, {}, {}};
+    if (!k.pixels.empty() && k.pixels.type() == CV_8UC3) {
+      const cv::Mat pixels = k.pixels.isContinuous() ? k.pixels : k.pixels.clone();
+      roi.bgr.assign(pixels.data, pixels.data + pixels.total() * 3);
+    }
+    for (const auto& p : k.matched_px) roi.matched_px.push_back({p.x, p.y});
+    out.rois.push_back(std::move(roi));
+  }
+  if (out.rois.empty())
+    out.unavailable = "camera " + camera + " has no ROI yet: the tracker searches a camera only where a robot is";
+  return out;
+}
+
 void VirtualTestbed::cycle(double t_s, StepReport& report) {
   roomba::advance_lockstep(clock_, link_ptrs_, t_s, kLockstepSubStepS);
   for (auto& noded : nodeds_) {

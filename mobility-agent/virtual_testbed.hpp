@@ -70,6 +70,8 @@ class VirtualTestbed final : public MobilityAgent {
   void operator_stop(const std::string& source) override;
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override;
+  void keep_camera_rois(bool keep) override;
+  CameraRois camera_rois(const std::string& camera) const override;
 
   // For tests and benchmarks (never for the controller): the true pose.
   Pose2 true_pose(const std::string& robot) const;

@@ -243,6 +243,7 @@ TickResult Session::tick(double now_s) {
   for (const auto& e : report.events)
     log_line(
         json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());
+  for (const auto& plan : report.plans) log_plan(plan);
   const double arrived_wall_s = agent::monotonic_now_s();
   for (const auto& pose : report.poses) {
     const int node = node_of(pose.robot);
@@ -316,6 +317,20 @@ TickResult Session::tick(double now_s) {
   }
   if (lag_.count() > 0 && now_s >= last_lag_summary_s_ + kLagSummaryEveryS) log_lag_summary(now_s);
   return result;
+}
+
+// A planned path, in simulation metres to the millimetre: the view draws it;
+// written only when the controller makes or changes a plan.
+void Session::log_plan(const agent::PlannedPath& plan) {
+  json waypoints = json::array();
+  for (const auto& w : plan.waypoints) {
+    const Point2 sim = map_.to_sim(w);
+    waypoints.push_back({std::round(sim.x * 1e3) / 1e3, std::round(sim.y * 1e3) / 1e3});
+  }
+  json line = {{"t", r6(plan.t_s)}, {"type", "plan"}, {"robot", plan.robot}, {"waypoints_m", waypoints}};
+  if (plan.id > 0) line["id"] = plan.id;
+  if (const int node = node_of(plan.robot); node >= 0) line["node"] = node;
+  log_line(line.dump());
 }
 
 void Session::log_lag_summary(double now_s) {

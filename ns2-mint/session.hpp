@@ -103,10 +103,14 @@ class Session {
   // its outcome and callback coming with the next tick.
   void operator_stop(const std::string& source) { agent_->operator_stop(source); }
   void operator_resume(const std::string& source) { agent_->operator_resume(source); }
+  // The browser view's camera panel (see MobilityAgent::camera_rois).
+  void keep_camera_rois(bool keep) { agent_->keep_camera_rois(keep); }
+  agent::CameraRois camera_rois(const std::string& camera) const { return agent_->camera_rois(camera); }
 
  private:
   void log_line(const std::string& json);
   void log_lag_summary(double now_s);
+  void log_plan(const agent::PlannedPath& plan);
   int node_of(const std::string& robot) const;
 
   agent::TestbedConfig testbed_;

@@ -350,7 +350,7 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
 }
 
 RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
-                            double t_s) const {
+                            double t_s, std::vector<KeptRoi>* keep) const {
   const RobotState& state = robots_[robot];
   RobotTrack track;
   track.robot_id = state.robot.id;
@@ -389,6 +389,7 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
       }
   }
   // Features of every ROI, mapped to the arena and pooled; then the fit.
+  std::vector<std::vector<cv::Point2f>> matched(jobs.size());  // per ROI, for keep
   auto attempt = [&](const TagLibrary& lib, const MatchOptions& mo) {
     tag_pts.clear(), arena_pts.clear(), camera_of.clear();
     for (size_t j = 0; j < jobs.size(); ++j) {
@@ -398,6 +399,7 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
       const std::vector<FeaturePair>& pairs = pixels[j].empty() ? served[j] : local[0].pairs;
       std::vector<cv::Point2f> img;
       for (const auto& p : pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
+      if (keep) matched[j] = img;
       const auto arena = cameras_[jobs[j].camera].model.image_to_arena(img);
       arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
       camera_of.insert(camera_of.end(), img.size(), jobs[j].camera);
@@ -405,6 +407,11 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
     return fit_tag_pose(tag_pts, arena_pts, options_.fit);
   };
   PoseFit fit = attempt(tags_, options_.match);
+  if (keep) {
+    for (size_t j = 0; j < jobs.size(); ++j)
+      keep->push_back({cameras_[jobs[j].camera].model.id(), state.robot.id, t_s, jobs[j].rect, pixels[j].clone(),
+                       matched[j]});
+  }
   if (!fit.ok && fallback_tags_.size() > 0 && any_pixels) {
     // Too little at the fast scale (heavy blur, a sliver at a seam): the same
     // pixels once more at the fallback scale before calling it lost (the
@@ -551,9 +558,10 @@ void Tracker::refine_full_scan(double t_s, std::vector<CameraCapture>& captures,
 
 std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
                                              const std::vector<CameraCapture>& captures,
-                                             std::vector<RobotTrack>& result) const {
+                                             std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep) const {
   std::vector<size_t> measured(plan.roi_robots.begin(), plan.roi_robots.end());
   std::sort(measured.begin(), measured.end());
+  std::vector<std::vector<KeptRoi>> kept(keep ? measured.size() : 0);  // one per worker: no sharing
   for_each_index(measured.size(), [&](size_t i) {
     const size_t k = measured[i];
     const auto& js = plan.jobs.at(k);
@@ -565,8 +573,24 @@ std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
       result[k] = t;
       return;
     }
-    result[k] = measure(k, js, captures, t_s);
+    result[k] = measure(k, js, captures, t_s, keep ? &kept[i] : nullptr);
   });
+  if (!keep) return measured;
+  for (auto& rois : kept)
+    for (auto& roi : rois) {
+      // The latest ROIs of each camera and robot replace the ones before.
+      keep->erase(std::remove_if(keep->begin(), keep->end(),
+                                 [&](const KeptRoi& k) {
+                                   return k.camera_id == roi.camera_id && k.robot_id == roi.robot_id && k.t_s < t_s;
+                                 }),
+                  keep->end());
+    }
+  for (auto& rois : kept)
+    for (auto& roi : rois) keep->push_back(std::move(roi));
+  // A camera the robot left long ago no longer shows it.
+  constexpr double kKeepForS = 2.0;
+  keep->erase(std::remove_if(keep->begin(), keep->end(), [&](const KeptRoi& k) { return k.t_s < t_s - kKeepForS; }),
+              keep->end());
   return measured;
 }
 
@@ -629,11 +653,16 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
 
   if (plan.full_scan) refine_full_scan(t_s, captures, plan);
   std::vector<RobotTrack> result(robots_.size());
-  const std::vector<size_t> measured = measure_planned(t_s, plan, captures, result);
+  const std::vector<size_t> measured = measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr);
   update_states(measured, plan, result);
   stats_.process_ms = ms_since(t_cycle) - stats_.capture_ms;
   stats_.process_cpu_ms = process_cpu_ms() - cpu_cycle - capture_cpu_ms;
   return result;
+}
+
+void Tracker::keep_rois(bool on) {
+  keep_rois_ = on;
+  if (!on) kept_.clear();
 }
 
 }  // namespace mint::tracker

@@ -161,6 +161,17 @@ struct CycleStats {
   std::chrono::steady_clock::time_point frames_at;
 };
 
+// One ROI a cycle searched, kept on request (Tracker::keep_rois): a copy of
+// its pixels and the features matched to the robot's tag in it.
+struct KeptRoi {
+  std::string camera_id;
+  std::string robot_id;
+  double t_s = 0.0;                     // the cycle's time
+  cv::Rect rect;                        // frame pixels
+  cv::Mat pixels;                       // BGR copy of rect; empty for a camera server's ROI
+  std::vector<cv::Point2f> matched_px;  // matched features, frame pixels
+};
+
 class Tracker {
  public:
   // `tags` are retrained here for the cameras' ground resolution and both
@@ -192,6 +203,12 @@ class Tracker {
   std::vector<PlannedRoi> plan_rois(const std::string& robot_id, const Pose2& predicted) const;
   // Forget every pose: the next cycle is a full scan.
   void reset();
+
+  // While on, each cycle copies the ROIs it measured robots from (the latest
+  // per camera and robot are kept); off: nothing is copied and the kept ones
+  // are dropped.
+  void keep_rois(bool on);
+  const std::vector<KeptRoi>& kept_rois() const { return kept_; }
 
  private:
   struct RobotState {
@@ -231,7 +248,7 @@ class Tracker {
   std::vector<CameraCapture> captures_for(const CyclePlan& plan) const;
   void refine_full_scan(double t_s, std::vector<CameraCapture>& captures, CyclePlan& plan);
   std::vector<size_t> measure_planned(double t_s, const CyclePlan& plan, const std::vector<CameraCapture>& captures,
-                                      std::vector<RobotTrack>& result) const;
+                                      std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep) const;
   void update_states(const std::vector<size_t>& measured, const CyclePlan& plan, std::vector<RobotTrack>& result);
   double edge_of(size_t robot) const;
 
@@ -246,7 +263,7 @@ class Tracker {
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
   RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
-                     double t_s) const;
+                     double t_s, std::vector<KeptRoi>* keep = nullptr) const;
   template <class F>
   void for_each_index(size_t n, F&& f) const;
 
@@ -265,6 +282,8 @@ class Tracker {
   TrackerOptions options_;
   double last_full_scan_s_ = -1e300;
   CycleStats stats_;
+  bool keep_rois_ = false;
+  std::vector<KeptRoi> kept_;
 };
 
 }  // namespace mint::tracker

@@ -81,7 +81,48 @@ std::string LiveLink::set_pace(Pace pace) {
   return "";
 }
 
+std::string LiveLink::camera_jpeg(const std::string& camera, std::string& jpeg) {
+  if (!handlers_.camera_jpeg) return "this run has no camera panel";
+  const std::lock_guard<std::mutex> one_at_a_time(camera_mutex_);
+  std::string error = post(
+      [&] {
+        camera_ = CameraRequest{true, false, camera, "", ""};
+        camera_asked_wall_s_ = wall_now_s();
+      },
+      [this] { return camera_.answered; });
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (error.empty()) {
+    error = camera_.error;
+    jpeg = std::move(camera_.jpeg);
+  }
+  camera_ = CameraRequest{};
+  return error;
+}
+
 void LiveLink::apply_pending(std::unique_lock<std::mutex>& lock) {
+  // The camera panel: ROIs are kept only while a page keeps asking.
+  const bool want_camera = wall_now_s() - camera_asked_wall_s_ < kCameraInterestS;
+  if (want_camera != keeping_camera_ && handlers_.keep_camera) {
+    keeping_camera_ = want_camera;
+    lock.unlock();
+    handlers_.keep_camera(want_camera);
+    lock.lock();
+  }
+  if (camera_.asked && !camera_.answered) {
+    const std::string camera = camera_.camera;
+    std::string jpeg, error;
+    lock.unlock();
+    try {
+      error = handlers_.camera_jpeg(camera, jpeg);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    lock.lock();
+    camera_.answered = true;
+    camera_.jpeg = std::move(jpeg);
+    camera_.error = std::move(error);
+    changed_.notify_all();
+  }
   while (want_stopped_ != state_.stopped) {
     const bool stopping = want_stopped_;
     const auto& handler = stopping ? handlers_.stop : handlers_.resume;
@@ -100,7 +141,7 @@ void LiveLink::serve(double sim_now_s) {
   for (;;) {
     if (!state_.can_pace || state_.pace == Pace::Fast) return;
     if (state_.pace == Pace::Paused) {
-      changed_.wait(lock, [this] { return state_.pace != Pace::Paused || want_stopped_ != state_.stopped; });
+      changed_.wait(lock, [this] { return state_.pace != Pace::Paused || pending(); });
       anchor_wall_s_ = -1.0;
     } else {
       if (anchor_wall_s_ < 0) {
@@ -110,7 +151,7 @@ void LiveLink::serve(double sim_now_s) {
       const double due = anchor_wall_s_ + (sim_now_s - anchor_sim_s_);
       const Pace pace_before = state_.pace;
       const bool woken = changed_.wait_until(
-          lock, wall_point(due), [&] { return state_.pace != pace_before || want_stopped_ != state_.stopped; });
+          lock, wall_point(due), [&] { return state_.pace != pace_before || pending(); });
       if (!woken) return;  // on time
     }
     apply_pending(lock);

@@ -239,6 +239,20 @@ void ViewServer::Impl::routes() {
     res.set_chunked_content_provider(
         "text/event-stream", [this, stream](std::size_t, httplib::DataSink& sink) { return pump(*stream, sink); });
   });
+  http.Get("/api/camera", [this](const httplib::Request& req, httplib::Response& res) {
+    const std::string camera = req.get_param_value("id");
+    if (camera.empty()) throw std::invalid_argument("camera: give its id (?id=cam0)");
+    std::string jpeg;
+    const std::string why_not = control ? control->camera_jpeg(camera, jpeg)
+                                        : "a finished run keeps no camera frames: the camera panel is for live runs";
+    res.set_header("Cache-Control", "no-store");
+    if (!why_not.empty()) {
+      res.status = 409;
+      res.set_content(why_not + "\n", "text/plain");
+      return;
+    }
+    res.set_content(jpeg, "image/jpeg");
+  });
   control_route("/api/stop", [this](const httplib::Request&) { return control->stop(); });
   control_route("/api/resume", [this](const httplib::Request&) { return control->resume(); });
   control_route("/api/pace", [this](const httplib::Request& req) -> std::string {

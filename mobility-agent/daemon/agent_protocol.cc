@@ -1,5 +1,8 @@
 #include "mobility-agent/daemon/agent_protocol.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace mint::agent::wire {
 namespace {
 
@@ -57,6 +60,16 @@ void to_proto(const StepReport& in, mint::v1::AgentStepReport& out) {
     m.set_kind(e.kind);
     m.set_detail(e.detail);
   }
+  for (const auto& p : in.plans) {
+    auto& m = *out.add_plans();
+    m.set_t_s(p.t_s);
+    m.set_robot(p.robot);
+    m.set_id(p.id);
+    for (const auto& w : p.waypoints) {
+      m.add_x_in(w.x);
+      m.add_y_in(w.y);
+    }
+  }
 }
 
 StepReport from_proto(const mint::v1::AgentStepReport& in) {
@@ -77,6 +90,14 @@ StepReport from_proto(const mint::v1::AgentStepReport& in) {
     out.outcomes.push_back(std::move(o));
   }
   for (const auto& m : in.events()) out.events.push_back({m.t_s(), m.robot(), m.kind(), m.detail()});
+  for (const auto& m : in.plans()) {
+    if (m.x_in_size() != m.y_in_size())
+      throw std::runtime_error("agent protocol: a plan for robot " + m.robot() + " has " +
+                               std::to_string(m.x_in_size()) + " x but " + std::to_string(m.y_in_size()) + " y");
+    PlannedPath p{m.t_s(), m.robot(), m.id(), {}};
+    for (int i = 0; i < m.x_in_size(); ++i) p.waypoints.push_back({m.x_in(i), m.y_in(i)});
+    out.plans.push_back(std::move(p));
+  }
   return out;
 }
 

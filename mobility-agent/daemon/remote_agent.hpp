@@ -49,6 +49,9 @@ class RemoteAgent final : public MobilityAgent {
   void operator_stop(const std::string& source) override;
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override;
+  CameraRois camera_rois(const std::string&) const override {
+    return {"the tracker runs in the separate mint-agent: its camera ROIs are not served to this view", 0, 0, {}};
+  }
 
   const RemoteAgentInfo& info() const { return info_; }
   const std::string& endpoint() const { return endpoint_; }

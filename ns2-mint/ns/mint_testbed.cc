@@ -23,6 +23,7 @@
 #include "ns2-mint/progress_line.hpp"
 #include "ns2-mint/session.hpp"
 #include "ns2-mint/twin.hpp"
+#include "view/camera_image.hpp"
 #include "view/live_view.hpp"
 #include "view/stop_nodeds.hpp"
 
@@ -239,6 +240,13 @@ void MintTestbed::start_view(const std::string& run_dir) {
     session_->operator_resume("browser view");
   };
   handlers.stop_without_run = [file = session_->testbed().file] { return mint::view::stop_nodeds(file); };
+  handlers.keep_camera = [this](bool keep) { session_->keep_camera_rois(keep); };
+  handlers.camera_jpeg = [this](const std::string& camera, std::string& jpeg) -> std::string {
+    const mint::agent::CameraRois rois = session_->camera_rois(camera);
+    if (!rois.unavailable.empty()) return rois.unavailable;
+    jpeg = mint::view::camera_jpeg(rois);
+    return "";
+  };
   view_ = mint::view::LiveView::from_environment(run_dir, !real_time_, session_->cycle_s(), std::move(handlers));
   if (view_) schedule_tick(Scheduler::instance().clock());
 }

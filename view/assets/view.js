@@ -26,14 +26,15 @@ const run = {
   header: null, robots: new Map(), requests: [], outcomes: new Map(), events: [], lag: null,
   tmax: 0, hops: [], rx: [], rxT: [], txByKey: new Map(), staticNodes: {}, logOffset: 0, traceOffset: 0,
 };
-const view = { t: 0, playing: false, selected: null, live: false, state: null, layers: null, lastFrame: 0 };
+const view = { t: 0, playing: false, selected: null, live: false, state: null, layers: null, lastFrame: 0, camera: null, cameraTimer: null };
+const CAMERA_REFRESH_MS = 1000;  // the run keeps ROIs only while asked (LiveLink::kCameraInterestS)
 
 // ---- records --------------------------------------------------------------
 
 function robotOf(id) {
   let r = run.robots.get(id);
   if (!r) {
-    r = { id, radius: 6.5, start: [0, 0, 0], t: [], x: [], y: [], th: [], node: null, color: COLORS[run.robots.size % COLORS.length] };
+    r = { id, radius: 6.5, start: [0, 0, 0], t: [], x: [], y: [], th: [], plans: [], node: null, color: COLORS[run.robots.size % COLORS.length] };
     run.robots.set(id, r);
   }
   return r;
@@ -59,6 +60,7 @@ function ingest(rec) {
     case 'attach': robotOf(rec.robot).node = rec.node; break;
     case 'pose': insertPose(robotOf(rec.robot), rec); break;
     case 'request': run.requests.push(rec); break;
+    case 'plan': robotOf(rec.robot).plans.push({ t: rec.t, id: rec.id, pts: rec.waypoints_m.map(simToArena) }); break;
     case 'outcome': run.outcomes.set(rec.id, rec); break;
     case 'event': run.events.push(rec); break;
     case 'lag': run.lag = rec; break;
@@ -99,7 +101,8 @@ function buildArena() {
     layers[name] = el('g', { id: 'layer-' + name }, svg);
   for (const cam of run.header.cameras || []) {
     if (!cam.footprint_in) continue;
-    el('polygon', { class: 'footprint', points: cam.footprint_in.map(([x, y]) => `${x},${h - y}`).join(' '), 'data-camera': cam.id }, layers.footprints);
+    const fp = el('polygon', { class: 'footprint', points: cam.footprint_in.map(([x, y]) => `${x},${h - y}`).join(' '), 'data-camera': cam.id }, layers.footprints);
+    fp.addEventListener('click', () => openCamera(cam.id));
   }
   for (const poly of run.header.obstacles || [])
     el('polygon', { class: 'obstacle', points: poly.map(([x, y]) => `${x},${h - y}`).join(' ') }, layers.obstacles);
@@ -115,7 +118,7 @@ function robotGroup(r) {
   el('line', { x1: 0, y1: 0, x2: r.radius * 1.4, y2: 0, stroke: '#000', 'stroke-width': 0.8, class: 'heading' }, r.body);
   const label = el('text', { x: -r.radius, y: -r.radius - 1.5 }, g);
   label.textContent = r.id + (r.node !== null ? ' (node ' + r.node + ')' : '');
-  g.addEventListener('click', () => select(r.id));
+  g.addEventListener('click', () => { select(r.id); const cam = cameraSeeing(r); if (cam) openCamera(cam); });
   r.trail = el('polyline', { class: 'trail', stroke: r.color }, view.layers.trails);
   r.request = el('g', { class: 'request', stroke: r.color }, view.layers.requests);
   r.g = g;
@@ -169,6 +172,35 @@ function activeRequest(r, t) {
   return active;
 }
 
+function simToArena([x, y]) {
+  const sc = run.header.scale;
+  return [(x - sc.origin_sim_m[0]) / sc.sim_m_per_arena_in, (y - sc.origin_sim_m[1]) / sc.sim_m_per_arena_in];
+}
+
+// The controller's latest plan for request q at time t (plans come in time order).
+function planAt(r, q, t) {
+  let plan = null;
+  for (const p of r.plans) {
+    if (p.t > t) break;
+    if (p.t >= q.t && (p.id === undefined || p.id === q.id)) plan = p;
+  }
+  return plan;
+}
+
+// What is left of a planned path from where the robot is: from the robot
+// to the end of the segment nearest to it, then the rest of the waypoints.
+function remainingPath(pts, x, y) {
+  let best = 0, bestD = Infinity;
+  for (let i = 0; i + 1 < pts.length; i++) {
+    const [ax, ay] = pts[i], [bx, by] = pts[i + 1];
+    const L = (bx - ax) ** 2 + (by - ay) ** 2;
+    const f = L > 0 ? Math.max(0, Math.min(1, ((x - ax) * (bx - ax) + (y - ay) * (by - ay)) / L)) : 0;
+    const d = Math.hypot(ax + f * (bx - ax) - x, ay + f * (by - ay) - y);
+    if (d < bestD - 1e-9) { bestD = d; best = i; }
+  }
+  return [[x, y], ...pts.slice(best + 1)];
+}
+
 function nodePosition(node, t) {
   for (const r of run.robots.values()) if (r.node === node) { const p = poseAt(r, t); return [p.x, p.y]; }
   const s = run.staticNodes[node];
@@ -199,7 +231,15 @@ function render(t) {
     const q = activeRequest(r, t);
     if (q) {
       const [tx, ty] = q.target_in;
-      el('line', { x1: p.x, y1: h - p.y, x2: tx, y2: h - ty }, r.request);
+      const plan = planAt(r, q, t);
+      if (plan && plan.pts.length >= 2) {
+        const rest = remainingPath(plan.pts, p.x, p.y);
+        el('polyline', { class: 'plan', 'data-robot': r.id, 'data-request': q.id, 'data-waypoints': plan.pts.length,
+                         points: rest.map(([x, y]) => x.toFixed(2) + ',' + (h - y).toFixed(2)).join(' ') }, r.request);
+        for (const [x, y] of plan.pts.slice(1, -1)) el('circle', { class: 'waypoint', cx: x, cy: h - y, r: 0.8 }, r.request);
+      } else {
+        el('line', { x1: p.x, y1: h - p.y, x2: tx, y2: h - ty }, r.request);
+      }
       el('path', { d: `M${tx - 2},${h - ty - 2}L${tx + 2},${h - ty + 2}M${tx - 2},${h - ty + 2}L${tx + 2},${h - ty - 2}`, 'stroke-dasharray': 'none' }, r.request);
     }
   }
@@ -293,6 +333,74 @@ function lagChart() {
     `${lag.n} poses: p50 ${lag.p50_ms} ms, p95 ${lag.p95_ms} ms, max ${lag.max_ms} ms; ${lag.over_slop} over ns-2's ${lag.slop_ms} ms slop`;
 }
 
+// ---- camera panel -----------------------------------------------------------
+
+function insidePolygon(poly, x, y) {
+  let inside = false;
+  for (let i = 0, j = poly.length - 1; i < poly.length; j = i++) {
+    const [xi, yi] = poly[i], [xj, yj] = poly[j];
+    if ((yi > y) !== (yj > y) && x < ((xj - xi) * (y - yi)) / (yj - yi) + xi) inside = !inside;
+  }
+  return inside;
+}
+
+// The camera whose footprint centre is nearest the robot, among those that see it.
+function cameraSeeing(r) {
+  const p = poseAt(r, view.t);
+  let best = null, bestD = Infinity;
+  for (const cam of (run.header && run.header.cameras) || []) {
+    if (!cam.footprint_in || !insidePolygon(cam.footprint_in, p.x, p.y)) continue;
+    const cx = cam.footprint_in.reduce((s, q) => s + q[0], 0) / cam.footprint_in.length;
+    const cy = cam.footprint_in.reduce((s, q) => s + q[1], 0) / cam.footprint_in.length;
+    const d = Math.hypot(cx - p.x, cy - p.y);
+    if (d < bestD) { bestD = d; best = cam.id; }
+  }
+  return best;
+}
+
+function openCamera(id) {
+  view.camera = id;
+  document.getElementById('camera-box').hidden = false;
+  document.getElementById('cam-name').textContent = id;
+  for (const fp of document.querySelectorAll('.footprint')) fp.classList.toggle('selected', fp.dataset.camera === id);
+  clearTimeout(view.cameraTimer);
+  refreshCamera();
+}
+
+function closeCamera() {
+  view.camera = null;
+  clearTimeout(view.cameraTimer);
+  document.getElementById('camera-box').hidden = true;
+  for (const fp of document.querySelectorAll('.footprint')) fp.classList.remove('selected');
+}
+
+// Asks the run for the camera's latest ROIs, again each second while the
+// panel is open and the run is live (a closed panel asks nothing).
+async function refreshCamera() {
+  const id = view.camera;
+  if (!id) return;
+  const img = document.getElementById('cam-img'), text = document.getElementById('cam-text');
+  try {
+    const res = await fetch(api('/api/camera?id=' + encodeURIComponent(id)));
+    if (view.camera !== id) return;
+    if (res.ok) {
+      const old = img.src;
+      img.src = URL.createObjectURL(await res.blob());
+      if (old.startsWith('blob:')) URL.revokeObjectURL(old);
+      img.hidden = false;
+      text.textContent = "the tracker's latest ROIs in " + id + ', matched SIFT features ringed';
+      img.dataset.updates = String(Number(img.dataset.updates || 0) + 1);
+    } else {
+      img.hidden = true;
+      text.textContent = (await res.text()).trim();
+    }
+  } catch (e) {
+    text.textContent = 'camera: ' + e;
+  }
+  if (view.camera === id && view.live && !(view.state && view.state.ended))
+    view.cameraTimer = setTimeout(refreshCamera, CAMERA_REFRESH_MS);
+}
+
 function status(text) { document.getElementById('status').textContent = text; }
 
 // ---- time -----------------------------------------------------------------
@@ -361,6 +469,7 @@ async function main() {
   };
   document.getElementById('slider').oninput = (e) => { document.getElementById('follow').checked = false; setTime(Number(e.target.value)); };
   document.getElementById('stop').onclick = () => control('/api/stop');
+  document.getElementById('cam-close').onclick = closeCamera;
   document.getElementById('resume').onclick = () => control('/api/resume');
   for (const b of document.querySelectorAll('#pace-box button')) b.onclick = () => control('/api/pace?mode=' + b.dataset.pace);
   const info = await (await fetch(api('/api/info'))).json();

@@ -1,11 +1,17 @@
 """./mint bench view: what the browser view costs a run.
 
-Runs view/tests/shuttle.tcl (virtual time, paced at 1x so a page sees it as
-a person would) three ways: without a view, with a view and no page, and
-with the page open in headless chromium. Measures the CPU of the view's
+Runs examples/diamond.tcl live (virtual time paced at 1x, as `./mint run
+examples/diamond.tcl --view` does) and measures, over a window of the run
+(--seconds of wall time from the first move on), the CPU of the view's
 server threads (named "mint-view") and of the whole ns process, in % of one
-core over the paced wall time, and the page's update rate (server-sent
-"log" events per second).
+core, and the page's update rate (server-sent "log" events per second):
+
+  closed       the view serving, no page open
+  open         the page open in headless chromium at the default rate
+               (or --fraction of it)
+  camera       the page open with the camera panel asking once a second
+  reloaded     the page opened, then closed before the window: must cost
+               what "closed" costs
 
   view_cost.py BIN_DIR [--seconds S] [--fraction F] [--json FILE]"""
 import argparse
@@ -21,7 +27,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 import cdp  # noqa: E402
 
-SCRIPT = os.path.join(HERE, "..", "tests", "shuttle.tcl")
+EXAMPLES = os.path.normpath(os.path.join(HERE, "..", "..", "examples"))
+SCRIPT = os.path.join(EXAMPLES, "diamond.tcl")
 TICK_S = os.sysconf("SC_CLK_TCK")
 
 
@@ -43,68 +50,98 @@ def cpu_by_thread(pid):
     return out
 
 
-def run(bin_dir, seconds, view, page, fraction):
+def totals(seen):
+    return (sum(cpu for name, cpu in seen.values() if name == "mint-view"), sum(cpu for _, cpu in seen.values()))
+
+
+def wait_for_url(ns, work):
+    url_file = os.path.join(work, "view.url")
+    while not (os.path.exists(url_file) and open(url_file).read().strip()):
+        if ns.poll() is not None:
+            raise RuntimeError("ns ended before its view started: " + open(os.path.join(work, "ns.log")).read())
+        time.sleep(0.1)
+    return open(url_file).read().strip()
+
+
+def run(bin_dir, seconds, case, fraction):
     work = tempfile.mkdtemp(prefix="mint-bench-view-")
-    env = dict(os.environ, MINT_OUT_DIR=work, MINT_SCRIPT_DIR=os.path.dirname(SCRIPT), SHUTTLE_STOP_S=str(seconds))
-    if view:
-        env.update(MINT_VIEW="127.0.0.1:0", MINT_VIEW_PACE="pause" if page else "realtime")
+    page = case in ("open", "camera", "reloaded")
+    env = dict(os.environ, MINT_OUT_DIR=work, MINT_SCRIPT_DIR=EXAMPLES, MINT_VIEW="127.0.0.1:0",
+               MINT_VIEW_PACE="pause" if page else "realtime")
     browser = cdp.Browser() if page else None
     log = open(os.path.join(work, "ns.log"), "w")
     ns = subprocess.Popen([os.path.join(bin_dir, "ns"), SCRIPT], cwd=work, env=env, stdout=log, stderr=log)
     try:
+        url = wait_for_url(ns, work)
         if page:
-            url_file = os.path.join(work, "view.url")
-            while not (os.path.exists(url_file) and open(url_file).read().strip()):
-                if ns.poll() is not None:
-                    raise RuntimeError("ns ended before its view started: " + open(os.path.join(work, "ns.log")).read())
-                time.sleep(0.1)
-            url = open(url_file).read().strip()
             browser.open(url + (f"?fraction={fraction}" if fraction != 1.0 else ""))
             browser.wait_for("document.body.dataset.ready === '1'")
             browser.eval("document.querySelector(\"#pace-box button[data-pace='realtime']\").click(), true")
-        t0 = time.monotonic()
-        seen = {}
-        while ns.poll() is None:
-            seen.update(cpu_by_thread(ns.pid))
+            if case == "camera":
+                browser.wait_for("run.robots.has('r0') && run.robots.get('r0').t.length > 0")
+                browser.eval("openCamera('cam0'), true")  # r0 starts and drives in cam0's footprint
+            if case == "reloaded":
+                time.sleep(3.0)
+                browser.close()  # the page goes; its stream and camera interest with it
+                browser = None
+        time.sleep(2.0)  # past the start-up (the first full scan, the first move)
+        before, t0 = cpu_by_thread(ns.pid), time.monotonic()
+        updates0 = browser.eval("window.mintUpdates || 0") if browser else 0
+        pictures0 = int(browser.eval("document.getElementById('cam-img').dataset.updates || 0")) if browser else 0
+        after = before
+        while time.monotonic() - t0 < seconds and ns.poll() is None:
+            after = cpu_by_thread(ns.pid)
             time.sleep(0.2)
         wall = time.monotonic() - t0
-        if ns.returncode != 0:
-            raise RuntimeError(f"ns exited {ns.returncode}: " + open(os.path.join(work, "ns.log")).read()[-2000:])
-        updates = browser.eval("window.mintUpdates || 0") if page else 0
+        if ns.poll() is not None:
+            raise RuntimeError(f"ns ended ({ns.returncode}) inside the window: " +
+                               open(os.path.join(work, "ns.log")).read()[-2000:])
+        updates = (browser.eval("window.mintUpdates || 0") - updates0) if browser else 0
+        pictures = (int(browser.eval("document.getElementById('cam-img').dataset.updates || 0")) - pictures0
+                    if browser else 0)
     finally:
         if browser:
             browser.close()
         if ns.poll() is None:
             ns.kill()
+            ns.wait()
     shutil.rmtree(work, ignore_errors=True)
-    view_cpu = sum(cpu for name, cpu in seen.values() if name == "mint-view")
-    total_cpu = sum(cpu for _, cpu in seen.values())
-    return {"wall_s": round(wall, 2), "view_threads_cpu_s": round(view_cpu, 3),
-            "view_cpu_pct_of_core": round(100 * view_cpu / wall, 2), "ns_cpu_s": round(total_cpu, 2),
-            "page_updates_per_s": round(updates / wall, 2) if page else None}
+    # Threads that ended inside the window count with what they had at its start.
+    view0, ns0 = totals(before)
+    view1, ns1 = totals({**before, **after})
+    return {"wall_s": round(wall, 2), "view_threads_cpu_s": round(view1 - view0, 3),
+            "view_cpu_pct_of_core": round(100 * (view1 - view0) / wall, 2),
+            "ns_cpu_pct_of_core": round(100 * (ns1 - ns0) / wall, 1),
+            "page_updates_per_s": round(updates / wall, 2) if page else None,
+            "camera_pictures_per_s": round(pictures / wall, 2) if case == "camera" else None}
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("bin_dir")
-    ap.add_argument("--seconds", type=float, default=20.0, help="simulated (= wall, at 1x) seconds per run")
+    ap.add_argument("--seconds", type=float, default=20.0, help="wall (= simulated, at 1x) seconds measured per case")
     ap.add_argument("--fraction", type=float, default=1.0, help="page update rate as a fraction of the tracking rate")
     ap.add_argument("--json")
     args = ap.parse_args()
     args.bin_dir = os.path.abspath(args.bin_dir)
-    rows = {
-        "no view (as fast as it goes)": run(args.bin_dir, args.seconds, False, False, args.fraction),
-        "view, no page (1x)": run(args.bin_dir, args.seconds, True, False, args.fraction),
-        "view, page open (1x)": run(args.bin_dir, args.seconds, True, True, args.fraction),
-    }
-    print(f"{'case':32} {'wall s':>7} {'view threads cpu s':>19} {'% of a core':>12} {'ns cpu s':>9} {'page updates/s':>15}")
+    names = {"closed": "view, page closed (1x)", "open": "view, page open (1x)",
+             "camera": "page open + camera panel", "reloaded": "page opened, then closed"}
+    rows = {names[c]: run(args.bin_dir, args.seconds, c, args.fraction) for c in names}
+    print(f"examples/diamond.tcl at 1x, {args.seconds:.0f} s windows; % of one core")
+    print(f"{'case':26} {'wall s':>7} {'view threads cpu s':>19} {'view %':>7} {'ns %':>6} {'page updates/s':>15} "
+          f"{'camera pics/s':>14}")
     for name, r in rows.items():
         upd = "" if r["page_updates_per_s"] is None else f"{r['page_updates_per_s']:.1f}"
-        print(f"{name:32} {r['wall_s']:7.1f} {r['view_threads_cpu_s']:19.3f} {r['view_cpu_pct_of_core']:12.2f} "
-              f"{r['ns_cpu_s']:9.2f} {upd:>15}")
+        pics = "" if r["camera_pictures_per_s"] is None else f"{r['camera_pictures_per_s']:.2f}"
+        print(f"{name:26} {r['wall_s']:7.1f} {r['view_threads_cpu_s']:19.3f} {r['view_cpu_pct_of_core']:7.2f} "
+              f"{r['ns_cpu_pct_of_core']:6.1f} {upd:>15} {pics:>14}")
+    open_row, closed_row = rows[names["open"]], rows[names["closed"]]
+    print(f"the page open costs the run {open_row['ns_cpu_pct_of_core'] - closed_row['ns_cpu_pct_of_core']:+.1f} % "
+          f"of a core over it closed (the view's threads: {open_row['view_cpu_pct_of_core']:.2f} %)")
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"seconds": args.seconds, "fraction": args.fraction, "rows": rows}, f, indent=2)
+            json.dump({"script": "examples/diamond.tcl", "seconds": args.seconds, "fraction": args.fraction,
+                       "rows": rows}, f, indent=2)
 
 
 if __name__ == "__main__":

@@ -2,11 +2,17 @@
 
   browser_test.py replay BIN_DIR SHOTS_DIR   a finished run: mint-view, robots
                                              read back from the SVG at chosen times
-  browser_test.py live BIN_DIR SHOTS_DIR     a running virtual experiment with
-                                             MINT_VIEW: live updates, pacing, stop
+  browser_test.py live BIN_DIR SHOTS_DIR     examples/diamond.tcl live with
+                                             MINT_VIEW: r0 drawn along the diamond,
+                                             its planned path, pacing, stop
+  browser_test.py remote BIN_DIR SHOTS_DIR   the same against a separate mint-agent
+                                             (the stop must reach the agent's robots)
+  browser_test.py latch BIN_DIR SHOTS_DIR    the stop latching through the script's
+                                             next moves (view/tests/shuttle.tcl asks
+                                             for one 0.5 s after each move ends)
 
-BIN_DIR holds ns and mint-view; screenshots are kept in SHOTS_DIR. Both run
-view/tests/shuttle.tcl in a scratch directory."""
+BIN_DIR holds ns, mint-agent and mint-view; screenshots are kept in
+SHOTS_DIR. Each runs in a scratch directory."""
 import json
 import math
 import os
@@ -21,6 +27,10 @@ import cdp  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "shuttle.tcl")
+EXAMPLES = os.path.normpath(os.path.join(HERE, "..", "..", "examples"))
+DIAMOND = os.path.join(EXAMPLES, "diamond.tcl")
+# diamond.tcl's corners in arena inches (8 m per inch, origin 0), r0 starting at the last.
+CORNERS_IN = [(837.6 / 8, 112.0 / 8), (1077.6 / 8, 822.4 / 8), (328.0 / 8, 822.4 / 8), (88.0 / 8, 112.0 / 8)]
 
 
 def fail(message):
@@ -158,7 +168,7 @@ def live(bin_dir, shots, work):
         now = {r["id"]: r for r in robots_on_page(browser)}
         moved = math.hypot(now["r0"]["x"] - start[0]["x"], now["r0"]["y"] - start[0]["y"])
         check(moved > 3.0, f"the live page shows r0 driving ({moved:.1f} in so far)")
-        browser.screenshot(os.path.join(shots, "live.png"))
+        browser.screenshot(os.path.join(shots, "latch.png"))
         operator_stop(browser, shots)
         click(browser, "#pace-box button[data-pace='fast']")
         check(ns.wait(timeout=240) == 0, "the run finished (ns exit 0) once paced fast")
@@ -171,6 +181,165 @@ def live(bin_dir, shots, work):
             ns.kill()
             ns.wait()
     check_stop_in_log(read_log(work))
+
+
+def distance_to_segment(p, a, b):
+    ax, ay, bx, by = a[0], a[1], b[0], b[1]
+    length2 = (bx - ax) ** 2 + (by - ay) ** 2
+    f = max(0.0, min(1.0, ((p[0] - ax) * (bx - ax) + (p[1] - ay) * (by - ay)) / length2)) if length2 else 0.0
+    return math.hypot(ax + f * (bx - ax) - p[0], ay + f * (by - ay) - p[1])
+
+
+def off_diamond(p):
+    """How far a point is from the diamond's edges, in inches."""
+    return min(distance_to_segment(p, CORNERS_IN[i - 1], CORNERS_IN[i]) for i in range(4))
+
+
+def plan_on_page(browser, robot):
+    """The dashed planned path drawn for `robot`: its points in arena inches."""
+    text = browser.eval(f"""(() => {{ const p = document.querySelector("#layer-requests polyline.plan[data-robot='{robot}']");
+                           return p ? p.getAttribute('points') : null; }})()""")
+    if not text:
+        return None
+    height = browser.eval("run.header.arena.height_in")
+    return [(float(x), height - float(y)) for x, y in (pt.split(",") for pt in text.split())]
+
+
+def start_agent(bin_dir, work):
+    """A separate mint-agent on the diamond's testbed, as tests/tcl/remote_agent.sh starts one."""
+    endpoint = f"ipc://{work}/agent.sock"
+    testbed = os.path.join(work, "testbed-remote.yaml")
+    with open(os.path.join(EXAMPLES, "testbed-virtual.yaml")) as f:
+        text = f.read()
+    with open(testbed, "w") as f:
+        f.write(text + f"\nagent: {endpoint}\n")
+    log = open(os.path.join(work, "agent.log"), "w")
+    agent = subprocess.Popen([os.path.join(bin_dir, "mint-agent"), "--testbed", testbed, "--bind", endpoint],
+                             cwd=EXAMPLES, stdout=log, stderr=log)
+    deadline = time.monotonic() + 30
+    while not os.path.exists(os.path.join(work, "agent.sock")):
+        if agent.poll() is not None or time.monotonic() > deadline:
+            fail("mint-agent did not start: " + open(os.path.join(work, "agent.log")).read()[-2000:])
+        time.sleep(0.1)
+    return agent, testbed
+
+
+def live_diamond(bin_dir, shots, work, remote=False):
+    """examples/diamond.tcl live (as ./mint run examples/diamond.tcl --view
+    runs it): r0 drawn along the diamond with its planned path dashed to the
+    next corner, STOP halting it mid-leg until Resume, all in mint.jsonl."""
+    agent, args = None, []
+    if remote:
+        agent, testbed = start_agent(bin_dir, work)
+        args = [testbed]
+    browser = cdp.Browser()
+    env = dict(os.environ, MINT_OUT_DIR=work, MINT_SCRIPT_DIR=EXAMPLES, MINT_VIEW="127.0.0.1:0",
+               MINT_VIEW_PACE="pause")
+    log = open(os.path.join(work, "ns.log"), "w")
+    ns = subprocess.Popen([os.path.join(bin_dir, "ns"), DIAMOND] + args, cwd=work, env=env, stdout=log, stderr=log)
+    samples = []
+    prefix = "remote" if remote else "live"
+
+    def sample():
+        r0 = r0_on_page(browser)
+        samples.append((sim_time(browser), r0["x"], r0["y"]))
+        return r0
+
+    def run_until(expression, what, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            sample()
+            if browser.eval(expression):
+                return
+            time.sleep(0.2)
+        raise TimeoutError(f"page never showed: {what}")
+
+    try:
+        url = wait_for_file(os.path.join(work, "view.url"), ns, 120)
+        browser.open(url)
+        browser.wait_for("document.body.dataset.ready === '1'", what="the page loaded the live run")
+        check(browser.eval("document.getElementById('mode').textContent").startswith("live"), "the page says live")
+        click(browser, "#pace-box button[data-pace='realtime']")
+        run_until("document.getElementById('arena').dataset.t > 6.0", "t passing 6 s", 60)
+        plan = plan_on_page(browser, "r0")
+        check(plan is not None and math.hypot(plan[-1][0] - CORNERS_IN[0][0], plan[-1][1] - CORNERS_IN[0][1]) < 0.5,
+              f"r0's planned path is drawn dashed to the first corner (ends at {plan and plan[-1]})")
+        # The camera panel: a click on r0 asks the run for the ROIs its camera searched.
+        browser.eval("document.querySelector(\"#layer-robots .robot[data-robot='r0']\").dispatchEvent(new MouseEvent('click')), true")
+        if remote:
+            text = browser.wait_for("document.getElementById('cam-text').textContent.includes('mint-agent') && "
+                                    "document.getElementById('cam-text').textContent", what="the camera panel's reason")
+            check(True, f"the camera panel says why it has nothing: {text}")
+        else:
+            browser.wait_for("Number(document.getElementById('cam-img').dataset.updates || 0) >= 2", timeout=20,
+                             what="the camera panel's ROI image, twice")
+            camera = browser.eval("document.getElementById('cam-name').textContent")
+            kind = browser.eval(f"fetch(api('/api/camera?id={camera}')).then((r) => r.headers.get('content-type'))")
+            size = browser.eval("document.getElementById('cam-img').naturalWidth")
+            check(kind == "image/jpeg" and size == 640, f"the camera panel shows {camera}'s ROIs ({kind}, {size} px wide)")
+        browser.screenshot(os.path.join(shots, prefix + ".png"))
+        click(browser, "#cam-close")
+        click(browser, "#pace-box button[data-pace='fast']")
+        # Second leg under way (its plan ends at the second corner): back to 1x, then STOP.
+        run_until(f"""(() => {{ const p = document.querySelector("#layer-requests polyline.plan[data-robot='r0']");
+                      if (!p) return false; const pts = p.getAttribute('points').split(' ');
+                      const [x, y] = pts[pts.length - 1].split(',').map(Number);
+                      return Math.hypot(x - {CORNERS_IN[1][0]}, run.header.arena.height_in - y - {CORNERS_IN[1][1]}) < 0.5
+                             && Math.hypot(run.robots.get('r0').x.at(-1) - {CORNERS_IN[0][0]},
+                                           run.robots.get('r0').y.at(-1) - {CORNERS_IN[0][1]}) > 8; }})()""",
+                  "r0 on its second leg", 90)
+        click(browser, "#pace-box button[data-pace='realtime']")
+        click(browser, "#stop")
+        browser.wait_for("!document.getElementById('latch').hidden", timeout=10, what="the stop latch shown")
+        time.sleep(0.5)  # the cycle that stops it, and the robot's last report
+        held, t_held = sample(), sim_time(browser)
+        time.sleep(2.5)
+        now = sample()
+        drift = math.hypot(now["x"] - held["x"], now["y"] - held["y"])
+        check(sim_time(browser) > t_held + 1.5 and drift < 0.5,
+              f"stopped, r0 stays put from t = {t_held:.2f} to {sim_time(browser):.2f} (drift {drift:.3f} in)")
+        check(now["halted"], "the page rings the stopped robots")
+        browser.screenshot(os.path.join(shots, prefix + "-stopped.png"))
+        click(browser, "#resume")
+        browser.wait_for("document.getElementById('latch').hidden", timeout=10, what="the latch lifted")
+        click(browser, "#pace-box button[data-pace='fast']")
+        while ns.poll() is None and len(samples) < 2000:
+            sample()
+            time.sleep(0.2)
+        check(ns.wait(timeout=240) == 0, "the run finished (ns exit 0) once paced fast")
+    finally:
+        browser.close()
+        if ns.poll() is None:
+            ns.kill()
+            ns.wait()
+        if agent:
+            agent.terminate()
+            agent.wait(timeout=20)
+    worst = max(off_diamond((x, y)) for _, x, y in samples)
+    check(len(samples) > 20 and worst < 3.0,
+          f"r0 drawn on the diamond's edges in all {len(samples)} samples (at most {worst:.2f} in off)")
+    near_corner = min(math.hypot(x - CORNERS_IN[0][0], y - CORNERS_IN[0][1]) for _, x, y in samples)
+    check(near_corner < 2.0, f"the page showed r0 at the first corner (within {near_corner:.2f} in)")
+    records = read_log(work)
+    plans = [r for r in records if r["type"] == "plan" and r["robot"] == "r0"]
+    targets = [tuple(v / 8 for v in p["waypoints_m"][-1]) for p in plans]
+    check(len(plans) >= 2 and all(min(math.hypot(t[0] - c[0], t[1] - c[1]) for c in CORNERS_IN) < 0.1 for t in targets),
+          f"mint.jsonl has {len(plans)} r0 plan records, each ending at a corner")
+    outcomes = {r["id"]: r for r in records if r["type"] == "outcome"}
+    stops = [o for o in outcomes.values() if o["robot"] == "r0" and o["reason"] == "operator stop"]
+    check(len(stops) == 1, f"the leg driving at the stop ended 'operator stop' at t = {stops and stops[0]['t']}")
+    resumed = [r for r in records
+               if r["type"] == "event" and r["kind"] == "operator" and r["detail"].startswith("resumed")]
+    operator = [(r["t"], r["detail"]) for r in records if r["type"] == "event" and r["kind"] == "operator"]
+    check(len(resumed) == 1 and resumed[0]["t"] > stops[0]["t"], f"the resume is in mint.jsonl after the stop {operator}")
+    latched = [r for r in records if r["type"] == "pose" and r["robot"] == "r0"
+               and stops[0]["t"] + 0.1 <= r["t"] <= resumed[0]["t"]]
+    spread = max((math.hypot(p["x_in"] - latched[0]["x_in"], p["y_in"] - latched[0]["y_in"]) for p in latched),
+                 default=0.0)
+    check(spread < 0.5, f"r0's {len(latched)} tracked poses while latched stay within {spread:.3f} in")
+    if remote:
+        agent_log = open(os.path.join(work, "agent.log")).read()
+        check("operator stop by browser view" in agent_log, "the stop reached mint-agent (its log says so)")
 
 
 def r0_on_page(browser):
@@ -191,7 +360,7 @@ def operator_stop(browser, shots):
     check(sim_time(browser) > t_held + 2.0 and drift < 0.5,
           f"stopped, r0 stays put from t = {t_held:.2f} to {sim_time(browser):.2f} (drift {drift:.3f} in)")
     check(now["halted"], "the page rings the stopped robots")
-    browser.screenshot(os.path.join(shots, "live-stopped.png"))
+    browser.screenshot(os.path.join(shots, "latch-stopped.png"))
     click(browser, "#resume")
     browser.wait_for("document.getElementById('latch').hidden", timeout=10, what="the latch lifted")
     browser.wait_for(f"(() => {{ const g = document.querySelector(\"#layer-robots .robot[data-robot='r0']\");"
@@ -228,7 +397,8 @@ def main():
     os.makedirs(shots, exist_ok=True)
     work = tempfile.mkdtemp(prefix=f"mint-view-{mode}-")
     try:
-        {"replay": replay, "live": live}[mode](bin_dir, shots, work)
+        {"replay": replay, "latch": live, "live": live_diamond,
+         "remote": lambda b, s, w: live_diamond(b, s, w, remote=True)}[mode](bin_dir, shots, work)
     except (TimeoutError, RuntimeError) as e:
         ns_log = os.path.join(work, "ns.log")
         if os.path.exists(ns_log):

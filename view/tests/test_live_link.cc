@@ -20,12 +20,23 @@ double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock:
 
 struct Calls {
   std::atomic<int> stops{0}, resumes{0}, fallbacks{0};
+  std::atomic<int> keep_on{0}, keep_off{0}, pictures{0};
   LiveLink::Handlers handlers() {
-    return {[this] { ++stops; }, [this] { ++resumes; },
-            [this] {
-              ++fallbacks;
-              return std::string("stopped the nodeds");
-            }};
+    LiveLink::Handlers h;
+    h.stop = [this] { ++stops; };
+    h.resume = [this] { ++resumes; };
+    h.stop_without_run = [this] {
+      ++fallbacks;
+      return std::string("stopped the nodeds");
+    };
+    h.keep_camera = [this](bool on) { ++(on ? keep_on : keep_off); };
+    h.camera_jpeg = [this](const std::string& camera, std::string& jpeg) -> std::string {
+      if (camera != "cam0") return "no camera '" + camera + "'";
+      ++pictures;
+      jpeg = "JPEG of " + camera;
+      return "";
+    };
+    return h;
   }
 };
 
@@ -40,9 +51,57 @@ class LiveLinkTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(real_time_pace_follows_the_wall_clock);
   CPPUNIT_TEST(real_time_runs_cannot_be_paced);
   CPPUNIT_TEST(end_answers_and_refuses);
+  CPPUNIT_TEST(camera_rois_are_kept_only_while_a_page_asks);
+  CPPUNIT_TEST(camera_request_reaches_a_paused_run);
   CPPUNIT_TEST_SUITE_END();
 
  public:
+  // The camera panel: the run's thread answers; the tracker is told to keep
+  // ROIs at the first request and to stop kCameraInterestS after the last.
+  void camera_rois_are_kept_only_while_a_page_asks() {
+    Calls calls;
+    LiveLink link(true, Pace::Fast, 5.0, calls.handlers());
+    std::atomic<bool> done{false};
+    std::thread run([&] {
+      for (double t = 0; !done; t += 0.05) {
+        link.serve(t);
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    CPPUNIT_ASSERT_EQUAL(0, calls.keep_on.load());  // no page asked: nothing kept
+    std::string jpeg;
+    CPPUNIT_ASSERT_EQUAL(std::string(), link.camera_jpeg("cam0", jpeg));
+    CPPUNIT_ASSERT_EQUAL(std::string("JPEG of cam0"), jpeg);
+    CPPUNIT_ASSERT_EQUAL(1, calls.keep_on.load());
+    std::string none;
+    CPPUNIT_ASSERT_EQUAL(std::string("no camera 'cam9'"), link.camera_jpeg("cam9", none));
+    CPPUNIT_ASSERT(none.empty());
+    CPPUNIT_ASSERT_EQUAL(1, calls.keep_on.load());  // still asked: kept on, not toggled
+    const double asked = now_s();
+    while (calls.keep_off.load() == 0 && now_s() - asked < LiveLink::kCameraInterestS + 2.0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const double off_after = now_s() - asked;
+    done = true;
+    run.join();
+    CPPUNIT_ASSERT_EQUAL(1, calls.keep_off.load());
+    CPPUNIT_ASSERT(off_after >= LiveLink::kCameraInterestS - 0.1 && off_after < LiveLink::kCameraInterestS + 1.0);
+    CPPUNIT_ASSERT_EQUAL(1, calls.pictures.load());  // cam9 was refused by the handler
+  }
+
+  void camera_request_reaches_a_paused_run() {
+    Calls calls;
+    LiveLink link(true, Pace::Paused, 5.0, calls.handlers());
+    std::thread run([&] { link.serve(1.0); });  // holds while paused
+    std::string jpeg;
+    const double t0 = now_s();
+    CPPUNIT_ASSERT_EQUAL(std::string(), link.camera_jpeg("cam0", jpeg));
+    CPPUNIT_ASSERT(now_s() - t0 < 1.0);
+    CPPUNIT_ASSERT_EQUAL(std::string("JPEG of cam0"), jpeg);
+    CPPUNIT_ASSERT_EQUAL(std::string(), link.set_pace(Pace::Fast));
+    run.join();
+  }
+
   void stop_is_applied_by_the_run_thread_and_latches() {
     Calls calls;
     LiveLink link(true, Pace::Fast, 5.0, calls.handlers());
