@@ -4,6 +4,7 @@
 // to the simulation clock, places each MobileNode where its robot was seen,
 // and runs arrival callbacks. Modelled on mobilenode.cc's command().
 #include <cfenv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <unistd.h>
@@ -221,6 +222,7 @@ void MintTestbed::on_exit(ClientData self) {
   // A replay's fidelity figures, on the terminal and in mint.jsonl, and
   // when the simulation ended (the last record of every run).
   const double end_s = Scheduler::instance().clock();
+  testbed->session_->end_replay_moves(end_s);
   const std::string fidelity = testbed->session_->finish_fidelity(end_s);
   testbed->session_->note("end", nlohmann::json::object(), end_s);
   if (!fidelity.empty()) std::fputs(("mint: " + fidelity).c_str(), stdout);
@@ -346,6 +348,13 @@ int MintTestbed::replay_command(const std::string& cmd, int argc, const char* co
     Tcl_Free(reinterpret_cast<char*>(items));
     return result(replay_stage(std::string(argv[2]) == "place", list));
   }
+  if (cmd == "replay-reachable" && argc == 4) {  // replay-reachable X Y: "x_m y_m moved_m", the nearest reachable point
+    const auto& map = session_->map();
+    const mint::Point2 want = map.to_arena({number(2, "x"), number(3, "y")});
+    const mint::Point2 sim = map.to_sim(mint::ns2::nearest_reachable(session_->testbed(), want));
+    return result(std::to_string(sim.x) + " " + std::to_string(sim.y) + " " +
+                  std::to_string(std::hypot(sim.x - number(2, "x"), sim.y - number(3, "y"))));
+  }
   if (cmd == "replay-speed-limits" && argc == 3) {
     const auto [lo, hi] = session_->speed_limits_m_s(mobile_node(argv[2])->nodeid());
     return result(std::to_string(lo) + " " + std::to_string(hi));
@@ -405,7 +414,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
           return fail("mint-testbed", std::string("seed \"") + argv[i] + "\" is not a number 0..4294967295");
         testbed.seed = static_cast<unsigned>(seed);
       }
-      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed));
+      std::string twin_fallback;
+      if (twin) testbed = mint::ns2::virtual_twin(std::move(testbed), &twin_fallback);
       if (!real_time_ && testbed.has_radios())
         return fail("mint-testbed", testbed.file +
                                         " gives robots real radios (a hybrid experiment), which runs on the wall "
@@ -424,6 +434,8 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (real_time_ && ready_fd >= 0) watch_reports(ready_fd);
       const auto slash = log_path_.find_last_of('/');
       start_view(slash == std::string::npos ? "." : log_path_.substr(0, slash));
+      // ./mint check says which fidelity the twin ran, and why not the model.
+      if (twin) note("twin", {{"pose_source", session_->testbed().pose_source}, {"why_not_model", twin_fallback}});
       return TCL_OK;
     }
     if (cmd == "needs-real-time") {  // needs-real-time FILE (tcl/mint.tcl)
@@ -491,8 +503,13 @@ int MintTestbed::command(int argc, const char* const* argv) {
       if (argc != 3) return fail("mint-attach", "wrong # args: should be \"radio ROBOT\"");
       for (const auto& r : session_->testbed().robots) {
         if (r.id != argv[2] || !r.radio) continue;
+        // daemon interface ?server-key client-keys-dir?: off loopback ns
+        // authenticates to the radiod with the testbed's client identity.
         std::vector<const char*> parts = {r.radio->daemon.c_str(), r.radio->interface.c_str()};
-        if (!r.radio->daemon_public_z85.empty()) parts.push_back(r.radio->daemon_public_z85.c_str());
+        if (!r.radio->daemon_public_z85.empty()) {
+          parts.push_back(r.radio->daemon_public_z85.c_str());
+          parts.push_back(session_->testbed().client_keys_dir.c_str());
+        }
         char* list = Tcl_Merge(static_cast<int>(parts.size()), parts.data());
         Tcl_SetObjResult(Tcl::instance().interp(), Tcl_NewStringObj(list, -1));
         Tcl_Free(list);
