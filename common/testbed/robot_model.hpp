@@ -17,8 +17,9 @@ const char* protocol_name(Protocol p);
 Protocol parse_protocol(const std::string& text);
 
 // The distance between the wheels of each family [reference §4]: the one
-// place it is stated.
-double nominal_wheelbase_mm(Protocol p);
+// place it is stated (the driver, the virtual Roomba, the planner's turn
+// timing, the controller's speed limit and the kinematic model read it).
+constexpr double nominal_wheelbase_mm(Protocol p) { return p == Protocol::Sci ? 258.0 : 235.0; }
 
 // Tyre wear measured against the camera (roomba/odometry_calibration.hpp
 // measures it): what the encoders cannot see.
