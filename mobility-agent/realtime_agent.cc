@@ -143,13 +143,18 @@ void RealTimeAgent::run() {
       if (p.captured_wall_s == 0.0) p.captured_wall_s = captured;
     {
       const std::lock_guard<std::mutex> lock(queue_mutex_);
+      // An empty cycle (nothing moving, no static robot due) wakes no one,
+      // not even when it started late: it delayed nothing (overruns() still
+      // counts it).
+      const bool has_news =
+          !report.poses.empty() || !report.outcomes.empty() || !report.events.empty() || !report.plans.empty();
       if (late_s > cycle_s_) {
         ++overruns_;
-        report.events.push_back(
-            {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
+        if (has_news)
+          report.events.push_back(
+              {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
       }
-      // An empty cycle (nothing moving, no static robot due) wakes no one.
-      if (!report.poses.empty() || !report.outcomes.empty() || !report.events.empty() || !report.plans.empty()) queue_locked(std::move(report));
+      if (has_news) queue_locked(std::move(report));
       inner_busy_ = still_busy;  // with its report: busy() never misses the last outcome
     }
     next += cycle_s_;
