@@ -239,17 +239,20 @@ void MintTestbed::collect_reports() {
 void MintTestbed::handle(Event*) {
   tick_scheduled_ = false;
   end_if_signalled();
+  bool keep_ticking = false;
   try {
     collect_reports();
     check_outputs_now_and_then();
+    // A view keeps the cycles going while the simulation has events left, so
+    // it paces and answers the operator between moves too. (busy() asks a
+    // remote mint-agent, which may have died since the tick.)
+    keep_ticking = session_->busy() || (view_ && Scheduler::instance().head());
   } catch (const std::exception& e) {
     // An agent that died (a remote mint-agent gone), a write that failed:
     // no Tcl command is running to return the error to.
     end_run(e.what(), 1);
   }
-  // A view keeps the cycles going while the simulation has events left, so
-  // it paces and answers the operator between moves too.
-  if (session_->busy() || (view_ && Scheduler::instance().head()))
+  if (keep_ticking)
     schedule_tick(Scheduler::instance().clock());
   else
     arm_signal_check();

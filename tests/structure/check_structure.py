@@ -4,7 +4,7 @@
 Fails when
   * a lower module includes a higher one's header (or a sibling's), by the
     dependency order common -> proto -> testbed config -> {roomba, tracker,
-    planning, radio, view} -> mobility-agent -> ns2-mint, read from the
+    planning, radio} -> mobility-agent -> view -> ns2-mint, read from the
     #include lines of every C++ file (tests included: a test links what its
     module links);
   * mint-camera-server or mint-calibrate link a library of a module they do
@@ -40,9 +40,9 @@ MODULES = [
     ("roomba/", "roomba", 3),
     ("tracker/", "tracker", 3),
     ("radio/", "radio", 3),
-    ("view/", "view", 3),
     ("mobility-agent/", "mobility-agent", 4),
-    ("ns2-mint/", "ns2-mint", 5),
+    ("view/", "view", 5),  # the browser view drives the agent's operator stop and reads its types
+    ("ns2-mint/", "ns2-mint", 6),
 ]
 # How an #include spells a module's headers (the include roots are the
 # project root and common/).
@@ -108,8 +108,8 @@ def check_includes(root):
                 line = text.count("\n", 0, m.start()) + 1
                 problems["include %s %s" % (rel, m.group(1))] = (
                     "%s:%d: %s (level %d) includes %s's header \"%s\" (level %d): the dependency order is "
-                    "common -> proto -> testbed config -> {roomba, tracker, planning, radio, view} -> "
-                    "mobility-agent -> ns2-mint" % (rel, line, mod, level, target_mod, m.group(1), target_level))
+                    "common -> proto -> testbed config -> {roomba, tracker, planning, radio} -> "
+                    "mobility-agent -> view -> ns2-mint" % (rel, line, mod, level, target_mod, m.group(1), target_level))
     return problems
 
 

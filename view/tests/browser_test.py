@@ -374,8 +374,14 @@ def check_stop_in_log(records):
     script asked for while latched were refused the same way, r0 did not
     move meanwhile, and a move after Resume arrived."""
     outcomes = {r["id"]: r for r in records if r["type"] == "outcome"}
+    # Until the operator's Resume: a move still driving when the run ends
+    # later is stopped by the exit ("operator stop by exit"), not refused.
+    resumed = [r["t"] for r in records if r["type"] == "event" and r.get("kind") == "operator"
+               and r.get("detail", "").startswith("resumed by")]
+    check(len(resumed) >= 1, "the log records the operator's Resume")
     requests = [r for r in records if r["type"] == "request" and r["robot"] == "r0"]
-    stopped = [q for q in requests if q["id"] in outcomes and outcomes[q["id"]]["reason"] == "operator stop"]
+    stopped = [q for q in requests if q["id"] in outcomes and outcomes[q["id"]]["reason"] == "operator stop"
+               and q["t"] <= resumed[0]]
     check(len(stopped) >= 3, f"{len(stopped)} r0 moves ended 'operator stop' (the one driving, then the refused)")
     first_end = outcomes[stopped[0]["id"]]["t"]
     check(stopped[0]["t"] < first_end, f"the move driving at the stop ended at t = {first_end}")
