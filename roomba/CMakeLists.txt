@@ -7,6 +7,7 @@ add_library(mint_roomba STATIC
   sensors.cc
   codec.cc
   fd_transport.cc
+  memory_transport.cc
   serial_transport.cc
   virtual_roomba.cc
   sensor_link.cc

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "roomba/fd_transport.hpp"
+#include "roomba/memory_transport.hpp"
 
 namespace mint::roomba {
 
@@ -57,7 +58,11 @@ VirtualRobotLink::VirtualRobotLink(VirtualClock& clock, VirtualRoombaConfig robo
       driver_side_(std::make_shared<Side>()) {
   robot_config.protocol = driver_config.protocol;
   std::unique_ptr<Transport> robot_end, driver_end;
-  if (medium == Medium::SocketPair) {
+  if (medium == Medium::Memory) {
+    auto [a, b] = memory_pipe("virtual roomba");
+    robot_end = std::move(a);
+    driver_end = std::move(b);
+  } else if (medium == Medium::SocketPair) {
     auto [a, b] = FdTransport::socket_pair("virtual roomba");
     robot_end = std::move(a);
     driver_end = std::move(b);
@@ -75,7 +80,7 @@ VirtualRobotLink::VirtualRobotLink(VirtualClock& clock, VirtualRoombaConfig robo
 VirtualRobotLink::~VirtualRobotLink() = default;
 
 void VirtualRobotLink::await_delivery(Side& reader, const Side& writer) {
-  if (!reader.transport || slave_path_.empty()) return;  // socketpair: already there
+  if (!reader.transport || slave_path_.empty()) return;  // pipe or socketpair: already there
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kDeliveryTimeoutS);
   try {
     while (reader.read + reader.transport->available() < writer.written) {

@@ -1,7 +1,8 @@
 #pragma once
 // Virtual time: an in-process virtual Roomba and the Driver that drives it,
-// exchanging real protocol bytes over a socketpair or a pseudo-terminal,
-// both reading the same mint::VirtualClock. Nothing waits for simulated time.
+// exchanging real protocol bytes over an in-process pipe (the default), a
+// socketpair or a pseudo-terminal, both reading the same mint::VirtualClock.
+// Nothing waits for simulated time.
 //
 // The exact sequence of one exchange, at the clock's current time T:
 //   1. robot.service()  - physics up to T; executes the bytes the driver
@@ -14,8 +15,9 @@
 //                          next exchange)
 // Over a pty the kernel delivers bytes asynchronously, so before steps 1-3
 // each side first waits (wall clock, bounded) until every byte the other
-// side wrote is readable; over a socketpair delivery is immediate. Either
-// way a run is a pure function of the seeds and the sequence of times.
+// side wrote is readable; over the pipe or a socketpair delivery is
+// immediate. Any way, a run is a pure function of the seeds and the
+// sequence of times.
 //
 // A tick of the agent (e.g. 50 ms) is advanced in sub-steps of the
 // driver's poll period (default 25 ms): for each sub-step time Ts,
@@ -34,11 +36,14 @@ namespace mint::roomba {
 
 class VirtualRobotLink {
  public:
-  enum class Medium { SocketPair, Pty };
+  // Memory: memory_pipe() (no kernel: what the virtual testbed uses);
+  // SocketPair: a local socket pair; Pty: a pseudo-terminal the driver opens
+  // as a serial device (termios), as mint-noded does.
+  enum class Medium { Memory, SocketPair, Pty };
 
   // The robot's protocol is taken from `driver_config.protocol`.
   VirtualRobotLink(VirtualClock& clock, VirtualRoombaConfig robot_config, DriverConfig driver_config,
-                   Medium medium = Medium::SocketPair);
+                   Medium medium = Medium::Memory);
   ~VirtualRobotLink();
   VirtualRobotLink(const VirtualRobotLink&) = delete;
   VirtualRobotLink& operator=(const VirtualRobotLink&) = delete;

@@ -48,7 +48,7 @@ Outcome run_mission(Protocol p, VirtualRobotLink::Medium medium, unsigned seed) 
 
 class LockstepTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(LockstepTest);
-  CPPUNIT_TEST(pty_run_is_deterministic_and_equals_socketpair);
+  CPPUNIT_TEST(pty_run_is_deterministic_and_equals_socketpair_and_pipe);
   CPPUNIT_TEST(several_robots_share_one_clock_independently);
   CPPUNIT_TEST(serial_loss_mid_move_over_pty);
   CPPUNIT_TEST(real_time_over_pty_with_wall_clock);
@@ -56,17 +56,21 @@ class LockstepTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE_END();
 
  public:
-  void pty_run_is_deterministic_and_equals_socketpair() {
+  void pty_run_is_deterministic_and_equals_socketpair_and_pipe() {
     for (Protocol p : {Protocol::Sci, Protocol::Oi}) {
       const Outcome a = run_mission(p, VirtualRobotLink::Medium::Pty, 5);
       const Outcome b = run_mission(p, VirtualRobotLink::Medium::Pty, 5);
       const Outcome c = run_mission(p, VirtualRobotLink::Medium::SocketPair, 5);
+      const Outcome d = run_mission(p, VirtualRobotLink::Medium::Memory, 5);
       CPPUNIT_ASSERT_EQUAL(3, a.completed);
       CPPUNIT_ASSERT_EQUAL(a.truth.x, b.truth.x);
       CPPUNIT_ASSERT_EQUAL(a.truth.theta, b.truth.theta);
       CPPUNIT_ASSERT_EQUAL(a.odometry.y, b.odometry.y);
       CPPUNIT_ASSERT_EQUAL(a.truth.x, c.truth.x);
       CPPUNIT_ASSERT_EQUAL(a.truth.y, c.truth.y);
+      CPPUNIT_ASSERT_EQUAL(a.truth.x, d.truth.x);  // the in-process pipe: the same bytes, the same run
+      CPPUNIT_ASSERT_EQUAL(a.truth.theta, d.truth.theta);
+      CPPUNIT_ASSERT_EQUAL(a.odometry.y, d.odometry.y);
       // And it got there: 15 in at 0.2 rad, turn -60 deg, 10 in.
       const double th = 0.2 - kPi / 3;
       const Point2 goal{30 + 15 * std::cos(0.2) + 10 * std::cos(th), 40 + 15 * std::sin(0.2) + 10 * std::sin(th)};

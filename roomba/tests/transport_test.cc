@@ -1,8 +1,10 @@
-// Transports: bytes through a real pty and a socketpair, raw mode, and a
+// Transports: bytes through a real pty, a socketpair and the in-process
+// pipe, raw mode, and a
 // vanished peer or device reported as TransportError.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include "roomba/fd_transport.hpp"
+#include "roomba/memory_transport.hpp"
 #include "roomba/serial_transport.hpp"
 #include "roomba/types.hpp"
 
@@ -28,6 +30,8 @@ class TransportTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(nothing_waiting_reads_zero);
   CPPUNIT_TEST(pty_master_closed_is_an_error);
   CPPUNIT_TEST(socket_pair_is_synchronous_and_reports_close);
+  CPPUNIT_TEST(memory_pipe_is_a_socket_pair_without_the_kernel);
+  CPPUNIT_TEST(memory_pipe_fills_up_like_a_socket);
   CPPUNIT_TEST(missing_device_names_it);
   CPPUNIT_TEST_SUITE_END();
 
@@ -77,6 +81,38 @@ class TransportTest : public CppUnit::TestFixture {
     robot.reset();
     CPPUNIT_ASSERT_THROW(controller->read_some(buf, 1), TransportError);
     CPPUNIT_ASSERT_THROW(controller->write_some(msg.data(), msg.size()), TransportError);
+  }
+
+  void memory_pipe_is_a_socket_pair_without_the_kernel() {
+    auto [robot, controller] = memory_pipe("test");
+    const Bytes msg = {128, 131, 137, 0, 100, 0x80, 0};
+    std::uint8_t buf[16];
+    CPPUNIT_ASSERT_EQUAL(std::size_t{0}, robot->read_some(buf, sizeof buf));  // nothing yet
+    CPPUNIT_ASSERT(!robot->wait_readable(0.5));
+    CPPUNIT_ASSERT_EQUAL(msg.size(), controller->write_some(msg.data(), msg.size()));
+    CPPUNIT_ASSERT_EQUAL(msg.size(), robot->available());
+    CPPUNIT_ASSERT(robot->wait_readable(0));
+    CPPUNIT_ASSERT_EQUAL(std::size_t{3}, robot->read_some(buf, 3));  // in order, in pieces
+    CPPUNIT_ASSERT_EQUAL(std::size_t{4}, robot->read_some(buf + 3, sizeof buf - 3));
+    CPPUNIT_ASSERT(Bytes(buf, buf + msg.size()) == msg);
+    CPPUNIT_ASSERT_EQUAL(std::size_t{0}, controller->available());  // directions are separate
+    // A closed end: the other reads what was left, then the link is gone.
+    CPPUNIT_ASSERT_EQUAL(std::size_t{2}, robot->write_some(msg.data(), 2));
+    robot.reset();
+    CPPUNIT_ASSERT_EQUAL(std::size_t{2}, controller->read_some(buf, sizeof buf));
+    CPPUNIT_ASSERT_THROW(controller->read_some(buf, 1), TransportError);
+    CPPUNIT_ASSERT_THROW(controller->write_some(msg.data(), msg.size()), TransportError);
+  }
+
+  void memory_pipe_fills_up_like_a_socket() {
+    auto [robot, controller] = memory_pipe("test", 10);
+    const Bytes msg(8, 0x55);
+    CPPUNIT_ASSERT_EQUAL(std::size_t{8}, controller->write_some(msg.data(), msg.size()));
+    CPPUNIT_ASSERT_EQUAL(std::size_t{2}, controller->write_some(msg.data(), msg.size()));  // full at 10
+    CPPUNIT_ASSERT_EQUAL(std::size_t{0}, controller->write_some(msg.data(), msg.size()));
+    std::uint8_t buf[16];
+    CPPUNIT_ASSERT_EQUAL(std::size_t{10}, robot->read_some(buf, sizeof buf));
+    CPPUNIT_ASSERT_EQUAL(std::size_t{8}, controller->write_some(msg.data(), msg.size()));  // room again
   }
 
   void missing_device_names_it() {
