@@ -31,6 +31,12 @@ endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d videoio aruco)
+# What the tracker computes with. imgcodecs and videoio are not in it: they
+# load ~230 more shared libraries, ~0.2 s of CPU per process start, so only
+# the OpenCV I/O plug-in (tracker/opencv_io.hpp) and the tools that write
+# pictures and videos link them.
+set(MINT_OPENCV_COMPUTE opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_aruco)
+find_package(JPEG REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -41,6 +47,7 @@ pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 enable_testing()
 

@@ -10,7 +10,10 @@ MINT_NS_OBJ := $(patsubst $(MINT_ROOT)/ns2-mint/ns/%.cc,$(MINT_OBJ_DIR)/%.o,$(MI
 MINT_NS_HDR := $(wildcard $(MINT_ROOT)/ns2-mint/*.hpp $(MINT_ROOT)/radio/*.hpp $(MINT_ROOT)/mobility-agent/*.hpp $(MINT_ROOT)/common/mint/*.hpp $(MINT_ROOT)/view/*.hpp) \
 	common/mobilenode.h
 MINT_TCL_LIB := $(MINT_ROOT)/tcl/mint.tcl $(filter-out $(MINT_ROOT)/tcl/mint.tcl,$(sort $(wildcard $(MINT_ROOT)/tcl/*.tcl)))
-MINT_SYS_LIBS := $(shell pkg-config --libs opencv4 yaml-cpp libzmq libserialport protobuf cpp-httplib) -lpthread
+# OpenCV: the modules the tracker computes with, not imgcodecs/videoio (see
+# tracker/opencv_io.hpp: they come as a plug-in, on first use).
+MINT_OPENCV_LIBS := -lopencv_aruco -lopencv_calib3d -lopencv_features2d -lopencv_flann -lopencv_imgproc -lopencv_core
+MINT_SYS_LIBS := $(MINT_OPENCV_LIBS) $(shell pkg-config --libs libjpeg yaml-cpp libzmq libserialport protobuf cpp-httplib) -lpthread
 
 # ns headers are C++98-era: include them as system headers so our warnings
 # stay about our code.

@@ -7,12 +7,24 @@ add_library(mint_tracker STATIC
   robot_top.cc
   scene.cc
   frame_source.cc
+  opencv_io.cc
+  jpeg_codec.cc
   virtual_camera.cc
   pose_fit.cc
   tracker.cc
 )
-target_link_libraries(mint_tracker PUBLIC mint_common ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
+target_link_libraries(mint_tracker PUBLIC mint_common ${MINT_OPENCV_COMPUTE} Eigen3::Eigen Threads::Threads
+                      PRIVATE JPEG::JPEG ${CMAKE_DL_LIBS})
 target_include_directories(mint_tracker PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# The OpenCV I/O plug-in (capture devices, video files, image files), loaded
+# by opencv_io.cc on first use from where the build puts it.
+add_library(mint_opencv_io SHARED capture_sources.cc frame_source.cc)
+target_link_libraries(mint_opencv_io PRIVATE mint_common opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+target_include_directories(mint_opencv_io PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_source_files_properties(opencv_io.cc PROPERTIES COMPILE_DEFINITIONS
+                            "MINT_OPENCV_IO_PLUGIN=\"$<TARGET_FILE:mint_opencv_io>\"")
+add_dependencies(mint_tracker mint_opencv_io)
 
 # pose_source: model: the tracker's measured error model and the tracker it
 # stands in for (no rendering, no SIFT). The measured default,
@@ -28,9 +40,9 @@ add_executable(mint-tracker-timing tools/tracker_timing.cc)
 target_link_libraries(mint-tracker-timing PRIVATE mint_tracker)
 
 # One CppUnit executable per unit.
-foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source)
+foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source jpeg_codec)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cc)
-    mint_add_cppunit_test(test_tracker_${unit} SOURCES tests/test_${unit}.cc LIBS mint_tracker)
+    mint_add_cppunit_test(test_tracker_${unit} SOURCES tests/test_${unit}.cc LIBS mint_tracker opencv_imgcodecs)
   endif()
 endforeach()
 

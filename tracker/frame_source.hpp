@@ -9,7 +9,6 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 
 namespace mint::tracker {
 
@@ -43,41 +42,10 @@ class FrameSource {
 Frame crop_frame(const std::string& camera_id, uint64_t index, double t_s, const cv::Mat& full,
                  const std::vector<cv::Rect>& rois);
 
-// V4L2 device ("/dev/video0" or "v4l2:0"), video file, or image sequence
-// ("frames/img_%04d.png") through cv::VideoCapture. Frames must be
-// `expected_size`, else FrameSourceError.
-class CaptureSource final : public FrameSource {
- public:
-  CaptureSource(std::string id, std::string uri, cv::Size expected_size);
-  const std::string& id() const override { return id_; }
-  cv::Size size() const override { return size_; }
-  Frame capture(double t_s, const std::vector<cv::Rect>& rois) override;
-
- private:
-  std::string id_, uri_;
-  cv::Size size_;
-  cv::VideoCapture capture_;
-  uint64_t index_ = 0;
-};
-
-// One still image file, re-read on every capture (a camera replaced by a
-// snapshot; also what a test points at a broken file).
-class ImageFileSource final : public FrameSource {
- public:
-  ImageFileSource(std::string id, std::string path, cv::Size expected_size);
-  const std::string& id() const override { return id_; }
-  cv::Size size() const override { return size_; }
-  Frame capture(double t_s, const std::vector<cv::Rect>& rois) override;
-
- private:
-  std::string id_, path_;
-  cv::Size size_;
-  uint64_t index_ = 0;
-};
-
 // Opens the source a testbed camera names: a V4L2 device, video file, image
-// sequence pattern or still image. (Virtual cameras are built directly from
-// a Scene: see virtual_camera.hpp.)
+// sequence pattern or still image (tracker/capture_sources.hpp, through the
+// OpenCV I/O plug-in: see opencv_io.hpp). Virtual cameras are built directly
+// from a Scene: see virtual_camera.hpp.
 std::unique_ptr<FrameSource> open_capture_source(const std::string& id, const std::string& uri, cv::Size expected_size);
 
 }  // namespace mint::tracker

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_ flags only
 #include <opencv2/imgproc.hpp>
 
+#include "tracker/opencv_io.hpp"
 #include "tracker/robot_top.hpp"
 #include "tracker/sift_features.hpp"
 
@@ -81,7 +82,7 @@ cv::Mat load_tag_image(const std::string& spec) {
       throw TagError("tag '" + spec + "': expected builtin:N with N in 0.." + std::to_string(kBuiltinTagCount - 1));
     return make_builtin_tag(std::stoi(num));
   }
-  cv::Mat img = cv::imread(spec, cv::IMREAD_GRAYSCALE);
+  cv::Mat img = read_image_file(spec, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw TagError("tag image '" + spec + "' cannot be read (missing or not an image)");
   if (img.cols < 32 || img.rows < 32)
     throw TagError("tag image '" + spec + "' is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +

@@ -4,9 +4,9 @@
 #include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tracker/jpeg_codec.hpp"
 #include "tracker/robot_top.hpp"
 
 namespace mint::tracker {
@@ -297,9 +297,7 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
   cv::Mat out8;
   out.convertTo(out8, CV_8UC3);
   if (o.jpeg_quality > 0) {
-    std::vector<uchar> jpeg;
-    cv::imencode(".jpg", out8, jpeg, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality});
-    out8 = cv::imdecode(jpeg, cv::IMREAD_COLOR);
+    out8 = decode_jpeg_bgr(encode_jpeg(out8, o.jpeg_quality));
   }
   return out8;
 }

@@ -18,7 +18,7 @@ add_custom_command(
 add_library(mint_view STATIC server.cc run_files.cc live_link.cc live_view.cc stop_nodeds.cc camera_image.cc
                              ${CMAKE_CURRENT_BINARY_DIR}/assets.cc)
 target_link_libraries(mint_view PUBLIC mint_common nlohmann_json::nlohmann_json
-                      PRIVATE PkgConfig::HTTPLIB Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs)
+                      PRIVATE PkgConfig::HTTPLIB Threads::Threads mint_tracker opencv_core opencv_imgproc)
 target_include_directories(mint_view PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(mint-view mint_view_main.cc)

@@ -5,8 +5,9 @@
 #include <stdexcept>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "tracker/jpeg_codec.hpp"
 
 namespace mint::view {
 
@@ -39,9 +40,7 @@ std::string camera_jpeg(const agent::CameraRois& rois) {
     cv::putText(frame, label, {rect.x, std::max(10, rect.y - 4)}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 200, 255), 1, cv::LINE_AA);
   }
-  std::vector<unsigned char> jpeg;
-  if (!cv::imencode(".jpg", frame, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80}))
-    throw std::runtime_error("camera image: JPEG encoding failed");
+  const std::vector<std::uint8_t> jpeg = tracker::encode_jpeg(frame, 80);
   return std::string(jpeg.begin(), jpeg.end());
 }
 

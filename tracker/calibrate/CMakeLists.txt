@@ -1,9 +1,9 @@
 add_library(mint_calibrate STATIC calibration.cc coverage.cc marker_floor.cc testbed_writer.cc virtual_markers.cc)
-target_link_libraries(mint_calibrate PUBLIC mint_tracker mint_common ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
+target_link_libraries(mint_calibrate PUBLIC mint_tracker mint_common ${MINT_OPENCV_COMPUTE} yaml-cpp Eigen3::Eigen)
 target_include_directories(mint_calibrate PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(mint-calibrate mint_calibrate_main.cc)
-target_link_libraries(mint-calibrate PRIVATE mint_calibrate mint_testbed_config)
+target_link_libraries(mint-calibrate PRIVATE mint_calibrate mint_testbed_config opencv_imgcodecs)  # writes PNGs
 
 mint_add_cppunit_test(tracker_calibrate_test
   SOURCES tests/calibration_test.cc tests/coverage_test.cc tests/virtual_calibration_test.cc

@@ -1,4 +1,5 @@
-// Frame sources: still images and image sequences through cv::VideoCapture;
+// Frame sources: still images and image sequences through cv::VideoCapture
+// (in the OpenCV I/O plug-in, loaded as ns loads it);
 // unreadable files, wrong sizes and exhausted streams give errors naming
 // the camera and the file.
 #include <cppunit/extensions/HelperMacros.h>
@@ -61,15 +62,15 @@ class FrameSourceTest : public CppUnit::TestFixture {
     FILE* fp = std::fopen((dir_ + "/broken.png").c_str(), "w");
     std::fputs("not a png", fp);
     std::fclose(fp);
-    ImageFileSource src("camB", dir_ + "/broken.png", {64, 48});
-    const std::string m = message(src);
+    auto src = open_capture_source("camB", dir_ + "/broken.png", {64, 48});
+    const std::string m = message(*src);
     CPPUNIT_ASSERT_MESSAGE(m, m.find("camB") != std::string::npos && m.find("broken.png") != std::string::npos);
   }
 
   void wrong_frame_size_is_an_error() {
     cv::imwrite(dir_ + "/a.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
-    ImageFileSource src("camC", dir_ + "/a.png", {640, 480});
-    const std::string m = message(src);
+    auto src = open_capture_source("camC", dir_ + "/a.png", {640, 480});
+    const std::string m = message(*src);
     CPPUNIT_ASSERT_MESSAGE(m, m.find("camC") != std::string::npos && m.find("64x48") != std::string::npos &&
                                   m.find("640x480") != std::string::npos);
   }
@@ -77,12 +78,12 @@ class FrameSourceTest : public CppUnit::TestFixture {
   void image_sequence_ends_with_a_clear_error() {
     cv::imwrite(dir_ + "/seq_0000.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 10, 10)));
     cv::imwrite(dir_ + "/seq_0001.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(20, 20, 20)));
-    CaptureSource src("camD", dir_ + "/seq_%04d.png", {64, 48});
-    CPPUNIT_ASSERT_EQUAL(10, static_cast<int>(src.capture(0, {}).images[0].at<cv::Vec3b>(0, 0)[0]));
-    CPPUNIT_ASSERT_EQUAL(20, static_cast<int>(src.capture(0.05, {}).images[0].at<cv::Vec3b>(0, 0)[0]));
-    const std::string m = message(src);
+    auto src = open_capture_source("camD", dir_ + "/seq_%04d.png", {64, 48});
+    CPPUNIT_ASSERT_EQUAL(10, static_cast<int>(src->capture(0, {}).images[0].at<cv::Vec3b>(0, 0)[0]));
+    CPPUNIT_ASSERT_EQUAL(20, static_cast<int>(src->capture(0.05, {}).images[0].at<cv::Vec3b>(0, 0)[0]));
+    const std::string m = message(*src);
     CPPUNIT_ASSERT_MESSAGE(m, m.find("camD") != std::string::npos && m.find("no frame") != std::string::npos);
-    CPPUNIT_ASSERT_THROW(CaptureSource("camE", dir_ + "/missing_%04d.png", {64, 48}), FrameSourceError);
+    CPPUNIT_ASSERT_THROW(open_capture_source("camE", dir_ + "/missing_%04d.png", {64, 48}), FrameSourceError);
   }
 };
 

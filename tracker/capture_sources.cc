@@ -1,0 +1,104 @@
+// The plug-in libmint_opencv_io.so: real frame sources and image files
+// through OpenCV's videoio and imgcodecs (see opencv_io.hpp for why apart).
+#include "tracker/capture_sources.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tracker/opencv_io.hpp"
+
+namespace mint::tracker {
+
+namespace {
+
+std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+cv::Mat to_bgr(const cv::Mat& m) {
+  if (m.type() == CV_8UC3) return m;
+  cv::Mat out;
+  if (m.type() == CV_8UC1)
+    cv::cvtColor(m, out, cv::COLOR_GRAY2BGR);
+  else if (m.type() == CV_8UC4)
+    cv::cvtColor(m, out, cv::COLOR_BGRA2BGR);
+  else
+    m.convertTo(out, CV_8U);
+  return out.channels() == 3 ? out : to_bgr(out);
+}
+
+bool is_still_image(const std::string& uri) {
+  if (uri.find('%') != std::string::npos) return false;
+  std::string ext = uri.substr(uri.find_last_of('.') == std::string::npos ? uri.size() : uri.find_last_of('.'));
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff" ||
+         ext == ".pgm" || ext == ".ppm";
+}
+
+}  // namespace
+
+CaptureSource::CaptureSource(std::string id, std::string uri, cv::Size expected_size)
+    : id_(std::move(id)), uri_(std::move(uri)), size_(expected_size) {
+  bool opened = false;
+  if (uri_.rfind("v4l2:", 0) == 0) {
+    const std::string num = uri_.substr(5);
+    if (num.empty() || !std::all_of(num.begin(), num.end(), [](unsigned char c) { return std::isdigit(c); }))
+      throw FrameSourceError("camera '" + id_ + "': '" + uri_ + "' is not v4l2:<index>");
+    opened = capture_.open(std::stoi(num), cv::CAP_V4L2);
+  } else if (uri_.rfind("/dev/video", 0) == 0) {
+    opened = capture_.open(uri_, cv::CAP_V4L2);
+  } else if (uri_.find('%') != std::string::npos) {
+    opened = capture_.open(uri_, cv::CAP_IMAGES);  // OpenCV's own sequence reader
+  } else {
+    opened = capture_.open(uri_, cv::CAP_ANY);
+  }
+  if (!opened) throw FrameSourceError("camera '" + id_ + "': cannot open '" + uri_ + "'");
+  if (uri_.rfind("/dev/video", 0) == 0 || uri_.rfind("v4l2:", 0) == 0) {
+    capture_.set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'));
+    capture_.set(cv::CAP_PROP_FRAME_WIDTH, size_.width);
+    capture_.set(cv::CAP_PROP_FRAME_HEIGHT, size_.height);
+  }
+}
+
+Frame CaptureSource::capture(double t_s, const std::vector<cv::Rect>& rois) {
+  cv::Mat full;
+  if (!capture_.read(full) || full.empty())
+    throw FrameSourceError("camera '" + id_ + "' (" + uri_ + "): no frame (device gone or end of stream)");
+  if (full.size() != size_)
+    throw FrameSourceError("camera '" + id_ + "' (" + uri_ + "): frame is " + size_text(full.size()) + ", expected " +
+                           size_text(size_));
+  return crop_frame(id_, index_++, t_s, to_bgr(full), rois);
+}
+
+ImageFileSource::ImageFileSource(std::string id, std::string path, cv::Size expected_size)
+    : id_(std::move(id)), path_(std::move(path)), size_(expected_size) {}
+
+Frame ImageFileSource::capture(double t_s, const std::vector<cv::Rect>& rois) {
+  const cv::Mat full = cv::imread(path_, cv::IMREAD_COLOR);
+  if (full.empty())
+    throw FrameSourceError("camera '" + id_ + "': cannot read image '" + path_ + "' (missing or not an image)");
+  if (full.size() != size_)
+    throw FrameSourceError("camera '" + id_ + "': image '" + path_ + "' is " + size_text(full.size()) + ", expected " +
+                           size_text(size_));
+  return crop_frame(id_, index_++, t_s, full, rois);
+}
+
+namespace {
+
+cv::Mat read_image(const std::string& path, int imread_flags) { return cv::imread(path, imread_flags); }
+
+std::unique_ptr<FrameSource> open_capture(const std::string& id, const std::string& uri, cv::Size expected_size) {
+  if (is_still_image(uri)) return std::make_unique<ImageFileSource>(id, uri, expected_size);
+  return std::make_unique<CaptureSource>(id, uri, expected_size);
+}
+
+}  // namespace
+
+}  // namespace mint::tracker
+
+extern "C" const mint::tracker::OpenCvIoEntryPoints* mint_opencv_io_v1() {
+  static const mint::tracker::OpenCvIoEntryPoints entry{mint::tracker::read_image, mint::tracker::open_capture};
+  return &entry;
+}
