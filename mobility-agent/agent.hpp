@@ -97,6 +97,14 @@ struct StepReport {
   std::vector<PlannedPath> plans;
 };
 
+// Appends what `later` reported after `into` (a report over a longer span).
+inline void append(StepReport& into, const StepReport& later) {
+  into.poses.insert(into.poses.end(), later.poses.begin(), later.poses.end());
+  into.outcomes.insert(into.outcomes.end(), later.outcomes.begin(), later.outcomes.end());
+  into.events.insert(into.events.end(), later.events.begin(), later.events.end());
+  into.plans.insert(into.plans.end(), later.plans.begin(), later.plans.end());
+}
+
 // What the tracker last searched in one camera for one robot (the browser
 // view's camera panel): the ROI's pixels and the features matched there.
 struct CameraRoi {

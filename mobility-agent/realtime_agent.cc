@@ -190,10 +190,7 @@ StepReport RealTimeAgent::advance_to(double t_s) {
     for (const AgentEvent& e : r.events) future = future || e.t_s > t_s + kSlack;
     for (const PlannedPath& p : r.plans) future = future || p.t_s > t_s + kSlack;
     if (future) break;
-    out.poses.insert(out.poses.end(), r.poses.begin(), r.poses.end());
-    out.outcomes.insert(out.outcomes.end(), r.outcomes.begin(), r.outcomes.end());
-    out.events.insert(out.events.end(), r.events.begin(), r.events.end());
-    out.plans.insert(out.plans.end(), r.plans.begin(), r.plans.end());
+    append(out, r);
     outbox_.pop_front();
   }
   if (dropped_ > dropped_reported_) {

@@ -11,6 +11,10 @@ namespace mint::agent::wire {
 constexpr uint32_t kSchemaVersion = mint::v1::SCHEMA_VERSION_CURRENT;
 constexpr const char* kServerVersion = "mint-agent 1";
 constexpr const char* kDefaultEndpoint = "tcp://127.0.0.1:5570";
+// The most simulated time one advance request may cover: the agent works
+// through every cycle of it before it replies (and the reply carries every
+// pose), so a longer one is refused and RemoteAgent advances in steps of this.
+constexpr double kMaxAdvancePerRequestS = 600.0;
 
 void to_proto(const PoseReport& in, mint::v1::AgentPoseReport& out);
 PoseReport from_proto(const mint::v1::AgentPoseReport& in);

@@ -100,6 +100,11 @@ void AgentService::dispatch(const mint::v1::AgentRequest& request, mint::v1::Age
         throw Rejected{Error::INVALID_ARGUMENT, "advance to t = " + std::to_string(t) +
                                                     " s goes back in time (agent is at " + std::to_string(now_s_) +
                                                     " s)"};
+      if (t - now_s_ > wire::kMaxAdvancePerRequestS)
+        throw Rejected{Error::INVALID_ARGUMENT, "advance to t = " + std::to_string(t) + " s is more than " +
+                                                    std::to_string(static_cast<int>(wire::kMaxAdvancePerRequestS)) +
+                                                    " s ahead of the agent (at " + std::to_string(now_s_) +
+                                                    " s): advance in steps"};
       const StepReport step = agent_.advance_to(t);
       now_s_ = t;
       wire::to_proto(step, *reply.mutable_step());

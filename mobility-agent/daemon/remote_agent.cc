@@ -1,5 +1,7 @@
 #include "mobility-agent/daemon/remote_agent.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include <zmq.hpp>
@@ -73,10 +75,16 @@ void RemoteAgent::operator_resume(const std::string& source) { stop_call(mint::v
 bool RemoteAgent::operator_stopped() const { return stop_call(mint::v1::AgentStopRequest::QUERY, ""); }
 
 StepReport RemoteAgent::advance_to(double t_s) {
-  mint::v1::AgentRequest request;
-  request.mutable_advance()->set_t_s(t_s);
-  const auto reply = call(request, mint::v1::AgentReply::kStep);
-  return wire::from_proto(reply.step());
+  StepReport report;
+  do {  // the daemon takes at most kMaxAdvancePerRequestS per request
+    const double step_to = std::isfinite(t_s) ? std::min(t_s, advanced_to_s_ + wire::kMaxAdvancePerRequestS) : t_s;
+    mint::v1::AgentRequest request;
+    request.mutable_advance()->set_t_s(step_to);
+    const StepReport step = wire::from_proto(call(request, mint::v1::AgentReply::kStep).step());
+    advanced_to_s_ = std::max(advanced_to_s_, step_to);
+    append(report, step);
+  } while (advanced_to_s_ < t_s);
+  return report;
 }
 
 std::optional<PoseReport> RemoteAgent::last_pose(const std::string& robot) const {

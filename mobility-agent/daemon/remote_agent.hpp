@@ -70,6 +70,7 @@ class RemoteAgent final : public MobilityAgent {
   mutable std::unique_ptr<zmqlink::Requester> requester_;
   mutable uint64_t next_request_id_ = 1;
   RemoteAgentInfo info_;
+  double advanced_to_s_ = 0.0;  // the daemon's time, as far as we advanced it
 };
 
 }  // namespace mint::agent

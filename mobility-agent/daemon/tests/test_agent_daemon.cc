@@ -130,6 +130,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(remote_moves_match_embedded);
   CPPUNIT_TEST(unknown_robot_is_an_invalid_argument);
   CPPUNIT_TEST(time_cannot_go_back);
+  CPPUNIT_TEST(a_long_advance_goes_in_steps);
   CPPUNIT_TEST(operator_stop_over_the_wire);
   CPPUNIT_TEST(malformed_oversized_and_wrong_version_get_error_replies);
   CPPUNIT_TEST(absent_agent_fails_within_timeout);
@@ -237,6 +238,24 @@ class AgentDaemonTest : public CppUnit::TestFixture {
     remote.advance_to(1.0);
     CPPUNIT_ASSERT_THROW(remote.advance_to(0.5), std::invalid_argument);
     CPPUNIT_ASSERT_NO_THROW(remote.advance_to(1.0));
+  }
+
+  void a_long_advance_goes_in_steps() {
+    InProcessAgent server(two_robots());
+    // On the wire, one request covers at most kMaxAdvancePerRequestS: a huge
+    // one would keep the daemon cycling (and its reply growing) for ever.
+    mint::v1::AgentRequest far;
+    far.set_schema_version(wire::kSchemaVersion);
+    far.mutable_advance()->set_t_s(1e300);
+    auto reply = raw_round_trip(server.endpoint(), far.SerializeAsString());
+    CPPUNIT_ASSERT_EQUAL(mint::v1::Error::INVALID_ARGUMENT, reply.error().code());
+    CPPUNIT_ASSERT(reply.error().message().find("advance in steps") != std::string::npos);
+    // The client does the steps: 1500 s is three requests, one report.
+    RemoteAgent remote(server.endpoint());
+    remote.submit({1, "r0", {70, 20}, 254.0, 0.0});
+    const StepReport report = remote.advance_to(1500.0);
+    CPPUNIT_ASSERT_EQUAL(std::size_t{1}, report.outcomes.size());
+    CPPUNIT_ASSERT_NO_THROW(remote.advance_to(1500.05));
   }
 
   void malformed_oversized_and_wrong_version_get_error_replies() {
