@@ -11,7 +11,8 @@
 #   ./mint render out/NAME         the run as a video (out/NAME/run.avi)
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment,
-#                                  fuzz (--seconds N per harness)
+#                                  fuzz (--seconds N per harness), soak (--minutes M,
+#                                  --pose-source model)
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
 #                                  replicas of an experiment (out/<script>/sweep/),
 #                                  summary table, plot, GNU parallel / Slurm job lists
@@ -176,7 +177,7 @@ case "$cmd" in
     exec bash "$repo/scripts/sweep.sh" "$@"
     ;;
   bench)
-    [ $# -ge 1 ] || { say "usage: ./mint bench tracking|navigation|roomba|experiment [--json FILE]"; exit 2; }
+    [ $# -ge 1 ] || { say "usage: ./mint bench tracking|navigation|roomba|experiment|fuzz|soak [--json FILE]"; exit 2; }
     name=$1; shift
     setup
     if [ "$name" = experiment ]; then exec bash "$repo/tests/bench/experiment.sh" "$bin" "$@"; fi

@@ -66,6 +66,8 @@ std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, 
   robot.start = rc.start;
   robot.seed = tb.seed * 1000 + static_cast<unsigned>(i);
   robot.baud = rc.baud;
+  robot.walls_in = {tb.width_in, tb.height_in};  // the real arena has walls: a runaway robot stops there
+  robot.body_radius_in = rc.radius_in;
   roomba::DriverConfig driver;
   driver.protocol = robot.protocol;
   driver.initial_pose = rc.start;
@@ -182,6 +184,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
         driven = &links_.back()->driver();
       }
       previous_true_.push_back(rc.start);
+      tag_covered_.push_back(false);
       controlled.push_back({rc, driven});
       if (model) {
         if (!truth_of(i))
@@ -357,6 +360,13 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
   } catch (const tracker::TrackerError& e) {
     report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
   }
+  for (auto& track : tracks) {
+    const size_t i = index_of(track.robot_id);
+    if (!tag_covered_[i] || !model_) continue;  // full vision: nothing was rendered to find
+    track.lost = true;
+    track.measured = false;
+    track.reason = "tag not found";
+  }
   score_tracking(t_s, predictions, tracks, report);
   for (const auto& failed : last_tracking_cycle().camera_errors)
     report.events.push_back({t_s, "", "fault", "camera: " + failed});
@@ -448,6 +458,13 @@ roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) {
     throw std::invalid_argument("robot " + robot + " is driven through its noded " + nodeds_[i]->endpoint() +
                                 ", not in process");
   return *links_[i];
+}
+
+void VirtualTestbed::cover_tag(const std::string& robot, bool covered) {
+  const size_t i = index_of(robot);
+  if (!truth_of(i)) throw std::invalid_argument("robot " + robot + " is a real robot: cover its tag by hand");
+  tag_covered_[i] = covered;
+  if (scene_) scene_->set_robot_present(robot, !covered);
 }
 
 tracker::VirtualCamera& VirtualTestbed::camera(const std::string& id) {

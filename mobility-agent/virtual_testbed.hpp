@@ -79,6 +79,10 @@ class VirtualTestbed final : public MobilityAgent {
   tracker::VirtualCamera& camera(const std::string& id);     // a local camera
   tracker::Scene& scene();                                   // not with pose_source: model (std::logic_error)
   const tracker::CycleStats& last_tracking_cycle() const;    // empty with pose_source: model
+  // A covered (or torn-off) tag, for fault injection: no camera finds the
+  // robot until uncovered. Full vision: its tag is not rendered; model
+  // poses: its track is reported lost.
+  void cover_tag(const std::string& robot, bool covered);
 
  private:
   void cycle(double t_s, StepReport& report);
@@ -114,6 +118,7 @@ class VirtualTestbed final : public MobilityAgent {
   std::unique_ptr<tracker::ModelTracker> model_;  // pose_source: model (then no scene, cameras or tracker)
   std::unique_ptr<Controller> controller_;
   std::vector<Pose2> previous_true_;
+  std::vector<bool> tag_covered_;  // per robot, see cover_tag
   double now_s_ = 0.0;
   StepReport pending_;
 };

@@ -262,6 +262,7 @@ void Driver::poll() {
   check_controller_silence(now);
   check_lease(now);
   last_poll_s_ = now;
+  if (state_ == DriverState::Failed) retry_stop(now);
   if (state_ == DriverState::Failed || !link_) return;
   try {
     flush(now);
@@ -364,7 +365,7 @@ SensorFrame Driver::sensors() const {
 Driver::Counters Driver::counters() const {
   const Lock lock(mutex_);
   const SensorLink::Counters& link = sensor_link_->counters();
-  return {link.replies, link.corrupt_replies, link.stray_bytes, commands_, lease_stops_};
+  return {link.replies, link.corrupt_replies, link.stray_bytes, commands_, lease_stops_, stop_retries_};
 }
 
 void Driver::handshake_step(double now) {
@@ -618,19 +619,32 @@ void Driver::flush(double now) {
   }
 }
 
+void Driver::send_stop() {
+  if (!link_) return;
+  try {  // stop as far as the link still allows
+    out_.clear();
+    send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
+    send(sensor_link_->stop_sending());
+    link_->write_some(out_.data(), out_.size());
+  } catch (const TransportError&) {
+    link_.reset();
+  }
+  out_.clear();
+}
+
+// Only after a lost link: a robot stopped on purpose (bump, cliff,
+// controller silent) got its stop over a working link.
+void Driver::retry_stop(double now) {
+  if (!link_was_lost_ || !link_ || now < next_stop_retry_s_) return;
+  next_stop_retry_s_ = now + config_.stop_retry_period_s;
+  ++stop_retries_;
+  send_stop();
+}
+
 void Driver::fail(double now, const std::string& reason, Failure kind) {
   if (state_ == DriverState::Failed) return;
-  if (link_) {
-    try {  // stop as far as the link still allows
-      out_.clear();
-      send(config_.protocol == Protocol::Oi ? cmd::drive_direct(0, 0) : cmd::drive_straight(0));
-      send(sensor_link_->stop_sending());
-      link_->write_some(out_.data(), out_.size());
-    } catch (const TransportError&) {
-      link_.reset();
-    }
-    out_.clear();
-  }
+  send_stop();
+  next_stop_retry_s_ = now + config_.stop_retry_period_s;
   wheels_ = WheelState{};
   state_ = DriverState::Failed;
   failure_ = reason;

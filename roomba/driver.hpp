@@ -133,6 +133,7 @@ class Driver : public RobotPort {
     long stray_bytes = 0;
     long commands = 0;
     long lease_stops = 0;  // WatchdogStop events so far
+    long stop_retries = 0;  // stops sent again to a lost robot
   };
   Counters counters() const;
 
@@ -175,6 +176,8 @@ class Driver : public RobotPort {
   // robot may still be moving); Robot: the robot or the watchdog said stop.
   enum class Failure { Robot, LinkLost };
   void fail(double now, const std::string& reason, Failure kind = Failure::Robot);
+  void send_stop();  // wheels 0 and the sensor stream off, straight onto the link
+  void retry_stop(double now);
   void emit(StepEvent::Kind kind, const ActiveStep& s, double now, double residual, double lateral,
             const std::string& reason);
 
@@ -218,6 +221,8 @@ class Driver : public RobotPort {
   long lease_stops_ = 0;
   std::vector<DriverEvent> driver_events_;
   bool link_was_lost_ = false;  // a LinkRestored is due when the handshake completes
+  double next_stop_retry_s_ = 0;
+  long stop_retries_ = 0;
 };
 
 }  // namespace mint::roomba

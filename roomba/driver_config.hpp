@@ -22,6 +22,9 @@ struct DriverConfig {
   double reply_timeout_s = 0.1;       // robot silent this long: failure
   double write_timeout_s = 0.1;       // bytes the link would not take for this long: failure
   double controller_timeout_s = 0.5;  // poll() gap while moving: stop and failure
+  // A robot lost with its link still open (silent, garbled replies) may have
+  // missed the stop sent on failing: poll() sends it again this often.
+  double stop_retry_period_s = 0.25;
   // > 0: a drive command expires unless the control loop renews it within
   // this (Driver::renew_lease); the robot is then stopped. 0: never (virtual
   // time, where a hung loop stops the clock too).

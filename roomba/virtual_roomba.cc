@@ -11,7 +11,8 @@ namespace {
 
 constexpr double kModeChangeGapS = 0.020;  // [SCI p.3]
 constexpr double kBatteryCapacityMah = 2700.0;
-constexpr std::size_t kMaxPendingCommands = 1024;  // parsed, waiting behind a mode change
+constexpr std::size_t kMaxPendingCommands = 1024;
+constexpr double kWallReleaseIn = 0.05;  // the bumper springs back this far from the wall  // parsed, waiting behind a mode change
 
 bool is_mode_change(Protocol p, std::uint8_t opcode) {
   switch (opcode) {
@@ -190,8 +191,7 @@ void VirtualRoomba::step_physics(double dt) {
   const double d_center = (body_mm[0] + body_mm[1]) / 2.0;
   const double d_theta = (body_mm[1] - body_mm[0]) / wheelbase_mm_;
   const double mid = pose_.theta + d_theta / 2.0;
-  pose_.x += d_center * std::cos(mid) / kMmPerInch;
-  pose_.y += d_center * std::sin(mid) / kMmPerInch;
+  move_within_walls(d_center * std::cos(mid) / kMmPerInch, d_center * std::sin(mid) / kMmPerInch);
   pose_.theta = wrap_angle(pose_.theta + d_theta);
   // Odometry from what the wheels did, with the firmware's nominal geometry.
   distance_acc_mm_ += (encoder_mm[0] + encoder_mm[1]) / 2.0;
@@ -205,6 +205,43 @@ void VirtualRoomba::step_physics(double dt) {
   // reverts to passive [SCI p.3].
   const bool drop = (bumps_drops_ & (kWheelDropLeft | kWheelDropRight | kWheelDropCaster)) != 0;
   if (mode_ == Mode::Safe && (drop || (cliff_ && driving))) change_mode(Mode::Passive);
+}
+
+void VirtualRoomba::move_within_walls(double dx, double dy) {
+  const Point2 walls = config_.walls_in;
+  if (walls.x <= 0 || walls.y <= 0) {
+    pose_.x += dx;
+    pose_.y += dy;
+    return;
+  }
+  const double r = config_.body_radius_in;
+  // The walls pushed against, as an outward normal (a corner: both).
+  Point2 normal{0, 0};
+  const double nx = pose_.x + dx, ny = pose_.y + dy;
+  if (nx > walls.x - r && dx >= 0) normal.x = 1;
+  if (nx < r && dx <= 0) normal.x = -1;
+  if (ny > walls.y - r && dy >= 0) normal.y = 1;
+  if (ny < r && dy <= 0) normal.y = -1;
+  if (normal.x == 0 && normal.y == 0) {
+    pose_.x = nx;
+    pose_.y = ny;
+    if (wall_bumps_ && distance_to_walls() > r + kWallReleaseIn) wall_bumps_ = 0;
+    return;
+  }
+  // Blocked: a Roomba pressing a wall does not slide along it (the bumper's
+  // friction holds it); it only turns.
+  const double wall_dir = std::atan2(normal.y, normal.x);
+  const double rel = wrap_angle(wall_dir - pose_.theta);  // > 0: the wall is on its left
+  const bool ahead = std::cos(rel) > 0;
+  // The bumper covers the front half: a wall behind (backing into it) presses nothing.
+  std::uint8_t bits = 0;
+  if (ahead) bits = std::abs(rel) < kPi / 8 ? (kBumpLeft | kBumpRight) : (rel > 0 ? kBumpLeft : kBumpRight);
+  wall_bumps_ = bits;
+}
+
+double VirtualRoomba::distance_to_walls() const {
+  const Point2 walls = config_.walls_in;
+  return std::min({pose_.x, pose_.y, walls.x - pose_.x, walls.y - pose_.y});
 }
 
 bool VirtualRoomba::accepted_in_mode(std::uint8_t opcode) const {
@@ -407,7 +444,8 @@ SensorFrame VirtualRoomba::snapshot(const std::vector<std::uint8_t>& ids) {
       std::int32_t v = 0;
       switch (m) {
         case pkt::kBumpsWheelDrops:
-          v = p == Protocol::Sci ? bumps_drops_ : (bumps_drops_ & 0x0F);
+          v = static_cast<std::uint8_t>(bumps_drops_ | wall_bumps_);
+          if (p != Protocol::Sci) v &= 0x0F;
           break;
         case pkt::kCliffLeft:
         case pkt::kCliffFrontLeft:

@@ -91,6 +91,12 @@ struct VirtualRoombaConfig {
   int baud = 0;
   double processing_delay_s = 0.001;
   double sensor_update_period_s = 0.015;  // replies and stream frames at most this often
+  // Walls around the floor (arena inches, x in [0, walls_in.x], y in
+  // [0, walls_in.y]); none when either is 0. A body that would cross one
+  // stops against it (the wheels keep turning and slip, as a Roomba pushing
+  // a wall does) and its bumper on that side is pressed while it pushes.
+  Point2 walls_in{0, 0};
+  double body_radius_in = 6.7;  // the Roomba's bumper ring
 };
 
 class VirtualRoomba {
@@ -113,6 +119,8 @@ class VirtualRoomba {
 
   // Environment the testbed (or a test) imposes on the robot.
   void set_bumpers(bool left, bool right);
+  // Against a wall (config.walls_in) this physics step; bumpers say which side.
+  bool at_wall() const { return wall_bumps_ != 0; }
   void set_wheel_drop(bool dropped);  // e.g. lifted off the floor
   void set_cliff(bool cliff);
   // Held in place (stuck wheels on a cable, an obstacle no camera sees): the
@@ -159,6 +167,9 @@ class VirtualRoomba {
   };
 
   void step_physics(double dt);
+  // Moves the body by (dx, dy) unless that takes it through a wall; sets wall_bumps_.
+  void move_within_walls(double dx, double dy);
+  double distance_to_walls() const;  // centre to the nearest wall
   void execute(const ParsedCommand& c);
   bool accepted_in_mode(std::uint8_t opcode) const;
   void change_mode(Mode m);
@@ -189,6 +200,7 @@ class VirtualRoomba {
   // Sensor state.
   double distance_acc_mm_ = 0, angle_acc_ = 0;  // since last read (angle in the protocol's unit)
   std::uint8_t bumps_drops_ = 0;
+  std::uint8_t wall_bumps_ = 0;  // pressed by a wall, on top of set_bumpers
   bool cliff_ = false;
   std::uint8_t buttons_ = 0;
   int requested_velocity_ = 0, requested_radius_ = 0;

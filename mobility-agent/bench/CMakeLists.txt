@@ -4,3 +4,7 @@ target_link_libraries(mint-bench-navigation PRIVATE mint_agent nlohmann_json::nl
 
 # The benchmark's scenario generator and the planner's acceptance of its requests (fast, planner only).
 mint_add_cppunit_test(test_nav_scenarios SOURCES test_nav_scenarios.cc LIBS mint_agent)
+
+# Benchmark (not a test): a long closed-loop run with injected faults (issue 11 item 9).
+add_executable(mint-bench-soak soak_bench.cc)
+target_link_libraries(mint-bench-soak PRIVATE mint_agent nlohmann_json::nlohmann_json)

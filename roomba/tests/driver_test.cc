@@ -269,6 +269,18 @@ class DriverTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(r.driver().failure_reason().find("robot silent") != std::string::npos);
     r.robot().service();  // the stop the driver sent on failing reaches the robot
     CPPUNIT_ASSERT_EQUAL(0.0, r.robot().commanded_left_mm_s());
+    // A robot that hangs may miss that stop: while the link stays open the
+    // driver sends it again every stop_retry_period_s.
+    const long commands = r.robot().stats().commands;
+    for (int i = 0; i < 40; ++i) {
+      r.clock.advance_to(r.clock.now() + 0.025);
+      r.driver().poll();
+    }
+    r.robot().service();
+    const long retries = r.driver().counters().stop_retries;
+    CPPUNIT_ASSERT(retries >= 3 && retries <= 5);  // 1 s at one per 0.25 s
+    CPPUNIT_ASSERT(r.robot().stats().commands >= commands + retries);  // each a wheels-0 command
+    CPPUNIT_ASSERT(r.driver().state() == DriverState::Failed);
   }
 
   void bump_fails_forward_step_only() {

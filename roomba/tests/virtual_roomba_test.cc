@@ -15,7 +15,8 @@ using namespace mint::roomba;
 namespace {
 
 struct Bench {
-  explicit Bench(Protocol p, NoiseParams noise = NoiseParams::ideal(), unsigned seed = 1, Pose2 start = {}) {
+  explicit Bench(Protocol p, NoiseParams noise = NoiseParams::ideal(), unsigned seed = 1, Pose2 start = {},
+                 Point2 walls = {0, 0}) {
     auto [robot_end, client_end] = FdTransport::socket_pair("test");
     client = std::move(client_end);
     VirtualRoombaConfig cfg;
@@ -23,6 +24,7 @@ struct Bench {
     cfg.noise = noise;
     cfg.seed = seed;
     cfg.start = start;
+    cfg.walls_in = walls;
     robot = std::make_unique<VirtualRoomba>(clock, std::move(robot_end), cfg);
   }
   void send(const Bytes& b) { client->write_some(b.data(), b.size()); }
@@ -65,6 +67,7 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(oi_stream_frames);
   CPPUNIT_TEST(oi_refuses_stream_longer_than_a_period);
   CPPUNIT_TEST(safe_mode_wheel_drop_stops);
+  CPPUNIT_TEST(a_wall_stops_the_body_and_presses_the_bumper);
   CPPUNIT_TEST(seeded_noise_is_deterministic_and_per_robot);
   CPPUNIT_TEST(hard_start_losses_have_table4_shape);
   CPPUNIT_TEST_SUITE_END();
@@ -307,6 +310,40 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
     b.run_for(0.1);
     CPPUNIT_ASSERT(b.robot->mode() == Mode::Full);
     CPPUNIT_ASSERT_EQUAL(100.0, b.robot->commanded_left_mm_s());
+  }
+
+  // A runaway robot (nobody stops it) drives into the arena's wall: its body
+  // stops there, the wheels keep turning, the bumper on the wall's side is
+  // pressed; it backs off freely and the bumper releases.
+  void a_wall_stops_the_body_and_presses_the_bumper() {
+    const double kRadius = 6.7;
+    Bench b(Protocol::Sci, NoiseParams::ideal(), 1, {30, 20, 0.6}, {48, 40});
+    b.send(cmd::start());
+    b.run_for(0.05);
+    b.send(cmd::control());
+    b.run_for(0.05);
+    b.send(cmd::drive_straight(200));
+    b.run_for(4.0);  // 31 in at 200 mm/s: far past the wall
+    const Pose2 p = b.robot->true_pose();
+    CPPUNIT_ASSERT(p.x <= 48 - kRadius + 1e-9);
+    CPPUNIT_ASSERT(p.x > 48 - kRadius - 0.2);      // stopped at the wall, not before it
+    CPPUNIT_ASSERT(p.y < 20 + (48 - kRadius - 30) * std::tan(0.6) + 0.2);  // and did not slide along it
+    CPPUNIT_ASSERT(b.robot->at_wall());
+    CPPUNIT_ASSERT_EQUAL(200.0, b.robot->commanded_left_mm_s());  // still pushing
+    b.take();
+    b.send(cmd::sensors(Protocol::Sci, 7));  // bumps and wheel drops
+    b.run_for(0.05);
+    Bytes r = b.take();
+    CPPUNIT_ASSERT_EQUAL(std::size_t{1}, r.size());
+    CPPUNIT_ASSERT_EQUAL(0x01, r[0] & 0x03);  // heading 0.6 rad, the wall's normal at 0: on its right
+    b.send(cmd::drive_straight(-100));
+    b.run_for(1.0);
+    CPPUNIT_ASSERT(b.robot->true_pose().x < 48 - kRadius - 3);
+    CPPUNIT_ASSERT(!b.robot->at_wall());
+    b.send(cmd::sensors(Protocol::Sci, 7));
+    b.run_for(0.05);
+    r = b.take();
+    CPPUNIT_ASSERT(r.size() == 1 && (r[0] & 0x03) == 0);
   }
 
   void hard_start_losses_have_table4_shape() {
