@@ -265,6 +265,11 @@ void Controller::check_request(const Robot& requester, const MoveRequest& reques
   if (operator_stopped_)
     throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
                                 " takes no move until the operator resumes");
+  if (requester.out_of_control)
+    throw std::invalid_argument("robot " + request.robot + " is out of control since t=" +
+                                fmt(requester.lost_control_s) +
+                                " s (its driver lost the link): it may still be moving; it takes moves again once "
+                                "its link is back and a camera has seen it");
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
     throw std::invalid_argument("robot " + request.robot +
                                 " has failed: " + requester.controlled.driver->failure_reason());
@@ -408,7 +413,8 @@ std::vector<tracker::Prediction> Controller::predictions(double t_s) const {
     // integrated up to t_s, is the best guess of where the robot is now.
     p.pose = r.controlled.driver->pose();
     p.velocity_in_s = r.velocity_in_s;
-    p.moving = r.move.has_value() || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
+    // A robot out of control is tracked every cycle: where it is updates the zone the others avoid.
+    p.moving = r.move.has_value() || r.out_of_control || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
     out.push_back(p);
   }
   (void)t_s;
@@ -432,8 +438,10 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
     o.blocked_since_s = m.blocked_since_s;
     report.outcomes.push_back(o);
   } else {
+    // A move aside replaced by another is routine, not a fault.
+    const bool routine = arrived || reason == "superseded" || reason == "blocked";
     report.events.push_back(
-        {now_s, r.controlled.config.id, arrived ? "step" : "fault", std::string("moved aside: ") + reason});
+        {now_s, r.controlled.config.id, routine ? "step" : "fault", std::string("moved aside: ") + reason});
   }
   if (!arrived && r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->cancel_all();
   r.move.reset();
@@ -555,6 +563,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
     r.unseen_cycles = 0;
     r.seen_s = t_s;
+    track_runaway(r, t_s, report);
     if (r.lost) {
       r.lost = false;
       report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});
@@ -584,6 +593,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
 }
 
 void Controller::read_driver(Robot& r, double t_s, StepReport& report) {
+  read_driver_events(r, t_s, report);
   roomba::RobotPort& driver = *r.controlled.driver;
   for (const roomba::StepEvent& e : driver.drain_events()) {
     if (e.kind == roomba::StepEvent::Kind::Completed) r.progress_s = t_s;
@@ -691,6 +701,10 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
                  " (threshold " + fmt(config_.collision_threshold_in) + " in)";
       }
     }
+    if (i < runaway_halt_.size() && !runaway_halt_[i].empty()) {
+      must_halt[i] = true;
+      why[i] = runaway_halt_[i];
+    }
   }
   for (size_t i = 0; i < robots_.size(); ++i) {
     Robot& r = robots_[i];
@@ -773,6 +787,7 @@ void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& trac
       }
     }
   }
+  keep_clear_of_runaways(t_s, report);
   monitor_separation(t_s, report);
   for (auto& r : robots_) retry_blocked(r, t_s, report);
   apply_safety_filter();

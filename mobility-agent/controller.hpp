@@ -128,6 +128,23 @@ class Controller {
     Pose2 progress_pose;      // where it last made progress ...
     double progress_s = 0.0;  // ... and when (or last stood still on purpose)
     bool low_battery = false;
+    // Its driver lost it (link gone, noded silent): it may still be moving
+    // on its last command. An obstacle the others keep clear of (see
+    // controller_runaway.cc) until its link is back and a camera saw it.
+    bool out_of_control = false;
+    bool rejoin_pending = false;      // link back, waiting for a measured pose
+    double lost_control_s = 0.0;      // when the link was lost
+    double link_back_s = 0.0;         // when it came back
+    double runaway_speed_in_s = 0.0;  // how fast it may be going: at the loss, then as the camera sees it
+  };
+  // Where a robot out of control may be over the next seconds: a capsule
+  // around the segment from where it was seen along its travel; other
+  // robots' centres keep half_width_in from the segment.
+  struct RunawayZone {
+    Point2 from, to;
+    double uncertainty_in = 0.0;  // its speed times the time since it was seen
+    double half_width_in = 0.0;
+    double distance_to(const Point2& p) const;
   };
 
   Robot& robot(const std::string& id);
@@ -165,6 +182,12 @@ class Controller {
   // purpose (a planned pause, a halt, lost, capped to a stand) is not that.
   void watch_progress(Robot& r, double t_s, StepReport& report);
   void monitor_separation(double t_s, StepReport& report);
+  // Robots out of control (controller_runaway.cc).
+  RunawayZone runaway_zone(const Robot& r, double t_s) const;
+  void read_driver_events(Robot& r, double t_s, StepReport& report);
+  void track_runaway(Robot& r, double t_s, StepReport& report);
+  void keep_clear_of_runaways(double t_s, StepReport& report);
+  void evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report);
   void apply_safety_filter();
 
   TestbedConfig testbed_;
@@ -173,6 +196,7 @@ class Controller {
   planning::MultiRobotPlanner multi_planner_;
   planning::SafetyFilter safety_;
   std::vector<Robot> robots_;
+  std::vector<std::string> runaway_halt_;  // per robot this cycle: why it must halt for a runaway ("" none)
   bool operator_stopped_ = false;
 };
 

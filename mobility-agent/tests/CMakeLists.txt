@@ -5,6 +5,7 @@ mint_add_cppunit_test(test_realtime_agent SOURCES test_realtime_agent.cc LIBS mi
 mint_add_cppunit_test(test_model_testbed SOURCES test_model_testbed.cc LIBS mint_agent_factory)
 mint_add_cppunit_test(test_move_outcomes SOURCES test_move_outcomes.cc LIBS mint_agent)
 mint_add_cppunit_test(test_blocked_moves SOURCES test_blocked_moves.cc LIBS mint_agent)
+mint_add_cppunit_test(test_runaway SOURCES test_runaway.cc LIBS mint_agent)
 
 # The agent's closed-loop testbed with other processes in the loop: robots
 # through mint-noded, cameras through mint-camera-server (moved here from

@@ -36,6 +36,7 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(single_move_arrives_on_target);
   CPPUNIT_TEST(camera_disconnected_mid_move_is_covered_by_another);
   CPPUNIT_TEST(severed_link_fails_that_move_only);
+  CPPUNIT_TEST(a_robot_out_of_control_is_kept_clear_of);
   CPPUNIT_TEST(real_cameras_need_real_time_and_then_see);
   CPPUNIT_TEST(serial_links_are_for_a_noded);
   CPPUNIT_TEST_SUITE_END();
@@ -98,6 +99,62 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(other);
     CPPUNIT_ASSERT(other->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {58, 40}) < 0.3);
+  }
+
+  // r0's serial link is cut mid-move: nobody can stop it, and it drives on
+  // along its line at its last speed until the arena's wall stops it. r1
+  // stands parked on that line. The controller treats r0 as an obstacle of
+  // growing uncertainty, logs that it may still be moving, moves r1 aside out
+  // of its way (and r2, which it comes near), and refuses moves for r0.
+  void a_robot_out_of_control_is_kept_clear_of() {
+    TestbedConfig cfg = make_testbed(144, 54, 2, 1);
+    add_robot(cfg, {14, 27, 0});
+    add_robot(cfg, {80, 27, 0}, "oi");   // parked on r0's line
+    add_robot(cfg, {120, 8, kPi / 2});  // will cross that line ahead of r0
+    VirtualTestbed tb(cfg);
+    tb.submit({1, "r0", {130, 27}, 200.0, 0.0});
+    std::vector<AgentEvent> events;
+    std::vector<MoveOutcome> outcomes;
+    double min_r0_r1 = 1e9, min_r0_r2 = 1e9;
+    bool refused = false;
+    for (double t = cfg.cycle_s; t < 30.0 + 1e-9; t += cfg.cycle_s) {
+      if (std::fabs(t - 2.0) < 1e-6) tb.link("r0").robot().sever_link();
+      if (std::fabs(t - 3.0) < 1e-6) tb.submit({2, "r2", {120, 46}, 200.0, t});
+      if (std::fabs(t - 4.0) < 1e-6) {
+        try {
+          tb.submit({3, "r0", {20, 27}, 200.0, t});
+        } catch (const std::invalid_argument& e) {
+          refused = std::string(e.what()).find("out of control") != std::string::npos;
+        }
+      }
+      StepReport rep = tb.advance_to(t);
+      events.insert(events.end(), rep.events.begin(), rep.events.end());
+      outcomes.insert(outcomes.end(), rep.outcomes.begin(), rep.outcomes.end());
+      const Pose2 p0 = tb.true_pose("r0"), p1 = tb.true_pose("r1"), p2 = tb.true_pose("r2");
+      min_r0_r1 = std::min(min_r0_r1, std::hypot(p0.x - p1.x, p0.y - p1.y));
+      min_r0_r2 = std::min(min_r0_r2, std::hypot(p0.x - p2.x, p0.y - p2.y));
+    }
+    auto any_event = [&](const std::string& robot, const std::string& kind, const std::string& part) {
+      return std::any_of(events.begin(), events.end(), [&](const AgentEvent& e) {
+        return e.robot == robot && e.kind == kind && e.detail.find(part) != std::string::npos;
+      });
+    };
+    CPPUNIT_ASSERT(any_event("r0", "fault", "may still be moving"));
+    CPPUNIT_ASSERT(any_event("r1", "plan", "moves aside"));
+    CPPUNIT_ASSERT(refused);
+    // r0 ran on (on its last, slightly steering command: an arc) until a
+    // wall stopped it, and stands there, pushing.
+    const Pose2 end = tb.true_pose("r0");
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(end.x), end.x > 60);
+    CPPUNIT_ASSERT(tb.link("r0").robot().at_wall());
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(min_r0_r1), min_r0_r1 > kRobotDiameterIn);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(min_r0_r2), min_r0_r2 > kRobotDiameterIn);
+    const auto failed = std::find_if(outcomes.begin(), outcomes.end(), [](const MoveOutcome& o) { return o.id == 1; });
+    CPPUNIT_ASSERT(failed != outcomes.end() && !failed->arrived);
+    const auto crossing = std::find_if(outcomes.begin(), outcomes.end(), [](const MoveOutcome& o) { return o.id == 2; });
+    CPPUNIT_ASSERT(crossing != outcomes.end());  // r2's move ended, whichever way
+    // r2, near where r0 ended up, kept clear of it too (halted on its way or moved aside).
+    CPPUNIT_ASSERT(any_event("r2", "plan", "moves aside") || any_event("r2", "halt", "robot r0"));
   }
 
   void real_cameras_need_real_time_and_then_see() {

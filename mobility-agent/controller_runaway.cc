@@ -1,0 +1,182 @@
+// The controller's robots out of control (issue 11 item 2): a driver that
+// lost its robot (serial link gone, noded silent) leaves it driving, maybe,
+// on its last command. Such a robot is an obstacle of growing uncertainty:
+// where the camera last saw it, widened by the distance its last speed
+// covers since then, and stretched along its heading over the next
+// kRunawayHorizonS (up to the wall that would stop it). Robots in that zone
+// move aside out of it; robots heading into it are halted; the camera keeps
+// tracking it (its pose and speed update the zone). When its link comes back
+// it rejoins once a camera has measured it again.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "mobility-agent/controller.hpp"
+
+namespace mint::agent {
+
+namespace {
+
+std::string fmt(double v, int precision = 2) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", precision, v);
+  return b;
+}
+std::string at(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ") in"; }
+
+constexpr double kRunawayHorizonS = 8.0;     // how far ahead along its heading the zone reaches
+constexpr double kMovingSpeedInS = 0.3;      // slower: it stands (tracking noise)
+constexpr double kAsideClearanceIn = 3.0;    // beyond the zone's edge, where an evading robot goes
+constexpr double kEvadeSpeedMmS = 300.0;     // getting out of the way is urgent
+constexpr double kAsideLeadS = 2.0;          // an unseen runaway's zone grows while the other gets out of it
+
+double segment_distance(const Point2& p, const Point2& a, const Point2& b, Point2* foot = nullptr) {
+  const double vx = b.x - a.x, vy = b.y - a.y;
+  const double len2 = vx * vx + vy * vy;
+  const double u = len2 > 1e-12 ? std::clamp(((p.x - a.x) * vx + (p.y - a.y) * vy) / len2, 0.0, 1.0) : 0.0;
+  const Point2 f{a.x + u * vx, a.y + u * vy};
+  if (foot) *foot = f;
+  return std::hypot(p.x - f.x, p.y - f.y);
+}
+
+}  // namespace
+
+Controller::RunawayZone Controller::runaway_zone(const Robot& r, double t_s) const {
+  RunawayZone z;
+  const Pose2 seen = r.pose ? r.pose->pose : current_pose(r);
+  const double seen_at = r.pose ? std::max(r.pose->t_s, r.lost_control_s) : r.lost_control_s;
+  const double v = r.runaway_speed_in_s;
+  z.from = {seen.x, seen.y};
+  z.to = z.from;
+  z.uncertainty_in = std::min(v * std::max(0.0, t_s - seen_at), std::hypot(testbed_.width_in, testbed_.height_in));
+  if (v > kMovingSpeedInS) {
+    // Along its travel (the camera's velocity, else its heading), until the wall stops it.
+    const double speed_seen = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
+    const double dir = speed_seen > kMovingSpeedInS ? std::atan2(r.velocity_in_s.y, r.velocity_in_s.x) : seen.theta;
+    const double ux = std::cos(dir), uy = std::sin(dir);
+    const double rad = r.controlled.config.radius_in;
+    double reach = v * kRunawayHorizonS;
+    if (ux > 1e-9) reach = std::min(reach, (testbed_.width_in - rad - seen.x) / ux);
+    if (ux < -1e-9) reach = std::min(reach, (rad - seen.x) / ux);
+    if (uy > 1e-9) reach = std::min(reach, (testbed_.height_in - rad - seen.y) / uy);
+    if (uy < -1e-9) reach = std::min(reach, (rad - seen.y) / uy);
+    reach = std::max(0.0, reach);
+    z.to = {seen.x + ux * reach, seen.y + uy * reach};
+  }
+  z.half_width_in = config_.collision_threshold_in + config_.margin_in + z.uncertainty_in;
+  return z;
+}
+
+double Controller::RunawayZone::distance_to(const Point2& p) const { return segment_distance(p, from, to); }
+
+void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
+  const std::string& id = r.controlled.config.id;
+  for (const roomba::DriverEvent& e : r.controlled.driver->drain_driver_events()) {
+    if (e.kind == roomba::DriverEvent::Kind::LinkLost) {
+      if (r.out_of_control) continue;
+      r.out_of_control = true;
+      r.rejoin_pending = false;
+      r.lost_control_s = t_s;
+      r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
+      const Pose2 p = current_pose(r);
+      report.events.push_back({t_s, id, "fault",
+                               "out of control (" + e.detail + "): may still be moving, last seen at " +
+                                   at({p.x, p.y}) + " at " + fmt(r.runaway_speed_in_s, 1) +
+                                   " in/s; the others keep clear of it"});
+      // Its move cannot go on (feed() would wait while it is halted or unseen).
+      if (r.move) finish(r, t_s, false, "robot failed: " + e.detail + " (out of control, may still be moving)", report);
+    } else if (e.kind == roomba::DriverEvent::Kind::LinkRestored && r.out_of_control) {
+      r.rejoin_pending = true;
+      r.link_back_s = t_s;
+      report.events.push_back(
+          {t_s, id, "found", "link back (" + e.detail + "): the robot stands; it rejoins once a camera measures it"});
+    } else if (e.kind == roomba::DriverEvent::Kind::WatchdogStop) {
+      report.events.push_back({t_s, id, "fault", "watchdog stop: " + e.detail});
+    }
+  }
+}
+
+// observe(): a measured pose of a robot out of control updates its zone
+// (the camera's speed replaces the last commanded one) and, once its link
+// is back, lets it rejoin.
+void Controller::track_runaway(Robot& r, double t_s, StepReport& report) {
+  if (!r.out_of_control || !r.pose) return;
+  r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
+  if (!r.rejoin_pending || r.pose->t_s < r.link_back_s) return;
+  r.out_of_control = r.rejoin_pending = false;
+  report.events.push_back({t_s, r.controlled.config.id, "resume",
+                           "rejoined: link back and seen at " + at({r.pose->pose.x, r.pose->pose.y}) +
+                               "; takes moves again"});
+}
+
+void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
+  runaway_halt_.assign(robots_.size(), std::string());
+  for (const Robot& b : robots_) {
+    if (!b.out_of_control) continue;
+    const RunawayZone z = runaway_zone(b, t_s);
+    const std::string& bid = b.controlled.config.id;
+    for (size_t i = 0; i < robots_.size(); ++i) {
+      Robot& a = robots_[i];
+      if (&a == &b || a.out_of_control || a.controlled.driver->state() == roomba::DriverState::Failed) continue;
+      const Pose2 here = current_pose(a);
+      const Point2 pa{here.x, here.y};
+      if (z.distance_to(pa) < z.half_width_in) {
+        evade(a, b, z, t_s, report);
+        continue;
+      }
+      if (!a.move || a.move->request.id == 0) continue;
+      const double h = config_.halt_horizon_s;
+      const Point2 ahead{pa.x + a.velocity_in_s.x * h, pa.y + a.velocity_in_s.y * h};
+      if (z.distance_to(ahead) < z.half_width_in + 1.0)
+        runaway_halt_[i] = "heading into the way of robot " + bid + " (out of control, may still be moving)";
+    }
+  }
+}
+
+// `a` stands (or drives) where the runaway `b` may come: it moves aside,
+// across the zone's axis to the nearer side that fits in the arena.
+void Controller::evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report) {
+  const std::string& aid = a.controlled.config.id;
+  const std::string& bid = b.controlled.config.id;
+  if (a.move && a.move->request.id == 0 && z.distance_to(a.move->request.target) >= z.half_width_in) return;  // on its way out
+  const Pose2 here = current_pose(a);
+  const Point2 pa{here.x, here.y};
+  Point2 foot;
+  const double d = segment_distance(pa, z.from, z.to, &foot);
+  double nx, ny;  // away from the axis
+  if (d > 0.5) {
+    nx = (pa.x - foot.x) / d, ny = (pa.y - foot.y) / d;
+  } else {  // on the axis: square to it (or to anything, for a standing runaway)
+    const double len = std::hypot(z.to.x - z.from.x, z.to.y - z.from.y);
+    nx = len > 1e-9 ? -(z.to.y - z.from.y) / len : 1.0;
+    ny = len > 1e-9 ? (z.to.x - z.from.x) / len : 0.0;
+  }
+  const double lo = a.controlled.config.radius_in + config_.margin_in;
+  const double reach = z.half_width_in + kAsideClearanceIn + (z.uncertainty_in > 0 ? b.runaway_speed_in_s * kAsideLeadS : 0.0);
+  std::optional<Point2> target;
+  for (const double side : {1.0, -1.0}) {
+    Point2 c{foot.x + side * nx * reach, foot.y + side * ny * reach};
+    c.x = std::clamp(c.x, lo, testbed_.width_in - lo);
+    c.y = std::clamp(c.y, lo, testbed_.height_in - lo);
+    if (z.distance_to(c) >= z.half_width_in && (!target || distance(here, {c.x, c.y, 0}) < distance(here, {target->x, target->y, 0})))
+      target = c;
+  }
+  const std::string why = "in the way of robot " + bid + " (out of control, may still be moving)";
+  if (target) {
+    const MoveRequest aside{0, aid, *target, std::min(kEvadeSpeedMmS, a.controlled.config.max_speed_mm_s), t_s};
+    planning::MultiRobotPlan plan = plan_jointly(a, aside, *target, t_s);
+    const planning::RobotSchedule* mine = plan.find(aid);
+    if (mine && mine->ok) {
+      if (a.move && a.move->request.id > 0) finish(a, t_s, false, "kept clear: " + why, report);
+      a.halted = false;
+      commit(a, aside, plan, *target, t_s, report);
+      report.events.push_back({t_s, aid, "plan", "moves aside to " + at(*target) + ": " + why});
+      return;
+    }
+  }
+  for (size_t i = 0; i < robots_.size(); ++i)
+    if (&robots_[i] == &a) runaway_halt_[i] = why + "; nowhere to move aside to";
+}
+
+}  // namespace mint::agent
