@@ -30,11 +30,20 @@ Scene::Scene(double width_in, double height_in, std::vector<Polygon> obstacles, 
   cv::Mat grain(h, w, CV_32FC1);
   rng.fill(grain, cv::RNG::NORMAL, 0.0, 6.0);
   cv::GaussianBlur(grain, grain, cv::Size(), 1.2);
-  cv::Mat lum = mottle + grain + 150.0;
-  std::vector<cv::Mat> ch = {lum * 0.86, lum * 0.95, lum * 1.0};
-  cv::Mat f32;
-  cv::merge(ch, f32);
-  f32.convertTo(floor_, CV_8UC3);
+  // Luminance to a warm tint in one pass: the matrix expressions this
+  // replaces (sum, three scaled copies, merge, convert) wrote ~150 MB of
+  // fresh float images and were most of a virtual testbed's start-up.
+  floor_.create(h, w, CV_8UC3);
+  for (int j = 0; j < h; ++j) {
+    const float* m = mottle.ptr<float>(j);
+    const float* g = grain.ptr<float>(j);
+    auto* out = floor_.ptr<cv::Vec3b>(j);
+    for (int i = 0; i < w; ++i) {
+      const float lum = m[i] + g[i] + 150.0f;
+      out[i] = cv::Vec3b(cv::saturate_cast<uchar>(lum * 0.86f), cv::saturate_cast<uchar>(lum * 0.95f),
+                         cv::saturate_cast<uchar>(lum));
+    }
+  }
   const cv::Scalar grout(95, 100, 105);
   for (double x = 12; x < width_in; x += 12)
     cv::line(floor_, cv::Point(cvRound(x * kFloorPxPerIn), 0), cv::Point(cvRound(x * kFloorPxPerIn), h - 1), grout, 2,

@@ -349,80 +349,71 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
   }
 }
 
-RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
-                            double t_s, std::vector<KeptRoi>* keep) const {
-  const RobotState& state = robots_[robot];
-  RobotTrack track;
-  track.robot_id = state.robot.id;
-  std::vector<cv::Point2f> tag_pts;
-  std::vector<cv::Point2d> arena_pts;
-  std::vector<size_t> camera_of;
-  std::string failures;
+Tracker::RoiInputs Tracker::roi_inputs(size_t robot, const std::vector<RoiJob>& jobs,
+                                       const std::vector<CameraCapture>& captures) const {
   // The pixels of each ROI: a captured ROI (or full frame) that contains it;
   // for a remote camera, the pairs its server matched there for this tag.
-  std::vector<cv::Mat> pixels(jobs.size());
-  std::vector<std::vector<FeaturePair>> served(jobs.size());
-  bool any_pixels = false;
+  const std::string& tag = robots_[robot].robot.tag_id;
+  RoiInputs in;
+  in.pixels.resize(jobs.size());
+  in.served.resize(jobs.size());
   for (size_t j = 0; j < jobs.size(); ++j) {
     const CameraCapture& cap = captures[jobs[j].camera];
     if (!cap.ok) {
-      failures += (failures.empty() ? "" : "; ") + cap.error;
+      in.failures += (in.failures.empty() ? "" : "; ") + cap.error;
       continue;
     }
     if (is_remote(jobs[j].camera)) {
       for (size_t i = 0; i < cap.rects.size(); ++i) {
         if ((jobs[j].rect & cap.rects[i]) != jobs[j].rect) continue;
         for (const auto& m : cap.served[i])
-          if (m.tag_id == state.robot.tag_id)
+          if (m.tag_id == tag)
             for (const auto& p : m.pairs)
               if (jobs[j].rect.contains(cv::Point(cvFloor(p.image_px.x), cvFloor(p.image_px.y))))
-                served[j].push_back(p);
-        if (!served[j].empty()) break;
+                in.served[j].push_back(p);
+        if (!in.served[j].empty()) break;
       }
       continue;
     }
     for (size_t i = 0; i < cap.frame.rois.size(); ++i)
       if ((jobs[j].rect & cap.frame.rois[i]) == jobs[j].rect) {
-        pixels[j] = cap.frame.images[i](jobs[j].rect - cap.frame.rois[i].tl());
-        any_pixels = true;
+        in.pixels[j] = cap.frame.images[i](jobs[j].rect - cap.frame.rois[i].tl());
+        in.any_pixels = true;
         break;
       }
   }
-  // Features of every ROI, mapped to the arena and pooled; then the fit.
-  std::vector<std::vector<cv::Point2f>> matched(jobs.size());  // per ROI, for keep
-  auto attempt = [&](const TagLibrary& lib, const MatchOptions& mo) {
-    tag_pts.clear(), arena_pts.clear(), camera_of.clear();
-    for (size_t j = 0; j < jobs.size(); ++j) {
-      std::vector<TagMatches> local;
-      if (!pixels[j].empty())
-        local = match_features_in_rois({pixels[j]}, {RoiRequest{jobs[j].rect, {state.robot.tag_id}}}, lib, mo)[0];
-      const std::vector<FeaturePair>& pairs = pixels[j].empty() ? served[j] : local[0].pairs;
-      std::vector<cv::Point2f> img;
-      for (const auto& p : pairs) img.push_back(p.image_px), tag_pts.push_back(p.tag_in);
-      if (keep) matched[j] = img;
-      const auto arena = cameras_[jobs[j].camera].model.image_to_arena(img);
-      arena_pts.insert(arena_pts.end(), arena.begin(), arena.end());
-      camera_of.insert(camera_of.end(), img.size(), jobs[j].camera);
-    }
-    return fit_tag_pose(tag_pts, arena_pts, options_.fit);
-  };
-  PoseFit fit = attempt(tags_, options_.match);
-  if (keep) {
-    for (size_t j = 0; j < jobs.size(); ++j)
-      keep->push_back({cameras_[jobs[j].camera].model.id(), state.robot.id, t_s, jobs[j].rect, pixels[j].clone(),
-                       matched[j]});
+  return in;
+}
+
+PoseFit Tracker::fit_rois(size_t robot, const std::vector<RoiJob>& jobs, const RoiInputs& in, const TagLibrary& lib,
+                          const MatchOptions& mo, PooledPairs& pooled) const {
+  // SIFT in every ROI (the ROIs of a lone node in parallel: nested in the
+  // per-node workers they run serially), then the pairs pooled in ROI order
+  // -- the same pool whatever ran where -- and mapped to the arena.
+  const std::string& tag = robots_[robot].robot.tag_id;
+  std::vector<std::vector<FeaturePair>> local(jobs.size());
+  for_each_index(jobs.size(), [&](size_t j) {
+    if (!in.pixels[j].empty())
+      local[j] = match_features_in_rois({in.pixels[j]}, {RoiRequest{jobs[j].rect, {tag}}}, lib, mo)[0][0].pairs;
+  });
+  pooled = PooledPairs{};
+  pooled.matched.resize(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const std::vector<FeaturePair>& pairs = in.pixels[j].empty() ? in.served[j] : local[j];
+    std::vector<cv::Point2f>& img = pooled.matched[j];
+    for (const auto& p : pairs) img.push_back(p.image_px), pooled.tag_pts.push_back(p.tag_in);
+    const auto arena = cameras_[jobs[j].camera].model.image_to_arena(img);
+    pooled.arena_pts.insert(pooled.arena_pts.end(), arena.begin(), arena.end());
+    pooled.camera_of.insert(pooled.camera_of.end(), img.size(), jobs[j].camera);
   }
-  if (!fit.ok && fallback_tags_.size() > 0 && any_pixels) {
-    // Too little at the fast scale (heavy blur, a sliver at a seam): the same
-    // pixels once more at the fallback scale before calling it lost (the
-    // camera servers' pairs, at their scale, are pooled again as they are).
-    MatchOptions mo = options_.match;
-    mo.sift.roi_scale = options_.fallback_roi_scale;
-    const PoseFit second = attempt(fallback_tags_, mo);
-    track.fallback = true;
-    if (second.ok || second.inliers >= fit.inliers) fit = second;
-  }
-  track.features = static_cast<int>(tag_pts.size());
+  return fit_tag_pose(pooled.tag_pts, pooled.arena_pts, options_.fit);
+}
+
+RobotTrack Tracker::track_from_fit(size_t robot, const PoseFit& fit, const PooledPairs& pooled,
+                                   const std::string& failures, double t_s) const {
+  RobotTrack track;
+  track.robot_id = robots_[robot].robot.id;
+  track.features = static_cast<int>(pooled.tag_pts.size());
   track.inliers = fit.inliers;
   if (!fit.ok) {
     track.lost = true;
@@ -437,10 +428,37 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   track.error_in = std::sqrt(fit.covariance(0, 0) + fit.covariance(1, 1));
   track.error_deg = std::sqrt(fit.covariance(2, 2)) * 180.0 / kPi;
   std::vector<bool> used(cameras_.size(), false);
-  for (size_t i = 0; i < camera_of.size(); ++i)
-    if (fit.inlier_mask[i]) used[camera_of[i]] = true;
+  for (size_t i = 0; i < pooled.camera_of.size(); ++i)
+    if (fit.inlier_mask[i]) used[pooled.camera_of[i]] = true;
   for (size_t c = 0; c < cameras_.size(); ++c)
     if (used[c]) track.cameras.push_back(cameras_[c].model.id());
+  return track;
+}
+
+RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
+                            double t_s, std::vector<KeptRoi>* keep) const {
+  const RoiInputs in = roi_inputs(robot, jobs, captures);
+  PooledPairs pooled;
+  PoseFit fit = fit_rois(robot, jobs, in, tags_, options_.match, pooled);
+  if (keep) {
+    for (size_t j = 0; j < jobs.size(); ++j)
+      keep->push_back({cameras_[jobs[j].camera].model.id(), robots_[robot].robot.id, t_s, jobs[j].rect,
+                       in.pixels[j].clone(), pooled.matched[j]});
+  }
+  bool fallback = false;
+  if (!fit.ok && fallback_tags_.size() > 0 && in.any_pixels) {
+    // Too little at the fast scale (heavy blur, a sliver at a seam): the same
+    // pixels once more at the fallback scale before calling it lost (the
+    // camera servers' pairs, at their scale, are pooled again as they are).
+    MatchOptions mo = options_.match;
+    mo.sift.roi_scale = options_.fallback_roi_scale;
+    PooledPairs second_pooled;
+    const PoseFit second = fit_rois(robot, jobs, in, fallback_tags_, mo, second_pooled);
+    fallback = true;
+    if (second.ok || second.inliers >= fit.inliers) fit = second, pooled = std::move(second_pooled);
+  }
+  RobotTrack track = track_from_fit(robot, fit, pooled, in.failures, t_s);
+  track.fallback = fallback;
   return track;
 }
 

@@ -264,6 +264,25 @@ class Tracker {
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
   RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
                      double t_s, std::vector<KeptRoi>* keep = nullptr) const;
+  // The steps of measure(): each ROI's pixels (or served pairs), the pooled
+  // fit at one SIFT scale, and the track made of the fit.
+  struct RoiInputs {
+    std::vector<cv::Mat> pixels;                     // per ROI: local pixels (empty: none / remote)
+    std::vector<std::vector<FeaturePair>> served;    // per ROI: a camera server's pairs
+    std::string failures;                            // cameras that failed this cycle
+    bool any_pixels = false;
+  };
+  struct PooledPairs {
+    std::vector<cv::Point2f> tag_pts;
+    std::vector<cv::Point2d> arena_pts;
+    std::vector<size_t> camera_of;                   // per pair
+    std::vector<std::vector<cv::Point2f>> matched;   // per ROI: image px of its pairs
+  };
+  RoiInputs roi_inputs(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures) const;
+  PoseFit fit_rois(size_t robot, const std::vector<RoiJob>& jobs, const RoiInputs& in, const TagLibrary& lib,
+                   const MatchOptions& mo, PooledPairs& pooled) const;
+  RobotTrack track_from_fit(size_t robot, const PoseFit& fit, const PooledPairs& pooled, const std::string& failures,
+                            double t_s) const;
   template <class F>
   void for_each_index(size_t n, F&& f) const;
 

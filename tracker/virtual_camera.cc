@@ -1,5 +1,6 @@
 #include "tracker/virtual_camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -142,108 +143,135 @@ void VirtualCamera::prepare_static_layers() {
 
 cv::Mat VirtualCamera::arena_grid(const cv::Rect& region) const { return layers_.arena(region + cv::Point(1, 1)); }
 
-cv::Mat VirtualCamera::sample_grid(const cv::Rect& box, int ss) const {
+cv::Mat VirtualCamera::sample_grid(const cv::Rect& box, int ss, cv::Mat& buffer) const {
   // The per-pixel arena layer (with its one-pixel border) interpolated to
   // ss x ss samples per pixel: the arena position is smooth at pixel scale.
   // Sample (i, j) of pixel (u, v) sits at (u - 0.5 + (i + 0.5) / ss, ...),
   // which is where cv::resize's INTER_LINEAR puts it.
   const cv::Rect grown(box.x, box.y, box.width + 2, box.height + 2);  // layer coordinates: pixel - 1
   if (ss == 1) return layers_.arena(grown)(cv::Rect(1, 1, box.width, box.height));
-  cv::Mat fine;
-  cv::resize(layers_.arena(grown), fine, cv::Size(grown.width * ss, grown.height * ss), 0, 0, cv::INTER_LINEAR);
-  return fine(cv::Rect(ss, ss, box.width * ss, box.height * ss));
+  cv::resize(layers_.arena(grown), buffer, cv::Size(grown.width * ss, grown.height * ss), 0, 0, cv::INTER_LINEAR);
+  return buffer(cv::Rect(ss, ss, box.width * ss, box.height * ss));
 }
 
-void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out) const {
-  // Supersampled over its bounding box (ss x ss point samples per pixel) and
-  // over the exposure along its motion, then box-filtered down and
-  // composited. The exposure is sampled stratified: `steps` sub-exposure
-  // times (a multiple of ss when moving) in sets of ss; in one pass each
-  // sample of a pixel sees the robot at one time of a set, the times taken
-  // in turn along the sample rows and columns (and shifted pixel to pixel).
-  // A robot costs one pass per set, not one per sub-exposure.
+std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const SceneRobot& robot,
+                                                                         const cv::Rect& region) const {
+  // The exposure is sampled stratified: `steps` sub-exposure times (a
+  // multiple of ss when moving) in sets of ss; in one pass each sample of a
+  // pixel sees the robot at one time of a set, the times taken in turn along
+  // the sample rows and columns (and shifted pixel to pixel). A robot costs
+  // one pass per set, not one per sub-exposure.
   const RenderOptions& o = config_.render;
-  const int ss = o.supersample;
-  const double tppi = Scene::kRobotTexturePxPerIn;
+  RobotExposure e;
+  e.ss = o.supersample;
   const double speed = std::hypot(robot.velocity_in_s.x, robot.velocity_in_s.y);
   const double travel_in = o.exposure_s * (speed + std::abs(robot.omega_rad_s) * robot_top::kDiscRadiusIn);
-  const cv::Rect box =
-      model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
-  if (box.empty()) return;
+  e.box = model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
+  if (e.box.empty()) return std::nullopt;
   const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
-  int steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * ss)), 1, 12);
-  const int per_pass = steps > 1 ? ss : 1;
-  steps = (steps + per_pass - 1) / per_pass * per_pass;
+  e.steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * e.ss)), 1, 12);
+  e.per_pass = e.steps > 1 ? e.ss : 1;
+  e.steps = (e.steps + e.per_pass - 1) / e.per_pass * e.per_pass;
   // arena -> robot frame -> texture pixel, at each sub-exposure time
+  const double tppi = Scene::kRobotTexturePxPerIn;
   const double c = (robot.top_bgra.cols - 1) / 2.0;
-  std::vector<cv::Matx23f> to_texture;
-  for (int k = 0; k < steps; ++k) {
-    const double dt = o.exposure_s * ((k + 0.5) / steps - 0.5);
+  for (int k = 0; k < e.steps; ++k) {
+    const double dt = o.exposure_s * ((k + 0.5) / e.steps - 0.5);
     const double th = robot.pose.theta + robot.omega_rad_s * dt;
     const double px = robot.pose.x + robot.velocity_in_s.x * dt, py = robot.pose.y + robot.velocity_in_s.y * dt;
     const double ct = std::cos(th), st = std::sin(th);
-    to_texture.emplace_back(cv::Matx23d(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st, -tppi * ct,
-                                        c - tppi * (st * px - ct * py)));
+    e.to_texture.emplace_back(cv::Matx23d(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st,
+                                          -tppi * ct, c - tppi * (st * px - ct * py)));
   }
-  const cv::Mat arena_ss = sample_grid(box, ss);
-  cv::Mat tex_map(arena_ss.size(), CV_32FC2), sample;
-  cv::Mat acc(arena_ss.size(), CV_32FC4);  // premultiplied colour + coverage, summed over the passes
-  for (int pass = 0; pass < steps / per_pass; ++pass) {
-    const cv::Matx23f* mats = &to_texture[static_cast<size_t>(pass * per_pass)];
-    if (per_pass == 1) {
-      cv::transform(arena_ss, tex_map, cv::Matx23d(mats[0]));
-    } else {
-      for (int j = 0; j < arena_ss.rows; ++j) {
-        const auto* a = arena_ss.ptr<cv::Vec2f>(j);
-        auto* t = tex_map.ptr<cv::Vec2f>(j);
-        // Sample (i, j) sees sub-exposure (i + j + i / ss + j / ss) % per_pass of this pass.
-        int phase = (j + j / ss) % per_pass, si = 0;
-        for (int i = 0; i < arena_ss.cols; ++i) {
-          const cv::Matx23f& m = mats[phase];
-          t[i] = cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2),
-                           m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
-          ++phase;
-          if (++si == ss) si = 0, ++phase;
-          while (phase >= per_pass) phase -= per_pass;
-        }
-      }
+  return e;
+}
+
+void VirtualCamera::texture_map(const RobotExposure& e, int pass, RenderScratch& scratch) const {
+  // Where each sample of the box reads the robot's texture in this pass.
+  const int ss = e.ss;
+  const cv::Matx23f* mats = &e.to_texture[static_cast<size_t>(pass * e.per_pass)];
+  if (e.per_pass == 1) {
+    // One time for every sample: the affine map of the per-pixel arena layer,
+    // interpolated to the samples (interpolation and an affine map commute),
+    // rather than the map of every interpolated sample.
+    const cv::Rect grown(e.box.x, e.box.y, e.box.width + 2, e.box.height + 2);  // layer coordinates: pixel - 1
+    cv::transform(layers_.arena(grown), scratch.coarse_map, cv::Matx23d(mats[0]));
+    if (ss == 1) {
+      scratch.tex_map = scratch.coarse_map(cv::Rect(1, 1, e.box.width, e.box.height));
+      return;
     }
-    cv::remap(robot.top_bgra, sample, tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-              cv::Scalar(0, 0, 0, 0));
-    for (int j = 0; j < sample.rows; ++j) {
-      const auto* sp = sample.ptr<cv::Vec4b>(j);
-      auto* ap = acc.ptr<cv::Vec4f>(j);
-      for (int i = 0; i < sample.cols; ++i) {
-        const float al = sp[i][3] * (1.0f / 255.0f);
-        const cv::Vec4f v(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, al);
-        ap[i] = pass == 0 ? v : ap[i] + v;
-      }
+    cv::resize(scratch.coarse_map, scratch.fine_map, cv::Size(grown.width * ss, grown.height * ss), 0, 0,
+               cv::INTER_LINEAR);
+    scratch.tex_map = scratch.fine_map(cv::Rect(ss, ss, e.box.width * ss, e.box.height * ss));
+    return;
+  }
+  const cv::Mat arena_ss = sample_grid(e.box, ss, scratch.fine_map);
+  scratch.moving_map.create(arena_ss.size(), CV_32FC2);
+  for (int j = 0; j < arena_ss.rows; ++j) {
+    const auto* a = arena_ss.ptr<cv::Vec2f>(j);
+    auto* t = scratch.moving_map.ptr<cv::Vec2f>(j);
+    // Sample (i, j) sees sub-exposure (i + j + i / ss + j / ss) % per_pass of this pass.
+    int phase = (j + j / ss) % e.per_pass, si = 0;
+    for (int i = 0; i < arena_ss.cols; ++i) {
+      const cv::Matx23f& m = mats[phase];
+      t[i] = cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
+      ++phase;
+      if (++si == ss) si = 0, ++phase;
+      while (phase >= e.per_pass) phase -= e.per_pass;
     }
   }
-  cv::Mat small;
-  if (ss > 1)
-    cv::resize(acc, small, box.size(), 0, 0, cv::INTER_AREA);  // exact box average of ss x ss samples
-  else
-    small = acc;
-  const float inv_passes = static_cast<float>(per_pass) / static_cast<float>(steps);
-  cv::Mat dst = out(box - region.tl());
-  for (int j = 0; j < dst.rows; ++j) {
-    const auto* ap = small.ptr<cv::Vec4f>(j);
-    auto* p = dst.ptr<cv::Vec3f>(j);
-    for (int i = 0; i < dst.cols; ++i) {
-      const float al = ap[i][3] * inv_passes;
-      if (al <= 0) continue;
-      p[i] = p[i] * (1.0f - al) + cv::Vec3f(ap[i][0], ap[i][1], ap[i][2]) * inv_passes;
+  scratch.tex_map = scratch.moving_map;
+}
+
+void VirtualCamera::accumulate_samples(const RobotExposure& e, RenderScratch& scratch) const {
+  // Premultiplied colour and coverage of the samples, box-averaged straight
+  // into their pixels (the ss x ss samples of a pixel and every pass weigh
+  // the same), so no supersampled accumulator is kept.
+  const int ss = e.ss;
+  const float w = static_cast<float>(e.per_pass) / static_cast<float>(e.steps * ss * ss) * (1.0f / 255.0f);
+  for (int j = 0; j < scratch.sample.rows; ++j) {
+    const auto* sp = scratch.sample.ptr<cv::Vec4b>(j);
+    auto* ap = scratch.acc.ptr<cv::Vec4f>(j / ss);
+    for (int i = 0; i < scratch.sample.cols; ++i) {
+      if (!sp[i][3]) continue;  // outside the robot's disc
+      const float al = sp[i][3] * w;
+      ap[i / ss] += cv::Vec4f(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, sp[i][3] * w);
     }
   }
 }
 
-cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
+void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out,
+                               RenderScratch& scratch) const {
+  // Supersampled over its bounding box (ss x ss point samples per pixel) and
+  // over the exposure along its motion, box-filtered down and composited.
+  const std::optional<RobotExposure> e = plan_exposure(robot, region);
+  if (!e) return;
+  scratch.acc.create(e->box.size(), CV_32FC4);
+  scratch.acc.setTo(cv::Scalar::all(0));
+  for (int pass = 0; pass < e->steps / e->per_pass; ++pass) {
+    texture_map(*e, pass, scratch);
+    cv::remap(robot.top_bgra, scratch.sample, scratch.tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar(0, 0, 0, 0));
+    accumulate_samples(*e, scratch);
+  }
+  cv::Mat dst = out(e->box - region.tl());
+  for (int j = 0; j < dst.rows; ++j) {
+    const auto* ap = scratch.acc.ptr<cv::Vec4f>(j);
+    auto* p = dst.ptr<cv::Vec3f>(j);
+    for (int i = 0; i < dst.cols; ++i) {
+      const float al = ap[i][3];
+      if (al <= 0) continue;
+      p[i] = p[i] * (1.0f - al) + cv::Vec3f(ap[i][0], ap[i][1], ap[i][2]);
+    }
+  }
+}
+
+cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region, RenderScratch& scratch) const {
   const RenderOptions& o = config_.render;
-  cv::Mat out;
+  cv::Mat& out = scratch.frame;
   layers_.floor(region).convertTo(out, CV_32FC3);
   for (const auto& robot : scene_.robots())
-    if (robot.present && !robot.top_bgra.empty()) draw_robot(robot, region, out);
+    if (robot.present && !robot.top_bgra.empty()) draw_robot(robot, region, out, scratch);
 
   // Occluders, projected through the same camera, anti-aliased coverage.
   for (const auto& occ : scene_.occluders) {
@@ -330,7 +358,7 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
       e = cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1));
     }
     e &= all;
-    const cv::Mat img = render_region(t_s, e);
+    const cv::Mat img = render_region(t_s, e, scratch_);
     f.rois.push_back(r);
     f.images.push_back(img(cv::Rect(r.x - e.x, r.y - e.y, r.width, r.height)).clone());
   }

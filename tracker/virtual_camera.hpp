@@ -70,18 +70,39 @@ class VirtualCamera final : public FrameSource {
     cv::Mat light;                  // CV_32FC1 HxW: vignetting x light pool (empty: neither)
     std::vector<double> light_key;  // the lighting and options `light` was made for
   };
+  // Working images of one capture, kept from frame to frame so that
+  // rendering does not allocate (and fault in) fresh buffers every cycle.
+  struct RenderScratch {
+    cv::Mat frame;                          // CV_32FC3: the region being rendered
+    cv::Mat coarse_map, fine_map, moving_map;  // texture coordinates, per pixel / per sample
+    cv::Mat tex_map;                        // the one of them a pass reads (a view)
+    cv::Mat sample, acc;                    // a pass's texture samples; premultiplied colour + coverage
+  };
+  // How one robot is sampled over the exposure (see plan_exposure).
+  struct RobotExposure {
+    cv::Rect box;  // frame pixels it may cover, clipped to the region
+    int ss = 1, steps = 1, per_pass = 1;
+    std::vector<cv::Matx23f> to_texture;  // arena -> texture px at each sub-exposure time
+  };
   void prepare_static_layers();
   std::vector<double> light_key() const;
-  cv::Mat render_region(double t_s, const cv::Rect& region) const;
-  cv::Mat arena_grid(const cv::Rect& region) const;        // CV_32FC2 arena inches per pixel (a view of the layer)
-  cv::Mat sample_grid(const cv::Rect& box, int ss) const;  // CV_32FC2 arena inches of ss x ss samples per pixel
-  void draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out) const;
+  cv::Mat render_region(double t_s, const cv::Rect& region, RenderScratch& scratch) const;
+  cv::Mat arena_grid(const cv::Rect& region) const;  // CV_32FC2 arena inches per pixel (a view of the layer)
+  // CV_32FC2 arena inches of ss x ss samples per pixel (a view of the layer or of `buffer`)
+  cv::Mat sample_grid(const cv::Rect& box, int ss, cv::Mat& buffer) const;
+  // The steps of drawing a robot: its exposure, the texture coordinates of a
+  // pass, the pass's samples averaged into the box, then the composite.
+  std::optional<RobotExposure> plan_exposure(const SceneRobot& robot, const cv::Rect& region) const;
+  void texture_map(const RobotExposure& e, int pass, RenderScratch& scratch) const;
+  void accumulate_samples(const RobotExposure& e, RenderScratch& scratch) const;
+  void draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out, RenderScratch& scratch) const;
 
   VirtualCameraConfig config_;
   const Scene& scene_;
   uint64_t seed_;
   CameraModel model_;
   StaticLayers layers_;
+  RenderScratch scratch_;
   bool connected_ = true;
   uint64_t index_ = 0;
 };
