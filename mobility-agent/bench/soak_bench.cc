@@ -172,6 +172,13 @@ class Soak {
   void lift_faults(double t, bool all);
   void take(const StepReport& rep, double t);
   void check_truth(double t);
+  struct Ending {
+    double end_s = 0, t_s = 0, warm_s = 0, rss_warm = -1, wall_s = 0, cpu_s = 0;
+    long stopped_at_end = 0;
+  };
+  long drain(double t, double end_s);
+  int report(const Ending& e);
+  bool write_json(double rss_growth_pct, long unended, long faults_injected, double wall_s, double cpu_s) const;
   void step(double t) {
     take(tb_.advance_to(t), t);
     check_truth(t);
@@ -193,6 +200,7 @@ class Soak {
   long collisions_ = 0, collisions_with_faulted_ = 0, left_arena_ = 0, runaway_at_wall_ = 0;
   long poses_ = 0, cycles_ = 0;
   int permanent_faults_ = 0;
+  double t_ = 0;  // simulated time at the end of the drain
   double next_fault_s_ = 0;
   std::string camera_off_;
   std::map<std::string, AgentEvent> last_event_;  // per robot: what the moves the final stop ended were doing
@@ -372,7 +380,22 @@ int Soak::run() {
       ++next_progress_min;
     }
   }
-  // Drain: no new moves, the faults lifted where a link still reaches the robot.
+  const long stopped_at_end = drain(t, end_s);
+  Ending e;
+  e.end_s = end_s;
+  e.t_s = t_;
+  e.warm_s = warm_s;
+  e.rss_warm = rss_warm;
+  e.stopped_at_end = stopped_at_end;
+  e.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  e.cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  return report(e);
+}
+
+// No new moves, the faults lifted where a link still reaches the robot;
+// what is still under way after kDrainS is ended by an operator stop.
+// Returns how many moves that stop ended.
+long Soak::drain(double t, double end_s) {
   lift_faults(t, true);
   while (tb_.busy() && t < end_s + kDrainS - 1e-9) step(t += cfg_.cycle_s);
   long stopped_at_end = 0;
@@ -388,13 +411,18 @@ int Soak::run() {
     for (int i = 0; i < 40; ++i) step(t += cfg_.cycle_s);
     stopped_at_end = ended_ - before;
   }
+  t_ = t;
+  return stopped_at_end;
+}
+
+int Soak::report(const Ending& e) {
+  const double t = e.t_s, end_s = e.end_s, warm_s = e.warm_s, rss_warm = e.rss_warm, wall_s = e.wall_s, cpu_s = e.cpu_s;
+  const long stopped_at_end = e.stopped_at_end;
   const double rss_end = rss_mib();
   const double rss_growth_pct = rss_warm > 0 ? 100.0 * (rss_end - rss_warm) / rss_warm : 0.0;
   const long unended = accepted_ - ended_;
   long faults_injected = 0;
   for (const auto& [k, n] : faults_) faults_injected += n;
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   const bool sift = opt_.pose_source == PoseSource::Sift;
   std::printf("soak: %d virtual robots, %.1f simulated min (+%.1f s drain), poses from %s\n", kRobots, opt_.minutes,
@@ -439,31 +467,35 @@ int Soak::run() {
   }
   if (accepted_ == 0) std::printf("  FAIL no move was accepted\n");
 
-  if (!opt_.json.empty()) {
-    nlohmann::json j = {{"sim_min", opt_.minutes},
-                        {"robots", kRobots},
-                        {"pose_source", sift ? "sift" : "model"},
-                        {"moves", accepted_},
-                        {"refused", refused_},
-                        {"faults_injected", faults_injected},
-                        {"faults", faults_},
-                        {"outcomes", outcomes_},
-                        {"collisions", collisions_},
-                        {"collisions_with_faulted", collisions_with_faulted_},
-                        {"left_arena", left_arena_},
-                        {"unended", unended},
-                        {"lost_reports", unknown_outcomes_ + duplicate_outcomes_ + no_reason_},
-                        {"rss_growth_pct", rss_growth_pct},
-                        {"wall_s", wall_s},
-                        {"cpu_s", cpu_s}};
-    std::ofstream out(opt_.json);
-    out << j.dump(2) << "\n";
-    if (!out) {
-      std::fprintf(stderr, "mint-bench-soak: cannot write %s\n", opt_.json.c_str());
-      return 1;
-    }
-  }
+  if (!opt_.json.empty() && !write_json(rss_growth_pct, unended, faults_injected, wall_s, cpu_s)) return 1;
   return ok ? 0 : 1;
+}
+
+bool Soak::write_json(double rss_growth_pct, long unended, long faults_injected, double wall_s, double cpu_s) const {
+  const bool sift = opt_.pose_source == PoseSource::Sift;
+  nlohmann::json j = {{"sim_min", opt_.minutes},
+                      {"robots", kRobots},
+                      {"pose_source", sift ? "sift" : "model"},
+                      {"moves", accepted_},
+                      {"refused", refused_},
+                      {"faults_injected", faults_injected},
+                      {"faults", faults_},
+                      {"outcomes", outcomes_},
+                      {"collisions", collisions_},
+                      {"collisions_with_faulted", collisions_with_faulted_},
+                      {"left_arena", left_arena_},
+                      {"unended", unended},
+                      {"lost_reports", unknown_outcomes_ + duplicate_outcomes_ + no_reason_},
+                      {"rss_growth_pct", rss_growth_pct},
+                      {"wall_s", wall_s},
+                      {"cpu_s", cpu_s}};
+  std::ofstream out(opt_.json);
+  out << j.dump(2) << "\n";
+  if (!out) {
+    std::fprintf(stderr, "mint-bench-soak: cannot write %s\n", opt_.json.c_str());
+    return false;
+  }
+  return true;
 }
 
 // The thesis arena under six cameras (as the navigation benchmark), 12
