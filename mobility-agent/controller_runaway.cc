@@ -115,6 +115,9 @@ void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
   for (const Robot& b : robots_) {
     if (!b.out_of_control) continue;
     const RunawayZone z = runaway_zone(b, t_s);
+    // Seen standing (stopped against a wall, say): a parked robot to the
+    // planner and the separation checks, until the camera sees it move again.
+    if (std::hypot(z.to.x - z.from.x, z.to.y - z.from.y) < 1e-9 && z.uncertainty_in < 1.0) continue;
     const std::string& bid = b.controlled.config.id;
     for (size_t i = 0; i < robots_.size(); ++i) {
       Robot& a = robots_[i];

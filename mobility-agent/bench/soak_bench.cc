@@ -238,7 +238,11 @@ void Soak::inject(double t) {
   std::vector<Fault> kinds = {Fault::HeldWheels, Fault::Bump, Fault::CoveredTag};
   if (permanent_faults_ < kMaxPermanentFaults) kinds.insert(kinds.end(), {Fault::SeveredLink, Fault::Cliff, Fault::LowBattery});
   if (opt_.pose_source == PoseSource::Sift && camera_off_.empty()) kinds.push_back(Fault::CameraUnplugged);
-  const Fault f = kinds[pick(kinds.size())];
+  // A runaway robot is the fault that most needs the others' care: a run has
+  // one by its first third at the latest.
+  const bool runaway_due = !faults_.count(name_of(Fault::SeveredLink)) && t >= opt_.minutes * 20.0 &&
+                           permanent_faults_ < kMaxPermanentFaults;
+  const Fault f = runaway_due ? Fault::SeveredLink : kinds[pick(kinds.size())];
   if (f == Fault::CameraUnplugged) {
     camera_off_ = cfg_.cameras[pick(cfg_.cameras.size())].id;
     tb_.camera(camera_off_).set_connected(false);
