@@ -356,10 +356,21 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
       tracks = tracker_->track(t_s, predictions);
   } catch (const tracker::TrackerError& e) {
     report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
+    // No camera answered: every robot is unseen this cycle (the controller
+    // pauses robots it cannot see), not silently left driving.
+    for (const auto& p : predictions) {
+      tracker::RobotTrack unseen;
+      unseen.robot_id = p.robot_id;
+      unseen.reason = e.what();
+      tracks.push_back(std::move(unseen));
+    }
   }
   score_tracking(t_s, predictions, tracks, report);
   for (const auto& failed : last_tracking_cycle().camera_errors)
     report.events.push_back({t_s, "", "fault", "camera: " + failed});
+  // Frozen, unplugged, moved (a fault, naming the camera) and back again.
+  for (const auto& n : last_tracking_cycle().camera_notices)
+    report.events.push_back({t_s, "", n.state == tracker::CameraState::Ok ? "camera" : "fault", n.detail});
   now_s_ = t_s;
   const size_t first_pose = report.poses.size();
   controller_->update(t_s, tracks, report);

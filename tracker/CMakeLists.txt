@@ -7,9 +7,11 @@ add_library(mint_tracker STATIC
   robot_top.cc
   scene.cc
   frame_source.cc
+  camera_health.cc
   virtual_camera.cc
   pose_fit.cc
   tracker.cc
+  tracker_camera_health.cc
 )
 target_link_libraries(mint_tracker PUBLIC mint_common ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
 target_include_directories(mint_tracker PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -28,7 +30,7 @@ add_executable(mint-tracker-timing tools/tracker_timing.cc)
 target_link_libraries(mint-tracker-timing PRIVATE mint_tracker)
 
 # One CppUnit executable per unit.
-foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source)
+foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source camera_health)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cc)
     mint_add_cppunit_test(test_tracker_${unit} SOURCES tests/test_${unit}.cc LIBS mint_tracker)
   endif()

@@ -59,7 +59,14 @@ Frame crop_frame(const std::string& camera_id, uint64_t index, double t_s, const
 
 CaptureSource::CaptureSource(std::string id, std::string uri, cv::Size expected_size)
     : id_(std::move(id)), uri_(std::move(uri)), size_(expected_size) {
+  open();
+}
+
+bool CaptureSource::is_device() const { return uri_.rfind("/dev/video", 0) == 0 || uri_.rfind("v4l2:", 0) == 0; }
+
+void CaptureSource::open() {
   bool opened = false;
+  capture_.release();
   if (uri_.rfind("v4l2:", 0) == 0) {
     const std::string num = uri_.substr(5);
     if (num.empty() || !std::all_of(num.begin(), num.end(), [](unsigned char c) { return std::isdigit(c); }))
@@ -73,12 +80,14 @@ CaptureSource::CaptureSource(std::string id, std::string uri, cv::Size expected_
     opened = capture_.open(uri_, cv::CAP_ANY);
   }
   if (!opened) throw FrameSourceError("camera '" + id_ + "': cannot open '" + uri_ + "'");
-  if (uri_.rfind("/dev/video", 0) == 0 || uri_.rfind("v4l2:", 0) == 0) {
+  if (is_device()) {
     capture_.set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'));
     capture_.set(cv::CAP_PROP_FRAME_WIDTH, size_.width);
     capture_.set(cv::CAP_PROP_FRAME_HEIGHT, size_.height);
   }
 }
+
+void CaptureSource::reopen() { open(); }
 
 Frame CaptureSource::capture(double t_s, const std::vector<cv::Rect>& rois) {
   cv::Mat full;
@@ -87,7 +96,18 @@ Frame CaptureSource::capture(double t_s, const std::vector<cv::Rect>& rois) {
   if (full.size() != size_)
     throw FrameSourceError("camera '" + id_ + "' (" + uri_ + "): frame is " + size_text(full.size()) + ", expected " +
                            size_text(size_));
-  return crop_frame(id_, index_++, t_s, to_bgr(full), rois);
+  Frame f = crop_frame(id_, index_++, t_s, to_bgr(full), rois);
+  if (is_device()) {
+    // V4L2: the buffer's timestamp (0 where the driver gives none: then
+    // only the pixels can show a repeated frame).
+    const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
+    if (ms > 0) f.stamped = true, f.stamp_s = ms / 1000.0;
+  } else {
+    // A file's frame position: the frame just read.
+    const double next = capture_.get(cv::CAP_PROP_POS_FRAMES);
+    if (next >= 1) f.stamped = true, f.index = static_cast<uint64_t>(next) - 1;
+  }
+  return f;
 }
 
 ImageFileSource::ImageFileSource(std::string id, std::string path, cv::Size expected_size)

@@ -21,8 +21,15 @@ class FrameSourceError : public std::runtime_error {
 
 struct Frame {
   std::string camera_id;
-  uint64_t index = 0;           // capture counter of this source
-  double time_s = 0.0;          // capture time (injected clock)
+  uint64_t index = 0;   // capture counter of this source
+  double time_s = 0.0;  // capture time (injected clock)
+  // Whether `index` (and `stamp_s`, when >= 0) come from the source itself
+  // (a renderer's frame counter, a video's frame position, a V4L2 buffer
+  // timestamp): a frame delivered again then repeats them. False: only
+  // this process counted, and only the pixels show a repeat (a still image,
+  // a device without timestamps). See tracker/camera_health.hpp.
+  bool stamped = false;
+  double stamp_s = -1;          // the source's own capture timestamp; -1: none
   cv::Size size;                // full frame size
   std::vector<cv::Rect> rois;   // what `images` hold (clipped to the frame)
   std::vector<cv::Mat> images;  // BGR CV_8UC3, one per ROI
@@ -37,6 +44,10 @@ class FrameSource {
   // the requested ROIs clipped to the frame (empty ones dropped); no ROIs ->
   // one ROI, the whole frame. Throws FrameSourceError.
   virtual Frame capture(double t_s, const std::vector<cv::Rect>& rois) = 0;
+  // After a failed capture (a camera unplugged): gets the device again, so
+  // that the next capture can answer. Throws FrameSourceError while it
+  // cannot. Sources with nothing to reopen leave it to the next capture.
+  virtual void reopen() {}
 };
 
 // Shared by the sources: crops a full frame into the ROIs of `rois`.
@@ -52,8 +63,11 @@ class CaptureSource final : public FrameSource {
   const std::string& id() const override { return id_; }
   cv::Size size() const override { return size_; }
   Frame capture(double t_s, const std::vector<cv::Rect>& rois) override;
+  void reopen() override;
 
  private:
+  void open();
+  bool is_device() const;
   std::string id_, uri_;
   cv::Size size_;
   cv::VideoCapture capture_;

@@ -79,6 +79,13 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     }
   if (cameras_.empty()) throw TrackerError("tracker: no cameras");
   for (const auto& c : cameras_) camera_reach_.push_back(reach_of(c.model));
+  std::vector<std::string> camera_ids;
+  for (const auto& c : cameras_) camera_ids.push_back(c.model.id());
+  try {
+    health_ = CameraHealth(camera_ids, options_.health);
+  } catch (const std::invalid_argument& e) {
+    throw TrackerError(std::string("tracker: ") + e.what());
+  }
   ids.clear();
   std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
@@ -212,7 +219,7 @@ void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
   std::vector<RemoteCameras::Roi> rois;
   std::vector<std::pair<size_t, size_t>> slot;  // (camera, rect) of each ROI
   for (size_t c = 0; c < captures.size(); ++c) {
-    if (!captures[c].wanted || !is_remote(c)) continue;
+    if (!captures[c].wanted || !is_remote(c) || captures[c].skipped) continue;
     for (size_t i = 0; i < captures[c].rects.size(); ++i) {
       const bool whole = captures[c].rects[i] == cv::Rect(cv::Point(0, 0), cameras_[c].model.size());
       rois.push_back({cameras_[c].model.id(), captures[c].rects[i], captures[c].tags[i],
@@ -247,10 +254,10 @@ void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
 void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
   std::vector<size_t> wanted, wanted_local;
   for (size_t c = 0; c < captures.size(); ++c)
-    if (captures[c].wanted) {
-      wanted.push_back(c);
-      if (!is_remote(c)) wanted_local.push_back(c);
-    }
+    if (captures[c].wanted) wanted.push_back(c);
+  skip_unhealthy(t_s, captures, wanted);
+  for (size_t c : wanted)
+    if (!is_remote(c) && !captures[c].skipped) wanted_local.push_back(c);
   // The camera servers work while the local cameras capture.
   std::future<void> remote;
   if (remote_) remote = std::async(std::launch::async, [&] { ask_remote(t_s, captures); });
@@ -258,6 +265,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
     const size_t c = wanted_local[k];
     CameraCapture& cap = captures[c];
     try {
+      if (health_.reopen_due(c, t_s)) cameras_[c].source->reopen();
       cap.frame = cameras_[c].source->capture(t_s, cap.rects);
       if (cap.frame.size != cameras_[c].model.size())
         throw FrameSourceError("camera '" + cameras_[c].model.id() + "': frame size changed to " +
@@ -281,6 +289,8 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
           cameras_[c].model = std::move(model);
           break;
         }
+  judge_frames(t_s, captures, wanted);
+  stats_.camera_notices = health_.take_notices();
   int ok = 0;
   std::string all;
   for (size_t c : wanted) {
@@ -288,7 +298,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
       ++ok;
       ++stats_.cameras_captured;
     } else {
-      stats_.camera_errors.push_back(captures[c].error);
+      if (!captures[c].skipped) stats_.camera_errors.push_back(captures[c].error);
       all += (all.empty() ? "" : "; ") + captures[c].error;
     }
   }
@@ -350,7 +360,7 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
 }
 
 RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
-                            double t_s, std::vector<KeptRoi>* keep) const {
+                            double t_s, std::vector<KeptRoi>* keep, std::vector<CameraView>* views) const {
   const RobotState& state = robots_[robot];
   RobotTrack track;
   track.robot_id = state.robot.id;
@@ -409,8 +419,8 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   PoseFit fit = attempt(tags_, options_.match);
   if (keep) {
     for (size_t j = 0; j < jobs.size(); ++j)
-      keep->push_back({cameras_[jobs[j].camera].model.id(), state.robot.id, t_s, jobs[j].rect, pixels[j].clone(),
-                       matched[j]});
+      keep->push_back(
+          {cameras_[jobs[j].camera].model.id(), state.robot.id, t_s, jobs[j].rect, pixels[j].clone(), matched[j]});
   }
   if (!fit.ok && fallback_tags_.size() > 0 && any_pixels) {
     // Too little at the fast scale (heavy blur, a sliver at a seam): the same
@@ -424,6 +434,9 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   }
   track.features = static_cast<int>(tag_pts.size());
   track.inliers = fit.inliers;
+  // Each camera on its own, whatever the pooled fit made of it: a moved
+  // camera's features are the pooled fit's outliers.
+  if (views) *views = views_per_camera(tag_pts, arena_pts, camera_of);
   if (!fit.ok) {
     track.lost = true;
     track.reason = fit.reason + (failures.empty() ? "" : " (camera failures: " + failures + ")");
@@ -526,6 +539,7 @@ std::vector<Tracker::CameraCapture> Tracker::captures_for(const CyclePlan& plan)
         captures[j.camera].wanted = true;
         captures[j.camera].rects.push_back(j.rect);
         captures[j.camera].tags.push_back({robots_[k].robot.tag_id});
+        if (plan.pred[k] && plan.pred[k]->moving) captures[j.camera].moving.push_back(j.rect);
       }
   }
   return captures;
@@ -558,7 +572,8 @@ void Tracker::refine_full_scan(double t_s, std::vector<CameraCapture>& captures,
 
 std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
                                              const std::vector<CameraCapture>& captures,
-                                             std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep) const {
+                                             std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep,
+                                             std::vector<std::vector<CameraView>>& views) const {
   std::vector<size_t> measured(plan.roi_robots.begin(), plan.roi_robots.end());
   std::sort(measured.begin(), measured.end());
   std::vector<std::vector<KeptRoi>> kept(keep ? measured.size() : 0);  // one per worker: no sharing
@@ -573,7 +588,8 @@ std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
       result[k] = t;
       return;
     }
-    result[k] = measure(k, js, captures, t_s, keep ? &kept[i] : nullptr);
+    const bool parked = !plan.pred[k] || !plan.pred[k]->moving;
+    result[k] = measure(k, js, captures, t_s, keep ? &kept[i] : nullptr, parked ? &views[k] : nullptr);
   });
   if (!keep) return measured;
   for (auto& rois : kept)
@@ -653,8 +669,11 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
 
   if (plan.full_scan) refine_full_scan(t_s, captures, plan);
   std::vector<RobotTrack> result(robots_.size());
-  const std::vector<size_t> measured = measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr);
+  std::vector<std::vector<CameraView>> views(robots_.size());
+  const std::vector<size_t> measured =
+      measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr, views);
   update_states(measured, plan, result);
+  compare_views(t_s, plan, views);
   stats_.process_ms = ms_since(t_cycle) - stats_.capture_ms;
   stats_.process_cpu_ms = process_cpu_ms() - cpu_cycle - capture_cpu_ms;
   return result;

@@ -43,6 +43,7 @@
 #include <string>
 #include <vector>
 
+#include "tracker/camera_health.hpp"
 #include "tracker/camera_model.hpp"
 #include "tracker/frame_source.hpp"
 #include "tracker/pose_fit.hpp"
@@ -140,7 +141,8 @@ struct TrackerOptions {
   double fallback_roi_scale = 1.0;      // a failed node is retried from the same pixels at this SIFT scale (0: never)
   SiftOptions full_scan_sift{1500, 0.04, 0.5};  // whole-frame SIFT of a full scan (coarse, then refined)
   PoseFitOptions fit;
-  bool parallel = true;  // nodes (and cameras) on OpenCV's worker threads
+  CameraHealthOptions health;  // frozen, unplugged and moved cameras (tracker/camera_health.hpp)
+  bool parallel = true;        // nodes (and cameras) on OpenCV's worker threads
 };
 
 struct CycleStats {
@@ -153,7 +155,11 @@ struct CycleStats {
   double process_ms =
       0;  // the tracker's own cost (wall): the whole cycle (ROI planning, SIFT, matching, fusion) minus capture_ms
   double process_cpu_ms = 0;               // the same in CPU time of all threads (robust to a loaded machine)
-  std::vector<std::string> camera_errors;  // cameras that failed this cycle
+  std::vector<std::string> camera_errors;  // cameras whose capture failed this cycle
+  // Cameras that changed state this cycle (frozen, unplugged, moved, back):
+  // a frozen or moved camera's pixels are left out of every fit, an
+  // unplugged one is asked again every CameraHealthOptions::reopen_every_s.
+  std::vector<CameraNotice> camera_notices;
   // When this cycle's frames were in hand (steady clock): after the local
   // cameras' capture (a virtual camera's rendering is its exposure), or
   // when the frames were asked for if camera servers took part (their
@@ -224,6 +230,8 @@ class Tracker {
   struct CameraCapture {
     bool wanted = false;
     bool ok = false;
+    bool skipped = false;          // not asked (unplugged until its reopen, or moved)
+    std::vector<cv::Rect> moving;  // the rects of robots commanded to move (their pixels must change)
     std::string error;
     Frame frame;                  // local cameras
     std::vector<cv::Rect> rects;  // empty: the whole frame (local cameras)
@@ -248,7 +256,13 @@ class Tracker {
   std::vector<CameraCapture> captures_for(const CyclePlan& plan) const;
   void refine_full_scan(double t_s, std::vector<CameraCapture>& captures, CyclePlan& plan);
   std::vector<size_t> measure_planned(double t_s, const CyclePlan& plan, const std::vector<CameraCapture>& captures,
-                                      std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep) const;
+                                      std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep,
+                                      std::vector<std::vector<CameraView>>& views) const;
+  // Parked robots seen by several cameras: does every camera still agree?
+  void compare_views(double t_s, const CyclePlan& plan, const std::vector<std::vector<CameraView>>& views);
+  // capture_all's bookkeeping: which cameras to ask, and what their frames say about them.
+  void skip_unhealthy(double t_s, std::vector<CameraCapture>& captures, const std::vector<size_t>& wanted);
+  void judge_frames(double t_s, std::vector<CameraCapture>& captures, const std::vector<size_t>& wanted);
   void update_states(const std::vector<size_t>& measured, const CyclePlan& plan, std::vector<RobotTrack>& result);
   double edge_of(size_t robot) const;
 
@@ -263,7 +277,11 @@ class Tracker {
   void full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots, std::vector<Pose2>& found,
                  std::vector<bool>& ok, std::vector<std::optional<Pose2>>& candidates);
   RobotTrack measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
-                     double t_s, std::vector<KeptRoi>* keep = nullptr) const;
+                     double t_s, std::vector<KeptRoi>* keep = nullptr, std::vector<CameraView>* views = nullptr) const;
+  // Each camera's own fit of a robot from its features alone (two or more cameras).
+  std::vector<CameraView> views_per_camera(const std::vector<cv::Point2f>& tag_pts,
+                                           const std::vector<cv::Point2d>& arena_pts,
+                                           const std::vector<size_t>& camera_of) const;
   template <class F>
   void for_each_index(size_t n, F&& f) const;
 
@@ -282,6 +300,7 @@ class Tracker {
   TrackerOptions options_;
   double last_full_scan_s_ = -1e300;
   CycleStats stats_;
+  CameraHealth health_;
   bool keep_rois_ = false;
   std::vector<KeptRoi> kept_;
 };

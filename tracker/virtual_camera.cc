@@ -307,6 +307,12 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region) const {
 Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   if (!connected_) throw FrameSourceError("camera '" + config_.id + "': not connected (virtual camera unplugged)");
   if (!std::isfinite(t_s)) throw FrameSourceError("camera '" + config_.id + "': capture time is not finite");
+  if (frozen_) {
+    Frame again = crop_frame(config_.id, frozen_->index, frozen_->time_s, frozen_->images.at(0), rois);
+    again.stamped = true, again.stamp_s = frozen_->stamp_s;
+    return again;
+  }
+  last_t_s_ = t_s;
   const cv::Rect all(0, 0, config_.size.width, config_.size.height);
   const RenderOptions& o = config_.render;
   const int margin = static_cast<int>(std::ceil(3.0 * o.blur_sigma)) + 2;
@@ -315,6 +321,8 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   f.camera_id = config_.id;
   f.index = index_++;
   f.time_s = t_s;
+  f.stamped = true;  // the render counter and scene time: a repeated frame repeats both
+  f.stamp_s = t_s;
   f.size = config_.size;
   const std::vector<cv::Rect> wanted = rois.empty() ? std::vector<cv::Rect>{all} : rois;
   for (const auto& want : wanted) {
@@ -335,6 +343,34 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
     f.images.push_back(img(cv::Rect(r.x - e.x, r.y - e.y, r.width, r.height)).clone());
   }
   return f;
+}
+
+void VirtualCamera::set_frozen(bool frozen) {
+  if (!frozen) {
+    frozen_.reset();
+    return;
+  }
+  if (frozen_) return;
+  // The last frame, whole: what a stuck driver keeps handing out.
+  const uint64_t index = index_ > 0 ? index_ - 1 : 0;
+  const bool was_connected = connected_;
+  connected_ = true;
+  Frame last = capture(last_t_s_, {});
+  connected_ = was_connected;
+  index_ = index + 1;
+  last.index = index;
+  frozen_ = std::move(last);
+}
+
+void VirtualCamera::move_to(const cv::Matx33d& image_to_arena) {
+  // The geometry layers are the constructor's: build a camera at the new
+  // pose and take them over, keeping this one's counters and state.
+  VirtualCameraConfig moved_config = config_;
+  moved_config.image_to_arena = image_to_arena;
+  VirtualCamera moved(moved_config, scene_, seed_);
+  config_ = std::move(moved.config_);
+  model_ = std::move(moved.model_);
+  layers_ = std::move(moved.layers_);
 }
 
 }  // namespace mint::tracker

@@ -52,6 +52,14 @@ class VirtualCamera final : public FrameSource {
 
   // Simulates unplugging the camera: capture() then throws FrameSourceError.
   void set_connected(bool connected) { connected_ = connected; }
+  // Fault injection: a frozen camera delivers its last frame again (same
+  // pixels, index and stamp) until unfrozen. The frame is rendered once, at
+  // the last capture's time and the scene as it stands now (call it
+  // between cycles).
+  void set_frozen(bool frozen);
+  // Fault injection: the camera is knocked (its true geometry changes; the
+  // tracker keeps its old calibration). `image_to_arena` as in the config.
+  void move_to(const cv::Matx33d& image_to_arena);
   // Ground truth geometry (for tests and benchmarks only; never the tracker's).
   const CameraModel& true_model() const { return model_; }
   const RenderOptions& options() const { return config_.render; }
@@ -84,6 +92,8 @@ class VirtualCamera final : public FrameSource {
   StaticLayers layers_;
   bool connected_ = true;
   uint64_t index_ = 0;
+  double last_t_s_ = 0.0;        // the last capture's time (what a freeze repeats)
+  std::optional<Frame> frozen_;  // while frozen: the whole frame delivered again
 };
 
 }  // namespace mint::tracker

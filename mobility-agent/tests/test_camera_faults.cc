@@ -1,0 +1,162 @@
+// Camera faults injected for real on the closed-loop virtual testbed (real
+// driver, real SIFT tracker, virtual Roombas and cameras), judged by the
+// true pose: a camera frozen mid-move (the same frame again, its index not
+// advancing) is reported within 5 cycles and its stale pixels never drive
+// the robot past its target; an unplugged camera is retried and rejoins;
+// a knocked camera is named by the parked robot it sees elsewhere.
+#include <cppunit/extensions/HelperMacros.h>
+
+#include <cmath>
+#include <string>
+
+#include "mobility-agent/bench/nav_world.hpp"
+
+using namespace mint;
+using namespace mint::agent;
+using namespace mint::agent::navbench;
+
+namespace {
+
+double distance_to(const Pose2& p, const Point2& q) { return std::hypot(p.x - q.x, p.y - q.y); }
+
+// How far past `goal` the robot is along the way it came from `start`.
+double past_target(const Pose2& p, const Point2& start, const Point2& goal) {
+  const double dx = goal.x - start.x, dy = goal.y - start.y, len = std::hypot(dx, dy);
+  return ((p.x - goal.x) * dx + (p.y - goal.y) * dy) / len;
+}
+
+const AgentEvent* event_with(const RunStats& s, const std::string& kind, const std::string& a, const std::string& b) {
+  for (const auto& e : s.events)
+    if (e.kind == kind && e.detail.find(a) != std::string::npos && e.detail.find(b) != std::string::npos) return &e;
+  return nullptr;
+}
+
+// Events whose detail starts with `text`.
+int events_with(const RunStats& s, const std::string& kind, const std::string& text) {
+  int n = 0;
+  for (const auto& e : s.events) n += e.kind == kind && e.detail.rfind(text, 0) == 0;
+  return n;
+}
+
+// Two cameras that both see the whole 72 x 54 in arena.
+TestbedConfig two_overlapping_cameras() {
+  TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+  cfg.cameras.push_back(cfg.cameras[0]);
+  cfg.cameras[1].id = "cam1";
+  cfg.cameras[1].center_in = {37, 27.5};
+  return cfg;
+}
+
+}  // namespace
+
+class CameraFaultsTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(CameraFaultsTest);
+  CPPUNIT_TEST(a_camera_frozen_mid_move_is_reported_and_never_drives_the_robot_past_its_target);
+  CPPUNIT_TEST(a_frozen_camera_is_left_out_and_another_covers);
+  CPPUNIT_TEST(an_unplugged_camera_is_reopened_and_rejoins);
+  CPPUNIT_TEST(a_moved_camera_is_reported_by_name_and_left_out);
+  CPPUNIT_TEST_SUITE_END();
+
+ public:
+  void a_camera_frozen_mid_move_is_reported_and_never_drives_the_robot_past_its_target() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);  // one camera: nobody else sees the robot
+    const Point2 start{14, 14}, goal{56, 38};
+    add_robot(cfg, {start.x, start.y, 0});
+    VirtualTestbed tb(cfg);
+    tb.submit({1, "r0", goal, 200.0, 0.0});
+    double frozen_at = -1, worst_past = -1e9;
+    const RunStats s = run(tb, cfg, 25.0, [&](double t) {
+      worst_past = std::max(worst_past, past_target(tb.true_pose("r0"), start, goal));
+      // Mid-move, close to the target: stale poses would push it past.
+      if (frozen_at < 0 && distance_to(tb.true_pose("r0"), goal) < 8.0) {
+        tb.camera("cam0").set_frozen(true);
+        frozen_at = t;
+      }
+      return true;
+    });
+    CPPUNIT_ASSERT(frozen_at > 0);
+    const AgentEvent* fault = event_with(s, "fault", "camera cam0 frozen", "index not advancing");
+    CPPUNIT_ASSERT_MESSAGE("no frozen-camera fault", fault);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(fault->t_s) + " vs " + std::to_string(frozen_at),
+                           fault->t_s <= frozen_at + 5 * cfg.cycle_s + 1e-9);
+    CPPUNIT_ASSERT_EQUAL(1, events_with(s, "fault", "camera cam0 frozen"));  // once, not every cycle
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(worst_past), worst_past <= 1.0);
+    // Paused as unseen, no pose from the frozen frames, and the move ends.
+    CPPUNIT_ASSERT(has_event(s, "r0", "lost"));
+    CPPUNIT_ASSERT(tb.last_pose("r0")->t_s <= frozen_at + 1e-9);
+    CPPUNIT_ASSERT(!s.timed_out);
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o && !o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(o->reason, o->reason.find("lost") != std::string::npos);
+  }
+
+  void a_frozen_camera_is_left_out_and_another_covers() {
+    TestbedConfig cfg = two_overlapping_cameras();
+    add_robot(cfg, {14, 14, 0});
+    VirtualTestbed tb(cfg);
+    const Point2 goal{58, 40};
+    tb.submit({1, "r0", goal, 200.0, 0.0});
+    const RunStats s = run(tb, cfg, 30.0, [&](double t) {
+      if (std::fabs(t - 1.5) < 1e-6) tb.camera("cam0").set_frozen(true);
+      return true;
+    });
+    CPPUNIT_ASSERT(event_with(s, "fault", "camera cam0 frozen", "left out"));
+    CPPUNIT_ASSERT(!has_event(s, "r0", "lost"));
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o && o->arrived);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+
+  void an_unplugged_camera_is_reopened_and_rejoins() {
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, {14, 14, 0});
+    VirtualTestbed tb(cfg);
+    const Point2 goal{56, 38};
+    tb.submit({1, "r0", goal, 200.0, 0.0});
+    const double unplug = 1.5, replug = 4.0;
+    const RunStats s = run(tb, cfg, 30.0, [&](double t) {
+      if (std::fabs(t - unplug) < 1e-6) tb.camera("cam0").set_connected(false);
+      if (std::fabs(t - replug) < 1e-6) tb.camera("cam0").set_connected(true);
+      return true;
+    });
+    const AgentEvent* gone = event_with(s, "fault", "camera cam0 unplugged", "reopened every");
+    CPPUNIT_ASSERT(gone && gone->t_s <= unplug + 2 * cfg.cycle_s);
+    // Asked again every 2 s, not every cycle, while it does not answer.
+    const int tries = events_with(s, "fault", "camera: camera 'cam0'");
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(tries), tries >= 1 && tries <= 2);
+    const AgentEvent* back = event_with(s, "camera", "camera cam0 answers again", "rejoined");
+    CPPUNIT_ASSERT(back && back->t_s >= replug && back->t_s <= replug + 2.0 + 2 * cfg.cycle_s);
+    CPPUNIT_ASSERT(has_event(s, "r0", "lost") && has_event(s, "r0", "found"));
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o);
+    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+
+  void a_moved_camera_is_reported_by_name_and_left_out() {
+    TestbedConfig cfg = two_overlapping_cameras();
+    add_robot(cfg, {30, 25, 0.3});
+    VirtualTestbed tb(cfg);
+    tb.advance_to(2.5);  // parked: both cameras agree where it is
+    // cam1 is knocked: what it sees is 3 in off from what its calibration says.
+    const cv::Matx33d h = tb.camera("cam1").true_model().image_to_arena_homography();
+    const cv::Matx33d shift(1, 0, 3.0, 0, 1, 0, 0, 0, 1);
+    tb.camera("cam1").move_to(shift * h);
+    RunStats s;
+    s.events = tb.advance_to(6.0).events;
+    s.t_s = 6.0;
+    const AgentEvent* moved = event_with(s, "fault", "camera cam1 moved", "parked robot r0");
+    CPPUNIT_ASSERT_MESSAGE("no moved-camera fault", moved);
+    CPPUNIT_ASSERT(moved->detail.find("cam0") != std::string::npos);  // who it disagrees with
+    CPPUNIT_ASSERT(!event_with(s, "fault", "camera cam0 moved", ""));
+    // Left out: the robot still drives on cam0 alone and arrives where asked.
+    const Point2 goal{50, 36};
+    tb.submit({1, "r0", goal, 200.0, s.t_s});
+    s = run(tb, cfg, s.t_s + 25.0, s.t_s);
+    const MoveOutcome* o = outcome_of(s, 1);
+    CPPUNIT_ASSERT(o && o->arrived);
+    CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+};
+
+CPPUNIT_TEST_SUITE_REGISTRATION(CameraFaultsTest);
