@@ -11,7 +11,7 @@ add_library(mint_tracker STATIC
   virtual_camera.cc
   pose_fit.cc
   tracker.cc
-  tracker_camera_health.cc
+  tracker_capture.cc
 )
 target_link_libraries(mint_tracker PUBLIC mint_common ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
 target_include_directories(mint_tracker PUBLIC ${OpenCV_INCLUDE_DIRS})

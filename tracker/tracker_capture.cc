@@ -1,11 +1,49 @@
-// The tracker's side of camera health (tracker/camera_health.hpp): which
-// cameras a cycle asks, what their frames say about them, and whether the
-// cameras that see a parked robot still agree where it is.
+// Where the tracker's pixels come from besides its local cameras (one
+// round to the camera servers), and its side of camera health
+// (tracker/camera_health.hpp): which cameras a cycle asks, what their
+// frames say about them, and whether the cameras that see a parked robot
+// still agree where it is.
 #include <algorithm>
 
 #include "tracker/tracker.hpp"
 
 namespace mint::tracker {
+
+void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
+  std::vector<RemoteCameras::Roi> rois;
+  std::vector<std::pair<size_t, size_t>> slot;  // (camera, rect) of each ROI
+  for (size_t c = 0; c < captures.size(); ++c) {
+    if (!captures[c].wanted || !is_remote(c) || captures[c].skipped) continue;
+    for (size_t i = 0; i < captures[c].rects.size(); ++i) {
+      const bool whole = captures[c].rects[i] == cv::Rect(cv::Point(0, 0), cameras_[c].model.size());
+      rois.push_back({cameras_[c].model.id(), captures[c].rects[i], captures[c].tags[i],
+                      whole ? options_.full_scan_sift.max_features : 0});
+      slot.emplace_back(c, i);
+    }
+    captures[c].served.assign(captures[c].rects.size(), {});
+    captures[c].ok = true;
+  }
+  if (rois.empty()) return;
+  std::vector<RemoteCameras::Result> results;
+  try {
+    results = remote_->match(cycle_, t_s, rois);
+    if (results.size() != rois.size())
+      throw TrackerError("camera servers returned " + std::to_string(results.size()) + " results for " +
+                         std::to_string(rois.size()) + " ROIs");
+  } catch (const std::exception& e) {
+    results.assign(rois.size(), RemoteCameras::Result{false, e.what(), {}});
+  }
+  for (size_t k = 0; k < rois.size(); ++k) {
+    CameraCapture& cap = captures[slot[k].first];
+    if (!results[k].ok) {
+      // One failed ROI and the camera is missing this cycle (its server did not answer, or the camera failed).
+      if (cap.ok) cap.error = "camera '" + rois[k].camera_id + "': " + results[k].error;
+      cap.ok = false;
+      continue;
+    }
+    cap.served[slot[k].second] = std::move(results[k].matches);
+  }
+}
 
 void Tracker::skip_unhealthy(double t_s, std::vector<CameraCapture>& captures, const std::vector<size_t>& wanted) {
   // A moved camera's pixels would give wrong poses; an unplugged one is
