@@ -79,6 +79,13 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     }
   if (cameras_.empty()) throw TrackerError("tracker: no cameras");
   for (const auto& c : cameras_) camera_reach_.push_back(reach_of(c.model));
+  std::vector<std::string> camera_ids;
+  for (const auto& c : cameras_) camera_ids.push_back(c.model.id());
+  try {
+    health_ = CameraHealth(camera_ids, options_.health);
+  } catch (const std::invalid_argument& e) {
+    throw TrackerError(std::string("tracker: ") + e.what());
+  }
   ids.clear();
   std::map<std::string, std::string> tag_owner;
   for (auto& r : robots) {
@@ -208,49 +215,13 @@ Tracker::ArenaBox Tracker::reach_of(const CameraModel& model) {
   return {box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn};
 }
 
-void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
-  std::vector<RemoteCameras::Roi> rois;
-  std::vector<std::pair<size_t, size_t>> slot;  // (camera, rect) of each ROI
-  for (size_t c = 0; c < captures.size(); ++c) {
-    if (!captures[c].wanted || !is_remote(c)) continue;
-    for (size_t i = 0; i < captures[c].rects.size(); ++i) {
-      const bool whole = captures[c].rects[i] == cv::Rect(cv::Point(0, 0), cameras_[c].model.size());
-      rois.push_back({cameras_[c].model.id(), captures[c].rects[i], captures[c].tags[i],
-                      whole ? options_.full_scan_sift.max_features : 0});
-      slot.emplace_back(c, i);
-    }
-    captures[c].served.assign(captures[c].rects.size(), {});
-    captures[c].ok = true;
-  }
-  if (rois.empty()) return;
-  std::vector<RemoteCameras::Result> results;
-  try {
-    results = remote_->match(cycle_, t_s, rois);
-    if (results.size() != rois.size())
-      throw TrackerError("camera servers returned " + std::to_string(results.size()) + " results for " +
-                         std::to_string(rois.size()) + " ROIs");
-  } catch (const std::exception& e) {
-    results.assign(rois.size(), RemoteCameras::Result{false, e.what(), {}});
-  }
-  for (size_t k = 0; k < rois.size(); ++k) {
-    CameraCapture& cap = captures[slot[k].first];
-    if (!results[k].ok) {
-      // One failed ROI and the camera is missing this cycle (its server did not answer, or the camera failed).
-      if (cap.ok) cap.error = "camera '" + rois[k].camera_id + "': " + results[k].error;
-      cap.ok = false;
-      continue;
-    }
-    cap.served[slot[k].second] = std::move(results[k].matches);
-  }
-}
-
 void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
   std::vector<size_t> wanted, wanted_local;
   for (size_t c = 0; c < captures.size(); ++c)
-    if (captures[c].wanted) {
-      wanted.push_back(c);
-      if (!is_remote(c)) wanted_local.push_back(c);
-    }
+    if (captures[c].wanted) wanted.push_back(c);
+  skip_unhealthy(t_s, captures, wanted);
+  for (size_t c : wanted)
+    if (!is_remote(c) && !captures[c].skipped) wanted_local.push_back(c);
   // The camera servers work while the local cameras capture.
   std::future<void> remote;
   if (remote_) remote = std::async(std::launch::async, [&] { ask_remote(t_s, captures); });
@@ -258,6 +229,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
     const size_t c = wanted_local[k];
     CameraCapture& cap = captures[c];
     try {
+      if (health_.reopen_due(c, t_s)) cameras_[c].source->reopen();
       cap.frame = cameras_[c].source->capture(t_s, cap.rects);
       if (cap.frame.size != cameras_[c].model.size())
         throw FrameSourceError("camera '" + cameras_[c].model.id() + "': frame size changed to " +
@@ -281,6 +253,8 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
           cameras_[c].model = std::move(model);
           break;
         }
+  judge_frames(t_s, captures, wanted);
+  stats_.camera_notices = health_.take_notices();
   int ok = 0;
   std::string all;
   for (size_t c : wanted) {
@@ -288,7 +262,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
       ++ok;
       ++stats_.cameras_captured;
     } else {
-      stats_.camera_errors.push_back(captures[c].error);
+      if (!captures[c].skipped) stats_.camera_errors.push_back(captures[c].error);
       all += (all.empty() ? "" : "; ") + captures[c].error;
     }
   }
@@ -436,7 +410,7 @@ RobotTrack Tracker::track_from_fit(size_t robot, const PoseFit& fit, const Poole
 }
 
 RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const std::vector<CameraCapture>& captures,
-                            double t_s, std::vector<KeptRoi>* keep) const {
+                            double t_s, std::vector<KeptRoi>* keep, std::vector<CameraView>* views) const {
   const RoiInputs in = roi_inputs(robot, jobs, captures);
   PooledPairs pooled;
   PoseFit fit = fit_rois(robot, jobs, in, tags_, options_.match, pooled);
@@ -459,6 +433,9 @@ RobotTrack Tracker::measure(size_t robot, const std::vector<RoiJob>& jobs, const
   }
   RobotTrack track = track_from_fit(robot, fit, pooled, in.failures, t_s);
   track.fallback = fallback;
+  // Each camera on its own, whatever the pooled fit made of it: a moved
+  // camera's features are the pooled fit's outliers.
+  if (views) *views = views_per_camera(pooled.tag_pts, pooled.arena_pts, pooled.camera_of);
   return track;
 }
 
@@ -544,6 +521,7 @@ std::vector<Tracker::CameraCapture> Tracker::captures_for(const CyclePlan& plan)
         captures[j.camera].wanted = true;
         captures[j.camera].rects.push_back(j.rect);
         captures[j.camera].tags.push_back({robots_[k].robot.tag_id});
+        if (plan.pred[k] && plan.pred[k]->moving) captures[j.camera].moving.push_back(j.rect);
       }
   }
   return captures;
@@ -576,7 +554,8 @@ void Tracker::refine_full_scan(double t_s, std::vector<CameraCapture>& captures,
 
 std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
                                              const std::vector<CameraCapture>& captures,
-                                             std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep) const {
+                                             std::vector<RobotTrack>& result, std::vector<KeptRoi>* keep,
+                                             std::vector<std::vector<CameraView>>& views) const {
   std::vector<size_t> measured(plan.roi_robots.begin(), plan.roi_robots.end());
   std::sort(measured.begin(), measured.end());
   std::vector<std::vector<KeptRoi>> kept(keep ? measured.size() : 0);  // one per worker: no sharing
@@ -591,7 +570,8 @@ std::vector<size_t> Tracker::measure_planned(double t_s, const CyclePlan& plan,
       result[k] = t;
       return;
     }
-    result[k] = measure(k, js, captures, t_s, keep ? &kept[i] : nullptr);
+    const bool parked = !plan.pred[k] || !plan.pred[k]->moving;
+    result[k] = measure(k, js, captures, t_s, keep ? &kept[i] : nullptr, parked ? &views[k] : nullptr);
   });
   if (!keep) return measured;
   for (auto& rois : kept)
@@ -671,8 +651,11 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
 
   if (plan.full_scan) refine_full_scan(t_s, captures, plan);
   std::vector<RobotTrack> result(robots_.size());
-  const std::vector<size_t> measured = measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr);
+  std::vector<std::vector<CameraView>> views(robots_.size());
+  const std::vector<size_t> measured =
+      measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr, views);
   update_states(measured, plan, result);
+  compare_views(t_s, plan, views);
   stats_.process_ms = ms_since(t_cycle) - stats_.capture_ms;
   stats_.process_cpu_ms = process_cpu_ms() - cpu_cycle - capture_cpu_ms;
   return result;
