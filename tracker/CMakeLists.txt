@@ -9,9 +9,11 @@ add_library(mint_tracker STATIC
   frame_source.cc
   opencv_io.cc
   jpeg_codec.cc
+  camera_health.cc
   virtual_camera.cc
   pose_fit.cc
   tracker.cc
+  tracker_capture.cc
 )
 target_link_libraries(mint_tracker PUBLIC mint_common ${MINT_OPENCV_COMPUTE} Eigen3::Eigen Threads::Threads
                       PRIVATE JPEG::JPEG ${CMAKE_DL_LIBS})
@@ -40,7 +42,7 @@ add_executable(mint-tracker-timing tools/tracker_timing.cc)
 target_link_libraries(mint-tracker-timing PRIVATE mint_tracker)
 
 # One CppUnit executable per unit.
-foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source jpeg_codec)
+foreach(unit tags camera_model virtual_camera pose_fit tracker frame_source jpeg_codec camera_health)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${unit}.cc)
     mint_add_cppunit_test(test_tracker_${unit} SOURCES tests/test_${unit}.cc LIBS mint_tracker opencv_imgcodecs)
   endif()

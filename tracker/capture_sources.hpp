@@ -20,8 +20,11 @@ class CaptureSource final : public FrameSource {
   const std::string& id() const override { return id_; }
   cv::Size size() const override { return size_; }
   Frame capture(double t_s, const std::vector<cv::Rect>& rois) override;
+  void reopen() override;
 
  private:
+  void open();
+  bool is_device() const;
   std::string id_, uri_;
   cv::Size size_;
   cv::VideoCapture capture_;

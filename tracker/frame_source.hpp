@@ -20,8 +20,15 @@ class FrameSourceError : public std::runtime_error {
 
 struct Frame {
   std::string camera_id;
-  uint64_t index = 0;           // capture counter of this source
-  double time_s = 0.0;          // capture time (injected clock)
+  uint64_t index = 0;   // capture counter of this source
+  double time_s = 0.0;  // capture time (injected clock)
+  // Whether `index` (and `stamp_s`, when >= 0) come from the source itself
+  // (a renderer's frame counter, a video's frame position, a V4L2 buffer
+  // timestamp): a frame delivered again then repeats them. False: only
+  // this process counted, and only the pixels show a repeat (a still image,
+  // a device without timestamps). See tracker/camera_health.hpp.
+  bool stamped = false;
+  double stamp_s = -1;          // the source's own capture timestamp; -1: none
   cv::Size size;                // full frame size
   std::vector<cv::Rect> rois;   // what `images` hold (clipped to the frame)
   std::vector<cv::Mat> images;  // BGR CV_8UC3, one per ROI
@@ -36,6 +43,10 @@ class FrameSource {
   // the requested ROIs clipped to the frame (empty ones dropped); no ROIs ->
   // one ROI, the whole frame. Throws FrameSourceError.
   virtual Frame capture(double t_s, const std::vector<cv::Rect>& rois) = 0;
+  // After a failed capture (a camera unplugged): gets the device again, so
+  // that the next capture can answer. Throws FrameSourceError while it
+  // cannot. Sources with nothing to reopen leave it to the next capture.
+  virtual void reopen() {}
 };
 
 // Shared by the sources: crops a full frame into the ROIs of `rois`.
