@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -150,14 +152,45 @@ TagTrainingOptions training_for(double camera_px_per_in, double roi_scale, int o
   return o;
 }
 
+namespace {
+
+// train(i) for i < n on OpenCV's workers (a testbed trains every robot's tag
+// for three SIFT scales at start-up), results in order; the first failure
+// in index order is rethrown, as a serial loop would have thrown it.
+template <class F>
+std::vector<TagModel> train_all(size_t n, F&& train) {
+  std::vector<TagModel> models(n);
+  std::vector<std::exception_ptr> errors(n);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) {
+      try {
+        models[static_cast<size_t>(i)] = train(static_cast<size_t>(i));
+      } catch (...) {
+        errors[static_cast<size_t>(i)] = std::current_exception();
+      }
+    }
+  }, static_cast<double>(n));
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return models;
+}
+
+}  // namespace
+
 TagLibrary TagLibrary::retrained(const TagTrainingOptions& options) const {
   TagLibrary out;
-  for (const auto& t : tags_) out.add(train_tag(t.id, t.image, t.edge_in, options));
+  for (auto& m : train_all(tags_.size(), [&](size_t i) {
+         return train_tag(tags_[i].id, tags_[i].image, tags_[i].edge_in, options);
+       }))
+    out.add(std::move(m));
   return out;
 }
 
 TagLibrary::TagLibrary(const std::vector<std::string>& specs, double edge_in, const TagTrainingOptions& options) {
-  for (const auto& spec : specs) add(train_tag(spec, load_tag_image(spec), edge_in, options));
+  for (auto& m : train_all(specs.size(), [&](size_t i) {
+         return train_tag(specs[i], load_tag_image(specs[i]), edge_in, options);
+       }))
+    add(std::move(m));
 }
 
 void TagLibrary::add(TagModel model) {
