@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -186,32 +187,35 @@ std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const S
   return e;
 }
 
-void VirtualCamera::texture_map(const RobotExposure& e, int pass, RenderScratch& scratch) const {
-  // Where each sample of the box reads the robot's texture in this pass.
+void VirtualCamera::texture_map(const RobotExposure& e, int pass, const cv::Rect& band, BandScratch& scratch) const {
+  // Where each sample of a band of the box's pixel rows reads the robot's
+  // texture in this pass (the same values whichever bands the box is cut in).
   const int ss = e.ss;
   const cv::Matx23f* mats = &e.to_texture[static_cast<size_t>(pass * e.per_pass)];
   if (e.per_pass == 1) {
     // One time for every sample: the affine map of the per-pixel arena layer,
     // interpolated to the samples (interpolation and an affine map commute),
     // rather than the map of every interpolated sample.
-    const cv::Rect grown(e.box.x, e.box.y, e.box.width + 2, e.box.height + 2);  // layer coordinates: pixel - 1
+    const cv::Rect grown(band.x, band.y, band.width + 2, band.height + 2);  // layer coordinates: pixel - 1
     cv::transform(layers_.arena(grown), scratch.coarse_map, cv::Matx23d(mats[0]));
     if (ss == 1) {
-      scratch.tex_map = scratch.coarse_map(cv::Rect(1, 1, e.box.width, e.box.height));
+      scratch.tex_map = scratch.coarse_map(cv::Rect(1, 1, band.width, band.height));
       return;
     }
     cv::resize(scratch.coarse_map, scratch.fine_map, cv::Size(grown.width * ss, grown.height * ss), 0, 0,
                cv::INTER_LINEAR);
-    scratch.tex_map = scratch.fine_map(cv::Rect(ss, ss, e.box.width * ss, e.box.height * ss));
+    scratch.tex_map = scratch.fine_map(cv::Rect(ss, ss, band.width * ss, band.height * ss));
     return;
   }
-  const cv::Mat arena_ss = sample_grid(e.box, ss, scratch.fine_map);
+  const cv::Mat arena_ss = sample_grid(band, ss, scratch.fine_map);
   scratch.moving_map.create(arena_ss.size(), CV_32FC2);
+  const int j0 = (band.y - e.box.y) * ss;  // the band's first sample row in the box
   for (int j = 0; j < arena_ss.rows; ++j) {
     const auto* a = arena_ss.ptr<cv::Vec2f>(j);
     auto* t = scratch.moving_map.ptr<cv::Vec2f>(j);
-    // Sample (i, j) sees sub-exposure (i + j + i / ss + j / ss) % per_pass of this pass.
-    int phase = (j + j / ss) % e.per_pass, si = 0;
+    // Sample (i, j) of the box sees sub-exposure (i + j + i / ss + j / ss) % per_pass of this pass.
+    const int jb = j0 + j;
+    int phase = (jb + jb / ss) % e.per_pass, si = 0;
     for (int i = 0; i < arena_ss.cols; ++i) {
       const cv::Matx23f& m = mats[phase];
       t[i] = cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
@@ -223,7 +227,8 @@ void VirtualCamera::texture_map(const RobotExposure& e, int pass, RenderScratch&
   scratch.tex_map = scratch.moving_map;
 }
 
-void VirtualCamera::accumulate_samples(const RobotExposure& e, RenderScratch& scratch) const {
+void VirtualCamera::accumulate_samples(const RobotExposure& e, const cv::Rect& band, const BandScratch& scratch,
+                                       cv::Mat& acc) const {
   // Premultiplied colour and coverage of the samples, box-averaged straight
   // into their pixels (the ss x ss samples of a pixel and every pass weigh
   // the same), so no supersampled accumulator is kept.
@@ -231,7 +236,7 @@ void VirtualCamera::accumulate_samples(const RobotExposure& e, RenderScratch& sc
   const float w = static_cast<float>(e.per_pass) / static_cast<float>(e.steps * ss * ss) * (1.0f / 255.0f);
   for (int j = 0; j < scratch.sample.rows; ++j) {
     const auto* sp = scratch.sample.ptr<cv::Vec4b>(j);
-    auto* ap = scratch.acc.ptr<cv::Vec4f>(j / ss);
+    auto* ap = acc.ptr<cv::Vec4f>(band.y - e.box.y + j / ss);
     for (int i = 0; i < scratch.sample.cols; ++i) {
       if (!sp[i][3]) continue;  // outside the robot's disc
       const float al = sp[i][3] * w;
@@ -244,16 +249,29 @@ void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, 
                                RenderScratch& scratch) const {
   // Supersampled over its bounding box (ss x ss point samples per pixel) and
   // over the exposure along its motion, box-filtered down and composited.
+  // The box's pixel rows are cut in bands sampled on OpenCV's workers (a
+  // lone ROI's robot uses both cores; inside the per-camera workers they run
+  // in turn); every band computes exactly its rows of the whole box.
   const std::optional<RobotExposure> e = plan_exposure(robot, region);
   if (!e) return;
   scratch.acc.create(e->box.size(), CV_32FC4);
   scratch.acc.setTo(cv::Scalar::all(0));
-  for (int pass = 0; pass < e->steps / e->per_pass; ++pass) {
-    texture_map(*e, pass, scratch);
-    cv::remap(robot.top_bgra, scratch.sample, scratch.tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-              cv::Scalar(0, 0, 0, 0));
-    accumulate_samples(*e, scratch);
-  }
+  constexpr int kBands = 4, kMinBandRows = 16;
+  const int bands = std::clamp(e->box.height / kMinBandRows, 1, kBands);
+  scratch.bands.resize(kBands);
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
+    for (int b = r.start; b < r.end; ++b) {
+      const int y0 = e->box.height * b / bands, y1 = e->box.height * (b + 1) / bands;
+      const cv::Rect band(e->box.x, e->box.y + y0, e->box.width, y1 - y0);
+      BandScratch& bs = scratch.bands[static_cast<size_t>(b)];
+      for (int pass = 0; pass < e->steps / e->per_pass; ++pass) {
+        texture_map(*e, pass, band, bs);
+        cv::remap(robot.top_bgra, bs.sample, bs.tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                  cv::Scalar(0, 0, 0, 0));
+        accumulate_samples(*e, band, bs, scratch.acc);
+      }
+    }
+  }, bands);
   cv::Mat dst = out(e->box - region.tl());
   for (int j = 0; j < dst.rows; ++j) {
     const auto* ap = scratch.acc.ptr<cv::Vec4f>(j);

@@ -72,11 +72,17 @@ class VirtualCamera final : public FrameSource {
   };
   // Working images of one capture, kept from frame to frame so that
   // rendering does not allocate (and fault in) fresh buffers every cycle.
-  struct RenderScratch {
-    cv::Mat frame;                          // CV_32FC3: the region being rendered
+  // Working images of one capture, kept from frame to frame so that
+  // rendering does not allocate (and fault in) fresh buffers every cycle.
+  struct BandScratch {                         // one band of a robot's box (see draw_robot)
     cv::Mat coarse_map, fine_map, moving_map;  // texture coordinates, per pixel / per sample
-    cv::Mat tex_map;                        // the one of them a pass reads (a view)
-    cv::Mat sample, acc;                    // a pass's texture samples; premultiplied colour + coverage
+    cv::Mat tex_map;                           // the one of them a pass reads (a view)
+    cv::Mat sample;                            // a pass's texture samples
+  };
+  struct RenderScratch {
+    cv::Mat frame;  // CV_32FC3: the region being rendered
+    cv::Mat acc;    // CV_32FC4: a robot's premultiplied colour + coverage per pixel
+    std::vector<BandScratch> bands;
   };
   // How one robot is sampled over the exposure (see plan_exposure).
   struct RobotExposure {
@@ -93,8 +99,9 @@ class VirtualCamera final : public FrameSource {
   // The steps of drawing a robot: its exposure, the texture coordinates of a
   // pass, the pass's samples averaged into the box, then the composite.
   std::optional<RobotExposure> plan_exposure(const SceneRobot& robot, const cv::Rect& region) const;
-  void texture_map(const RobotExposure& e, int pass, RenderScratch& scratch) const;
-  void accumulate_samples(const RobotExposure& e, RenderScratch& scratch) const;
+  void texture_map(const RobotExposure& e, int pass, const cv::Rect& band, BandScratch& scratch) const;
+  void accumulate_samples(const RobotExposure& e, const cv::Rect& band, const BandScratch& scratch,
+                          cv::Mat& acc) const;
   void draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out, RenderScratch& scratch) const;
 
   VirtualCameraConfig config_;
