@@ -4,12 +4,8 @@
 #include <cmath>
 #include <exception>
 
-<<<<<<< HEAD
-#include <opencv2/imgcodecs.hpp>  // the IMREAD_ flags only
-=======
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgcodecs.hpp>
->>>>>>> main
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_ flags only
 #include <opencv2/imgproc.hpp>
 
 #include "tracker/opencv_io.hpp"
