@@ -236,12 +236,14 @@ void Soak::inject(double t) {
   if (t < next_fault_s_) return;
   next_fault_s_ = t + gap();
   std::vector<Fault> kinds = {Fault::HeldWheels, Fault::Bump, Fault::CoveredTag};
-  if (permanent_faults_ < kMaxPermanentFaults) kinds.insert(kinds.end(), {Fault::SeveredLink, Fault::Cliff, Fault::LowBattery});
+  // The last permanent slot is kept for the severed link until one happened.
+  const bool severed = faults_.count(name_of(Fault::SeveredLink)) > 0;
+  if (permanent_faults_ < kMaxPermanentFaults) kinds.push_back(Fault::SeveredLink);
+  if (permanent_faults_ < kMaxPermanentFaults - (severed ? 0 : 1)) kinds.insert(kinds.end(), {Fault::Cliff, Fault::LowBattery});
   if (opt_.pose_source == PoseSource::Sift && camera_off_.empty()) kinds.push_back(Fault::CameraUnplugged);
   // A runaway robot is the fault that most needs the others' care: a run has
   // one by its first third at the latest.
-  const bool runaway_due = !faults_.count(name_of(Fault::SeveredLink)) && t >= opt_.minutes * 20.0 &&
-                           permanent_faults_ < kMaxPermanentFaults;
+  const bool runaway_due = !severed && t >= opt_.minutes * 20.0 && permanent_faults_ < kMaxPermanentFaults;
   const Fault f = runaway_due ? Fault::SeveredLink : kinds[pick(kinds.size())];
   if (f == Fault::CameraUnplugged) {
     camera_off_ = cfg_.cameras[pick(cfg_.cameras.size())].id;
