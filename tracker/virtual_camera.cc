@@ -180,8 +180,8 @@ std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const S
     const double th = robot.pose.theta + robot.omega_rad_s * dt;
     const double px = robot.pose.x + robot.velocity_in_s.x * dt, py = robot.pose.y + robot.velocity_in_s.y * dt;
     const double ct = std::cos(th), st = std::sin(th);
-    e.to_texture.emplace_back(cv::Matx23d(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st,
-                                          -tppi * ct, c - tppi * (st * px - ct * py)));
+    e.to_texture.emplace_back(cv::Matx23d(tppi * ct, tppi * st, c - tppi * (ct * px + st * py), tppi * st, -tppi * ct,
+                                          c - tppi * (st * px - ct * py)));
   }
   return e;
 }
@@ -214,7 +214,8 @@ void VirtualCamera::texture_map(const RobotExposure& e, int pass, RenderScratch&
     int phase = (j + j / ss) % e.per_pass, si = 0;
     for (int i = 0; i < arena_ss.cols; ++i) {
       const cv::Matx23f& m = mats[phase];
-      t[i] = cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
+      t[i] =
+          cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
       ++phase;
       if (++si == ss) si = 0, ++phase;
       while (phase >= e.per_pass) phase -= e.per_pass;
@@ -337,7 +338,7 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   if (!std::isfinite(t_s)) throw FrameSourceError("camera '" + config_.id + "': capture time is not finite");
   if (frozen_) {
     Frame again = crop_frame(config_.id, frozen_->index, frozen_->time_s, frozen_->images.at(0), rois);
-    again.stamped = true, again.stamp_s = frozen_->stamp_s;
+    again.stamped = true;
     return again;
   }
   last_t_s_ = t_s;
@@ -349,8 +350,9 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   f.camera_id = config_.id;
   f.index = index_++;
   f.time_s = t_s;
-  f.stamped = true;  // the render counter and scene time: a repeated frame repeats both
-  f.stamp_s = t_s;
+  // The render counter: a repeated frame repeats it. (No stamp: asking for
+  // the same time twice renders it twice, a new frame each time.)
+  f.stamped = true;
   f.size = config_.size;
   const std::vector<cv::Rect> wanted = rois.empty() ? std::vector<cv::Rect>{all} : rois;
   for (const auto& want : wanted) {

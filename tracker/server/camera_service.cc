@@ -44,6 +44,9 @@ CameraService::CameraService(std::vector<ServedCamera> cameras, tracker::TagLibr
                                   std::to_string(c.source->size().height) + " frames but is calibrated for " +
                                   std::to_string(c.model.size().width) + "x" + std::to_string(c.model.size().height));
   }
+  std::vector<std::string> camera_ids;
+  for (const auto& c : cameras_) camera_ids.push_back(c.model.id());
+  health_ = tracker::CameraHealth(camera_ids);
 }
 
 mint::v1::CameraReply CameraService::error_reply(uint64_t request_id, Error::Code code, const std::string& message) {
@@ -171,9 +174,18 @@ void CameraService::track(const mint::v1::TrackRequest& request, mint::v1::Track
     log_("frame " + std::to_string(request.frame_id()) + ": frame_time_s is not finite");
     return;
   }
+  std::vector<cv::Rect> clipped;
+  const std::vector<std::vector<int>> by_camera = validate_rois(request, reply, clipped);
+  for (size_t cam = 0; cam < cameras_.size(); ++cam)
+    if (!by_camera[cam].empty()) serve_camera(cam, request, by_camera[cam], clipped, reply);
+}
+
+std::vector<std::vector<int>> CameraService::validate_rois(const mint::v1::TrackRequest& request,
+                                                           mint::v1::TrackReply& reply,
+                                                           std::vector<cv::Rect>& clipped) {
   // Validate each ROI; group the valid ones by camera.
   std::vector<std::vector<int>> by_camera(cameras_.size());
-  std::vector<cv::Rect> clipped(request.rois_size());
+  clipped.assign(request.rois_size(), cv::Rect());
   for (int i = 0; i < request.rois_size(); ++i) {
     const auto& roi = request.rois(i);
     auto* r = reply.add_results();
@@ -221,54 +233,76 @@ void CameraService::track(const mint::v1::TrackRequest& request, mint::v1::Track
     by_camera[cam].push_back(i);
   }
 
-  for (size_t cam = 0; cam < cameras_.size(); ++cam) {
-    if (by_camera[cam].empty()) continue;
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<cv::Rect> rects;
-    std::vector<tracker::RoiRequest> jobs;
-    for (int i : by_camera[cam]) {
-      rects.push_back(clipped[i]);
-      const auto& ids = request.rois(i).tag_ids();
-      jobs.push_back({clipped[i], std::vector<std::string>(ids.begin(), ids.end())});
+  return by_camera;
+}
+
+void CameraService::serve_camera(size_t cam, const mint::v1::TrackRequest& request, const std::vector<int>& rois,
+                                 const std::vector<cv::Rect>& clipped, mint::v1::TrackReply& reply) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<cv::Rect> rects;
+  std::vector<tracker::RoiRequest> jobs;
+  for (int i : rois) {
+    rects.push_back(clipped[i]);
+    const auto& ids = request.rois(i).tag_ids();
+    jobs.push_back({clipped[i], std::vector<std::string>(ids.begin(), ids.end())});
+  }
+  try {
+    tracker::Frame frame = healthy_capture(cam, request.frame_time_s(), rects);
+    if (frame.images.size() != rects.size())
+      throw tracker::FrameSourceError("camera " + cameras_[cam].model.id() + " returned " +
+                                      std::to_string(frame.images.size()) + " ROI images for " +
+                                      std::to_string(rects.size()) + " ROIs");
+    // One ROI at a time: each may ask for its own number of features.
+    std::vector<std::vector<tracker::TagMatches>> matches;
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      tracker::MatchOptions mo = options_.match;
+      if (const uint32_t n = request.rois(rois[k]).max_features()) mo.sift.max_features = static_cast<int>(n);
+      matches.push_back(tracker::match_features_in_rois({frame.images[k]}, {jobs[k]}, tags_, mo).at(0));
     }
-    try {
-      tracker::Frame frame = cameras_[cam].source->capture(request.frame_time_s(), rects);
-      if (frame.images.size() != rects.size())
-        throw tracker::FrameSourceError("camera " + cameras_[cam].model.id() + " returned " +
-                                        std::to_string(frame.images.size()) + " ROI images for " +
-                                        std::to_string(rects.size()) + " ROIs");
-      // One ROI at a time: each may ask for its own number of features.
-      std::vector<std::vector<tracker::TagMatches>> matches;
-      for (size_t k = 0; k < jobs.size(); ++k) {
-        tracker::MatchOptions mo = options_.match;
-        if (const uint32_t n = request.rois(by_camera[cam][k]).max_features())
-          mo.sift.max_features = static_cast<int>(n);
-        matches.push_back(tracker::match_features_in_rois({frame.images[k]}, {jobs[k]}, tags_, mo).at(0));
-      }
-      const double per_roi_ms = ms_since(t0) / rects.size();
-      for (size_t k = 0; k < by_camera[cam].size(); ++k) {
-        auto* r = reply.mutable_results(by_camera[cam][k]);
-        r->set_process_ms(per_roi_ms);
-        r->mutable_error()->set_code(Error::OK);
-        for (const auto& tm : matches[k]) {
-          auto* m = r->add_matches();
-          m->set_tag_id(tm.tag_id);
-          for (const auto& p : tm.pairs) {
-            auto* fp = m->add_pairs();
-            fp->set_image_x(p.image_px.x);
-            fp->set_image_y(p.image_px.y);
-            fp->set_tag_x(p.tag_in.x);
-            fp->set_tag_y(p.tag_in.y);
-            fp->set_response(p.response);
-          }
+    const double per_roi_ms = ms_since(t0) / rects.size();
+    for (size_t k = 0; k < rois.size(); ++k) {
+      auto* r = reply.mutable_results(rois[k]);
+      r->set_process_ms(per_roi_ms);
+      r->mutable_error()->set_code(Error::OK);
+      for (const auto& tm : matches[k]) {
+        auto* m = r->add_matches();
+        m->set_tag_id(tm.tag_id);
+        for (const auto& p : tm.pairs) {
+          auto* fp = m->add_pairs();
+          fp->set_image_x(p.image_px.x);
+          fp->set_image_y(p.image_px.y);
+          fp->set_tag_x(p.tag_in.x);
+          fp->set_tag_y(p.tag_in.y);
+          fp->set_response(p.response);
         }
       }
-    } catch (const std::exception& e) {
-      for (int i : by_camera[cam])
-        set_error(*reply.mutable_results(i)->mutable_error(), Error::CAMERA_FAILURE, e.what());
-      log_("frame " + std::to_string(request.frame_id()) + ": camera " + cameras_[cam].model.id() + ": " + e.what());
     }
+  } catch (const std::exception& e) {
+    for (int i : rois) set_error(*reply.mutable_results(i)->mutable_error(), Error::CAMERA_FAILURE, e.what());
+    log_("frame " + std::to_string(request.frame_id()) + ": camera " + cameras_[cam].model.id() + ": " + e.what());
   }
+}
+
+tracker::Frame CameraService::healthy_capture(size_t cam, double t_s, const std::vector<cv::Rect>& rects) {
+  const auto log_notices = [&] {
+    for (const auto& n : health_.take_notices())
+      if (n.state != tracker::CameraState::Unplugged) log_(n.detail);  // a failure is logged where it is caught
+  };
+  if (!health_.should_capture(cam, t_s)) throw tracker::FrameSourceError(health_.why_not(cam));
+  tracker::Frame frame;
+  try {
+    if (health_.reopen_due(cam, t_s)) cameras_[cam].source->reopen();
+    frame = cameras_[cam].source->capture(t_s, rects);
+  } catch (const std::exception& e) {
+    health_.capture_failed(cam, t_s, e.what());
+    log_notices();
+    throw;
+  }
+  // A frame delivered again is not this request's frame.
+  const bool repeated = !health_.check_frame(cam, t_s, frame, {}).empty();
+  log_notices();
+  if (repeated) throw tracker::FrameSourceError(health_.why_not(cam));
+  return frame;
 }
 
 }  // namespace mint::camsrv

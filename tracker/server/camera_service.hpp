@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "mint.pb.h"
+#include "tracker/camera_health.hpp"
 #include "tracker/camera_model.hpp"
 #include "tracker/frame_source.hpp"
 #include "tracker/scene.hpp"
@@ -65,6 +66,15 @@ class CameraService {
  private:
   mint::v1::CameraReply error_reply(uint64_t request_id, mint::v1::Error::Code code, const std::string& message);
   void track(const mint::v1::TrackRequest& request, mint::v1::TrackReply& reply);
+  // The steps of track(): validate each ROI (grouped by camera), then serve
+  // each camera's ROIs from one capture.
+  std::vector<std::vector<int>> validate_rois(const mint::v1::TrackRequest& request, mint::v1::TrackReply& reply,
+                                              std::vector<cv::Rect>& clipped);
+  void serve_camera(size_t cam, const mint::v1::TrackRequest& request, const std::vector<int>& rois,
+                    const std::vector<cv::Rect>& clipped, mint::v1::TrackReply& reply);
+  // One capture, judged by the camera's health (frozen: FrameSourceError;
+  // unplugged: not asked until its reopen is due).
+  tracker::Frame healthy_capture(size_t cam, double t_s, const std::vector<cv::Rect>& rects);
   // Checks a request's virtual scene against the scene rendered here: empty
   // string if it can be applied, else what is wrong.
   std::string check_virtual_scene(const mint::v1::VirtualScene& scene) const;
@@ -77,7 +87,8 @@ class CameraService {
   ServiceOptions options_;
   LogFn log_;
   tracker::Scene* virtual_scene_;
-  std::mutex mutex_;  // one request at a time (frame sources are not thread-safe)
+  tracker::CameraHealth health_;  // frozen cameras refused, unplugged ones reopened every few seconds
+  std::mutex mutex_;              // one request at a time (frame sources are not thread-safe)
 };
 
 // Fills a mint.v1.Error.

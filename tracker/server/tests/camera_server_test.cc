@@ -115,6 +115,7 @@ class CameraServerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(unknown_version_and_empty_body_are_rejected);
   CPPUNIT_TEST(bad_rois_get_per_roi_errors);
   CPPUNIT_TEST(camera_gone_is_a_camera_failure);
+  CPPUNIT_TEST(a_frozen_camera_is_refused_and_an_unplugged_one_retried);
   CPPUNIT_TEST(loopback_round_trip_through_the_pool);
   CPPUNIT_TEST(describe_carries_the_lens);
   CPPUNIT_TEST(raw_garbage_over_zeromq_then_still_serving);
@@ -231,6 +232,35 @@ class CameraServerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(Error::CAMERA_FAILURE, reply.track().results(0).error().code());
     CPPUNIT_ASSERT(reply.track().results(0).error().message().find("cam0") != std::string::npos);
     CPPUNIT_ASSERT_EQUAL(size_t(1), log.size());
+  }
+
+  void a_frozen_camera_is_refused_and_an_unplugged_one_retried() {
+    std::vector<std::string> log;
+    auto service = world_->service(&log);
+    auto at = [&](double t) {
+      auto req = track_request("cam0", world_->robot_roi());
+      req.mutable_track()->set_frame_time_s(t);
+      return service.handle(req).track().results(0).error();
+    };
+    CPPUNIT_ASSERT_EQUAL(Error::OK, at(1.0).code());
+    // Stuck: the same frame (same index) again is not served as this frame.
+    world_->camera->set_frozen(true);
+    const Error frozen = at(1.05);
+    CPPUNIT_ASSERT_EQUAL(Error::CAMERA_FAILURE, frozen.code());
+    CPPUNIT_ASSERT_MESSAGE(frozen.message(), frozen.message().find("camera cam0 frozen") != std::string::npos);
+    world_->camera->set_frozen(false);
+    CPPUNIT_ASSERT_EQUAL(Error::OK, at(1.10).code());
+    // Unplugged: not asked again until its reopen is due (2 s), then it rejoins.
+    world_->camera->set_connected(false);
+    CPPUNIT_ASSERT_EQUAL(Error::CAMERA_FAILURE, at(1.15).code());
+    world_->camera->set_connected(true);
+    const Error waiting = at(1.20);
+    CPPUNIT_ASSERT_MESSAGE(waiting.message(), waiting.code() == Error::CAMERA_FAILURE &&
+                                                  waiting.message().find("reopened every") != std::string::npos);
+    CPPUNIT_ASSERT_EQUAL(Error::OK, at(3.20).code());
+    bool rejoined = false;
+    for (const auto& line : log) rejoined = rejoined || line.find("camera cam0 answers again") != std::string::npos;
+    CPPUNIT_ASSERT(rejoined);
   }
 
   void loopback_round_trip_through_the_pool() {
