@@ -90,19 +90,19 @@ class FrameSourceTest : public CppUnit::TestFixture {
   void a_file_source_stamps_its_frames_and_reopens() {
     cv::imwrite(dir_ + "/seq_0000.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 10, 10)));
     cv::imwrite(dir_ + "/seq_0001.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(20, 20, 20)));
-    CaptureSource src("camF", dir_ + "/seq_%04d.png", {64, 48});
+    auto src = open_capture_source("camF", dir_ + "/seq_%04d.png", {64, 48});
     // The file's frame position: a repeated frame would repeat it.
-    const Frame a = src.capture(0, {}), b = src.capture(0.05, {});
+    const Frame a = src->capture(0, {}), b = src->capture(0.05, {});
     CPPUNIT_ASSERT(a.stamped && b.stamped);
     CPPUNIT_ASSERT_EQUAL(uint64_t(0), a.index);
     CPPUNIT_ASSERT_EQUAL(uint64_t(1), b.index);
-    CPPUNIT_ASSERT_THROW(src.capture(0.1, {}), FrameSourceError);  // the end: as a device gone
-    src.reopen();
-    const Frame again = src.capture(0.15, {});
+    CPPUNIT_ASSERT_THROW(src->capture(0.1, {}), FrameSourceError);  // the end: as a device gone
+    src->reopen();
+    const Frame again = src->capture(0.15, {});
     CPPUNIT_ASSERT_EQUAL(10, static_cast<int>(again.images[0].at<cv::Vec3b>(0, 0)[0]));
     // A still image has no stamps: only its pixels can tell.
     cv::imwrite(dir_ + "/a.png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
-    CPPUNIT_ASSERT(!ImageFileSource("camG", dir_ + "/a.png", {64, 48}).capture(0, {}).stamped);
+    CPPUNIT_ASSERT(!open_capture_source("camG", dir_ + "/a.png", {64, 48})->capture(0, {}).stamped);
   }
 };
 
