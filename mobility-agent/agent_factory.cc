@@ -1,9 +1,9 @@
 #include "mobility-agent/agent_factory.hpp"
 
 #include "mobility-agent/daemon/remote_agent.hpp"
-#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/kinematic_agent.hpp"
 #include "mobility-agent/realtime_agent.hpp"
-#include "mobility-agent/virtual_testbed.hpp"
+#include "mobility-agent/closed_loop_testbed.hpp"
 
 namespace mint::agent {
 
@@ -22,8 +22,8 @@ std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config,
     throw TestbedError(config.file + ": agent '" + config.agent +
                        "': expected embedded or the endpoint of a running mint-agent (tcp://host:port, ipc://path)");
   // The kinematic model is the reference without cameras or drivers.
-  if (config.pose_source == PoseSource::GroundTruth) return std::make_unique<KinematicTestbed>(config);
-  return std::make_unique<VirtualTestbed>(config, ControllerConfig{}, time);
+  if (config.pose_source == PoseSource::GroundTruth) return std::make_unique<KinematicAgent>(config);
+  return std::make_unique<ClosedLoopTestbed>(config, ControllerConfig{}, time);
 }
 
 std::unique_ptr<MobilityAgent> make_agent(const TestbedConfig& config, TestbedTime time) {

@@ -24,7 +24,7 @@ ModelTracker::ModelTracker(ErrorModel model, std::vector<std::string> robot_ids,
 std::vector<std::string> ModelTracker::cameras_seeing(const Point2& p) const {
   std::vector<std::string> ids;
   for (const auto& c : cameras_)
-    if (static_cast<int>(ids.size()) < options_.max_cameras_per_node && c.sees(p)) ids.push_back(c.id());
+    if (static_cast<int>(ids.size()) < options_.max_cameras_per_robot && c.sees(p)) ids.push_back(c.id());
   return ids;
 }
 

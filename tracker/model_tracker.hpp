@@ -20,7 +20,7 @@ namespace mint::tracker {
 struct ModelTrackerOptions {
   double static_rescan_s = TrackerOptions{}.static_rescan_s;
   int static_rescans_per_cycle = TrackerOptions{}.static_rescans_per_cycle;
-  int max_cameras_per_node = TrackerOptions{}.max_cameras_per_node;
+  int max_cameras_per_robot = TrackerOptions{}.max_cameras_per_robot;
 };
 
 class ModelTracker {

@@ -95,8 +95,9 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     s.last.reason = "not yet found";
     robots_.push_back(std::move(s));
   }
-  if (options_.max_cameras_per_node < 1) throw TrackerError("tracker: max_cameras_per_node must be >= 1");
-  if (options_.max_cameras_per_static_node < 1) throw TrackerError("tracker: max_cameras_per_static_node must be >= 1");
+  if (options_.max_cameras_per_robot < 1) throw TrackerError("tracker: max_cameras_per_robot must be >= 1");
+  if (options_.max_cameras_per_static_robot < 1)
+    throw TrackerError("tracker: max_cameras_per_static_robot must be >= 1");
   // Train the tags at the scale SIFT will see them.
   double ppi = 0;
   for (const auto& c : cameras_) {
@@ -173,10 +174,10 @@ std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double ed
     const cv::Rect r = cameras_[c].model.roi_for_points(outline);
     if (r.width >= options_.min_roi_px && r.height >= options_.min_roi_px) jobs.push_back({c, r});
   }
-  // Up to N cameras, those seeing most of the node first.
+  // Up to N cameras, those seeing most of the robot first.
   std::stable_sort(jobs.begin(), jobs.end(),
                    [](const RoiJob& a, const RoiJob& b) { return a.rect.area() > b.rect.area(); });
-  if (jobs.size() > static_cast<size_t>(options_.max_cameras_per_node)) jobs.resize(options_.max_cameras_per_node);
+  if (jobs.size() > static_cast<size_t>(options_.max_cameras_per_robot)) jobs.resize(options_.max_cameras_per_robot);
   return jobs;
 }
 
@@ -490,10 +491,10 @@ void Tracker::choose_robots(double t_s, CyclePlan& plan) const {
     const Pose2 at = pred[k] ? pred[k]->pose : robots_[k].last.pose;
     auto& js = plan.jobs[k] =
         rois_for(at, edge_of(k), options_.roi_margin_in, true, pred[k] ? pred[k]->velocity_in_s : Point2{});
-    // A static node's rescan only confirms it is still there: its best views suffice.
+    // A static robot's rescan only confirms it is still there: its best views suffice.
     const bool static_rescan = std::find(plan.static_due.begin(), plan.static_due.end(), k) != plan.static_due.end();
-    if (static_rescan && js.size() > static_cast<size_t>(options_.max_cameras_per_static_node))
-      js.resize(static_cast<size_t>(options_.max_cameras_per_static_node));
+    if (static_rescan && js.size() > static_cast<size_t>(options_.max_cameras_per_static_robot))
+      js.resize(static_cast<size_t>(options_.max_cameras_per_static_robot));
   }
   for (size_t k : search_robots) {
     plan.jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
@@ -601,7 +602,7 @@ void Tracker::update_states(const std::vector<size_t>& measured, const CyclePlan
   for (size_t k = 0; k < robots_.size(); ++k) {
     RobotState& s = robots_[k];
     if (is_measured[k]) {
-      ++stats_.nodes_measured;
+      ++stats_.robots_measured;
       if (result[k].fallback) ++stats_.fallbacks;
       if (result[k].lost) {
         // Keep the last good pose for the caller's information; flag the loss.

@@ -1,13 +1,13 @@
 #pragma once
 // The SIFT tag tracker: full scan of every camera at start-up and after a
-// loss, then predictive node-based tracking (thesis 5.1.4, 5.2, 6.3):
-// each moving node's predicted pose -> its ROI in every camera that sees it
+// loss, then predictive robot-based tracking (thesis 5.1.4, 5.2, 6.3):
+// each moving robot's predicted pose -> its ROI in every camera that sees it
 // (up to four, across seams) -> SIFT on those ROIs only -> features mapped to
 // arena inches and pooled -> robust similarity fit -> pose, covariance,
 // inliers, cameras used; too few inliers -> lost (never a wrong pose).
-// Static nodes are re-measured at a lower rate; cameras with no ROI in a
-// cycle are not captured at all. Nodes are processed in parallel (one
-// OpenCV worker each; a lone node gets OpenCV's internal threads), and the
+// Static robots are re-measured at a lower rate; cameras with no ROI in a
+// cycle are not captured at all. Robots are processed in parallel (one
+// OpenCV worker each; a lone robot gets OpenCV's internal threads), and the
 // results do not depend on thread timing.
 //
 // How the agent drives it in virtual time (one 50 ms tick):
@@ -106,7 +106,7 @@ struct Prediction {
 struct RobotTrack {
   std::string robot_id;
   bool lost = true;                               // no trustworthy pose (pose then holds the last good one, if any)
-  bool measured = false;                          // measured this cycle (static nodes between rescans: false)
+  bool measured = false;                          // measured this cycle (static robots between rescans: false)
   double measured_at_s = -1;                      // time of the measurement `pose` comes from
   Pose2 pose;                                     // arena inches, radians
   cv::Matx33d covariance = cv::Matx33d::zeros();  // (x, y, theta)
@@ -126,29 +126,29 @@ struct TrackerOptions {
   double velocity_margin_s = 0.03;     // ROIs also reach this far along the predicted velocity (timing error)
   double lost_search_margin_in = 6.0;  // around the prediction of a lost robot
   int lost_searches_before_scan = 0;   // cheap searches around the prediction before a full scan (0: scan at once)
-  double static_rescan_s = 1.0;        // how often a static node is re-measured
-  // Static nodes re-measured in one cycle at most (the most overdue first;
+  double static_rescan_s = 1.0;        // how often a static robot is re-measured
+  // Static robots re-measured in one cycle at most (the most overdue first;
   // 0: all that are due). Spreading them keeps every cycle as short as one
-  // with the moving nodes and a static one, which is what bounds the
+  // with the moving robots and a static one, which is what bounds the
   // capture-to-simulation lag in real time.
   int static_rescans_per_cycle = 1;
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
-  int max_cameras_per_node = 4;
-  int max_cameras_per_static_node = 2;  // a static node's rescan: the cameras seeing most of it
+  int max_cameras_per_robot = 4;
+  int max_cameras_per_static_robot = 2;  // a static robot's rescan: the cameras seeing most of it
   int min_roi_px = 16;                  // narrower ROIs (a sliver at an image edge) are skipped
   MatchOptions match;                   // ROI SIFT and matching
-  double fallback_roi_scale = 1.0;      // a failed node is retried from the same pixels at this SIFT scale (0: never)
+  double fallback_roi_scale = 1.0;      // a failed robot is retried from the same pixels at this SIFT scale (0: never)
   SiftOptions full_scan_sift{1500, 0.04, 0.5};  // whole-frame SIFT of a full scan (coarse, then refined)
   PoseFitOptions fit;
-  bool parallel = true;  // nodes (and cameras) on OpenCV's worker threads
+  bool parallel = true;  // robots (and cameras) on OpenCV's worker threads
 };
 
 struct CycleStats {
   bool full_scan = false;
   int cameras_captured = 0;
   int rois = 0;
-  int nodes_measured = 0;
-  int fallbacks = 0;      // nodes retried at the fallback SIFT scale
+  int robots_measured = 0;
+  int fallbacks = 0;      // robots retried at the fallback SIFT scale
   double capture_ms = 0;  // getting pixels (rendering, for virtual cameras) and the camera servers' replies
   double process_ms =
       0;  // the tracker's own cost (wall): the whole cycle (ROI planning, SIFT, matching, fusion) minus capture_ms
@@ -186,7 +186,7 @@ class Tracker {
 
   // One tracking cycle at time t (injected clock). Returns one track per
   // robot, in construction order. A camera that fails is listed in
-  // last_cycle().camera_errors and its nodes are tracked from the others;
+  // last_cycle().camera_errors and its robots are tracked from the others;
   // throws TrackerError (with every camera's message) only if every camera
   // asked for a frame failed. Unknown robot ids in predictions: TrackerError.
   std::vector<RobotTrack> track(double t_s, const std::vector<Prediction>& predictions);
@@ -237,7 +237,7 @@ class Tracker {
     std::vector<const Prediction*> pred;  // per robot (null: none given)
     std::vector<size_t> scan_robots;      // lost, for a full scan
     std::vector<size_t> roi_robots;       // measured from ROIs this cycle
-    std::vector<size_t> static_due;       // static nodes rescanned this cycle
+    std::vector<size_t> static_due;       // static robots rescanned this cycle
     bool full_scan = false;
     std::map<size_t, std::vector<RoiJob>> jobs;  // per measured robot
     std::vector<std::string> scan_failure;       // per robot: why a full scan did not find it

@@ -1,6 +1,6 @@
 #pragma once
 // Shared by the navigation benchmark and the closed-loop tests: small
-// in-code testbeds for the VirtualTestbed and a runner that drives it in
+// in-code testbeds for the ClosedLoopTestbed and a runner that drives it in
 // virtual time while watching the ground truth (true_pose, never shown to
 // the controller) for collisions, arena exits and the closest approach.
 #include <algorithm>
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "testbed/testbed_config.hpp"
-#include "mobility-agent/virtual_testbed.hpp"
+#include "mobility-agent/closed_loop_testbed.hpp"
 
 namespace mint::agent::navbench {
 
@@ -61,7 +61,7 @@ struct RunStats {
   long poses = 0;                   // tracked poses reported
   double tracker_process_ms = 0.0;  // summed over cycles
   long tracker_cycles = 0;
-  long nodes_measured = 0;
+  long robots_measured = 0;
 };
 
 bool has_event(const RunStats& s, const std::string& robot, const std::string& kind);
@@ -70,7 +70,7 @@ bool has_event(const RunStats& s, const std::string& robot, const std::string& k
 // truth after every cycle. `on_cycle(t)` runs before each step (for
 // scripted disturbances) and may return false to stop early.
 template <typename OnCycle>
-RunStats run(VirtualTestbed& tb, const TestbedConfig& cfg, double until_s, OnCycle on_cycle, double start_s = 0.0) {
+RunStats run(ClosedLoopTestbed& tb, const TestbedConfig& cfg, double until_s, OnCycle on_cycle, double start_s = 0.0) {
   RunStats s;
   std::vector<Pose2> last;
   for (const auto& r : cfg.robots) last.push_back(tb.true_pose(r.id));
@@ -89,7 +89,7 @@ RunStats run(VirtualTestbed& tb, const TestbedConfig& cfg, double until_s, OnCyc
     for (auto& e : rep.events) s.events.push_back(e);
     const auto& cyc = tb.last_tracking_cycle();
     s.tracker_process_ms += cyc.process_ms;
-    s.nodes_measured += cyc.nodes_measured;
+    s.robots_measured += cyc.robots_measured;
     ++s.tracker_cycles;
     std::vector<Pose2> now;
     for (size_t i = 0; i < cfg.robots.size(); ++i) {
@@ -115,7 +115,7 @@ RunStats run(VirtualTestbed& tb, const TestbedConfig& cfg, double until_s, OnCyc
   return s;
 }
 
-inline RunStats run(VirtualTestbed& tb, const TestbedConfig& cfg, double until_s, double start_s = 0.0) {
+inline RunStats run(ClosedLoopTestbed& tb, const TestbedConfig& cfg, double until_s, double start_s = 0.0) {
   return run(
       tb, cfg, until_s, [](double) { return true; }, start_s);
 }

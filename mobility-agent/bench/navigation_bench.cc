@@ -1,6 +1,6 @@
 // mint-bench-navigation: the closed loop on the virtual testbed (real SIFT
 // tracker, real Roomba driver, virtual Roombas and cameras), measured by
-// ground truth (VirtualTestbed::true_pose, which the controller never sees).
+// ground truth (ClosedLoopTestbed::true_pose, which the controller never sees).
 //
 //   ./mint bench navigation [--json FILE] [--scenarios N] [--seed S] [--only SECTION]
 //   ./mint bench navigation --plan-only [--scenarios N] [--seed S]
@@ -178,7 +178,7 @@ std::string cpu_figures(const std::vector<double>& ms) {
 }
 
 // Submits and adds the CPU the controller spent on it to `cpu` (robots in the testbed).
-void timed_submit(VirtualTestbed& tb, const MoveRequest& request, size_t robots, PlanCpu& cpu) {
+void timed_submit(ClosedLoopTestbed& tb, const MoveRequest& request, size_t robots, PlanCpu& cpu) {
   const double t0 = thread_cpu_s();
   tb.submit(request);
   cpu[static_cast<int>(robots)].push_back(1000.0 * (thread_cpu_s() - t0));
@@ -190,7 +190,7 @@ double diamond(unsigned seed, Tally& tally, PlanCpu& cpu) {
   const double h = kDiamondEdgeIn / 2;
   const std::vector<Point2> corners{{72 - h, 60 - h}, {72 + h, 60 - h}, {72 + h, 60 + h}, {72 - h, 60 + h}};
   add_robot(cfg, {corners[0].x, corners[0].y, 0.0});
-  VirtualTestbed tb(cfg);
+  ClosedLoopTestbed tb(cfg);
   double excess_sum = 0.0;
   double t = 0.0;
   for (int e = 0; e < 4; ++e) {
@@ -234,7 +234,7 @@ SpeedRun ring(int k, double speed_mm_s, unsigned seed, PlanCpu& cpu) {
     goals.push_back({c.x - radius * std::cos(a), c.y - radius * std::sin(a)});
   }
   if (k == 1) goals[0] = {c.x - radius * std::cos(0.3), c.y - radius * std::sin(0.3)};
-  VirtualTestbed tb(cfg);
+  ClosedLoopTestbed tb(cfg);
   for (int i = 0; i < k; ++i) timed_submit(tb, {i + 1, cfg.robots[i].id, goals[i], speed_mm_s, 0.0}, cfg.robots.size(), cpu);
   const RunStats s = run(tb, cfg, 120.0);
   SpeedRun r;
@@ -244,7 +244,7 @@ SpeedRun ring(int k, double speed_mm_s, unsigned seed, PlanCpu& cpu) {
     const Pose2 p = tb.true_pose(cfg.robots[i].id);
     if (!o || !o->arrived || std::hypot(p.x - goals[i].x, p.y - goals[i].y) > 0.5) r.clean = false;
   }
-  if (s.tracker_process_ms > 0) r.inputs_per_s = s.nodes_measured / (s.tracker_process_ms / 1000.0);
+  if (s.tracker_process_ms > 0) r.inputs_per_s = s.robots_measured / (s.tracker_process_ms / 1000.0);
   if (s.t_s > 0) r.poses_per_sim_s = s.poses / s.t_s;
   return r;
 }
@@ -292,7 +292,7 @@ void random_run(int robots, unsigned seed, Tally& tally, PlanCpu& cpu) {
   cfg.obstacles = sc.obstacles;
   for (int i = 0; i < robots; ++i) add_robot(cfg, sc.starts[i], i % 2 ? "oi" : "sci");
   const planning::PathPlanner shortest = scenario_planner(sc.obstacles);
-  VirtualTestbed tb(cfg);
+  ClosedLoopTestbed tb(cfg);
   std::vector<bool> submitted(robots, false);
   for (int i = 0; i < robots; ++i) {
     try {

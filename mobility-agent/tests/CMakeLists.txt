@@ -1,5 +1,5 @@
-mint_add_cppunit_test(test_kinematic_testbed SOURCES test_kinematic_testbed.cc LIBS mint_agent)
-mint_add_cppunit_test(test_virtual_testbed SOURCES test_virtual_testbed.cc LIBS mint_agent)
+mint_add_cppunit_test(test_kinematic_agent SOURCES test_kinematic_agent.cc LIBS mint_agent)
+mint_add_cppunit_test(test_closed_loop_testbed SOURCES test_closed_loop_testbed.cc LIBS mint_agent)
 mint_add_cppunit_test(test_controller SOURCES test_controller.cc LIBS mint_agent)
 mint_add_cppunit_test(test_realtime_agent SOURCES test_realtime_agent.cc LIBS mint_agent_factory)
 mint_add_cppunit_test(test_model_testbed SOURCES test_model_testbed.cc LIBS mint_agent_factory)

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "testbed/testbed_config.hpp"
-#include "mobility-agent/virtual_testbed.hpp"
+#include "mobility-agent/closed_loop_testbed.hpp"
 #include "tests/support/child_process.hpp"
 #include "tracker/server/remote_cameras.hpp"
 
@@ -100,8 +100,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     const std::string remote = write_testbed(dir, "remote.yaml", ipc(dir, "cam0.sock"), "", robots);
     const std::string local = write_testbed(dir, "local.yaml", "", "", robots);
     ServerProcess server(remote, "cam0", (dir.path / "cam0.log").string());
-    VirtualTestbed through_server(load_testbed(remote));
-    VirtualTestbed in_process(load_testbed(local));
+    ClosedLoopTestbed through_server(load_testbed(remote));
+    ClosedLoopTestbed in_process(load_testbed(local));
     // A full scan at t = 0, then static rescans.
     StepReport a = through_server.advance_to(1.0), b = in_process.advance_to(1.0);
     for (const std::string robot : {"r0", "r1", "r2"}) {
@@ -133,7 +133,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     const std::string log_a = (dir.path / "a.log").string();
     auto server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
     ServerProcess server_b(file, "cam1", (dir.path / "b.log").string());
-    VirtualTestbed tb(load_testbed(file));
+    ClosedLoopTestbed tb(load_testbed(file));
 
     // From cam0's side (x = 18) to cam1's (x = 82): server A is killed while
     // the robot crosses the overlap and restarted some cycles later; until
@@ -183,10 +183,10 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     const std::string robots = "  - {id: r0, tag: \"builtin:0\", start: [18, 27, 0]}\n";
     // Nobody serves cam1's endpoint: said so after the start-up wait.
     try {
-      camsrv::RemoteCameraOptions quick;
+      tracker::server::RemoteCameraOptions quick;
       quick.timeout_ms = 100;
       quick.startup_timeout_ms = 300;
-      camsrv::PooledCameraServers servers({{"cam1", ipc(dir, "none.sock"), ""}}, quick);
+      tracker::server::PooledCameraServers servers({{"cam1", ipc(dir, "none.sock"), ""}}, quick);
       CPPUNIT_FAIL("expected an error");
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
@@ -197,7 +197,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     const std::string wrong = write_testbed(dir, "wrong.yaml", ipc(dir, "w.sock"), ipc(dir, "w.sock"), robots);
     ServerProcess server(wrong, "cam0", (dir.path / "w.log").string());
     try {
-      camsrv::PooledCameraServers servers({{"cam1", ipc(dir, "w.sock"), ""}});
+      tracker::server::PooledCameraServers servers({{"cam1", ipc(dir, "w.sock"), ""}});
       CPPUNIT_FAIL("expected an error");
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
@@ -214,12 +214,12 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     const std::string log_a = (dir.path / "a.log").string();
     auto server_a = std::make_unique<ServerProcess>(file, "cam0", log_a);
     ServerProcess server_b(file, "cam1", (dir.path / "b.log").string());
-    camsrv::RemoteCameraOptions options;
+    tracker::server::RemoteCameraOptions options;
     options.timeout_ms = 600;  // what a dead server costs per round it is asked
     options.max_backoff_cycles = 8;
     std::vector<std::string> log;
     options.log = [&](const std::string& line) { log.push_back(line); };
-    camsrv::PooledCameraServers servers({{"cam0", a, ""}, {"cam1", b, ""}}, options);
+    tracker::server::PooledCameraServers servers({{"cam0", a, ""}, {"cam1", b, ""}}, options);
     const cv::Matx33d cam0_before = servers.models().at(0).image_to_arena_homography();
 
     // A small ROI in each camera per cycle (cheap for a live server).

@@ -1,4 +1,4 @@
-// Robots driven through mint-noded processes inside the VirtualTestbed
+// Robots driven through mint-noded processes inside the ClosedLoopTestbed
 // (Controller, SIFT tracker, virtual cameras): the testbed file's noded
 // fields; the closed loop through a noded equals the in-process run; the
 // testbed checks a noded against the file; and a noded killed mid-move
@@ -14,7 +14,7 @@
 
 #include "mobility-agent/bench/nav_world.hpp"
 #include "testbed/testbed_config.hpp"
-#include "mobility-agent/virtual_testbed.hpp"
+#include "mobility-agent/closed_loop_testbed.hpp"
 #include "tests/support/child_process.hpp"
 
 using namespace mint;
@@ -58,7 +58,7 @@ std::string error_of(const fs::path& file, const std::string& yaml) {
 
 std::string construction_error(const TestbedConfig& cfg) {
   try {
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
   } catch (const TestbedError& e) {
     return e.what();
   }
@@ -147,7 +147,7 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "has its virtual Roomba at (20.000000, 20.000000, 0.000000 deg)"));
     cfg.robots[0].start_given = false;
     {
-      VirtualTestbed tb(cfg);  // the noded's start is the robot's
+      ClosedLoopTestbed tb(cfg);  // the noded's start is the robot's
       CPPUNIT_ASSERT_DOUBLES_EQUAL(20.0, tb.true_pose("r0").x, 1e-12);
       CPPUNIT_ASSERT_THROW(tb.link("r0"), std::invalid_argument);
       tb.advance_to(0.1);
@@ -169,7 +169,7 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     add_robot(local_cfg, {14, 14, 0});
     TestbedConfig remote_cfg = local_cfg;
     remote_cfg.robots[0].noded = noded.endpoint;
-    VirtualTestbed local(local_cfg), remote(remote_cfg);
+    ClosedLoopTestbed local(local_cfg), remote(remote_cfg);
     const Point2 goal{40, 30};
     local.submit({1, "r0", goal, 200.0, 0.0});
     remote.submit({1, "r0", goal, 200.0, 0.0});
@@ -201,7 +201,7 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     add_robot(cfg, {14, 40, 0}, "oi");
     cfg.robots[0].noded = n0.endpoint;
     cfg.robots[1].noded = n1.endpoint;
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {58, 14}, 200.0, 0.0});
     tb.submit({2, "r1", {58, 40}, 200.0, 0.0});
     Pose2 r0_when_killed;

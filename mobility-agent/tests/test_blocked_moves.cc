@@ -41,7 +41,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 12, 0});
     add_robot(cfg, {12, 42, 0}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {60, 12}, 200.0, 0.0});
     tb.submit({2, "r1", {60, 24}, 200.0, 0.0});  // within the collision threshold of r0's target
     const RunStats s = run(tb, cfg, 90.0);
@@ -62,7 +62,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 12, 0});
     add_robot(cfg, {12, 42, 0}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {60, 12}, 200.0, 0.0});
     MoveRequest strict{2, "r1", {60, 24}, 200.0, 0.0};
     strict.strict = true;
@@ -81,7 +81,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 10, 0});
     add_robot(cfg, {50, 46, -kPi / 2}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{56, 27};
     tb.submit({1, "r1", {56, 38}, 20.0, 0.0});  // slow: still on its way when r0 asks
     bool refused = false;
@@ -111,7 +111,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 10, 0});
     add_robot(cfg, {50, 46, -kPi / 2}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{56, 27};
     tb.submit({1, "r1", {56, 38}, 20.0, 0.0});
     const RunStats s = run(tb, cfg, 90.0, [&](double t) {
@@ -142,7 +142,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     add_robot(cfg, {12, 12, 0});
     add_robot(cfg, {36, 42, 0}, "oi");
     add_robot(cfg, {60, 12, kPi});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 spots[] = {{36, 27}, {40, 30}, {60, 40}, {14, 40}, {36, 24}, {58, 14}};
     RequestId id = 0;
     int refused = 0;

@@ -34,7 +34,7 @@ class ControllerTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 27, 0});
     add_robot(cfg, {60, 27, kPi}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {60, 27}, 200.0, 0.0});
     tb.submit({2, "r1", {12, 27}, 200.0, 0.0});
     const RunStats s = run(tb, cfg, 60.0);
@@ -53,7 +53,7 @@ class ControllerTest : public CppUnit::TestFixture {
   void lost_tracking_stops_and_resumes() {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 14, 0});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{60, 40};
     tb.submit({1, "r0", goal, 150.0, 0.0});
     // Off the scene from 2 s to 5 s: by 3 s it must have stopped.
@@ -85,7 +85,7 @@ class ControllerTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {10, 20, 0});
     add_robot(cfg, {40, 45, -kPi / 2}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{62, 20};
     tb.submit({1, "r0", goal, 100.0, 0.0});
     const RunStats s = run(tb, cfg, 60.0, [&](double t) {
@@ -111,7 +111,7 @@ class ControllerTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {12, 12, 0});
     add_robot(cfg, {12, 42, 0}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal0{60, 12};
     tb.submit({1, "r0", goal0, 200.0, 0.0});
     try {
@@ -142,7 +142,7 @@ class ControllerTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {10, 27, 0});
     add_robot(cfg, {36, 9, kPi / 2}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {62, 27}, 200.0, 0.0});
     tb.submit({2, "r1", {36, 45}, 200.0, 0.0});
     std::string waiter, other;

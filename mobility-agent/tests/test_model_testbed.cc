@@ -49,7 +49,7 @@ class ModelTestbedTest : public CppUnit::TestFixture {
  public:
   void move_arrives_with_model_poses() {
     const TestbedConfig cfg = model_testbed();
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     CPPUNIT_ASSERT_EQUAL(std::string("model"), tb.pose_source());
     const Point2 goal{56, 38};
     tb.submit({1, "r0", goal, 200.0, 0.0});
@@ -76,7 +76,7 @@ class ModelTestbedTest : public CppUnit::TestFixture {
     // 1000 s parked: one rescan a second, 1000 poses against the truth.
     const tracker::ErrorModel m = tracker::default_error_model();
     TestbedConfig cfg = model_testbed();
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     std::vector<double> along, across, heading;
     for (double t = 0.05; t < 1000.0; t += cfg.cycle_s)
       for (const auto& p : tb.advance_to(t).poses) {
@@ -106,7 +106,7 @@ class ModelTestbedTest : public CppUnit::TestFixture {
   void same_seed_same_run() {
     const auto run_once = [](unsigned seed) {
       const TestbedConfig cfg = model_testbed(seed);
-      VirtualTestbed tb(cfg);
+      ClosedLoopTestbed tb(cfg);
       tb.submit({1, "r0", {50, 30}, 250.0, 0.0});
       std::vector<double> xs;
       for (double t = 0.05; t < 8.0; t += cfg.cycle_s)

@@ -21,7 +21,7 @@ using namespace mint::agent::navbench;
 
 namespace {
 
-bool refused_naming(VirtualTestbed& tb, const MoveRequest& request, const std::string& words) {
+bool refused_naming(ClosedLoopTestbed& tb, const MoveRequest& request, const std::string& words) {
   try {
     tb.submit(request);
   } catch (const std::invalid_argument& e) {
@@ -51,7 +51,7 @@ struct Crossing {
   double short_of_goal() const { return distance(tb.true_pose("r0"), {goal.x, goal.y, 0}); }
 
   TestbedConfig cfg;
-  VirtualTestbed tb;
+  ClosedLoopTestbed tb;
   Point2 goal{62, 27};
 };
 
@@ -76,7 +76,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {10, 12, 0});
     add_robot(cfg, {10, 42, 0}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {62, 12}, 300.0, 0.0});
     tb.submit({2, "r1", {62, 42}, 300.0, 0.0});
     double t = 0.0;

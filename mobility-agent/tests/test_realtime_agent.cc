@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/kinematic_agent.hpp"
 #include "mobility-agent/realtime_agent.hpp"
 #include "mobility-agent/tests/one_robot_testbed.hpp"
 
@@ -61,7 +61,7 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
 
  public:
   void runs_on_the_wall_clock_and_stamps_captures() {
-    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.05);
+    RealTimeAgent agent(std::make_unique<KinematicAgent>(one_robot()), 0.05);
     agent.advance_to(0.0);  // starts the clock: simulation 0 = now
     const double wall0 = monotonic_now_s();
     // 10 in at 254 mm/s: 1 s of driving (straight ahead, no turn).
@@ -93,7 +93,7 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
   }
 
   void drains_only_what_is_due() {
-    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.05);
+    RealTimeAgent agent(std::make_unique<KinematicAgent>(one_robot()), 0.05);
     agent.advance_to(0.0);
     agent.submit({1, "r0", {40, 20}, 254.0, 0.0});
     sleep_s(0.5);
@@ -122,7 +122,7 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
   // process) does not grow the outbox without bound: old cycles' poses go,
   // the move's outcome stays, and an "overflow" event says what was lost.
   void a_full_outbox_drops_poses_keeps_outcomes_and_says_so() {
-    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.01, 5);
+    RealTimeAgent agent(std::make_unique<KinematicAgent>(one_robot()), 0.01, 5);
     agent.advance_to(0.0);
     agent.submit({1, "r0", {25, 20}, 254.0, 0.0});  // 5 in: well under a second
     sleep_s(1.5);                                   // ~150 cycles, nobody draining
@@ -143,10 +143,10 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
   // it must wake as a cycle's report is queued, stay quiet once everything
   // was taken, and stay readable while a queued report is not yet due.
   void the_ready_descriptor_wakes_a_waiting_loop() {
-    RealTimeAgent agent(std::make_unique<KinematicTestbed>(one_robot()), 0.05);
+    RealTimeAgent agent(std::make_unique<KinematicAgent>(one_robot()), 0.05);
     const int fd = agent.reports_ready_fd();
     CPPUNIT_ASSERT(fd >= 0);
-    CPPUNIT_ASSERT_EQUAL(-1, KinematicTestbed(one_robot()).reports_ready_fd());  // lockstep: nothing to wait on
+    CPPUNIT_ASSERT_EQUAL(-1, KinematicAgent(one_robot()).reports_ready_fd());  // lockstep: nothing to wait on
     agent.advance_to(0.0);  // the start-up catch-up is taken at once
     CPPUNIT_ASSERT_MESSAGE("nothing queued after the catch-up was taken", !readable(fd, 0));
     const double wall0 = monotonic_now_s();

@@ -7,7 +7,7 @@
 #include <functional>
 #include <sstream>
 
-#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/kinematic_agent.hpp"
 #include "ns2-mint/session.hpp"
 
 using namespace mint;
@@ -32,7 +32,8 @@ agent::TestbedConfig example_testbed() {
 
 struct Fixture {
   std::ostringstream* log = new std::ostringstream;  // owned by the session
-  Session session{example_testbed(), std::make_unique<agent::KinematicTestbed>(example_testbed()), std::unique_ptr<std::ostream>(log)};
+  Session session{example_testbed(), std::make_unique<agent::KinematicAgent>(example_testbed()),
+                  std::unique_ptr<std::ostream>(log)};
 
   std::vector<json> records(const std::string& type) const {
     std::vector<json> out;
@@ -181,7 +182,7 @@ class SessionTest : public CppUnit::TestFixture {
     cam.yaw_deg = 90;
     tb.cameras.push_back(cam);
     auto* log = new std::ostringstream;
-    Session s(tb, std::make_unique<agent::KinematicTestbed>(tb), std::unique_ptr<std::ostream>(log));
+    Session s(tb, std::make_unique<agent::KinematicAgent>(tb), std::unique_ptr<std::ostream>(log));
     CPPUNIT_ASSERT_DOUBLES_EQUAL(950.0 / 104.6, s.testbed().scale.sim_m_per_arena_in, 1e-9);
     const json header = json::parse(log->str().substr(0, log->str().find('\n')));
     CPPUNIT_ASSERT_DOUBLES_EQUAL(950.0 / 104.6, header["scale"]["sim_m_per_arena_in"].get<double>(), 1e-6);

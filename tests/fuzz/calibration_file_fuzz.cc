@@ -8,7 +8,7 @@
 
 #include "fuzz_support.hpp"
 #include "tracker/calibrate/calibration.hpp"
-#include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/calibrate/calibration_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const mint::fuzz::ScratchFile file(".yml");
@@ -16,10 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string& path = file.write(data + 1, size - 1);
   try {
     if (data[0] & 1) {
-      (void)mint::calib::load_marker_layout(path);
+      (void)mint::tracker::calibrate::load_marker_layout(path);
     } else {
-      const mint::calib::CameraCalibration c = mint::calib::load_calibration_file(path);
-      (void)mint::calib::to_camera_model(c);
+      const mint::tracker::calibrate::CameraCalibration c = mint::tracker::calibrate::load_calibration_file(path);
+      (void)mint::tracker::calibrate::to_camera_model(c);
     }
   } catch (const std::exception& e) {
     if (std::string(e.what()).find(path) == std::string::npos) {

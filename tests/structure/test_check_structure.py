@@ -57,7 +57,7 @@ def main():
         expect(code == 1 and "tracker/t.cc:1" in out, "a sibling include fails", out)
         os.remove(os.path.join(root, "tracker/t.cc"))
         # ... also from a lower module's tests (they link what the module links).
-        write(root, "tracker/server/tests/x_test.cc", '#include "mobility-agent/virtual_testbed.hpp"\n')
+        write(root, "tracker/server/tests/x_test.cc", '#include "mobility-agent/closed_loop_testbed.hpp"\n')
         code, out = run(root)
         expect(code == 1 and "x_test.cc" in out, "an upward include from a test fails", out)
         os.remove(os.path.join(root, "tracker/server/tests/x_test.cc"))

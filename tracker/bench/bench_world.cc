@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/calibrate/calibration_file.hpp"
 #include "tracker/calibrate/virtual_markers.hpp"
 
 namespace mint::bench {
@@ -10,16 +10,17 @@ namespace {
 
 // Marker grids (DICT_4X4_1000, 6 in markers every 12 in), each layout shifted
 // and turned, like re-laying the markers between photos.
-std::vector<calib::MarkerLayout> marker_layouts(double w, double h, int count) {
-  std::vector<calib::MarkerLayout> out;
+std::vector<tracker::calibrate::MarkerLayout> marker_layouts(double w, double h, int count) {
+  std::vector<tracker::calibrate::MarkerLayout> out;
   for (int l = 0; l < count; ++l) {
-    calib::MarkerLayout layout;
+    tracker::calibrate::MarkerLayout layout;
     layout.dictionary = "DICT_4X4_1000";
     const double ox = 6.0 + 4.0 * l, oy = 6.0 + 3.0 * ((l * 5) % 4);
     int id = 0;
     for (double y = oy; y < h - 3.0; y += 12.0)
       for (double x = ox; x < w - 3.0; x += 12.0, ++id)
-        layout.corners_in[id] = calib::square_marker_corners({x, y}, 6.0, (17.0 * id + 29.0 * l) * kPi / 180.0);
+        layout.corners_in[id] =
+            tracker::calibrate::square_marker_corners({x, y}, 6.0, (17.0 * id + 29.0 * l) * kPi / 180.0);
     out.push_back(std::move(layout));
   }
   return out;
@@ -42,7 +43,7 @@ CalibratedRig calibrate_rig(const Rig& rig, const tracker::RenderOptions& render
     cfg.render = render;
     out.truth.push_back(cfg);
 
-    calib::VirtualCalibrationOptions opts;
+    tracker::calibrate::VirtualCalibrationOptions opts;
     opts.fit.fit_distortion = true;
     opts.frames_per_layout = frames_per_layout;
     // The installer knows roughly where a camera looks (its configured aim):
@@ -50,8 +51,9 @@ CalibratedRig calibrate_rig(const Rig& rig, const tracker::RenderOptions& render
     opts.nominal_center_in = cam.pose.center_in;
     opts.marker_radius_in = 0.5 * std::hypot(cfg.size.width, cfg.size.height) / cam.pose.px_per_in + 15.0;
     opts.first_time_s = 1000.0 + 10.0 * c;
-    auto cal = calib::calibrate_virtual_camera(cfg, marker_sets, rig.width_in, rig.height_in, seed + 31 * c, opts);
-    out.models.push_back(calib::to_camera_model(cal));
+    auto cal = tracker::calibrate::calibrate_virtual_camera(cfg, marker_sets, rig.width_in, rig.height_in,
+                                                            seed + 31 * c, opts);
+    out.models.push_back(tracker::calibrate::to_camera_model(cal));
 
     const tracker::CameraModel truth(cfg.id, cfg.size, cfg.image_to_arena, cfg.lens);
     double sum = 0, worst = 0;
@@ -66,7 +68,7 @@ CalibratedRig calibrate_rig(const Rig& rig, const tracker::RenderOptions& render
     out.max_error_in.push_back(worst);
     out.calibration.push_back(std::move(cal));
   }
-  out.coverage = calib::check_coverage(out.calibration, rig.width_in, rig.height_in, {1.0, 0.0});
+  out.coverage = tracker::calibrate::check_coverage(out.calibration, rig.width_in, rig.height_in, {1.0, 0.0});
   return out;
 }
 

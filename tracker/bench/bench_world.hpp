@@ -34,9 +34,9 @@ struct Rig {
 struct CalibratedRig {
   Rig rig;
   std::vector<tracker::VirtualCameraConfig> truth;    // renderer configs
-  std::vector<calib::CameraCalibration> calibration;  // what the markers gave
+  std::vector<tracker::calibrate::CameraCalibration> calibration;  // what the markers gave
   std::vector<tracker::CameraModel> models;           // the trackers' view
-  calib::CoverageReport coverage;
+  tracker::calibrate::CoverageReport coverage;
   // Calibration checked against the hidden truth (reporting only).
   std::vector<double> mean_error_in, max_error_in;
 };

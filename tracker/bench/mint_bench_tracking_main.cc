@@ -41,12 +41,12 @@ constexpr const char* kUsage =
   --json FILE       write the figures here (JSON)
   --tags DIR        use the image files of DIR (sorted by name) as the robots'
                     tags instead of the generated ones (at least 6 images;
-                    the 12-node timing fills up with generated tags)
+                    the 12-robot timing fills up with generated tags)
   --seed N          scene, noise and prediction seed (default 1)
   --exposure-ms MS  exposure for motion blur (default 10)
   --cycles N        tracking cycles per case (default 40; 50 ms each)
   --roi-scale S     SIFT resampling of the predictive ROIs (default: the
-                    tracker's, 0.6): trades cost per node against accuracy
+                    tracker's, 0.6): trades cost per robot against accuracy
   --write-error-model FILE
                     write the SIFT tracker's error model measured here
                     (pose_source: model; the default is tracker/error_model.yaml)
@@ -248,7 +248,7 @@ struct Bench {
     return result;
   }
 
-  // Per-cycle cost of predictive tracking of `paths.size()` moving nodes.
+  // Per-cycle cost of predictive tracking of `paths.size()` moving robots.
   struct Timing {
     double process_ms = NAN, median_ms = NAN, cpu_ms = NAN, render_ms = NAN, detect_rate = NAN;
   };
@@ -500,7 +500,7 @@ int main(int argc, char** argv) {
                         {"area_in2", g.area_in2}});
       std::printf("%-10s coverage %.1f%%, seams %.1f%%; %s", rig->rig.name.c_str(),
                   100 * rig->coverage.covered_fraction, 100 * rig->coverage.overlap_fraction,
-                  calib::describe_gaps(rig->coverage).c_str());
+                  tracker::calibrate::describe_gaps(rig->coverage).c_str());
       calibration_json[rig->rig.name] = {
           {"cameras", cams}, {"covered_fraction", rig->coverage.covered_fraction}, {"gaps", gaps}};
     }
@@ -615,10 +615,10 @@ int main(int argc, char** argv) {
     row("full scan, 4 cameras, 6 robots", full_scan, "<= 100");
     for (int k = 1; k <= 4; ++k) {
       char label[64];
-      std::snprintf(label, sizeof label, "predictive, %d moving node(s)", k);
+      std::snprintf(label, sizeof label, "predictive, %d moving robot(s)", k);
       row(label, predictive[k], k == 4 ? "<= 12" : "");
     }
-    row("predictive, 12 nodes, 10 cameras", twelve_timing, "<= 40");
+    row("predictive, 12 robots, 10 cameras", twelve_timing, "<= 40");
     std::printf(
         "  (mean/median: wall clock of the tracker's processing; cpu: CPU time of the whole cycle on all\n"
         "   threads, cropping the cameras' frames included, rendering excluded)\n");
@@ -634,7 +634,7 @@ int main(int argc, char** argv) {
         "  detection %.2f%% (>= 99%%), identity swaps %ld (0); baselines' mean error: colour %.4f in, fiducial %.4f in\n",
         s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, mean(totals[1].pos_in), mean(totals[2].pos_in));
     std::printf(
-        "  predictive 4 nodes %.2f ms (<= 12, <= 3 per node: %.2f), full scan %.1f ms (<= 100), 12 nodes/10 cameras %.2f ms (<= 40)\n",
+        "  predictive 4 robots %.2f ms (<= 12, <= 3 per robot: %.2f), full scan %.1f ms (<= 100), 12 robots/10 cameras %.2f ms (<= 40)\n",
         predictive[4].process_ms, predictive[4].process_ms / 4, full_scan_ms, twelve_timing.process_ms);
 
     if (!error_model_path.empty()) {
@@ -676,7 +676,7 @@ int main(int argc, char** argv) {
                       {"tags", std::vector<std::string>(bench.specs.begin(), bench.specs.begin() + 6)},
                       {"opencv_threads", cv::getNumThreads()},
                       {"roi_scale", bench.options.match.sift.roi_scale},
-                      {"tracking_inputs_per_s_is", "1000 / predictive_ms: pose updates per node per second"},
+                      {"tracking_inputs_per_s_is", "1000 / predictive_ms: pose updates per robot per second"},
                       {"wall_s", ms_since(wall0) / 1000}};
       std::ofstream f(json_path);
       if (!f) throw std::runtime_error(json_path + ": cannot write");

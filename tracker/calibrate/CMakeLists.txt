@@ -1,4 +1,4 @@
-add_library(mint_calibrate STATIC calibration.cc coverage.cc marker_floor.cc testbed_writer.cc virtual_markers.cc)
+add_library(mint_calibrate STATIC calibration.cc coverage.cc marker_floor.cc calibration_file.cc testbed_writer.cc virtual_markers.cc)
 target_link_libraries(mint_calibrate PUBLIC mint_tracker mint_common ${OpenCV_LIBS} yaml-cpp Eigen3::Eigen)
 target_include_directories(mint_calibrate PUBLIC ${OpenCV_INCLUDE_DIRS})
 

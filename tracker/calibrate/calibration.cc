@@ -13,7 +13,7 @@
 
 #include "tracker/sift_features.hpp"
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 namespace {
 
 struct NamedDictionary {
@@ -371,4 +371,4 @@ CameraCalibration calibrate_camera(const std::string& camera_id, const std::vect
   return fit_camera(camera_id, size, all, options);
 }
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

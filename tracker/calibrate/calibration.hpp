@@ -19,7 +19,7 @@
 
 #include "mint/geometry.hpp"
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 
 class CalibrationError : public std::runtime_error {
  public:
@@ -104,4 +104,4 @@ CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
 CameraCalibration calibrate_camera(const std::string& camera_id, const std::vector<cv::Mat>& images,
                                    const MarkerLayout& layout, const CalibrationOptions& options = {});
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

@@ -7,7 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 namespace {
 
 std::vector<cv::Point2f> to_cv(const Polygon& poly) {
@@ -179,4 +179,4 @@ std::string describe_gaps(const CoverageReport& report) {
   return s.str();
 }
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

@@ -11,7 +11,7 @@
 #include "tracker/calibrate/calibration.hpp"
 #include "mint/geometry.hpp"
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 
 struct Footprint {
   std::string camera_id;
@@ -55,4 +55,4 @@ cv::Mat draw_coverage(const CoverageReport& report, double px_per_in = 4.0);
 // One-line human summary per gap ("gap 1: x 60.0-72.0 in, y 0.0-10.0 in, 95 in^2").
 std::string describe_gaps(const CoverageReport& report);
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

@@ -6,7 +6,7 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 
 cv::Matx33d arena_to_floor_px(double arena_height_in, double px_per_in) {
   return cv::Matx33d(px_per_in, 0, -0.5, 0, -px_per_in, arena_height_in * px_per_in - 0.5, 0, 0, 1);
@@ -55,4 +55,4 @@ cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, dou
   return floor;
 }
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

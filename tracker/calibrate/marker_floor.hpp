@@ -7,7 +7,7 @@
 
 #include "tracker/calibrate/calibration.hpp"
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 
 // Grayscale image covering the arena at `px_per_in`; pixel (u, v) has its
 // centre at arena ((u + 0.5) / px_per_in, height_in - (v + 0.5) / px_per_in).
@@ -16,4 +16,4 @@ cv::Mat draw_marker_floor(const MarkerLayout& layout, double arena_width_in, dou
 // The arena -> floor-image pixel transform draw_marker_floor() uses.
 cv::Matx33d arena_to_floor_px(double arena_height_in, double px_per_in);
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

@@ -14,6 +14,7 @@
 #include "tracker/calibrate/calibration.hpp"
 #include "tracker/calibrate/coverage.hpp"
 #include "tracker/calibrate/marker_floor.hpp"
+#include "tracker/calibrate/calibration_file.hpp"
 #include "tracker/calibrate/testbed_writer.hpp"
 #include "tracker/calibrate/virtual_markers.hpp"
 
@@ -58,8 +59,8 @@ struct Args {
   std::vector<std::pair<std::string, std::string>> images;  // camera id, file
   std::map<std::string, std::string> sources;
   double width_in = 144, height_in = 120, floor_ppi = 20;
-  mint::calib::CalibrationOptions calibration;
-  mint::calib::CoverageOptions coverage;
+  mint::tracker::calibrate::CalibrationOptions calibration;
+  mint::tracker::calibrate::CoverageOptions coverage;
   bool fail_on_gap = false;
 };
 
@@ -137,11 +138,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const auto layout = mint::calib::load_marker_layout(args.markers);
+    const auto layout = mint::tracker::calibrate::load_marker_layout(args.markers);
     if (!args.print_floor.empty()) {
-      const cv::Mat floor = mint::calib::draw_marker_floor(layout, args.width_in, args.height_in, args.floor_ppi);
+      const cv::Mat floor =
+          mint::tracker::calibrate::draw_marker_floor(layout, args.width_in, args.height_in, args.floor_ppi);
       if (!cv::imwrite(args.print_floor, floor))
-        throw mint::calib::CalibrationError(args.print_floor + ": cannot write image");
+        throw mint::tracker::calibrate::CalibrationError(args.print_floor + ": cannot write image");
       std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x" << floor.rows
                 << " px, " << args.floor_ppi << " px/in)\n";
       return 0;
@@ -164,15 +166,15 @@ int main(int argc, char** argv) {
         cfg.size = pose.size;
         cfg.image_to_arena = mint::tracker::homography_from_pose(pose);
         mint::tracker::Scene floor(testbed.width_in, testbed.height_in, testbed.obstacles, testbed.seed);
-        floor.occluders = mint::calib::marker_polygons(layout);
+        floor.occluders = mint::tracker::calibrate::marker_polygons(layout);
         mint::tracker::VirtualCamera camera(cfg, floor, testbed.seed);
         const std::string file = (std::filesystem::path(args.images_out) / (cam.id + ".png")).string();
         if (!cv::imwrite(file, camera.capture(0.0, {}).images.at(0)))
-          throw mint::calib::CalibrationError(file + ": cannot write image");
+          throw mint::tracker::calibrate::CalibrationError(file + ": cannot write image");
         command += " --camera " + cam.id + "=" + file;
         ++rendered;
       }
-      if (rendered == 0) throw mint::calib::CalibrationError(args.render_testbed + ": no virtual cameras");
+      if (rendered == 0) throw mint::tracker::calibrate::CalibrationError(args.render_testbed + ": no virtual cameras");
       std::printf("rendered %d camera view(s); calibrate with:\n  %s --arena %gx%g\n", rendered, command.c_str(),
                   testbed.width_in, testbed.height_in);
       return 0;
@@ -182,16 +184,17 @@ int main(int argc, char** argv) {
     std::map<std::string, std::vector<cv::Mat>> images;
     for (const auto& [id, file] : args.images) {
       cv::Mat img = cv::imread(file, cv::IMREAD_GRAYSCALE);
-      if (img.empty()) throw mint::calib::CalibrationError(file + ": cannot read image (camera " + id + ")");
+      if (img.empty())
+        throw mint::tracker::calibrate::CalibrationError(file + ": cannot read image (camera " + id + ")");
       if (!images.count(id)) order.push_back(id);
       images[id].push_back(img);
     }
-    std::vector<mint::calib::CameraCalibration> cameras;
+    std::vector<mint::tracker::calibrate::CameraCalibration> cameras;
     int failures = 0;
     std::printf("%-10s %8s %8s %10s %10s %10s\n", "camera", "markers", "corners", "rms_px", "max_px", "rms_in");
     for (const auto& id : order) {
       try {
-        auto cal = mint::calib::calibrate_camera(id, images[id], layout, args.calibration);
+        auto cal = mint::tracker::calibrate::calibrate_camera(id, images[id], layout, args.calibration);
         const auto src = args.sources.find(id);
         cal.source = src == args.sources.end() ? "virtual" : src->second;
         std::printf("%-10s %8d %8d %10.3f %10.3f %10.4f\n", id.c_str(), cal.markers_seen, cal.corners_used,
@@ -199,24 +202,25 @@ int main(int argc, char** argv) {
         if (cal.corners_rejected > 0)
           std::printf("           (%d corner(s) rejected as outliers)\n", cal.corners_rejected);
         cameras.push_back(std::move(cal));
-      } catch (const mint::calib::CalibrationError& e) {
+      } catch (const mint::tracker::calibrate::CalibrationError& e) {
         std::fprintf(stderr, "mint-calibrate: %s\n", e.what());
         ++failures;
       }
     }
     if (failures > 0) return 1;
-    const auto report = mint::calib::check_coverage(cameras, args.width_in, args.height_in, args.coverage);
+    const auto report = mint::tracker::calibrate::check_coverage(cameras, args.width_in, args.height_in, args.coverage);
     std::printf("coverage: %.1f%% of the arena, %.1f%% seen by 2+ cameras\n", 100 * report.covered_fraction,
                 100 * report.overlap_fraction);
-    std::fputs(mint::calib::describe_gaps(report).c_str(), stdout);
+    std::fputs(mint::tracker::calibrate::describe_gaps(report).c_str(), stdout);
     if (!args.png.empty()) {
-      if (!cv::imwrite(args.png, mint::calib::draw_coverage(report)))
-        throw mint::calib::CalibrationError(args.png + ": cannot write image");
+      if (!cv::imwrite(args.png, mint::tracker::calibrate::draw_coverage(report)))
+        throw mint::tracker::calibrate::CalibrationError(args.png + ": cannot write image");
     }
     if (args.out.empty()) {
-      for (const auto& cam : cameras) std::printf("---\n%s", mint::calib::calibration_file_yaml(cam).c_str());
+      for (const auto& cam : cameras)
+        std::printf("---\n%s", mint::tracker::calibrate::calibration_file_yaml(cam).c_str());
     } else {
-      const std::string section = mint::calib::write_testbed_cameras(cameras, args.out);
+      const std::string section = mint::tracker::calibrate::write_testbed_cameras(cameras, args.out);
       std::printf("wrote %s and %zu calibration file(s)\n", section.c_str(), cameras.size());
     }
     return args.fail_on_gap && !report.gaps.empty() ? 4 : 0;

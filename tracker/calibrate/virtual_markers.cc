@@ -5,7 +5,7 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 namespace {
 
 // Unit square of the printed marker (u right, v down, 0..1) -> arena.
@@ -113,4 +113,4 @@ CameraCalibration calibrate_virtual_camera(const tracker::VirtualCameraConfig& c
   return cal;
 }
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

@@ -10,7 +10,7 @@
 #include "tracker/scene.hpp"
 #include "tracker/virtual_camera.hpp"
 
-namespace mint::calib {
+namespace mint::tracker::calibrate {
 
 // Polygons for every marker of `layout` (edges subdivided every
 // `max_edge_in` so lens distortion bends them like real edges). With
@@ -37,4 +37,4 @@ CameraCalibration calibrate_virtual_camera(const tracker::VirtualCameraConfig& c
                                            double arena_height_in, unsigned seed,
                                            const VirtualCalibrationOptions& options = {});
 
-}  // namespace mint::calib
+}  // namespace mint::tracker::calibrate

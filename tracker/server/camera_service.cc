@@ -8,7 +8,7 @@
 #include <set>
 #include <stdexcept>
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 namespace {
 
 using mint::v1::Error;
@@ -271,4 +271,4 @@ void CameraService::track(const mint::v1::TrackRequest& request, mint::v1::Track
   }
 }
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

@@ -26,7 +26,7 @@
 #include "tracker/sift_features.hpp"
 #include "tracker/tags.hpp"
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 
 constexpr uint32_t kSchemaVersion = mint::v1::SCHEMA_VERSION_CURRENT;
 
@@ -83,4 +83,4 @@ class CameraService {
 // Fills a mint.v1.Error.
 void set_error(mint::v1::Error& e, mint::v1::Error::Code code, const std::string& message);
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

@@ -58,7 +58,7 @@ std::vector<std::string> split_ids(const std::string& s) {
 int main(int argc, char** argv) {
   std::string testbed_file, cameras, bind;
   mint::daemon::CurveFlags curve("mint-camera-server");
-  mint::camsrv::ServiceOptions service_options;
+  mint::tracker::server::ServiceOptions service_options;
   try {
     mint::cli::FlagReader args(argc, argv);
     while (args.next()) {
@@ -83,21 +83,21 @@ int main(int argc, char** argv) {
   try {
     if (curve.generating()) return mint::daemon::generate_keys(curve, "camera-server", std::cout);
     const auto testbed = mint::testbed::load_testbed(testbed_file);
-    auto owned = mint::camsrv::open_testbed_cameras(testbed, split_ids(cameras));
+    auto owned = mint::tracker::server::open_testbed_cameras(testbed, split_ids(cameras));
     std::string served;
     for (const auto& c : owned.cameras) served += (served.empty() ? "" : ",") + c.model.id();
-    if (bind.empty()) bind = mint::camsrv::default_bind_endpoint(testbed, split_ids(cameras));
-    mint::camsrv::ServerTransportOptions transport;
+    if (bind.empty()) bind = mint::tracker::server::default_bind_endpoint(testbed, split_ids(cameras));
+    mint::tracker::server::ServerTransportOptions transport;
     transport.endpoint = bind;
     transport.curve = curve.server_keys("camera-server");
     // The testbed file's agent (client_keys) is allowed too.
     transport.allowed_clients = curve.allowed_clients(
         testbed.client_keys ? std::vector<std::string>{testbed.client_keys->public_z85} : std::vector<std::string>{});
     mint::daemon::check_bind(bind, transport.curve, transport.allowed_clients);
-    mint::camsrv::CameraService service(std::move(owned.cameras), std::move(owned.tags), service_options, nullptr,
-                                        owned.scene.get());
+    mint::tracker::server::CameraService service(std::move(owned.cameras), std::move(owned.tags), service_options,
+                                                 nullptr, owned.scene.get());
 
-    mint::camsrv::ZmqCameraServer server(service, transport);
+    mint::tracker::server::ZmqCameraServer server(service, transport);
     const mint::daemon::StopSignals stop;
     std::cerr << service_options.server_id << ": serving cameras " << served << " on " << server.endpoint()
               << (transport.curve ? " (CURVE)" : "") << "\n";

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 
 PooledCameraServers::PooledCameraServers(const std::vector<ExpectedCamera>& expected, RemoteCameraOptions options)
     : log_(std::move(options.log)) {
@@ -117,4 +117,4 @@ std::vector<tracker::CameraModel> PooledCameraServers::take_changed_models() {
   return out;
 }
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

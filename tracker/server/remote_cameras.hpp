@@ -22,7 +22,7 @@
 #include "tracker/server/zmq_transport.hpp"
 #include "tracker/tracker.hpp"
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 
 // A camera the testbed expects from a server.
 struct ExpectedCamera {
@@ -77,4 +77,4 @@ class PooledCameraServers final : public tracker::RemoteCameras {
   std::vector<std::string> failed_servers_;
 };
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/calibrate/calibration_file.hpp"
 #include "tracker/server/zmq_transport.hpp"
 #include "tracker/virtual_camera.hpp"
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 
 TestbedCameras open_testbed_cameras(const testbed::TestbedConfig& testbed, const std::vector<std::string>& only) {
   for (const auto& id : only) {
@@ -42,13 +42,13 @@ TestbedCameras open_testbed_cameras(const testbed::TestbedConfig& testbed, const
     pose.size = size;
     std::optional<tracker::CameraModel> model;
     if (!c.calibration_file.empty()) {
-      calib::CameraCalibration cal = calib::load_calibration_file(c.calibration_file);
+      tracker::calibrate::CameraCalibration cal = tracker::calibrate::load_calibration_file(c.calibration_file);
       cal.camera_id = c.id;
       if (cal.image_size != size)
         throw std::runtime_error(c.calibration_file + ": calibrated for " + std::to_string(cal.image_size.width) + "x" +
                                  std::to_string(cal.image_size.height) + " but camera " + c.id + " is " +
                                  std::to_string(size.width) + "x" + std::to_string(size.height));
-      model = calib::to_camera_model(cal);
+      model = tracker::calibrate::to_camera_model(cal);
     } else if (c.homography) {
       const auto& h = *c.homography;
       model = tracker::CameraModel(c.id, size, cv::Matx33d(h.data()));
@@ -98,4 +98,4 @@ std::string default_bind_endpoint(const testbed::TestbedConfig& testbed, const s
   return endpoint.empty() ? kDefaultEndpoint : endpoint;
 }
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

@@ -13,7 +13,7 @@
 #include "tracker/scene.hpp"
 #include "tracker/server/camera_service.hpp"
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 
 struct TestbedCameras {
   std::unique_ptr<tracker::Scene> scene;  // only when some camera is virtual; outlives the cameras
@@ -30,4 +30,4 @@ TestbedCameras open_testbed_cameras(const testbed::TestbedConfig& testbed, const
 // std::runtime_error when they name different servers.
 std::string default_bind_endpoint(const testbed::TestbedConfig& testbed, const std::vector<std::string>& only = {});
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

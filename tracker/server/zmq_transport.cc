@@ -7,7 +7,7 @@
 #include <regex>
 #include <stdexcept>
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -360,4 +360,4 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
   return out;
 }
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

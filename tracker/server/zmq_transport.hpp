@@ -25,7 +25,7 @@
 #include "mint/zmq_link.hpp"
 #include "tracker/server/camera_service.hpp"
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 
 constexpr const char* kDefaultEndpoint = "tcp://127.0.0.1:5560";
 
@@ -163,4 +163,4 @@ class CameraClientPool {
   uint64_t next_request_id_ = 1;
 };
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server

@@ -1,6 +1,6 @@
 // Tracker on rendered frames (every degradation on): poses within tolerance
 // in one camera, across a seam and at a 4-camera corner; predictive cycles
-// follow a moving robot; planned ROIs cover the node; too few inliers ->
+// follow a moving robot; planned ROIs cover the robot; too few inliers ->
 // lost (never a wrong pose); failing cameras and bad set-ups are clear errors.
 #include <cppunit/extensions/HelperMacros.h>
 
@@ -29,8 +29,8 @@ class TrackerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(TrackerTest);
   CPPUNIT_TEST(full_scan_finds_single_seam_and_corner_robots);
   CPPUNIT_TEST(predictive_cycles_follow_a_robot_across_a_seam);
-  CPPUNIT_TEST(static_nodes_are_rescanned_at_a_lower_rate);
-  CPPUNIT_TEST(planned_rois_cover_the_node);
+  CPPUNIT_TEST(static_robots_are_rescanned_at_a_lower_rate);
+  CPPUNIT_TEST(planned_rois_cover_the_robot);
   CPPUNIT_TEST(too_few_inliers_is_lost_not_a_wrong_pose);
   CPPUNIT_TEST(failing_cameras_are_reported_by_name);
   CPPUNIT_TEST(bad_setups_are_rejected);
@@ -120,12 +120,12 @@ class TrackerTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
       CPPUNIT_ASSERT(tracks[1].measured);
       check_pose(p, tracks[1], "moving across the seam");
-      // Only the cameras that see the moving node are captured.
+      // Only the cameras that see the moving robot are captured.
       CPPUNIT_ASSERT(tracker_->last_cycle().cameras_captured <= 2);
     }
   }
 
-  void static_nodes_are_rescanned_at_a_lower_rate() {
+  void static_robots_are_rescanned_at_a_lower_rate() {
     tracker_->track(0.0, predictions());
     const auto quiet = tracker_->track(0.5, predictions());  // static, not yet due
     CPPUNIT_ASSERT_EQUAL(0, tracker_->last_cycle().cameras_captured);
@@ -136,15 +136,15 @@ class TrackerTest : public CppUnit::TestFixture {
       const double t = 1.0 + 0.05 * static_cast<double>(k);
       const auto due = tracker_->track(t, predictions());
       CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
-      CPPUNIT_ASSERT_EQUAL(1, tracker_->last_cycle().nodes_measured);
+      CPPUNIT_ASSERT_EQUAL(1, tracker_->last_cycle().robots_measured);
       for (size_t j = 0; j < due.size(); ++j) CPPUNIT_ASSERT_EQUAL(j == k, due[j].measured);
       CPPUNIT_ASSERT_DOUBLES_EQUAL(t, due[k].measured_at_s, 1e-12);
       if (k == 1) check_pose(kSeam, due[1], "static rescan");
     }
     // Staggered from then on: a second apart, each in its own cycle.
     tracker_->track(2.0, predictions());
-    CPPUNIT_ASSERT_EQUAL(1, tracker_->last_cycle().nodes_measured);
-    // Unlimited, as before: every due node in the same cycle.
+    CPPUNIT_ASSERT_EQUAL(1, tracker_->last_cycle().robots_measured);
+    // Unlimited, as before: every due robot in the same cycle.
     TrackerOptions all_at_once;
     all_at_once.static_rescans_per_cycle = 0;
     tracker_ = std::make_unique<Tracker>(
@@ -153,15 +153,15 @@ class TrackerTest : public CppUnit::TestFixture {
         all_at_once);
     tracker_->track(0.0, predictions());
     const auto due = tracker_->track(1.0, predictions());
-    CPPUNIT_ASSERT_EQUAL(3, tracker_->last_cycle().nodes_measured);
+    CPPUNIT_ASSERT_EQUAL(3, tracker_->last_cycle().robots_measured);
     for (const auto& t : due) CPPUNIT_ASSERT(t.measured && t.measured_at_s == 1.0);
-    // A static rescan uses the two cameras seeing most of the node (the
+    // A static rescan uses the two cameras seeing most of the robot (the
     // corner robot is in all four).
     CPPUNIT_ASSERT_EQUAL(size_t(2), due[2].cameras.size());
     check_pose(kCorner, due[2], "static rescan from two cameras");
   }
 
-  void planned_rois_cover_the_node() {
+  void planned_rois_cover_the_robot() {
     // Predicted off by the allowed margins (1.5 in, 12 deg): every corner of
     // the tag still falls inside an ROI of each camera that images it.
     const Pose2 truth = kCorner;
@@ -284,7 +284,7 @@ class TrackerTest : public CppUnit::TestFixture {
 
   void failed_fast_scale_falls_back() {
     // A "fast" SIFT scale far too coarse for an 8 in tag: with the fallback
-    // the node is still measured (and says so); without it, it is lost.
+    // the robot is still measured (and says so); without it, it is lost.
     for (const double fallback : {1.0, 0.0}) {
       TrackerOptions o;
       o.match.sift.roi_scale = 0.3;

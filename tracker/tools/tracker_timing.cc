@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
   if (contrast > 0) topts.match.sift.contrast_threshold = contrast;
   Tracker tracker(tcams, lib, robots, topts);
 
-  // Cost breakdown of one node's ROI in one camera.
+  // Cost breakdown of one robot's ROI in one camera.
   {
     const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y},
                                                      tag_in * std::sqrt(0.5) + TrackerOptions{}.roi_margin_in);
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Rendering cost by stage (full frame of cam0 and one node's ROI).
+  // Rendering cost by stage (full frame of cam0 and one robot's ROI).
   {
     const cv::Rect roi = tcams[0].model.roi_for_disc({starts[0].x, starts[0].y}, tag_in * std::sqrt(0.5) + 2.5);
     const RenderOptions base = cams[0]->options();
@@ -297,12 +297,12 @@ int main(int argc, char** argv) {
     std::sort(cycle_cpu.begin(), cycle_cpu.end());
     const double median_cpu = cycle_cpu[cycle_cpu.size() / 2];
     std::printf(
-        "%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/node; CPU %.2f ms/node), render %.2f ms/cycle\n",
+        "%-28s process mean %.2f median %.2f ms/cycle (median %.2f ms/robot; CPU %.2f ms/robot), render %.2f ms/cycle\n",
         name, proc / n, median, median / k, median_cpu / k, cap / n);
     e.print(name);
-    std::printf("%-28s %d node measurements retried at the fallback scale\n", name, fallbacks);
+    std::printf("%-28s %d robot measurements retried at the fallback scale\n", name, fallbacks);
   }
-  // 12 moving nodes under 10 cameras (5 x 2 grid, 360 x 108 in covered).
+  // 12 moving robots under 10 cameras (5 x 2 grid, 360 x 108 in covered).
   {
     Scene big(360, 108, {}, seed + 1);
     std::vector<std::shared_ptr<VirtualCamera>> bcams;

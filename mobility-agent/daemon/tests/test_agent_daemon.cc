@@ -17,7 +17,7 @@
 #include "mobility-agent/daemon/agent_protocol.hpp"
 #include "mobility-agent/daemon/agent_server.hpp"
 #include "mobility-agent/daemon/remote_agent.hpp"
-#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/kinematic_agent.hpp"
 
 using namespace mint;
 using namespace mint::agent;
@@ -186,7 +186,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
   }
 
   void remote_moves_match_embedded() {
-    KinematicTestbed embedded(two_robots());
+    KinematicAgent embedded(two_robots());
     std::vector<PoseReport> embedded_poses;
     const auto expected = drive(embedded, embedded_poses);
     CPPUNIT_ASSERT_EQUAL(size_t(2), expected.size());

@@ -7,12 +7,13 @@
 
 #include "tracker/calibrate/calibration.hpp"
 #include "tracker/calibrate/tests/render_helper.hpp"
+#include "tracker/calibrate/calibration_file.hpp"
 #include "tracker/calibrate/testbed_writer.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 using namespace mint;
-using namespace mint::calib;
+using namespace mint::tracker::calibrate;
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include "tracker/calibrate/tests/render_helper.hpp"
 
 using namespace mint;
-using namespace mint::calib;
+using namespace mint::tracker::calibrate;
 
 namespace {
 

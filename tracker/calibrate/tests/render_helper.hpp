@@ -7,7 +7,7 @@
 #include "tracker/calibrate/calibration.hpp"
 #include "tracker/calibrate/marker_floor.hpp"
 
-namespace mint::calib::testing {
+namespace mint::tracker::calibrate::testing {
 
 // Arena -> pixel homography of an overhead camera centred on `center`,
 // `px_per_in` ground resolution, rotated by `yaw_deg`, with a slight
@@ -92,4 +92,4 @@ inline MarkerLayout marker_grid(Point2 lo, Point2 hi, int cols, int rows, double
   return layout;
 }
 
-}  // namespace mint::calib::testing
+}  // namespace mint::tracker::calibrate::testing

@@ -9,7 +9,7 @@
 #include "tracker/calibrate/virtual_markers.hpp"
 
 using namespace mint;
-using namespace mint::calib;
+using namespace mint::tracker::calibrate;
 
 namespace {
 

@@ -16,7 +16,7 @@
 #include "tracker/virtual_camera.hpp"
 
 using namespace mint;
-using namespace mint::camsrv;
+using namespace mint::tracker::server;
 using mint::v1::Error;
 
 namespace {

@@ -22,7 +22,7 @@ double distance_to(const Pose2& p, const Point2& q) { return std::hypot(p.x - q.
 
 std::string error_of(const TestbedConfig& cfg, TestbedTime time) {
   try {
-    VirtualTestbed tb(cfg, {}, time);
+    ClosedLoopTestbed tb(cfg, {}, time);
   } catch (const TestbedError& e) {
     return e.what();
   }
@@ -31,8 +31,8 @@ std::string error_of(const TestbedConfig& cfg, TestbedTime time) {
 
 }  // namespace
 
-class VirtualTestbedTest : public CppUnit::TestFixture {
-  CPPUNIT_TEST_SUITE(VirtualTestbedTest);
+class ClosedLoopTestbedTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(ClosedLoopTestbedTest);
   CPPUNIT_TEST(single_move_arrives_on_target);
   CPPUNIT_TEST(camera_disconnected_mid_move_is_covered_by_another);
   CPPUNIT_TEST(severed_link_fails_that_move_only);
@@ -44,7 +44,7 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
   void single_move_arrives_on_target() {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {14, 14, 0});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{56, 38};
     tb.submit({1, "r0", goal, 200.0, 0.0});
     const RunStats s = run(tb, cfg, 30.0);
@@ -63,7 +63,7 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
     cfg.cameras[1].id = "cam1";
     cfg.cameras[1].center_in = {37, 27.5};
     add_robot(cfg, {14, 14, 0});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{58, 40};
     tb.submit({1, "r0", goal, 200.0, 0.0});
     const RunStats s = run(tb, cfg, 30.0, [&](double t) {
@@ -82,7 +82,7 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {14, 14, 0});
     add_robot(cfg, {14, 40, 0}, "oi");
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", {58, 14}, 200.0, 0.0});
     tb.submit({2, "r1", {58, 40}, 200.0, 0.0});
     const RunStats s = run(tb, cfg, 40.0, [&](double t) {
@@ -111,7 +111,7 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
     close(fd);
     CameraConfig real = cfg.cameras[0];
     {
-      VirtualTestbed rendering(cfg);
+      ClosedLoopTestbed rendering(cfg);
       const tracker::Frame f = rendering.camera("cam0").capture(0.0, {});
       CPPUNIT_ASSERT(cv::imwrite(still, f.images.at(0)));
       const cv::Matx33d h = rendering.camera("cam0").true_model().image_to_arena_homography();
@@ -125,7 +125,7 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(e, e.find("camera still source " + still) != std::string::npos &&
                                   e.find("use-scheduler RealTime") != std::string::npos);
     // On the wall clock the camera joins, and its frames are what it sees.
-    VirtualTestbed tb(cfg, {}, TestbedTime::Wall);
+    ClosedLoopTestbed tb(cfg, {}, TestbedTime::Wall);
     const StepReport r = tb.advance_to(0.1);
     bool seen = false;
     for (const PoseReport& p : r.poses)
@@ -146,4 +146,4 @@ class VirtualTestbedTest : public CppUnit::TestFixture {
   }
 };
 
-CPPUNIT_TEST_SUITE_REGISTRATION(VirtualTestbedTest);
+CPPUNIT_TEST_SUITE_REGISTRATION(ClosedLoopTestbedTest);

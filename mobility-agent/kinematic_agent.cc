@@ -1,4 +1,4 @@
-#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/kinematic_agent.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 
 namespace mint::agent {
 
-KinematicTestbed::KinematicTestbed(const TestbedConfig& config) {
+KinematicAgent::KinematicAgent(const TestbedConfig& config) {
   for (const auto& rc : config.robots) robots_[rc.id] = Robot{rc, rc.start, std::nullopt, true};
 }
 
-void KinematicTestbed::submit(const MoveRequest& request) {
+void KinematicAgent::submit(const MoveRequest& request) {
   auto it = robots_.find(request.robot);
   if (it == robots_.end()) throw std::invalid_argument("unknown robot '" + request.robot + "'");
   if (!(request.speed_mm_s > 0.0) || request.speed_mm_s > it->second.config.max_speed_mm_s)
@@ -31,7 +31,7 @@ void KinematicTestbed::submit(const MoveRequest& request) {
   pending_.plans.push_back({now_s_, robot.config.id, request.id, {{robot.pose.x, robot.pose.y}, request.target}});
 }
 
-MoveOutcome KinematicTestbed::ended(const Robot& robot, const std::string& reason) const {
+MoveOutcome KinematicAgent::ended(const Robot& robot, const std::string& reason) const {
   MoveOutcome o;
   o.id = robot.move->request.id;
   o.robot = robot.config.id;
@@ -43,7 +43,7 @@ MoveOutcome KinematicTestbed::ended(const Robot& robot, const std::string& reaso
   return o;
 }
 
-void KinematicTestbed::operator_stop(const std::string& source) {
+void KinematicAgent::operator_stop(const std::string& source) {
   for (auto& [id, robot] : robots_) {
     if (!robot.move) continue;
     pending_.outcomes.push_back(ended(robot, kOperatorStopReason));
@@ -54,12 +54,12 @@ void KinematicTestbed::operator_stop(const std::string& source) {
   operator_stopped_ = true;
 }
 
-void KinematicTestbed::operator_resume(const std::string& source) {
+void KinematicAgent::operator_resume(const std::string& source) {
   if (operator_stopped_) pending_.events.push_back({now_s_, "", "operator", "resumed by " + source});
   operator_stopped_ = false;
 }
 
-std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, double t_end) {
+std::optional<MoveOutcome> KinematicAgent::integrate(Robot& robot, double dt, double t_end) {
   Move& move = *robot.move;
   const double v_in_s = move.request.speed_mm_s / kMmPerInch;
   const double dx = move.request.target.x - robot.pose.x;
@@ -102,7 +102,7 @@ std::optional<MoveOutcome> KinematicTestbed::integrate(Robot& robot, double dt, 
   return std::nullopt;
 }
 
-StepReport KinematicTestbed::advance_to(double t_s) {
+StepReport KinematicAgent::advance_to(double t_s) {
   StepReport report = std::move(pending_);
   pending_ = StepReport{};
   if (t_s < now_s_) t_s = now_s_;
@@ -122,13 +122,13 @@ StepReport KinematicTestbed::advance_to(double t_s) {
   return report;
 }
 
-std::optional<PoseReport> KinematicTestbed::last_pose(const std::string& robot) const {
+std::optional<PoseReport> KinematicAgent::last_pose(const std::string& robot) const {
   auto it = robots_.find(robot);
   if (it == robots_.end()) return std::nullopt;
   return PoseReport{robot, now_s_, it->second.pose, "ground-truth", 0.0, 0, 0};
 }
 
-bool KinematicTestbed::busy() const {
+bool KinematicAgent::busy() const {
   return std::any_of(robots_.begin(), robots_.end(), [](const auto& kv) { return kv.second.move.has_value(); });
 }
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "mobility-agent/kinematic_testbed.hpp"
+#include "mobility-agent/kinematic_agent.hpp"
 #include "mobility-agent/tests/one_robot_testbed.hpp"
 
 using namespace mint;
@@ -13,8 +13,8 @@ using namespace mint::agent;
 
 using testing::one_robot;
 
-class KinematicTestbedTest : public CppUnit::TestFixture {
-  CPPUNIT_TEST_SUITE(KinematicTestbedTest);
+class KinematicAgentTest : public CppUnit::TestFixture {
+  CPPUNIT_TEST_SUITE(KinematicAgentTest);
   CPPUNIT_TEST(drives_straight_at_speed);
   CPPUNIT_TEST(turns_before_driving);
   CPPUNIT_TEST(new_move_supersedes);
@@ -23,7 +23,7 @@ class KinematicTestbedTest : public CppUnit::TestFixture {
 
  public:
   void drives_straight_at_speed() {
-    KinematicTestbed tb(one_robot());
+    KinematicAgent tb(one_robot());
     tb.submit({1, "r0", {70, 20}, 254.0, 0.0});  // 10 in/s, 50 in: 5 s
     CPPUNIT_ASSERT(tb.busy());
     double arrived_at = -1;
@@ -44,7 +44,7 @@ class KinematicTestbedTest : public CppUnit::TestFixture {
   }
 
   void turns_before_driving() {
-    KinematicTestbed tb(one_robot());
+    KinematicAgent tb(one_robot());
     tb.submit({1, "r0", {20, 60}, 129.0, 0.0});  // 90 deg left; wheel speed 129 mm/s = 1 rad/s
     const auto report = tb.advance_to(1.0);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(1.0, report.poses[0].pose.theta, 1e-6);  // still turning
@@ -55,7 +55,7 @@ class KinematicTestbedTest : public CppUnit::TestFixture {
   }
 
   void new_move_supersedes() {
-    KinematicTestbed tb(one_robot());
+    KinematicAgent tb(one_robot());
     tb.submit({1, "r0", {100, 20}, 254.0, 0.0});
     tb.advance_to(1.0);
     tb.submit({2, "r0", {40, 20}, 254.0, 1.0});
@@ -67,10 +67,10 @@ class KinematicTestbedTest : public CppUnit::TestFixture {
   }
 
   void rejects_unknown_robot_and_bad_speed() {
-    KinematicTestbed tb(one_robot());
+    KinematicAgent tb(one_robot());
     CPPUNIT_ASSERT_THROW(tb.submit({1, "r9", {40, 20}, 100.0, 0.0}), std::invalid_argument);
     CPPUNIT_ASSERT_THROW(tb.submit({1, "r0", {40, 20}, 600.0, 0.0}), std::invalid_argument);
     CPPUNIT_ASSERT_THROW(tb.submit({1, "r0", {40, 20}, 0.0, 0.0}), std::invalid_argument);
   }
 };
-CPPUNIT_TEST_SUITE_REGISTRATION(KinematicTestbedTest);
+CPPUNIT_TEST_SUITE_REGISTRATION(KinematicAgentTest);

@@ -1,5 +1,6 @@
 #pragma once
-// The embedded virtual testbed, closed loop: virtual Roombas (roomba/)
+// The closed-loop testbed (named for the loop, not for "virtual": it also
+// drives real hardware, see below). Embedded default: virtual Roombas (roomba/)
 // speaking SCI/OI byte for byte to the real drivers over socketpairs,
 // virtual overhead cameras (tracker/) rendering the arena for the real SIFT
 // tracker, and the Controller in between. Only the photons and the motors
@@ -42,25 +43,25 @@
 #include "tracker/tracker.hpp"
 #include "tracker/virtual_camera.hpp"
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 class PooledCameraServers;
 struct VirtualRobotState;
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server
 namespace mint::tracker {
 class ModelTracker;
 }
 
 namespace mint::agent {
 
-class VirtualTestbed final : public MobilityAgent {
+class ClosedLoopTestbed final : public MobilityAgent {
  public:
   // Throws TestbedError naming what the testbed file asks for that this
   // testbed cannot provide (in virtual time a real camera or serial robot;
   // a bad tag, a camera server that does not answer or does not serve its
   // camera, ...).
-  explicit VirtualTestbed(const TestbedConfig& config, ControllerConfig controller = {},
-                          TestbedTime time = TestbedTime::Virtual);
-  ~VirtualTestbed() override;
+  explicit ClosedLoopTestbed(const TestbedConfig& config, ControllerConfig controller = {},
+                             TestbedTime time = TestbedTime::Virtual);
+  ~ClosedLoopTestbed() override;
 
   void submit(const MoveRequest& request) override;
   StepReport advance_to(double t_s) override;
@@ -95,7 +96,7 @@ class VirtualTestbed final : public MobilityAgent {
   };
   TruthScore truth_score_;
   std::vector<tracker::RobotTrack> track_by_model(double t_s, const std::vector<tracker::Prediction>& predictions,
-                                                  const std::vector<camsrv::VirtualRobotState>& truth,
+                                                  const std::vector<tracker::server::VirtualRobotState>& truth,
                                                   double latency_s);
   size_t index_of(const std::string& robot) const;
   std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
@@ -108,9 +109,9 @@ class VirtualTestbed final : public MobilityAgent {
   std::vector<std::unique_ptr<roomba::NodedClient>> nodeds_;
   std::vector<roomba::VirtualRobotLink*> link_ptrs_;
   std::unique_ptr<tracker::Scene> scene_;
-  std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;  // the local ones
-  std::shared_ptr<camsrv::PooledCameraServers> camera_servers_;   // null when no camera has a server
-  std::unique_ptr<tracker::Tracker> tracker_;                     // pose_source: sift
+  std::vector<std::shared_ptr<tracker::VirtualCamera>> cameras_;          // the local ones
+  std::shared_ptr<tracker::server::PooledCameraServers> camera_servers_;  // null when no camera has a server
+  std::unique_ptr<tracker::Tracker> tracker_;                             // pose_source: sift
   std::unique_ptr<tracker::ModelTracker> model_;  // pose_source: model (then no scene, cameras or tracker)
   std::unique_ptr<Controller> controller_;
   std::vector<Pose2> previous_true_;

@@ -1,4 +1,4 @@
-#include "mobility-agent/virtual_testbed.hpp"
+#include "mobility-agent/closed_loop_testbed.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "tracker/calibrate/testbed_writer.hpp"
+#include "tracker/calibrate/calibration_file.hpp"
 #include "tracker/camera_model.hpp"
 #include "tracker/model_tracker.hpp"
 #include "tracker/server/remote_cameras.hpp"
@@ -34,7 +34,7 @@ tracker::CameraModel believed_model(const TestbedConfig& tb, const CameraConfig&
   const cv::Size size{c.width_px, c.height_px};
   if (!c.calibration_file.empty()) {
     try {
-      return calib::to_camera_model(calib::load_calibration_file(c.calibration_file));
+      return tracker::calibrate::to_camera_model(tracker::calibrate::load_calibration_file(c.calibration_file));
     } catch (const std::exception& e) {
       throw TestbedError(where(tb, c.line) + "camera " + c.id + " calibration: " + e.what());
     }
@@ -128,7 +128,8 @@ std::string fidelity_text(const TestbedConfig& tb, const tracker::TrackerOptions
                 "scan retry %.2f s, max cameras %d (static %d)",
                 r.supersample, r.noise_sigma, r.blur_sigma, r.exposure_s, r.jpeg_quality, r.vignetting,
                 r.lighting ? "on" : "off", tb.cycle_s * 1000.0, t.match.sift.roi_scale, t.static_rescan_s,
-                t.static_rescans_per_cycle, t.full_scan_retry_s, t.max_cameras_per_node, t.max_cameras_per_static_node);
+                t.static_rescans_per_cycle, t.full_scan_retry_s, t.max_cameras_per_robot,
+                t.max_cameras_per_static_robot);
   return text;
 }
 
@@ -152,7 +153,7 @@ std::unique_ptr<tracker::ModelTracker> model_tracker(const TestbedConfig& tb) {
 
 }  // namespace
 
-VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
+ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
     : config_(config), time_(time) {
   if (config.cameras.empty()) throw TestbedError(config.file + ": the virtual testbed needs cameras (none configured)");
   const bool model = config.pose_source == PoseSource::Model;  // no scene, cameras or SIFT: the error model
@@ -209,7 +210,7 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
     // calibration (or the configuration) says.
     // Cameras with a server are that server's (it reads this file too).
     std::vector<tracker::TrackerCamera> tracker_cameras;
-    std::vector<camsrv::ExpectedCamera> served;
+    std::vector<tracker::server::ExpectedCamera> served;
     if (model) model_ = model_tracker(config_);
     for (size_t c = 0; c < config.cameras.size() && !model; ++c) {
       const CameraConfig& cc = config.cameras[c];
@@ -241,11 +242,11 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
       tracker_cameras.push_back({believed_model(config, cc, vc.image_to_arena), cameras_.back()});
     }
     if (!served.empty()) {
-      camsrv::RemoteCameraOptions remote;
+      tracker::server::RemoteCameraOptions remote;
       remote.timeout_ms = config.camera_server_timeout_ms;
       remote.client_keys = config.client_keys;
       try {
-        camera_servers_ = std::make_shared<camsrv::PooledCameraServers>(served, remote);
+        camera_servers_ = std::make_shared<tracker::server::PooledCameraServers>(served, remote);
       } catch (const std::exception& e) {
         throw TestbedError(config.file + ": " + e.what());
       }
@@ -268,29 +269,31 @@ VirtualTestbed::VirtualTestbed(const TestbedConfig& config, ControllerConfig con
   cycle(0.0, pending_);
 }
 
-VirtualTestbed::~VirtualTestbed() = default;
+ClosedLoopTestbed::~ClosedLoopTestbed() = default;
 
-size_t VirtualTestbed::index_of(const std::string& robot) const {
+size_t ClosedLoopTestbed::index_of(const std::string& robot) const {
   for (size_t i = 0; i < config_.robots.size(); ++i)
     if (config_.robots[i].id == robot) return i;
   throw std::invalid_argument("unknown robot '" + robot + "'");
 }
 
-void VirtualTestbed::submit(const MoveRequest& request) { controller_->submit(request, now_s_, pending_); }
+void ClosedLoopTestbed::submit(const MoveRequest& request) { controller_->submit(request, now_s_, pending_); }
 
-void VirtualTestbed::operator_stop(const std::string& source) { controller_->operator_stop(now_s_, source, pending_); }
+void ClosedLoopTestbed::operator_stop(const std::string& source) {
+  controller_->operator_stop(now_s_, source, pending_);
+}
 
-void VirtualTestbed::operator_resume(const std::string& source) {
+void ClosedLoopTestbed::operator_resume(const std::string& source) {
   controller_->operator_resume(now_s_, source, pending_);
 }
 
-bool VirtualTestbed::operator_stopped() const { return controller_->operator_stopped(); }
+bool ClosedLoopTestbed::operator_stopped() const { return controller_->operator_stopped(); }
 
-void VirtualTestbed::keep_camera_rois(bool keep) {
+void ClosedLoopTestbed::keep_camera_rois(bool keep) {
   if (tracker_) tracker_->keep_rois(keep);
 }
 
-CameraRois VirtualTestbed::camera_rois(const std::string& camera) const {
+CameraRois ClosedLoopTestbed::camera_rois(const std::string& camera) const {
   CameraRois out;
   if (!tracker_) {
     out.unavailable = "no camera frames with pose_source: model (poses come from the tracker's error model)";
@@ -319,7 +322,7 @@ CameraRois VirtualTestbed::camera_rois(const std::string& camera) const {
   return out;
 }
 
-void VirtualTestbed::cycle(double t_s, StepReport& report) {
+void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
   roomba::advance_lockstep(clock_, link_ptrs_, t_s, kLockstepSubStepS);
   for (auto& noded : nodeds_) {
     if (!noded) continue;
@@ -329,7 +332,7 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
       noded->refresh();  // a real robot runs on the wall clock: its status (and the noded's heartbeat)
   }
   const double dt = t_s - now_s_;
-  std::vector<camsrv::VirtualRobotState> truth_for_servers;
+  std::vector<tracker::server::VirtualRobotState> truth_for_servers;
   for (size_t i = 0; i < links_.size(); ++i) {
     const std::optional<Pose2> seen = truth_of(i);
     if (!seen) continue;  // a real robot: the cameras see it themselves
@@ -371,8 +374,8 @@ void VirtualTestbed::cycle(double t_s, StepReport& report) {
   for (size_t k = first_pose; k < report.poses.size(); ++k) report.poses[k].captured_wall_s = frames_at_s;
 }
 
-void VirtualTestbed::score_tracking(double t_s, const std::vector<tracker::Prediction>& predictions,
-                                    const std::vector<tracker::RobotTrack>& tracks, StepReport& report) {
+void ClosedLoopTestbed::score_tracking(double t_s, const std::vector<tracker::Prediction>& predictions,
+                                       const std::vector<tracker::RobotTrack>& tracks, StepReport& report) {
   // Moving virtual robots only: a static one is re-measured now and then.
   for (const auto& p : predictions) {
     if (!p.moving) continue;
@@ -397,52 +400,51 @@ void VirtualTestbed::score_tracking(double t_s, const std::vector<tracker::Predi
   report.events.push_back({t_s, "", "tracking", detail});
 }
 
-std::vector<tracker::RobotTrack> VirtualTestbed::track_by_model(double t_s,
-                                                                const std::vector<tracker::Prediction>& predictions,
-                                                                const std::vector<camsrv::VirtualRobotState>& truth,
-                                                                double latency_s) {
+std::vector<tracker::RobotTrack> ClosedLoopTestbed::track_by_model(
+    double t_s, const std::vector<tracker::Prediction>& predictions,
+    const std::vector<tracker::server::VirtualRobotState>& truth, double latency_s) {
   std::vector<Pose2> poses;
   std::vector<Point2> velocities;
   for (const auto& robot : truth) poses.push_back(robot.pose), velocities.push_back(robot.velocity_in_s);
   return model_->track(t_s, predictions, poses, velocities, latency_s);
 }
 
-const tracker::CycleStats& VirtualTestbed::last_tracking_cycle() const {
+const tracker::CycleStats& ClosedLoopTestbed::last_tracking_cycle() const {
   static const tracker::CycleStats none;  // the error model renders and captures nothing
   return tracker_ ? tracker_->last_cycle() : none;
 }
 
-tracker::Scene& VirtualTestbed::scene() {
+tracker::Scene& ClosedLoopTestbed::scene() {
   if (!scene_) throw std::logic_error("pose_source: model has no scene (nothing is rendered)");
   return *scene_;
 }
 
-StepReport VirtualTestbed::advance_to(double t_s) {
+StepReport ClosedLoopTestbed::advance_to(double t_s) {
   StepReport report = std::move(pending_);
   pending_ = StepReport{};
   while (t_s > now_s_ + 1e-9) cycle(std::min(t_s, now_s_ + config_.cycle_s), report);
   return report;
 }
 
-std::optional<PoseReport> VirtualTestbed::last_pose(const std::string& robot) const {
+std::optional<PoseReport> ClosedLoopTestbed::last_pose(const std::string& robot) const {
   return controller_->last_pose(robot);
 }
 
-bool VirtualTestbed::busy() const { return controller_->busy(); }
+bool ClosedLoopTestbed::busy() const { return controller_->busy(); }
 
 // A noded's robot is where its last reply put it (a lost one stays there).
-std::optional<Pose2> VirtualTestbed::truth_of(size_t i) const {
+std::optional<Pose2> ClosedLoopTestbed::truth_of(size_t i) const {
   if (links_[i]) return links_[i]->robot().true_pose();
   return nodeds_[i]->renderer_truth();
 }
 
-Pose2 VirtualTestbed::true_pose(const std::string& robot) const {
+Pose2 ClosedLoopTestbed::true_pose(const std::string& robot) const {
   const auto truth = truth_of(index_of(robot));
   if (!truth) throw std::invalid_argument("robot " + robot + " is a real robot: no ground truth");
   return *truth;
 }
 
-roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) {
+roomba::VirtualRobotLink& ClosedLoopTestbed::link(const std::string& robot) {
   const size_t i = index_of(robot);
   if (!links_[i])
     throw std::invalid_argument("robot " + robot + " is driven through its noded " + nodeds_[i]->endpoint() +
@@ -450,7 +452,7 @@ roomba::VirtualRobotLink& VirtualTestbed::link(const std::string& robot) {
   return *links_[i];
 }
 
-tracker::VirtualCamera& VirtualTestbed::camera(const std::string& id) {
+tracker::VirtualCamera& ClosedLoopTestbed::camera(const std::string& id) {
   for (auto& c : cameras_)
     if (c->id() == id) return *c;
   throw std::invalid_argument("unknown camera '" + id + "'");

@@ -1,6 +1,7 @@
 #pragma once
-// The simplest virtual testbed: ideal differential-drive robots that turn in
-// place, then drive straight to the target at the requested speed. Poses are
+// The kinematic agent (a MobilityAgent, no testbed behind it): ideal
+// differential-drive robots that turn in place, then drive straight to the
+// target at the requested speed. Poses are
 // the model's own state and are labelled "ground-truth" — no tracker is
 // involved. Useful as a reference and for scripts that only need motion.
 #include <map>
@@ -12,9 +13,9 @@
 
 namespace mint::agent {
 
-class KinematicTestbed final : public MobilityAgent {
+class KinematicAgent final : public MobilityAgent {
  public:
-  explicit KinematicTestbed(const TestbedConfig& config);
+  explicit KinematicAgent(const TestbedConfig& config);
 
   void submit(const MoveRequest& request) override;
   StepReport advance_to(double t_s) override;
