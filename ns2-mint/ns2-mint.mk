@@ -7,7 +7,7 @@
 MINT_NS_SRC := $(wildcard $(MINT_ROOT)/ns2-mint/ns/*.cc)
 MINT_NS_OBJ := $(patsubst $(MINT_ROOT)/ns2-mint/ns/%.cc,$(MINT_OBJ_DIR)/%.o,$(MINT_NS_SRC))
 # ns's Makefile tracks no header dependencies; ours are listed here.
-MINT_NS_HDR := $(wildcard $(MINT_ROOT)/ns2-mint/*.hpp $(MINT_ROOT)/radio/*.hpp $(MINT_ROOT)/mobility-agent/*.hpp $(MINT_ROOT)/common/mint/*.hpp $(MINT_ROOT)/view/*.hpp) \
+MINT_NS_HDR := $(wildcard $(MINT_ROOT)/ns2-mint/*.hpp $(MINT_ROOT)/ns2-mint/ns/*.hpp $(MINT_ROOT)/radio/*.hpp $(MINT_ROOT)/mobility-agent/*.hpp $(MINT_ROOT)/common/mint/*.hpp $(MINT_ROOT)/view/*.hpp) \
 	common/mobilenode.h
 MINT_TCL_LIB := $(MINT_ROOT)/tcl/mint.tcl $(filter-out $(MINT_ROOT)/tcl/mint.tcl,$(sort $(wildcard $(MINT_ROOT)/tcl/*.tcl)))
 MINT_SYS_LIBS := $(shell pkg-config --libs opencv4 yaml-cpp libzmq libserialport protobuf cpp-httplib) -lpthread
