@@ -115,7 +115,8 @@ std::vector<tracker::Prediction> Controller::predictions(double t_s) const {
     // integrated up to t_s, is the best guess of where the robot is now.
     p.pose = r.controlled.driver->pose();
     p.velocity_in_s = r.velocity_in_s;
-    p.moving = r.move.has_value() || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
+    // A robot out of control is tracked every cycle: where it is updates the zone the others avoid.
+    p.moving = r.move.has_value() || r.out_of_control || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
     out.push_back(p);
   }
   (void)t_s;
@@ -139,8 +140,10 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
     o.blocked_since_s = m.blocked_since_s;
     report.outcomes.push_back(o);
   } else {
+    // A move aside replaced by another is routine, not a fault.
+    const bool routine = arrived || reason == "superseded" || reason == "blocked";
     report.events.push_back(
-        {now_s, r.controlled.config.id, arrived ? "step" : "fault", std::string("moved aside: ") + reason});
+        {now_s, r.controlled.config.id, routine ? "step" : "fault", std::string("moved aside: ") + reason});
   }
   if (!arrived && r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->cancel_all();
   r.move.reset();

@@ -149,6 +149,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
     r.unseen_cycles = 0;
     r.seen_s = t_s;
+    track_runaway(r, t_s, report);
     if (r.lost) {
       r.lost = false;
       report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});
@@ -178,6 +179,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
 }
 
 void Controller::read_driver(Robot& r, double t_s, StepReport& report) {
+  read_driver_events(r, t_s, report);
   roomba::RobotPort& driver = *r.controlled.driver;
   for (const roomba::StepEvent& e : driver.drain_events()) {
     if (e.kind == roomba::StepEvent::Kind::Completed) r.progress_s = t_s;
@@ -285,6 +287,10 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
                  " (threshold " + fmt(config_.collision_threshold_in) + " in)";
       }
     }
+    if (i < runaway_halt_.size() && !runaway_halt_[i].empty()) {
+      must_halt[i] = true;
+      why[i] = runaway_halt_[i];
+    }
   }
   for (size_t i = 0; i < robots_.size(); ++i) {
     Robot& r = robots_[i];
@@ -367,6 +373,7 @@ void Controller::update(double t_s, const std::vector<tracker::RobotTrack>& trac
       }
     }
   }
+  keep_clear_of_runaways(t_s, report);
   monitor_separation(t_s, report);
   for (auto& r : robots_) retry_blocked(r, t_s, report);
   apply_safety_filter();

@@ -172,6 +172,11 @@ void Controller::check_request(const Robot& requester, const MoveRequest& reques
   if (operator_stopped_)
     throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
                                 " takes no move until the operator resumes");
+  if (requester.out_of_control)
+    throw std::invalid_argument("robot " + request.robot + " is out of control since t=" +
+                                fmt(requester.lost_control_s) +
+                                " s (its driver lost the link): it may still be moving; it takes moves again once "
+                                "its link is back and a camera has seen it");
   if (requester.controlled.driver->state() == roomba::DriverState::Failed)
     throw std::invalid_argument("robot " + request.robot +
                                 " has failed: " + requester.controlled.driver->failure_reason());
