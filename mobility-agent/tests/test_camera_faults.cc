@@ -62,7 +62,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);  // one camera: nobody else sees the robot
     const Point2 start{14, 14}, goal{56, 38};
     add_robot(cfg, {start.x, start.y, 0});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.submit({1, "r0", goal, 200.0, 0.0});
     double frozen_at = -1, worst_past = -1e9;
     const RunStats s = run(tb, cfg, 25.0, [&](double t) {
@@ -93,7 +93,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   void a_frozen_camera_is_left_out_and_another_covers() {
     TestbedConfig cfg = two_overlapping_cameras();
     add_robot(cfg, {14, 14, 0});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{58, 40};
     tb.submit({1, "r0", goal, 200.0, 0.0});
     const RunStats s = run(tb, cfg, 30.0, [&](double t) {
@@ -110,7 +110,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   void an_unplugged_camera_is_reopened_and_rejoins() {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {14, 14, 0});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     const Point2 goal{56, 38};
     tb.submit({1, "r0", goal, 200.0, 0.0});
     const double unplug = 1.5, replug = 4.0;
@@ -136,7 +136,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   void a_moved_camera_is_reported_by_name_and_left_out() {
     TestbedConfig cfg = two_overlapping_cameras();
     add_robot(cfg, {30, 25, 0.3});
-    VirtualTestbed tb(cfg);
+    ClosedLoopTestbed tb(cfg);
     tb.advance_to(2.5);  // parked: both cameras agree where it is
     // cam1 is knocked: what it sees is 3 in off from what its calibration says.
     const cv::Matx33d h = tb.camera("cam1").true_model().image_to_arena_homography();

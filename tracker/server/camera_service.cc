@@ -8,7 +8,7 @@
 #include <set>
 #include <stdexcept>
 
-namespace mint::camsrv {
+namespace mint::tracker::server {
 namespace {
 
 using mint::v1::Error;
@@ -305,4 +305,4 @@ tracker::Frame CameraService::healthy_capture(size_t cam, double t_s, const std:
   return frame;
 }
 
-}  // namespace mint::camsrv
+}  // namespace mint::tracker::server
