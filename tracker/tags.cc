@@ -161,15 +161,18 @@ template <class F>
 std::vector<TagModel> train_all(size_t n, F&& train) {
   std::vector<TagModel> models(n);
   std::vector<std::exception_ptr> errors(n);
-  cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i) {
-      try {
-        models[static_cast<size_t>(i)] = train(static_cast<size_t>(i));
-      } catch (...) {
-        errors[static_cast<size_t>(i)] = std::current_exception();
-      }
-    }
-  }, static_cast<double>(n));
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(n)),
+      [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) {
+          try {
+            models[static_cast<size_t>(i)] = train(static_cast<size_t>(i));
+          } catch (...) {
+            errors[static_cast<size_t>(i)] = std::current_exception();
+          }
+        }
+      },
+      static_cast<double>(n));
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
   return models;
@@ -179,17 +182,15 @@ std::vector<TagModel> train_all(size_t n, F&& train) {
 
 TagLibrary TagLibrary::retrained(const TagTrainingOptions& options) const {
   TagLibrary out;
-  for (auto& m : train_all(tags_.size(), [&](size_t i) {
-         return train_tag(tags_[i].id, tags_[i].image, tags_[i].edge_in, options);
-       }))
+  for (auto& m : train_all(tags_.size(),
+                           [&](size_t i) { return train_tag(tags_[i].id, tags_[i].image, tags_[i].edge_in, options); }))
     out.add(std::move(m));
   return out;
 }
 
 TagLibrary::TagLibrary(const std::vector<std::string>& specs, double edge_in, const TagTrainingOptions& options) {
-  for (auto& m : train_all(specs.size(), [&](size_t i) {
-         return train_tag(specs[i], load_tag_image(specs[i]), edge_in, options);
-       }))
+  for (auto& m : train_all(specs.size(),
+                           [&](size_t i) { return train_tag(specs[i], load_tag_image(specs[i]), edge_in, options); }))
     add(std::move(m));
 }
 

@@ -260,19 +260,22 @@ void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, 
   constexpr int kBands = 4, kMinBandRows = 16;
   const int bands = std::clamp(e->box.height / kMinBandRows, 1, kBands);
   scratch.bands.resize(kBands);
-  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& r) {
-    for (int b = r.start; b < r.end; ++b) {
-      const int y0 = e->box.height * b / bands, y1 = e->box.height * (b + 1) / bands;
-      const cv::Rect band(e->box.x, e->box.y + y0, e->box.width, y1 - y0);
-      BandScratch& bs = scratch.bands[static_cast<size_t>(b)];
-      for (int pass = 0; pass < e->steps / e->per_pass; ++pass) {
-        texture_map(*e, pass, band, bs);
-        cv::remap(robot.top_bgra, bs.sample, bs.tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                  cv::Scalar(0, 0, 0, 0));
-        accumulate_samples(*e, band, bs, scratch.acc);
-      }
-    }
-  }, bands);
+  cv::parallel_for_(
+      cv::Range(0, bands),
+      [&](const cv::Range& r) {
+        for (int b = r.start; b < r.end; ++b) {
+          const int y0 = e->box.height * b / bands, y1 = e->box.height * (b + 1) / bands;
+          const cv::Rect band(e->box.x, e->box.y + y0, e->box.width, y1 - y0);
+          BandScratch& bs = scratch.bands[static_cast<size_t>(b)];
+          for (int pass = 0; pass < e->steps / e->per_pass; ++pass) {
+            texture_map(*e, pass, band, bs);
+            cv::remap(robot.top_bgra, bs.sample, bs.tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                      cv::Scalar(0, 0, 0, 0));
+            accumulate_samples(*e, band, bs, scratch.acc);
+          }
+        }
+      },
+      bands);
   cv::Mat dst = out(e->box - region.tl());
   for (int j = 0; j < dst.rows; ++j) {
     const auto* ap = scratch.acc.ptr<cv::Vec4f>(j);

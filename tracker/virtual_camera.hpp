@@ -108,8 +108,7 @@ class VirtualCamera final : public FrameSource {
   // pass, the pass's samples averaged into the box, then the composite.
   std::optional<RobotExposure> plan_exposure(const SceneRobot& robot, const cv::Rect& region) const;
   void texture_map(const RobotExposure& e, int pass, const cv::Rect& band, BandScratch& scratch) const;
-  void accumulate_samples(const RobotExposure& e, const cv::Rect& band, const BandScratch& scratch,
-                          cv::Mat& acc) const;
+  void accumulate_samples(const RobotExposure& e, const cv::Rect& band, const BandScratch& scratch, cv::Mat& acc) const;
   void draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out, RenderScratch& scratch) const;
 
   VirtualCameraConfig config_;
