@@ -62,33 +62,6 @@ agent::TestbedConfig fitted(agent::TestbedConfig testbed) {
   return testbed;
 }
 
-// The arena quadrilateral a camera's image covers, for the pictures: from an
-// inline homography, or a virtual camera looking straight down; none for a
-// calibration file's camera or a tilted one (the tracker's business).
-std::optional<Polygon> camera_footprint(const agent::CameraConfig& c) {
-  const double w = c.width_px, h = c.height_px;
-  const Point2 corners_px[] = {{-0.5, -0.5}, {w - 0.5, -0.5}, {w - 0.5, h - 0.5}, {-0.5, h - 0.5}};
-  Polygon out;
-  if (c.homography) {
-    const auto& m = *c.homography;
-    for (const auto& p : corners_px) {
-      const double z = m[6] * p.x + m[7] * p.y + m[8];
-      if (!(std::abs(z) > 1e-12)) return std::nullopt;
-      out.push_back({(m[0] * p.x + m[1] * p.y + m[2]) / z, (m[3] * p.x + m[4] * p.y + m[5]) / z});
-    }
-    return out;
-  }
-  if (c.source != "virtual" || !c.calibration_file.empty() || c.tilt_deg != 0.0 || !(c.px_per_in > 0))
-    return std::nullopt;
-  const double yaw = c.yaw_deg * kPi / 180.0;
-  for (const auto& p : corners_px) {
-    const double dx = (p.x - (w - 1) / 2) / c.px_per_in, dy = (p.y - (h - 1) / 2) / c.px_per_in;
-    out.push_back({c.center_in.x + dx * std::cos(yaw) - dy * std::sin(yaw),
-                   c.center_in.y + dx * std::sin(yaw) + dy * std::cos(yaw)});
-  }
-  return out;
-}
-
 }  // namespace
 
 Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAgent> agent,
@@ -96,52 +69,9 @@ Session::Session(agent::TestbedConfig testbed, std::unique_ptr<agent::MobilityAg
     : testbed_(fitted(std::move(testbed))),
       map_(testbed_.scale),
       agent_(std::move(agent)),
-      log_(std::move(log)),
-      log_name_(std::move(log_name)),
+      log_(std::move(log), std::move(log_name), map_),
       fidelity_(late_threshold_m(testbed_)) {
-  json header = {{"t", 0.0},
-                 {"type", "testbed"},
-                 {"file", testbed_.file},
-                 {"arena", {{"width_in", testbed_.width_in}, {"height_in", testbed_.height_in}}},
-                 {"scale",
-                  {{"sim_m_per_arena_in", testbed_.scale.sim_m_per_arena_in},
-                   {"origin_sim_m", {testbed_.scale.origin_sim_m.x, testbed_.scale.origin_sim_m.y}}}},
-                 {"cycle_ms", testbed_.cycle_s * 1000.0},
-                 {"pose_source", agent_->pose_source()},
-                 {"seed", testbed_.seed}};
-  json obstacles = json::array();
-  for (const auto& poly : testbed_.obstacles) {
-    json pts = json::array();
-    for (const auto& p : poly) pts.push_back({p.x, p.y});
-    obstacles.push_back(pts);
-  }
-  header["obstacles"] = obstacles;
-  json robots = json::array();
-  for (const auto& r : testbed_.robots)
-    robots.push_back({{"id", r.id}, {"radius_in", r.radius_in}, {"start", {r.start.x, r.start.y, deg(r.start.theta)}}});
-  header["robots"] = robots;
-  json cameras = json::array();
-  for (const auto& c : testbed_.cameras) {
-    json camera = {{"id", c.id}, {"source", c.source}};
-    if (const auto footprint = camera_footprint(c)) {
-      json pts = json::array();
-      for (const auto& p : *footprint) pts.push_back({r6(p.x), r6(p.y)});
-      camera["footprint_in"] = pts;
-    }
-    cameras.push_back(camera);
-  }
-  header["cameras"] = cameras;
-  log_line(header.dump());
-}
-
-void Session::log_line(const std::string& line) {
-  if (!log_) return;
-  errno = 0;
-  *log_ << line << '\n';
-  log_->flush();  // a script may end with exit at any time
-  // A record lost (disk full) ends the run: its log would not be the run's.
-  if (!*log_)
-    throw std::runtime_error("cannot write " + log_name_ + ": " + (errno ? std::strerror(errno) : "write failed"));
+  log_.testbed(testbed_, agent_->pose_source());
 }
 
 int Session::node_of(const std::string& robot) const {
@@ -172,10 +102,8 @@ NodeUpdate Session::attach(int node, const std::string& robot, double now_s) {
   robot_by_node_[node] = robot;
   const auto pose = agent_->last_pose(robot);
   const Pose2 p = pose ? pose->pose : rc->start;
+  log_.attach(now_s, node, robot, p);
   const Point2 sim = map_.to_sim({p.x, p.y});
-  log_line(json{
-      {"t", r6(now_s)}, {"type", "attach"}, {"node", node}, {"robot", robot}, {"x_m", r6(sim.x)}, {"y_m", r6(sim.y)}}
-               .dump());
   return NodeUpdate{node, sim.x, sim.y, p.theta, 0.0, 0.0};
 }
 
@@ -197,18 +125,7 @@ agent::RequestId Session::move(int node, const std::vector<std::string>& args, d
   }
   ++next_request_;
   fidelity_.request(node, now_s);
-  const Point2 sim = map_.to_sim(target.target_in);
-  log_line(json{{"t", r6(now_s)},
-                {"type", "request"},
-                {"id", request.id},
-                {"node", node},
-                {"robot", robot},
-                {"target_in", {r6(target.target_in.x), r6(target.target_in.y)}},
-                {"target_m", {r6(sim.x), r6(sim.y)}},
-                {"speed_mm_s", r6(target.speed_mm_s)},
-                {"speed_m_s", r6(map_.speed_to_sim_m_s(target.speed_mm_s))},
-                {"strict", target.strict}}
-               .dump());
+  log_.request(request, node, target);
   return request.id;
 }
 
@@ -225,14 +142,7 @@ void Session::report(const std::string& name, const std::string& value, double n
     return std::isalnum(c) || c == '_' || c == '-' || c == '.';
   });
   if (!identifier) throw ArgumentError("name \"" + name + "\" must be letters, digits, _ - or . (and not empty)");
-  json line = {{"t", r6(now_s)}, {"type", "report"}, {"name", name}};
-  char* end = nullptr;
-  const double number = std::strtod(value.c_str(), &end);
-  if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(number))
-    line["value"] = number;
-  else
-    line["value"] = value;
-  log_line(line.dump());
+  log_.report(now_s, name, value);
 }
 
 std::string Session::position(int node) const {
@@ -248,13 +158,23 @@ TickResult Session::tick(double now_s) {
   agent::StepReport report = agent_->advance_to(now_s);
   report.outcomes.insert(report.outcomes.begin(), refused_.begin(), refused_.end());
   refused_.clear();
+  take_events(report);
+  take_poses(report, now_s, result);
+  take_outcomes(report, result);
+  if (lag_.count() > 0 && now_s >= last_lag_summary_s_ + kLagSummaryEveryS) log_lag_summary(now_s);
+  return result;
+}
+
+void Session::take_events(const agent::StepReport& report) {
   for (const auto& e : report.events) {
-    log_line(
-        json{{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}}.dump());
+    log_.event(e);
     if (e.kind == "blocked") blocked_now_.insert(e.robot);
     if (e.kind == "resume") blocked_now_.erase(e.robot);
   }
-  for (const auto& plan : report.plans) log_plan(plan);
+  for (const auto& plan : report.plans) log_.plan(plan, node_of(plan.robot));
+}
+
+void Session::take_poses(const agent::StepReport& report, double now_s, TickResult& result) {
   const double arrived_wall_s = agent::monotonic_now_s();
   for (const auto& pose : report.poses) {
     const int node = node_of(pose.robot);
@@ -272,88 +192,42 @@ TickResult Session::tick(double now_s) {
     update.x_m += update.vx_m_s * age_s;
     update.y_m += update.vy_m_s * age_s;
     last_pose_[pose.robot] = pose;
-    json line = {{"t", r6(pose.t_s)},       {"type", "pose"},          {"robot", pose.robot},
-                 {"x_in", r6(pose.pose.x)}, {"y_in", r6(pose.pose.y)}, {"theta_deg", r6(deg(pose.pose.theta))},
-                 {"x_m", r6(sim.x)},        {"y_m", r6(sim.y)},        {"source", pose.source}};
-    if (node >= 0) line["node"] = node;
+    std::optional<double> lag_ms;
     if (pose.captured_wall_s > 0) {
-      const double lag_ms = (arrived_wall_s - pose.captured_wall_s) * 1000.0;
-      lag_.record(lag_ms);
-      line["lag_ms"] = std::round(lag_ms * 1000.0) / 1000.0;
+      lag_ms = (arrived_wall_s - pose.captured_wall_s) * 1000.0;
+      lag_.record(*lag_ms);
     }
-    if (pose.source != "ground-truth") {
-      line["err_in"] = r6(pose.error_in);
-      line["inliers"] = pose.inliers;
-      line["cameras"] = pose.cameras;
-    }
-    log_line(line.dump());
+    log_.pose(pose, node, lag_ms);
     if (node >= 0) {
       result.updates.push_back(update);
       fidelity_.observe(node, pose.t_s, sim);
     }
   }
+}
+
+void Session::take_outcomes(const agent::StepReport& report, TickResult& result) {
   for (const auto& outcome : report.outcomes) {
     // A replayed leg the experiment's end already ended (end_replay_moves):
     // the stop that follows ends it again in the agent; one outcome is enough.
     if (ended_.count(outcome.id)) continue;
     const int node = node_of(outcome.robot);
-    const Point2 sim = map_.to_sim({outcome.final_pose.x, outcome.final_pose.y});
-    json line = {{"t", r6(outcome.t_s)},
-                 {"type", "outcome"},
-                 {"id", outcome.id},
-                 {"robot", outcome.robot},
-                 {"arrived", outcome.arrived},
-                 {"reason", outcome.reason},
-                 {"x_in", r6(outcome.final_pose.x)},
-                 {"y_in", r6(outcome.final_pose.y)},
-                 {"x_m", r6(sim.x)},
-                 {"y_m", r6(sim.y)},
-                 {"path_in", r6(outcome.path_in)},
-                 {"closest_in", r6(outcome.closest_in)},
-                 {"closest_m", r6(map_.length_to_sim(outcome.closest_in))}};
-    if (outcome.blocked_since_s >= 0) {
-      line["blocked_by"] = outcome.blocked_by;
-      line["blocked_since"] = r6(outcome.blocked_since_s);
-    }
-    if (node >= 0) line["node"] = node;
     ended_[outcome.id] = outcome.reason;
     blocked_now_.erase(outcome.robot);
-    if (const auto due = fidelity_.outcome(outcome.id, outcome.t_s, outcome.reason)) {
-      line["due_s"] = r6(*due);
-      line["late_s"] = r6(std::max(0.0, outcome.t_s - *due));
-    }
-    log_line(line.dump());
+    log_.outcome(outcome, node, fidelity_.outcome(outcome.id, outcome.t_s, outcome.reason));
     auto script = arrival_script_.find(node);
-    if (node >= 0 && script != arrival_script_.end())
+    if (node >= 0 && script != arrival_script_.end()) {
+      const Point2 sim = map_.to_sim({outcome.final_pose.x, outcome.final_pose.y});
       result.callbacks.push_back(
           {node,
            script->second,
            {std::to_string(outcome.id), outcome.arrived ? "arrived" : outcome.reason, num(sim.x), num(sim.y)}});
+    }
   }
-  if (lag_.count() > 0 && now_s >= last_lag_summary_s_ + kLagSummaryEveryS) log_lag_summary(now_s);
-  return result;
-}
-
-// A planned path, in simulation metres to the millimetre: the view draws it;
-// written only when the controller makes or changes a plan.
-void Session::log_plan(const agent::PlannedPath& plan) {
-  json waypoints = json::array();
-  for (const auto& w : plan.waypoints) {
-    const Point2 sim = map_.to_sim(w);
-    waypoints.push_back({std::round(sim.x * 1e3) / 1e3, std::round(sim.y * 1e3) / 1e3});
-  }
-  json line = {{"t", r6(plan.t_s)}, {"type", "plan"}, {"robot", plan.robot}, {"waypoints_m", waypoints}};
-  if (plan.id > 0) line["id"] = plan.id;
-  if (const int node = node_of(plan.robot); node >= 0) line["node"] = node;
-  log_line(line.dump());
 }
 
 void Session::log_lag_summary(double now_s) {
   last_lag_summary_s_ = now_s;
-  json line = lag_.summary();
-  line["t"] = r6(now_s);
-  line["type"] = "lag";
-  log_line(line.dump());
+  log_.lag(now_s, lag_.summary());
 }
 
 std::pair<double, double> Session::speed_limits_m_s(int node) const {
@@ -363,13 +237,11 @@ std::pair<double, double> Session::speed_limits_m_s(int node) const {
 
 void Session::replay_refused(int node, double t_s, const std::string& why) {
   fidelity_.refused(node, t_s);
-  log_line(json{{"t", r6(t_s)}, {"type", "replay"}, {"node", node}, {"kind", "refused"}, {"detail", why}}.dump());
+  log_.replay_refused(t_s, node, why);
 }
 
 void Session::note(const std::string& type, const json& fields, double t_s) {
-  json line = {{"t", r6(t_s)}, {"type", type}};
-  for (const auto& [key, value] : fields.items()) line[key] = value;
-  log_line(line.dump());
+  log_.note(t_s, type, fields);
 }
 
 std::string Session::finish_fidelity(double now_s) {
@@ -383,22 +255,7 @@ std::string Session::finish_fidelity(double now_s) {
     if (!fidelity_written_) {
       json intended = json::array();
       for (const auto& w : fidelity_.plan(f.node)) intended.push_back({r6(w[0]), r6(w[1]), r6(w[2])});
-      json line = {{"t", r6(now_s)},
-                   {"type", "fidelity"},
-                   {"node", f.node},
-                   {"robot", robot_id},
-                   {"mean_m", r6(f.mean_m)},
-                   {"max_m", r6(f.max_m)},
-                   {"observed_s", r6(f.observed_s)},
-                   {"waypoints", f.waypoints},
-                   {"mean_late_s", r6(f.mean_late_s)},
-                   {"max_late_s", r6(f.max_late_s)},
-                   {"late_share", r6(f.late_share)},
-                   {"blocked_share", r6(f.blocked_share)},
-                   {"blocked_legs", f.blocked_legs},
-                   {"slow_legs", f.slow_legs}};
-      line["intended_m"] = intended;  // {t, x, y} corners of the scenario's trajectory
-      log_line(line.dump());
+      log_.fidelity(now_s, f, robot_id, std::move(intended));
     }
     char row[200];
     std::snprintf(row, sizeof row, "  %4d %-5s %8.2f %8.2f %15.2f %14.2f %6.1f %9.1f %10d\n", f.node, robot_id.c_str(),
@@ -417,18 +274,8 @@ void Session::end_replay_moves(double end_s) {
     const std::string reason = blocked_now_.count(robot) ? "blocked" : "superseded";
     const auto pose = agent_->last_pose(robot);
     const Pose2 p = pose ? pose->pose : testbed_.find_robot(robot)->start;
-    const Point2 sim = map_.to_sim({p.x, p.y});
-    json line = {{"t", r6(end_s)},       {"type", "outcome"},   {"id", id},
-                 {"robot", robot},       {"node", node},        {"arrived", false},
-                 {"reason", reason},     {"ended_by", "end of the experiment"},
-                 {"x_in", r6(p.x)},      {"y_in", r6(p.y)},     {"x_m", r6(sim.x)},
-                 {"y_m", r6(sim.y)}};
     ended_[id] = reason;
-    if (const auto due = fidelity_.outcome(id, end_s, reason)) {
-      line["due_s"] = r6(*due);
-      line["late_s"] = r6(std::max(0.0, end_s - *due));
-    }
-    log_line(line.dump());
+    log_.ended_by_experiment(end_s, id, robot, node, reason, p, fidelity_.outcome(id, end_s, reason));
   }
 }
 

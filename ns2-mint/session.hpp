@@ -18,6 +18,7 @@
 #include "ns2-mint/coordinates.hpp"
 #include "ns2-mint/fidelity.hpp"
 #include "ns2-mint/lag_meter.hpp"
+#include "ns2-mint/mint_log.hpp"
 #include "ns2-mint/move_arguments.hpp"
 
 namespace mint::ns2 {
@@ -117,16 +118,18 @@ class Session {
   agent::CameraRois camera_rois(const std::string& camera) const { return agent_->camera_rois(camera); }
 
  private:
-  void log_line(const std::string& json);
   void log_lag_summary(double now_s);
-  void log_plan(const agent::PlannedPath& plan);
+  // The steps of tick(): what the agent reported, logged and turned into
+  // node updates and arrival callbacks.
+  void take_events(const agent::StepReport& report);
+  void take_poses(const agent::StepReport& report, double now_s, TickResult& result);
+  void take_outcomes(const agent::StepReport& report, TickResult& result);
   int node_of(const std::string& robot) const;
 
   agent::TestbedConfig testbed_;
   CoordinateMap map_;
   std::unique_ptr<agent::MobilityAgent> agent_;
-  std::unique_ptr<std::ostream> log_;
-  std::string log_name_;
+  MintLog log_;  // after map_, which it reads
   std::map<int, std::string> robot_by_node_;
   std::map<int, std::string> arrival_script_;
   std::map<std::string, agent::PoseReport> last_pose_;  // previous report, for velocity

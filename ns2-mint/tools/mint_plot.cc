@@ -4,7 +4,9 @@
 // (solid), with start (circle) and end (filled disc) marked; each camera's
 // footprint (thin grey, labelled), pauses (bar) and halts (square) where
 // they happened, blocked targets (red ring), and for a replay the scenario's
-// intended trajectory (dotted) beside the tracked one.
+// intended trajectory (dotted) beside the tracked one. The records it reads
+// are those of the README's "mint.jsonl records" table (ns2-mint/mint_log.cc
+// writes them).
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
