@@ -186,7 +186,7 @@ class Soak {
 
   Options opt_;
   TestbedConfig cfg_;
-  VirtualTestbed tb_;
+  ClosedLoopTestbed tb_;
   std::mt19937 rng_;
   std::vector<SoakRobot> robots_;
   std::vector<std::vector<bool>> touching_;
