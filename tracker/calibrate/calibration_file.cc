@@ -1,5 +1,6 @@
 #include "tracker/calibrate/calibration_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <yaml-cpp/yaml.h>
@@ -89,7 +90,19 @@ CameraCalibration load_calibration_file(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw CalibrationError(path + ":" + std::to_string(e.mark.line + 1) + ": bad value: " + e.msg);
   }
-  if (std::abs(cv::determinant(c.image_to_arena)) < 1e-15) throw CalibrationError(path + ": homography is singular");
+  // Checked here, where the file is known: the camera model would refuse
+  // them later without naming it.
+  const auto finite = [](const cv::Matx33d& m) {
+    return std::all_of(m.val, m.val + 9, [](double v) { return std::isfinite(v); });
+  };
+  if (!finite(c.image_to_arena) || std::abs(cv::determinant(c.image_to_arena)) < 1e-15)
+    throw CalibrationError(path + ": homography is singular or not finite");
+  if (c.distortion) {
+    if (!finite(c.distortion->camera_matrix) || std::abs(cv::determinant(c.distortion->camera_matrix)) < 1e-9)
+      throw CalibrationError(path + ": distortion.camera_matrix is singular or not finite");
+    if (!std::isfinite(c.distortion->k1) || !std::isfinite(c.distortion->k2))
+      throw CalibrationError(path + ": distortion k1 and k2 must be finite numbers");
+  }
   return c;
 }
 

@@ -205,6 +205,21 @@ class CalibrationTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(distance(a, b) < 1e-6);
     CPPUNIT_ASSERT_THROW(load_calibration_file(write_temp("badcal.yml", "size: [640, 480]\nhomography: [1, 2]\n")),
                          CalibrationError);
+    // A singular lens matrix (found by the fuzzer): refused naming the file,
+    // not later by the camera model without it.
+    const std::string singular = write_temp("singular.yml",
+                                            "size: [640, 480]\nhomography: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
+                                            "distortion: {camera_matrix: [0, 0, 0, 0, 0, 0, 0, 0, 1], k1: 0, k2: 0}\n");
+    try {
+      load_calibration_file(singular);
+      CPPUNIT_FAIL("a singular lens matrix was accepted");
+    } catch (const CalibrationError& e) {
+      const std::string m = e.what();
+      CPPUNIT_ASSERT_MESSAGE(m, m.find("singular.yml") != std::string::npos && m.find("camera_matrix") != std::string::npos);
+    }
+    CPPUNIT_ASSERT_THROW(load_calibration_file(write_temp("nan.yml", "size: [640, 480]\n"
+                                                                     "homography: [1, 0, 0, 0, .nan, 0, 0, 0, 1]\n")),
+                         CalibrationError);
   }
 };
 
