@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake pkg-config dpkg-dev xz-utils patch ca-certificates
   tcl8.6-dev tk8.6-dev libotcl1-dev libtclcl1-dev tclcl
   libx11-dev libxt-dev libxmu-dev
-  libopencv-dev libopencv-contrib-dev libeigen3-dev
+  libopencv-dev libopencv-contrib-dev libeigen3-dev libjpeg-dev
   libserialport-dev libcppunit-dev
   libzmq3-dev cppzmq-dev libprotobuf-dev protobuf-compiler
   libyaml-cpp-dev libapriltag-dev nlohmann-json3-dev
