@@ -9,21 +9,17 @@
 // it rejoins once a camera has measured it again.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "mobility-agent/controller.hpp"
+#include "mobility-agent/controller_detail.hpp"
 
 namespace mint::agent {
 
 namespace {
 
-std::string fmt(double v, int precision = 2) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", precision, v);
-  return b;
-}
-std::string at(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ") in"; }
+using detail::at;
+using detail::fmt;
 
 constexpr double kRunawayHorizonS = 8.0;     // how far ahead along its heading the zone reaches
 constexpr double kMovingSpeedInS = 0.3;      // slower: it stands (tracking noise)
