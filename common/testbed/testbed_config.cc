@@ -54,14 +54,15 @@ class Reader {
     const double v = number(node, field);
     if (v != std::floor(v)) fail(node, field + " must be a whole number, not " + node.Scalar());
     if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
-      fail(node, field + " must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", not " +
-                     node.Scalar());
+      fail(node,
+           field + " must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", not " + node.Scalar());
     return static_cast<long long>(v);
   }
 
   // A mapping where one is needed (`arena: 5` is no arena).
   const YAML::Node& mapping(const YAML::Node& node, const std::string& field, const std::string& shape) const {
-    if (!node.IsMap()) fail(node, field + " must be a mapping " + shape + (node.IsScalar() ? ", not " + node.Scalar() : ""));
+    if (!node.IsMap())
+      fail(node, field + " must be a mapping " + shape + (node.IsScalar() ? ", not " + node.Scalar() : ""));
     return node;
   }
 
@@ -191,6 +192,42 @@ CameraConfig parse_camera(const Reader& r, const YAML::Node& n, const fs::path& 
   return c;
 }
 
+// A robot's odometry calibration: each figure within 10 % of nominal.
+void parse_odometry(const Reader& r, const YAML::Node& o, const std::string& who, RobotConfig& rc) {
+  r.mapping(o, who + " odometry", "{left_scale, right_scale, wheelbase_mm}");
+  r.only_keys(o, {"left_scale", "right_scale", "wheelbase_mm"}, who + " odometry");
+  const auto scale = [&](const char* field, double& value) {
+    if (!o[field]) return;
+    value = r.positive(o[field], who + " odometry " + field);
+    if (std::fabs(value - 1.0) > 0.1) r.fail(o[field], who + " odometry " + field + " must be within 10 % of 1");
+  };
+  scale("left_scale", rc.odometry.left_scale);
+  scale("right_scale", rc.odometry.right_scale);
+  if (o["wheelbase_mm"]) {
+    rc.odometry.wheelbase_mm = r.positive(o["wheelbase_mm"], who + " odometry wheelbase_mm");
+    const double nominal = nominal_wheelbase_mm(rc.protocol);
+    if (std::fabs(rc.odometry.wheelbase_mm / nominal - 1.0) > 0.1)
+      r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
+                                    std::to_string(static_cast<int>(nominal)) + " mm");
+  }
+  if (!rc.noded.empty())
+    r.fail(
+        o,
+        who + " has a noded: its odometry calibration is the noded's (mint-noded --odometry), not the testbed file's");
+}
+
+// A robot's radio daemon (hybrid experiments).
+RobotConfig::Radio parse_radio(const Reader& r, const YAML::Node& radio, const std::string& who, const fs::path& dir) {
+  if (!radio.IsMap()) r.fail(radio, who + " radio must be a mapping {daemon: ENDPOINT, interface: IF}");
+  r.only_keys(radio, {"daemon", "interface", "daemon_public_key"}, who + " radio");
+  RobotConfig::Radio rr;
+  rr.daemon = r.endpoint(radio["daemon"], who + " radio daemon");
+  rr.interface = r.text(radio["interface"], who + " radio interface");
+  rr.daemon_public_z85 = r.curve_key(who + " radio", "daemon", radio["daemon"], rr.daemon, radio["daemon_public_key"],
+                                     dir, &rr.daemon_public_key_file);
+  return rr;
+}
+
 RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& dir, const TestbedConfig& tb) {
   if (!n.IsMap()) r.fail(n, "each robot must be a mapping");
   r.only_keys(n,
@@ -227,39 +264,8 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     rc.max_speed_mm_s = r.positive(n["max_speed_mm_s"], who + " max_speed_mm_s");
     if (rc.max_speed_mm_s > 500) r.fail(n["max_speed_mm_s"], who + " max_speed_mm_s exceeds the Roomba's 500 mm/s");
   }
-  if (const auto& o = n["odometry"]) {
-    r.mapping(o, who + " odometry", "{left_scale, right_scale, wheelbase_mm}");
-    r.only_keys(o, {"left_scale", "right_scale", "wheelbase_mm"}, who + " odometry");
-    const auto scale = [&](const char* field, double& value) {
-      if (!o[field]) return;
-      value = r.positive(o[field], who + " odometry " + field);
-      if (std::fabs(value - 1.0) > 0.1) r.fail(o[field], who + " odometry " + field + " must be within 10 % of 1");
-    };
-    scale("left_scale", rc.odometry.left_scale);
-    scale("right_scale", rc.odometry.right_scale);
-    if (o["wheelbase_mm"]) {
-      rc.odometry.wheelbase_mm = r.positive(o["wheelbase_mm"], who + " odometry wheelbase_mm");
-      const double nominal = nominal_wheelbase_mm(rc.protocol);
-      if (std::fabs(rc.odometry.wheelbase_mm / nominal - 1.0) > 0.1)
-        r.fail(o["wheelbase_mm"], who + " odometry wheelbase_mm must be within 10 % of the nominal " +
-                                      std::to_string(static_cast<int>(nominal)) + " mm");
-    }
-    if (!rc.noded.empty())
-      r.fail(
-          o,
-          who +
-              " has a noded: its odometry calibration is the noded's (mint-noded --odometry), not the testbed file's");
-  }
-  if (const auto& radio = n["radio"]) {
-    if (!radio.IsMap()) r.fail(radio, who + " radio must be a mapping {daemon: ENDPOINT, interface: IF}");
-    r.only_keys(radio, {"daemon", "interface", "daemon_public_key"}, who + " radio");
-    RobotConfig::Radio rr;
-    rr.daemon = r.endpoint(radio["daemon"], who + " radio daemon");
-    rr.interface = r.text(radio["interface"], who + " radio interface");
-    rr.daemon_public_z85 = r.curve_key(who + " radio", "daemon", radio["daemon"], rr.daemon, radio["daemon_public_key"], dir,
-                                       &rr.daemon_public_key_file);
-    rc.radio = rr;
-  }
+  if (const auto& o = n["odometry"]) parse_odometry(r, o, who, rc);
+  if (const auto& radio = n["radio"]) rc.radio = parse_radio(r, radio, who, dir);
   if (n["start"]) {
     rc.start_given = true;
     const auto& s = n["start"];
@@ -348,11 +354,11 @@ TestbedConfig load_testbed(const std::string& path) {
   }
   if (!root.IsMap())
     throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
-  r.only_keys(
-      root,
-      {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
-       "agent_public_key", "client_keys", "pose_source", "error_model", "seed", "camera_server_timeout_ms", "noded_timeout_ms"},
-      "the testbed file");
+  r.only_keys(root,
+              {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
+               "agent_public_key", "client_keys", "pose_source", "error_model", "seed", "camera_server_timeout_ms",
+               "noded_timeout_ms"},
+              "the testbed file");
 
   TestbedConfig tb;
   tb.file = abs.string();
