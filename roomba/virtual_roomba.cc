@@ -387,33 +387,12 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
     case op::kSensors:
       if (is_valid_packet(p, c.data[0])) queue_reply({c.data[0]}, static_cast<std::size_t>(packet_size(p, c.data[0])));
       break;
-    case op::kQueryList: {
-      std::vector<std::uint8_t> ids;
-      for (std::size_t i = 1; i < c.data.size(); ++i)
-        if (is_valid_packet(p, c.data[i])) ids.push_back(c.data[i]);
-      const int size = reply_size(p, ids);
-      if (!ids.empty()) queue_reply(std::move(ids), static_cast<std::size_t>(size));
+    case op::kQueryList:
+      query_list(c);
       break;
-    }
-    case op::kStream: {
-      std::vector<std::uint8_t> ids;
-      std::size_t payload = 0;
-      for (std::size_t i = 1; i < c.data.size(); ++i)
-        if (is_valid_packet(p, c.data[i])) {
-          ids.push_back(c.data[i]);
-          payload += 1 + static_cast<std::size_t>(packet_size(p, c.data[i]));
-        }
-      // What fits in one 15 ms period at the current baud [OI600 p.22]:
-      // 86 bytes at 57600, 172 at 115200. A longer request is refused.
-      if (payload > static_cast<std::size_t>(baud_ / 10 * config_.sensor_update_period_s)) {
-        ++stats_.invalid_commands;
-        break;
-      }
-      stream_ids_ = std::move(ids);
-      stream_paused_ = false;
-      next_stream_s_ = now + config_.sensor_update_period_s;
+    case op::kStream:
+      start_stream(c, now);
       break;
-    }
     case op::kPauseResumeStream:
       stream_paused_ = c.data[0] == 0;
       if (!stream_paused_) next_stream_s_ = now + config_.sensor_update_period_s;
@@ -423,6 +402,37 @@ void VirtualRoomba::execute(const ParsedCommand& c) {
   }
   // Only a real change keeps the robot busy (a START in passive does not).
   if (is_mode_change(p, c.opcode) && (mode_ != before || baud_ != baud_before)) last_mode_change_s_ = now;
+}
+
+// QUERY LIST: one reply with every valid packet asked for (invalid ids skipped).
+void VirtualRoomba::query_list(const ParsedCommand& c) {
+  const Protocol p = config_.protocol;
+  std::vector<std::uint8_t> ids;
+  for (std::size_t i = 1; i < c.data.size(); ++i)
+    if (is_valid_packet(p, c.data[i])) ids.push_back(c.data[i]);
+  const int size = reply_size(p, ids);
+  if (!ids.empty()) queue_reply(std::move(ids), static_cast<std::size_t>(size));
+}
+
+// STREAM: the packets sent every sensor period from now on.
+void VirtualRoomba::start_stream(const ParsedCommand& c, double now) {
+  const Protocol p = config_.protocol;
+  std::vector<std::uint8_t> ids;
+  std::size_t payload = 0;
+  for (std::size_t i = 1; i < c.data.size(); ++i)
+    if (is_valid_packet(p, c.data[i])) {
+      ids.push_back(c.data[i]);
+      payload += 1 + static_cast<std::size_t>(packet_size(p, c.data[i]));
+    }
+  // What fits in one 15 ms period at the current baud [OI600 p.22]:
+  // 86 bytes at 57600, 172 at 115200. A longer request is refused.
+  if (payload > static_cast<std::size_t>(baud_ / 10 * config_.sensor_update_period_s)) {
+    ++stats_.invalid_commands;
+    return;
+  }
+  stream_ids_ = std::move(ids);
+  stream_paused_ = false;
+  next_stream_s_ = now + config_.sensor_update_period_s;
 }
 
 void VirtualRoomba::queue_reply(std::vector<std::uint8_t> ids, std::size_t reply_bytes) {

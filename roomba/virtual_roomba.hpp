@@ -177,6 +177,8 @@ class VirtualRoomba {
   void set_drive(int velocity, int radius);
   void set_drive_direct(int right, int left);
   void send(const Bytes& bytes);
+  void query_list(const ParsedCommand& c);
+  void start_stream(const ParsedCommand& c, double now);
   void queue_reply(std::vector<std::uint8_t> ids, std::size_t reply_bytes);
   SensorFrame snapshot(const std::vector<std::uint8_t>& ids);  // reads (and clears) distance/angle
   void send_due_output();

@@ -331,19 +331,19 @@ class VirtualRoombaTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(b.robot->at_wall());
     CPPUNIT_ASSERT_EQUAL(200.0, b.robot->commanded_left_mm_s());  // still pushing
     b.take();
-    b.send(cmd::sensors(Protocol::Sci, 7));  // bumps and wheel drops
+    b.send(cmd::sensors(Protocol::Sci, 1));  // SCI group 1: its first byte is bumps and wheel drops
     b.run_for(0.05);
     Bytes r = b.take();
-    CPPUNIT_ASSERT_EQUAL(std::size_t{1}, r.size());
+    CPPUNIT_ASSERT_EQUAL(std::size_t{10}, r.size());
     CPPUNIT_ASSERT_EQUAL(0x01, r[0] & 0x03);  // heading 0.6 rad, the wall's normal at 0: on its right
     b.send(cmd::drive_straight(-100));
     b.run_for(1.0);
     CPPUNIT_ASSERT(b.robot->true_pose().x < 48 - kRadius - 3);
     CPPUNIT_ASSERT(!b.robot->at_wall());
-    b.send(cmd::sensors(Protocol::Sci, 7));
+    b.send(cmd::sensors(Protocol::Sci, 1));
     b.run_for(0.05);
     r = b.take();
-    CPPUNIT_ASSERT(r.size() == 1 && (r[0] & 0x03) == 0);
+    CPPUNIT_ASSERT(r.size() == 10 && (r[0] & 0x03) == 0);
   }
 
   void hard_start_losses_have_table4_shape() {
