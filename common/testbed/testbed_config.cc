@@ -31,7 +31,14 @@ class Reader {
     throw TestbedError(msg.str());
   }
 
+  // A key the file does not have: yaml-cpp's node for it is invalid and
+  // throws (without the file) from any question but IsDefined().
+  void present(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsDefined()) fail(node, field + " is missing");
+  }
+
   double number(const YAML::Node& node, const std::string& field) const {
+    present(node, field);
     if (!node.IsScalar()) fail(node, field + " must be a number");
     try {
       const double v = node.as<double>();
@@ -51,6 +58,7 @@ class Reader {
   // A whole number in [lo, hi]: a double out of an int's range must never
   // reach a cast (undefined behaviour, and a nonsense value if it survived).
   long long integer(const YAML::Node& node, const std::string& field, long long lo, long long hi) const {
+    present(node, field);
     const double v = number(node, field);
     if (v != std::floor(v)) fail(node, field + " must be a whole number, not " + node.Scalar());
     if (v < static_cast<double>(lo) || v > static_cast<double>(hi))
@@ -61,17 +69,20 @@ class Reader {
 
   // A mapping where one is needed (`arena: 5` is no arena).
   const YAML::Node& mapping(const YAML::Node& node, const std::string& field, const std::string& shape) const {
+    present(node, field);
     if (!node.IsMap())
       fail(node, field + " must be a mapping " + shape + (node.IsScalar() ? ", not " + node.Scalar() : ""));
     return node;
   }
 
   std::string text(const YAML::Node& node, const std::string& field) const {
+    present(node, field);
     if (!node.IsScalar() || node.Scalar().empty()) fail(node, field + " must be a non-empty string");
     return node.Scalar();
   }
 
   Point2 point(const YAML::Node& node, const std::string& field) const {
+    present(node, field);
     if (!node.IsSequence() || node.size() != 2) fail(node, field + " must be a pair [x, y]");
     return {number(node[0], field + "[0]"), number(node[1], field + "[1]")};
   }
@@ -85,6 +96,7 @@ class Reader {
 
   // A ZeroMQ endpoint a client connects to: tcp://HOST:PORT or ipc://PATH.
   std::string endpoint(const YAML::Node& node, const std::string& field) const {
+    present(node, field);
     const std::string e = text(node, field);
     const bool tcp = e.rfind("tcp://", 0) == 0, ipc = e.rfind("ipc://", 0) == 0;
     if ((!tcp && !ipc) || e.size() <= 6)
@@ -236,6 +248,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
               "a robot");
   RobotConfig rc;
   rc.line = n.Mark().line + 1;
+  if (!n["id"]) r.fail(n, "a robot needs an id");
   rc.id = r.text(n["id"], "robot id");
   const std::string who = "robot " + rc.id;
   rc.tag = n["tag"] ? r.text(n["tag"], who + " tag") : "builtin:" + std::to_string(tb.robots.size());

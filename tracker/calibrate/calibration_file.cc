@@ -1,6 +1,5 @@
 #include "tracker/calibrate/calibration_file.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include <yaml-cpp/yaml.h>
@@ -90,18 +89,13 @@ CameraCalibration load_calibration_file(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw CalibrationError(path + ":" + std::to_string(e.mark.line + 1) + ": bad value: " + e.msg);
   }
-  // Checked here, where the file is known: the camera model would refuse
-  // them later without naming it.
-  const auto finite = [](const cv::Matx33d& m) {
-    return std::all_of(m.val, m.val + 9, [](double v) { return std::isfinite(v); });
-  };
-  if (!finite(c.image_to_arena) || std::abs(cv::determinant(c.image_to_arena)) < 1e-15)
-    throw CalibrationError(path + ": homography is singular or not finite");
-  if (c.distortion) {
-    if (!finite(c.distortion->camera_matrix) || std::abs(cv::determinant(c.distortion->camera_matrix)) < 1e-9)
-      throw CalibrationError(path + ": distortion.camera_matrix is singular or not finite");
-    if (!std::isfinite(c.distortion->k1) || !std::isfinite(c.distortion->k2))
-      throw CalibrationError(path + ": distortion k1 and k2 must be finite numbers");
+  // What the tracker's camera model refuses (an implausible size, a singular
+  // or non-finite homography or lens), refused here naming the file: the
+  // model's own checks, the one place they are written.
+  try {
+    (void)to_camera_model(c);
+  } catch (const tracker::CameraModelError& e) {
+    throw CalibrationError(path + ": " + e.what());
   }
   return c;
 }

@@ -64,6 +64,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(malformed_yaml_names_line);
   CPPUNIT_TEST(bad_number_names_field_and_line);
   CPPUNIT_TEST(unknown_field);
+  CPPUNIT_TEST(missing_robot_id_names_file_and_line);
   CPPUNIT_TEST(robot_outside_arena);
   CPPUNIT_TEST(robot_in_obstacle);
   CPPUNIT_TEST(duplicate_robot);
@@ -157,6 +158,16 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     const std::string e =
         error_of("arena: {width_in: 144, height_in: 120}\ncycle_ms: fast\nrobots:\n  - {id: r0, start: [24, 24, 0]}\n");
     CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:2: cycle_ms must be a number, not 'fast'"));
+  }
+
+  void missing_robot_id_names_file_and_line() {
+    // Found by the fuzzer: yaml-cpp threw "invalid node" without the file.
+    const std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\n"
+        "robots:\n"
+        "  - {link: virtual, start: [24, 24, 90]}\n");
+    CPPUNIT_ASSERT_MESSAGE(
+        e, e.find("testbed.yaml:3") != std::string::npos && e.find("a robot needs an id") != std::string::npos);
   }
 
   void unknown_field() {
@@ -295,7 +306,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
                             "  - {id: r0, start: [24, 24, 90], radius_in: 4}\n"
                             "  - {id: r1, start: [34, 24, 90], radius_in: 4}\n"
                             "  - {id: r2, noded: \"tcp://127.0.0.1:5580\"}\n")
-                   .empty());
+                       .empty());
   }
 
   void two_robots_on_one_noded() {
@@ -304,8 +315,9 @@ class TestbedConfigTest : public CppUnit::TestFixture {
         "  - {id: r0, noded: \"tcp://127.0.0.1:5580\"}\n"
         "  - {id: r1, noded: \"tcp://127.0.0.1:5581\"}\n"
         "  - {id: r2, noded: \"tcp://127.0.0.1:5580\"}\n");
-    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:5: robot r2 and robot r0 (line 3) are on one noded "
-                                          "tcp://127.0.0.1:5580"));
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e,
+                                       "testbed.yaml:5: robot r2 and robot r0 (line 3) are on one noded "
+                                       "tcp://127.0.0.1:5580"));
     e = error_of(
         "arena: {width_in: 144, height_in: 120}\ncameras:\n"
         "  - {id: c0, source: /dev/video0, homography: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\nrobots:\n"

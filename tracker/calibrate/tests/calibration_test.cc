@@ -215,10 +215,19 @@ class CalibrationTest : public CppUnit::TestFixture {
       CPPUNIT_FAIL("a singular lens matrix was accepted");
     } catch (const CalibrationError& e) {
       const std::string m = e.what();
-      CPPUNIT_ASSERT_MESSAGE(m, m.find("singular.yml") != std::string::npos && m.find("camera_matrix") != std::string::npos);
+      CPPUNIT_ASSERT_MESSAGE(
+          m, m.find("singular.yml") != std::string::npos && m.find("lens camera matrix") != std::string::npos);
     }
-    CPPUNIT_ASSERT_THROW(load_calibration_file(write_temp("nan.yml", "size: [640, 480]\n"
-                                                                     "homography: [1, 0, 0, 0, .nan, 0, 0, 0, 1]\n")),
+    // Whatever else the camera model refuses (here a size no camera has) also names the file.
+    try {
+      load_calibration_file(write_temp("huge.yml", "size: [64640, 480]\nhomography: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"));
+      CPPUNIT_FAIL("a 64640 px wide camera was accepted");
+    } catch (const CalibrationError& e) {
+      CPPUNIT_ASSERT_MESSAGE(e.what(), std::string(e.what()).find("huge.yml") != std::string::npos);
+    }
+    CPPUNIT_ASSERT_THROW(load_calibration_file(write_temp("nan.yml",
+                                                          "size: [640, 480]\n"
+                                                          "homography: [1, 0, 0, 0, .nan, 0, 0, 0, 1]\n")),
                          CalibrationError);
   }
 };
