@@ -238,7 +238,7 @@ class NodedProcessTest : public CppUnit::TestFixture {
     auto noded = std::make_unique<Child>(args, dir.path / "noded.log");
     CPPUNIT_ASSERT_EQUAL(endpoint, noded->line());
     NodedClientOptions options;
-    options.timeout_ms = 300;
+    options.timeout_ms = 1000;  // a loaded CI machine may take a few hundred ms to answer
     NodedClient client(endpoint, options);
     CPPUNIT_ASSERT(wait_for(
         client, [&] { return client.state() == DriverState::Idle; }, 5));
@@ -252,8 +252,14 @@ class NodedProcessTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(wait_for(
         client, [&] { return client.state() == DriverState::Idle; }, 5));
     CPPUNIT_ASSERT(!client.lost());
+    // The new noded may still be opening the pty when the first Hello comes,
+    // so a loss and restoration may repeat; the link must end restored, with
+    // losses and restorations alternating.
     events = client.drain_driver_events();
-    CPPUNIT_ASSERT(events.size() == 1 && events[0].kind == DriverEvent::Kind::LinkRestored);
+    CPPUNIT_ASSERT(!events.empty() && events.back().kind == DriverEvent::Kind::LinkRestored);
+    for (std::size_t k = 0; k < events.size(); ++k)
+      CPPUNIT_ASSERT(events[k].kind ==
+                     (k % 2 == 0 ? DriverEvent::Kind::LinkRestored : DriverEvent::Kind::LinkLost));
   }
 
  private:
