@@ -2,6 +2,7 @@ add_library(mint_agent STATIC
   kinematic_agent.cc
   controller.cc
   controller_cycle.cc
+  controller_faults.cc
   controller_runaway.cc
   controller_submit.cc
   closed_loop_testbed.cc)

@@ -361,7 +361,7 @@ void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
     else
       tracks = tracker_->track(t_s, predictions);
   } catch (const tracker::TrackerError& e) {
-    report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
+    repeated_faults_.recurred(t_s, "tracking", std::string("tracking failed: ") + e.what(), 0.0, report.events);
     // No camera answered: every robot is unseen this cycle (the controller
     // pauses robots it cannot see), not silently left driving.
     for (const auto& p : predictions) {
@@ -379,8 +379,14 @@ void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
     track.reason = "tag not found";
   }
   score_tracking(t_s, predictions, tracks, report);
+  // A camera's capture error, keyed by what names the camera ("camera 'cam0'"):
+  // an unplugged one fails at each reopen (every reopen_every_s), a camera
+  // server that does not answer every cycle.
+  const double camera_quiet_s = tracker::CameraHealthOptions{}.reopen_every_s + config_.cycle_s;
   for (const auto& failed : last_tracking_cycle().camera_errors)
-    report.events.push_back({t_s, "", "fault", "camera: " + failed});
+    repeated_faults_.recurred(t_s, "camera: " + failed.substr(0, failed.find(": ")), "camera: " + failed,
+                              camera_quiet_s, report.events);
+  repeated_faults_.end_cycle(t_s, report.events);
   // Frozen, unplugged, moved (a fault, naming the camera) and back again.
   for (const auto& n : last_tracking_cycle().camera_notices)
     report.events.push_back({t_s, "", n.state == tracker::CameraState::Ok ? "camera" : "fault", n.detail});

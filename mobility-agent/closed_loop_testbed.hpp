@@ -36,6 +36,7 @@
 #include "mint/clock.hpp"
 #include "mobility-agent/agent.hpp"
 #include "mobility-agent/controller.hpp"
+#include "mobility-agent/controller_faults.hpp"
 #include "testbed/testbed_config.hpp"
 #include "roomba/lockstep.hpp"
 #include "roomba/noded/noded_client.hpp"
@@ -122,6 +123,7 @@ class ClosedLoopTestbed final : public MobilityAgent {
   std::vector<bool> tag_covered_;  // per robot, see cover_tag
   double now_s_ = 0.0;
   StepReport pending_;
+  RepeatedFaults repeated_faults_;  // tracking and camera failures that recur every cycle: said once, then rarely
 };
 
 }  // namespace mint::agent

@@ -130,9 +130,9 @@ class Controller {
     bool low_battery = false;
     // Its driver lost it (link gone, noded silent): it may still be moving
     // on its last command. An obstacle the others keep clear of (see
-    // controller_runaway.cc) until its link is back and a camera saw it.
+    // controller_runaway.cc) until its link is back and a full scan found it.
     bool out_of_control = false;
-    bool rejoin_pending = false;      // link back, waiting for a measured pose
+    bool rejoin_pending = false;      // link back, waiting for a full scan to find it
     double lost_control_s = 0.0;      // when the link was lost
     double link_back_s = 0.0;         // when it came back
     double runaway_speed_in_s = 0.0;  // how fast it may be going: at the loss, then as the camera sees it
@@ -185,7 +185,7 @@ class Controller {
   // Robots out of control (controller_runaway.cc).
   RunawayZone runaway_zone(const Robot& r, double t_s) const;
   void read_driver_events(Robot& r, double t_s, StepReport& report);
-  void track_runaway(Robot& r, double t_s, StepReport& report);
+  void track_runaway(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);
   void keep_clear_of_runaways(double t_s, StepReport& report);
   void evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report);
   void apply_safety_filter();

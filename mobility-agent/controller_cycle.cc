@@ -149,7 +149,7 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     r.controlled.driver->reset_pose(p.pose);  // the camera, not odometry, is the reference
     r.unseen_cycles = 0;
     r.seen_s = t_s;
-    track_runaway(r, t_s, report);
+    track_runaway(r, track, t_s, report);
     if (r.lost) {
       r.lost = false;
       report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});

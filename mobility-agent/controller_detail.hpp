@@ -1,6 +1,6 @@
 #pragma once
 // What the controller's files (controller.cc, controller_submit.cc,
-// controller_cycle.cc, controller_runaway.cc) share: how they spell numbers, points and the
+// controller_cycle.cc, controller_runaway.cc, controller_faults.cc) share: how they spell numbers, points and the
 // battery in the events and reasons they report.
 #include <string>
 

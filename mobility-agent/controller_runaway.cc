@@ -6,7 +6,9 @@
 // kRunawayHorizonS (up to the wall that would stop it). Robots in that zone
 // move aside out of it; robots heading into it are halted; the camera keeps
 // tracking it (its pose and speed update the zone). When its link comes back
-// it rejoins once a camera has measured it again.
+// it rejoins once a full scan has found it again: not an ROI around where it
+// was, since it may have been carried while unplugged, and not its driver's
+// odometry, which restarted with the link.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -86,7 +88,7 @@ void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
       r.rejoin_pending = true;
       r.link_back_s = t_s;
       report.events.push_back(
-          {t_s, id, "found", "link back (" + e.detail + "): the robot stands; it rejoins once a camera measures it"});
+          {t_s, id, "found", "link back (" + e.detail + "): the robot stands; it rejoins once a full scan finds it"});
     } else if (e.kind == roomba::DriverEvent::Kind::WatchdogStop) {
       report.events.push_back({t_s, id, "fault", "watchdog stop: " + e.detail});
     }
@@ -95,14 +97,16 @@ void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
 
 // observe(): a measured pose of a robot out of control updates its zone
 // (the camera's speed replaces the last commanded one) and, once its link
-// is back, lets it rejoin.
-void Controller::track_runaway(Robot& r, double t_s, StepReport& report) {
+// is back and a full scan (predictions() asks for one) found it, lets it rejoin.
+void Controller::track_runaway(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report) {
   if (!r.out_of_control || !r.pose) return;
   r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
-  if (!r.rejoin_pending || r.pose->t_s < r.link_back_s) return;
+  if (!r.rejoin_pending || !track.full_scan || r.pose->t_s < r.link_back_s) return;
   r.out_of_control = r.rejoin_pending = false;
+  // The pose before the loss says nothing about its speed now: it stands.
+  r.velocity_in_s = {};
   report.events.push_back({t_s, r.controlled.config.id, "resume",
-                           "rejoined: link back and seen at " + at({r.pose->pose.x, r.pose->pose.y}) +
+                           "rejoined: link back and found by a full scan at " + at({r.pose->pose.x, r.pose->pose.y}) +
                                "; takes moves again"});
 }
 

@@ -95,7 +95,7 @@ std::vector<RobotTrack> ModelTracker::track(double t_s, const std::vector<Predic
   std::vector<size_t> every_cycle, static_due;
   for (size_t k = 0; k < robots_.size(); ++k) {
     const RobotState& s = robots_[k];
-    if (!s.known || s.last.lost || (pred[k] && pred[k]->moving))
+    if (!s.known || s.last.lost || (pred[k] && (pred[k]->moving || pred[k]->rescan)))
       every_cycle.push_back(k);
     else if (t_s - s.last.measured_at_s >= options_.static_rescan_s - 1e-9)
       static_due.push_back(k);
@@ -120,8 +120,12 @@ std::vector<RobotTrack> ModelTracker::track(double t_s, const std::vector<Predic
     Pose2 at = truth[k];
     at.x -= true_velocity_in_s[k].x * latency_s;
     at.y -= true_velocity_in_s[k].y * latency_s;
+    // Found wherever it is, as a full scan would (the model never searches
+    // around a prediction): for an unknown, lost or rescanned robot.
+    const bool scanned = !s.known || s.last.lost || (pred[k] && pred[k]->rescan);
     s.last = measure(s, t_s - latency_s, at);
     result.push_back(s.last);
+    result.back().full_scan = scanned && !s.last.lost;
   }
   return result;
 }

@@ -462,8 +462,9 @@ void Tracker::choose_robots(double t_s, CyclePlan& plan) const {
   std::vector<size_t> search_robots;
   for (size_t k = 0; k < robots_.size(); ++k) {
     const RobotState& s = robots_[k];
-    if (!s.known) {
-      if (pred[k] && s.failed_searches < options_.lost_searches_before_scan)
+    const bool rescan = pred[k] && pred[k]->rescan;
+    if (!s.known || rescan) {
+      if (pred[k] && !rescan && s.failed_searches < options_.lost_searches_before_scan)
         search_robots.push_back(k);
       else
         plan.scan_robots.push_back(k);
@@ -499,7 +500,7 @@ void Tracker::choose_robots(double t_s, CyclePlan& plan) const {
   // a prediction if there is one.
   if (!plan.full_scan)
     for (size_t k : plan.scan_robots)
-      if (pred[k]) {
+      if (pred[k] && !pred[k]->rescan) {
         plan.jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
         plan.roi_robots.push_back(k);
       }
@@ -540,7 +541,7 @@ void Tracker::refine_full_scan(double t_s, std::vector<CameraCapture>& captures,
       // Refine from the full frame's pixels exactly as a predictive cycle would.
       plan.jobs[k] = rois_for(found[i], edge_of(k), options_.roi_margin_in, true);
       plan.roi_robots.push_back(k);
-    } else if (candidates[i] || plan.pred[k]) {
+    } else if (candidates[i] || (plan.pred[k] && !plan.pred[k]->rescan)) {
       // Too little of it in any one downscaled frame (a 4-camera corner):
       // full-resolution ROIs around where its matches were, or else around
       // the caller's prediction.
@@ -656,6 +657,8 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   const std::vector<size_t> measured =
       measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr, views);
   update_states(measured, plan, result);
+  if (plan.full_scan)
+    for (size_t k : plan.scan_robots) result[k].full_scan = result[k].measured && !result[k].lost;
   compare_views(t_s, plan, views);
   stats_.process_ms = ms_since(t_cycle) - stats_.capture_ms;
   stats_.process_cpu_ms = process_cpu_ms() - cpu_cycle - capture_cpu_ms;

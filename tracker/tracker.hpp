@@ -102,6 +102,10 @@ struct Prediction {
   Pose2 pose;
   Point2 velocity_in_s;  // widens the ROI along the motion (velocity_margin_s)
   bool moving = true;
+  // The pose is not to be trusted (a robot whose link just came back may
+  // have been carried, its odometry restarted): found by full scans only,
+  // never by an ROI around this prediction or its last pose.
+  bool rescan = false;
 };
 
 struct RobotTrack {
@@ -119,6 +123,7 @@ struct RobotTrack {
   std::string reason;                // why lost
   bool fallback = false;             // the fast SIFT scale failed; the fallback scale was tried
   std::string source = "sift";       // what measured it: "sift", or "model" (tracker/model_tracker.hpp)
+  bool full_scan = false;            // found this cycle by a full scan (not around a prediction)
 };
 
 struct TrackerOptions {

@@ -12,8 +12,9 @@ mint_add_cppunit_test(test_runaway SOURCES test_runaway.cc LIBS mint_agent)
 # roomba/ and tracker/ so those modules do not link the agent). Test names
 # kept.
 mint_add_cppunit_test(roomba_noded_testbed_test SOURCES noded_testbed_test.cc LIBS mint_agent)
-target_compile_definitions(roomba_noded_testbed_test PRIVATE MINT_NODED_BIN="$<TARGET_FILE:mint-noded>")
-add_dependencies(roomba_noded_testbed_test mint-noded)
+target_compile_definitions(roomba_noded_testbed_test PRIVATE MINT_NODED_BIN="$<TARGET_FILE:mint-noded>"
+                                                            MINT_ROOMBA_SIM_BIN="$<TARGET_FILE:mint-roomba-sim>")
+add_dependencies(roomba_noded_testbed_test mint-noded mint-roomba-sim)
 mint_add_cppunit_test(tracker_camera_servers_in_loop_test SOURCES camera_servers_in_loop_test.cc LIBS mint_agent mint_camera_server)
 target_compile_definitions(tracker_camera_servers_in_loop_test
   PRIVATE MINT_CAMERA_SERVER_BIN="$<TARGET_FILE:mint-camera-server>")

@@ -3,19 +3,26 @@
 // fields; the closed loop through a noded equals the in-process run; the
 // testbed checks a noded against the file; and a noded killed mid-move
 // fails that robot's move, naming the process, while the other robot's
-// move completes.
+// move completes; a serial robot (mint-roomba-sim's pty behind a by-id
+// link) unplugged mid-move is out of control, and once re-plugged, its
+// noded has reopened it and a full scan found it, it takes a move again.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
 
 #include "mobility-agent/bench/nav_world.hpp"
 #include "testbed/testbed_config.hpp"
 #include "mobility-agent/closed_loop_testbed.hpp"
 #include "tests/support/child_process.hpp"
+#include "tracker/tags.hpp"
 
 using namespace mint;
 using namespace mint::agent;
@@ -46,6 +53,49 @@ Noded start_noded(const fs::path& dir, const std::string& name, const std::strin
   return n;
 }
 
+// The true pose mint-roomba-sim prints on stderr (--print-pose), read from
+// its log as the lines come: the physical robot, for the cameras' renderer.
+class SimTruth {
+ public:
+  explicit SimTruth(const fs::path& log) : log_(log) {}
+  std::optional<Pose2> latest() {
+    if (!file_.is_open()) file_.open(log_);
+    file_.clear();  // past the end last time: the sim writes on
+    char buf[4096];
+    while (file_.read(buf, sizeof buf), file_.gcount() > 0) partial_.append(buf, static_cast<size_t>(file_.gcount()));
+    size_t nl;
+    while ((nl = partial_.find('\n')) != std::string::npos) {
+      double t, x, y, theta;
+      if (std::sscanf(partial_.c_str(), "t=%lf x=%lf y=%lf theta=%lf", &t, &x, &y, &theta) == 4)
+        last_ = Pose2{x, y, theta};
+      partial_.erase(0, nl + 1);
+    }
+    return last_;
+  }
+
+ private:
+  fs::path log_;
+  std::ifstream file_;
+  std::string partial_;
+  std::optional<Pose2> last_;
+};
+
+// A mint-roomba-sim on a new pty, plugged in behind `by_id` (re-pointed
+// atomically, as udev does).
+std::unique_ptr<Child> plug_in_sim(const fs::path& dir, const fs::path& by_id, const fs::path& log, const Pose2& at) {
+  std::ostringstream start;
+  start << at.x << "," << at.y << "," << at.theta;
+  auto sim = std::make_unique<Child>(std::vector<std::string>{MINT_ROOMBA_SIM_BIN, "--protocol", "sci", "--ideal",
+                                                              "--start", start.str(), "--print-pose", "0.02"},
+                                     log);
+  const std::string pty = sim->line();
+  if (pty.rfind("/dev/pts/", 0) != 0) throw std::runtime_error("mint-roomba-sim gave no pty: '" + pty + "'");
+  fs::remove(dir / "next");
+  fs::create_symlink(pty, dir / "next");
+  fs::rename(dir / "next", by_id);
+  return sim;
+}
+
 std::string error_of(const fs::path& file, const std::string& yaml) {
   std::ofstream(file) << yaml;
   try {
@@ -74,6 +124,7 @@ class NodedTestbedTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(testbed_checks_the_noded_against_the_file);
   CPPUNIT_TEST(closed_loop_through_a_noded_equals_in_process);
   CPPUNIT_TEST(killed_noded_fails_its_robot_only);
+  CPPUNIT_TEST(replugged_serial_robot_rejoins_after_a_full_scan);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -226,6 +277,115 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(other->reason, other->arrived);
     CPPUNIT_ASSERT(std::hypot(tb.true_pose("r1").x - 58, tb.true_pose("r1").y - 40) < 0.3);
     CPPUNIT_ASSERT_EQUAL(0, s.collisions);
+  }
+
+  // Item 2 of issue 11 end to end, on the wall clock: a serial robot (the
+  // sim's pty behind a udev-style by-id link) driven through its mint-noded
+  // by the closed loop; the cable is pulled mid-move (the sim killed), the
+  // robot is plugged back in a few inches from where it stopped (carried
+  // while unplugged) on a new pty behind the same link. The controller
+  // holds it out of control until the noded has reopened the device and a
+  // full scan has found it where it now is; then a new move arrives.
+  void replugged_serial_robot_rejoins_after_a_full_scan() {
+    TempDir dir;
+    const fs::path by_id = dir.path / "usb-iRobot_Roomba-if00-port0";
+    const Pose2 start{14, 14, 0};
+    std::unique_ptr<Child> sim = plug_in_sim(dir.path, by_id, dir.path / "sim.log", start);
+    auto truth = std::make_unique<SimTruth>(dir.path / "sim.log");
+    const std::string endpoint = "ipc://" + (dir.path / "noded.sock").string();
+    Child noded({MINT_NODED_BIN, "--robot", by_id.string(), "--protocol", "sci", "--bind", endpoint},
+                dir.path / "noded.log");
+    CPPUNIT_ASSERT_EQUAL(endpoint, noded.line());
+    TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+    add_robot(cfg, start);
+    cfg.robots[0].noded = endpoint;
+    ClosedLoopTestbed tb(cfg, {}, TestbedTime::Wall);
+    // A real robot: the test draws it where the sim says it is (the photons).
+    tb.scene().add_robot("r0", tracker::load_tag_image(cfg.robots[0].tag_image()), cfg.robots[0].tag_in, 0, start);
+
+    std::vector<AgentEvent> events;
+    std::vector<MoveOutcome> outcomes;
+    const auto t0 = std::chrono::steady_clock::now();
+    double t = 0;
+    Pose2 drawn = start;
+    // Cycles on the wall clock until `done` (true) or `limit_s` more seconds (false).
+    auto run_until = [&](double limit_s, auto done) {
+      const double give_up = t + limit_s;
+      while (t < give_up) {
+        if (const auto p = truth->latest()) {
+          const double dt = cfg.cycle_s;
+          tb.scene().set_robot_state("r0", *p, {(p->x - drawn.x) / dt, (p->y - drawn.y) / dt});
+          drawn = *p;
+        }
+        t += cfg.cycle_s;
+        std::this_thread::sleep_until(t0 + std::chrono::microseconds(static_cast<long>(t * 1e6)));
+        const StepReport rep = tb.advance_to(t);
+        for (const auto& e : rep.events) events.push_back(e);
+        for (const auto& o : rep.outcomes) outcomes.push_back(o);
+        if (done()) return true;
+      }
+      return false;
+    };
+    auto event = [&](const std::string& kind, const std::string& part) -> const AgentEvent* {
+      for (const auto& e : events)
+        if (e.robot == "r0" && e.kind == kind && contains(e.detail, part)) return &e;
+      return nullptr;
+    };
+    // What happened, for a failure's message (a loaded machine can starve the sim).
+    auto history = [&] {
+      std::string h;
+      for (const auto& e : events)
+        if (e.kind != "step") h += "\n  " + std::to_string(e.t_s) + " " + e.kind + ": " + e.detail;
+      for (const auto& o : outcomes)
+        h += "\n  move " + std::to_string(o.id) + " at " + std::to_string(o.t_s) + ": " + o.reason;
+      return h;
+    };
+    auto refused = [&](const std::string& part) {
+      try {
+        tb.submit({99, "r0", {30, 40}, 200.0, t});
+      } catch (const std::invalid_argument& e) {
+        return contains(e.what(), part);
+      }
+      return false;
+    };
+
+    bool ok = false;
+    CPPUNIT_ASSERT_MESSAGE("never tracked", run_until(5.0, [&] { return tb.last_pose("r0")->source == "sift"; }));
+    tb.submit({1, "r0", {58, 14}, 200.0, t});
+    CPPUNIT_ASSERT(run_until(5.0, [&] { return drawn.x > start.x + 6; }));  // driving
+    sim.reset();                                                            // SIGKILL: the cable is pulled mid-move
+    ok = run_until(3.0, [&] { return event("fault", "may still be moving"); });
+    CPPUNIT_ASSERT_MESSAGE("no runaway fault" + history(), ok);
+    CPPUNIT_ASSERT(!outcomes.empty());
+    CPPUNIT_ASSERT_EQUAL(1L, static_cast<long>(outcomes[0].id));
+    CPPUNIT_ASSERT(!outcomes[0].arrived);
+    CPPUNIT_ASSERT_MESSAGE(outcomes[0].reason, contains(outcomes[0].reason, "robot failed"));
+    CPPUNIT_ASSERT(refused("out of control"));
+
+    // Plugged back in, 5 in to the side of where it stopped.
+    const Pose2 replugged{drawn.x, drawn.y + 5, drawn.theta};
+    sim = plug_in_sim(dir.path, by_id, dir.path / "sim2.log", replugged);
+    truth = std::make_unique<SimTruth>(dir.path / "sim2.log");
+    ok = run_until(5.0, [&] { return event("found", "link back"); });
+    CPPUNIT_ASSERT_MESSAGE("link never back" + history(), ok);
+    const double link_back = event("found", "link back")->t_s;
+    ok = run_until(5.0, [&] { return event("resume", "rejoined"); });
+    CPPUNIT_ASSERT_MESSAGE("never rejoined" + history(), ok);
+    const AgentEvent* rejoined = event("resume", "rejoined: link back and found by a full scan");
+    CPPUNIT_ASSERT(rejoined && rejoined->t_s >= link_back);
+    const auto seen = tb.last_pose("r0");
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(seen->pose.y) + " vs " + std::to_string(replugged.y),
+                           std::hypot(seen->pose.x - replugged.x, seen->pose.y - replugged.y) < 0.5);
+
+    // It takes moves again, and this one arrives.
+    const Point2 goal{30, 40};
+    tb.submit({2, "r0", goal, 200.0, t});
+    ok = run_until(12.0, [&] { return outcomes.size() >= 2; });
+    CPPUNIT_ASSERT_MESSAGE("second move never ended" + history(), ok);
+    CPPUNIT_ASSERT_EQUAL(2L, static_cast<long>(outcomes[1].id));
+    CPPUNIT_ASSERT_MESSAGE(history(), outcomes[1].arrived);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(drawn.x) + ", " + std::to_string(drawn.y),
+                           std::hypot(drawn.x - goal.x, drawn.y - goal.y) < 0.5);
   }
 };
 

@@ -3,13 +3,16 @@
 // true pose: a camera frozen mid-move (the same frame again, its index not
 // advancing) is reported within 5 cycles and its stale pixels never drive
 // the robot past its target; an unplugged camera is retried and rejoins;
-// a knocked camera is named by the parked robot it sees elsewhere.
+// a knocked camera is named by the parked robot it sees elsewhere; a
+// failure that recurs every cycle (tracking with no camera answering) is
+// said once when it starts, rarely while it lasts, and once when it ends.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <cmath>
 #include <string>
 
 #include "mobility-agent/bench/nav_world.hpp"
+#include "mobility-agent/controller_faults.hpp"
 
 using namespace mint;
 using namespace mint::agent;
@@ -55,6 +58,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(a_frozen_camera_is_left_out_and_another_covers);
   CPPUNIT_TEST(an_unplugged_camera_is_reopened_and_rejoins);
   CPPUNIT_TEST(a_moved_camera_is_reported_by_name_and_left_out);
+  CPPUNIT_TEST(a_recurring_fault_is_said_when_it_starts_rarely_while_it_lasts_and_when_it_ends);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -126,6 +130,12 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(std::to_string(tries), tries >= 1 && tries <= 2);
     const AgentEvent* back = event_with(s, "camera", "camera cam0 answers again", "rejoined");
     CPPUNIT_ASSERT(back && back->t_s >= replug && back->t_s <= replug + 2.0 + 2 * cfg.cycle_s);
+    // The only camera: no frame at all while it is out, every cycle, yet
+    // said once when it starts and once when it ends (not 20 times a second).
+    CPPUNIT_ASSERT_EQUAL(1, events_with(s, "fault", "tracking failed"));
+    const AgentEvent* ended = event_with(s, "camera", "ended after", "tracking failed");
+    CPPUNIT_ASSERT(ended);
+    CPPUNIT_ASSERT_MESSAGE(ended->detail, ended->t_s >= replug && ended->t_s <= back->t_s + cfg.cycle_s + 1e-9);
     CPPUNIT_ASSERT(has_event(s, "r0", "lost") && has_event(s, "r0", "found"));
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
@@ -156,6 +166,39 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o && o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+
+  // RepeatedFaults itself, at 20 cycles a second: 25 s of a failure every
+  // cycle, then 2 s without, with a second condition in between.
+  void a_recurring_fault_is_said_when_it_starts_rarely_while_it_lasts_and_when_it_ends() {
+    RepeatedFaults faults(10.0);
+    std::vector<AgentEvent> events;
+    int cycle = 0;
+    for (; cycle < 500; ++cycle) {
+      const double t = 0.05 * cycle;
+      faults.recurred(t, "tracking", "tracking failed: no camera delivered a frame", 0.0, events);
+      // Every 2 s, quiet for up to 2.5 s in between: one condition all along.
+      if (cycle % 40 == 0) faults.recurred(t, "camera 'cam1'", "camera: camera 'cam1': no reply", 2.5, events);
+      faults.end_cycle(t, events);
+    }
+    for (int k = 0; k < 40; ++k, ++cycle) faults.end_cycle(0.05 * cycle, events);
+    std::vector<std::string> tracking, camera, ended;
+    for (const auto& e : events) {
+      if (e.kind == "fault" && e.detail.rfind("tracking failed", 0) == 0) tracking.push_back(e.detail);
+      if (e.kind == "fault" && e.detail.rfind("camera: camera 'cam1'", 0) == 0) camera.push_back(e.detail);
+      if (e.kind == "camera" && e.detail.rfind("ended after", 0) == 0) ended.push_back(e.detail);
+    }
+    // At 0 s, then at 10 s and 20 s with the count of the cycles in between.
+    CPPUNIT_ASSERT_EQUAL(size_t{3}, tracking.size());
+    CPPUNIT_ASSERT_EQUAL(std::string("tracking failed: no camera delivered a frame"), tracking[0]);
+    CPPUNIT_ASSERT_MESSAGE(tracking[1],
+                           tracking[1].find("still failing: 200 more times in the last 10.0 s") != std::string::npos);
+    CPPUNIT_ASSERT_EQUAL(size_t{3}, camera.size());  // at 0, 10 and 20 s: the gaps of 2 s do not end it
+    CPPUNIT_ASSERT_EQUAL(size_t{2}, ended.size());
+    CPPUNIT_ASSERT_MESSAGE(ended[0], ended[0].find("ended after 500 cycles over 24.95 s: tracking failed") == 0);
+    CPPUNIT_ASSERT_MESSAGE(ended[1], ended[1].find("camera: camera 'cam1'") != std::string::npos);
+    CPPUNIT_ASSERT_EQUAL(size_t{0}, faults.open());
+    CPPUNIT_ASSERT_THROW(RepeatedFaults(0.0), std::invalid_argument);
   }
 };
 

@@ -1,8 +1,9 @@
 // A robot whose driver lost it (issue 11 item 2), at the controller's
 // interface: a scripted driver reports LinkLost and later LinkRestored, the
 // camera's tracks are given by hand. The robot is refused moves while out
-// of control, still after its link is back until a camera has measured it,
-// and takes moves again then; it is tracked every cycle meanwhile; a robot
+// of control, still after its link is back until a full scan has found it
+// (an ROI measurement around its old place is not enough), and takes moves
+// again then; it is tracked every cycle meanwhile; a robot
 // unseen while out of control is an obstacle whose zone grows at its last
 // speed.
 #include <cppunit/extensions/HelperMacros.h>
@@ -72,8 +73,9 @@ class ScriptedPort final : public roomba::RobotPort {
   std::deque<roomba::DriverEvent> events_;
 };
 
-tracker::RobotTrack seen(const std::string& id, const Pose2& p, double t) {
+tracker::RobotTrack seen(const std::string& id, const Pose2& p, double t, bool full_scan = false) {
   tracker::RobotTrack k;
+  k.full_scan = full_scan;
   k.robot_id = id;
   k.lost = false;
   k.measured = true;
@@ -122,10 +124,10 @@ class RunawayTest : public CppUnit::TestFixture {
     Controller c(cfg, {{cfg.robots[0], &port}});
     const Pose2 p = cfg.robots[0].start;
     double t = 0;
-    auto cycle = [&](bool camera_sees) {
+    auto cycle = [&](bool camera_sees, bool full_scan = false) {
       t += 0.05;
       StepReport rep;
-      c.update(t, {camera_sees ? seen("r0", p, t) : unseen("r0")}, rep);
+      c.update(t, {camera_sees ? seen("r0", p, t, full_scan) : unseen("r0")}, rep);
       return rep;
     };
     cycle(true);
@@ -135,12 +137,20 @@ class RunawayTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(refused(c, {1, "r0", {80, 60}, 200, t}, t, "out of control"));
     // Tracked every cycle while out of control, moving or not.
     CPPUNIT_ASSERT(c.predictions(t).at(0).moving);
+    CPPUNIT_ASSERT(!c.predictions(t).at(0).rescan);
     port.restore(t);
     rep = cycle(false);  // link back, not seen yet
     CPPUNIT_ASSERT(has(rep, "found", "link back"));
+    CPPUNIT_ASSERT(has(rep, "found", "once a full scan finds it"));
     CPPUNIT_ASSERT(refused(c, {2, "r0", {80, 60}, 200, t}, t, "out of control"));
-    rep = cycle(true);
-    CPPUNIT_ASSERT(has(rep, "resume", "rejoined"));
+    // The tracker is asked to find it afresh; a pose measured around the old one does not do.
+    CPPUNIT_ASSERT(c.predictions(t).at(0).rescan);
+    rep = cycle(true, false);
+    CPPUNIT_ASSERT(!has(rep, "resume", "rejoined"));
+    CPPUNIT_ASSERT(refused(c, {2, "r0", {80, 60}, 200, t}, t, "out of control"));
+    rep = cycle(true, true);
+    CPPUNIT_ASSERT(has(rep, "resume", "rejoined: link back and found by a full scan"));
+    CPPUNIT_ASSERT(!c.predictions(t).at(0).rescan);
     StepReport accepted;
     c.submit({3, "r0", {80, 60}, 200, t}, t, accepted);
     cycle(true);
