@@ -112,12 +112,12 @@ bool has(const StepReport& rep, const std::string& kind, const std::string& part
 
 class RunawayTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(RunawayTest);
-  CPPUNIT_TEST(out_of_control_until_the_link_is_back_and_a_camera_saw_it);
+  CPPUNIT_TEST(out_of_control_until_the_link_is_back_and_a_full_scan_found_it);
   CPPUNIT_TEST(an_unseen_runaway_grows_and_the_others_move_aside);
   CPPUNIT_TEST_SUITE_END();
 
  public:
-  void out_of_control_until_the_link_is_back_and_a_camera_saw_it() {
+  void out_of_control_until_the_link_is_back_and_a_full_scan_found_it() {
     TestbedConfig cfg = make_testbed(144, 120, 1, 1);
     add_robot(cfg, {30, 30, 0});
     ScriptedPort port(cfg.robots[0].start);
