@@ -11,7 +11,7 @@
 #   ./mint render out/NAME         the run as a video (out/NAME/run.avi)
 #   ./mint test                    the whole test suite (ctest)
 #   ./mint bench NAME [--json F]   benchmarks: tracking, navigation, roomba, experiment,
-#                                  fuzz (--seconds N per harness), soak (--minutes M,
+#                                  fuzz (--seconds N, --runs R per harness), soak (--minutes M,
 #                                  --pose-source model)
 #   ./mint sweep SCRIPT.tcl --seeds A-B [--set NAME=V1,V2] [-j N]
 #                                  replicas of an experiment (out/<script>/sweep/),

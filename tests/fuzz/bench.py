@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""./mint bench fuzz --seconds N [--json F] [--only NAME,...]: builds the fuzz
-harnesses (build/fuzz), runs each N seconds over a copy of its seed corpus
-(one after the other: the machine is shared) and prints executions,
+"""./mint bench fuzz --seconds N [--runs R] [-j J] [--json F] [--only NAME,...]:
+builds the fuzz harnesses (build/fuzz), runs each N seconds (or until R
+executions, whichever comes first) over a copy of its seed corpus (J at a
+time, default one after the other: the machine is shared) and prints executions,
 executions per second, crashes and libFuzzer's coverage (its "cov:" figure).
 A run stops at its first crash, leak or sanitizer report: crashes is then 1
 and the report is saved under build/fuzz/findings/NAME/."""
 import argparse
+import concurrent.futures
 import json
 import os
 import re
@@ -24,7 +26,7 @@ def harnesses():
     return m.group(1).split()
 
 
-def run(name, exe, seconds, findings):
+def run(name, exe, seconds, runs, findings):
     work = tempfile.mkdtemp(prefix="mint-fuzz-" + name + "-")
     try:
         corpus = os.path.join(work, "corpus")
@@ -34,7 +36,7 @@ def run(name, exe, seconds, findings):
         env.setdefault("ASAN_OPTIONS", "detect_leaks=1")
         env.setdefault("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
         p = subprocess.run([exe, "-seed=1", "-max_total_time=%d" % seconds, "-timeout=10", "-rss_limit_mb=2048",
-                            "-print_final_stats=1", "-artifact_prefix=" + findings + "/", corpus],
+                            "-print_final_stats=1"] + (["-runs=%d" % runs] if runs else []) + ["-artifact_prefix=" + findings + "/", corpus],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, cwd=work)
         log = p.stdout.decode(errors="replace")
         execs = re.findall(r"stat::number_of_executed_units:\s*(\d+)", log)
@@ -58,12 +60,18 @@ def main():
     ap = argparse.ArgumentParser(prog="./mint bench fuzz", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=int, default=30, help="per harness (default 30)")
+    ap.add_argument("--runs", type=int, default=0, help="stop a harness after this many executions (default: none)")
+    ap.add_argument("-j", dest="jobs", type=int, default=1, help="harnesses run at once (default 1)")
     ap.add_argument("--json", metavar="F", help="write the figures to F")
     ap.add_argument("--only", help="comma-separated harness names")
     ap.add_argument("--build", default=os.path.join(repo, "build", "fuzz"), help="fuzz build directory")
     a = ap.parse_args()
     if a.seconds < 1:
         ap.error("--seconds must be at least 1, not %d" % a.seconds)
+    if a.runs < 0:
+        ap.error("--runs must be 0 (no limit) or more, not %d" % a.runs)
+    if a.jobs < 1:
+        ap.error("-j must be at least 1, not %d" % a.jobs)
     names = harnesses()
     if a.only:
         wanted = a.only.split(",")
@@ -74,10 +82,15 @@ def main():
     subprocess.run([os.path.join(here, "build-fuzz.sh"), repo, a.build], check=True)
     results = {}
     print("%-18s %12s %10s %8s %9s" % ("harness", "execs", "execs/s", "crashes", "coverage"))
-    for n in names:
-        r = run(n, os.path.join(a.build, "bin", n + "_fuzz"), a.seconds, os.path.join(a.build, "findings", n))
-        results[n] = r
-        print("%-18s %12s %10s %8d %9s" % (n, r["execs"], r["execs_per_s"], r["crashes"], r["coverage"]), flush=True)
+    def one(n):
+        return n, run(n, os.path.join(a.build, "bin", n + "_fuzz"), a.seconds, a.runs,
+                      os.path.join(a.build, "findings", n))
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        for n, r in pool.map(one, names):
+            results[n] = r
+            print("%-18s %12s %10s %8d %9s" % (n, r["execs"], r["execs_per_s"], r["crashes"], r["coverage"]),
+                  flush=True)
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"harnesses": results}, f, indent=2)
