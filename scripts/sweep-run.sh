@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # One run of a sweep (a line of jobs.txt, see scripts/sweep.sh):
-#   sweep-run.sh SWEEP_DIR RUN SEED SCRIPT [NAME=VALUE ...] -- [SCRIPT ARGS ...]
+#   sweep-run.sh [--twin] SWEEP_DIR RUN SEED SCRIPT [NAME=VALUE ...] -- [SCRIPT ARGS ...]
 # Runs the experiment in SWEEP_DIR/RUN/ with MINT_SEED=SEED and
-# MINT_PARAM_NAME=VALUE, then writes its manifest.json (commit, file hashes,
+# MINT_PARAM_NAME=VALUE (--twin: on its testbed's virtual twin, MINT_CHECK=1
+# as under ./mint check), then writes its manifest.json (commit, file hashes,
 # seed, parameters, pose source) and status (exit code and wall seconds).
 set -uo pipefail
+twin=0
+[ "${1:-}" != --twin ] || { twin=1; shift; }
 sweep=$1 run=$2 seed=$3 script=$4; shift 4
 repo=$(cd "$(dirname "$0")/.." && pwd)
 params=()
@@ -13,7 +16,7 @@ while [ $# -gt 0 ] && [ "$1" != -- ]; do params+=("$1"); shift; done
 dir="$sweep/$run"
 rm -rf "$dir"
 mkdir -p "$dir"
-env_args=(MINT_OUT_DIR="$dir" MINT_SCRIPT_DIR="$(dirname "$script")" MINT_SEED="$seed")
+env_args=(MINT_OUT_DIR="$dir" MINT_SCRIPT_DIR="$(dirname "$script")" MINT_SEED="$seed" MINT_CHECK="$twin")
 for kv in ${params[@]+"${params[@]}"}; do env_args+=("MINT_PARAM_$kv"); done
 t0=$(date +%s.%N)
 (cd "$dir" && env "${env_args[@]}" "$repo/build/bin/ns" "$script" "$@" > ns.log 2>&1)

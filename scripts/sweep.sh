@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # ./mint sweep SCRIPT.tcl --seeds A-B[,C...] [--set NAME=V1,V2 ...] [-j N] [--plot NAME,...]
-#                         [--jobs-only] [--out DIR] [-- SCRIPT ARGS...]
+#                         [--twin] [--jobs-only] [--out DIR] [-- SCRIPT ARGS...]
 # Independent replicas of an experiment: one run per seed (and per value of
 # each --set parameter), N at a time (default 1), each in its own
 # out/SCRIPT/sweep/RUN/ (mint.jsonl, trace files, ns.log, manifest.json).
@@ -10,6 +10,9 @@
 # parameters, exit status, wall time, outcomes, final errors, collisions and
 # every figure the script gave to mint-report) and plot.svg (the --plot
 # figures, default every reported one, across the runs).
+# --twin runs every replica on its testbed's virtual twin, as ./mint check
+# does (poses from the tracker's measured error model, "source":"model"):
+# much faster, labelled in every pose record and in each run's manifest.
 # For other machines it writes jobs.txt (one shell line per run) for GNU
 # parallel -- `parallel --sshloginfile HOSTS --joblog joblog.tsv < jobs.txt`,
 # the same checkout path on every machine and out/ shared -- and slurm.sh
@@ -19,7 +22,7 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 bin="$repo/build/bin"
 say() { echo "mint sweep: $*" >&2; }
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
 
 [ $# -ge 1 ] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
@@ -27,7 +30,7 @@ script=$1; shift
 [ -f "$script" ] || { say "no such script: $script"; exit 2; }
 script=$(cd "$(dirname "$script")" && pwd)/$(basename "$script")
 name=$(basename "$script" .tcl)
-seeds="" jobs=1 plot="" jobs_only=0 summary_only=0 out_dir=
+seeds="" jobs=1 plot="" jobs_only=0 summary_only=0 out_dir= twin=()
 sets=() args=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -35,6 +38,7 @@ while [ $# -gt 0 ]; do
     --set) sets+=("${2:?--set wants NAME=V1,V2}"); shift 2 ;;
     -j) jobs=${2:?-j wants a number}; shift 2 ;;
     --plot) plot=${2:?--plot wants NAME,...}; shift 2 ;;
+    --twin) twin=(--twin); shift ;;
     --jobs-only) jobs_only=1; shift ;;
     --summary) summary_only=1; shift ;;
     --out) out_dir=${2:?--out wants a directory}; shift 2 ;;
@@ -94,7 +98,7 @@ for combo in "${combos[@]}"; do
   for s in "${seed_list[@]}"; do
     run="s$s"
     for kv in $combo; do run+="-${kv/=/_}"; done
-    line="bash $(quote "$repo/scripts/sweep-run.sh") $(quote "$sweep") $run $s $(quote "$script")"
+    line="bash $(quote "$repo/scripts/sweep-run.sh")${twin[@]+ ${twin[*]}} $(quote "$sweep") $run $s $(quote "$script")"
     for kv in $combo; do line+=" $kv"; done
     line+=" --"
     for a in ${args[@]+"${args[@]}"}; do

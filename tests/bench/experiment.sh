@@ -12,7 +12,7 @@
 # (--scaling; "none" skips it) moving at once for 60 simulated s
 # (--scaling-s), full vision and pose_source model: wall ms per cycle,
 # tracked-vs-true error and detection rate. Then sweep throughput: RUNS seeds (default 4; 0 skips) of
-# the diamond through ./mint sweep -j 2, in runs per hour.
+# the diamond through ./mint sweep -j 2, in runs per hour, with full vision and on the virtual twin.
 set -euo pipefail
 bin=$1; shift
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -76,19 +76,29 @@ fi
 
 # Sweep throughput: seeds of the diamond, two at a time.
 [ "$sweep_runs" -gt 0 ] || exit 0
-echo
-echo "sweep throughput: $sweep_runs seeds of $(basename "$sweep_script") through ./mint sweep -j 2 (load $(cut -d' ' -f1-3 /proc/loadavg))"
-bash "$repo/scripts/sweep.sh" "$sweep_script" --seeds "1-$sweep_runs" -j 2 --out "$work/sweep" > "$work/sweep.log" 2>&1 \
-  || { tail -20 "$work/sweep.log"; echo "bench experiment: the sweep failed" >&2; exit 1; }
-tail -1 "$work/sweep.log"
-per_hour=$(sed -n 's/.*"runs_per_hour":\([0-9.]*\).*/\1/p' "$work/sweep/summary.json")
-ok=$(sed -n 's/.*"succeeded":\([0-9]*\).*/\1/p' "$work/sweep/summary.json")
-printf '%-28s %10s\n' "runs per hour (-j 2)" "$per_hour" "runs exited 0" "$ok/$sweep_runs"
-if [ -n "$json" ]; then
-  tclsh8.6 /dev/stdin "$json" "$per_hour" "$sweep_runs" "$ok" <<'TCL'
-lassign $argv file per_hour runs ok
+# sweep_throughput NAME [--twin]: RUNS seeds of the diamond through ./mint
+# sweep -j 2; prints runs per hour and adds {"NAME": {...}} to the JSON.
+sweep_throughput() {
+  local key=$1; shift
+  local label="full vision"
+  [ $# -eq 0 ] || label="on the virtual twin (pose_source model)"
+  echo
+  echo "sweep throughput, $label: $sweep_runs seeds of $(basename "$sweep_script") through ./mint sweep -j 2 $* (load $(cut -d' ' -f1-3 /proc/loadavg))"
+  bash "$repo/scripts/sweep.sh" "$sweep_script" --seeds "1-$sweep_runs" -j 2 "$@" --out "$work/$key" > "$work/$key.log" 2>&1 \
+    || { tail -20 "$work/$key.log"; echo "bench experiment: the sweep failed" >&2; exit 1; }
+  tail -1 "$work/$key.log"
+  local per_hour ok source
+  per_hour=$(sed -n 's/.*"runs_per_hour":\([0-9.]*\).*/\1/p' "$work/$key/summary.json")
+  ok=$(sed -n 's/.*"succeeded":\([0-9]*\).*/\1/p' "$work/$key/summary.json")
+  source=$(sed -n 's/.*"pose_source":"\([a-z-]*\)".*/\1/p' "$work/$key/s1/manifest.json")
+  printf '%-28s %10s\n' "runs per hour (-j 2)" "$per_hour" "runs exited 0" "$ok/$sweep_runs" "pose source" "$source"
+  [ -n "$json" ] || return 0
+  tclsh8.6 /dev/stdin "$json" "$key" "$per_hour" "$sweep_runs" "$ok" "$source" <<'TCL'
+lassign $argv file key per_hour runs ok source
 set f [open $file r]; set doc [string trim [read $f]]; close $f
-set doc "[string range $doc 0 end-1],\"sweep\":{\"jobs\":2,\"runs\":$runs,\"succeeded\":$ok,\"runs_per_hour\":$per_hour}\}"
+set doc "[string range $doc 0 end-1],\"$key\":{\"jobs\":2,\"runs\":$runs,\"succeeded\":$ok,\"pose_source\":\"$source\",\"runs_per_hour\":$per_hour}\}"
 set f [open $file w]; puts $f $doc; close $f
 TCL
-fi
+}
+sweep_throughput sweep
+sweep_throughput sweep_twin --twin

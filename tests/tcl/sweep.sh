@@ -41,6 +41,16 @@ parallel -j 2 --joblog "$work/b/joblog.tsv" < "$work/b/jobs.txt" > /dev/null 2>&
 bash "$repo/scripts/sweep.sh" "$probe" --summary --out "$work/b" > "$work/b.log" 2>&1 || { cat "$work/b.log"; fail "--summary"; }
 [ "$(wc -l < "$work/b/summary.csv")" -eq 5 ] || fail "summary of the parallel run: not 4 runs"
 
+# --twin: the replicas run on the testbed's virtual twin, and say so.
+bash "$repo/scripts/sweep.sh" "$probe" --seeds 3 --twin --out "$work/t" > "$work/t.log" 2>&1 \
+  || { cat "$work/t.log"; fail "./mint sweep --twin failed"; }
+grep -q 'sweep-run.sh --twin ' "$work/t/jobs.txt" || fail "jobs.txt does not carry --twin"
+grep -q '"pose_source":"model"' "$work/t/s3/manifest.json" || { cat "$work/t/s3/manifest.json"; fail "--twin: the manifest's pose source is not model"; }
+grep '"type":"pose"' "$work/t/s3/mint.jsonl" | grep -q '"source":"model"' || fail "--twin: no pose record says source model"
+! grep -q '"source":"sift"' "$work/t/s3/mint.jsonl" || fail "--twin: a pose came from SIFT"
+grep -q ',model,' "$work/t/summary.csv" || fail "--twin: summary.csv's row does not say model"
+grep -q '"pose_source":"sift"' "$work/a/s3-speed_40/manifest.json" || fail "without --twin the run was not full vision"
+
 # Replicas: the same seed, the same log; another seed, another log.
 cmp -s "$work/a/s3-speed_40/mint.jsonl" "$work/b/s3-speed_40/mint.jsonl" || fail "seed 3 twice: different mint.jsonl"
 ! cmp -s "$work/a/s3-speed_40/mint.jsonl" "$work/a/s4-speed_40/mint.jsonl" || fail "seeds 3 and 4: the same mint.jsonl"
