@@ -37,6 +37,7 @@ class TrackerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(rotated_tilted_camera_with_lens);
   CPPUNIT_TEST(results_do_not_depend_on_threads);
   CPPUNIT_TEST(failed_fast_scale_falls_back);
+  CPPUNIT_TEST(a_rescanned_robot_is_found_by_full_scans_only);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<Scene> scene_;
@@ -106,6 +107,32 @@ class TrackerTest : public CppUnit::TestFixture {
     check_pose(kSingle, blind[0], "single camera, no prediction");
     check_pose(kSeam, blind[1], "seam, no prediction");
     check_pose(kCorner, blind[2], "corner, no prediction");
+  }
+
+  // Prediction::rescan (a robot whose link came back, perhaps carried):
+  // never searched around its prediction, found by the next full scan.
+  void a_rescanned_robot_is_found_by_full_scans_only() {
+    const auto first = tracker_->track(0.0, predictions());
+    CPPUNIT_ASSERT(first[0].full_scan);  // the start-up scan found it
+    std::vector<Prediction> preds = predictions();
+    preds[0].rescan = preds[0].moving = true;  // predicted where it was
+    const Pose2 carried{kSingle.x + 4, kSingle.y + 3, kSingle.theta + 0.3};
+    scene_->set_robot_state("single", carried);
+    // Before the next full scan is due: no ROI around the old pose.
+    const auto between = tracker_->track(0.2, preds);
+    CPPUNIT_ASSERT(!tracker_->last_cycle().full_scan);
+    CPPUNIT_ASSERT(!between[0].measured && !between[0].full_scan);
+    const auto found = tracker_->track(0.5, preds);
+    CPPUNIT_ASSERT(tracker_->last_cycle().full_scan);
+    CPPUNIT_ASSERT(found[0].measured && found[0].full_scan);
+    check_pose(carried, found[0], "rescanned");
+    CPPUNIT_ASSERT(!found[1].full_scan);  // the others were not asked for
+    // Tracked from ROIs again: not a full scan's pose.
+    preds[0].rescan = false;
+    preds[0].pose = carried;
+    const auto next = tracker_->track(0.55, preds);
+    CPPUNIT_ASSERT(next[0].measured && !next[0].full_scan);
+    check_pose(carried, next[0], "after the rescan");
   }
 
   void predictive_cycles_follow_a_robot_across_a_seam() {
