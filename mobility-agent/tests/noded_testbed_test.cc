@@ -293,7 +293,10 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     std::unique_ptr<Child> sim = plug_in_sim(dir.path, by_id, dir.path / "sim.log", start);
     auto truth = std::make_unique<SimTruth>(dir.path / "sim.log");
     const std::string endpoint = "ipc://" + (dir.path / "noded.sock").string();
-    Child noded({MINT_NODED_BIN, "--robot", by_id.string(), "--protocol", "sci", "--bind", endpoint},
+    // A loaded test machine can starve the sim for longer than the 0.1 s a
+    // robot may stay silent; the pulled cable is seen at once (hang-up) anyway.
+    Child noded({MINT_NODED_BIN, "--robot", by_id.string(), "--protocol", "sci", "--reply-timeout", "0.5", "--bind",
+                 endpoint},
                 dir.path / "noded.log");
     CPPUNIT_ASSERT_EQUAL(endpoint, noded.line());
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);

@@ -48,6 +48,10 @@ Prints the bound endpoint on stdout once it serves.
                         when no valid request of the agent's control loop
                         renewed it for S seconds while it has steps
                         (default 0.5; garbage and Hello probes renew nothing)
+  --reply-timeout S     serial: the robot is taken as silent (link lost, the
+                        stop retried) when a sensor request goes unanswered
+                        for S seconds, in (0, 5] (default 0.1; more for a
+                        USB adapter with latency or a loaded host)
   --bind ENDPOINT       default tcp://127.0.0.1:5580; tcp://127.0.0.1:* picks
                         a free port; a non-loopback address requires
                         --curve-keys and --allow-client-key
@@ -91,6 +95,7 @@ int main(int argc, char** argv) {
     driver.max_speed_mm_s = flags.max_speed_mm_s;
     driver.odometry = flags.odometry;
     if (flags.robot != "virtual") driver.command_lease_s = flags.agent_timeout_s;  // every drive command expires
+    if (flags.reply_timeout_s > 0) driver.reply_timeout_s = flags.reply_timeout_s;
     std::unique_ptr<noded::NodedRobot> robot;
     if (flags.robot == "virtual") {
       VirtualRoombaConfig sim;

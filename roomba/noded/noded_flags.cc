@@ -59,6 +59,10 @@ Flags parse_flags(int argc, char** argv, bool& help) {
       f.agent_timeout_s = args.number();
       if (!(f.agent_timeout_s > 0)) throw UsageError("--agent-timeout must be > 0 seconds");
       f.have_agent_timeout = true;
+    } else if (flag == "--reply-timeout") {
+      f.reply_timeout_s = args.number();
+      if (!(f.reply_timeout_s > 0) || f.reply_timeout_s > 5)
+        throw UsageError("--reply-timeout must be in (0, 5] seconds");
     } else {
       throw args.unknown();
     }
@@ -71,6 +75,8 @@ Flags parse_flags(int argc, char** argv, bool& help) {
   if (!is_virtual && f.have_seed) throw UsageError("--seed is for --robot virtual only");
   if (is_virtual && f.have_agent_timeout)
     throw UsageError("--agent-timeout is for serial robots (virtual time has no silence)");
+  if (is_virtual && f.reply_timeout_s > 0)
+    throw UsageError("--reply-timeout is for serial robots (a virtual robot answers in lockstep)");
   if (f.oi_stream && f.protocol != "oi") throw UsageError("--oi-stream needs --protocol oi");
   return f;
 }

@@ -23,6 +23,7 @@ struct Flags {
   OdometryCalibration odometry;
   double agent_timeout_s = 0.5;
   bool have_agent_timeout = false;
+  double reply_timeout_s = 0.0;  // 0: the driver's default (DriverConfig::reply_timeout_s)
   std::string bind = roomba::noded::kDefaultEndpoint;
   mint::daemon::CurveFlags curve{"mint-noded"};
 };

@@ -384,6 +384,10 @@ class NodedProcessTest : public CppUnit::TestFixture {
     fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--max-speed", "900"},
                "--max-speed");
     fails_with(2, {"--robot", "/dev/ttyUSB0", "--protocol", "sci", "--oi-stream"}, "--oi-stream needs --protocol oi");
+    fails_with(2, {"--robot", "/dev/ttyUSB0", "--protocol", "sci", "--reply-timeout", "0"},
+               "--reply-timeout must be in (0, 5] seconds");
+    fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--reply-timeout", "0.5"},
+               "--reply-timeout is for serial robots");
     fails_with(2, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--bind"}, "--bind needs a value");
     fails_with(1, {"--robot", "virtual", "--protocol", "sci", "--start", "20,20,0", "--bind", "tcp://0.0.0.0:5599"},
                "refusing to bind tcp://0.0.0.0:5599 without CURVE keys");
