@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "tracker/calibrate/calibration_file.hpp"
+#include "tracker/calibrate/marker_check.hpp"
 #include "tracker/camera_model.hpp"
 #include "tracker/model_tracker.hpp"
 #include "tracker/server/remote_cameras.hpp"
@@ -162,6 +163,7 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
   try {
     if (!model)
       scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);
+    lay_floor_markers();  // before any camera captures (they copy the floor then)
 
     // Robots: a virtual Roomba and its driver each, and the tag it carries.
     tracker::TagLibrary tags;
@@ -214,6 +216,8 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
     // Cameras with a server are that server's (it reads this file too).
     std::vector<tracker::TrackerCamera> tracker_cameras;
     std::vector<tracker::server::ExpectedCamera> served;
+    std::vector<tracker::CameraModel> marked_models;  // the local virtual cameras, for the marker check
+    std::vector<tracker::VirtualCamera*> marked_cameras;
     if (model) model_ = model_tracker(config_);
     for (size_t c = 0; c < config.cameras.size() && !model; ++c) {
       const CameraConfig& cc = config.cameras[c];
@@ -243,6 +247,8 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
       vc.image_to_arena = tracker::homography_from_pose(camera_pose(cc));
       cameras_.push_back(std::make_shared<tracker::VirtualCamera>(vc, *scene_, config.seed * 100 + c));
       tracker_cameras.push_back({believed_model(config, cc, vc.image_to_arena), cameras_.back()});
+      marked_models.push_back(tracker_cameras.back().model);
+      marked_cameras.push_back(cameras_.back().get());
     }
     if (!served.empty()) {
       tracker::server::RemoteCameraOptions remote;
@@ -257,6 +263,7 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
     if (!model)
       tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked,
                                                     tracker::TrackerOptions{}, camera_servers_);
+    watch_floor_markers(marked_models, std::move(marked_cameras));
     controller_ = std::make_unique<Controller>(config_, controlled, controller_config);
   } catch (const TestbedError&) {
     throw;
@@ -379,6 +386,7 @@ void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
     track.reason = "tag not found";
   }
   score_tracking(t_s, predictions, tracks, report);
+  check_floor_markers(t_s, report);
   // A camera's capture error, keyed by what names the camera ("camera 'cam0'"):
   // an unplugged one fails at each reopen (every reopen_every_s), a camera
   // server that does not answer every cycle.

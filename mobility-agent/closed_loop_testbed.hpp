@@ -51,6 +51,10 @@ struct VirtualRobotState;
 namespace mint::tracker {
 class ModelTracker;
 }
+namespace mint::tracker::calibrate {
+class MarkerWatch;
+struct MarkerLayout;
+}  // namespace mint::tracker::calibrate
 
 namespace mint::agent {
 
@@ -103,6 +107,17 @@ class ClosedLoopTestbed final : public MobilityAgent {
   std::vector<tracker::RobotTrack> track_by_model(double t_s, const std::vector<tracker::Prediction>& predictions,
                                                   const std::vector<tracker::server::VirtualRobotState>& truth,
                                                   double latency_s);
+  // Floor markers (the testbed file's `markers:`, closed_loop_markers.cc):
+  // painted into the virtual floor before any camera captures, then each
+  // local virtual camera checked against them now and then; one found moved
+  // is a fault and left out of the fit.
+  void lay_floor_markers();
+  void watch_floor_markers(const std::vector<tracker::CameraModel>& believed,
+                           std::vector<tracker::VirtualCamera*> cameras);
+  void check_floor_markers(double t_s, StepReport& report);
+  std::unique_ptr<tracker::calibrate::MarkerLayout> marker_layout_;  // until the watch takes it
+  std::unique_ptr<tracker::calibrate::MarkerWatch> marker_watch_;    // null: no markers: in the file
+  std::vector<tracker::VirtualCamera*> marker_cameras_;              // the watch's cameras, in its order
   size_t index_of(const std::string& robot) const;
   std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
 

@@ -19,7 +19,8 @@
 //   moved is the one whose view left where the cameras last agreed the
 //   robot was (or the odd one out of three); it is left out from then on.
 //   When neither can be told (two cameras, no agreed place yet) both are
-//   named and both stay in.
+//   named and both stay in. Or found by its floor markers (report_moved,
+//   tracker/calibrate/marker_check.hpp), which needs no other camera.
 // Every change of state is a CameraNotice for the agent's event log.
 // Not thread-safe (the tracker calls it between its parallel steps).
 #include <cstddef>
@@ -75,6 +76,11 @@ class CameraHealth {
   std::string check_frame(size_t camera, double t_s, const Frame& frame, const std::vector<cv::Rect>& moving);
   // The views of one parked robot from the cameras that saw it (two or more).
   void compare_views(double t_s, const std::string& robot, const std::vector<CameraView>& views);
+  // Moved, found by another check (its floor markers away from where its
+  // calibration puts them): left out from then on, like a disagreeing camera.
+  void report_moved(size_t camera, double t_s, const std::string& detail) {
+    set_state(camera, t_s, CameraState::Moved, detail);
+  }
   // A robot that moved (or was moved): where cameras last agreed it was no longer holds.
   void forget_place(const std::string& robot) { agreed_.erase(robot); }
 

@@ -72,6 +72,19 @@ Scene::Scene(double width_in, double height_in, std::vector<Polygon> obstacles, 
   }
 }
 
+void Scene::paint_floor(const std::vector<Occluder>& marks) {
+  const double shift = 16;  // fillPoly's 4 fractional bits
+  for (const auto& mark : marks) {
+    if (mark.polygon_in.size() < 3) throw std::invalid_argument("scene: a floor mark needs at least 3 vertices");
+    std::vector<cv::Point> pts;
+    for (const auto& p : mark.polygon_in)
+      // Pixel centres sit at +0.5: a mark's corner lands where the arena says (markers are measured to a px).
+      pts.emplace_back(cvRound((p.x * kFloorPxPerIn - 0.5) * shift),
+                       cvRound(((height_in_ - p.y) * kFloorPxPerIn - 0.5) * shift));
+    cv::fillPoly(floor_, std::vector<std::vector<cv::Point>>{pts}, mark.bgr, cv::LINE_AA, 4);
+  }
+}
+
 size_t Scene::add_robot(const std::string& id, const cv::Mat& tag_gray, double tag_edge_in, int palette_index,
                         const Pose2& pose) {
   for (const auto& r : robots_)

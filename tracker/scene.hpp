@@ -67,6 +67,11 @@ class Scene {
   // Floor texture (BGR, obstacles painted in): pixel (i, j) centre is arena
   // ((i + 0.5) / kFloorPxPerIn, height_in - (j + 0.5) / kFloorPxPerIn).
   const cv::Mat& floor_bgr() const { return floor_; }
+  // Paints flat marks (printed floor markers, tape) into the floor texture,
+  // in order, so robots drive over them. Cameras copy the floor on their
+  // first capture: call this before any camera captures.
+  // Throws std::invalid_argument for a polygon of fewer than 3 vertices.
+  void paint_floor(const std::vector<Occluder>& marks);
 
   Lighting lighting;
   std::vector<Occluder> occluders;

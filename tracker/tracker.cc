@@ -199,6 +199,16 @@ std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id,
   throw TrackerError("tracker: unknown robot '" + robot_id + "'");
 }
 
+std::vector<CameraNotice> Tracker::camera_moved(const std::string& camera_id, double t_s,
+                                               const std::string& detail) {
+  for (size_t c = 0; c < cameras_.size(); ++c)
+    if (cameras_[c].model.id() == camera_id) {
+      health_.report_moved(c, t_s, detail);
+      return health_.take_notices();
+    }
+  throw TrackerError("tracker: unknown camera '" + camera_id + "'");
+}
+
 Tracker::ArenaBox Tracker::reach_of(const CameraModel& model) {
   // The arena box a camera images, from its border (sampled densely; the
   // slack covers a distorted border bulging between samples).

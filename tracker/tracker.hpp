@@ -214,6 +214,10 @@ class Tracker {
   std::vector<PlannedRoi> plan_rois(const std::string& robot_id, const Pose2& predicted) const;
   // Forget every pose: the next cycle is a full scan.
   void reset();
+  // A camera found moved outside the tracker (its floor markers): left out
+  // of the fit from the next cycle. Returns the notice to report (none when
+  // it was already out as moved). Throws TrackerError for an unknown camera id.
+  std::vector<CameraNotice> camera_moved(const std::string& camera_id, double t_s, const std::string& detail);
 
   // While on, each cycle copies the ROIs it measured robots from (the latest
   // per camera and robot are kept); off: nothing is copied and the kept ones

@@ -370,7 +370,7 @@ TestbedConfig load_testbed(const std::string& path) {
   r.only_keys(root,
               {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
                "agent_public_key", "client_keys", "pose_source", "error_model", "seed", "camera_server_timeout_ms",
-               "noded_timeout_ms"},
+               "noded_timeout_ms", "markers"},
               "the testbed file");
 
   TestbedConfig tb;
@@ -469,6 +469,13 @@ TestbedConfig load_testbed(const std::string& path) {
                     " does not exist (make one with ./mint bench tracking "
                     "--write-error-model FILE)");
     tb.error_model_line = m.Mark().line + 1;
+  }
+  if (const auto& m = root["markers"]) {
+    tb.markers_file = resolve(dir, r.text(m, "markers"));
+    if (!fs::is_regular_file(tb.markers_file))
+      r.fail(m, "markers " + tb.markers_file +
+                    " does not exist (the floor markers' layout, as given to mint-calibrate --markers)");
+    tb.markers_line = m.Mark().line + 1;
   }
   // The kinematic model moves its robots without drivers: a noded would sit there unused.
   if (tb.pose_source == PoseSource::GroundTruth)

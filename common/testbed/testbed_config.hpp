@@ -148,6 +148,12 @@ struct TestbedConfig {
   // tracker/error_model.yaml) and its line, for errors found reading it.
   std::string error_model_file;
   int error_model_line = 0;
+  // `markers: FILE`: the layout of the ArUco markers lying on the floor
+  // (mint-calibrate --markers' file; resolved). Given, each camera is checked
+  // now and then against them: a camera whose markers are away from where its
+  // calibration puts them has moved. Empty: no such check.
+  std::string markers_file;
+  int markers_line = 0;
   unsigned seed = 1;
 
   const RobotConfig* find_robot(const std::string& id) const;

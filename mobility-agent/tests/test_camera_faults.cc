@@ -3,13 +3,16 @@
 // true pose: a camera frozen mid-move (the same frame again, its index not
 // advancing) is reported within 5 cycles and its stale pixels never drive
 // the robot past its target; an unplugged camera is retried and rejoins;
-// a knocked camera is named by the parked robot it sees elsewhere; a
+// a knocked camera is named by the parked robot it sees elsewhere, or,
+// alone over its part of the floor, by its floor markers; a
 // failure that recurs every cycle (tracking with no camera answering) is
 // said once when it starts, rarely while it lasts, and once when it ends.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
+#include <unistd.h>
 
 #include "mobility-agent/bench/nav_world.hpp"
 #include "mobility-agent/controller_faults.hpp"
@@ -50,6 +53,55 @@ TestbedConfig two_overlapping_cameras() {
   return cfg;
 }
 
+// A marker layout file (as mint-calibrate --markers reads it): 6-in markers
+// every 18 in over a 72 x 54 in floor, removed with the object.
+class FloorMarkers {
+ public:
+  FloorMarkers() {
+    char dir[] = "/tmp/mint-markers-XXXXXX";
+    dir_ = mkdtemp(dir);
+    path_ = dir_ + "/markers.yml";
+    std::ofstream out(path_);
+    out << "dictionary: DICT_4X4_50\nmarkers:\n";
+    int id = 0;
+    for (double y : {9.0, 27.0, 45.0})
+      for (double x : {9.0, 27.0, 45.0, 63.0}) {
+        out << "  - {id: " << id << ", center_in: [" << x << ", " << y << "], size_in: 6, yaw_deg: " << 17 * id
+            << "}\n";
+        ++id;
+      }
+  }
+  ~FloorMarkers() {
+    std::remove(path_.c_str());
+    rmdir(dir_.c_str());
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string dir_, path_;
+};
+
+// One camera over the floor markers (nobody else sees what it sees), a
+// robot driving across them; cam0 knocked `knock_in` along x at 2.5 s (0:
+// never). The events up to `until_s`.
+std::vector<AgentEvent> knocked_alone(double knock_in, double until_s) {
+  FloorMarkers markers;
+  TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+  cfg.markers_file = markers.path();
+  add_robot(cfg, {12, 16, 0});
+  ClosedLoopTestbed tb(cfg);
+  tb.submit({1, "r0", {60, 38}, 200.0, 0.0});
+  std::vector<AgentEvent> events;
+  for (double t = cfg.cycle_s; t < until_s + 1e-9; t += cfg.cycle_s) {
+    if (knock_in != 0 && std::fabs(t - 2.5) < 1e-9) {
+      const cv::Matx33d h = tb.camera("cam0").true_model().image_to_arena_homography();
+      tb.camera("cam0").move_to(cv::Matx33d(1, 0, knock_in, 0, 1, 0, 0, 0, 1) * h);
+    }
+    for (auto& e : tb.advance_to(t).events) events.push_back(std::move(e));
+  }
+  return events;
+}
+
 }  // namespace
 
 class CameraFaultsTest : public CppUnit::TestFixture {
@@ -58,6 +110,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(a_frozen_camera_is_left_out_and_another_covers);
   CPPUNIT_TEST(an_unplugged_camera_is_reopened_and_rejoins);
   CPPUNIT_TEST(a_moved_camera_is_reported_by_name_and_left_out);
+  CPPUNIT_TEST(a_moved_camera_alone_is_found_by_its_floor_markers);
   CPPUNIT_TEST(a_recurring_fault_is_said_when_it_starts_rarely_while_it_lasts_and_when_it_ends);
   CPPUNIT_TEST_SUITE_END();
 
@@ -166,6 +219,27 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o && o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
+  }
+
+  void a_moved_camera_alone_is_found_by_its_floor_markers() {
+    // Knocked 2.5 in mid-move: no other camera and no parked robot to
+    // compare with; its floor markers are ~22 px from where it expects them.
+    RunStats s;
+    s.events = knocked_alone(2.5, 8.0);
+    const AgentEvent* moved = event_with(s, "fault", "camera cam0 moved: its floor markers are ",
+                                         " px from where its calibration puts them");
+    CPPUNIT_ASSERT_MESSAGE("no moved-camera fault", moved);
+    // Two checks of its markers in a row, one every interval_s (2 s).
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(moved->t_s), moved->t_s > 2.5 && moved->t_s <= 2.5 + 4.0 + 1e-9);
+    CPPUNIT_ASSERT_EQUAL(1, events_with(s, "fault", "camera cam0 moved"));  // once
+    // Left out of the fit: the robot is lost (no camera left), not tracked through wrong pixels.
+    bool lost_after = false;
+    for (const auto& e : s.events) lost_after = lost_after || (e.kind == "lost" && e.t_s >= moved->t_s);
+    CPPUNIT_ASSERT(lost_after);
+    // Not knocked: the same run has no such fault (the markers agree, robot
+    // on them or not).
+    s.events = knocked_alone(0, 8.0);
+    CPPUNIT_ASSERT_EQUAL(0, events_with(s, "fault", "camera cam0 moved"));
   }
 
   // RepeatedFaults itself, at 20 cycles a second: 25 s of a failure every

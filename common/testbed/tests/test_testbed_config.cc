@@ -49,6 +49,11 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
+mint::testbed::TestbedConfig load_from(const std::string& text) {
+  TempTestbed tb(text);
+  return load_testbed(tb.path());
+}
+
 bool contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
 }
@@ -78,6 +83,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(robots_overlapping_at_their_starts);
   CPPUNIT_TEST(two_robots_on_one_noded);
   CPPUNIT_TEST(calibration_for_another_camera);
+  CPPUNIT_TEST(floor_markers_layout);
   CPPUNIT_TEST(scalar_where_a_mapping_is_needed);
   CPPUNIT_TEST(values_that_do_not_fit_their_type);
   CPPUNIT_TEST_SUITE_END();
@@ -342,6 +348,24 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     std::ofstream(calib) << "camera: cam1\nsize: [640, 480]\nhomography: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n";
     CPPUNIT_ASSERT_EQUAL(calib, load_testbed(tb.path()).cameras[0].calibration_file);
     std::remove(calib.c_str());
+  }
+
+  void floor_markers_layout() {
+    CPPUNIT_ASSERT(load_from(kMinimal).markers_file.empty());  // no layout: no marker check
+    TempTestbed tb(std::string(kMinimal) + "markers: floor.yml\n");
+    std::string e;
+    try {
+      load_testbed(tb.path());
+    } catch (const TestbedError& ex) {
+      e = ex.what();
+    }
+    const std::string layout = tb.path().substr(0, tb.path().rfind('/')) + "/floor.yml";
+    CPPUNIT_ASSERT_MESSAGE(e, contains(e, "testbed.yaml:4: markers " + layout + " does not exist"));
+    std::ofstream(layout) << "dictionary: DICT_4X4_50\nmarkers: []\n";
+    const auto loaded = load_testbed(tb.path());
+    CPPUNIT_ASSERT_EQUAL(layout, loaded.markers_file);
+    CPPUNIT_ASSERT_EQUAL(4, loaded.markers_line);
+    std::remove(layout.c_str());
   }
 
   void scalar_where_a_mapping_is_needed() {
