@@ -148,7 +148,8 @@ bool PathPlanner::tangent_at(const Node& node, const Point2& other, const std::v
   return s1 * s2 >= -1e-12;
 }
 
-PathResult PathPlanner::plan(const Point2& start, const Point2& target, const std::vector<ConvexRegion>& extra) const {
+std::optional<PathResult> PathPlanner::check_endpoints(const Point2& start, const Point2& target,
+                                                       const std::vector<ConvexRegion>& extra) const {
   if (!finite(start)) return failure(PathStatus::invalid_input, "start position is not a finite number");
   if (!finite(target)) return failure(PathStatus::invalid_input, "target position is not a finite number");
   auto in_arena = [this](const Point2& p) {
@@ -179,23 +180,13 @@ PathResult PathPlanner::plan(const Point2& start, const Point2& target, const st
       return failure(PathStatus::start_in_obstacle,
                      "start " + fmt_point(start) + " is inside obstacle " + std::to_string(i) + " itself");
   }
+  return std::nullopt;
+}
 
-  PathResult result;
-  result.status = PathStatus::ok;
-  Point2 origin = start;
-  if (!is_free(start, extra)) {
-    const std::optional<Point2> exit = nearest_free_point(start, extra);
-    if (!exit) return failure(PathStatus::unreachable, "no free space to leave the start " + fmt_point(start) + " to");
-    result.waypoints.push_back(start);
-    result.length_in += distance(start, *exit);
-    result.escaped_start = true;
-    origin = *exit;
-  }
-
-  std::vector<const ConvexRegion*> regions;
-  for (const ConvexRegion& r : regions_) regions.push_back(&r);
-  for (const ConvexRegion& r : extra) regions.push_back(&r);
-
+std::vector<PathPlanner::Node> PathPlanner::graph_nodes(const Point2& origin, const Point2& target,
+                                                        const std::vector<const ConvexRegion*>& regions) const {
+  // Start and target first (indices 0 and 1), then every region vertex the
+  // robot can stand on: inside the shrunk arena and not buried in another region.
   std::vector<Node> nodes{{origin, -1, -1}, {target, -1, -1}};
   for (size_t ri = 0; ri < regions.size(); ++ri) {
     const Polygon& v = regions[ri]->vertices;
@@ -207,8 +198,14 @@ PathResult PathPlanner::plan(const Point2& start, const Point2& target, const st
       if (!buried) nodes.push_back({v[vi], static_cast<int>(ri), static_cast<int>(vi)});
     }
   }
+  return nodes;
+}
 
-  // A* with the straight-line distance as heuristic; edges tested lazily.
+bool PathPlanner::search(const std::vector<Node>& nodes, const std::vector<const ConvexRegion*>& regions,
+                         std::vector<Point2>* path, double* length_in) const {
+  // A* from node 0 to node 1 with the straight-line distance as heuristic;
+  // edges tested lazily.
+  const Point2& target = nodes[1].p;
   const size_t n = nodes.size();
   std::vector<double> g(n, std::numeric_limits<double>::infinity());
   std::vector<int> parent(n, -1);
@@ -216,7 +213,7 @@ PathResult PathPlanner::plan(const Point2& start, const Point2& target, const st
   using Entry = std::pair<double, size_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   g[0] = 0.0;
-  open.push({distance(origin, target), 0});
+  open.push({distance(nodes[0].p, target), 0});
   while (!open.empty()) {
     const size_t u = open.top().second;
     open.pop();
@@ -234,14 +231,37 @@ PathResult PathPlanner::plan(const Point2& start, const Point2& target, const st
       open.push({cand + distance(nodes[v].p, target), v});
     }
   }
-  if (!closed[1]) {
+  if (!closed[1]) return false;
+  std::vector<Point2> rev;
+  for (int i = 1; i >= 0; i = parent[static_cast<size_t>(i)]) rev.push_back(nodes[static_cast<size_t>(i)].p);
+  path->insert(path->end(), rev.rbegin(), rev.rend());
+  *length_in += g[1];
+  return true;
+}
+
+PathResult PathPlanner::plan(const Point2& start, const Point2& target, const std::vector<ConvexRegion>& extra) const {
+  if (std::optional<PathResult> refused = check_endpoints(start, target, extra)) return *refused;
+
+  PathResult result;
+  result.status = PathStatus::ok;
+  Point2 origin = start;
+  if (!is_free(start, extra)) {
+    const std::optional<Point2> exit = nearest_free_point(start, extra);
+    if (!exit) return failure(PathStatus::unreachable, "no free space to leave the start " + fmt_point(start) + " to");
+    result.waypoints.push_back(start);
+    result.length_in += distance(start, *exit);
+    result.escaped_start = true;
+    origin = *exit;
+  }
+
+  std::vector<const ConvexRegion*> regions;
+  for (const ConvexRegion& r : regions_) regions.push_back(&r);
+  for (const ConvexRegion& r : extra) regions.push_back(&r);
+
+  if (!search(graph_nodes(origin, target, regions), regions, &result.waypoints, &result.length_in)) {
     return failure(PathStatus::unreachable, "target " + fmt_point(target) + " is unreachable from " + fmt_point(start) +
                                                 ": obstacles or the arena wall separate them");
   }
-  std::vector<Point2> rev;
-  for (int i = 1; i >= 0; i = parent[static_cast<size_t>(i)]) rev.push_back(nodes[static_cast<size_t>(i)].p);
-  result.waypoints.insert(result.waypoints.end(), rev.rbegin(), rev.rend());
-  result.length_in += g[1];
   return result;
 }
 

@@ -74,6 +74,17 @@ class PathPlanner {
     int region = -1;  // index into the combined region list, -1 for start/target
     int vertex = -1;
   };
+  // The steps of plan(): the refusals that need no search (bad coordinates,
+  // a target the robot cannot stand on, a start inside an obstacle itself),
+  // the visibility graph's nodes, and A* over it.
+  std::optional<PathResult> check_endpoints(const Point2& start, const Point2& target,
+                                            const std::vector<ConvexRegion>& extra) const;
+  std::vector<Node> graph_nodes(const Point2& origin, const Point2& target,
+                                const std::vector<const ConvexRegion*>& regions) const;
+  // Appends the path node 0 -> node 1 to *path and its length to *length_in;
+  // false if node 1 is not reachable.
+  bool search(const std::vector<Node>& nodes, const std::vector<const ConvexRegion*>& regions,
+              std::vector<Point2>* path, double* length_in) const;
   bool visible(const Point2& a, const Point2& b, const std::vector<const ConvexRegion*>& regions) const;
   static bool tangent_at(const Node& node, const Point2& other, const std::vector<const ConvexRegion*>& regions);
 
