@@ -36,103 +36,145 @@ struct SafetyFilter::Solution {
 
 SafetyFilter::SafetyFilter(SafetyFilterConfig config) : config_(config) { config_.validate(); }
 
-SafetyFilter::Solution SafetyFilter::solve(const std::vector<Point2>& pts, const std::vector<Point2>& desired,
-                                           double separation, double wall, const std::vector<double>* headings) const {
-  const size_t n = pts.size();
-  const double dt = config_.dt_s, kappa = config_.kappa;
+namespace {
+
+// The QP's constraints G u <= h, one row each, in the order the solver
+// sweeps them (the order matters to Hildreth's iterates: keep it).
+struct Constraints {
+  Eigen::Index dim = 0;
   std::vector<Eigen::VectorXd> rows;
   std::vector<double> bounds;
-  auto add = [&](Eigen::VectorXd g, double h) {
+
+  void add(Eigen::VectorXd g, double h) {
     rows.push_back(std::move(g));
     bounds.push_back(h);
-  };
-  const Eigen::Index dim = static_cast<Eigen::Index>(2 * n);
+  }
+  Eigen::VectorXd unit(Eigen::Index k, double s) const {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+    g(k) = s;
+    return g;
+  }
+};
+
+// Robots i and j stay `separation` apart:
+// n.(u_i - u_j) >= -kappa (d - D) / dt   <=>   -n.u_i + n.u_j <= kappa (d - D) / dt
+void add_separation(Constraints& c, const Point2& pi, const Point2& pj, Eigen::Index xi, Eigen::Index xj,
+                    double separation, double kappa, double dt) {
+  double dx = pi.x - pj.x, dy = pi.y - pj.y;
+  double d = std::hypot(dx, dy);
+  if (d < 1e-9) {  // coincident: pick a fixed direction, deterministic
+    dx = 1.0;
+    dy = 0.0;
+    d = 0.0;
+  } else {
+    dx /= d;
+    dy /= d;
+  }
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(c.dim);
+  g(xi) = -dx;
+  g(xi + 1) = -dy;
+  g(xj) = dx;
+  g(xj + 1) = dy;
+  c.add(std::move(g), kappa * (d - separation) / dt);
+}
+
+// The robot at p stays `wall` inside each of the four arena walls.
+void add_walls(Constraints& c, const Point2& p, Eigen::Index xi, double wall, const SafetyFilterConfig& config) {
+  const double kappa = config.kappa, dt = config.dt_s;
+  const double lo_x = wall, lo_y = wall, hi_x = config.arena.width_in - wall, hi_y = config.arena.height_in - wall;
+  c.add(c.unit(xi, -1.0), kappa * (p.x - lo_x) / dt);
+  c.add(c.unit(xi, 1.0), kappa * (hi_x - p.x) / dt);
+  c.add(c.unit(xi + 1, -1.0), kappa * (p.y - lo_y) / dt);
+  c.add(c.unit(xi + 1, 1.0), kappa * (hi_y - p.y) / dt);
+}
+
+// A unicycle's limits: v = h.u and omega = (h_perp.u) / lookahead.
+void add_unicycle_limits(Constraints& c, Eigen::Index xi, double heading, const SafetyFilterConfig& config) {
+  const double co = std::cos(heading), s = std::sin(heading);
+  const double lat = config.lookahead_in * config.max_turn_rate_rad_s;
+  for (double sign : {1.0, -1.0}) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(c.dim);
+    g(xi) = sign * co;
+    g(xi + 1) = sign * s;
+    c.add(g, config.max_speed_in_s);
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(c.dim);
+    q(xi) = -sign * s;
+    q(xi + 1) = sign * co;
+    c.add(q, lat);
+  }
+}
+
+// A point robot's limit |u| <= vmax via an inscribed octagon.
+void add_speed_octagon(Constraints& c, Eigen::Index xi, const SafetyFilterConfig& config) {
+  const double r = config.max_speed_in_s * std::cos(kPi / 8.0);
+  for (int k = 0; k < 8; ++k) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(c.dim);
+    g(xi) = std::cos(k * kPi / 4.0);
+    g(xi + 1) = std::sin(k * kPi / 4.0);
+    c.add(std::move(g), r);
+  }
+}
+
+Constraints build_constraints(const std::vector<Point2>& pts, double separation, double wall,
+                              const std::vector<double>* headings, const SafetyFilterConfig& config) {
+  const size_t n = pts.size();
+  Constraints c;
+  c.dim = static_cast<Eigen::Index>(2 * n);
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Index xi = static_cast<Eigen::Index>(2 * i);
-    for (size_t j = i + 1; j < n; ++j) {
-      const Eigen::Index xj = static_cast<Eigen::Index>(2 * j);
-      double dx = pts[i].x - pts[j].x, dy = pts[i].y - pts[j].y;
-      double d = std::hypot(dx, dy);
-      if (d < 1e-9) {  // coincident: pick a fixed direction, deterministic
-        dx = 1.0;
-        dy = 0.0;
-        d = 0.0;
-      } else {
-        dx /= d;
-        dy /= d;
-      }
-      // n.(u_i - u_j) >= -kappa (d - D) / dt   <=>   -n.u_i + n.u_j <= kappa (d - D) / dt
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-      g(xi) = -dx;
-      g(xi + 1) = -dy;
-      g(xj) = dx;
-      g(xj + 1) = dy;
-      add(std::move(g), kappa * (d - separation) / dt);
-    }
-    const double lo_x = wall, lo_y = wall, hi_x = config_.arena.width_in - wall, hi_y = config_.arena.height_in - wall;
-    auto unit = [&](Eigen::Index k, double s) {
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-      g(k) = s;
-      return g;
-    };
-    add(unit(xi, -1.0), kappa * (pts[i].x - lo_x) / dt);
-    add(unit(xi, 1.0), kappa * (hi_x - pts[i].x) / dt);
-    add(unit(xi + 1, -1.0), kappa * (pts[i].y - lo_y) / dt);
-    add(unit(xi + 1, 1.0), kappa * (hi_y - pts[i].y) / dt);
-    if (headings) {
-      // v = h.u and omega = (h_perp.u) / lookahead within their limits.
-      const double c = std::cos((*headings)[i]), s = std::sin((*headings)[i]);
-      const double lat = config_.lookahead_in * config_.max_turn_rate_rad_s;
-      for (double sign : {1.0, -1.0}) {
-        Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-        g(xi) = sign * c;
-        g(xi + 1) = sign * s;
-        add(g, config_.max_speed_in_s);
-        Eigen::VectorXd q = Eigen::VectorXd::Zero(dim);
-        q(xi) = -sign * s;
-        q(xi + 1) = sign * c;
-        add(q, lat);
-      }
-    } else {
-      // |u| <= vmax via an inscribed octagon.
-      const double r = config_.max_speed_in_s * std::cos(kPi / 8.0);
-      for (int k = 0; k < 8; ++k) {
-        Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-        g(xi) = std::cos(k * kPi / 4.0);
-        g(xi + 1) = std::sin(k * kPi / 4.0);
-        add(std::move(g), r);
-      }
-    }
+    for (size_t j = i + 1; j < n; ++j)
+      add_separation(c, pts[i], pts[j], xi, static_cast<Eigen::Index>(2 * j), separation, config.kappa, config.dt_s);
+    add_walls(c, pts[i], xi, wall, config);
+    if (headings)
+      add_unicycle_limits(c, xi, (*headings)[i], config);
+    else
+      add_speed_octagon(c, xi, config);
   }
+  return c;
+}
 
-  Eigen::VectorXd u_des(dim);
-  for (size_t i = 0; i < n; ++i) {
-    u_des(static_cast<Eigen::Index>(2 * i)) = desired[i].x;
-    u_des(static_cast<Eigen::Index>(2 * i + 1)) = desired[i].y;
-  }
-  // Hildreth: coordinate ascent on the dual of min 1/2 |u - u_des|^2, G u <= h;
-  // u = u_des - G^T lambda, lambda >= 0.
-  Solution sol;
-  sol.u = u_des;
-  std::vector<double> lambda(rows.size(), 0.0);
-  std::vector<double> norm2(rows.size());
-  for (size_t k = 0; k < rows.size(); ++k) norm2[k] = rows[k].squaredNorm();
-  for (sol.sweeps = 1; sol.sweeps <= config_.max_sweeps; ++sol.sweeps) {
+// Hildreth: coordinate ascent on the dual of min 1/2 |u - u_des|^2, G u <= h;
+// u = u_des - G^T lambda, lambda >= 0. *u holds u_des on entry; returns the
+// number of sweeps made.
+int hildreth(const Constraints& c, const SafetyFilterConfig& config, Eigen::VectorXd* u) {
+  std::vector<double> lambda(c.rows.size(), 0.0);
+  std::vector<double> norm2(c.rows.size());
+  for (size_t k = 0; k < c.rows.size(); ++k) norm2[k] = c.rows[k].squaredNorm();
+  int sweeps = 1;
+  for (; sweeps <= config.max_sweeps; ++sweeps) {
     double biggest = 0.0;
-    for (size_t k = 0; k < rows.size(); ++k) {
-      const double step = std::max(-lambda[k], (rows[k].dot(sol.u) - bounds[k]) / norm2[k]);
+    for (size_t k = 0; k < c.rows.size(); ++k) {
+      const double step = std::max(-lambda[k], (c.rows[k].dot(*u) - c.bounds[k]) / norm2[k]);
       if (step == 0.0) continue;
       lambda[k] += step;
-      sol.u -= step * rows[k];
+      *u -= step * c.rows[k];
       biggest = std::max(biggest, std::abs(step) * std::sqrt(norm2[k]));
     }
-    if (biggest < 0.1 * config_.tolerance) break;
+    if (biggest < 0.1 * config.tolerance) break;
   }
-  sol.sweeps = std::min(sol.sweeps, config_.max_sweeps);
-  sol.feasible = true;
-  for (size_t k = 0; k < rows.size(); ++k) {
-    if (rows[k].dot(sol.u) - bounds[k] > config_.tolerance * std::sqrt(norm2[k])) sol.feasible = false;
+  return std::min(sweeps, config.max_sweeps);
+}
+
+bool satisfies(const Constraints& c, const Eigen::VectorXd& u, double tolerance) {
+  for (size_t k = 0; k < c.rows.size(); ++k) {
+    if (c.rows[k].dot(u) - c.bounds[k] > tolerance * std::sqrt(c.rows[k].squaredNorm())) return false;
   }
+  return true;
+}
+
+}  // namespace
+
+SafetyFilter::Solution SafetyFilter::solve(const std::vector<Point2>& pts, const std::vector<Point2>& desired,
+                                           double separation, double wall, const std::vector<double>* headings) const {
+  const Constraints constraints = build_constraints(pts, separation, wall, headings, config_);
+  Solution sol;
+  sol.u.resize(constraints.dim);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    sol.u(static_cast<Eigen::Index>(2 * i)) = desired[i].x;
+    sol.u(static_cast<Eigen::Index>(2 * i + 1)) = desired[i].y;
+  }
+  sol.sweeps = hildreth(constraints, config_, &sol.u);
+  sol.feasible = satisfies(constraints, sol.u, config_.tolerance);
   return sol;
 }
 
