@@ -92,101 +92,138 @@ Trajectory Trajectory::stationary(const Pose2& pose, double t_start_s) {
   return t;
 }
 
-Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const MotionLimits& limits,
-                                  double t_start_s) {
-  limits.validate();
-  if (route.waypoints.empty()) throw std::invalid_argument("route has no waypoints");
-  const double accel = limits.accel_mm_s2 / kMmPerInch;
-  const double decel = limits.decel_mm_s2 / kMmPerInch;
-  const double vmax = limits.max_speed_mm_s / kMmPerInch;
-  const double vrot = limits.rotate_speed_mm_s / kMmPerInch;
-  const double half_base = 0.5 * limits.wheelbase_mm / kMmPerInch;
+namespace {
 
-  Trajectory traj;
-  traj.start_ = start;
-  traj.t_start_ = t_start_s;
-  traj.max_speed_in_s_ = std::max(vmax, vrot);
-  Pose2 pose{route.waypoints.front().x, route.waypoints.front().y, start.theta};
-  double t = t_start_s;
-  double arc = 0.0;
+// Turns a route into timed steps: at each waypoint the pauses due there, a
+// turn in place towards the next one, then the drive (split where a pause
+// falls inside the segment). Speeds in inches: in/s and in/s^2.
+class StepSequence {
+ public:
+  StepSequence(const Pose2& pose, double t_start_s, const MotionLimits& limits, const std::vector<Pause>& pauses)
+      : pose_(pose),
+        t_(t_start_s),
+        accel_(limits.accel_mm_s2 / kMmPerInch),
+        decel_(limits.decel_mm_s2 / kMmPerInch),
+        vmax_(limits.max_speed_mm_s / kMmPerInch),
+        vrot_(limits.rotate_speed_mm_s / kMmPerInch),
+        half_base_(0.5 * limits.wheelbase_mm / kMmPerInch) {
+    // By arc length; equal arcs keep the route's order.
+    for (size_t i = 0; i < pauses.size(); ++i) pauses_.push_back({pauses[i], static_cast<int>(i)});
+    std::stable_sort(pauses_.begin(), pauses_.end(),
+                     [](const auto& a, const auto& b) { return a.first.at_arc_in < b.first.at_arc_in; });
+  }
 
-  std::vector<std::pair<Pause, int>> pauses;
-  for (size_t i = 0; i < route.pauses.size(); ++i) pauses.push_back({route.pauses[i], static_cast<int>(i)});
-  std::stable_sort(pauses.begin(), pauses.end(),
-                   [](const auto& a, const auto& b) { return a.first.at_arc_in < b.first.at_arc_in; });
-  size_t next_pause = 0;
+  void follow_segment(const Point2& a, const Point2& b) {
+    const double seg = distance(a, b);
+    // Pauses at (or before) this waypoint come before turning towards the next.
+    while (next_pause_ < pauses_.size() && pauses_[next_pause_].first.at_arc_in <= arc_ + kMinDistance)
+      wait_here(pauses_[next_pause_++]);
+    if (seg <= kMinDistance) return;
+    const double heading = std::atan2(b.y - a.y, b.x - a.x);
+    rotate(wrap_angle(heading - pose_.theta));
+    pose_.theta = heading;
+    const double seg_end = arc_ + seg;
+    // A pause inside the segment splits the drive: stop there, wait, go on.
+    while (next_pause_ < pauses_.size() && pauses_[next_pause_].first.at_arc_in < seg_end - kMinDistance) {
+      drive(pauses_[next_pause_].first.at_arc_in - arc_);
+      wait_here(pauses_[next_pause_++]);
+    }
+    drive(seg_end - arc_);
+    // Snap to the waypoint so rounding does not accumulate along the route.
+    pose_.x = b.x;
+    pose_.y = b.y;
+    if (!steps_.empty() && steps_.back().kind == StepKind::translate) steps_.back().to = pose_;
+  }
 
-  auto push = [&traj, &t, &arc](Step s) {
-    s.t_start_s = t;
-    t += s.duration_s;
-    traj.arc_before_.push_back(arc);
-    if (s.kind == StepKind::translate) arc += s.amount;
-    traj.steps_.push_back(std::move(s));
-  };
-  auto wait_here = [&](const std::pair<Pause, int>& indexed) {
+  // The pauses beyond the route's end (at its last waypoint).
+  void remaining_pauses() {
+    while (next_pause_ < pauses_.size()) wait_here(pauses_[next_pause_++]);
+  }
+
+  std::vector<Step>& steps() { return steps_; }
+  std::vector<double>& arc_before() { return arc_before_; }
+  const Pose2& pose() const { return pose_; }
+  double time_s() const { return t_; }
+
+ private:
+  void push(Step s) {
+    s.t_start_s = t_;
+    t_ += s.duration_s;
+    arc_before_.push_back(arc_);
+    if (s.kind == StepKind::translate) arc_ += s.amount;
+    steps_.push_back(std::move(s));
+  }
+
+  void wait_here(const std::pair<Pause, int>& indexed) {
     const Pause& p = indexed.first;
     if (p.duration_s <= 0.0) return;
     Step s;
     s.kind = StepKind::wait;
     s.duration_s = p.duration_s;
-    s.from = s.to = pose;
+    s.from = s.to = pose_;
     s.reason = p.reason;
     s.yield_to = p.yield_to;
     s.until_other_arc_in = p.until_other_arc_in;
     s.pause_index = indexed.second;
     push(std::move(s));
-  };
-  auto drive = [&](double length) {
+  }
+
+  void rotate(double turn) {
+    if (!(std::abs(turn) > kMinRotation)) return;  // skips tiny turns (and NaN)
+    Step s;
+    s.kind = StepKind::rotate;
+    s.amount = turn;
+    s.profile = SpeedProfile::make(std::abs(turn) * half_base_, vrot_, accel_, decel_);
+    s.duration_s = s.profile.duration();
+    s.from = pose_;
+    pose_.theta = wrap_angle(pose_.theta + turn);
+    s.to = pose_;
+    push(std::move(s));
+  }
+
+  void drive(double length) {
     if (length <= kMinDistance) return;
     Step s;
     s.kind = StepKind::translate;
     s.amount = length;
-    s.profile = SpeedProfile::make(length, vmax, accel, decel);
+    s.profile = SpeedProfile::make(length, vmax_, accel_, decel_);
     s.duration_s = s.profile.duration();
-    s.from = pose;
-    pose.x += length * std::cos(pose.theta);
-    pose.y += length * std::sin(pose.theta);
-    s.to = pose;
+    s.from = pose_;
+    pose_.x += length * std::cos(pose_.theta);
+    pose_.y += length * std::sin(pose_.theta);
+    s.to = pose_;
     push(std::move(s));
-  };
-
-  for (size_t i = 1; i < route.waypoints.size(); ++i) {
-    const Point2& a = route.waypoints[i - 1];
-    const Point2& b = route.waypoints[i];
-    const double seg = distance(a, b);
-    // Pauses at (or before) this waypoint come before turning towards the next.
-    while (next_pause < pauses.size() && pauses[next_pause].first.at_arc_in <= arc + kMinDistance)
-      wait_here(pauses[next_pause++]);
-    if (seg <= kMinDistance) continue;
-    const double heading = std::atan2(b.y - a.y, b.x - a.x);
-    const double turn = wrap_angle(heading - pose.theta);
-    if (std::abs(turn) > kMinRotation) {
-      Step s;
-      s.kind = StepKind::rotate;
-      s.amount = turn;
-      s.profile = SpeedProfile::make(std::abs(turn) * half_base, vrot, accel, decel);
-      s.duration_s = s.profile.duration();
-      s.from = pose;
-      pose.theta = wrap_angle(pose.theta + turn);
-      s.to = pose;
-      push(std::move(s));
-    }
-    pose.theta = heading;
-    const double seg_end = arc + seg;
-    // A pause inside the segment splits the drive: stop there, wait, go on.
-    while (next_pause < pauses.size() && pauses[next_pause].first.at_arc_in < seg_end - kMinDistance) {
-      drive(pauses[next_pause].first.at_arc_in - arc);
-      wait_here(pauses[next_pause++]);
-    }
-    drive(seg_end - arc);
-    // Snap to the waypoint so rounding does not accumulate along the route.
-    pose.x = b.x;
-    pose.y = b.y;
-    if (!traj.steps_.empty() && traj.steps_.back().kind == StepKind::translate) traj.steps_.back().to = pose;
   }
-  while (next_pause < pauses.size()) wait_here(pauses[next_pause++]);
-  traj.final_ = pose;
-  traj.t_end_ = t;
+
+  Pose2 pose_;
+  double t_;
+  double arc_ = 0.0;
+  const double accel_, decel_, vmax_, vrot_, half_base_;
+  std::vector<std::pair<Pause, int>> pauses_;  // sorted, with their index in the route
+  size_t next_pause_ = 0;
+  std::vector<Step> steps_;
+  std::vector<double> arc_before_;
+};
+
+}  // namespace
+
+Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const MotionLimits& limits,
+                                  double t_start_s) {
+  limits.validate();
+  if (route.waypoints.empty()) throw std::invalid_argument("route has no waypoints");
+  StepSequence seq({route.waypoints.front().x, route.waypoints.front().y, start.theta}, t_start_s, limits,
+                   route.pauses);
+  for (size_t i = 1; i < route.waypoints.size(); ++i) seq.follow_segment(route.waypoints[i - 1], route.waypoints[i]);
+  seq.remaining_pauses();
+
+  Trajectory traj;
+  traj.start_ = start;
+  traj.t_start_ = t_start_s;
+  traj.max_speed_in_s_ = std::max(limits.max_speed_mm_s / kMmPerInch, limits.rotate_speed_mm_s / kMmPerInch);
+  traj.steps_ = std::move(seq.steps());
+  traj.arc_before_ = std::move(seq.arc_before());
+  traj.final_ = seq.pose();
+  traj.t_end_ = seq.time_s();
   return traj;
 }
 
