@@ -351,54 +351,59 @@ const RobotConfig* TestbedConfig::find_robot(const std::string& id) const {
   return nullptr;
 }
 
-TestbedConfig load_testbed(const std::string& path) {
-  if (!fs::exists(path)) throw TestbedError("testbed file " + path + " does not exist");
-  const fs::path abs = fs::absolute(path).lexically_normal();
-  Reader r(abs.string());
+namespace {
+
+// The steps of load_testbed, in the order the file is checked (the first
+// error found is the one reported).
+
+YAML::Node read_root(const Reader& r) {
+  const std::string& file = r.file();
   YAML::Node root;
   try {
-    root = YAML::LoadFile(abs.string());
+    root = YAML::LoadFile(file);
   } catch (const YAML::ParserException& e) {
     std::ostringstream msg;
-    msg << abs.string() << ":" << e.mark.line + 1 << ": malformed YAML: " << e.msg;
+    msg << file << ":" << e.mark.line + 1 << ": malformed YAML: " << e.msg;
     throw TestbedError(msg.str());
   } catch (const YAML::Exception& e) {
-    throw TestbedError(abs.string() + ": cannot read: " + e.what());
+    throw TestbedError(file + ": cannot read: " + e.what());
   }
   if (!root.IsMap())
-    throw TestbedError(abs.string() + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
+    throw TestbedError(file + ": a testbed file is a YAML mapping (arena, scale, cameras, robots, ...)");
   r.only_keys(root,
               {"arena", "scale", "cycle_ms", "default_speed_mm_s", "cameras", "robots", "obstacles", "agent",
                "agent_public_key", "client_keys", "pose_source", "error_model", "seed", "camera_server_timeout_ms",
                "noded_timeout_ms"},
               "the testbed file");
+  return root;
+}
 
-  TestbedConfig tb;
-  tb.file = abs.string();
-  const fs::path dir = abs.parent_path();
-
+void parse_arena(const Reader& r, const YAML::Node& root, TestbedConfig& tb) {
   const auto& arena = root["arena"];
   if (!arena) r.fail(root, "missing 'arena: {width_in, height_in}'");
   r.mapping(arena, "arena", "{width_in, height_in}");
   r.only_keys(arena, {"width_in", "height_in"}, "arena");
   tb.width_in = r.positive(arena["width_in"], "arena width_in");
   tb.height_in = r.positive(arena["height_in"], "arena height_in");
+}
 
-  if (const auto& s = root["scale"]) {
-    r.mapping(s, "scale", "{sim_m_per_arena_in, origin_sim_m} or {fit_field_m}");
-    r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m", "fit_field_m"}, "scale");
-    if (s["fit_field_m"]) {
-      if (s["sim_m_per_arena_in"] || s["origin_sim_m"])
-        r.fail(s, "scale fit_field_m replaces sim_m_per_arena_in and origin_sim_m: give one or the other");
-      const Point2 field = r.point(s["fit_field_m"], "scale fit_field_m");
-      if (!(field.x > 0 && field.y > 0))
-        r.fail(s["fit_field_m"], "scale fit_field_m needs a positive width and height");
-      tb.scale.fit_field_m = field;
-    }
-    if (s["sim_m_per_arena_in"])
-      tb.scale.sim_m_per_arena_in = r.positive(s["sim_m_per_arena_in"], "scale sim_m_per_arena_in");
-    if (s["origin_sim_m"]) tb.scale.origin_sim_m = r.point(s["origin_sim_m"], "scale origin_sim_m");
+void parse_scale(const Reader& r, const YAML::Node& s, TestbedConfig& tb) {
+  r.mapping(s, "scale", "{sim_m_per_arena_in, origin_sim_m} or {fit_field_m}");
+  r.only_keys(s, {"sim_m_per_arena_in", "origin_sim_m", "fit_field_m"}, "scale");
+  if (s["fit_field_m"]) {
+    if (s["sim_m_per_arena_in"] || s["origin_sim_m"])
+      r.fail(s, "scale fit_field_m replaces sim_m_per_arena_in and origin_sim_m: give one or the other");
+    const Point2 field = r.point(s["fit_field_m"], "scale fit_field_m");
+    if (!(field.x > 0 && field.y > 0)) r.fail(s["fit_field_m"], "scale fit_field_m needs a positive width and height");
+    tb.scale.fit_field_m = field;
   }
+  if (s["sim_m_per_arena_in"])
+    tb.scale.sim_m_per_arena_in = r.positive(s["sim_m_per_arena_in"], "scale sim_m_per_arena_in");
+  if (s["origin_sim_m"]) tb.scale.origin_sim_m = r.point(s["origin_sim_m"], "scale origin_sim_m");
+}
+
+// cycle_ms and default_speed_mm_s.
+void parse_pace(const Reader& r, const YAML::Node& root, TestbedConfig& tb) {
   if (root["cycle_ms"]) {
     tb.cycle_s = r.positive(root["cycle_ms"], "cycle_ms") / 1000.0;
     if (tb.cycle_s < 0.005 || tb.cycle_s > 1.0) r.fail(root["cycle_ms"], "cycle_ms must be between 5 and 1000");
@@ -408,35 +413,44 @@ TestbedConfig load_testbed(const std::string& path) {
     if (tb.default_speed_mm_s > 500)
       r.fail(root["default_speed_mm_s"], "default_speed_mm_s exceeds the Roomba's 500 mm/s");
   }
-  if (const auto& obs = root["obstacles"]) {
-    if (!obs.IsSequence()) r.fail(obs, "obstacles must be a list of {polygon_in: [[x, y], ...]}");
-    for (const auto& o : obs) {
-      r.mapping(o, "an obstacle", "{polygon_in: [[x, y], ...]}");
-      r.only_keys(o, {"polygon_in"}, "an obstacle");
-      const auto& poly = o["polygon_in"];
-      if (!poly.IsSequence() || poly.size() < 3) r.fail(o, "an obstacle polygon_in needs at least 3 points");
-      Polygon p;
-      for (const auto& pt : poly) p.push_back(r.point(pt, "obstacle point"));
-      tb.obstacles.push_back(p);
-    }
+}
+
+void parse_obstacles(const Reader& r, const YAML::Node& obs, TestbedConfig& tb) {
+  if (!obs.IsSequence()) r.fail(obs, "obstacles must be a list of {polygon_in: [[x, y], ...]}");
+  for (const auto& o : obs) {
+    r.mapping(o, "an obstacle", "{polygon_in: [[x, y], ...]}");
+    r.only_keys(o, {"polygon_in"}, "an obstacle");
+    const auto& poly = o["polygon_in"];
+    if (!poly.IsSequence() || poly.size() < 3) r.fail(o, "an obstacle polygon_in needs at least 3 points");
+    Polygon p;
+    for (const auto& pt : poly) p.push_back(r.point(pt, "obstacle point"));
+    tb.obstacles.push_back(p);
   }
-  if (const auto& cams = root["cameras"]) {
-    if (!cams.IsSequence()) r.fail(cams, "cameras must be a list");
-    std::set<std::string> ids;
-    for (const auto& c : cams) {
-      tb.cameras.push_back(parse_camera(r, c, dir, tb));
-      if (!ids.insert(tb.cameras.back().id).second) r.fail(c, "camera id " + tb.cameras.back().id + " is used twice");
-    }
+}
+
+void parse_cameras(const Reader& r, const YAML::Node& cams, const fs::path& dir, TestbedConfig& tb) {
+  if (!cams.IsSequence()) r.fail(cams, "cameras must be a list");
+  std::set<std::string> ids;
+  for (const auto& c : cams) {
+    tb.cameras.push_back(parse_camera(r, c, dir, tb));
+    if (!ids.insert(tb.cameras.back().id).second) r.fail(c, "camera id " + tb.cameras.back().id + " is used twice");
   }
+}
+
+void parse_robots(const Reader& r, const YAML::Node& root, const fs::path& dir, TestbedConfig& tb) {
   const auto& robots = root["robots"];
-  if (!robots || !robots.IsSequence() || robots.size() == 0)
-    r.fail(root, "the testbed needs a non-empty 'robots' list");
+  if (!robots || !robots.IsSequence() || robots.size() == 0) r.fail(root, "the testbed needs a non-empty 'robots' list");
   for (const auto& rb : robots) {
     RobotConfig rc = parse_robot(r, rb, dir, tb);
     if (tb.find_robot(rc.id)) r.fail(rb, "robot id " + rc.id + " is used twice");
     tb.robots.push_back(rc);
   }
   check_robots_apart(r, robots, tb);
+}
+
+// agent, agent_public_key and client_keys: where the agent runs and the
+// CURVE keys to reach it.
+void parse_agent(const Reader& r, const YAML::Node& root, const fs::path& dir, TestbedConfig& tb) {
   if (root["agent"]) {
     tb.agent = r.text(root["agent"], "agent");
     if (tb.agent != "embedded") tb.agent = r.endpoint(root["agent"], "agent (embedded, or a running mint-agent's)");
@@ -451,6 +465,10 @@ TestbedConfig load_testbed(const std::string& path) {
       r.fail(root["client_keys"], std::string("client_keys: ") + e.what());
     }
   }
+}
+
+// pose_source and its error_model; the kinematic model drives no noded.
+void parse_fidelity(const Reader& r, const YAML::Node& root, const fs::path& dir, TestbedConfig& tb) {
   if (root["pose_source"]) {
     const std::string text = r.text(root["pose_source"], "pose_source");
     try {
@@ -474,19 +492,40 @@ TestbedConfig load_testbed(const std::string& path) {
   if (tb.pose_source == PoseSource::GroundTruth)
     for (size_t i = 0; i < tb.robots.size(); ++i)
       if (!tb.robots[i].noded.empty())
-        r.fail(robots[i], "robot " + tb.robots[i].id +
-                              " has a noded, which pose_source: ground-truth (the kinematic model) does not drive; "
-                              "use pose_source: sift");
-  if (const auto& t = root["camera_server_timeout_ms"]) {
-    const double ms = r.positive(t, "camera_server_timeout_ms");
-    if (ms < 1 || ms > 60000) r.fail(t, "camera_server_timeout_ms must be between 1 and 60000");
-    tb.camera_server_timeout_ms = static_cast<int>(ms);
-  }
-  if (const auto& t = root["noded_timeout_ms"]) {
-    const double ms = r.positive(t, "noded_timeout_ms");
-    if (ms < 1 || ms > 60000) r.fail(t, "noded_timeout_ms must be between 1 and 60000");
-    tb.noded_timeout_ms = static_cast<int>(ms);
-  }
+        r.fail(root["robots"][i], "robot " + tb.robots[i].id +
+                                      " has a noded, which pose_source: ground-truth (the kinematic model) does not "
+                                      "drive; use pose_source: sift");
+}
+
+// A reply timeout in ms, 1 ms .. 1 min.
+int timeout_ms(const Reader& r, const YAML::Node& t, const std::string& field) {
+  const double ms = r.positive(t, field);
+  if (ms < 1 || ms > 60000) r.fail(t, field + " must be between 1 and 60000");
+  return static_cast<int>(ms);
+}
+
+}  // namespace
+
+TestbedConfig load_testbed(const std::string& path) {
+  if (!fs::exists(path)) throw TestbedError("testbed file " + path + " does not exist");
+  const fs::path abs = fs::absolute(path).lexically_normal();
+  const Reader r(abs.string());
+  const YAML::Node root = read_root(r);
+
+  TestbedConfig tb;
+  tb.file = abs.string();
+  const fs::path dir = abs.parent_path();
+  parse_arena(r, root, tb);
+  if (const auto& s = root["scale"]) parse_scale(r, s, tb);
+  parse_pace(r, root, tb);
+  if (const auto& obs = root["obstacles"]) parse_obstacles(r, obs, tb);
+  if (const auto& cams = root["cameras"]) parse_cameras(r, cams, dir, tb);
+  parse_robots(r, root, dir, tb);
+  parse_agent(r, root, dir, tb);
+  parse_fidelity(r, root, dir, tb);
+  if (const auto& t = root["camera_server_timeout_ms"])
+    tb.camera_server_timeout_ms = timeout_ms(r, t, "camera_server_timeout_ms");
+  if (const auto& t = root["noded_timeout_ms"]) tb.noded_timeout_ms = timeout_ms(r, t, "noded_timeout_ms");
   if (root["seed"]) tb.seed = static_cast<unsigned>(r.integer(root["seed"], "seed", 0, 4294967295LL));
   return tb;
 }
