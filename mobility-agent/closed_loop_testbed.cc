@@ -153,6 +153,35 @@ std::unique_ptr<tracker::ModelTracker> model_tracker(const TestbedConfig& tb) {
   return std::make_unique<tracker::ModelTracker>(model, ids, views, tb.seed);
 }
 
+// A real camera: calibrated (the file requires it), on the wall clock.
+tracker::TrackerCamera real_camera(const TestbedConfig& tb, const CameraConfig& cc, TestbedTime time) {
+  if (time != TestbedTime::Wall)
+    throw TestbedError(where(tb, cc.line) + "camera " + cc.id + " source " + cc.source + ": " + kRealTimeHint);
+  try {
+    std::shared_ptr<tracker::FrameSource> source =
+        tracker::open_capture_source(cc.id, cc.source, {cc.width_px, cc.height_px});
+    return {believed_model(tb, cc, tracker::homography_from_pose(camera_pose(cc))), std::move(source)};
+  } catch (const TestbedError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw TestbedError(where(tb, cc.line) + "camera " + cc.id + ": " + e.what());
+  }
+}
+
+// The cameras that have a server (it reads this file too); null if none has.
+std::shared_ptr<tracker::server::PooledCameraServers> camera_servers(
+    const TestbedConfig& tb, const std::vector<tracker::server::ExpectedCamera>& served) {
+  if (served.empty()) return nullptr;
+  tracker::server::RemoteCameraOptions remote;
+  remote.timeout_ms = tb.camera_server_timeout_ms;
+  remote.client_keys = tb.client_keys;
+  try {
+    return std::make_shared<tracker::server::PooledCameraServers>(served, remote);
+  } catch (const std::exception& e) {
+    throw TestbedError(tb.file + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConfig controller_config, TestbedTime time)
@@ -162,102 +191,16 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
   try {
     if (!model)
       scene_ = std::make_unique<tracker::Scene>(config.width_in, config.height_in, config.obstacles, config.seed);
-
-    // Robots: a virtual Roomba and its driver each, and the tag it carries.
-    tracker::TagLibrary tags;
-    std::set<std::string> tag_files;  // resolved: two names for one image are one tag
-    std::vector<tracker::TrackedRobot> tracked;
-    std::vector<ControlledRobot> controlled;
-    for (size_t i = 0; i < config.robots.size(); ++i) {
-      RobotConfig& rc = config_.robots[i];
-      roomba::RobotPort* driven = nullptr;
-      if (!rc.noded.empty()) {
-        nodeds_.push_back(connect_noded(config, rc, time));
-        links_.push_back(nullptr);
-        // Where the noded's virtual Roomba stands; a real robot is where the
-        // first full scan finds it (the file's start is only a first guess).
-        if (const auto truth = nodeds_.back()->renderer_truth()) rc.start = *truth;
-        driven = nodeds_.back().get();
-      } else {
-        links_.push_back(in_process_robot(clock_, config, rc, i));
-        link_ptrs_.push_back(links_.back().get());
-        nodeds_.push_back(nullptr);
-        driven = &links_.back()->driver();
-      }
-      previous_true_.push_back(rc.start);
-      tag_covered_.push_back(false);
-      controlled.push_back({rc, driven});
-      if (model) {
-        if (!truth_of(i))
-          throw TestbedError(where(config, rc.line) + "robot " + rc.id +
-                             " is a real robot: pose_source: model predicts the tracker from a virtual robot's true "
-                             "pose; use pose_source: sift");
-        continue;
-      }
-
-      cv::Mat tag;
-      try {
-        tag = tracker::load_tag_image(rc.tag_image());
-      } catch (const std::exception& e) {
-        throw TestbedError(where(config, rc.line) + "robot " + rc.id + " tag: " + e.what());
-      }
-      if (tags.contains(rc.tag) || !tag_files.insert(rc.tag_image()).second)
-        throw TestbedError(where(config, rc.line) + "robot " + rc.id + " carries tag " + rc.tag +
-                           " like another robot: every robot needs its own tag");
-      if (truth_of(i)) scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);  // virtual ones only
-      tags.add(tracker::train_tag(rc.tag, tag, rc.tag_in));
-      tracked.push_back({rc.id, rc.tag});
-    }
-
-    // Cameras: the renderer keeps the true geometry; the tracker gets what
-    // calibration (or the configuration) says.
-    // Cameras with a server are that server's (it reads this file too).
-    std::vector<tracker::TrackerCamera> tracker_cameras;
-    std::vector<tracker::server::ExpectedCamera> served;
-    if (model) model_ = model_tracker(config_);
-    for (size_t c = 0; c < config.cameras.size() && !model; ++c) {
-      const CameraConfig& cc = config.cameras[c];
-      if (!cc.server.empty()) {
-        served.push_back({cc.id, cc.server, cc.server_public_z85});
-        continue;
-      }
-      if (cc.source != "virtual") {  // a real camera: calibrated (the file requires it), on the wall clock
-        if (time != TestbedTime::Wall)
-          throw TestbedError(where(config, cc.line) + "camera " + cc.id + " source " + cc.source + ": " +
-                             kRealTimeHint);
-        try {
-          std::shared_ptr<tracker::FrameSource> source =
-              tracker::open_capture_source(cc.id, cc.source, {cc.width_px, cc.height_px});
-          tracker_cameras.push_back(
-              {believed_model(config, cc, tracker::homography_from_pose(camera_pose(cc))), std::move(source)});
-        } catch (const TestbedError&) {
-          throw;
-        } catch (const std::exception& e) {
-          throw TestbedError(where(config, cc.line) + "camera " + cc.id + ": " + e.what());
-        }
-        continue;
-      }
-      tracker::VirtualCameraConfig vc;
-      vc.id = cc.id;
-      vc.size = {cc.width_px, cc.height_px};
-      vc.image_to_arena = tracker::homography_from_pose(camera_pose(cc));
-      cameras_.push_back(std::make_shared<tracker::VirtualCamera>(vc, *scene_, config.seed * 100 + c));
-      tracker_cameras.push_back({believed_model(config, cc, vc.image_to_arena), cameras_.back()});
-    }
-    if (!served.empty()) {
-      tracker::server::RemoteCameraOptions remote;
-      remote.timeout_ms = config.camera_server_timeout_ms;
-      remote.client_keys = config.client_keys;
-      try {
-        camera_servers_ = std::make_shared<tracker::server::PooledCameraServers>(served, remote);
-      } catch (const std::exception& e) {
-        throw TestbedError(config.file + ": " + e.what());
-      }
-    }
-    if (!model)
-      tracker_ = std::make_unique<tracker::Tracker>(std::move(tracker_cameras), std::move(tags), tracked,
+    RobotSetUp robots;
+    for (size_t i = 0; i < config_.robots.size(); ++i) add_robot(i, model, robots);
+    if (model) {
+      model_ = model_tracker(config_);
+    } else {
+      std::vector<tracker::TrackerCamera> cameras = open_cameras();  // sets camera_servers_ too
+      tracker_ = std::make_unique<tracker::Tracker>(std::move(cameras), std::move(robots.tags), robots.tracked,
                                                     tracker::TrackerOptions{}, camera_servers_);
-    controller_ = std::make_unique<Controller>(config_, controlled, controller_config);
+    }
+    controller_ = std::make_unique<Controller>(config_, robots.controlled, controller_config);
   } catch (const TestbedError&) {
     throw;
   } catch (const std::exception& e) {
@@ -270,6 +213,75 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
                                     : fidelity_text(config_, tracker::TrackerOptions{})});
   // The first cycle is a full scan of every camera.
   cycle(0.0, pending_);
+}
+
+roomba::RobotPort* ClosedLoopTestbed::drive_robot(size_t i) {
+  RobotConfig& rc = config_.robots[i];
+  if (!rc.noded.empty()) {
+    nodeds_.push_back(connect_noded(config_, rc, time_));
+    links_.push_back(nullptr);
+    // Where the noded's virtual Roomba stands; a real robot is where the
+    // first full scan finds it (the file's start is only a first guess).
+    if (const auto truth = nodeds_.back()->renderer_truth()) rc.start = *truth;
+    return nodeds_.back().get();
+  }
+  links_.push_back(in_process_robot(clock_, config_, rc, i));
+  link_ptrs_.push_back(links_.back().get());
+  nodeds_.push_back(nullptr);
+  return &links_.back()->driver();
+}
+
+void ClosedLoopTestbed::add_robot(size_t i, bool model, RobotSetUp& set_up) {
+  roomba::RobotPort* driven = drive_robot(i);
+  const RobotConfig& rc = config_.robots[i];  // its start now where a noded's robot stands
+  previous_true_.push_back(rc.start);
+  tag_covered_.push_back(false);
+  set_up.controlled.push_back({rc, driven});
+  if (model) {
+    if (!truth_of(i))
+      throw TestbedError(where(config_, rc.line) + "robot " + rc.id +
+                         " is a real robot: pose_source: model predicts the tracker from a virtual robot's true "
+                         "pose; use pose_source: sift");
+    return;
+  }
+  cv::Mat tag;
+  try {
+    tag = tracker::load_tag_image(rc.tag_image());
+  } catch (const std::exception& e) {
+    throw TestbedError(where(config_, rc.line) + "robot " + rc.id + " tag: " + e.what());
+  }
+  if (set_up.tags.contains(rc.tag) || !set_up.tag_files.insert(rc.tag_image()).second)
+    throw TestbedError(where(config_, rc.line) + "robot " + rc.id + " carries tag " + rc.tag +
+                       " like another robot: every robot needs its own tag");
+  if (truth_of(i)) scene_->add_robot(rc.id, tag, rc.tag_in, static_cast<int>(i), rc.start);  // virtual ones only
+  set_up.tags.add(tracker::train_tag(rc.tag, tag, rc.tag_in));
+  set_up.tracked.push_back({rc.id, rc.tag});
+}
+
+std::vector<tracker::TrackerCamera> ClosedLoopTestbed::open_cameras() {
+  // The renderer keeps the true geometry; the tracker gets what calibration
+  // (or the configuration) says. Cameras with a server are that server's.
+  std::vector<tracker::TrackerCamera> tracker_cameras;
+  std::vector<tracker::server::ExpectedCamera> served;
+  for (size_t c = 0; c < config_.cameras.size(); ++c) {
+    const CameraConfig& cc = config_.cameras[c];
+    if (!cc.server.empty()) {
+      served.push_back({cc.id, cc.server, cc.server_public_z85});
+      continue;
+    }
+    if (cc.source != "virtual") {
+      tracker_cameras.push_back(real_camera(config_, cc, time_));
+      continue;
+    }
+    tracker::VirtualCameraConfig vc;
+    vc.id = cc.id;
+    vc.size = {cc.width_px, cc.height_px};
+    vc.image_to_arena = tracker::homography_from_pose(camera_pose(cc));
+    cameras_.push_back(std::make_shared<tracker::VirtualCamera>(vc, *scene_, config_.seed * 100 + c));
+    tracker_cameras.push_back({believed_model(config_, cc, vc.image_to_arena), cameras_.back()});
+  }
+  camera_servers_ = camera_servers(config_, served);
+  return tracker_cameras;
 }
 
 ClosedLoopTestbed::~ClosedLoopTestbed() = default;

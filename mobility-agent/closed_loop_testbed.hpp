@@ -30,6 +30,7 @@
 // robots are not drawn by virtual cameras; the cameras see them.
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,17 @@ class ClosedLoopTestbed final : public MobilityAgent {
   void cover_tag(const std::string& robot, bool covered);
 
  private:
+  // The constructor's steps: each robot's driver (in process or its noded)
+  // and tag, then the cameras the tracker reads.
+  struct RobotSetUp {
+    tracker::TagLibrary tags;
+    std::set<std::string> tag_files;  // resolved: two names for one image are one tag
+    std::vector<tracker::TrackedRobot> tracked;
+    std::vector<ControlledRobot> controlled;
+  };
+  roomba::RobotPort* drive_robot(size_t i);
+  void add_robot(size_t i, bool model, RobotSetUp& set_up);
+  std::vector<tracker::TrackerCamera> open_cameras();
   void cycle(double t_s, StepReport& report);
   // The tracker against the renderer's truth (virtual robots in this
   // process), summed since the start and reported every kTruthReportEveryS
