@@ -139,89 +139,111 @@ void RadioLink::push(RadioEvent event) {
   signal_fd(notify_fd_);
 }
 
-void RadioLink::loop() {
-  auto& s = socket_->dealer;
-  std::map<uint64_t, double> in_flight;  // frame id -> when it was handed over
-  double last_reply = wall_s(), next_probe = 0.0;
-  bool silent = false;
-  while (!stop_.load()) {
-    const double now = wall_s();
-    if (now >= next_probe) {
-      v1::RadioRequest probe;
-      probe.mutable_clock_probe()->set_client_send_s(now);
-      send_request(s, probe);
-      next_probe = now + 1.0;
+// The link's thread: once a second a clock probe, the frames ns handed over,
+// the daemon's replies, then the transmits that timed out and the daemon's
+// silence. Its state is its own (no lock); events go out through push().
+class RadioLink::Loop {
+ public:
+  explicit Loop(RadioLink& link) : link_(link), s_(link.socket_->dealer), last_reply_(wall_s()) {}
+
+  void run() {
+    while (!link_.stop_.load()) {
+      probe_clock(wall_s());
+      zmq::pollitem_t items[] = {{s_.handle(), 0, ZMQ_POLLIN, 0}, {nullptr, link_.wake_fd_, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 2, std::chrono::milliseconds(50));
+      if (items[1].revents & ZMQ_POLLIN) send_outgoing();
+      read_replies();
+      const double after = wall_s();
+      expire_transmits(after);
+      watch_silence(after);
     }
-    zmq::pollitem_t items[] = {{s.handle(), 0, ZMQ_POLLIN, 0}, {nullptr, wake_fd_, ZMQ_POLLIN, 0}};
-    zmq::poll(items, 2, std::chrono::milliseconds(50));
-    if (items[1].revents & ZMQ_POLLIN) {
-      clear_fd(wake_fd_);
-      std::deque<Outgoing> batch;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        batch.swap(outgoing_);
-      }
-      for (auto& o : batch) {
-        v1::RadioRequest request;
-        request.mutable_transmit()->set_frame_id(o.frame_id);
-        request.mutable_transmit()->set_dst_mac(o.dst_mac);
-        request.mutable_transmit()->set_ns_packet(std::move(o.ns_packet));
-        send_request(s, request);
-        in_flight[o.frame_id] = wall_s();
-      }
+  }
+
+ private:
+  void probe_clock(double now) {
+    if (now < next_probe_) return;
+    v1::RadioRequest probe;
+    probe.mutable_clock_probe()->set_client_send_s(now);
+    send_request(s_, probe);
+    next_probe_ = now + 1.0;
+  }
+
+  void send_outgoing() {
+    clear_fd(link_.wake_fd_);
+    std::deque<Outgoing> batch;
+    {
+      std::lock_guard<std::mutex> lock(link_.mutex_);
+      batch.swap(link_.outgoing_);
     }
+    for (auto& o : batch) {
+      v1::RadioRequest request;
+      request.mutable_transmit()->set_frame_id(o.frame_id);
+      request.mutable_transmit()->set_dst_mac(o.dst_mac);
+      request.mutable_transmit()->set_ns_packet(std::move(o.ns_packet));
+      send_request(s_, request);
+      in_flight_[o.frame_id] = wall_s();
+    }
+  }
+
+  void read_replies() {
     zmq::message_t message;
-    while (s.recv(message, zmq::recv_flags::dontwait)) {
+    while (s_.recv(message, zmq::recv_flags::dontwait)) {
       v1::RadioReply reply;
       const double t1 = wall_s();
       if (!reply.ParseFromArray(message.data(), static_cast<int>(message.size()))) {
         RadioEvent e;
         e.kind = RadioEvent::Kind::Rejected;
         e.message = "a reply that is not a RadioReply";
-        push(std::move(e));
+        link_.push(std::move(e));
         continue;
       }
-      last_reply = t1;
-      if (silent) {
-        silent = false;
+      last_reply_ = t1;
+      if (silent_) {
+        silent_ = false;
         RadioEvent e;
         e.kind = RadioEvent::Kind::DaemonBack;
-        push(std::move(e));
+        link_.push(std::move(e));
       }
-      if (reply.has_clock()) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        clock_.add(reply.clock().client_send_s(), reply.clock().server_s(), t1);
-      } else if (reply.has_transmit_status()) {
-        const auto& st = reply.transmit_status();
-        if (!in_flight.erase(st.frame_id())) continue;  // already given up on
-        RadioEvent e;
-        e.kind = RadioEvent::Kind::TransmitResult;
-        e.frame_id = st.frame_id();
-        e.delivered = st.delivered();
-        e.attempts = st.attempts();
-        push(std::move(e));
-      } else if (reply.has_received()) {
-        const auto& r = reply.received();
-        RadioEvent e;
-        e.kind = RadioEvent::Kind::Received;
-        e.src_mac = r.src_mac();
-        e.dst_mac = r.dst_mac();
-        e.ns_packet = r.ns_packet();
-        {
-          std::lock_guard<std::mutex> lock(mutex_);
-          e.arrival_local_s = clock_.to_local(r.arrival_s());
-        }
-        push(std::move(e));
-      } else if (reply.has_error()) {
-        RadioEvent e;
-        e.kind = RadioEvent::Kind::Rejected;
-        e.message = reply.error().message();
-        push(std::move(e));
-      }
+      handle(reply, t1);
     }
-    const double after = wall_s();
-    for (auto it = in_flight.begin(); it != in_flight.end();) {
-      if (after - it->second < config_.transmit_timeout_s) {
+  }
+
+  void handle(const v1::RadioReply& reply, double t1) {
+    if (reply.has_clock()) {
+      std::lock_guard<std::mutex> lock(link_.mutex_);
+      link_.clock_.add(reply.clock().client_send_s(), reply.clock().server_s(), t1);
+    } else if (reply.has_transmit_status()) {
+      const auto& st = reply.transmit_status();
+      if (!in_flight_.erase(st.frame_id())) return;  // already given up on
+      RadioEvent e;
+      e.kind = RadioEvent::Kind::TransmitResult;
+      e.frame_id = st.frame_id();
+      e.delivered = st.delivered();
+      e.attempts = st.attempts();
+      link_.push(std::move(e));
+    } else if (reply.has_received()) {
+      const auto& r = reply.received();
+      RadioEvent e;
+      e.kind = RadioEvent::Kind::Received;
+      e.src_mac = r.src_mac();
+      e.dst_mac = r.dst_mac();
+      e.ns_packet = r.ns_packet();
+      {
+        std::lock_guard<std::mutex> lock(link_.mutex_);
+        e.arrival_local_s = link_.clock_.to_local(r.arrival_s());
+      }
+      link_.push(std::move(e));
+    } else if (reply.has_error()) {
+      RadioEvent e;
+      e.kind = RadioEvent::Kind::Rejected;
+      e.message = reply.error().message();
+      link_.push(std::move(e));
+    }
+  }
+
+  void expire_transmits(double now) {
+    for (auto it = in_flight_.begin(); it != in_flight_.end();) {
+      if (now - it->second < link_.config_.transmit_timeout_s) {
         ++it;
         continue;
       }
@@ -229,17 +251,29 @@ void RadioLink::loop() {
       e.kind = RadioEvent::Kind::TransmitResult;
       e.frame_id = it->first;
       e.timed_out = true;
-      push(std::move(e));
-      it = in_flight.erase(it);
-    }
-    if (!silent && after - last_reply > config_.silent_after_s) {
-      silent = true;
-      RadioEvent e;
-      e.kind = RadioEvent::Kind::DaemonSilent;
-      e.message = "radio daemon " + config_.endpoint + " silent for " + std::to_string(config_.silent_after_s) + " s";
-      push(std::move(e));
+      link_.push(std::move(e));
+      it = in_flight_.erase(it);
     }
   }
-}
+
+  void watch_silence(double now) {
+    if (silent_ || !(now - last_reply_ > link_.config_.silent_after_s)) return;
+    silent_ = true;
+    RadioEvent e;
+    e.kind = RadioEvent::Kind::DaemonSilent;
+    e.message =
+        "radio daemon " + link_.config_.endpoint + " silent for " + std::to_string(link_.config_.silent_after_s) + " s";
+    link_.push(std::move(e));
+  }
+
+  RadioLink& link_;
+  zmq::socket_t& s_;
+  std::map<uint64_t, double> in_flight_;  // frame id -> when it was handed over
+  double last_reply_;
+  double next_probe_ = 0.0;
+  bool silent_ = false;
+};
+
+void RadioLink::loop() { Loop(*this).run(); }
 
 }  // namespace mint::radio

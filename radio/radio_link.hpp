@@ -79,6 +79,7 @@ class RadioLink {
     int32_t dst_mac;
     std::string ns_packet;
   };
+  class Loop;  // the thread's steps (radio_link.cc)
   void loop();
   void push(RadioEvent event);
 
