@@ -244,71 +244,85 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
     if (!state_[i].ever_described) fresh.push_back(i);
   if (!fresh.empty())
     for (auto& why : describe(fresh)) out.failed_servers.push_back(std::move(why));
-  // Which servers track this round; why the others do not.
-  std::map<size_t, mint::v1::CameraRequest> requests;
-  std::vector<std::string> not_tracking(servers_.size());
+  TrackRound round;
+  choose_servers(round);
+  out.results.resize(rois.size());
+  for (size_t k = 0; k < rois.size(); ++k) add_roi(k, rois[k], frame_id, frame_time_s, virtual_scene, round, out);
+  std::map<size_t, std::string> failures;
+  const int timeout_ms =
+      round.full_scan ? std::max(options_.full_scan_timeout_ms, options_.timeout_ms) : options_.timeout_ms;
+  const auto replies = round_trip(round.requests, failures, timeout_ms);
+  update_server_states(round, replies, failures, out);
+  for (const auto& [server, why] : failures) out.failed_servers.push_back(why);
+  take_results(round, replies, failures, out);
+  return out;
+}
+
+void CameraClientPool::choose_servers(TrackRound& round) {
+  round.not_tracking.assign(servers_.size(), "");
   for (size_t i = 0; i < servers_.size(); ++i) {
     ServerState& st = state_[i];
     if (!st.ever_described) {
-      not_tracking[i] = servers_[i].endpoint + ": has not described its cameras";
+      round.not_tracking[i] = servers_[i].endpoint + ": has not described its cameras";
     } else if (st.skip_left > 0) {
       --st.skip_left;
-      not_tracking[i] = servers_[i].endpoint + ": backing off after " + std::to_string(st.failures) +
-                        " failed round(s) in a row; probed again in " + std::to_string(st.skip_left + 1) + " cycle(s)";
+      round.not_tracking[i] = servers_[i].endpoint + ": backing off after " + std::to_string(st.failures) +
+                              " failed round(s) in a row; probed again in " + std::to_string(st.skip_left + 1) +
+                              " cycle(s)";
     } else if (!st.described) {
-      requests[i] = describe_request();
-      not_tracking[i] = servers_[i].endpoint + ": being asked to describe its cameras again after failing";
+      round.requests[i] = describe_request();
+      round.not_tracking[i] = servers_[i].endpoint + ": being asked to describe its cameras again after failing";
     }
   }
-  out.results.resize(rois.size());
-  std::map<std::pair<size_t, uint32_t>, std::vector<size_t>> slot;  // (server, wire roi id) -> result index
-  bool full_scan = false;  // a whole frame asked for: the round gets the full-scan deadline
-  for (size_t k = 0; k < rois.size(); ++k) {
-    const CameraRoi& roi = rois[k];
-    RoiMatches& res = out.results[k];
-    res.roi_id = roi.roi_id;
-    res.camera_id = roi.camera_id;
-    const RemoteCamera* cam = nullptr;
-    for (const auto& c : cameras_)
-      if (c.camera_id == roi.camera_id) cam = &c;
-    if (!cam) {
-      res.error = "no reachable server owns camera " + roi.camera_id;
-      continue;
-    }
-    if (!cam->served) {
-      res.error = servers_[cam->server].endpoint + " no longer serves camera " + roi.camera_id;
-      continue;
-    }
-    if (!not_tracking[cam->server].empty()) {
-      res.error = not_tracking[cam->server];
-      continue;
-    }
-    auto& request = requests[cam->server];
-    if (request.request_id() == 0) {
-      request.set_schema_version(kSchemaVersion);
-      request.set_request_id(next_request_id_++);
-      request.mutable_track()->set_frame_id(frame_id);
-      request.mutable_track()->set_frame_time_s(frame_time_s);
-      if (virtual_scene) *request.mutable_track()->mutable_virtual_scene() = *virtual_scene;
-    }
-    auto* wire = request.mutable_track()->add_rois();
-    const uint32_t wire_id = static_cast<uint32_t>(request.track().rois_size() - 1);  // unique per request
-    wire->set_roi_id(wire_id);
-    wire->set_camera_id(roi.camera_id);
-    wire->set_x(roi.rect.x);
-    wire->set_y(roi.rect.y);
-    wire->set_width(roi.rect.width);
-    wire->set_height(roi.rect.height);
-    for (const auto& t : roi.tag_ids) wire->add_tag_ids(t);
-    wire->set_max_features(roi.max_features);
-    slot[{cam->server, wire_id}].push_back(k);
-    full_scan = full_scan || roi.rect == cv::Rect(cv::Point(0, 0), cam->size);
-    res.error = "no reply";  // until one arrives
+}
+
+void CameraClientPool::add_roi(size_t k, const CameraRoi& roi, uint64_t frame_id, double frame_time_s,
+                               const mint::v1::VirtualScene* virtual_scene, TrackRound& round, PoolReply& out) {
+  RoiMatches& res = out.results[k];
+  res.roi_id = roi.roi_id;
+  res.camera_id = roi.camera_id;
+  const RemoteCamera* cam = nullptr;
+  for (const auto& c : cameras_)
+    if (c.camera_id == roi.camera_id) cam = &c;
+  if (!cam) {
+    res.error = "no reachable server owns camera " + roi.camera_id;
+    return;
   }
-  std::map<size_t, std::string> failures;
-  const int timeout_ms = full_scan ? std::max(options_.full_scan_timeout_ms, options_.timeout_ms) : options_.timeout_ms;
-  const auto replies = round_trip(requests, failures, timeout_ms);
-  for (const auto& [i, request] : requests) {
+  if (!cam->served) {
+    res.error = servers_[cam->server].endpoint + " no longer serves camera " + roi.camera_id;
+    return;
+  }
+  if (!round.not_tracking[cam->server].empty()) {
+    res.error = round.not_tracking[cam->server];
+    return;
+  }
+  auto& request = round.requests[cam->server];
+  if (request.request_id() == 0) {
+    request.set_schema_version(kSchemaVersion);
+    request.set_request_id(next_request_id_++);
+    request.mutable_track()->set_frame_id(frame_id);
+    request.mutable_track()->set_frame_time_s(frame_time_s);
+    if (virtual_scene) *request.mutable_track()->mutable_virtual_scene() = *virtual_scene;
+  }
+  auto* wire = request.mutable_track()->add_rois();
+  const uint32_t wire_id = static_cast<uint32_t>(request.track().rois_size() - 1);  // unique per request
+  wire->set_roi_id(wire_id);
+  wire->set_camera_id(roi.camera_id);
+  wire->set_x(roi.rect.x);
+  wire->set_y(roi.rect.y);
+  wire->set_width(roi.rect.width);
+  wire->set_height(roi.rect.height);
+  for (const auto& t : roi.tag_ids) wire->add_tag_ids(t);
+  wire->set_max_features(roi.max_features);
+  round.slot[{cam->server, wire_id}].push_back(k);
+  round.full_scan = round.full_scan || roi.rect == cv::Rect(cv::Point(0, 0), cam->size);
+  res.error = "no reply";  // until one arrives
+}
+
+void CameraClientPool::update_server_states(const TrackRound& round,
+                                            const std::vector<std::optional<mint::v1::CameraReply>>& replies,
+                                            std::map<size_t, std::string>& failures, PoolReply& out) {
+  for (const auto& [i, request] : round.requests) {
     ServerState& st = state_[i];
     if (!connections_[i]) {  // lost the round (no reply in time, cannot connect): leave it out a while
       ++st.failures;
@@ -320,8 +334,13 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
       st.failures = 0;
     }
   }
-  for (const auto& [server, why] : failures) out.failed_servers.push_back(why);
-  for (auto& [key, indices] : slot) {
+}
+
+void CameraClientPool::take_results(const TrackRound& round,
+                                    const std::vector<std::optional<mint::v1::CameraReply>>& replies,
+                                    const std::map<size_t, std::string>& failures, PoolReply& out) {
+  // ROIs whose server sent no track reply say why.
+  for (const auto& [key, indices] : round.slot) {
     const auto& reply = replies[key.first];
     for (size_t k : indices) {
       if (!reply || !reply->has_track()) {
@@ -333,31 +352,30 @@ PoolReply CameraClientPool::track(uint64_t frame_id, double frame_time_s, const 
   for (size_t server = 0; server < replies.size(); ++server) {
     if (!replies[server] || !replies[server]->has_track()) continue;
     for (const auto& r : replies[server]->track().results()) {
-      const auto it = slot.find({server, r.roi_id()});
-      if (it == slot.end()) continue;  // a result for an ROI we did not ask about
-      for (size_t k : it->second) {
-        RoiMatches& res = out.results[k];
-        res.server_ms = r.process_ms();
-        if (r.has_error() && r.error().code() != mint::v1::Error::OK) {
-          res.error = r.error().message();
-          // Restarted between two rounds without missing one, serving other cameras: describe it again.
-          if (r.error().code() == mint::v1::Error::UNKNOWN_CAMERA) state_[server].described = false;
-          continue;
-        }
-        res.ok = true;
-        res.error.clear();
-        for (const auto& m : r.matches()) {
-          tracker::TagMatches tm;
-          tm.tag_id = m.tag_id();
-          for (const auto& p : m.pairs())
-            tm.pairs.push_back(
-                {cv::Point2f(p.image_x(), p.image_y()), cv::Point2f(p.tag_x(), p.tag_y()), p.response()});
-          res.matches.push_back(std::move(tm));
-        }
-      }
+      const auto it = round.slot.find({server, r.roi_id()});
+      if (it == round.slot.end()) continue;  // a result for an ROI we did not ask about
+      for (size_t k : it->second) take_result(server, r, out.results[k]);
     }
   }
-  return out;
+}
+
+void CameraClientPool::take_result(size_t server, const mint::v1::RoiResult& r, RoiMatches& res) {
+  res.server_ms = r.process_ms();
+  if (r.has_error() && r.error().code() != mint::v1::Error::OK) {
+    res.error = r.error().message();
+    // Restarted between two rounds without missing one, serving other cameras: describe it again.
+    if (r.error().code() == mint::v1::Error::UNKNOWN_CAMERA) state_[server].described = false;
+    return;
+  }
+  res.ok = true;
+  res.error.clear();
+  for (const auto& m : r.matches()) {
+    tracker::TagMatches tm;
+    tm.tag_id = m.tag_id();
+    for (const auto& p : m.pairs())
+      tm.pairs.push_back({cv::Point2f(p.image_x(), p.image_y()), cv::Point2f(p.tag_x(), p.tag_y()), p.response()});
+    res.matches.push_back(std::move(tm));
+  }
 }
 
 }  // namespace mint::tracker::server

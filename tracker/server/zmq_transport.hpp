@@ -137,6 +137,23 @@ class CameraClientPool {
   std::vector<std::optional<mint::v1::CameraReply>> round_trip(
       const std::map<size_t, mint::v1::CameraRequest>& requests, std::map<size_t, std::string>& failures,
       int timeout_ms);
+  // The steps of track(): which servers take part in this round (the others
+  // say why), each ROI into its server's request, the servers' back-off
+  // after the round trip, then each ROI's matches or error from the replies.
+  struct TrackRound {
+    std::map<size_t, mint::v1::CameraRequest> requests;  // by server index
+    std::vector<std::string> not_tracking;               // per server: why it sits out (empty: it tracks)
+    std::map<std::pair<size_t, uint32_t>, std::vector<size_t>> slot;  // (server, wire roi id) -> result indices
+    bool full_scan = false;  // a whole frame asked for: the round gets the full-scan deadline
+  };
+  void choose_servers(TrackRound& round);
+  void add_roi(size_t k, const CameraRoi& roi, uint64_t frame_id, double frame_time_s,
+               const mint::v1::VirtualScene* virtual_scene, TrackRound& round, PoolReply& out);
+  void update_server_states(const TrackRound& round, const std::vector<std::optional<mint::v1::CameraReply>>& replies,
+                            std::map<size_t, std::string>& failures, PoolReply& out);
+  void take_results(const TrackRound& round, const std::vector<std::optional<mint::v1::CameraReply>>& replies,
+                    const std::map<size_t, std::string>& failures, PoolReply& out);
+  void take_result(size_t server, const mint::v1::RoiResult& r, RoiMatches& res);
   mint::v1::CameraRequest describe_request();
   // One round of describe requests to these servers; returns the failures.
   std::vector<std::string> describe(const std::vector<size_t>& which);
