@@ -258,8 +258,14 @@ cv::Point2d CameraCalibration::to_image(const Point2& in) const {
   return distortion ? distort(*distortion, u) : u;
 }
 
-CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
-                             const std::vector<CornerCorrespondence>& corners, const CalibrationOptions& options) {
+namespace {
+
+// The steps of fit_camera.
+
+// How many distinct markers the corners show; refuses too few, or an image
+// of unknown size.
+int count_markers(const std::string& camera_id, cv::Size image_size, const std::vector<CornerCorrespondence>& corners,
+                  const CalibrationOptions& options) {
   std::vector<int> markers;
   for (const auto& c : corners)
     if (std::find(markers.begin(), markers.end(), c.marker_id) == markers.end()) markers.push_back(c.marker_id);
@@ -269,8 +275,14 @@ CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
                            " known markers visible, need at least " + std::to_string(needed));
   if (image_size.width <= 0 || image_size.height <= 0)
     throw CalibrationError("camera " + camera_id + ": image size unknown");
+  return static_cast<int>(markers.size());
+}
 
-  // RANSAC in the image (where the detection noise lives): arena -> pixels.
+// RANSAC in the image (where the detection noise lives): the homography
+// arena -> pixels into *g, and the corners consistent with it.
+std::vector<CornerCorrespondence> ransac_inliers(const std::string& camera_id,
+                                                 const std::vector<CornerCorrespondence>& corners,
+                                                 const CalibrationOptions& options, cv::Matx33d* g) {
   std::vector<cv::Point2d> arena, image;
   for (const auto& c : corners) {
     arena.emplace_back(c.arena_in.x, c.arena_in.y);
@@ -289,11 +301,17 @@ CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
   if (inliers.size() < 8)
     throw CalibrationError("camera " + camera_id + ": only " + std::to_string(inliers.size()) +
                            " consistent marker corners; check the layout file");
-
   cv::Mat g64;
   g0.convertTo(g64, CV_64F);
-  const cv::Matx33d g(g64.ptr<double>());
-  ReprojectionFunctor f{&inliers, nominal_lens(image_size), options.fit_distortion};
+  *g = cv::Matx33d(g64.ptr<double>());
+  return inliers;
+}
+
+// Levenberg-Marquardt over the model's parameters p, starting from the
+// RANSAC homography; corners the refined model disagrees with are dropped
+// from *inliers (which f reads) and the model refitted once.
+Eigen::VectorXd refine(const std::string& camera_id, const ReprojectionFunctor& f, const cv::Matx33d& g,
+                       const CalibrationOptions& options, std::vector<CornerCorrespondence>* inliers) {
   Eigen::VectorXd p(f.inputs());
   for (int i = 0; i < 8; ++i) p[i] = g(i / 3, i % 3) / g(2, 2);
   p[8] = 0.0;
@@ -307,16 +325,20 @@ CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
     lm.minimize(p);
     for (int i = 0; i < p.size(); ++i)
       if (!std::isfinite(p[i])) throw CalibrationError("camera " + camera_id + ": refinement diverged");
-    // Drop corners the refined model disagrees with, refit once.
     Eigen::VectorXd r(f.values());
     f(p, r);
     std::vector<CornerCorrespondence> kept;
-    for (size_t i = 0; i < inliers.size(); ++i)
-      if (std::hypot(r[2 * i], r[2 * i + 1]) <= options.ransac_threshold_px) kept.push_back(inliers[i]);
-    if (kept.size() == inliers.size() || kept.size() < 8) break;
-    inliers = std::move(kept);
+    for (size_t i = 0; i < inliers->size(); ++i)
+      if (std::hypot(r[2 * i], r[2 * i + 1]) <= options.ransac_threshold_px) kept.push_back((*inliers)[i]);
+    if (kept.size() == inliers->size() || kept.size() < 8) break;
+    *inliers = std::move(kept);
   }
+  return p;
+}
 
+// The calibration the parameters describe (image -> arena, the lens).
+CameraCalibration calibration_from(const std::string& camera_id, cv::Size image_size, const ReprojectionFunctor& f,
+                                   const Eigen::VectorXd& p, bool fit_distortion) {
   CameraCalibration cal;
   cal.camera_id = camera_id;
   cal.image_size = image_size;
@@ -325,17 +347,19 @@ CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
     throw CalibrationError("camera " + camera_id + ": fitted homography is singular");
   cal.image_to_arena = g_refined.inv();
   cal.image_to_arena *= 1.0 / cal.image_to_arena(2, 2);
-  if (options.fit_distortion) {
+  if (fit_distortion) {
     LensDistortion d = f.lens;
     d.k1 = p[9];
     d.k2 = p[10];
     cal.distortion = d;
   }
   cal.corner_inset_px = p[8];
-  cal.markers_seen = static_cast<int>(markers.size());
-  cal.corners_used = static_cast<int>(inliers.size());
-  cal.corners_rejected = static_cast<int>(corners.size() - inliers.size());
+  return cal;
+}
 
+// The residuals of the corners used, in pixels and on the floor.
+void score_residuals(const ReprojectionFunctor& f, const Eigen::VectorXd& p,
+                     const std::vector<CornerCorrespondence>& inliers, CameraCalibration& cal) {
   Eigen::VectorXd r(f.values());
   f(p, r);
   double sum_px = 0, max_px = 0, sum_in = 0;
@@ -351,6 +375,22 @@ CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
   cal.rms_reprojection_px = std::sqrt(sum_px / inliers.size());
   cal.max_reprojection_px = max_px;
   cal.rms_error_in = std::sqrt(sum_in / inliers.size());
+}
+
+}  // namespace
+
+CameraCalibration fit_camera(const std::string& camera_id, cv::Size image_size,
+                             const std::vector<CornerCorrespondence>& corners, const CalibrationOptions& options) {
+  const int markers = count_markers(camera_id, image_size, corners, options);
+  cv::Matx33d g;
+  std::vector<CornerCorrespondence> inliers = ransac_inliers(camera_id, corners, options, &g);
+  const ReprojectionFunctor f{&inliers, nominal_lens(image_size), options.fit_distortion};
+  const Eigen::VectorXd p = refine(camera_id, f, g, options, &inliers);
+  CameraCalibration cal = calibration_from(camera_id, image_size, f, p, options.fit_distortion);
+  cal.markers_seen = markers;
+  cal.corners_used = static_cast<int>(inliers.size());
+  cal.corners_rejected = static_cast<int>(corners.size() - inliers.size());
+  score_residuals(f, p, inliers, cal);
   return cal;
 }
 
