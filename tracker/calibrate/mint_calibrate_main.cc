@@ -1,9 +1,11 @@
 // mint-calibrate: camera homographies from floor-marker images, reprojection
 // error, footprint drawing, coverage gaps, and the testbed cameras section.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -127,6 +129,114 @@ Args parse_args(int argc, char** argv) {
   return a;
 }
 
+namespace calib = mint::tracker::calibrate;
+
+// --print-floor: the layout's markers as a floor image.
+int print_floor(const Args& args, const calib::MarkerLayout& layout) {
+  const cv::Mat floor = calib::draw_marker_floor(layout, args.width_in, args.height_in, args.floor_ppi);
+  if (!cv::imwrite(args.print_floor, floor)) throw calib::CalibrationError(args.print_floor + ": cannot write image");
+  std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x" << floor.rows
+            << " px, " << args.floor_ppi << " px/in)\n";
+  return 0;
+}
+
+// One virtual camera's photograph of the marker floor, written to `file`.
+void photograph_floor(const mint::testbed::TestbedConfig& testbed, const mint::testbed::CameraConfig& cam,
+                      const calib::MarkerLayout& layout, const std::string& file) {
+  mint::tracker::CameraPose pose;
+  pose.center_in = cam.center_in;
+  pose.px_per_in = cam.px_per_in;
+  pose.yaw_deg = cam.yaw_deg;
+  pose.tilt_deg = cam.tilt_deg;
+  pose.size = {cam.width_px, cam.height_px};
+  mint::tracker::VirtualCameraConfig cfg;
+  cfg.id = cam.id;
+  cfg.size = pose.size;
+  cfg.image_to_arena = mint::tracker::homography_from_pose(pose);
+  mint::tracker::Scene floor(testbed.width_in, testbed.height_in, testbed.obstacles, testbed.seed);
+  floor.occluders = calib::marker_polygons(layout);
+  mint::tracker::VirtualCamera camera(cfg, floor, testbed.seed);
+  if (!cv::imwrite(file, camera.capture(0.0, {}).images.at(0))) throw calib::CalibrationError(file + ": cannot write image");
+}
+
+// --render-testbed: every virtual camera's view of the layout, and the
+// command that calibrates from them.
+int render_testbed(const Args& args, const calib::MarkerLayout& layout) {
+  const auto testbed = mint::testbed::load_testbed(args.render_testbed);
+  std::filesystem::create_directories(args.images_out);
+  std::string command = "mint-calibrate --markers " + args.markers + " --distortion";
+  int rendered = 0;
+  for (const auto& cam : testbed.cameras) {
+    if (cam.source != "virtual") continue;
+    const std::string file = (std::filesystem::path(args.images_out) / (cam.id + ".png")).string();
+    photograph_floor(testbed, cam, layout, file);
+    command += " --camera " + cam.id + "=" + file;
+    ++rendered;
+  }
+  if (rendered == 0) throw calib::CalibrationError(args.render_testbed + ": no virtual cameras");
+  std::printf("rendered %d camera view(s); calibrate with:\n  %s --arena %gx%g\n", rendered, command.c_str(),
+              testbed.width_in, testbed.height_in);
+  return 0;
+}
+
+// The images grouped by camera, in the order the cameras are first named.
+std::vector<std::pair<std::string, std::vector<cv::Mat>>> read_images(const Args& args) {
+  std::vector<std::pair<std::string, std::vector<cv::Mat>>> images;
+  for (const auto& [id, file] : args.images) {
+    cv::Mat img = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (img.empty()) throw calib::CalibrationError(file + ": cannot read image (camera " + id + ")");
+    auto it = std::find_if(images.begin(), images.end(), [&id = id](const auto& e) { return e.first == id; });
+    if (it == images.end()) it = images.insert(images.end(), {id, {}});
+    it->second.push_back(img);
+  }
+  return images;
+}
+
+// Each camera's fit, printed as a table row; nullopt if one failed (said on stderr).
+std::optional<std::vector<calib::CameraCalibration>> calibrate_cameras(const Args& args,
+                                                                       const calib::MarkerLayout& layout) {
+  const auto by_camera = read_images(args);  // all readable before the table starts
+  std::vector<calib::CameraCalibration> cameras;
+  int failures = 0;
+  std::printf("%-10s %8s %8s %10s %10s %10s\n", "camera", "markers", "corners", "rms_px", "max_px", "rms_in");
+  for (const auto& [id, images] : by_camera) {
+    try {
+      auto cal = calib::calibrate_camera(id, images, layout, args.calibration);
+      const auto src = args.sources.find(id);
+      cal.source = src == args.sources.end() ? "virtual" : src->second;
+      std::printf("%-10s %8d %8d %10.3f %10.3f %10.4f\n", id.c_str(), cal.markers_seen, cal.corners_used,
+                  cal.rms_reprojection_px, cal.max_reprojection_px, cal.rms_error_in);
+      if (cal.corners_rejected > 0) std::printf("           (%d corner(s) rejected as outliers)\n", cal.corners_rejected);
+      cameras.push_back(std::move(cal));
+    } catch (const calib::CalibrationError& e) {
+      std::fprintf(stderr, "mint-calibrate: %s\n", e.what());
+      ++failures;
+    }
+  }
+  if (failures > 0) return std::nullopt;
+  return cameras;
+}
+
+// The calibrations, their coverage check, and the files (or stdout).
+int calibrate(const Args& args, const calib::MarkerLayout& layout) {
+  const auto cameras = calibrate_cameras(args, layout);
+  if (!cameras) return 1;
+  const auto report = calib::check_coverage(*cameras, args.width_in, args.height_in, args.coverage);
+  std::printf("coverage: %.1f%% of the arena, %.1f%% seen by 2+ cameras\n", 100 * report.covered_fraction,
+              100 * report.overlap_fraction);
+  std::fputs(calib::describe_gaps(report).c_str(), stdout);
+  if (!args.png.empty()) {
+    if (!cv::imwrite(args.png, calib::draw_coverage(report))) throw calib::CalibrationError(args.png + ": cannot write image");
+  }
+  if (args.out.empty()) {
+    for (const auto& cam : *cameras) std::printf("---\n%s", calib::calibration_file_yaml(cam).c_str());
+  } else {
+    const std::string section = calib::write_testbed_cameras(*cameras, args.out);
+    std::printf("wrote %s and %zu calibration file(s)\n", section.c_str(), cameras->size());
+  }
+  return args.fail_on_gap && !report.gaps.empty() ? 4 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -138,92 +248,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const auto layout = mint::tracker::calibrate::load_marker_layout(args.markers);
-    if (!args.print_floor.empty()) {
-      const cv::Mat floor =
-          mint::tracker::calibrate::draw_marker_floor(layout, args.width_in, args.height_in, args.floor_ppi);
-      if (!cv::imwrite(args.print_floor, floor))
-        throw mint::tracker::calibrate::CalibrationError(args.print_floor + ": cannot write image");
-      std::cerr << "mint-calibrate: wrote floor plan " << args.print_floor << " (" << floor.cols << "x" << floor.rows
-                << " px, " << args.floor_ppi << " px/in)\n";
-      return 0;
-    }
-    if (!args.render_testbed.empty()) {
-      const auto testbed = mint::testbed::load_testbed(args.render_testbed);
-      std::filesystem::create_directories(args.images_out);
-      std::string command = "mint-calibrate --markers " + args.markers + " --distortion";
-      int rendered = 0;
-      for (const auto& cam : testbed.cameras) {
-        if (cam.source != "virtual") continue;
-        mint::tracker::CameraPose pose;
-        pose.center_in = cam.center_in;
-        pose.px_per_in = cam.px_per_in;
-        pose.yaw_deg = cam.yaw_deg;
-        pose.tilt_deg = cam.tilt_deg;
-        pose.size = {cam.width_px, cam.height_px};
-        mint::tracker::VirtualCameraConfig cfg;
-        cfg.id = cam.id;
-        cfg.size = pose.size;
-        cfg.image_to_arena = mint::tracker::homography_from_pose(pose);
-        mint::tracker::Scene floor(testbed.width_in, testbed.height_in, testbed.obstacles, testbed.seed);
-        floor.occluders = mint::tracker::calibrate::marker_polygons(layout);
-        mint::tracker::VirtualCamera camera(cfg, floor, testbed.seed);
-        const std::string file = (std::filesystem::path(args.images_out) / (cam.id + ".png")).string();
-        if (!cv::imwrite(file, camera.capture(0.0, {}).images.at(0)))
-          throw mint::tracker::calibrate::CalibrationError(file + ": cannot write image");
-        command += " --camera " + cam.id + "=" + file;
-        ++rendered;
-      }
-      if (rendered == 0) throw mint::tracker::calibrate::CalibrationError(args.render_testbed + ": no virtual cameras");
-      std::printf("rendered %d camera view(s); calibrate with:\n  %s --arena %gx%g\n", rendered, command.c_str(),
-                  testbed.width_in, testbed.height_in);
-      return 0;
-    }
-    // Group images by camera, keeping first-mention order.
-    std::vector<std::string> order;
-    std::map<std::string, std::vector<cv::Mat>> images;
-    for (const auto& [id, file] : args.images) {
-      cv::Mat img = cv::imread(file, cv::IMREAD_GRAYSCALE);
-      if (img.empty())
-        throw mint::tracker::calibrate::CalibrationError(file + ": cannot read image (camera " + id + ")");
-      if (!images.count(id)) order.push_back(id);
-      images[id].push_back(img);
-    }
-    std::vector<mint::tracker::calibrate::CameraCalibration> cameras;
-    int failures = 0;
-    std::printf("%-10s %8s %8s %10s %10s %10s\n", "camera", "markers", "corners", "rms_px", "max_px", "rms_in");
-    for (const auto& id : order) {
-      try {
-        auto cal = mint::tracker::calibrate::calibrate_camera(id, images[id], layout, args.calibration);
-        const auto src = args.sources.find(id);
-        cal.source = src == args.sources.end() ? "virtual" : src->second;
-        std::printf("%-10s %8d %8d %10.3f %10.3f %10.4f\n", id.c_str(), cal.markers_seen, cal.corners_used,
-                    cal.rms_reprojection_px, cal.max_reprojection_px, cal.rms_error_in);
-        if (cal.corners_rejected > 0)
-          std::printf("           (%d corner(s) rejected as outliers)\n", cal.corners_rejected);
-        cameras.push_back(std::move(cal));
-      } catch (const mint::tracker::calibrate::CalibrationError& e) {
-        std::fprintf(stderr, "mint-calibrate: %s\n", e.what());
-        ++failures;
-      }
-    }
-    if (failures > 0) return 1;
-    const auto report = mint::tracker::calibrate::check_coverage(cameras, args.width_in, args.height_in, args.coverage);
-    std::printf("coverage: %.1f%% of the arena, %.1f%% seen by 2+ cameras\n", 100 * report.covered_fraction,
-                100 * report.overlap_fraction);
-    std::fputs(mint::tracker::calibrate::describe_gaps(report).c_str(), stdout);
-    if (!args.png.empty()) {
-      if (!cv::imwrite(args.png, mint::tracker::calibrate::draw_coverage(report)))
-        throw mint::tracker::calibrate::CalibrationError(args.png + ": cannot write image");
-    }
-    if (args.out.empty()) {
-      for (const auto& cam : cameras)
-        std::printf("---\n%s", mint::tracker::calibrate::calibration_file_yaml(cam).c_str());
-    } else {
-      const std::string section = mint::tracker::calibrate::write_testbed_cameras(cameras, args.out);
-      std::printf("wrote %s and %zu calibration file(s)\n", section.c_str(), cameras.size());
-    }
-    return args.fail_on_gap && !report.gaps.empty() ? 4 : 0;
+    const auto layout = calib::load_marker_layout(args.markers);
+    if (!args.print_floor.empty()) return print_floor(args, layout);
+    if (!args.render_testbed.empty()) return render_testbed(args, layout);
+    return calibrate(args, layout);
   } catch (const std::exception& e) {
     std::cerr << "mint-calibrate: " << e.what() << "\n";
     return 1;
