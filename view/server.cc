@@ -119,7 +119,13 @@ struct ViewServer::Impl {
     return constant_time_equal(given, options.token);
   }
   RunState state() const { return control ? control->state() : RunState{}; }
+  // routes(): the token check and error replies, the page's assets, the
+  // finished run's files, the live stream and camera, the controls.
   void routes();
+  void guard_routes();
+  void run_routes();
+  void serve_stream(const httplib::Request& req, httplib::Response& res);
+  void serve_camera(const httplib::Request& req, httplib::Response& res);
   void control_route(const std::string& path, const std::function<std::string(const httplib::Request&)>& act);
   bool pump(Stream& stream, httplib::DataSink& sink);
 };
@@ -172,6 +178,27 @@ void ViewServer::Impl::control_route(const std::string& path,
 }
 
 void ViewServer::Impl::routes() {
+  guard_routes();
+  for (std::size_t i = 0; i < kAssetCount; ++i) {
+    const Asset& asset = kAssets[i];
+    http.Get(asset.path, [&asset](const httplib::Request&, httplib::Response& res) {
+      res.set_content(asset.body, asset.size, asset.type);
+    });
+  }
+  run_routes();
+  http.Get("/api/stream", [this](const httplib::Request& req, httplib::Response& res) { serve_stream(req, res); });
+  http.Get("/api/camera", [this](const httplib::Request& req, httplib::Response& res) { serve_camera(req, res); });
+  control_route("/api/stop", [this](const httplib::Request&) { return control->stop(); });
+  control_route("/api/resume", [this](const httplib::Request&) { return control->resume(); });
+  control_route("/api/pace", [this](const httplib::Request& req) -> std::string {
+    const std::string mode = req.get_param_value("mode");
+    const auto pace = parse_pace(mode);
+    if (!pace) return "pace mode must be realtime, fast or pause, not '" + mode + "'";
+    return control->set_pace(*pace);
+  });
+}
+
+void ViewServer::Impl::guard_routes() {
   http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     if (authorised(req)) return httplib::Server::HandlerResponse::Unhandled;
     res.status = 403;
@@ -191,12 +218,9 @@ void ViewServer::Impl::routes() {
     }
     res.set_content(what + "\n", "text/plain");
   });
-  for (std::size_t i = 0; i < kAssetCount; ++i) {
-    const Asset& asset = kAssets[i];
-    http.Get(asset.path, [&asset](const httplib::Request&, httplib::Response& res) {
-      res.set_content(asset.body, asset.size, asset.type);
-    });
-  }
+}
+
+void ViewServer::Impl::run_routes() {
   http.Get("/api/info", [this](const httplib::Request&, httplib::Response& res) {
     json info = state_json(state());
     info["run"] = options.run_dir.substr(options.run_dir.find_last_of('/') + 1);
@@ -216,51 +240,44 @@ void ViewServer::Impl::routes() {
     if (from == 0) summary["nodes"] = nam_initial_positions(read_lines(files.nam(), 0, 256u << 10).text);
     res.set_content(summary.dump(), "application/json");
   });
-  http.Get("/api/stream", [this](const httplib::Request& req, httplib::Response& res) {
-    auto stream = std::make_shared<Stream>();
-    stream->offset = offset_param(req, "from");
-    double fraction = 1.0;
-    if (req.has_param("fraction")) {
-      const std::string text = req.get_param_value("fraction");
-      try {
-        fraction = std::stod(text);
-      } catch (const std::exception&) {
-        fraction = -1;
-      }
-      if (!(fraction > 0.0 && fraction <= 1.0)) {
-        res.status = 400;
-        res.set_content("fraction must be a number in (0, 1] (of the tracking rate), not '" + text + "'\n",
-                        "text/plain");
-        return;
-      }
+}
+
+void ViewServer::Impl::serve_stream(const httplib::Request& req, httplib::Response& res) {
+  auto stream = std::make_shared<Stream>();
+  stream->offset = offset_param(req, "from");
+  double fraction = 1.0;
+  if (req.has_param("fraction")) {
+    const std::string text = req.get_param_value("fraction");
+    try {
+      fraction = std::stod(text);
+    } catch (const std::exception&) {
+      fraction = -1;
     }
-    stream->interval_s = cycle_s_of(files.log()) / fraction;
-    res.set_header("Cache-Control", "no-cache");
-    res.set_chunked_content_provider(
-        "text/event-stream", [this, stream](std::size_t, httplib::DataSink& sink) { return pump(*stream, sink); });
-  });
-  http.Get("/api/camera", [this](const httplib::Request& req, httplib::Response& res) {
-    const std::string camera = req.get_param_value("id");
-    if (camera.empty()) throw std::invalid_argument("camera: give its id (?id=cam0)");
-    std::string jpeg;
-    const std::string why_not = control ? control->camera_jpeg(camera, jpeg)
-                                        : "a finished run keeps no camera frames: the camera panel is for live runs";
-    res.set_header("Cache-Control", "no-store");
-    if (!why_not.empty()) {
-      res.status = 409;
-      res.set_content(why_not + "\n", "text/plain");
+    if (!(fraction > 0.0 && fraction <= 1.0)) {
+      res.status = 400;
+      res.set_content("fraction must be a number in (0, 1] (of the tracking rate), not '" + text + "'\n", "text/plain");
       return;
     }
-    res.set_content(jpeg, "image/jpeg");
-  });
-  control_route("/api/stop", [this](const httplib::Request&) { return control->stop(); });
-  control_route("/api/resume", [this](const httplib::Request&) { return control->resume(); });
-  control_route("/api/pace", [this](const httplib::Request& req) -> std::string {
-    const std::string mode = req.get_param_value("mode");
-    const auto pace = parse_pace(mode);
-    if (!pace) return "pace mode must be realtime, fast or pause, not '" + mode + "'";
-    return control->set_pace(*pace);
-  });
+  }
+  stream->interval_s = cycle_s_of(files.log()) / fraction;
+  res.set_header("Cache-Control", "no-cache");
+  res.set_chunked_content_provider(
+      "text/event-stream", [this, stream](std::size_t, httplib::DataSink& sink) { return pump(*stream, sink); });
+}
+
+void ViewServer::Impl::serve_camera(const httplib::Request& req, httplib::Response& res) {
+  const std::string camera = req.get_param_value("id");
+  if (camera.empty()) throw std::invalid_argument("camera: give its id (?id=cam0)");
+  std::string jpeg;
+  const std::string why_not = control ? control->camera_jpeg(camera, jpeg)
+                                      : "a finished run keeps no camera frames: the camera panel is for live runs";
+  res.set_header("Cache-Control", "no-store");
+  if (!why_not.empty()) {
+    res.status = 409;
+    res.set_content(why_not + "\n", "text/plain");
+    return;
+  }
+  res.set_content(jpeg, "image/jpeg");
 }
 
 ViewServer::ViewServer(ServerOptions options, RunControl* control) : impl_(std::make_unique<Impl>()) {
