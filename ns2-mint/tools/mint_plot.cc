@@ -37,6 +37,141 @@ struct RobotTrack {
   double radius_in = 6.7;
 };
 
+// What the plot needs of a mint.jsonl.
+struct RunLog {
+  json header;  // the testbed record
+  std::map<std::string, RobotTrack> robots;
+  std::vector<std::string> order;  // as the header lists them
+  double t_end = 0;
+  mint::ns2::LagMeter lag;  // real-time runs: capture -> simulation, per pose
+};
+
+void read_record(const json& rec, RunLog& log) {
+  const std::string type = rec.value("type", "");
+  log.t_end = std::max(log.t_end, rec.value("t", 0.0));
+  auto& robots = log.robots;
+  if (type == "testbed") {
+    log.header = rec;
+    for (const auto& r : rec["robots"]) {
+      const std::string id = r["id"];
+      log.order.push_back(id);
+      robots[id].radius_in = r.value("radius_in", 6.7);
+      robots[id].tracked.push_back({r["start"][0].get<double>(), r["start"][1].get<double>()});
+    }
+  } else if (type == "pose") {
+    robots[rec["robot"]].tracked.push_back({rec["x_in"].get<double>(), rec["y_in"].get<double>()});
+    if (rec.contains("lag_ms")) log.lag.record(rec["lag_ms"].get<double>());
+  } else if (type == "request") {
+    auto& r = robots[rec["robot"]];
+    const cv::Point2d from = r.tracked.empty() ? cv::Point2d() : r.tracked.back();
+    const cv::Point2d to{rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()};
+    r.requested.push_back({from, to});
+    r.target_by_request[rec.value("id", 0L)] = to;
+  } else if (type == "event" && robots.count(rec.value("robot", ""))) {
+    auto& r = robots[rec["robot"]];
+    const std::string kind = rec.value("kind", "");
+    if (!r.tracked.empty() && kind == "pause") r.pauses.push_back(r.tracked.back());
+    if (!r.tracked.empty() && kind == "halt") r.halts.push_back(r.tracked.back());
+  } else if (type == "outcome" && rec.value("reason", "") == "blocked") {
+    auto& r = robots[rec["robot"]];
+    auto target = r.target_by_request.find(rec.value("id", 0L));
+    if (target != r.target_by_request.end()) r.blocked_targets.push_back(target->second);
+  } else if (type == "fidelity" && !log.header.is_null() && rec.contains("intended_m")) {
+    auto& r = robots[rec.value("robot", "")];
+    for (const auto& w : rec["intended_m"])
+      r.intended.push_back(to_arena(log.header, w[1].get<double>(), w[2].get<double>()));
+  }
+}
+
+// Every record of the file; lines that are not JSON are skipped with a note.
+void read_log(std::istream& in, const char* file, RunLog& log) {
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    json rec;
+    try {
+      rec = json::parse(line);
+    } catch (const json::exception& e) {
+      std::cerr << "mint-plot: " << file << ":" << line_no << ": not JSON (" << e.what() << "), skipped\n";
+      continue;
+    }
+    read_record(rec, log);
+  }
+}
+
+void print_lag(const mint::ns2::LagMeter& lag) {
+  const json s = lag.summary();
+  std::printf(
+      "real-time lag, capture -> simulation, %zu poses: mean %.2f ms, median %.2f, p95 %.2f, max %.2f; "
+      "%ld over ns-2's %.0f ms slop\n",
+      lag.count(), s["mean_ms"].get<double>(), s["p50_ms"].get<double>(), s["p95_ms"].get<double>(),
+      s["max_ms"].get<double>(), s["over_slop"].get<long>(), s["slop_ms"].get<double>());
+  std::printf("  histogram:");
+  for (const auto& bin : s["histogram_ms"])
+    std::printf(" %s%g:%ld", bin.contains("le") ? "<=" : ">",
+                bin.contains("le") ? bin["le"].get<double>() : bin["gt"].get<double>(), bin["count"].get<long>());
+  std::printf(" (ms:poses)\n");
+}
+
+void draw_robot(Canvas& canvas, const std::string& id, const RobotTrack& r, const cv::Scalar& color) {
+  cv::Mat& img = canvas.image();
+  for (const auto& [from, to] : r.requested) {
+    dashed_line(img, canvas.px(from), canvas.px(to), color);
+    const cv::Point t = canvas.px(to);
+    cv::drawMarker(img, t, color, cv::MARKER_TILTED_CROSS, 12, 2, cv::LINE_AA);
+  }
+  for (size_t i = 1; i < r.intended.size(); ++i)
+    dotted_line(img, canvas.px(r.intended[i - 1]), canvas.px(r.intended[i]), color);
+  for (const auto& p : r.pauses) {
+    const cv::Point c = canvas.px(p);
+    cv::rectangle(img, c + cv::Point(-4, -6), c + cv::Point(-2, 6), color, cv::FILLED);
+    cv::rectangle(img, c + cv::Point(2, -6), c + cv::Point(4, 6), color, cv::FILLED);
+  }
+  for (const auto& p : r.halts) cv::drawMarker(img, canvas.px(p), color, cv::MARKER_SQUARE, 10, 2, cv::LINE_AA);
+  for (const auto& p : r.blocked_targets)
+    cv::circle(img, canvas.px(p), static_cast<int>(r.radius_in * kPxPerIn), {0, 0, 230}, 2, cv::LINE_AA);
+  std::vector<cv::Point> path;
+  for (const auto& p : r.tracked) path.push_back(canvas.px(p));
+  if (path.size() > 1) cv::polylines(img, path, false, color, 2, cv::LINE_AA);
+  if (!path.empty()) {
+    cv::circle(img, path.front(), static_cast<int>(r.radius_in * kPxPerIn), color, 1, cv::LINE_AA);
+    cv::circle(img, path.back(), 5, color, cv::FILLED, cv::LINE_AA);
+    cv::putText(img, id, path.back() + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5, color, 1, cv::LINE_AA);
+  }
+}
+
+void draw_legend(cv::Mat& img, double w, double h, double t_end, const json& header) {
+  char title[256];
+  std::snprintf(title, sizeof(title), "%.0f x %.0f in arena, 1 ft grid, %.1f s; dashed: requested, solid: tracked (%s)",
+                w, h, t_end, header.value("pose_source", "?").c_str());
+  cv::putText(img, title, {kMargin, kMargin / 2 - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, "dotted: intended (replay); grey: camera footprints; bars: pauses, squares: halts, red: blocked",
+              {kMargin, kMargin / 2 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+}
+
+// Encoded here and written with every step checked: imwrite can leave a
+// truncated picture on a full disk and still say it succeeded.
+bool write_picture(const std::string& path, const cv::Mat& img) {
+  const auto dot = path.find_last_of('.');
+  std::vector<uchar> encoded;
+  if (dot == std::string::npos || !cv::imencode(path.substr(dot), img, encoded)) {
+    std::cerr << "mint-plot: cannot write " << path << ": no picture format for its extension\n";
+    return false;
+  }
+  errno = 0;
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  const bool written =
+      out && std::fwrite(encoded.data(), 1, encoded.size(), out) == encoded.size() && std::fflush(out) == 0;
+  const int error = errno;
+  if ((out && std::fclose(out) != 0) || !written) {
+    std::cerr << "mint-plot: cannot write " << path << ": " << std::strerror(error ? error : errno) << "\n";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -50,131 +185,18 @@ int main(int argc, char** argv) {
     std::cerr << "mint-plot: cannot read " << argv[1] << "\n";
     return 1;
   }
-  json header;
-  std::map<std::string, RobotTrack> robots;
-  std::vector<std::string> order;
-  std::string line;
-  int line_no = 0;
-  double t_end = 0;
-  mint::ns2::LagMeter lag;  // real-time runs: capture -> simulation, per pose
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    json rec;
-    try {
-      rec = json::parse(line);
-    } catch (const json::exception& e) {
-      std::cerr << "mint-plot: " << argv[1] << ":" << line_no << ": not JSON (" << e.what() << "), skipped\n";
-      continue;
-    }
-    const std::string type = rec.value("type", "");
-    t_end = std::max(t_end, rec.value("t", 0.0));
-    if (type == "testbed") {
-      header = rec;
-      for (const auto& r : rec["robots"]) {
-        const std::string id = r["id"];
-        order.push_back(id);
-        robots[id].radius_in = r.value("radius_in", 6.7);
-        robots[id].tracked.push_back({r["start"][0].get<double>(), r["start"][1].get<double>()});
-      }
-    } else if (type == "pose") {
-      robots[rec["robot"]].tracked.push_back({rec["x_in"].get<double>(), rec["y_in"].get<double>()});
-      if (rec.contains("lag_ms")) lag.record(rec["lag_ms"].get<double>());
-    } else if (type == "request") {
-      auto& r = robots[rec["robot"]];
-      const cv::Point2d from = r.tracked.empty() ? cv::Point2d() : r.tracked.back();
-      const cv::Point2d to{rec["target_in"][0].get<double>(), rec["target_in"][1].get<double>()};
-      r.requested.push_back({from, to});
-      r.target_by_request[rec.value("id", 0L)] = to;
-    } else if (type == "event" && robots.count(rec.value("robot", ""))) {
-      auto& r = robots[rec["robot"]];
-      const std::string kind = rec.value("kind", "");
-      if (!r.tracked.empty() && kind == "pause") r.pauses.push_back(r.tracked.back());
-      if (!r.tracked.empty() && kind == "halt") r.halts.push_back(r.tracked.back());
-    } else if (type == "outcome" && rec.value("reason", "") == "blocked") {
-      auto& r = robots[rec["robot"]];
-      auto target = r.target_by_request.find(rec.value("id", 0L));
-      if (target != r.target_by_request.end()) r.blocked_targets.push_back(target->second);
-    } else if (type == "fidelity" && !header.is_null() && rec.contains("intended_m")) {
-      auto& r = robots[rec.value("robot", "")];
-      for (const auto& w : rec["intended_m"])
-        r.intended.push_back(to_arena(header, w[1].get<double>(), w[2].get<double>()));
-    }
-  }
-  if (header.is_null()) {
+  RunLog log;
+  read_log(in, argv[1], log);
+  if (log.header.is_null()) {
     std::cerr << "mint-plot: " << argv[1] << " has no testbed header line\n";
     return 1;
   }
-  if (lag.count() > 0) {
-    const json s = lag.summary();
-    std::printf(
-        "real-time lag, capture -> simulation, %zu poses: mean %.2f ms, median %.2f, p95 %.2f, max %.2f; "
-        "%ld over ns-2's %.0f ms slop\n",
-        lag.count(), s["mean_ms"].get<double>(), s["p50_ms"].get<double>(), s["p95_ms"].get<double>(),
-        s["max_ms"].get<double>(), s["over_slop"].get<long>(), s["slop_ms"].get<double>());
-    std::printf("  histogram:");
-    for (const auto& bin : s["histogram_ms"])
-      std::printf(" %s%g:%ld", bin.contains("le") ? "<=" : ">",
-                  bin.contains("le") ? bin["le"].get<double>() : bin["gt"].get<double>(), bin["count"].get<long>());
-    std::printf(" (ms:poses)\n");
-  }
-  const double w = header["arena"]["width_in"], h = header["arena"]["height_in"];
+  if (log.lag.count() > 0) print_lag(log.lag);
+  const double w = log.header["arena"]["width_in"], h = log.header["arena"]["height_in"];
   Canvas canvas(w, h);
-  cv::Mat& img = canvas.image();
-
-  draw_arena(canvas, header);
-
+  draw_arena(canvas, log.header);
   int index = 0;
-  for (const auto& id : order) {
-    const RobotTrack& r = robots[id];
-    const cv::Scalar color = palette(index++);
-    for (const auto& [from, to] : r.requested) {
-      dashed_line(img, canvas.px(from), canvas.px(to), color);
-      const cv::Point t = canvas.px(to);
-      cv::drawMarker(img, t, color, cv::MARKER_TILTED_CROSS, 12, 2, cv::LINE_AA);
-    }
-    for (size_t i = 1; i < r.intended.size(); ++i)
-      dotted_line(img, canvas.px(r.intended[i - 1]), canvas.px(r.intended[i]), color);
-    for (const auto& p : r.pauses) {
-      const cv::Point c = canvas.px(p);
-      cv::rectangle(img, c + cv::Point(-4, -6), c + cv::Point(-2, 6), color, cv::FILLED);
-      cv::rectangle(img, c + cv::Point(2, -6), c + cv::Point(4, 6), color, cv::FILLED);
-    }
-    for (const auto& p : r.halts) cv::drawMarker(img, canvas.px(p), color, cv::MARKER_SQUARE, 10, 2, cv::LINE_AA);
-    for (const auto& p : r.blocked_targets)
-      cv::circle(img, canvas.px(p), static_cast<int>(r.radius_in * kPxPerIn), {0, 0, 230}, 2, cv::LINE_AA);
-    std::vector<cv::Point> path;
-    for (const auto& p : r.tracked) path.push_back(canvas.px(p));
-    if (path.size() > 1) cv::polylines(img, path, false, color, 2, cv::LINE_AA);
-    if (!path.empty()) {
-      cv::circle(img, path.front(), static_cast<int>(r.radius_in * kPxPerIn), color, 1, cv::LINE_AA);
-      cv::circle(img, path.back(), 5, color, cv::FILLED, cv::LINE_AA);
-      cv::putText(img, id, path.back() + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.5, color, 1, cv::LINE_AA);
-    }
-  }
-  char title[256];
-  std::snprintf(title, sizeof(title), "%.0f x %.0f in arena, 1 ft grid, %.1f s; dashed: requested, solid: tracked (%s)",
-                w, h, t_end, header.value("pose_source", "?").c_str());
-  cv::putText(img, title, {kMargin, kMargin / 2 - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  cv::putText(img, "dotted: intended (replay); grey: camera footprints; bars: pauses, squares: halts, red: blocked",
-              {kMargin, kMargin / 2 + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-  // Encoded here and written with every step checked: imwrite can leave a
-  // truncated picture on a full disk and still say it succeeded.
-  const std::string path = argv[2];
-  const auto dot = path.find_last_of('.');
-  std::vector<uchar> encoded;
-  if (dot == std::string::npos || !cv::imencode(path.substr(dot), img, encoded)) {
-    std::cerr << "mint-plot: cannot write " << path << ": no picture format for its extension\n";
-    return 1;
-  }
-  errno = 0;
-  std::FILE* out = std::fopen(path.c_str(), "wb");
-  const bool written = out && std::fwrite(encoded.data(), 1, encoded.size(), out) == encoded.size() &&
-                       std::fflush(out) == 0;
-  const int error = errno;
-  if ((out && std::fclose(out) != 0) || !written) {
-    std::cerr << "mint-plot: cannot write " << path << ": " << std::strerror(error ? error : errno) << "\n";
-    return 1;
-  }
-  return 0;
+  for (const auto& id : log.order) draw_robot(canvas, id, log.robots[id], palette(index++));
+  draw_legend(canvas.image(), w, h, log.t_end, log.header);
+  return write_picture(argv[2], canvas.image()) ? 0 : 1;
 }
