@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "mobility-agent/bench/bench_flags.hpp"
 #include "mobility-agent/bench/nav_scenarios.hpp"
 #include "mobility-agent/bench/nav_world.hpp"
 #include "mobility-agent/planning/path_planner.hpp"
@@ -77,35 +78,20 @@ constexpr double kPlanCpuGoalMs = 50.0;
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    auto integer = [&](const std::string& v, long lo, long hi) {
-      size_t used = 0;
-      long n = 0;
-      try {
-        n = std::stol(v, &used);
-      } catch (const std::exception&) {
-        usage(a + " '" + v + "' is not a number");
-      }
-      if (used != v.size() || n < lo || n > hi)
-        usage(a + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
-      return n;
-    };
+  BenchFlags flags(argc, argv, usage);
+  while (flags.next()) {
+    const std::string& a = flags.flag();
     if (a == "--json")
-      o.json = value();
+      o.json = flags.value();
     else if (a == "--scenarios") {
-      o.scenarios = static_cast<int>(integer(value(), 0, 1000));
+      o.scenarios = static_cast<int>(flags.integer(0, 1000));
       o.scenarios_given = true;
     } else if (a == "--plan-only")
       o.plan_only = true;
     else if (a == "--seed")
-      o.seed = static_cast<unsigned>(integer(value(), 0, 4294967295L));
+      o.seed = static_cast<unsigned>(flags.integer(0, 4294967295L));
     else if (a == "--only") {
-      o.only = value();
+      o.only = flags.value();
       if (o.only != "diamond" && o.only != "speed" && o.only != "random")
         usage("--only '" + o.only + "' is not one of diamond, speed, random");
     } else if (a == "-h" || a == "--help")

@@ -37,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "mobility-agent/bench/bench_flags.hpp"
 #include "mobility-agent/bench/nav_scenarios.hpp"
 #include "mobility-agent/bench/nav_world.hpp"
 
@@ -71,36 +72,21 @@ struct Options {
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    auto number = [&](const std::string& v, double lo, double hi) {
-      size_t used = 0;
-      double n = 0;
-      try {
-        n = std::stod(v, &used);
-      } catch (const std::exception&) {
-        usage(a + " '" + v + "' is not a number");
-      }
-      if (used != v.size() || !(n >= lo && n <= hi))
-        usage(a + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
-      return n;
-    };
+  BenchFlags flags(argc, argv, usage);
+  while (flags.next()) {
+    const std::string& a = flags.flag();
     if (a == "--minutes") {
-      o.minutes = number(value(), 0.5, 600);
+      o.minutes = flags.number(0.5, 600);
     } else if (a == "--pose-source") {
-      const std::string v = value();
+      const std::string v = flags.value();
       if (v != "sift" && v != "model") usage("--pose-source '" + v + "' is not one of sift, model");
       o.pose_source = v == "sift" ? PoseSource::Sift : PoseSource::Model;
     } else if (a == "--seed") {
-      const double s = number(value(), 0, 4294967295.0);
+      const double s = flags.number(0, 4294967295.0);
       if (s != std::floor(s)) usage("--seed '" + std::to_string(s) + "' is not a whole number");
       o.seed = static_cast<unsigned>(s);
     } else if (a == "--json") {
-      o.json = value();
+      o.json = flags.value();
     } else if (a == "-h" || a == "--help") {
       usage("help");
     } else {
