@@ -411,149 +411,181 @@ int plan_only(const Options& opt) {
   return 0;
 }
 
+// The sections of the benchmark run.
+
+// Fastest first: the figure is the highest speed held cleanly, so the sweep
+// stops at the first clean speed (slow runs are the long ones).
+struct SpeedSweep {
+  nlohmann::json max_speed = nlohmann::json::object();  // robots -> mm/s
+  std::vector<double> inputs = std::vector<double>(5, 0.0);  // robots -> tracking inputs/s
+};
+
+SpeedSweep speed_sweep(unsigned seed, PlanCpu& plan_cpu) {
+  const std::vector<double> speeds{500, 400, 300, 200, 100};
+  SpeedSweep sweep;
+  std::printf("1-4 robots at once (ring of antipodal swaps, r = 40 in):\n");
+  for (int k = 1; k <= 4; ++k) {
+    double best = 0.0;
+    for (double v : speeds) {
+      const SpeedRun r = ring(k, v, seed, plan_cpu);
+      sweep.inputs[k] = std::max(sweep.inputs[k], r.inputs_per_s);
+      std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n", k,
+                  v, r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
+      if (r.clean) {
+        best = v;
+        break;
+      }
+    }
+    sweep.max_speed[std::to_string(k)] = best;
+  }
+  return sweep;
+}
+
+// Returns how many scenarios ran.
+int random_scenarios(const Options& opt, Tally& random, PlanCpu& plan_cpu) {
+  int scenarios = 0;
+  std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
+  for (int robots : {6, 12})
+    for (int n = 0; n < opt.scenarios; ++n) {
+      random_run(robots, scenario_seed(opt.seed, robots, n), random, plan_cpu);
+      ++scenarios;
+    }
+  return scenarios;
+}
+
+// Collisions, exits, separation and placement over everything that ran at
+// the benchmark's speeds (diamond and random scenarios); the speed sweep is
+// reported by its own column.
+Tally combined(const Tally& diamond, const Tally& random) {
+  Tally all = random;
+  all.collisions += diamond.collisions;
+  all.left_arena += diamond.left_arena;
+  all.min_separation_in = std::min(all.min_separation_in, diamond.min_separation_in);
+  all.moves += diamond.moves;
+  all.arrived += diamond.arrived;
+  all.err_sum += diamond.err_sum;
+  all.err_max = std::max(all.err_max, diamond.err_max);
+  for (auto& f : diamond.failures) all.failures.push_back(f);
+  return all;
+}
+
+// The figures of the table and the JSON.
+struct Figures {
+  double diamond_excess = 0.0;
+  int scenarios = 0;
+  Tally all, random;
+  SpeedSweep sweep;
+  PlanCpu plan_cpu;
+  double mean_err() const { return all.moves ? all.err_sum / all.moves : 0.0; }
+  double mean_excess() const { return random.excess_n ? random.excess_sum / random.excess_n : 0.0; }
+  double mean_time() const { return random.time_n ? random.time_sum / random.time_n : 0.0; }
+  double min_sep() const { return std::isfinite(all.min_separation_in) ? all.min_separation_in : -1.0; }
+};
+
+std::string fixed(double v, int prec = 2) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return std::string(b);
+}
+
+void print_table(const Options& opt, const Figures& fg, const SectionClock& whole) {
+  auto row = [](const char* name, const std::string& measured, const char* goal, bool met) {
+    std::printf("  %-28s %14s   %-14s %s\n", name, measured.c_str(), goal, met ? "met" : "NOT MET");
+  };
+  const Tally& all = fg.all;
+  const double mean_err = fg.mean_err(), mean_excess = fg.mean_excess(), min_sep = fg.min_sep();
+  std::printf("\nnavigation benchmark (seed %u%s, %.0f s wall, %.0f s CPU)\n", opt.seed,
+              opt.only.empty() ? "" : (", only " + opt.only).c_str(), whole.wall_s(), whole.cpu_s());
+  std::printf("  %-28s %14s   %-14s\n", "figure", "measured", "goal");
+  row("diamond excess per edge", fixed(fg.diamond_excess) + " %", "<= 1 %", fg.diamond_excess <= 1.0);
+  row("random scenarios", std::to_string(fg.scenarios) + " (" + std::to_string(fg.random.moves) + " robots)", "", true);
+  row("collisions", std::to_string(all.collisions), "0", all.collisions == 0);
+  row("left arena", std::to_string(all.left_arena), "0", all.left_arena == 0);
+  row("min separation", fixed(min_sep) + " in", "> 13.4 in", min_sep > kRobotDiameterIn);
+  row("arrived", std::to_string(all.arrived) + "/" + std::to_string(all.moves), "all", all.arrived == all.moves);
+  row("mean final error", fixed(mean_err, 3) + " in", "<= 0.15 in", mean_err <= 0.15);
+  row("max final error", fixed(all.err_max, 3) + " in", "<= 0.5 in", all.err_max <= 0.5);
+  row("mean path excess", fixed(mean_excess) + " %", "<= 3 %", mean_excess <= 3.0);
+  row("mean time to goal", fixed(fg.mean_time(), 1) + " s", "", true);
+  for (int k = 1; k <= 4; ++k)
+    row(("max speed, " + std::to_string(k) + " robot(s)").c_str(),
+        fixed(fg.sweep.max_speed[std::to_string(k)].get<double>(), 0) + " mm/s (" + fixed(fg.sweep.inputs[k], 0) +
+            " in/s)",
+        "", true);
+  for (const auto& [robots, ms] : fg.plan_cpu)
+    row(("plan CPU/request, " + std::to_string(robots) + " robots").c_str(), cpu_figures(ms), "p95 <= 50 ms",
+        percentile(ms, 95) <= kPlanCpuGoalMs);
+  std::printf("  (plan CPU per request: p50 / p95 / max, the controller's CPU time inside submit)\n");
+  for (const auto& failure : all.failures) std::printf("  failed: %s\n", failure.c_str());
+}
+
+bool write_json(const std::string& file, const Figures& fg) {
+  nlohmann::json j;
+  j["diamond_excess_pct"] = fg.diamond_excess;
+  j["scenarios"] = fg.scenarios;
+  j["robots"] = fg.random.moves;
+  j["collisions"] = fg.all.collisions;
+  j["left_arena"] = fg.all.left_arena;
+  j["mean_final_err_in"] = fg.mean_err();
+  j["max_final_err_in"] = fg.all.err_max;
+  j["mean_path_excess_pct"] = fg.mean_excess();
+  j["mean_time_to_goal_s"] = fg.mean_time();
+  j["min_separation_in"] = fg.min_sep();
+  j["max_speed_mm_s"] = fg.sweep.max_speed;
+  nlohmann::json pc = nlohmann::json::object();
+  for (const auto& [robots, ms] : fg.plan_cpu)
+    pc[std::to_string(robots)] = {{"requests", ms.size()},
+                                  {"p50_ms", percentile(ms, 50)},
+                                  {"p95_ms", percentile(ms, 95)},
+                                  {"max_ms", percentile(ms, 100)}};
+  j["plan_cpu_per_request"] = pc;
+  std::ofstream out(file);
+  if (!(out << j.dump(2) << "\n")) {
+    std::cerr << "mint-bench-navigation: cannot write " << file << "\n";
+    return false;
+  }
+  return true;
+}
+
+// The sections asked for, then the table (and the JSON).
+int run(const Options& opt) {
+  const SectionClock whole;
+  auto wanted = [&](const char* section) { return opt.only.empty() || opt.only == section; };
+  Figures fg;
+  Tally diamond_tally;
+  if (wanted("diamond")) {
+    const SectionClock clock;
+    std::printf("diamond (square of %.1f in edges, 200 mm/s):\n", kDiamondEdgeIn);
+    fg.diamond_excess = diamond(opt.seed, diamond_tally, fg.plan_cpu);
+    clock.print("diamond");
+  }
+  if (wanted("speed")) {
+    const SectionClock clock;
+    fg.sweep = speed_sweep(opt.seed, fg.plan_cpu);
+    clock.print("speed sweep");
+  } else {
+    for (int k = 1; k <= 4; ++k) fg.sweep.max_speed[std::to_string(k)] = 0.0;
+  }
+  if (wanted("random")) {
+    const SectionClock clock;
+    fg.scenarios = random_scenarios(opt, fg.random, fg.plan_cpu);
+    clock.print("random scenarios");
+  }
+  fg.all = combined(diamond_tally, fg.random);
+  print_table(opt, fg, whole);
+  if (!opt.json.empty() && !write_json(opt.json, fg)) return 1;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they happen, also into a pipe
-  if (opt.plan_only) {
-    try {
-      return plan_only(opt);
-    } catch (const std::exception& e) {
-      std::cerr << "mint-bench-navigation: " << e.what() << "\n";
-      return 1;
-    }
-  }
-  const SectionClock whole;
-  auto wanted = [&](const char* section) { return opt.only.empty() || opt.only == section; };
   try {
-    Tally tally;
-    PlanCpu plan_cpu;
-    double diamond_excess = 0.0;
-    if (wanted("diamond")) {
-      const SectionClock clock;
-      std::printf("diamond (square of %.1f in edges, 200 mm/s):\n", kDiamondEdgeIn);
-      diamond_excess = diamond(opt.seed, tally, plan_cpu);
-      clock.print("diamond");
-    }
-
-    // Fastest first: the figure is the highest speed held cleanly, so the
-    // sweep stops at the first clean speed (slow runs are the long ones).
-    const std::vector<double> speeds{500, 400, 300, 200, 100};
-    nlohmann::json max_speed = nlohmann::json::object();
-    std::vector<double> inputs(5, 0.0);
-    if (wanted("speed")) {
-      const SectionClock clock;
-      std::printf("1-4 robots at once (ring of antipodal swaps, r = 40 in):\n");
-      for (int k = 1; k <= 4; ++k) {
-        double best = 0.0;
-        for (double v : speeds) {
-          const SpeedRun r = ring(k, v, opt.seed, plan_cpu);
-          inputs[k] = std::max(inputs[k], r.inputs_per_s);
-          std::printf("  %d robot(s) at %3.0f mm/s: %s, %.0f tracking inputs/s (tracker time), %.1f poses per sim s\n",
-                      k, v, r.clean ? "clean" : "NOT clean", r.inputs_per_s, r.poses_per_sim_s);
-          if (r.clean) {
-            best = v;
-            break;
-          }
-        }
-        max_speed[std::to_string(k)] = best;
-      }
-      clock.print("speed sweep");
-    } else {
-      for (int k = 1; k <= 4; ++k) max_speed[std::to_string(k)] = 0.0;
-    }
-
-    Tally random;
-    int scenarios = 0;
-    if (wanted("random")) {
-      const SectionClock clock;
-      std::printf("random scenarios (%d each of 6 and 12 robots, seeds from %u):\n", opt.scenarios, opt.seed);
-      for (int robots : {6, 12})
-        for (int n = 0; n < opt.scenarios; ++n) {
-          random_run(robots, scenario_seed(opt.seed, robots, n), random, plan_cpu);
-          ++scenarios;
-        }
-      clock.print("random scenarios");
-    }
-
-    // Collisions, exits, separation and placement over everything that ran
-    // at the benchmark's speeds (diamond and random scenarios); the speed
-    // sweep is reported by its own column.
-    Tally all = random;
-    all.collisions += tally.collisions;
-    all.left_arena += tally.left_arena;
-    all.min_separation_in = std::min(all.min_separation_in, tally.min_separation_in);
-    all.moves += tally.moves;
-    all.arrived += tally.arrived;
-    all.err_sum += tally.err_sum;
-    all.err_max = std::max(all.err_max, tally.err_max);
-    for (auto& f : tally.failures) all.failures.push_back(f);
-
-    const double mean_err = all.moves ? all.err_sum / all.moves : 0.0;
-    const double mean_excess = random.excess_n ? random.excess_sum / random.excess_n : 0.0;
-    const double mean_time = random.time_n ? random.time_sum / random.time_n : 0.0;
-    const double min_sep = std::isfinite(all.min_separation_in) ? all.min_separation_in : -1.0;
-
-    auto row = [](const char* name, const std::string& measured, const char* goal, bool met) {
-      std::printf("  %-28s %14s   %-14s %s\n", name, measured.c_str(), goal, met ? "met" : "NOT MET");
-    };
-    auto f = [](double v, int prec = 2) {
-      char b[64];
-      std::snprintf(b, sizeof b, "%.*f", prec, v);
-      return std::string(b);
-    };
-    std::printf("\nnavigation benchmark (seed %u%s, %.0f s wall, %.0f s CPU)\n", opt.seed,
-                opt.only.empty() ? "" : (", only " + opt.only).c_str(), whole.wall_s(), whole.cpu_s());
-    std::printf("  %-28s %14s   %-14s\n", "figure", "measured", "goal");
-    row("diamond excess per edge", f(diamond_excess) + " %", "<= 1 %", diamond_excess <= 1.0);
-    row("random scenarios", std::to_string(scenarios) + " (" + std::to_string(random.moves) + " robots)", "", true);
-    row("collisions", std::to_string(all.collisions), "0", all.collisions == 0);
-    row("left arena", std::to_string(all.left_arena), "0", all.left_arena == 0);
-    row("min separation", f(min_sep) + " in", "> 13.4 in", min_sep > kRobotDiameterIn);
-    row("arrived", std::to_string(all.arrived) + "/" + std::to_string(all.moves), "all", all.arrived == all.moves);
-    row("mean final error", f(mean_err, 3) + " in", "<= 0.15 in", mean_err <= 0.15);
-    row("max final error", f(all.err_max, 3) + " in", "<= 0.5 in", all.err_max <= 0.5);
-    row("mean path excess", f(mean_excess) + " %", "<= 3 %", mean_excess <= 3.0);
-    row("mean time to goal", f(mean_time, 1) + " s", "", true);
-    for (int k = 1; k <= 4; ++k)
-      row(("max speed, " + std::to_string(k) + " robot(s)").c_str(),
-          f(max_speed[std::to_string(k)].get<double>(), 0) + " mm/s (" + f(inputs[k], 0) + " in/s)", "", true);
-    for (const auto& [robots, ms] : plan_cpu)
-      row(("plan CPU/request, " + std::to_string(robots) + " robots").c_str(), cpu_figures(ms),
-          "p95 <= 50 ms", percentile(ms, 95) <= kPlanCpuGoalMs);
-    std::printf("  (plan CPU per request: p50 / p95 / max, the controller's CPU time inside submit)\n");
-    for (const auto& failure : all.failures) std::printf("  failed: %s\n", failure.c_str());
-
-    if (!opt.json.empty()) {
-      nlohmann::json j;
-      j["diamond_excess_pct"] = diamond_excess;
-      j["scenarios"] = scenarios;
-      j["robots"] = random.moves;
-      j["collisions"] = all.collisions;
-      j["left_arena"] = all.left_arena;
-      j["mean_final_err_in"] = mean_err;
-      j["max_final_err_in"] = all.err_max;
-      j["mean_path_excess_pct"] = mean_excess;
-      j["mean_time_to_goal_s"] = mean_time;
-      j["min_separation_in"] = min_sep;
-      j["max_speed_mm_s"] = max_speed;
-      nlohmann::json pc = nlohmann::json::object();
-      for (const auto& [robots, ms] : plan_cpu)
-        pc[std::to_string(robots)] = {{"requests", ms.size()},
-                                      {"p50_ms", percentile(ms, 50)},
-                                      {"p95_ms", percentile(ms, 95)},
-                                      {"max_ms", percentile(ms, 100)}};
-      j["plan_cpu_per_request"] = pc;
-      std::ofstream out(opt.json);
-      if (!(out << j.dump(2) << "\n")) {
-        std::cerr << "mint-bench-navigation: cannot write " << opt.json << "\n";
-        return 1;
-      }
-    }
+    return opt.plan_only ? plan_only(opt) : run(opt);
   } catch (const std::exception& e) {
     std::cerr << "mint-bench-navigation: " << e.what() << "\n";
     return 1;
   }
-  return 0;
 }
