@@ -15,6 +15,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -151,25 +152,27 @@ void usage() {
                "  streamed), each robot's odometry calibrated once against the camera.\n";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Args {
   std::string json_path;
   int seeds = 10;
+};
+
+// The exit status when the command line says to stop (--help, a mistake).
+std::optional<int> parse_args(int argc, char** argv, Args& args) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       usage();
       return 0;
     } else if (a == "--json" && i + 1 < argc) {
-      json_path = argv[++i];
+      args.json_path = argv[++i];
     } else if (a == "--seeds" && i + 1 < argc) {
       try {
-        seeds = std::stoi(argv[++i]);
+        args.seeds = std::stoi(argv[++i]);
       } catch (const std::exception&) {
-        seeds = 0;
+        args.seeds = 0;
       }
-      if (seeds < 1 || seeds > 1000) {
+      if (args.seeds < 1 || args.seeds > 1000) {
         std::cerr << "mint-bench-roomba: --seeds needs a number in 1..1000, got '" << argv[i] << "'\n";
         return 2;
       }
@@ -179,100 +182,130 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  return std::nullopt;
+}
 
-  nlohmann::json out;
-  out["open_loop"] = nlohmann::json::array();
-  std::vector<double> all_err, err_200, err_100, nominal_tyre_err_200, uncalibrated_err_200;
-  nlohmann::json corrected_rows = nlohmann::json::array();
+// The corrected moves' placement errors over all rows, and every run.
+struct CorrectedErrors {
+  std::vector<double> all, at_200, at_100, nominal_tyres_200, uncalibrated_200;
+  nlohmann::json runs = nlohmann::json::array();
+};
+
+double max_of(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+// The fraction of v at or below limit.
+double within(const std::vector<double>& v, double limit) {
+  return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double e) { return e <= limit; })) /
+         static_cast<double>(v.size());
+}
+
+void print_header() {
   std::printf("%-6s %-6s %-9s | %-9s %-9s | %-9s %-9s | %-20s %-9s\n", "mm/s", "ms", "cmd in", "thesis", "thesis",
               "sim", "sim", "corrected err (in)", "time");
   std::printf("%-6s %-6s %-9s | %-9s %-9s | %-9s %-9s | %-9s %-10s %-9s\n", "", "", "", "moved", "lost", "moved",
               "lost", "mean", "max", "s");
-  for (const Row& row : kTable4) {
-    std::vector<double> moved, err;
-    std::vector<double> times;
-    int incomplete = 0;
-    for (const char* variant : {"SCI", "OI", "OI stream"}) {
-      const Protocol p = variant[0] == 'S' ? Protocol::Sci : Protocol::Oi;
-      const bool stream = std::string(variant) == "OI stream";
-      for (int s = 1; s <= seeds; ++s) {
-        const unsigned seed = static_cast<unsigned>(s * 7919 + row.duration_ms + row.velocity_mm_s);
-        if (!stream) moved.push_back(open_loop_moved(row, p, seed));
-        const Corrected c = corrected_move(row, p, stream, seed, Tyres::Calibrated);
-        if (row.velocity_mm_s == 200) {
-          nominal_tyre_err_200.push_back(corrected_move(row, p, stream, seed, Tyres::Nominal).error_in);
-          uncalibrated_err_200.push_back(corrected_move(row, p, stream, seed, Tyres::Uncalibrated).error_in);
-        }
-        err.push_back(c.error_in);
-        times.push_back(c.time_s);
-        if (!c.completed) ++incomplete;
-        corrected_rows.push_back({{"protocol", variant},
-                                  {"velocity_mm_s", row.velocity_mm_s},
-                                  {"duration_ms", row.duration_ms},
-                                  {"seed", seed},
-                                  {"err_in", c.error_in},
-                                  {"odometry_err_in", c.odometry_in},
-                                  {"time_s", c.time_s},
-                                  {"completed", c.completed}});
+}
+
+// One row of Table 4: open loop and corrected, every variant and seed; its
+// line of the table, and its open-loop figures.
+nlohmann::json run_row(const Row& row, int seeds, CorrectedErrors& errors) {
+  std::vector<double> moved, err;
+  std::vector<double> times;
+  int incomplete = 0;
+  for (const char* variant : {"SCI", "OI", "OI stream"}) {
+    const Protocol p = variant[0] == 'S' ? Protocol::Sci : Protocol::Oi;
+    const bool stream = std::string(variant) == "OI stream";
+    for (int s = 1; s <= seeds; ++s) {
+      const unsigned seed = static_cast<unsigned>(s * 7919 + row.duration_ms + row.velocity_mm_s);
+      if (!stream) moved.push_back(open_loop_moved(row, p, seed));
+      const Corrected c = corrected_move(row, p, stream, seed, Tyres::Calibrated);
+      if (row.velocity_mm_s == 200) {
+        errors.nominal_tyres_200.push_back(corrected_move(row, p, stream, seed, Tyres::Nominal).error_in);
+        errors.uncalibrated_200.push_back(corrected_move(row, p, stream, seed, Tyres::Uncalibrated).error_in);
       }
+      err.push_back(c.error_in);
+      times.push_back(c.time_s);
+      if (!c.completed) ++incomplete;
+      errors.runs.push_back({{"protocol", variant},
+                             {"velocity_mm_s", row.velocity_mm_s},
+                             {"duration_ms", row.duration_ms},
+                             {"seed", seed},
+                             {"err_in", c.error_in},
+                             {"odometry_err_in", c.odometry_in},
+                             {"time_s", c.time_s},
+                             {"completed", c.completed}});
     }
-    const double cmd_in = commanded_in(row);
-    const double moved_in = mean(moved);
-    out["open_loop"].push_back({{"velocity_mm_s", row.velocity_mm_s},
-                                {"duration_ms", row.duration_ms},
-                                {"commanded_in", cmd_in},
-                                {"moved_in", moved_in},
-                                {"thesis_moved_in", row.thesis_moved_in},
-                                {"moved_in_min", *std::min_element(moved.begin(), moved.end())},
-                                {"moved_in_max", *std::max_element(moved.begin(), moved.end())}});
-    all_err.insert(all_err.end(), err.begin(), err.end());
-    (row.velocity_mm_s == 200 ? err_200 : err_100)
-        .insert((row.velocity_mm_s == 200 ? err_200 : err_100).end(), err.begin(), err.end());
-    std::printf("%-6d %-6d %-9.2f | %-9.2f %-9.2f | %-9.2f %-9.2f | %-9.3f %-10.3f %-9.2f%s\n", row.velocity_mm_s,
-                row.duration_ms, cmd_in, row.thesis_moved_in, cmd_in - row.thesis_moved_in, moved_in, cmd_in - moved_in,
-                mean(err), *std::max_element(err.begin(), err.end()), mean(times),
-                incomplete ? "  (some steps did not complete)" : "");
   }
-  const auto max_of = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
-  const auto within = [](const std::vector<double>& v, double limit) {
-    return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double e) { return e <= limit; })) /
-           static_cast<double>(v.size());
-  };
-  out["corrected"] = {{"mean_err_in", mean(all_err)},
-                      {"max_err_in", max_of(all_err)},
-                      {"mean_err_in_200", mean(err_200)},
-                      {"max_err_in_200", max_of(err_200)},
-                      {"mean_err_in_100", mean(err_100)},
-                      {"max_err_in_100", max_of(err_100)},
-                      {"goal_in", 0.5},
-                      {"fraction_200_within_goal", within(err_200, 0.5)},
-                      {"mean_err_in_200_nominal_tyres", mean(nominal_tyre_err_200)},
-                      {"max_err_in_200_nominal_tyres", max_of(nominal_tyre_err_200)},
-                      {"mean_err_in_200_uncalibrated", mean(uncalibrated_err_200)},
-                      {"max_err_in_200_uncalibrated", max_of(uncalibrated_err_200)},
-                      {"odometry", "calibrated once per robot against the camera (60 in straight, 2 turns)"},
-                      {"runs", corrected_rows}};
-  out["seeds_per_row_and_variant"] = seeds;
-  out["variants"] = {"SCI", "OI", "OI stream"};
+  const double cmd_in = commanded_in(row);
+  const double moved_in = mean(moved);
+  errors.all.insert(errors.all.end(), err.begin(), err.end());
+  std::vector<double>& by_speed = row.velocity_mm_s == 200 ? errors.at_200 : errors.at_100;
+  by_speed.insert(by_speed.end(), err.begin(), err.end());
+  std::printf("%-6d %-6d %-9.2f | %-9.2f %-9.2f | %-9.2f %-9.2f | %-9.3f %-10.3f %-9.2f%s\n", row.velocity_mm_s,
+              row.duration_ms, cmd_in, row.thesis_moved_in, cmd_in - row.thesis_moved_in, moved_in, cmd_in - moved_in,
+              mean(err), max_of(err), mean(times), incomplete ? "  (some steps did not complete)" : "");
+  return {{"velocity_mm_s", row.velocity_mm_s},
+          {"duration_ms", row.duration_ms},
+          {"commanded_in", cmd_in},
+          {"moved_in", moved_in},
+          {"thesis_moved_in", row.thesis_moved_in},
+          {"moved_in_min", *std::min_element(moved.begin(), moved.end())},
+          {"moved_in_max", max_of(moved)}};
+}
+
+nlohmann::json corrected_json(const CorrectedErrors& e) {
+  return {{"mean_err_in", mean(e.all)},
+          {"max_err_in", max_of(e.all)},
+          {"mean_err_in_200", mean(e.at_200)},
+          {"max_err_in_200", max_of(e.at_200)},
+          {"mean_err_in_100", mean(e.at_100)},
+          {"max_err_in_100", max_of(e.at_100)},
+          {"goal_in", 0.5},
+          {"fraction_200_within_goal", within(e.at_200, 0.5)},
+          {"mean_err_in_200_nominal_tyres", mean(e.nominal_tyres_200)},
+          {"max_err_in_200_nominal_tyres", max_of(e.nominal_tyres_200)},
+          {"mean_err_in_200_uncalibrated", mean(e.uncalibrated_200)},
+          {"max_err_in_200_uncalibrated", max_of(e.uncalibrated_200)},
+          {"odometry", "calibrated once per robot against the camera (60 in straight, 2 turns)"},
+          {"runs", e.runs}};
+}
+
+void print_summary(const CorrectedErrors& e, int seeds) {
   std::printf(
       "\ncorrected placement error (odometry only during the move; odometry calibrated once per robot\n"
       "against the camera: 60 in straight and 2 turns), %d seeds x (SCI, OI, OI stream) per row:\n",
       seeds);
-  std::printf("  all:      mean %.3f in, max %.3f in\n", mean(all_err), max_of(all_err));
-  std::printf("  200 mm/s: mean %.3f in, max %.3f in, %.1f%% of runs <= 0.5 in (goal <= 0.5 in: %s)\n", mean(err_200),
-              max_of(err_200), 100.0 * within(err_200, 0.5),
-              max_of(err_200) <= 0.5 ? "met by every run" : (mean(err_200) <= 0.5 ? "met on average" : "NOT met"));
-  std::printf("  100 mm/s: mean %.3f in, max %.3f in\n", mean(err_100), max_of(err_100));
+  std::printf("  all:      mean %.3f in, max %.3f in\n", mean(e.all), max_of(e.all));
+  std::printf("  200 mm/s: mean %.3f in, max %.3f in, %.1f%% of runs <= 0.5 in (goal <= 0.5 in: %s)\n", mean(e.at_200),
+              max_of(e.at_200), 100.0 * within(e.at_200, 0.5),
+              max_of(e.at_200) <= 0.5 ? "met by every run" : (mean(e.at_200) <= 0.5 ? "met on average" : "NOT met"));
+  std::printf("  100 mm/s: mean %.3f in, max %.3f in\n", mean(e.at_100), max_of(e.at_100));
   std::printf("  200 mm/s without the calibration (worn tyres, nominal odometry): mean %.3f in, max %.3f in\n",
-              mean(uncalibrated_err_200), max_of(uncalibrated_err_200));
+              mean(e.uncalibrated_200), max_of(e.uncalibrated_200));
   std::printf(
       "  200 mm/s with nominal tyres (no wheel diameter / wheelbase error, which odometry\n"
       "  cannot see): mean %.3f in, max %.3f in\n",
-      mean(nominal_tyre_err_200), max_of(nominal_tyre_err_200));
-  if (!json_path.empty()) {
-    std::ofstream f(json_path);
+      mean(e.nominal_tyres_200), max_of(e.nominal_tyres_200));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  if (const std::optional<int> status = parse_args(argc, argv, args)) return *status;
+  nlohmann::json out;
+  out["open_loop"] = nlohmann::json::array();
+  CorrectedErrors errors;
+  print_header();
+  for (const Row& row : kTable4) out["open_loop"].push_back(run_row(row, args.seeds, errors));
+  out["corrected"] = corrected_json(errors);
+  out["seeds_per_row_and_variant"] = args.seeds;
+  out["variants"] = {"SCI", "OI", "OI stream"};
+  print_summary(errors, args.seeds);
+  if (!args.json_path.empty()) {
+    std::ofstream f(args.json_path);
     if (!f) {
-      std::cerr << "mint-bench-roomba: cannot write " << json_path << "\n";
+      std::cerr << "mint-bench-roomba: cannot write " << args.json_path << "\n";
       return 1;
     }
     f << out.dump(2) << "\n";
