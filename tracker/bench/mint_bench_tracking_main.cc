@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -25,6 +26,7 @@
 #include "tracker/baselines/baselines.hpp"
 #include "tracker/bench/bench_world.hpp"
 #include "tracker/bench/measured_error_model.hpp"
+#include "tracker/bench/tracking_cases.hpp"
 #include "tracker/tags.hpp"
 #include "tracker/tracker.hpp"
 
@@ -51,11 +53,6 @@ constexpr const char* kUsage =
                     write the SIFT tracker's error model measured here
                     (pose_source: model; the default is tracker/error_model.yaml)
 )";
-
-constexpr double kPxPerIn = 8.89;
-constexpr double kTagIn = 8.0;
-constexpr double kCycleS = 0.05;
-constexpr double kInPerMm = 1.0 / kMmPerInch;
 
 double mean(const std::vector<double>& v) {
   if (v.empty()) return NAN;
@@ -142,14 +139,6 @@ struct CaseResult {
   Stats methods[3];
   std::vector<double> sift_process_ms, sift_capture_ms;
   std::vector<double> colour_ms, fiducial_ms;
-};
-
-struct Case {
-  std::string name;
-  const CalibratedRig* rig;
-  std::vector<Path> paths;
-  tracker::RenderOptions render;
-  tracker::Lighting lighting;
 };
 
 std::vector<std::string> tag_specs_from(const std::string& dir) {
@@ -331,64 +320,18 @@ struct Bench {
   }
 };
 
-Rig grid4() {
-  Rig r{"grid4", 144, 120, {}};
-  const Point2 centres[4] = {{35, 27}, {107, 27}, {35, 81}, {107, 81}};
-  for (const auto& c : centres) {
-    RigCamera cam;
-    cam.pose.center_in = c;
-    cam.pose.px_per_in = kPxPerIn;
-    cam.lens = tracker::LensDistortion{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.06, 0.01, 0, 0}};
-    r.cameras.push_back(cam);
-  }
-  return r;
-}
-
-Rig rotated4() {
-  Rig r{"rotated4", 144, 120, {}};
-  struct P {
-    Point2 c;
-    double yaw, tilt;
-  };
-  const P poses[4] = {{{36, 30}, 30, 6}, {{106, 28}, -25, 8}, {{38, 84}, 90, 0}, {{104, 86}, 180, 5}};
-  for (const auto& p : poses) {
-    RigCamera cam;
-    cam.pose.center_in = p.c;
-    cam.pose.px_per_in = kPxPerIn;
-    cam.pose.yaw_deg = p.yaw;
-    cam.pose.tilt_deg = p.tilt;
-    cam.lens = tracker::LensDistortion{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.05, 0.008, 0, 0}};
-    r.cameras.push_back(cam);
-  }
-  return r;
-}
-
-Rig grid10() {
-  Rig r{"grid10", 350, 108, {}};
-  for (int row = 0; row < 2; ++row)
-    for (int col = 0; col < 5; ++col) {
-      RigCamera cam;
-      cam.pose.center_in = {35.0 + 70.0 * col, 27.0 + 54.0 * row};
-      cam.pose.px_per_in = kPxPerIn;
-      cam.lens = tracker::LensDistortion{cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.06, 0.01, 0, 0}};
-      r.cameras.push_back(cam);
-    }
-  return r;
-}
-
-double mm_s(double v) { return v * kInPerMm; }
-
 void print_stats_row(const std::string& label, const Stats& s) {
   std::printf("  %-12s %9.4f %9.4f %9.3f %8.1f%% %6ld %7ld\n", label.c_str(), mean(s.pos_in), p95(s.pos_in),
               mean(s.ori_deg), s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, s.samples);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Args {
   std::string json_path, tags_dir, error_model_path;
-  Bench bench;
   double exposure_ms = 10.0;
+};
+
+// The exit status when the command line says to stop (--help, a mistake).
+std::optional<int> parse_args(int argc, char** argv, Args& args, Bench& bench) {
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string flag = argv[i];
@@ -406,22 +349,21 @@ int main(int argc, char** argv) {
         std::cout << kUsage;
         return 0;
       } else if (flag == "--json") {
-        json_path = value();
+        args.json_path = value();
       } else if (flag == "--write-error-model") {
-        error_model_path = value();
+        args.error_model_path = value();
       } else if (flag == "--tags") {
-        tags_dir = value();
+        args.tags_dir = value();
       } else if (flag == "--seed") {
         const double s = number(value());
         if (s < 0 || s != std::floor(s)) throw std::invalid_argument("--seed must be a non-negative integer");
         bench.seed = static_cast<unsigned>(s);
       } else if (flag == "--exposure-ms") {
-        exposure_ms = number(value());
-        if (exposure_ms < 0 || exposure_ms > 100) throw std::invalid_argument("--exposure-ms must be in 0..100");
+        args.exposure_ms = number(value());
+        if (args.exposure_ms < 0 || args.exposure_ms > 100) throw std::invalid_argument("--exposure-ms must be in 0..100");
       } else if (flag == "--cycles") {
         const double n = number(value());
-        if (n < 1 || n > 10000 || n != std::floor(n))
-          throw std::invalid_argument("--cycles must be an integer 1..10000");
+        if (n < 1 || n > 10000 || n != std::floor(n)) throw std::invalid_argument("--cycles must be an integer 1..10000");
         bench.cycles = static_cast<int>(n);
       } else if (flag == "--roi-scale") {
         const double r = number(value());
@@ -435,254 +377,245 @@ int main(int argc, char** argv) {
     std::cerr << "mint-bench-tracking: " << e.what() << "\n";
     return 2;
   }
+  return std::nullopt;
+}
 
+// The robots' tags (the user's first, then generated ones up to 12), said
+// with the set-up, and trained at the cameras' scale.
+void prepare_tags(Bench& bench, const Args& args) {
+  std::vector<std::string> user_tags;
+  if (!args.tags_dir.empty()) user_tags = tag_specs_from(args.tags_dir);
+  for (const auto& t : user_tags) bench.specs.push_back(t);
+  for (int n = 0; bench.specs.size() < 12 && n < tracker::kBuiltinTagCount; ++n) {
+    const std::string s = "builtin:" + std::to_string(n);
+    if (std::find(bench.specs.begin(), bench.specs.end(), s) == bench.specs.end()) bench.specs.push_back(s);
+  }
+  std::printf("mint-bench-tracking: seed %u, %d cycles per case, exposure %.1f ms, ROI SIFT scale %.2f, tags: %s\n",
+              bench.seed, bench.cycles, args.exposure_ms, bench.options.match.sift.roi_scale,
+              args.tags_dir.empty() ? "generated (builtin:0..)" : args.tags_dir.c_str());
+  std::printf("OpenCV threads: %d", cv::getNumThreads());
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    char buf[64] = {0};
+    if (std::fgets(buf, sizeof buf, f)) std::printf(", load average at start: %s", buf);
+    std::fclose(f);
+  } else {
+    std::printf("\n");
+  }
+  const auto a = std::chrono::steady_clock::now();
+  bench.library =
+      tracker::TagLibrary(bench.specs, kTagIn, tracker::training_for(kPxPerIn, bench.options.match.sift.roi_scale));
+  std::printf("training: %zu tags in %.0f ms\n", bench.specs.size(), ms_since(a));
+}
+
+// Each rig's calibration against its hidden truth and its coverage, as a
+// table and as JSON.
+json report_calibration(const std::vector<const CalibratedRig*>& rigs) {
+  json calibration_json = json::object();
+  std::printf("\n%-10s %-6s %8s %8s %8s %12s %12s\n", "rig", "camera", "markers", "rms_px", "max_px", "vs_truth_in",
+              "max_vs_truth");
+  for (const CalibratedRig* rig : rigs) {
+    json cams = json::array();
+    for (size_t k = 0; k < rig->calibration.size(); ++k) {
+      const auto& cal = rig->calibration[k];
+      std::printf("%-10s %-6s %8d %8.3f %8.3f %12.4f %12.4f\n", rig->rig.name.c_str(), cal.camera_id.c_str(),
+                  cal.markers_seen, cal.rms_reprojection_px, cal.max_reprojection_px, rig->mean_error_in[k],
+                  rig->max_error_in[k]);
+      cams.push_back({{"camera", cal.camera_id},
+                      {"markers", cal.markers_seen},
+                      {"rms_reprojection_px", cal.rms_reprojection_px},
+                      {"mean_error_vs_truth_in", rig->mean_error_in[k]},
+                      {"max_error_vs_truth_in", rig->max_error_in[k]}});
+    }
+    json gaps = json::array();
+    for (const auto& g : rig->coverage.gaps)
+      gaps.push_back({{"min_x_in", g.min_x_in},
+                      {"max_x_in", g.max_x_in},
+                      {"min_y_in", g.min_y_in},
+                      {"max_y_in", g.max_y_in},
+                      {"area_in2", g.area_in2}});
+    std::printf("%-10s coverage %.1f%%, seams %.1f%%; %s", rig->rig.name.c_str(), 100 * rig->coverage.covered_fraction,
+                100 * rig->coverage.overlap_fraction, tracker::calibrate::describe_gaps(rig->coverage).c_str());
+    calibration_json[rig->rig.name] = {
+        {"cameras", cams}, {"covered_fraction", rig->coverage.covered_fraction}, {"gaps", gaps}};
+  }
+  return calibration_json;
+}
+
+// The accuracy cases: per case and over all of them, per method.
+struct Accuracy {
+  std::vector<CaseResult> results;
+  Stats totals[3];
+  std::vector<double> colour_ms, fiducial_ms;
+};
+
+Accuracy run_cases(Bench& bench, const std::vector<Case>& cases) {
+  Accuracy acc;
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const auto a = std::chrono::steady_clock::now();
+    acc.results.push_back(bench.run_case(cases[k], 100.0 * (k + 1)));
+    const CaseResult& r = acc.results.back();
+    for (int m = 0; m < 3; ++m) acc.totals[m].merge(r.methods[m]);
+    acc.colour_ms.insert(acc.colour_ms.end(), r.colour_ms.begin(), r.colour_ms.end());
+    acc.fiducial_ms.insert(acc.fiducial_ms.end(), r.fiducial_ms.begin(), r.fiducial_ms.end());
+    std::fprintf(stderr, "case %s: %.1f s\n", cases[k].name.c_str(), ms_since(a) / 1000);
+  }
+  return acc;
+}
+
+void print_accuracy(const Accuracy& acc) {
+  std::printf("\naccuracy on the same frames (every degradation at once, robots at up to 500 mm/s)\n");
+  std::printf("  %-12s %9s %9s %9s %9s %6s %7s\n", "method", "mean_in", "p95_in", "mean_deg", "detect", "swaps",
+              "samples");
+  for (const auto& r : acc.results) {
+    std::printf(" case %s\n", r.name.c_str());
+    for (int m = 0; m < 3; ++m) print_stats_row(kMethods[m], r.methods[m]);
+  }
+  std::printf(" all cases\n");
+  for (int m = 0; m < 3; ++m) print_stats_row(kMethods[m], acc.totals[m]);
+}
+
+// The tracker's own per-cycle cost (rendering excluded; real cameras
+// deliver frames without CPU cost to the tracker).
+struct Timings {
+  Bench::Timing full_scan, twelve;
+  std::map<int, Bench::Timing> predictive;  // by moving robots, 1..4
+  double load_before = NAN, load_after = NAN;
+};
+
+Timings run_timings(Bench& bench, const CalibratedRig& grid, const CalibratedRig& wide, const std::vector<Path>& six) {
+  Timings t;
+  const auto a = std::chrono::steady_clock::now();
+  t.load_before = load_average();
+  t.full_scan = bench.time_full_scan(grid, six, 900.0);
+  for (int k = 1; k <= 4; ++k)
+    t.predictive[k] = bench.time_predictive(grid, std::vector<Path>(six.begin(), six.begin() + k), 1000.0 + 100 * k);
+  t.twelve = bench.time_predictive(wide, twelve_paths(), 2000.0);
+  t.load_after = load_average();
+  std::fprintf(stderr, "timing: %.1f s\n", ms_since(a) / 1000);
+  return t;
+}
+
+void print_timings(const Timings& t, const Accuracy& acc) {
+  std::printf(
+      "\ntiming (tracker process time per cycle, wall clock; rendering reported apart; load average %.2f -> %.2f on %u cores)\n",
+      t.load_before, t.load_after, std::thread::hardware_concurrency());
+  std::printf("  %-34s %9s %9s %9s %10s %9s %9s\n", "", "mean_ms", "median_ms", "cpu_ms", "render_ms", "detect",
+              "goal_ms");
+  const auto row = [](const char* label, const Bench::Timing& tm, const char* goal) {
+    std::printf("  %-34s %9.2f %9.2f %9.2f %10.1f %8.1f%% %9s\n", label, tm.process_ms, tm.median_ms, tm.cpu_ms,
+                tm.render_ms, 100 * tm.detect_rate, goal);
+  };
+  row("full scan, 4 cameras, 6 robots", t.full_scan, "<= 100");
+  for (int k = 1; k <= 4; ++k) {
+    char label[64];
+    std::snprintf(label, sizeof label, "predictive, %d moving robot(s)", k);
+    row(label, t.predictive.at(k), k == 4 ? "<= 12" : "");
+  }
+  row("predictive, 12 robots, 10 cameras", t.twelve, "<= 40");
+  std::printf(
+      "  (mean/median: wall clock of the tracker's processing; cpu: CPU time of the whole cycle on all\n"
+      "   threads, cropping the cameras' frames included, rendering excluded)\n");
+  std::printf("  %-34s %9.1f\n", "colour-blob baseline (4 full frames)", mean(acc.colour_ms));
+  std::printf("  %-34s %9.1f\n", "fiducial baseline (4 full frames)", mean(acc.fiducial_ms));
+}
+
+void print_goals(const Accuracy& acc, const Timings& t) {
+  const Stats& s = acc.totals[0];
+  const Bench::Timing& four = t.predictive.at(4);
+  std::printf("\nSIFT against the goals\n");
+  std::printf(
+      "  mean position error %.4f in (goal <= 0.03), p95 %.4f in (<= 0.08), mean heading error %.3f deg (<= 0.2)\n",
+      mean(s.pos_in), p95(s.pos_in), mean(s.ori_deg));
+  std::printf(
+      "  detection %.2f%% (>= 99%%), identity swaps %ld (0); baselines' mean error: colour %.4f in, fiducial %.4f in\n",
+      s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, mean(acc.totals[1].pos_in),
+      mean(acc.totals[2].pos_in));
+  std::printf(
+      "  predictive 4 robots %.2f ms (<= 12, <= 3 per robot: %.2f), full scan %.1f ms (<= 100), 12 robots/10 cameras %.2f ms (<= 40)\n",
+      four.process_ms, four.process_ms / 4, t.full_scan.process_ms, t.twelve.process_ms);
+}
+
+void write_json(const Args& args, const Bench& bench, const Accuracy& acc, const Timings& t,
+                const json& calibration_json, double wall_s) {
+  json out;
+  for (int m = 0; m < 3; ++m) out["methods"][kMethods[m]] = acc.totals[m].to_json();
+  out["full_scan_ms"] = t.full_scan.process_ms;
+  for (int k = 1; k <= 4; ++k) {
+    out["predictive_ms"][std::to_string(k)] = t.predictive.at(k).process_ms;
+    out["tracking_inputs_per_s"][std::to_string(k)] = 1000.0 / t.predictive.at(k).process_ms;
+  }
+  out["predictive_12_nodes_10_cams_ms"] = t.twelve.process_ms;
+  for (const auto& r : acc.results)
+    for (int m = 0; m < 3; ++m) out["cases"][r.name][kMethods[m]] = r.methods[m].to_json();
+  for (int k = 1; k <= 4; ++k) {
+    out["predictive_median_ms"][std::to_string(k)] = t.predictive.at(k).median_ms;
+    out["predictive_cpu_ms"][std::to_string(k)] = t.predictive.at(k).cpu_ms;
+  }
+  out["predictive_12_nodes_10_cams_median_ms"] = t.twelve.median_ms;
+  out["predictive_12_nodes_10_cams_cpu_ms"] = t.twelve.cpu_ms;
+  out["full_scan_cpu_ms"] = t.full_scan.cpu_ms;
+  out["load_average_during_timing"] = {t.load_before, t.load_after};
+  out["render_ms_per_cycle"] = {{"4_cameras", t.full_scan.render_ms}, {"10_cameras", t.twelve.render_ms}};
+  out["baseline_ms_per_cycle"] = {{"color_blob", mean(acc.colour_ms)}, {"fiducial", mean(acc.fiducial_ms)}};
+  out["calibration"] = calibration_json;
+  out["setup"] = {{"seed", bench.seed},
+                  {"cycles_per_case", bench.cycles},
+                  {"cycle_ms", kCycleS * 1000},
+                  {"exposure_ms", args.exposure_ms},
+                  {"px_per_in", kPxPerIn},
+                  {"tag_in", kTagIn},
+                  {"tags", std::vector<std::string>(bench.specs.begin(), bench.specs.begin() + 6)},
+                  {"opencv_threads", cv::getNumThreads()},
+                  {"roi_scale", bench.options.match.sift.roi_scale},
+                  {"tracking_inputs_per_s_is", "1000 / predictive_ms: pose updates per robot per second"},
+                  {"wall_s", wall_s}};
+  std::ofstream f(args.json_path);
+  if (!f) throw std::runtime_error(args.json_path + ": cannot write");
+  f << out.dump(2) << "\n";
+  std::printf("\nwrote %s\n", args.json_path.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  Bench bench;
+  if (const std::optional<int> status = parse_args(argc, argv, args, bench)) return *status;
   try {
     const auto wall0 = std::chrono::steady_clock::now();
     bench.rng.seed(bench.seed);
-    std::vector<std::string> user_tags;
-    if (!tags_dir.empty()) user_tags = tag_specs_from(tags_dir);
-    for (const auto& t : user_tags) bench.specs.push_back(t);
-    for (int n = 0; bench.specs.size() < 12 && n < tracker::kBuiltinTagCount; ++n) {
-      const std::string s = "builtin:" + std::to_string(n);
-      if (std::find(bench.specs.begin(), bench.specs.end(), s) == bench.specs.end()) bench.specs.push_back(s);
-    }
-    std::printf("mint-bench-tracking: seed %u, %d cycles per case, exposure %.1f ms, ROI SIFT scale %.2f, tags: %s\n",
-                bench.seed, bench.cycles, exposure_ms, bench.options.match.sift.roi_scale,
-                tags_dir.empty() ? "generated (builtin:0..)" : tags_dir.c_str());
-    std::printf("OpenCV threads: %d", cv::getNumThreads());
-    if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-      char buf[64] = {0};
-      if (std::fgets(buf, sizeof buf, f)) std::printf(", load average at start: %s", buf);
-      std::fclose(f);
-    } else {
-      std::printf("\n");
-    }
-
-    auto a = std::chrono::steady_clock::now();
-    bench.library =
-        tracker::TagLibrary(bench.specs, kTagIn, tracker::training_for(kPxPerIn, bench.options.match.sift.roi_scale));
-    std::printf("training: %zu tags in %.0f ms\n", bench.specs.size(), ms_since(a));
+    prepare_tags(bench, args);
 
     // Every degradation at once.
     tracker::RenderOptions render;  // supersampled, noise, optical blur, vignetting, lighting, MJPEG
-    render.exposure_s = exposure_ms / 1000.0;
+    render.exposure_s = args.exposure_ms / 1000.0;
     tracker::Lighting lighting;  // uneven (a pool of light) and changing (flicker)
     lighting.flicker_amplitude = 0.1;
     lighting.flicker_period_s = 3.0;
 
-    a = std::chrono::steady_clock::now();
+    const auto a = std::chrono::steady_clock::now();
     const CalibratedRig rig_a = calibrate_rig(grid4(), render, bench.seed, 3, 4);
     const CalibratedRig rig_b = calibrate_rig(rotated4(), render, bench.seed + 1, 3, 4);
     const CalibratedRig rig_c = calibrate_rig(grid10(), render, bench.seed + 2, 2, 2);
     std::printf("calibration from rendered marker frames: %.1f s\n", ms_since(a) / 1000);
-    json calibration_json = json::object();
-    std::printf("\n%-10s %-6s %8s %8s %8s %12s %12s\n", "rig", "camera", "markers", "rms_px", "max_px", "vs_truth_in",
-                "max_vs_truth");
-    for (const CalibratedRig* rig : {&rig_a, &rig_b, &rig_c}) {
-      json cams = json::array();
-      for (size_t k = 0; k < rig->calibration.size(); ++k) {
-        const auto& cal = rig->calibration[k];
-        std::printf("%-10s %-6s %8d %8.3f %8.3f %12.4f %12.4f\n", rig->rig.name.c_str(), cal.camera_id.c_str(),
-                    cal.markers_seen, cal.rms_reprojection_px, cal.max_reprojection_px, rig->mean_error_in[k],
-                    rig->max_error_in[k]);
-        cams.push_back({{"camera", cal.camera_id},
-                        {"markers", cal.markers_seen},
-                        {"rms_reprojection_px", cal.rms_reprojection_px},
-                        {"mean_error_vs_truth_in", rig->mean_error_in[k]},
-                        {"max_error_vs_truth_in", rig->max_error_in[k]}});
-      }
-      json gaps = json::array();
-      for (const auto& g : rig->coverage.gaps)
-        gaps.push_back({{"min_x_in", g.min_x_in},
-                        {"max_x_in", g.max_x_in},
-                        {"min_y_in", g.min_y_in},
-                        {"max_y_in", g.max_y_in},
-                        {"area_in2", g.area_in2}});
-      std::printf("%-10s coverage %.1f%%, seams %.1f%%; %s", rig->rig.name.c_str(),
-                  100 * rig->coverage.covered_fraction, 100 * rig->coverage.overlap_fraction,
-                  tracker::calibrate::describe_gaps(rig->coverage).c_str());
-      calibration_json[rig->rig.name] = {
-          {"cameras", cams}, {"covered_fraction", rig->coverage.covered_fraction}, {"gaps", gaps}};
-    }
+    const json calibration_json = report_calibration({&rig_a, &rig_b, &rig_c});
 
-    // Robot peak speeds up to 500 mm/s.
-    const double v500 = mm_s(500), v450 = mm_s(450), v400 = mm_s(400), v350 = mm_s(350), v300 = mm_s(300),
-                 v250 = mm_s(250);
-    std::vector<Case> cases;
-    cases.push_back({"one_camera",
-                     &rig_a,
-                     {shuttle({24, 22}, 0.3, 6, v500, 0.0), circle({48, 34}, 6, v250, 1.0),
-                      shuttle({96, 20}, 2.0, 6, v450, 2.0), circle({120, 36}, 6, v300, 0.5),
-                      shuttle({30, 80}, -1.0, 6, v400, 1.5), shuttle({112, 86}, 1.2, 6, v350, 2.5)},
-                     render,
-                     lighting});
-    cases.push_back({"seam_2_cameras",
-                     &rig_a,
-                     {shuttle({71, 22}, 0.0, 7, v500, 0.0), circle({71, 86}, 6, v300, 1.0),
-                      shuttle({24, 54}, kPi / 2, 7, v450, 2.0), circle({118, 54}, 5, v250, 0.5),
-                      shuttle({45, 28}, 1.0, 5, v400, 1.5), shuttle({100, 82}, 2.5, 5, v350, 2.5)},
-                     render,
-                     lighting});
-    cases.push_back({"corner_4_cameras",
-                     &rig_a,
-                     {circle({71, 54}, 4, v300, 0.0), shuttle({50, 54}, kPi / 2, 5, v450, 1.0),
-                      shuttle({92, 54}, kPi / 2, 5, v500, 2.0), shuttle({71, 33}, 0.0, 5, v400, 0.5),
-                      shuttle({71, 76}, 0.0, 5, v350, 1.5), circle({30, 25}, 6, v250, 2.5)},
-                     render,
-                     lighting});
-    cases.push_back({"rotated_cameras",
-                     &rig_b,
-                     {shuttle({36, 30}, 0.5, 6, v500, 0.0), shuttle({72, 30}, 0.0, 5, v450, 1.0),
-                      circle({106, 28}, 5, v250, 2.0), shuttle({38, 84}, kPi / 2, 6, v400, 0.5),
-                      circle({104, 86}, 6, v300, 1.5), shuttle({22, 100}, 0.0, 4, v350, 2.5)},
-                     render,
-                     lighting});
-    tracker::Lighting changing = lighting;
-    changing.gain = 0.85;
-    changing.flicker_amplitude = 0.35;
-    changing.flicker_period_s = 1.2;
-    changing.spot_gain = 0.5;
-    changing.spot_in = {100, 40};
-    cases.push_back({"lighting_change",
-                     &rig_a,
-                     {shuttle({24, 22}, 1.3, 6, v450, 0.7), circle({48, 34}, 6, v300, 2.0),
-                      shuttle({96, 20}, 0.4, 6, v500, 1.1), circle({120, 36}, 6, v250, 0.2),
-                      shuttle({30, 80}, 0.2, 6, v350, 2.2), shuttle({112, 86}, -0.6, 6, v400, 0.9)},
-                     render,
-                     changing});
-    tracker::RenderOptions rough = render;
-    rough.noise_sigma = 7.0;
-    rough.blur_sigma = 1.4;
-    cases.push_back({"blur_noise",
-                     &rig_a,
-                     {shuttle({71, 22}, 0.2, 7, v450, 0.3), circle({71, 86}, 6, v250, 1.3),
-                      shuttle({24, 54}, 1.4, 7, v500, 2.3), circle({118, 54}, 5, v300, 0.8),
-                      shuttle({45, 28}, 2.2, 5, v350, 1.8), shuttle({100, 82}, -2.0, 5, v400, 2.8)},
-                     rough,
-                     lighting});
+    const std::vector<Case> cases = accuracy_cases(rig_a, rig_b, render, lighting);
+    const Accuracy acc = run_cases(bench, cases);
+    print_accuracy(acc);
+    const Timings timings = run_timings(bench, rig_a, rig_c, cases[0].paths);
+    print_timings(timings, acc);
+    print_goals(acc, timings);
 
-    std::vector<CaseResult> results;
-    Stats totals[3];
-    std::vector<double> colour_ms, fiducial_ms;
-    for (size_t k = 0; k < cases.size(); ++k) {
-      a = std::chrono::steady_clock::now();
-      results.push_back(bench.run_case(cases[k], 100.0 * (k + 1)));
-      for (int m = 0; m < 3; ++m) totals[m].merge(results.back().methods[m]);
-      colour_ms.insert(colour_ms.end(), results.back().colour_ms.begin(), results.back().colour_ms.end());
-      fiducial_ms.insert(fiducial_ms.end(), results.back().fiducial_ms.begin(), results.back().fiducial_ms.end());
-      std::fprintf(stderr, "case %s: %.1f s\n", cases[k].name.c_str(), ms_since(a) / 1000);
-    }
-
-    std::printf("\naccuracy on the same frames (every degradation at once, robots at up to 500 mm/s)\n");
-    std::printf("  %-12s %9s %9s %9s %9s %6s %7s\n", "method", "mean_in", "p95_in", "mean_deg", "detect", "swaps",
-                "samples");
-    for (const auto& r : results) {
-      std::printf(" case %s\n", r.name.c_str());
-      for (int m = 0; m < 3; ++m) print_stats_row(kMethods[m], r.methods[m]);
-    }
-    std::printf(" all cases\n");
-    for (int m = 0; m < 3; ++m) print_stats_row(kMethods[m], totals[m]);
-
-    // Timing: the tracker's own per-cycle cost (rendering excluded; real
-    // cameras deliver frames without CPU cost to the tracker).
-    a = std::chrono::steady_clock::now();
-    const double load_before = load_average();
-    const std::vector<Path> six = cases[0].paths;
-    const Bench::Timing full_scan = bench.time_full_scan(rig_a, six, 900.0);
-    const double full_scan_ms = full_scan.process_ms;
-    std::map<int, Bench::Timing> predictive;
-    for (int k = 1; k <= 4; ++k)
-      predictive[k] = bench.time_predictive(rig_a, std::vector<Path>(six.begin(), six.begin() + k), 1000.0 + 100 * k);
-    std::vector<Path> twelve;
-    for (int i = 0; i < 12; ++i) {
-      const Point2 centre{35.0 + 70.0 * (i % 5) + (i >= 10 ? 20.0 : 0.0), i < 5 ? 24.0 : (i < 10 ? 84.0 : 54.0)};
-      twelve.push_back(i % 3 == 1 ? circle(centre, 5, v300, 0.4 * i)
-                                  : shuttle(centre, 0.5 * i, 6, v500 - 10.0 * i, 0.3 * i));
-    }
-    const Bench::Timing twelve_timing = bench.time_predictive(rig_c, twelve, 2000.0);
-    const double load_after = load_average();
-    std::fprintf(stderr, "timing: %.1f s\n", ms_since(a) / 1000);
-
-    std::printf(
-        "\ntiming (tracker process time per cycle, wall clock; rendering reported apart; load average %.2f -> %.2f on %u cores)\n",
-        load_before, load_after, std::thread::hardware_concurrency());
-    std::printf("  %-34s %9s %9s %9s %10s %9s %9s\n", "", "mean_ms", "median_ms", "cpu_ms", "render_ms", "detect",
-                "goal_ms");
-    const auto row = [](const char* label, const Bench::Timing& t, const char* goal) {
-      std::printf("  %-34s %9.2f %9.2f %9.2f %10.1f %8.1f%% %9s\n", label, t.process_ms, t.median_ms, t.cpu_ms,
-                  t.render_ms, 100 * t.detect_rate, goal);
-    };
-    row("full scan, 4 cameras, 6 robots", full_scan, "<= 100");
-    for (int k = 1; k <= 4; ++k) {
-      char label[64];
-      std::snprintf(label, sizeof label, "predictive, %d moving robot(s)", k);
-      row(label, predictive[k], k == 4 ? "<= 12" : "");
-    }
-    row("predictive, 12 robots, 10 cameras", twelve_timing, "<= 40");
-    std::printf(
-        "  (mean/median: wall clock of the tracker's processing; cpu: CPU time of the whole cycle on all\n"
-        "   threads, cropping the cameras' frames included, rendering excluded)\n");
-    std::printf("  %-34s %9.1f\n", "colour-blob baseline (4 full frames)", mean(colour_ms));
-    std::printf("  %-34s %9.1f\n", "fiducial baseline (4 full frames)", mean(fiducial_ms));
-
-    const Stats& s = totals[0];
-    std::printf("\nSIFT against the goals\n");
-    std::printf(
-        "  mean position error %.4f in (goal <= 0.03), p95 %.4f in (<= 0.08), mean heading error %.3f deg (<= 0.2)\n",
-        mean(s.pos_in), p95(s.pos_in), mean(s.ori_deg));
-    std::printf(
-        "  detection %.2f%% (>= 99%%), identity swaps %ld (0); baselines' mean error: colour %.4f in, fiducial %.4f in\n",
-        s.samples ? 100.0 * s.detected / s.samples : NAN, s.id_swaps, mean(totals[1].pos_in), mean(totals[2].pos_in));
-    std::printf(
-        "  predictive 4 robots %.2f ms (<= 12, <= 3 per robot: %.2f), full scan %.1f ms (<= 100), 12 robots/10 cameras %.2f ms (<= 40)\n",
-        predictive[4].process_ms, predictive[4].process_ms / 4, full_scan_ms, twelve_timing.process_ms);
-
-    if (!error_model_path.empty()) {
+    if (!args.error_model_path.empty()) {
       std::string command = "mint-bench-tracking";
       for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-      const auto m =
-          write_measured_error_model(bench.sift_samples, command, kCycleS, predictive[4].cpu_ms, error_model_path);
+      const auto m = write_measured_error_model(bench.sift_samples, command, kCycleS, timings.predictive.at(4).cpu_ms,
+                                                args.error_model_path);
       std::printf("\nwrote the error model (%ld samples, along %.4f in, across %.4f in, heading %.3f deg) to %s\n",
-                  m.samples, m.along_in.sigma, m.across_in.sigma, m.heading_deg.sigma, error_model_path.c_str());
+                  m.samples, m.along_in.sigma, m.across_in.sigma, m.heading_deg.sigma, args.error_model_path.c_str());
     }
-    if (!json_path.empty()) {
-      json out;
-      for (int m = 0; m < 3; ++m) out["methods"][kMethods[m]] = totals[m].to_json();
-      out["full_scan_ms"] = full_scan_ms;
-      for (int k = 1; k <= 4; ++k) {
-        out["predictive_ms"][std::to_string(k)] = predictive[k].process_ms;
-        out["tracking_inputs_per_s"][std::to_string(k)] = 1000.0 / predictive[k].process_ms;
-      }
-      out["predictive_12_nodes_10_cams_ms"] = twelve_timing.process_ms;
-      for (const auto& r : results)
-        for (int m = 0; m < 3; ++m) out["cases"][r.name][kMethods[m]] = r.methods[m].to_json();
-      for (int k = 1; k <= 4; ++k) {
-        out["predictive_median_ms"][std::to_string(k)] = predictive[k].median_ms;
-        out["predictive_cpu_ms"][std::to_string(k)] = predictive[k].cpu_ms;
-      }
-      out["predictive_12_nodes_10_cams_median_ms"] = twelve_timing.median_ms;
-      out["predictive_12_nodes_10_cams_cpu_ms"] = twelve_timing.cpu_ms;
-      out["full_scan_cpu_ms"] = full_scan.cpu_ms;
-      out["load_average_during_timing"] = {load_before, load_after};
-      out["render_ms_per_cycle"] = {{"4_cameras", full_scan.render_ms}, {"10_cameras", twelve_timing.render_ms}};
-      out["baseline_ms_per_cycle"] = {{"color_blob", mean(colour_ms)}, {"fiducial", mean(fiducial_ms)}};
-      out["calibration"] = calibration_json;
-      out["setup"] = {{"seed", bench.seed},
-                      {"cycles_per_case", bench.cycles},
-                      {"cycle_ms", kCycleS * 1000},
-                      {"exposure_ms", exposure_ms},
-                      {"px_per_in", kPxPerIn},
-                      {"tag_in", kTagIn},
-                      {"tags", std::vector<std::string>(bench.specs.begin(), bench.specs.begin() + 6)},
-                      {"opencv_threads", cv::getNumThreads()},
-                      {"roi_scale", bench.options.match.sift.roi_scale},
-                      {"tracking_inputs_per_s_is", "1000 / predictive_ms: pose updates per robot per second"},
-                      {"wall_s", ms_since(wall0) / 1000}};
-      std::ofstream f(json_path);
-      if (!f) throw std::runtime_error(json_path + ": cannot write");
-      f << out.dump(2) << "\n";
-      std::printf("\nwrote %s\n", json_path.c_str());
-    }
+    if (!args.json_path.empty()) write_json(args, bench, acc, timings, calibration_json, ms_since(wall0) / 1000);
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "mint-bench-tracking: " << e.what() << "\n";
