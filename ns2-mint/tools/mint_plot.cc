@@ -46,7 +46,8 @@ struct RunLog {
   mint::ns2::LagMeter lag;  // real-time runs: capture -> simulation, per pose
 };
 
-void read_record(const json& rec, RunLog& log) {
+// rec is not const: a missing key reads as null (a const json has no such key to read).
+void read_record(json& rec, RunLog& log) {
   const std::string type = rec.value("type", "");
   log.t_end = std::max(log.t_end, rec.value("t", 0.0));
   auto& robots = log.robots;
