@@ -43,6 +43,17 @@ class FrameSource {
   // the requested ROIs clipped to the frame (empty ones dropped); no ROIs ->
   // one ROI, the whole frame. Throws FrameSourceError.
   virtual Frame capture(double t_s, const std::vector<cv::Rect>& rois) = 0;
+  // The same capture in parts, for a caller that spreads the ROIs of every
+  // camera over its threads: begin_capture() decides the frame (index, time,
+  // the clipped ROIs; it throws what capture() would) and returns it either
+  // complete (images.size() == rois.size()) or with no images, which the
+  // caller then fills, images[i] = render_part(frame, i) for every ROI i
+  // (images may be sized beforehand, the ones to render left empty).
+  // render_part may run for different ROIs of the frame at once, and while
+  // other sources render theirs; begin_capture is never called meanwhile.
+  // The pixels are those capture() delivers. Default: capture(), complete.
+  virtual Frame begin_capture(double t_s, const std::vector<cv::Rect>& rois) { return capture(t_s, rois); }
+  virtual cv::Mat render_part(const Frame& frame, size_t i) { return frame.images.at(i); }
   // After a failed capture (a camera unplugged): gets the device again, so
   // that the next capture can answer. Throws FrameSourceError while it
   // cannot. Sources with nothing to reopen leave it to the next capture.

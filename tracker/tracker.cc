@@ -22,6 +22,12 @@ double process_cpu_ms() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -199,24 +205,80 @@ std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id,
   throw TrackerError("tracker: unknown robot '" + robot_id + "'");
 }
 
-Tracker::ArenaBox Tracker::reach_of(const CameraModel& model) {
-  // The arena box a camera images, from its border (sampled densely; the
-  // slack covers a distorted border bulging between samples).
-  // A border that does not map back into the image (the horizon in view)
-  // bounds nothing: such a camera is never skipped.
-  constexpr double kSlackIn = 1.0;
-  const Polygon footprint = model.footprint(32);
-  bool bounded = true;
-  for (const auto& p : footprint) bounded = bounded && std::isfinite(p.x) && std::isfinite(p.y) && model.sees(p, -2.0);
-  if (!bounded) return {-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL};
-  ArenaBox box{footprint[0].x, footprint[0].x, footprint[0].y, footprint[0].y};
-  for (const auto& p : footprint)
-    box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y),
-    box.y1 = std::max(box.y1, p.y);
-  return {box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn};
+Tracker::CaptureTiming Tracker::capture_local(double t_s, std::vector<CameraCapture>& captures,
+                                              const std::vector<size_t>& local, bool match_rois) {
+  // Frames are begun in turn (a source's counters), then every ROI of every
+  // camera is one task: rendered, and in a predictive cycle matched against
+  // the tag it was asked for at once, so both cores stay busy through
+  // rendering and SIFT. What a task computes does not depend on where it ran.
+  const double cpu0 = process_cpu_ms();
+  std::vector<std::pair<size_t, size_t>> parts;  // (camera, frame ROI)
+  std::vector<bool> pending(captures.size(), false);
+  for (size_t c : local) {
+    CameraCapture& cap = captures[c];
+    try {
+      if (health_.reopen_due(c, t_s)) cameras_[c].source->reopen();
+      cap.frame = cameras_[c].source->begin_capture(t_s, cap.rects);
+      cap.ok = true;
+    } catch (const std::exception& e) {
+      cap.ok = false;
+      cap.error = e.what();
+      continue;
+    }
+    pending[c] = cap.frame.images.size() != cap.frame.rois.size();
+    if (pending[c]) cap.frame.images.assign(cap.frame.rois.size(), cv::Mat());
+    // Matched at capture only where the frame's ROIs are the rects asked for.
+    const bool match = match_rois && cap.frame.rois == cap.rects && cap.tags.size() == cap.rects.size();
+    cap.matched.assign(match ? cap.rects.size() : 0, std::nullopt);
+    for (size_t i = 0; i < cap.frame.rois.size(); ++i)
+      if (pending[c] || match) parts.emplace_back(c, i);
+  }
+  CaptureTiming timing;
+  timing.cpu_ms = process_cpu_ms() - cpu0;
+  std::vector<std::string> errors(parts.size());
+  std::vector<double> render_cpu(parts.size(), 0.0);
+  const auto begun = std::chrono::steady_clock::now();  // a source that was not rendered in parts: its frame is in hand
+  std::vector<std::chrono::steady_clock::time_point> rendered(parts.size(), begun);
+  for_each_index(parts.size(), [&](size_t k) {
+    const auto [c, i] = parts[k];
+    CameraCapture& cap = captures[c];
+    try {
+      if (pending[c]) {
+        const double cpu = thread_cpu_ms();
+        cap.frame.images[i] = cameras_[c].source->render_part(cap.frame, i);
+        render_cpu[k] = thread_cpu_ms() - cpu;
+        rendered[k] = std::chrono::steady_clock::now();
+      }
+      if (i < cap.matched.size() && !cap.frame.images[i].empty() && cap.frame.images[i].size() == cap.rects[i].size())
+        cap.matched[i] = match_features_in_rois({cap.frame.images[i]}, {RoiRequest{cap.rects[i], cap.tags[i]}}, tags_,
+                                                options_.match)[0][0].pairs;
+    } catch (const std::exception& e) {
+      errors[k] = e.what();
+    }
+  });
+  timing.frames_at = parts.empty() ? begun : *std::max_element(rendered.begin(), rendered.end());
+  for (size_t k = 0; k < parts.size(); ++k) {
+    timing.cpu_ms += render_cpu[k];
+    CameraCapture& cap = captures[parts[k].first];
+    if (!errors[k].empty() && cap.ok) cap.ok = false, cap.error = errors[k];
+  }
+  for (size_t c : local) {
+    CameraCapture& cap = captures[c];
+    if (!cap.ok) continue;
+    if (cap.frame.size != cameras_[c].model.size()) {
+      cap.ok = false;
+      cap.error = "camera '" + cameras_[c].model.id() + "': frame size changed to " +
+                  std::to_string(cap.frame.size.width) + "x" + std::to_string(cap.frame.size.height);
+    }
+    for (size_t i = 0; cap.ok && i < cap.frame.images.size(); ++i)
+      if (i >= cap.frame.rois.size() || cap.frame.images[i].size() != cap.frame.rois[i].size() ||
+          cap.frame.images[i].empty())
+        cap.ok = false, cap.error = "camera '" + cameras_[c].model.id() + "': delivered an ROI of the wrong size";
+  }
+  return timing;
 }
 
-void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
+Tracker::CaptureTiming Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures, bool match_rois) {
   std::vector<size_t> wanted, wanted_local;
   for (size_t c = 0; c < captures.size(); ++c)
     if (captures[c].wanted) wanted.push_back(c);
@@ -226,25 +288,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
   // The camera servers work while the local cameras capture.
   std::future<void> remote;
   if (remote_) remote = std::async(std::launch::async, [&] { ask_remote(t_s, captures); });
-  for_each_index(wanted_local.size(), [&](size_t k) {
-    const size_t c = wanted_local[k];
-    CameraCapture& cap = captures[c];
-    try {
-      if (health_.reopen_due(c, t_s)) cameras_[c].source->reopen();
-      cap.frame = cameras_[c].source->capture(t_s, cap.rects);
-      if (cap.frame.size != cameras_[c].model.size())
-        throw FrameSourceError("camera '" + cameras_[c].model.id() + "': frame size changed to " +
-                               std::to_string(cap.frame.size.width) + "x" + std::to_string(cap.frame.size.height));
-      for (size_t i = 0; i < cap.frame.images.size(); ++i)
-        if (i >= cap.frame.rois.size() || cap.frame.images[i].size() != cap.frame.rois[i].size() ||
-            cap.frame.images[i].empty())
-          throw FrameSourceError("camera '" + cameras_[c].model.id() + "': delivered an ROI of the wrong size");
-      cap.ok = true;
-    } catch (const std::exception& e) {
-      cap.ok = false;
-      cap.error = e.what();
-    }
-  });
+  const CaptureTiming timing = capture_local(t_s, captures, wanted_local, match_rois);
   if (remote.valid()) remote.get();
   if (remote_)  // a camera server that came back re-calibrated: its new model from now on
     for (auto& model : remote_->take_changed_models())
@@ -268,6 +312,7 @@ void Tracker::capture_all(double t_s, std::vector<CameraCapture>& captures) {
     }
   }
   if (!wanted.empty() && ok == 0) throw TrackerError("tracker: no camera delivered a frame: " + all);
+  return timing;
 }
 
 void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<size_t>& robots,
@@ -324,42 +369,6 @@ void Tracker::full_scan(std::vector<CameraCapture>& captures, const std::vector<
   }
 }
 
-Tracker::RoiInputs Tracker::roi_inputs(size_t robot, const std::vector<RoiJob>& jobs,
-                                       const std::vector<CameraCapture>& captures) const {
-  // The pixels of each ROI: a captured ROI (or full frame) that contains it;
-  // for a remote camera, the pairs its server matched there for this tag.
-  const std::string& tag = robots_[robot].robot.tag_id;
-  RoiInputs in;
-  in.pixels.resize(jobs.size());
-  in.served.resize(jobs.size());
-  for (size_t j = 0; j < jobs.size(); ++j) {
-    const CameraCapture& cap = captures[jobs[j].camera];
-    if (!cap.ok) {
-      in.failures += (in.failures.empty() ? "" : "; ") + cap.error;
-      continue;
-    }
-    if (is_remote(jobs[j].camera)) {
-      for (size_t i = 0; i < cap.rects.size(); ++i) {
-        if ((jobs[j].rect & cap.rects[i]) != jobs[j].rect) continue;
-        for (const auto& m : cap.served[i])
-          if (m.tag_id == tag)
-            for (const auto& p : m.pairs)
-              if (jobs[j].rect.contains(cv::Point(cvFloor(p.image_px.x), cvFloor(p.image_px.y))))
-                in.served[j].push_back(p);
-        if (!in.served[j].empty()) break;
-      }
-      continue;
-    }
-    for (size_t i = 0; i < cap.frame.rois.size(); ++i)
-      if ((jobs[j].rect & cap.frame.rois[i]) == jobs[j].rect) {
-        in.pixels[j] = cap.frame.images[i](jobs[j].rect - cap.frame.rois[i].tl());
-        in.any_pixels = true;
-        break;
-      }
-  }
-  return in;
-}
-
 PoseFit Tracker::fit_rois(size_t robot, const std::vector<RoiJob>& jobs, const RoiInputs& in, const TagLibrary& lib,
                           const MatchOptions& mo, PooledPairs& pooled) const {
   // SIFT in every ROI (the ROIs of a lone robot in parallel: nested in the
@@ -367,8 +376,12 @@ PoseFit Tracker::fit_rois(size_t robot, const std::vector<RoiJob>& jobs, const R
   // -- the same pool whatever ran where -- and mapped to the arena.
   const std::string& tag = robots_[robot].robot.tag_id;
   std::vector<std::vector<FeaturePair>> local(jobs.size());
+  // The ROI SIFT of a predictive cycle was done at capture (same call, same pairs).
+  const bool primary = &lib == &tags_;
   for_each_index(jobs.size(), [&](size_t j) {
-    if (!in.pixels[j].empty())
+    if (primary && in.matched[j])
+      local[j] = *in.matched[j];
+    else if (!in.pixels[j].empty())
       local[j] = match_features_in_rois({in.pixels[j]}, {RoiRequest{jobs[j].rect, {tag}}}, lib, mo)[0][0].pairs;
   });
   pooled = PooledPairs{};
@@ -643,13 +656,16 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   for (const auto& c : captures) stats_.rois += static_cast<int>(c.rects.size());
 
   const auto t_capture = std::chrono::steady_clock::now();
-  const double cpu_capture = process_cpu_ms();
-  capture_all(t_s, captures);
+  // Rendering and matching overlap: capture is the rendering (until the last
+  // ROI was in hand, and its CPU), the matching done meanwhile is process.
+  const CaptureTiming timing = capture_all(t_s, captures, !plan.full_scan);
   bool served = false;
   for (size_t c = 0; c < captures.size(); ++c) served = served || (captures[c].wanted && is_remote(c));
-  stats_.frames_at = served ? t_capture : std::chrono::steady_clock::now();
-  stats_.capture_ms = ms_since(t_capture);
-  const double capture_cpu_ms = process_cpu_ms() - cpu_capture;
+  stats_.frames_at = served ? t_capture : timing.frames_at;
+  // With camera servers, capture lasts until their replies are in.
+  stats_.capture_ms = served ? ms_since(t_capture)
+                             : std::chrono::duration<double, std::milli>(timing.frames_at - t_capture).count();
+  const double capture_cpu_ms = timing.cpu_ms;
 
   if (plan.full_scan) refine_full_scan(t_s, captures, plan);
   std::vector<RobotTrack> result(robots_.size());

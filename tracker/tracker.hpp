@@ -243,6 +243,14 @@ class Tracker {
     // Remote cameras, per rect: the tags asked for and the pairs served.
     std::vector<std::vector<std::string>> tags;
     std::vector<std::vector<TagMatches>> served;
+    // Local cameras in a predictive cycle, per frame ROI: its robot's tag
+    // matched right after the ROI was rendered (empty optional: not done).
+    std::vector<std::optional<std::vector<FeaturePair>>> matched;
+  };
+  // When the local cameras' pixels were in hand, and the CPU their rendering took.
+  struct CaptureTiming {
+    std::chrono::steady_clock::time_point frames_at;
+    double cpu_ms = 0;
   };
 
   // One cycle's decisions: who is measured from which ROIs, who waits for a full scan.
@@ -275,7 +283,11 @@ class Tracker {
   // (+- heading_margin); otherwise its circumcircle.
   std::vector<RoiJob> rois_for(const Pose2& predicted, double edge_in, double margin_in, bool heading_known,
                                Point2 velocity_in_s = {}) const;
-  void capture_all(double t_s, std::vector<CameraCapture>& captures);
+  CaptureTiming capture_all(double t_s, std::vector<CameraCapture>& captures, bool match_rois);
+  // capture_all's local part: every camera's frame begun, then all their
+  // ROIs rendered (and matched, with match_rois) as one list of tasks.
+  CaptureTiming capture_local(double t_s, std::vector<CameraCapture>& captures, const std::vector<size_t>& local,
+                              bool match_rois);
   // The remote part of capture_all: one round to the camera servers.
   void ask_remote(double t_s, std::vector<CameraCapture>& captures);
   bool is_remote(size_t camera) const { return !cameras_[camera].source; }
@@ -292,6 +304,7 @@ class Tracker {
   struct RoiInputs {
     std::vector<cv::Mat> pixels;                   // per ROI: local pixels (empty: none / remote)
     std::vector<std::vector<FeaturePair>> served;  // per ROI: a camera server's pairs
+    std::vector<const std::vector<FeaturePair>*> matched;  // per ROI: matched at capture (null: not)
     std::string failures;                          // cameras that failed this cycle
     bool any_pixels = false;
   };

@@ -1,13 +1,71 @@
-// Where the tracker's pixels come from besides its local cameras (one
-// round to the camera servers), and its side of camera health
-// (tracker/camera_health.hpp): which cameras a cycle asks, what their
-// frames say about them, and whether the cameras that see a parked robot
-// still agree where it is.
+// Where the tracker's pixels come from: the arena box each camera images, the
+// pixels (or served pairs) of a robot's ROIs, one round to the camera
+// servers, and its side of camera health (tracker/camera_health.hpp): which
+// cameras a cycle asks, what their frames say about them, and whether the
+// cameras that see a parked robot still agree where it is.
 #include <algorithm>
+#include <cmath>
 
 #include "tracker/tracker.hpp"
 
 namespace mint::tracker {
+
+Tracker::ArenaBox Tracker::reach_of(const CameraModel& model) {
+  // The arena box a camera images, from its border (sampled densely; the
+  // slack covers a distorted border bulging between samples).
+  // A border that does not map back into the image (the horizon in view)
+  // bounds nothing: such a camera is never skipped.
+  constexpr double kSlackIn = 1.0;
+  const Polygon footprint = model.footprint(32);
+  bool bounded = true;
+  for (const auto& p : footprint) bounded = bounded && std::isfinite(p.x) && std::isfinite(p.y) && model.sees(p, -2.0);
+  if (!bounded) return {-HUGE_VAL, HUGE_VAL, -HUGE_VAL, HUGE_VAL};
+  ArenaBox box{footprint[0].x, footprint[0].x, footprint[0].y, footprint[0].y};
+  for (const auto& p : footprint)
+    box.x0 = std::min(box.x0, p.x), box.x1 = std::max(box.x1, p.x), box.y0 = std::min(box.y0, p.y),
+    box.y1 = std::max(box.y1, p.y);
+  return {box.x0 - kSlackIn, box.x1 + kSlackIn, box.y0 - kSlackIn, box.y1 + kSlackIn};
+}
+
+Tracker::RoiInputs Tracker::roi_inputs(size_t robot, const std::vector<RoiJob>& jobs,
+                                       const std::vector<CameraCapture>& captures) const {
+  // The pixels of each ROI: a captured ROI (or full frame) that contains it;
+  // for a remote camera, the pairs its server matched there for this tag.
+  const std::string& tag = robots_[robot].robot.tag_id;
+  RoiInputs in;
+  in.pixels.resize(jobs.size());
+  in.served.resize(jobs.size());
+  in.matched.assign(jobs.size(), nullptr);
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const CameraCapture& cap = captures[jobs[j].camera];
+    if (!cap.ok) {
+      in.failures += (in.failures.empty() ? "" : "; ") + cap.error;
+      continue;
+    }
+    if (is_remote(jobs[j].camera)) {
+      for (size_t i = 0; i < cap.rects.size(); ++i) {
+        if ((jobs[j].rect & cap.rects[i]) != jobs[j].rect) continue;
+        for (const auto& m : cap.served[i])
+          if (m.tag_id == tag)
+            for (const auto& p : m.pairs)
+              if (jobs[j].rect.contains(cv::Point(cvFloor(p.image_px.x), cvFloor(p.image_px.y))))
+                in.served[j].push_back(p);
+        if (!in.served[j].empty()) break;
+      }
+      continue;
+    }
+    for (size_t i = 0; i < cap.frame.rois.size(); ++i)
+      if ((jobs[j].rect & cap.frame.rois[i]) == jobs[j].rect) {
+        in.pixels[j] = cap.frame.images[i](jobs[j].rect - cap.frame.rois[i].tl());
+        in.any_pixels = true;
+        if (i < cap.matched.size() && cap.matched[i] && cap.rects[i] == jobs[j].rect && cap.tags[i].size() == 1 &&
+            cap.tags[i][0] == tag)
+          in.matched[j] = &*cap.matched[i];
+        break;
+      }
+  }
+  return in;
+}
 
 void Tracker::ask_remote(double t_s, std::vector<CameraCapture>& captures) {
   std::vector<RemoteCameras::Roi> rois;

@@ -353,6 +353,13 @@ cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region, RenderS
 }
 
 Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
+  Frame f = begin_capture(t_s, rois);
+  if (f.images.size() == f.rois.size()) return f;
+  for (size_t i = 0; i < f.rois.size(); ++i) f.images.push_back(render_part(f, i));
+  return f;
+}
+
+Frame VirtualCamera::begin_capture(double t_s, const std::vector<cv::Rect>& rois) {
   if (!connected_) throw FrameSourceError("camera '" + config_.id + "': not connected (virtual camera unplugged)");
   if (!std::isfinite(t_s)) throw FrameSourceError("camera '" + config_.id + "': capture time is not finite");
   if (frozen_) {
@@ -362,8 +369,6 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   }
   last_t_s_ = t_s;
   const cv::Rect all(0, 0, config_.size.width, config_.size.height);
-  const RenderOptions& o = config_.render;
-  const int margin = static_cast<int>(std::ceil(3.0 * o.blur_sigma)) + 2;
   prepare_static_layers();
   Frame f;
   f.camera_id = config_.id;
@@ -373,25 +378,35 @@ Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
   // the same time twice renders it twice, a new frame each time.)
   f.stamped = true;
   f.size = config_.size;
-  const std::vector<cv::Rect> wanted = rois.empty() ? std::vector<cv::Rect>{all} : rois;
-  for (const auto& want : wanted) {
+  for (const auto& want : rois.empty() ? std::vector<cv::Rect>{all} : rois) {
     const cv::Rect r = want & all;
-    if (r.empty()) continue;
-    // Render a margin for the blur, on the JPEG block grid so the blocks are
-    // the ones a full frame would have.
-    cv::Rect e(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
-    if (o.jpeg_quality > 0) {
-      const int x0 = (std::max(e.x, 0) / kJpegBlock) * kJpegBlock, y0 = (std::max(e.y, 0) / kJpegBlock) * kJpegBlock;
-      const int x1 = ((e.x + e.width + kJpegBlock - 1) / kJpegBlock) * kJpegBlock;
-      const int y1 = ((e.y + e.height + kJpegBlock - 1) / kJpegBlock) * kJpegBlock;
-      e = cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1));
-    }
-    e &= all;
-    const cv::Mat img = render_region(t_s, e, scratch_);
-    f.rois.push_back(r);
-    f.images.push_back(img(cv::Rect(r.x - e.x, r.y - e.y, r.width, r.height)).clone());
+    if (!r.empty()) f.rois.push_back(r);
   }
+  while (scratch_.size() < f.rois.size()) scratch_.emplace_back();
   return f;
+}
+
+cv::Rect VirtualCamera::render_rect(const cv::Rect& r) const {
+  // A margin for the blur, on the JPEG block grid so the blocks are the
+  // ones a full frame would have.
+  const RenderOptions& o = config_.render;
+  const int margin = static_cast<int>(std::ceil(3.0 * o.blur_sigma)) + 2;
+  cv::Rect e(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
+  if (o.jpeg_quality > 0) {
+    const int x0 = (std::max(e.x, 0) / kJpegBlock) * kJpegBlock, y0 = (std::max(e.y, 0) / kJpegBlock) * kJpegBlock;
+    const int x1 = ((e.x + e.width + kJpegBlock - 1) / kJpegBlock) * kJpegBlock;
+    const int y1 = ((e.y + e.height + kJpegBlock - 1) / kJpegBlock) * kJpegBlock;
+    e = cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1));
+  }
+  return e & cv::Rect(0, 0, config_.size.width, config_.size.height);
+}
+
+cv::Mat VirtualCamera::render_part(const Frame& frame, size_t i) {
+  if (i < frame.images.size() && !frame.images[i].empty()) return frame.images[i];  // delivered (a frozen camera's crop)
+  const cv::Rect& r = frame.rois.at(i);
+  const cv::Rect e = render_rect(r);
+  const cv::Mat img = render_region(frame.time_s, e, scratch_.at(i));
+  return img(cv::Rect(r.x - e.x, r.y - e.y, r.width, r.height)).clone();
 }
 
 void VirtualCamera::set_frozen(bool frozen) {

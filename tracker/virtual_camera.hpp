@@ -9,6 +9,7 @@
 // of coding context, most at ROI borders). Only the requested
 // ROIs are rendered (plus a small margin), so predictive cycles are cheap.
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,9 @@ class VirtualCamera final : public FrameSource {
   const std::string& id() const override { return config_.id; }
   cv::Size size() const override { return config_.size; }
   Frame capture(double t_s, const std::vector<cv::Rect>& rois) override;
+  // Rendered in parts: each ROI of a frame on its own working images.
+  Frame begin_capture(double t_s, const std::vector<cv::Rect>& rois) override;
+  cv::Mat render_part(const Frame& frame, size_t i) override;
 
   // Simulates unplugging the camera: capture() then throws FrameSourceError.
   void set_connected(bool connected) { connected_ = connected; }
@@ -78,9 +82,7 @@ class VirtualCamera final : public FrameSource {
     cv::Mat light;                  // CV_32FC1 HxW: vignetting x light pool (empty: neither)
     std::vector<double> light_key;  // the lighting and options `light` was made for
   };
-  // Working images of one capture, kept from frame to frame so that
-  // rendering does not allocate (and fault in) fresh buffers every cycle.
-  // Working images of one capture, kept from frame to frame so that
+  // Working images of one ROI's rendering, kept from frame to frame so that
   // rendering does not allocate (and fault in) fresh buffers every cycle.
   struct BandScratch {                         // one band of a robot's box (see draw_robot)
     cv::Mat coarse_map, fine_map, moving_map;  // texture coordinates, per pixel / per sample
@@ -116,7 +118,10 @@ class VirtualCamera final : public FrameSource {
   uint64_t seed_;
   CameraModel model_;
   StaticLayers layers_;
-  RenderScratch scratch_;
+  // One per ROI of a frame (ROIs render in parallel). A deque: growing it
+  // never moves the ones in use.
+  std::deque<RenderScratch> scratch_;
+  cv::Rect render_rect(const cv::Rect& roi) const;  // an ROI's rendered region (blur margin, JPEG blocks)
   bool connected_ = true;
   uint64_t index_ = 0;
   double last_t_s_ = 0.0;        // the last capture's time (what a freeze repeats)
