@@ -5,7 +5,7 @@ add_library(mint_agent STATIC
   controller_runaway.cc
   controller_submit.cc
   closed_loop_testbed.cc)
-target_link_libraries(mint_agent PUBLIC mint_common mint_testbed_config yaml-cpp mint_planning mint_roomba mint_tracker mint_error_model mint_calibrate mint_camera_service)
+target_link_libraries(mint_agent PUBLIC mint_common mint_reports mint_testbed_config yaml-cpp mint_planning mint_roomba mint_tracker mint_error_model mint_calibrate mint_camera_service)
 # Robots with a noded are driven through roomba::NodedClient.
 target_link_libraries(mint_agent PUBLIC mint_noded)
 

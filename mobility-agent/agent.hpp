@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
+#include "mint/reports.hpp"  // EventKind, AgentEvent, PoseOrigin, MoveEnd, MoveReason
 
 namespace mint::agent {
 
@@ -40,12 +41,12 @@ inline double monotonic_now_s() {
 
 struct PoseReport {
   std::string robot;
-  double t_s = 0.0;       // simulation time the pose was true (capture time)
-  Pose2 pose;             // arena inches / radians
-  std::string source;     // "ground-truth", "sift", "odometry" — never pretend
-  double error_in = 0.0;  // 1-sigma position uncertainty estimate (0 = unknown)
-  int inliers = 0;        // features supporting the pose (tracker only)
-  int cameras = 0;        // cameras that contributed (tracker only)
+  double t_s = 0.0;                      // simulation time the pose was true (capture time)
+  Pose2 pose;                            // arena inches / radians
+  PoseOrigin source = PoseOrigin::Sift;  // what measured it (pose_origin_name: mint.jsonl's spelling)
+  double error_in = 0.0;                 // 1-sigma position uncertainty estimate (0 = unknown)
+  int inliers = 0;                       // features supporting the pose (tracker only)
+  int cameras = 0;                       // cameras that contributed (tracker only)
   // Real-time mode: when the frames were captured, in monotonic_now_s()
   // seconds; 0 = not measured (virtual time).
   double captured_wall_s = 0.0;
@@ -53,17 +54,18 @@ struct PoseReport {
 
 // The reason of every move an operator stop ends, and the start of every
 // refusal while it latches.
-inline const std::string kOperatorStopReason = "operator stop";
+inline const std::string kOperatorStopReason = move_end_name(MoveEnd::OperatorStop);
 
 struct MoveOutcome {
   RequestId id = 0;
   std::string robot;
   double t_s = 0.0;
   bool arrived = false;
-  // "arrived", "blocked" (other robots kept it from its target until the
-  // next move came), "superseded" (late when the next move came), or why it
-  // failed ("operator stop", "bump: ...", "no progress: ...", "lost: ...", ...)
-  std::string reason;
+  // Arrived, Blocked (other robots kept it from its target until the next
+  // move came), Superseded (late when the next move came), or why it failed
+  // (OperatorStop, Bump, NoProgress, Lost, ... with the detail); spelled by
+  // reason_text() ("bump: ...").
+  MoveReason reason;
   Pose2 final_pose;
   double path_in = 0.0;           // distance actually travelled for this request
   double closest_in = 0.0;        // closest tracked approach to the target
@@ -71,14 +73,8 @@ struct MoveOutcome {
   double blocked_since_s = -1.0;  // when it was first blocked (-1: never)
 };
 
-// Everything else worth a line in mint.jsonl: steps, pauses, replans, halts,
-// tracking lost/regained, faults.
-struct AgentEvent {
-  double t_s = 0.0;
-  std::string robot;   // empty for testbed-wide events
-  std::string kind;    // "step", "pause", "resume", "replan", "halt", "lost", "found", "fault", "plan"
-  std::string detail;  // human-readable; JSON-safe text
-};
+// AgentEvent (steps, pauses, replans, halts, tracking lost/regained, faults):
+// mint/reports.hpp.
 
 // A move's planned path, reported when the controller makes or changes it
 // (a new move, a replan, a joint plan that detours it): the browser view

@@ -263,7 +263,7 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
   } catch (const std::exception& e) {
     throw TestbedError(config.file + ": cannot set up the virtual testbed: " + e.what());
   }
-  pending_.events.push_back({0.0, "", "fidelity",
+  pending_.events.push_back({0.0, "", EventKind::Fidelity,
                              model_ ? "pose_source model: the tracker's error model measured " +
                                           model_->model().measured_at + " by " + model_->model().measured_by +
                                           "; cycle " + std::to_string(config_.cycle_s * 1000.0) + " ms"
@@ -361,7 +361,7 @@ void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
     else
       tracks = tracker_->track(t_s, predictions);
   } catch (const tracker::TrackerError& e) {
-    report.events.push_back({t_s, "", "fault", std::string("tracking failed: ") + e.what()});
+    report.events.push_back({t_s, "", EventKind::Fault, std::string("tracking failed: ") + e.what()});
     // No camera answered: every robot is unseen this cycle (the controller
     // pauses robots it cannot see), not silently left driving.
     for (const auto& p : predictions) {
@@ -380,10 +380,11 @@ void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
   }
   score_tracking(t_s, predictions, tracks, report);
   for (const auto& failed : last_tracking_cycle().camera_errors)
-    report.events.push_back({t_s, "", "fault", "camera: " + failed});
+    report.events.push_back({t_s, "", EventKind::Fault, "camera: " + failed});
   // Frozen, unplugged, moved (a fault, naming the camera) and back again.
   for (const auto& n : last_tracking_cycle().camera_notices)
-    report.events.push_back({t_s, "", n.state == tracker::CameraState::Ok ? "camera" : "fault", n.detail});
+    report.events.push_back(
+        {t_s, "", n.state == tracker::CameraState::Ok ? EventKind::Camera : EventKind::Fault, n.detail});
   now_s_ = t_s;
   const size_t first_pose = report.poses.size();
   controller_->update(t_s, tracks, report);
@@ -418,7 +419,7 @@ void ClosedLoopTestbed::score_tracking(double t_s, const std::vector<tracker::Pr
                 "against the virtual truth since the start: %ld of %ld moving-robot cycles detected; tracked vs true "
                 "%.4f in mean, %.4f in max",
                 truth_score_.detected, truth_score_.moving, mean, truth_score_.err_max_in);
-  report.events.push_back({t_s, "", "tracking", detail});
+  report.events.push_back({t_s, "", EventKind::Tracking, detail});
 }
 
 std::vector<tracker::RobotTrack> ClosedLoopTestbed::track_by_model(

@@ -123,8 +123,9 @@ std::vector<tracker::Prediction> Controller::predictions(double t_s) const {
   return out;
 }
 
-void Controller::finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report) {
+void Controller::finish(Robot& r, double now_s, const MoveReason& reason, StepReport& report) {
   Move& m = *r.move;
+  const bool arrived = reason.kind == MoveEnd::Arrived;
   if (m.request.id > 0) {
     MoveOutcome o;
     o.id = m.request.id;
@@ -141,9 +142,9 @@ void Controller::finish(Robot& r, double now_s, bool arrived, const std::string&
     report.outcomes.push_back(o);
   } else {
     // A move aside replaced by another is routine, not a fault.
-    const bool routine = arrived || reason == "superseded" || reason == "blocked";
-    report.events.push_back(
-        {now_s, r.controlled.config.id, routine ? "step" : "fault", std::string("moved aside: ") + reason});
+    const bool routine = arrived || reason.kind == MoveEnd::Superseded || reason.kind == MoveEnd::Blocked;
+    report.events.push_back({now_s, r.controlled.config.id, routine ? EventKind::Step : EventKind::Fault,
+                             "moved aside: " + reason_text(reason)});
   }
   if (!arrived && r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->cancel_all();
   r.move.reset();
@@ -153,7 +154,7 @@ std::optional<PoseReport> Controller::last_pose(const std::string& id) const {
   for (const auto& r : robots_)
     if (r.controlled.config.id == id) {
       if (r.pose) return r.pose;
-      return PoseReport{id, 0.0, r.controlled.config.start, "start", 0.0, 0, 0};
+      return PoseReport{id, 0.0, r.controlled.config.start, PoseOrigin::Start, 0.0, 0, 0};
     }
   return std::nullopt;
 }
@@ -163,13 +164,13 @@ void Controller::operator_stop(double now_s, const std::string& source, StepRepo
   for (auto& r : robots_) {
     if (r.move) {
       ended += r.move->request.id > 0;
-      finish(r, now_s, false, kOperatorStopReason, report);
+      finish(r, now_s, {MoveEnd::OperatorStop, ""}, report);
     }
     // Not the ramped stop of finish(): an operator stop is an emergency.
     if (r.controlled.driver->state() != roomba::DriverState::Failed) r.controlled.driver->stop_now();
   }
   if (!operator_stopped_)
-    report.events.push_back({now_s, "", "operator",
+    report.events.push_back({now_s, "", EventKind::Operator,
                              kOperatorStopReason + " by " + source + ": " + std::to_string(ended) +
                                  " moves ended, every robot stopped; new moves are refused until resumed"});
   operator_stopped_ = true;
@@ -178,7 +179,7 @@ void Controller::operator_stop(double now_s, const std::string& source, StepRepo
 void Controller::operator_resume(double now_s, const std::string& source, StepReport& report) {
   if (!operator_stopped_) return;
   operator_stopped_ = false;
-  report.events.push_back({now_s, "", "operator", "resumed by " + source + ": new moves are accepted again"});
+  report.events.push_back({now_s, "", EventKind::Operator, "resumed by " + source + ": new moves are accepted again"});
 }
 
 bool Controller::busy() const {

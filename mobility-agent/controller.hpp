@@ -173,7 +173,7 @@ class Controller {
   // How far `id` has come along its current route (arc length, inches), as
   // the camera sees it; infinite when it has no move (arrived, failed).
   double route_progress_in(const std::string& id) const;
-  void finish(Robot& r, double now_s, bool arrived, const std::string& reason, StepReport& report);
+  void finish(Robot& r, double now_s, const MoveReason& reason, StepReport& report);
   void replan(Robot& r, double t_s, const std::string& why, StepReport& report);
   void observe(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);
   // The driver's step events and battery: a bumper ends the move.

@@ -25,10 +25,10 @@ constexpr double kMinRotateRad = 0.005;  // smaller heading changes are left to 
 constexpr double kClosingSpeedInS = 0.4;
 
 // The outcome of a move whose driver failed: its hazard first, when it names one.
-std::string driver_failure_reason(const std::string& why) {
-  for (const char* hazard : {"cliff", "wheel drop"})
-    if (why.find(hazard) != std::string::npos) return std::string(hazard) + ": " + why;
-  return "robot failed: " + why;
+MoveReason driver_failure_reason(const std::string& why) {
+  for (MoveEnd hazard : {MoveEnd::Cliff, MoveEnd::WheelDrop})
+    if (why.find(move_end_name(hazard)) != std::string::npos) return {hazard, why};
+  return {MoveEnd::RobotFailed, why};
 }
 
 }  // namespace
@@ -62,7 +62,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (!r.move || r.lost || r.halted) return;
   roomba::RobotPort& driver = *r.controlled.driver;
   if (driver.state() == roomba::DriverState::Failed) {
-    finish(r, now_s, false, driver_failure_reason(driver.failure_reason()), report);
+    finish(r, now_s, driver_failure_reason(driver.failure_reason()), report);
     return;
   }
   if (driver.state() != roomba::DriverState::Idle || driver.pending_steps() > 0) return;
@@ -77,7 +77,8 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
     if (s.kind == planning::StepKind::wait) {
       if (m.wait_until_s < 0) {
         m.wait_until_s = now_s + s.duration_s;
-        report.events.push_back({now_s, r.controlled.config.id, "pause", fmt(s.duration_s) + " s: " + s.reason});
+        report.events.push_back(
+            {now_s, r.controlled.config.id, EventKind::Pause, fmt(s.duration_s) + " s: " + s.reason});
         return;
       }
       // The planned duration assumed the other robot keeps to its plan; it
@@ -85,7 +86,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
       if (!s.yield_to.empty() && route_progress_in(s.yield_to) < s.until_other_arc_in) return;
       m.wait_until_s = -1;
       ++m.next_step;
-      report.events.push_back({now_s, r.controlled.config.id, "resume",
+      report.events.push_back({now_s, r.controlled.config.id, EventKind::Resume,
                                s.yield_to.empty() ? "after the planned pause" : "robot " + s.yield_to + " has passed"});
       continue;
     }
@@ -98,7 +99,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
     if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.rotate_speed_mm_s);
     driver.enqueue_translate(d, m.request.speed_mm_s);
     report.events.push_back(
-        {now_s, r.controlled.config.id, "step",
+        {now_s, r.controlled.config.id, EventKind::Step,
          "rotate " + fmt(turn * 180.0 / kPi, 1) + " deg, translate " + fmt(d) + " in to " + at(target)});
     return;
   }
@@ -108,7 +109,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   const Point2 goal = m.request.target;
   const double err = std::hypot(goal.x - here.x, goal.y - here.y);
   if (err <= config_.arrival_tolerance_in || m.corrections >= config_.max_corrections) {
-    finish(r, now_s, true, "arrived", report);
+    finish(r, now_s, {MoveEnd::Arrived, ""}, report);
     return;
   }
   ++m.corrections;
@@ -121,7 +122,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (std::fabs(turn) > kMinRotateRad) driver.enqueue_rotate(turn, config_.rotate_speed_mm_s);
   driver.enqueue_translate(d, config_.correction_speed_mm_s);
   report.events.push_back(
-      {now_s, r.controlled.config.id, "correct",
+      {now_s, r.controlled.config.id, EventKind::Correct,
        "camera sees the robot " + fmt(err, 3) + " in from its target; correction " + std::to_string(m.corrections)});
 }
 
@@ -152,7 +153,8 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     track_runaway(r, t_s, report);
     if (r.lost) {
       r.lost = false;
-      report.events.push_back({t_s, id, "found", "tracked again with " + std::to_string(p.inliers) + " inliers"});
+      report.events.push_back(
+          {t_s, id, EventKind::Found, "tracked again with " + std::to_string(p.inliers) + " inliers"});
       if (!r.halted) r.controlled.driver->resume();
     }
     return;
@@ -170,12 +172,12 @@ void Controller::observe(Robot& r, const tracker::RobotTrack& track, double t_s,
     r.lost = true;
     r.velocity_in_s = {};
     r.controlled.driver->pause();
-    report.events.push_back({t_s, id, "lost",
+    report.events.push_back({t_s, id, EventKind::Lost,
                              "no pose for " + std::to_string(r.unseen_cycles) + " cycles, " + fmt(unseen_s) + " s (" +
                                  (track.reason.empty() ? "not found" : track.reason) + "): robot stopped"});
   }
   if (r.lost && r.move && unseen_s >= config_.lost_timeout_s)
-    finish(r, t_s, false, "lost: no pose for " + fmt(unseen_s, 1) + " s", report);
+    finish(r, t_s, {MoveEnd::Lost, "no pose for " + fmt(unseen_s, 1) + " s"}, report);
 }
 
 void Controller::read_driver(Robot& r, double t_s, StepReport& report) {
@@ -187,12 +189,12 @@ void Controller::read_driver(Robot& r, double t_s, StepReport& report) {
     // move cannot go on as planned (something is in the way).
     if (e.kind == roomba::StepEvent::Kind::Failed && r.move && driver.state() != roomba::DriverState::Failed &&
         e.reason.find("bumper") != std::string::npos)
-      finish(r, t_s, false, "bump: " + e.reason, report);
+      finish(r, t_s, {MoveEnd::Bump, e.reason}, report);
   }
   const auto battery = driver.battery();
   if (!battery || r.low_battery || battery->charge_mah >= config_.low_battery_fraction * battery->capacity_mah) return;
   r.low_battery = true;
-  report.events.push_back({t_s, r.controlled.config.id, "battery",
+  report.events.push_back({t_s, r.controlled.config.id, EventKind::Battery,
                            "battery low (" + battery_text(*battery) + ", below " +
                                fmt(100.0 * config_.low_battery_fraction, 0) +
                                " %): " + (r.move ? "finishes its move, then" : "it") + " takes no new move"});
@@ -213,15 +215,16 @@ void Controller::watch_progress(Robot& r, double t_s, StepReport& report) {
     return;
   }
   if (t_s - r.progress_s < config_.stall_timeout_s) return;
-  finish(r, t_s, false,
-         "no progress: driven for " + fmt(t_s - r.progress_s, 1) + " s and still within " +
-             fmt(config_.stall_progress_in) + " in of " + at({r.progress_pose.x, r.progress_pose.y}),
+  finish(r, t_s,
+         {MoveEnd::NoProgress, "driven for " + fmt(t_s - r.progress_s, 1) + " s and still within " +
+                                   fmt(config_.stall_progress_in) + " in of " +
+                                   at({r.progress_pose.x, r.progress_pose.y})},
          report);
 }
 
 void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport& report) {
   Move old = *r.move;
-  report.events.push_back({t_s, r.controlled.config.id, "replan", why});
+  report.events.push_back({t_s, r.controlled.config.id, EventKind::Replan, why});
   r.move.reset();
   r.controlled.driver->cancel_all();
   try {
@@ -244,12 +247,12 @@ void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport
       r.halted = true;
       r.halted_since_s = t_s;
       r.controlled.driver->pause();
-      report.events.push_back({t_s, r.controlled.config.id, "halt",
+      report.events.push_back({t_s, r.controlled.config.id, EventKind::Halt,
                                "cannot re-plan yet (" + std::to_string(r.move->failed_replans) + " of " +
                                    std::to_string(config_.max_failed_replans) + "): " + e.what()});
       return;
     }
-    finish(r, t_s, false, std::string("cannot re-plan: ") + e.what(), report);
+    finish(r, t_s, {MoveEnd::CannotReplan, e.what()}, report);
   }
 }
 
@@ -299,7 +302,7 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
       r.halted = true;
       r.halted_since_s = t_s;
       r.controlled.driver->pause();
-      report.events.push_back({t_s, id, "halt", why[i]});
+      report.events.push_back({t_s, id, EventKind::Halt, why[i]});
     } else if (r.halted && !must_halt[i]) {
       // Clear when nobody is within the threshold any more.
       bool clear = true;
@@ -318,7 +321,7 @@ void Controller::monitor_separation(double t_s, StepReport& report) {
           replan(r, t_s, "halted for " + fmt(t_s - r.halted_since_s) + " s", report);
         } else {
           if (!r.lost) r.controlled.driver->resume();
-          report.events.push_back({t_s, id, "resume", "separation restored"});
+          report.events.push_back({t_s, id, EventKind::Resume, "separation restored"});
         }
       }
     }

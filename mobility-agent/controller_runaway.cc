@@ -21,11 +21,11 @@ namespace {
 using detail::at;
 using detail::fmt;
 
-constexpr double kRunawayHorizonS = 8.0;     // how far ahead along its heading the zone reaches
-constexpr double kMovingSpeedInS = 0.3;      // slower: it stands (tracking noise)
-constexpr double kAsideClearanceIn = 3.0;    // beyond the zone's edge, where an evading robot goes
-constexpr double kEvadeSpeedMmS = 300.0;     // getting out of the way is urgent
-constexpr double kAsideLeadS = 2.0;          // an unseen runaway's zone grows while the other gets out of it
+constexpr double kRunawayHorizonS = 8.0;   // how far ahead along its heading the zone reaches
+constexpr double kMovingSpeedInS = 0.3;    // slower: it stands (tracking noise)
+constexpr double kAsideClearanceIn = 3.0;  // beyond the zone's edge, where an evading robot goes
+constexpr double kEvadeSpeedMmS = 300.0;   // getting out of the way is urgent
+constexpr double kAsideLeadS = 2.0;        // an unseen runaway's zone grows while the other gets out of it
 
 double segment_distance(const Point2& p, const Point2& a, const Point2& b, Point2* foot = nullptr) {
   const double vx = b.x - a.x, vy = b.y - a.y;
@@ -76,19 +76,19 @@ void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
       r.lost_control_s = t_s;
       r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
       const Pose2 p = current_pose(r);
-      report.events.push_back({t_s, id, "fault",
+      report.events.push_back({t_s, id, EventKind::Fault,
                                "out of control (" + e.detail + "): may still be moving, last seen at " +
                                    at({p.x, p.y}) + " at " + fmt(r.runaway_speed_in_s, 1) +
                                    " in/s; the others keep clear of it"});
       // Its move cannot go on (feed() would wait while it is halted or unseen).
-      if (r.move) finish(r, t_s, false, "robot failed: " + e.detail + " (out of control, may still be moving)", report);
+      if (r.move) finish(r, t_s, {MoveEnd::RobotFailed, e.detail + " (out of control, may still be moving)"}, report);
     } else if (e.kind == roomba::DriverEvent::Kind::LinkRestored && r.out_of_control) {
       r.rejoin_pending = true;
       r.link_back_s = t_s;
-      report.events.push_back(
-          {t_s, id, "found", "link back (" + e.detail + "): the robot stands; it rejoins once a camera measures it"});
+      report.events.push_back({t_s, id, EventKind::Found,
+                               "link back (" + e.detail + "): the robot stands; it rejoins once a camera measures it"});
     } else if (e.kind == roomba::DriverEvent::Kind::WatchdogStop) {
-      report.events.push_back({t_s, id, "fault", "watchdog stop: " + e.detail});
+      report.events.push_back({t_s, id, EventKind::Fault, "watchdog stop: " + e.detail});
     }
   }
 }
@@ -101,9 +101,9 @@ void Controller::track_runaway(Robot& r, double t_s, StepReport& report) {
   r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
   if (!r.rejoin_pending || r.pose->t_s < r.link_back_s) return;
   r.out_of_control = r.rejoin_pending = false;
-  report.events.push_back({t_s, r.controlled.config.id, "resume",
-                           "rejoined: link back and seen at " + at({r.pose->pose.x, r.pose->pose.y}) +
-                               "; takes moves again"});
+  report.events.push_back(
+      {t_s, r.controlled.config.id, EventKind::Resume,
+       "rejoined: link back and seen at " + at({r.pose->pose.x, r.pose->pose.y}) + "; takes moves again"});
 }
 
 void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
@@ -138,7 +138,8 @@ void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
 void Controller::evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report) {
   const std::string& aid = a.controlled.config.id;
   const std::string& bid = b.controlled.config.id;
-  if (a.move && a.move->request.id == 0 && z.distance_to(a.move->request.target) >= z.half_width_in) return;  // on its way out
+  if (a.move && a.move->request.id == 0 && z.distance_to(a.move->request.target) >= z.half_width_in)
+    return;  // on its way out
   const Pose2 here = current_pose(a);
   const Point2 pa{here.x, here.y};
   Point2 foot;
@@ -152,13 +153,15 @@ void Controller::evade(Robot& a, const Robot& b, const RunawayZone& z, double t_
     ny = len > 1e-9 ? (z.to.x - z.from.x) / len : 0.0;
   }
   const double lo = a.controlled.config.radius_in + config_.margin_in;
-  const double reach = z.half_width_in + kAsideClearanceIn + (z.uncertainty_in > 0 ? b.runaway_speed_in_s * kAsideLeadS : 0.0);
+  const double reach =
+      z.half_width_in + kAsideClearanceIn + (z.uncertainty_in > 0 ? b.runaway_speed_in_s * kAsideLeadS : 0.0);
   std::optional<Point2> target;
   for (const double side : {1.0, -1.0}) {
     Point2 c{foot.x + side * nx * reach, foot.y + side * ny * reach};
     c.x = std::clamp(c.x, lo, testbed_.width_in - lo);
     c.y = std::clamp(c.y, lo, testbed_.height_in - lo);
-    if (z.distance_to(c) >= z.half_width_in && (!target || distance(here, {c.x, c.y, 0}) < distance(here, {target->x, target->y, 0})))
+    if (z.distance_to(c) >= z.half_width_in &&
+        (!target || distance(here, {c.x, c.y, 0}) < distance(here, {target->x, target->y, 0})))
       target = c;
   }
   const std::string why = "in the way of robot " + bid + " (out of control, may still be moving)";
@@ -167,10 +170,10 @@ void Controller::evade(Robot& a, const Robot& b, const RunawayZone& z, double t_
     planning::MultiRobotPlan plan = plan_jointly(a, aside, *target, t_s);
     const planning::RobotSchedule* mine = plan.find(aid);
     if (mine && mine->ok) {
-      if (a.move && a.move->request.id > 0) finish(a, t_s, false, "kept clear: " + why, report);
+      if (a.move && a.move->request.id > 0) finish(a, t_s, {MoveEnd::KeptClear, why}, report);
       a.halted = false;
       commit(a, aside, plan, *target, t_s, report);
-      report.events.push_back({t_s, aid, "plan", "moves aside to " + at(*target) + ": " + why});
+      report.events.push_back({t_s, aid, EventKind::Plan, "moves aside to " + at(*target) + ": " + why});
       return;
     }
   }

@@ -110,7 +110,8 @@ void Controller::approach(Robot& requester, const MoveRequest& request, const st
   if (plan) {
     commit(requester, request, *plan, chosen, now_s, report);
   } else {  // not even standing fits a joint plan: stand, and let the halts keep everyone apart
-    if (requester.move) finish(requester, now_s, false, requester.move->blocked ? "blocked" : "superseded", report);
+    if (requester.move)
+      finish(requester, now_s, {requester.move->blocked ? MoveEnd::Blocked : MoveEnd::Superseded, ""}, report);
     Move move;
     move.request = request;
     requester.controlled.driver->cancel_all();
@@ -121,7 +122,7 @@ void Controller::approach(Robot& requester, const MoveRequest& request, const st
   m.blocked_by = blocker;
   m.blocked_since_s = now_s;
   m.retry_at_s = now_s + config_.replan_after_halt_s;
-  report.events.push_back({now_s, request.robot, "blocked",
+  report.events.push_back({now_s, request.robot, EventKind::Blocked,
                            "target " + at(request.target) + " blocked by robot " + blocker + " for now (" + problem +
                                "); " + (chosen ? "waits at " + at(*chosen) : std::string("waits where it is")) +
                                " and tries again"});
@@ -152,12 +153,12 @@ void Controller::retry_blocked(Robot& r, double t_s, StepReport& report) {
   } else {
     fresh.blocked_by = old.blocked_by;
     fresh.blocked_since_s = old.blocked_since_s;
-    report.events.push_back({t_s, r.controlled.config.id, "resume",
+    report.events.push_back({t_s, r.controlled.config.id, EventKind::Resume,
                              "target " + at(old.request.target) + " free again after " +
                                  fmt(t_s - old.blocked_since_s) + " s blocked by robot " + old.blocked_by});
   }
   for (auto& e : attempt.events)
-    if (e.kind != "blocked" || !fresh.blocked) report.events.push_back(e);
+    if (e.kind != EventKind::Blocked || !fresh.blocked) report.events.push_back(e);
   for (auto& o : attempt.outcomes) report.outcomes.push_back(o);
   for (auto& p : attempt.plans) report.plans.push_back(p);
 }
@@ -253,7 +254,8 @@ void Controller::commit(Robot& requester, const MoveRequest& request, const plan
                         const std::optional<Point2>& goal, double now_s, StepReport& report) {
   // A move still blocked when its successor comes ends "blocked"; one that
   // was merely late, "superseded".
-  if (requester.move) finish(requester, now_s, false, requester.move->blocked ? "blocked" : "superseded", report);
+  if (requester.move)
+    finish(requester, now_s, {requester.move->blocked ? MoveEnd::Blocked : MoveEnd::Superseded, ""}, report);
   for (const auto& e : plan.events) report.events.push_back(e);
   for (auto& r : robots_) {
     const planning::RobotSchedule* s = plan.find(r.controlled.config.id);
@@ -283,7 +285,7 @@ void Controller::commit(Robot& requester, const MoveRequest& request, const plan
       const Pose2 aside = s->trajectory.final_pose();
       move.request = MoveRequest{0, r.controlled.config.id, {aside.x, aside.y}, testbed_.default_speed_mm_s, now_s};
       move.goal = move.request.target;
-      report.events.push_back({now_s, r.controlled.config.id, "plan",
+      report.events.push_back({now_s, r.controlled.config.id, EventKind::Plan,
                                "moved aside for robot " + s->moved_aside_for + " to " + at(move.request.target)});
     }
     move.schedule = *s;
@@ -307,7 +309,8 @@ void Controller::follow_joint_plan(Robot& r, const planning::RobotSchedule& s, c
   m.wait_until_s = -1.0;
   m.stale = false;
   r.controlled.driver->cancel_all();
-  report.events.push_back({now_s, r.controlled.config.id, "replan", "joint plan changed for robot " + requester});
+  report.events.push_back(
+      {now_s, r.controlled.config.id, EventKind::Replan, "joint plan changed for robot " + requester});
   report.plans.push_back({now_s, r.controlled.config.id, m.request.id, s.route.waypoints});
 }
 

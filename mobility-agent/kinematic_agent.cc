@@ -21,22 +21,22 @@ void KinematicAgent::submit(const MoveRequest& request) {
                                 " takes no move until the operator resumes");
   Robot& robot = it->second;
   if (robot.move) {
-    pending_.outcomes.push_back(ended(robot, "superseded"));
+    pending_.outcomes.push_back(ended(robot, MoveEnd::Superseded));
   }
   robot.move = Move{request, true, 0.0};
   std::ostringstream detail;
   detail << "turn then drive straight to (" << request.target.x << ", " << request.target.y << ") in at "
          << request.speed_mm_s << " mm/s";
-  pending_.events.push_back({now_s_, robot.config.id, "plan", detail.str()});
+  pending_.events.push_back({now_s_, robot.config.id, EventKind::Plan, detail.str()});
   pending_.plans.push_back({now_s_, robot.config.id, request.id, {{robot.pose.x, robot.pose.y}, request.target}});
 }
 
-MoveOutcome KinematicAgent::ended(const Robot& robot, const std::string& reason) const {
+MoveOutcome KinematicAgent::ended(const Robot& robot, MoveEnd how) const {
   MoveOutcome o;
   o.id = robot.move->request.id;
   o.robot = robot.config.id;
   o.t_s = now_s_;
-  o.reason = reason;
+  o.reason = {how, ""};
   o.final_pose = robot.pose;
   o.path_in = robot.move->path_in;
   o.closest_in = std::hypot(robot.pose.x - robot.move->request.target.x, robot.pose.y - robot.move->request.target.y);
@@ -46,16 +46,17 @@ MoveOutcome KinematicAgent::ended(const Robot& robot, const std::string& reason)
 void KinematicAgent::operator_stop(const std::string& source) {
   for (auto& [id, robot] : robots_) {
     if (!robot.move) continue;
-    pending_.outcomes.push_back(ended(robot, kOperatorStopReason));
+    pending_.outcomes.push_back(ended(robot, MoveEnd::OperatorStop));
     robot.move.reset();
     robot.report_pending = true;
   }
-  if (!operator_stopped_) pending_.events.push_back({now_s_, "", "operator", kOperatorStopReason + " by " + source});
+  if (!operator_stopped_)
+    pending_.events.push_back({now_s_, "", EventKind::Operator, kOperatorStopReason + " by " + source});
   operator_stopped_ = true;
 }
 
 void KinematicAgent::operator_resume(const std::string& source) {
-  if (operator_stopped_) pending_.events.push_back({now_s_, "", "operator", "resumed by " + source});
+  if (operator_stopped_) pending_.events.push_back({now_s_, "", EventKind::Operator, "resumed by " + source});
   operator_stopped_ = false;
 }
 
@@ -89,7 +90,7 @@ std::optional<MoveOutcome> KinematicAgent::integrate(Robot& robot, double dt, do
     robot.pose.x = move.request.target.x;
     robot.pose.y = move.request.target.y;
     move.path_in += remaining;
-    MoveOutcome done = ended(robot, "arrived");
+    MoveOutcome done = ended(robot, MoveEnd::Arrived);
     done.t_s = t_end;
     done.arrived = true;
     robot.move.reset();
@@ -114,7 +115,7 @@ StepReport KinematicAgent::advance_to(double t_s) {
       if (auto outcome = integrate(robot, dt, t)) report.outcomes.push_back(*outcome);
     }
     if (robot.move || robot.report_pending) {
-      report.poses.push_back({id, t_s, robot.pose, "ground-truth", 0.0, 0, 0});
+      report.poses.push_back({id, t_s, robot.pose, PoseOrigin::GroundTruth, 0.0, 0, 0});
       robot.report_pending = false;
     }
   }
@@ -125,7 +126,7 @@ StepReport KinematicAgent::advance_to(double t_s) {
 std::optional<PoseReport> KinematicAgent::last_pose(const std::string& robot) const {
   auto it = robots_.find(robot);
   if (it == robots_.end()) return std::nullopt;
-  return PoseReport{robot, now_s_, it->second.pose, "ground-truth", 0.0, 0, 0};
+  return PoseReport{robot, now_s_, it->second.pose, PoseOrigin::GroundTruth, 0.0, 0, 0};
 }
 
 bool KinematicAgent::busy() const {

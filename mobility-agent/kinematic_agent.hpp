@@ -45,7 +45,7 @@ class KinematicAgent final : public MobilityAgent {
   };
 
   // The outcome of the robot's move ending now, not arrived.
-  MoveOutcome ended(const Robot& robot, const std::string& reason) const;
+  MoveOutcome ended(const Robot& robot, MoveEnd how) const;
   // Advances one robot by dt; returns an outcome when its move finishes.
   std::optional<MoveOutcome> integrate(Robot& robot, double dt, double t_end);
 

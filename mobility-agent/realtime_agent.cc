@@ -41,7 +41,8 @@ void RealTimeAgent::queue_locked(StepReport report) {
     next.outcomes.insert(next.outcomes.begin(), oldest.outcomes.begin(), oldest.outcomes.end());
     std::vector<AgentEvent> kept;
     for (AgentEvent& e : oldest.events)
-      if (e.kind == "fault" || e.kind == "operator" || e.kind == "overflow") kept.push_back(std::move(e));
+      if (e.kind == EventKind::Fault || e.kind == EventKind::Operator || e.kind == EventKind::Overflow)
+        kept.push_back(std::move(e));
     next.events.insert(next.events.begin(), kept.begin(), kept.end());
     ++dropped_;
   }
@@ -135,7 +136,7 @@ void RealTimeAgent::run() {
       const std::lock_guard<std::mutex> lock(queue_mutex_);
       failure_ = e.what();
       StepReport fault;
-      fault.events.push_back({next, "", "fault", std::string("real-time loop stopped: ") + e.what()});
+      fault.events.push_back({next, "", EventKind::Fault, std::string("real-time loop stopped: ") + e.what()});
       queue_locked(std::move(fault));
       return;
     }
@@ -151,8 +152,8 @@ void RealTimeAgent::run() {
       if (late_s > cycle_s_) {
         ++overruns_;
         if (has_news)
-          report.events.push_back(
-              {next, "", "overrun", "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
+          report.events.push_back({next, "", EventKind::Overrun,
+                                   "cycle started " + std::to_string(static_cast<long>(late_s * 1000)) + " ms late"});
       }
       if (has_news) queue_locked(std::move(report));
       inner_busy_ = still_busy;  // with its report: busy() never misses the last outcome
@@ -194,11 +195,10 @@ StepReport RealTimeAgent::advance_to(double t_s) {
     outbox_.pop_front();
   }
   if (dropped_ > dropped_reported_) {
-    out.events.push_back({t_s, "", "overflow",
+    out.events.push_back({t_s, "", EventKind::Overflow,
                           "real-time outbox full (" + std::to_string(outbox_cycles_) +
                               " cycles not taken by the simulation): the poses and events of " +
-                              std::to_string(dropped_ - dropped_reported_) +
-                              " cycles dropped, every outcome kept"});
+                              std::to_string(dropped_ - dropped_reported_) + " cycles dropped, every outcome kept"});
     dropped_reported_ = dropped_;
   }
   // A report the simulation has not reached yet keeps the descriptor readable.

@@ -91,13 +91,13 @@ void Fidelity::observe(int node, double t_s, const Point2& sim_m) {
   track.last_p = sim_m;
 }
 
-std::optional<double> Fidelity::outcome(long request_id, double t_s, const std::string& reason) {
+std::optional<double> Fidelity::outcome(long request_id, double t_s, agent::MoveEnd how) {
   auto it = expected_.find(request_id);
   if (it == expected_.end()) return std::nullopt;
   const double due = it->second.due_s;
   Track& track = nodes_[it->second.node];
-  if (reason == "arrived") track.lateness_s.push_back(std::max(0.0, t_s - it->second.due_s));
-  if (reason == "blocked") {
+  if (how == agent::MoveEnd::Arrived) track.lateness_s.push_back(std::max(0.0, t_s - it->second.due_s));
+  if (how == agent::MoveEnd::Blocked) {
     ++track.blocked_legs;
     track.blocked_since_s = t_s;
   }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mint/geometry.hpp"
+#include "mint/reports.hpp"
 
 namespace mint::ns2 {
 
@@ -44,7 +45,7 @@ class Fidelity {
   // The node's tracked position at t_s; the figures integrate between calls.
   void observe(int node, double t_s, const Point2& sim_m);
   // Returns when the outcome was due, for a request that carries a leg.
-  std::optional<double> outcome(long request_id, double t_s, const std::string& reason);
+  std::optional<double> outcome(long request_id, double t_s, agent::MoveEnd how);
   // Requests carrying a leg whose outcome has not come: {id, node}, by id.
   std::vector<std::pair<long, int>> open_requests() const;
   // The testbed refused the node's leg (a conflict with other robots): blocked

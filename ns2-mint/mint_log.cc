@@ -127,7 +127,11 @@ void MintLog::report(double t_s, const std::string& name, const std::string& val
 }
 
 void MintLog::event(const agent::AgentEvent& e) {
-  write({{"t", r6(e.t_s)}, {"type", "event"}, {"robot", e.robot}, {"kind", e.kind}, {"detail", e.detail}});
+  write({{"t", r6(e.t_s)},
+         {"type", "event"},
+         {"robot", e.robot},
+         {"kind", agent::event_kind_name(e.kind)},
+         {"detail", e.detail}});
 }
 
 // In simulation metres to the millimetre: the view draws it.
@@ -147,10 +151,10 @@ void MintLog::pose(const agent::PoseReport& pose, int node, std::optional<double
   const Point2 sim = map_.to_sim({pose.pose.x, pose.pose.y});
   json line = {{"t", r6(pose.t_s)},       {"type", "pose"},          {"robot", pose.robot},
                {"x_in", r6(pose.pose.x)}, {"y_in", r6(pose.pose.y)}, {"theta_deg", r6(deg(pose.pose.theta))},
-               {"x_m", r6(sim.x)},        {"y_m", r6(sim.y)},        {"source", pose.source}};
+               {"x_m", r6(sim.x)},        {"y_m", r6(sim.y)},        {"source", agent::pose_origin_name(pose.source)}};
   if (node >= 0) line["node"] = node;
   if (lag_ms) line["lag_ms"] = std::round(*lag_ms * 1000.0) / 1000.0;
-  if (pose.source != "ground-truth") {
+  if (pose.source != agent::PoseOrigin::GroundTruth) {
     line["err_in"] = r6(pose.error_in);
     line["inliers"] = pose.inliers;
     line["cameras"] = pose.cameras;
@@ -165,7 +169,7 @@ void MintLog::outcome(const agent::MoveOutcome& outcome, int node, std::optional
                {"id", outcome.id},
                {"robot", outcome.robot},
                {"arrived", outcome.arrived},
-               {"reason", outcome.reason},
+               {"reason", agent::reason_text(outcome.reason)},
                {"x_in", r6(outcome.final_pose.x)},
                {"y_in", r6(outcome.final_pose.y)},
                {"x_m", r6(sim.x)},
@@ -186,11 +190,20 @@ void MintLog::outcome(const agent::MoveOutcome& outcome, int node, std::optional
 }
 
 void MintLog::ended_by_experiment(double t_s, agent::RequestId id, const std::string& robot, int node,
-                                  const std::string& reason, const Pose2& pose, std::optional<double> due_s) {
+                                  const agent::MoveReason& reason, const Pose2& pose, std::optional<double> due_s) {
   const Point2 sim = map_.to_sim({pose.x, pose.y});
-  json line = {{"t", r6(t_s)},       {"type", "outcome"},  {"id", id},         {"robot", robot},
-               {"node", node},       {"arrived", false},   {"reason", reason}, {"ended_by", "end of the experiment"},
-               {"x_in", r6(pose.x)}, {"y_in", r6(pose.y)}, {"x_m", r6(sim.x)}, {"y_m", r6(sim.y)}};
+  json line = {{"t", r6(t_s)},
+               {"type", "outcome"},
+               {"id", id},
+               {"robot", robot},
+               {"node", node},
+               {"arrived", false},
+               {"reason", agent::reason_text(reason)},
+               {"ended_by", "end of the experiment"},
+               {"x_in", r6(pose.x)},
+               {"y_in", r6(pose.y)},
+               {"x_m", r6(sim.x)},
+               {"y_m", r6(sim.y)}};
   if (due_s) {
     line["due_s"] = r6(*due_s);
     line["late_s"] = r6(std::max(0.0, t_s - *due_s));

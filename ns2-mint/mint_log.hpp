@@ -38,7 +38,7 @@ class MintLog {
   void outcome(const agent::MoveOutcome& outcome, int node, std::optional<double> due_s);
   // A replayed leg the experiment's end ended (blocked or superseded).
   void ended_by_experiment(double t_s, agent::RequestId id, const std::string& robot, int node,
-                           const std::string& reason, const Pose2& pose, std::optional<double> due_s);
+                           const agent::MoveReason& reason, const Pose2& pose, std::optional<double> due_s);
   void lag(double t_s, nlohmann::json summary);
   void replay_refused(double t_s, int node, const std::string& why);
   void fidelity(double t_s, const NodeFidelity& f, const std::string& robot, nlohmann::json intended_m);

@@ -40,7 +40,7 @@ agent::MoveOutcome refused_by_operator_stop(const agent::MoveRequest& request, c
   outcome.robot = request.robot;
   outcome.t_s = request.issued_at_s;
   outcome.arrived = false;
-  outcome.reason = agent::kOperatorStopReason;
+  outcome.reason = {agent::MoveEnd::OperatorStop, ""};
   const auto pose = agent.last_pose(request.robot);
   outcome.final_pose = pose ? pose->pose : robot.start;
   return outcome;
@@ -168,8 +168,8 @@ TickResult Session::tick(double now_s) {
 void Session::take_events(const agent::StepReport& report) {
   for (const auto& e : report.events) {
     log_.event(e);
-    if (e.kind == "blocked") blocked_now_.insert(e.robot);
-    if (e.kind == "resume") blocked_now_.erase(e.robot);
+    if (e.kind == agent::EventKind::Blocked) blocked_now_.insert(e.robot);
+    if (e.kind == agent::EventKind::Resume) blocked_now_.erase(e.robot);
   }
   for (const auto& plan : report.plans) log_.plan(plan, node_of(plan.robot));
 }
@@ -213,14 +213,15 @@ void Session::take_outcomes(const agent::StepReport& report, TickResult& result)
     const int node = node_of(outcome.robot);
     ended_[outcome.id] = outcome.reason;
     blocked_now_.erase(outcome.robot);
-    log_.outcome(outcome, node, fidelity_.outcome(outcome.id, outcome.t_s, outcome.reason));
+    log_.outcome(outcome, node, fidelity_.outcome(outcome.id, outcome.t_s, outcome.reason.kind));
     auto script = arrival_script_.find(node);
     if (node >= 0 && script != arrival_script_.end()) {
       const Point2 sim = map_.to_sim({outcome.final_pose.x, outcome.final_pose.y});
       result.callbacks.push_back(
           {node,
            script->second,
-           {std::to_string(outcome.id), outcome.arrived ? "arrived" : outcome.reason, num(sim.x), num(sim.y)}});
+           {std::to_string(outcome.id), outcome.arrived ? "arrived" : agent::reason_text(outcome.reason), num(sim.x),
+            num(sim.y)}});
     }
   }
 }
@@ -271,17 +272,18 @@ void Session::end_replay_moves(double end_s) {
   for (const auto& [id, node] : fidelity_.open_requests()) {
     if (ended_.count(id)) continue;
     const std::string& robot = robot_of(node);
-    const std::string reason = blocked_now_.count(robot) ? "blocked" : "superseded";
+    const agent::MoveReason reason{blocked_now_.count(robot) ? agent::MoveEnd::Blocked : agent::MoveEnd::Superseded,
+                                   ""};
     const auto pose = agent_->last_pose(robot);
     const Pose2 p = pose ? pose->pose : testbed_.find_robot(robot)->start;
     ended_[id] = reason;
-    log_.ended_by_experiment(end_s, id, robot, node, reason, p, fidelity_.outcome(id, end_s, reason));
+    log_.ended_by_experiment(end_s, id, robot, node, reason, p, fidelity_.outcome(id, end_s, reason.kind));
   }
 }
 
 std::string Session::outcome_of(agent::RequestId id) const {
   auto it = ended_.find(id);
-  return it == ended_.end() ? "" : it->second;
+  return it == ended_.end() ? "" : agent::reason_text(it->second);
 }
 
 Session::~Session() {

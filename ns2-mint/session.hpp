@@ -137,7 +137,7 @@ class Session {
   std::vector<agent::MoveOutcome> refused_;  // moves the operator stop refused, reported by the next tick
   LagMeter lag_;
   double last_lag_summary_s_ = 0.0;
-  std::map<agent::RequestId, std::string> ended_;  // outcome reason by request
+  std::map<agent::RequestId, agent::MoveReason> ended_;  // outcome reason by request
   std::set<std::string> blocked_now_;  // robots whose move is blocked ("blocked" event, until "resume" or its outcome)
   Fidelity fidelity_;
   bool fidelity_written_ = false;

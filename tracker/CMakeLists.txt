@@ -15,7 +15,7 @@ add_library(mint_tracker STATIC
   tracker.cc
   tracker_capture.cc
 )
-target_link_libraries(mint_tracker PUBLIC mint_common ${MINT_OPENCV_COMPUTE} Eigen3::Eigen Threads::Threads
+target_link_libraries(mint_tracker PUBLIC mint_common mint_reports ${MINT_OPENCV_COMPUTE} Eigen3::Eigen Threads::Threads
                       PRIVATE JPEG::JPEG ${CMAKE_DL_LIBS})
 target_include_directories(mint_tracker PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -16,7 +16,7 @@ ModelTracker::ModelTracker(ErrorModel model, std::vector<std::string> robot_ids,
     RobotState s;
     s.id = id;
     s.last.robot_id = id;
-    s.last.source = "model";
+    s.last.source = agent::PoseOrigin::Model;
     robots_.push_back(std::move(s));
   }
 }

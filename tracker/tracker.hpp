@@ -43,6 +43,7 @@
 #include <string>
 #include <vector>
 
+#include "mint/reports.hpp"  // PoseOrigin
 #include "tracker/camera_health.hpp"
 #include "tracker/camera_model.hpp"
 #include "tracker/frame_source.hpp"
@@ -115,10 +116,10 @@ struct RobotTrack {
   double error_deg = 0.0;                         // 1-sigma heading error estimate
   int features = 0;                               // matched features pooled from all cameras
   int inliers = 0;
-  std::vector<std::string> cameras;  // cameras that contributed inliers
-  std::string reason;                // why lost
-  bool fallback = false;             // the fast SIFT scale failed; the fallback scale was tried
-  std::string source = "sift";       // what measured it: "sift", or "model" (tracker/model_tracker.hpp)
+  std::vector<std::string> cameras;                    // cameras that contributed inliers
+  std::string reason;                                  // why lost
+  bool fallback = false;                               // the fast SIFT scale failed; the fallback scale was tried
+  agent::PoseOrigin source = agent::PoseOrigin::Sift;  // what measured it: Sift, or Model (tracker/model_tracker.hpp)
 };
 
 struct TrackerOptions {

@@ -122,7 +122,7 @@ inline RunStats run(ClosedLoopTestbed& tb, const TestbedConfig& cfg, double unti
 
 inline bool has_event(const RunStats& s, const std::string& robot, const std::string& kind) {
   return std::any_of(s.events.begin(), s.events.end(),
-                     [&](const AgentEvent& e) { return e.robot == robot && e.kind == kind; });
+                     [&](const AgentEvent& e) { return e.robot == robot && event_kind_name(e.kind) == kind; });
 }
 
 inline const MoveOutcome* outcome_of(const RunStats& s, RequestId id) {

@@ -205,7 +205,8 @@ double diamond(unsigned seed, Tally& tally, PlanCpu& cpu) {
     if (o && o->arrived)
       ++tally.arrived;
     else
-      tally.failures.push_back("diamond edge " + std::to_string(e + 1) + ": " + (o ? o->reason : "timed out"));
+      tally.failures.push_back("diamond edge " + std::to_string(e + 1) + ": " +
+                               (o ? reason_text(o->reason) : "timed out"));
     const double path = s.true_path_in.at("r0");
     excess_sum += 100.0 * (path - kDiamondEdgeIn) / kDiamondEdgeIn;
     std::printf("  diamond edge %d: true path %.2f in on %.1f in, final error %.3f in, %.1f s\n", e + 1, path,
@@ -258,9 +259,9 @@ void print_excess_breakdown(const RunStats& s, const planning::PathPlanner& shor
   double best_sum = 0.0, planned_sum = 0.0, true_sum = 0.0;
   int halts = 0, replans = 0, corrections = 0;
   for (const AgentEvent& e : s.events) {
-    halts += e.kind == "halt";
-    replans += e.kind == "replan" && e.t_s > 0.0;
-    corrections += e.kind == "correct";
+    halts += e.kind == EventKind::Halt;
+    replans += e.kind == EventKind::Replan && e.t_s > 0.0;
+    corrections += e.kind == EventKind::Correct;
   }
   for (size_t i = 0; i < sc.goals.size(); ++i) {
     const std::string id = "r" + std::to_string(i);
@@ -269,7 +270,8 @@ void print_excess_breakdown(const RunStats& s, const planning::PathPlanner& shor
     double planned = -1.0;
     for (const AgentEvent& e : s.events) {
       double path = 0.0;
-      if (e.robot == id && e.kind == "plan" && e.t_s <= 0.0 && std::sscanf(e.detail.c_str(), "path %lf in", &path) == 1)
+      if (e.robot == id && e.kind == EventKind::Plan && e.t_s <= 0.0 &&
+          std::sscanf(e.detail.c_str(), "path %lf in", &path) == 1)
         planned = path;  // the last one at t = 0 is the joint plan that ran
     }
     if (planned < 0) continue;
@@ -311,7 +313,8 @@ void random_run(int robots, unsigned seed, Tally& tally, PlanCpu& cpu) {
     const MoveOutcome* o = outcome_of(s, i + 1);
     if (!submitted[i]) continue;
     if (!o || !o->arrived) {
-      tally.failures.push_back("seed " + std::to_string(seed) + " " + id + ": " + (o ? o->reason : "timed out"));
+      tally.failures.push_back("seed " + std::to_string(seed) + " " + id + ": " +
+                               (o ? reason_text(o->reason) : "timed out"));
       continue;
     }
     ++tally.arrived;

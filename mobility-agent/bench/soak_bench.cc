@@ -313,7 +313,7 @@ void Soak::take(const StepReport& rep, double t) {
   poses_ += static_cast<long>(rep.poses.size());
   ++cycles_;
   for (const AgentEvent& e : rep.events)
-    if (!e.robot.empty() && e.kind != "step") last_event_[e.robot] = e;
+    if (!e.robot.empty() && e.kind != EventKind::Step) last_event_[e.robot] = e;
   for (const MoveOutcome& o : rep.outcomes) {
     const char st = o.id > 0 && static_cast<size_t>(o.id) < state_.size() ? state_[static_cast<size_t>(o.id)] : 0;
     if (st == 0) {
@@ -326,8 +326,12 @@ void Soak::take(const StepReport& rep, double t) {
     }
     state_[static_cast<size_t>(o.id)] = 2;
     ++ended_;
-    if (o.reason.empty()) ++no_reason_;
-    ++outcomes_[reason_kind(o.reason)];
+    // A failure that does not say what happened (the kind alone).
+    const MoveEnd k = o.reason.kind;
+    const bool routine =
+        k == MoveEnd::Arrived || k == MoveEnd::Blocked || k == MoveEnd::Superseded || k == MoveEnd::OperatorStop;
+    if (!routine && o.reason.detail.empty()) ++no_reason_;
+    ++outcomes_[move_end_name(o.reason.kind)];
     for (auto& s : robots_)
       if (s.pending == o.id) {
         s.pending = 0;
@@ -410,7 +414,7 @@ long Soak::drain(double t, double end_s) {
       if (r.pending && last_event_.count(r.id)) {
         const AgentEvent& e = last_event_[r.id];
         std::printf("  still under way after the drain: %s move %ld, last event at %.1f s: %s %s\n", r.id.c_str(),
-                    r.pending, e.t_s, e.kind.c_str(), e.detail.c_str());
+                    r.pending, e.t_s, event_kind_name(e.kind), e.detail.c_str());
       }
     tb_.operator_stop("soak bench: end of the run");
     const long before = ended_;

@@ -14,13 +14,24 @@ void to_proto(const Pose2& in, mint::v1::AgentPose& out) {
 
 Pose2 from_proto(const mint::v1::AgentPose& in) { return {in.x_in(), in.y_in(), in.theta_rad()}; }
 
+// The wire spells kinds, pose sources and reasons as mint.jsonl does; one it
+// does not know (another version's agent) is an error naming what it was.
+template <class Parse>
+auto parsed(Parse parse, const std::string& text, const std::string& what) {
+  try {
+    return parse(text);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("agent protocol: " + what + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 void to_proto(const PoseReport& in, mint::v1::AgentPoseReport& out) {
   out.set_robot(in.robot);
   out.set_t_s(in.t_s);
   to_proto(in.pose, *out.mutable_pose());
-  out.set_source(in.source);
+  out.set_source(pose_origin_name(in.source));
   out.set_error_in(in.error_in);
   out.set_inliers(in.inliers);
   out.set_cameras(in.cameras);
@@ -31,7 +42,7 @@ PoseReport from_proto(const mint::v1::AgentPoseReport& in) {
   out.robot = in.robot();
   out.t_s = in.t_s();
   out.pose = from_proto(in.pose());
-  out.source = in.source();
+  out.source = parsed(parse_pose_origin, in.source(), "the pose of robot " + in.robot());
   out.error_in = in.error_in();
   out.inliers = in.inliers();
   out.cameras = in.cameras();
@@ -46,7 +57,7 @@ void to_proto(const StepReport& in, mint::v1::AgentStepReport& out) {
     m.set_robot(o.robot);
     m.set_t_s(o.t_s);
     m.set_arrived(o.arrived);
-    m.set_reason(o.reason);
+    m.set_reason(reason_text(o.reason));
     to_proto(o.final_pose, *m.mutable_final_pose());
     m.set_path_in(o.path_in);
     m.set_closest_in(o.closest_in);
@@ -57,7 +68,7 @@ void to_proto(const StepReport& in, mint::v1::AgentStepReport& out) {
     auto& m = *out.add_events();
     m.set_t_s(e.t_s);
     m.set_robot(e.robot);
-    m.set_kind(e.kind);
+    m.set_kind(event_kind_name(e.kind));
     m.set_detail(e.detail);
   }
   for (const auto& p : in.plans) {
@@ -81,7 +92,7 @@ StepReport from_proto(const mint::v1::AgentStepReport& in) {
     o.robot = m.robot();
     o.t_s = m.t_s();
     o.arrived = m.arrived();
-    o.reason = m.reason();
+    o.reason = parsed(parse_reason, m.reason(), "the outcome of move " + std::to_string(m.id()));
     o.final_pose = from_proto(m.final_pose());
     o.path_in = m.path_in();
     o.closest_in = m.closest_in();
@@ -89,7 +100,9 @@ StepReport from_proto(const mint::v1::AgentStepReport& in) {
     o.blocked_since_s = m.blocked_since_s();
     out.outcomes.push_back(std::move(o));
   }
-  for (const auto& m : in.events()) out.events.push_back({m.t_s(), m.robot(), m.kind(), m.detail()});
+  for (const auto& m : in.events())
+    out.events.push_back(
+        {m.t_s(), m.robot(), parsed(parse_event_kind, m.kind(), "an event of robot '" + m.robot() + "'"), m.detail()});
   for (const auto& m : in.plans()) {
     if (m.x_in_size() != m.y_in_size())
       throw std::runtime_error("agent protocol: a plan for robot " + m.robot() + " has " +

@@ -10,7 +10,7 @@ add_library(mint_planning STATIC
   prioritised_pass.cc
   conflict_resolution.cc
   safety_filter.cc)
-target_link_libraries(mint_planning PUBLIC mint_common mint_testbed_config Eigen3::Eigen)  # testbed: the robot model (wheelbase)
+target_link_libraries(mint_planning PUBLIC mint_common mint_reports mint_testbed_config Eigen3::Eigen)  # testbed: the robot model (wheelbase)
 
 mint_add_cppunit_test(test_planning_convex_geometry SOURCES tests/test_convex_geometry.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_path_planner SOURCES tests/test_path_planner.cc LIBS mint_planning)

@@ -22,11 +22,11 @@ enum class Remedy { rerouted, no_help, decided };
 struct Conflict {
   const Trajectory* traj = nullptr;  // ours, this round
   const Planned* other = nullptr;
-  double t_s = 0.0;      // earliest sampled time of the conflict
-  double buffer = 0.0;   // the pair's sampling buffer
-  double clear = 0.0;    // distance kept from the other's sweep when waiting or stepping aside
-  double s_arc = 0.0;    // where along our route it happens
-  std::string why;       // for the events
+  double t_s = 0.0;     // earliest sampled time of the conflict
+  double buffer = 0.0;  // the pair's sampling buffer
+  double clear = 0.0;   // distance kept from the other's sweep when waiting or stepping aside
+  double s_arc = 0.0;   // where along our route it happens
+  std::string why;      // for the events
   const std::string& other_id() const { return other->task->id; }
 };
 
@@ -65,9 +65,7 @@ class RobotScheduler {
   }
 
  private:
-  void event(const std::string& kind, const std::string& detail) {
-    out_.events.push_back({req_.now_s, task_.id, kind, detail});
-  }
+  void event(EventKind kind, const std::string& detail) { out_.events.push_back({req_.now_s, task_.id, kind, detail}); }
   Outcome fail(PathStatus status, const std::string& why) {
     out_.kind = Outcome::failed;
     out_.schedule.ok = false;
@@ -106,8 +104,8 @@ class RobotScheduler {
   Outcome out_;
   std::vector<ConvexRegion> avoid_;  // static regions, plus parking spots we route around
   Route route_;
-  std::vector<Pause> base_pauses_;   // survive re-routing (they are at the start)
-  std::set<std::string> detoured_;   // robots whose parking spot we route around
+  std::vector<Pause> base_pauses_;  // survive re-routing (they are at the start)
+  std::set<std::string> detoured_;  // robots whose parking spot we route around
   bool sidestepped_ = false;
 };
 
@@ -151,9 +149,9 @@ Outcome RobotScheduler::finish(const Trajectory& traj) {
   sched.route = route_;
   sched.trajectory = any ? Trajectory::from_route(task_.pose, route_, task_.limits, req_.now_s) : traj;
   out_.kind = Outcome::ok;
-  event("plan", fmt("path %.1f in (shortest %.1f in), arrives at t=%.2f s", route_.length_in(),
-                    sched.shortest_path_in, traj.end_s()) +
-                    (route_.pauses.empty() ? "" : ", " + std::to_string(route_.pauses.size()) + " pause(s)"));
+  event(EventKind::Plan, fmt("path %.1f in (shortest %.1f in), arrives at t=%.2f s", route_.length_in(),
+                             sched.shortest_path_in, traj.end_s()) +
+                             (route_.pauses.empty() ? "" : ", " + std::to_string(route_.pauses.size()) + " pause(s)"));
   return out_;
 }
 
@@ -207,8 +205,8 @@ Remedy RobotScheduler::pause_before(const Conflict& c, const std::optional<doubl
     if (const auto wait = find_wait(at_arc, *c.other)) {
       const Point2 at = route_.point_at_arc(at_arc);
       route_.pauses.push_back({at_arc, *wait, "yield to robot " + c.other_id() + ": " + c.why, c.other_id(), 0.0});
-      event("pause", fmt("will stop at (%.1f, %.1f) for %.2f s to let ", at.x, at.y, *wait) + "robot " +
-                         c.other_id() + " pass (" + c.why + ")");
+      event(EventKind::Pause, fmt("will stop at (%.1f, %.1f) for %.2f s to let ", at.x, at.y, *wait) + "robot " +
+                                  c.other_id() + " pass (" + c.why + ")");
       return Remedy::rerouted;
     }
   }
@@ -246,8 +244,9 @@ Remedy RobotScheduler::detour_around_parked(const Conflict& c) {
   const std::string& other_id = c.other_id();
   const Point2 parked{c.other->trajectory.final_pose().x, c.other->trajectory.final_pose().y};
   if (distance(parked, goal_) < thr_ + c.buffer) {
-    fail(PathStatus::target_in_obstacle, "target " + point_text(goal_) + " is within the collision threshold of robot " +
-                                             other_id + "'s target " + point_text(parked));
+    fail(PathStatus::target_in_obstacle, "target " + point_text(goal_) +
+                                             " is within the collision threshold of robot " + other_id + "'s target " +
+                                             point_text(parked));
     return Remedy::decided;
   }
   detoured_.insert(other_id);
@@ -263,7 +262,8 @@ Remedy RobotScheduler::detour_around_parked(const Conflict& c) {
   route_.waypoints = detour.waypoints;
   route_.pauses = base_pauses_;
   sidestepped_ = false;
-  event("replan", "detour around robot " + other_id + " parked at its target " + point_text(parked) + " (" + c.why + ")");
+  event(EventKind::Replan,
+        "detour around robot " + other_id + " parked at its target " + point_text(parked) + " (" + c.why + ")");
   return Remedy::rerouted;
 }
 
@@ -311,7 +311,8 @@ Remedy RobotScheduler::step_aside(const Conflict& c) {
   for (const Planned& h : req_.higher) {
     const Point2 parked{h.trajectory.final_pose().x, h.trajectory.final_pose().y};
     if (!detoured_.count(h.task->id) && distance(parked, goal_) >= thr_ + c.buffer)
-      onward_avoid.push_back(disc_region(parked, thr_ + c.buffer, segments_, "robot " + h.task->id + " (at its target)"));
+      onward_avoid.push_back(
+          disc_region(parked, thr_ + c.buffer, segments_, "robot " + h.task->id + " (at its target)"));
   }
   PathResult onward = ctx_.plan_path(*refuge, goal_, onward_avoid);
   if (onward.ok()) {
@@ -333,7 +334,8 @@ Remedy RobotScheduler::step_aside(const Conflict& c) {
       return ask_pass(Outcome::needs_delay, h.task->id, std::max(ctx_.config.wait_step_s, at_refuge - req_.now_s));
   }
   route_ = aside;
-  event("replan", "step aside to " + point_text(*refuge) + " to let robot " + c.other_id() + " pass (" + c.why + ")");
+  event(EventKind::Replan,
+        "step aside to " + point_text(*refuge) + " to let robot " + c.other_id() + " pass (" + c.why + ")");
   return Remedy::rerouted;
 }
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "mobility-agent/agent.hpp"
+#include "mint/reports.hpp"  // AgentEvent
 #include "mobility-agent/planning/path_planner.hpp"
 #include "mobility-agent/planning/trajectory.hpp"
 

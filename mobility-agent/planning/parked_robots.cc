@@ -94,7 +94,7 @@ bool ParkedRobotMover::move_aside(size_t s, size_t k, const std::vector<Point2>&
   work()[s].goal = *spot;
   work()[s].priority = first_priority_ - 1;
   out_.moved_for[work()[s].id] = tasks_[k].id;
-  out_.events.push_back({now_s_, work()[s].id, "replan", why + ": moving it aside to " + point_text(*spot)});
+  out_.events.push_back({now_s_, work()[s].id, EventKind::Replan, why + ": moving it aside to " + point_text(*spot)});
   return true;
 }
 

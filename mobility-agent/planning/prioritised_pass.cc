@@ -64,8 +64,8 @@ class PrioritisedPass {
   const std::vector<RobotTask>& tasks_;
   const double now_s_;
   const bool reorder_first_;
-  std::vector<size_t> order_;                       // re-ordered as it plans; kept across restarts
-  std::map<std::string, std::string> failed_;       // id -> reason (from earlier attempts)
+  std::vector<size_t> order_;                  // re-ordered as it plans; kept across restarts
+  std::map<std::string, std::string> failed_;  // id -> reason (from earlier attempts)
   std::map<std::string, PathStatus> failed_status_;
   // Robots that could not be fitted in: they wait (as obstacles) until all
   // others have arrived, then go, in deferred_seq_ order.
@@ -125,8 +125,8 @@ bool PrioritisedPass::schedule_moving(const std::vector<ConvexRegion>& static_re
       continue;
     }
     auto schedule = [&](const Swaps& sw) {
-      return schedule_robot(ctx_, {t, s.planned, s.delays[t.id], kYieldReason, sw, reorder_first_, static_regions,
-                                   now_s_});
+      return schedule_robot(ctx_,
+                            {t, s.planned, s.delays[t.id], kYieldReason, sw, reorder_first_, static_regions, now_s_});
     };
     Outcome o = schedule(swapped);
     if (restarts >= max_restarts) {
@@ -194,12 +194,13 @@ bool PrioritisedPass::schedule_deferred(const std::vector<ConvexRegion>& static_
                                       no_reordering, false, others_static, now_s_});
     if (o.kind != Outcome::ok) {
       // Here only a path failure keeps its own reason (the main loop also keeps a detour's).
-      failed_[t.id] =
-          o.kind == Outcome::failed ? o.schedule.failure : "no conflict-free schedule, not even after the others arrived";
+      failed_[t.id] = o.kind == Outcome::failed ? o.schedule.failure
+                                                : "no conflict-free schedule, not even after the others arrived";
       failed_status_[t.id] = o.kind == Outcome::failed ? o.schedule.path_status : PathStatus::unreachable;
       return false;
     }
-    o.events.push_back({now_s_, t.id, "pause", "deferred: no conflict-free way among the others, goes after they arrive"});
+    o.events.push_back(
+        {now_s_, t.id, EventKind::Pause, "deferred: no conflict-free way among the others, goes after they arrive"});
     gone.insert(t.id);
     s.planned.push_back({&t, o.schedule.route, o.schedule.trajectory});
     s.outcomes.push_back(std::move(o));
@@ -221,7 +222,7 @@ MultiRobotPlan PrioritisedPass::assemble(Scheduled& s) const {
       r.ok = false;
       r.failure = f->second;
       r.path_status = failed_status_.at(t.id);
-      result.events.push_back({now_s_, t.id, "fault", "not moving: " + f->second});
+      result.events.push_back({now_s_, t.id, EventKind::Fault, "not moving: " + f->second});
     }
     result.robots.push_back(std::move(r));
   }
@@ -233,8 +234,8 @@ MultiRobotPlan PrioritisedPass::assemble(Scheduled& s) const {
   }
   for (const auto& [id, d] : s.delays) {
     if (d > 0.0)
-      result.events.push_back(
-          {now_s_, id, "pause", fmt("will wait %.2f s at its start so a lower-priority robot can step aside", d)});
+      result.events.push_back({now_s_, id, EventKind::Pause,
+                               fmt("will wait %.2f s at its start so a lower-priority robot can step aside", d)});
   }
   // min_separation_in is left to the search: only the plan it keeps needs it.
   result.end_s = now_s_;

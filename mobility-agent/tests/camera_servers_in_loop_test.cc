@@ -107,7 +107,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     for (const std::string robot : {"r0", "r1", "r2"}) {
       const auto pa = through_server.last_pose(robot), pb = in_process.last_pose(robot);
       CPPUNIT_ASSERT(pa && pb);
-      CPPUNIT_ASSERT_EQUAL(std::string("sift"), pa->source);
+      CPPUNIT_ASSERT_EQUAL(std::string("sift"), std::string(pose_origin_name(pa->source)));
       const Pose2 truth = through_server.true_pose(robot);
       CPPUNIT_ASSERT_MESSAGE(robot, distance(pa->pose, truth) < 0.1);
       CPPUNIT_ASSERT_MESSAGE(robot, distance(pa->pose, pb->pose) < 0.05);
@@ -121,7 +121,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     MoveOutcome outcome;
     for (int k = 1; k <= 200 && through_server.busy(); ++k)
       for (const auto& o : through_server.advance_to(1.0 + 0.05 * k).outcomes) outcome = o;
-    CPPUNIT_ASSERT_MESSAGE(outcome.reason, outcome.arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(outcome.reason), outcome.arrived);
     CPPUNIT_ASSERT(distance_to(through_server.true_pose("r0"), {20, 40}) < 0.3);
   }
 
@@ -158,8 +158,8 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
       t += 0.05;
       const StepReport rep = tb.advance_to(t);
       for (const auto& e : rep.events) {
-        if (e.kind == "fault" && e.detail.find("cam0") != std::string::npos) faulted_cam0 = true;
-        if (e.robot == "r0" && e.kind == "lost") lost = true;
+        if (e.kind == EventKind::Fault && e.detail.find("cam0") != std::string::npos) faulted_cam0 = true;
+        if (e.robot == "r0" && e.kind == EventKind::Lost) lost = true;
       }
       for (const auto& p : rep.poses) {
         if ((phase == kDown || phase == kRestarted) && p.cameras == 1) ++poses_on_cam1_alone;
@@ -174,7 +174,7 @@ class CameraServersInLoopTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(why, faulted_cam0);              // the dead server was reported
     CPPUNIT_ASSERT_MESSAGE(why, poses_on_cam1_alone >= 3);  // tracking went on through cam1
     CPPUNIT_ASSERT_MESSAGE(why, !lost);
-    CPPUNIT_ASSERT_MESSAGE(why + " " + outcome.reason, outcome.arrived);
+    CPPUNIT_ASSERT_MESSAGE(why + " " + reason_text(outcome.reason), outcome.arrived);
     CPPUNIT_ASSERT_MESSAGE(why, distance_to(tb.true_pose("r0"), goal) < 0.3);
   }
 

@@ -218,12 +218,12 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     const MoveOutcome* failed = outcome_of(s, 1);
     CPPUNIT_ASSERT(failed);
     CPPUNIT_ASSERT(!failed->arrived);
-    CPPUNIT_ASSERT_MESSAGE(failed->reason,
-                           contains(failed->reason, "driver process " + n0.endpoint + " not answering"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(failed->reason),
+                           contains(reason_text(failed->reason), "driver process " + n0.endpoint + " not answering"));
     CPPUNIT_ASSERT(failed->t_s < 1.2);  // reported in the cycle that found it silent
     const MoveOutcome* other = outcome_of(s, 2);
     CPPUNIT_ASSERT(other);
-    CPPUNIT_ASSERT_MESSAGE(other->reason, other->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(other->reason), other->arrived);
     CPPUNIT_ASSERT(std::hypot(tb.true_pose("r1").x - 58, tb.true_pose("r1").y - 40) < 0.3);
     CPPUNIT_ASSERT_EQUAL(0, s.collisions);
   }

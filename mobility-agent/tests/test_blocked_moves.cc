@@ -51,8 +51,8 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     const MoveOutcome* o0 = outcome_of(s, 1);
     const MoveOutcome* o1 = outcome_of(s, 2);
     CPPUNIT_ASSERT(o0 && o1);
-    CPPUNIT_ASSERT_MESSAGE(o0->reason, o0->arrived);
-    CPPUNIT_ASSERT_MESSAGE(o1->reason, o1->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o0->reason), o0->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o1->reason), o1->arrived);
     CPPUNIT_ASSERT_EQUAL(std::string("r0"), o1->blocked_by);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.0, o1->blocked_since_s, 1e-9);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {60, 24}) < 0.5);
@@ -99,7 +99,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(has_event(s, "r0", "blocked"));
     const MoveOutcome* o = outcome_of(s, 2);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     CPPUNIT_ASSERT_EQUAL(std::string("r1"), o->blocked_by);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.5, o->blocked_since_s, 1e-6);
     CPPUNIT_ASSERT_MESSAGE(std::to_string(o->t_s), o->t_s > 12.0);
@@ -122,7 +122,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(0, s.collisions);
     const MoveOutcome* blocked = outcome_of(s, 2);
     CPPUNIT_ASSERT(blocked);
-    CPPUNIT_ASSERT_EQUAL(std::string("blocked"), blocked->reason);
+    CPPUNIT_ASSERT_EQUAL(std::string("blocked"), reason_text(blocked->reason));
     CPPUNIT_ASSERT_DOUBLES_EQUAL(6.0, blocked->t_s, 1e-6);
     CPPUNIT_ASSERT_EQUAL(std::string("r1"), blocked->blocked_by);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.5, blocked->blocked_since_s, 1e-6);
@@ -131,7 +131,7 @@ class BlockedMovesTest : public CppUnit::TestFixture {
                            blocked->closest_in > 1.0 && blocked->closest_in < distance_to(cfg.robots[0].start, goal));
     const MoveOutcome* next = outcome_of(s, 3);
     CPPUNIT_ASSERT(next);
-    CPPUNIT_ASSERT_MESSAGE(next->reason, next->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(next->reason), next->arrived);
   }
 
   // A replay's pace: three robots, a move every second, targets on each
@@ -163,7 +163,8 @@ class BlockedMovesTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(0, s.collisions);
     CPPUNIT_ASSERT_EQUAL(size_t(12), s.outcomes.size());
     const std::set<std::string> allowed{"arrived", "blocked", "superseded"};
-    for (const MoveOutcome& o : s.outcomes) CPPUNIT_ASSERT_MESSAGE(o.reason, allowed.count(o.reason) == 1);
+    for (const MoveOutcome& o : s.outcomes)
+      CPPUNIT_ASSERT_MESSAGE(reason_text(o.reason), allowed.count(reason_text(o.reason)) == 1);
   }
 };
 

@@ -27,14 +27,16 @@ double past_target(const Pose2& p, const Point2& start, const Point2& goal) {
 
 const AgentEvent* event_with(const RunStats& s, const std::string& kind, const std::string& a, const std::string& b) {
   for (const auto& e : s.events)
-    if (e.kind == kind && e.detail.find(a) != std::string::npos && e.detail.find(b) != std::string::npos) return &e;
+    if (event_kind_name(e.kind) == kind && e.detail.find(a) != std::string::npos &&
+        e.detail.find(b) != std::string::npos)
+      return &e;
   return nullptr;
 }
 
 // Events whose detail starts with `text`.
 int events_with(const RunStats& s, const std::string& kind, const std::string& text) {
   int n = 0;
-  for (const auto& e : s.events) n += e.kind == kind && e.detail.rfind(text, 0) == 0;
+  for (const auto& e : s.events) n += event_kind_name(e.kind) == kind && e.detail.rfind(text, 0) == 0;
   return n;
 }
 
@@ -87,7 +89,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!s.timed_out);
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o && !o->arrived);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->reason.find("lost") != std::string::npos);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), reason_text(o->reason).find("lost") != std::string::npos);
   }
 
   void a_frozen_camera_is_left_out_and_another_covers() {
@@ -129,7 +131,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(has_event(s, "r0", "lost") && has_event(s, "r0", "found"));
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
   }
 

@@ -52,7 +52,7 @@ class ClosedLoopTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!s.timed_out);
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_EQUAL(std::string("arrived"), o->reason);
+    CPPUNIT_ASSERT_EQUAL(std::string("arrived"), reason_text(o->reason));
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
     CPPUNIT_ASSERT(o->path_in > 0.9 * std::hypot(42.0, 24.0));
   }
@@ -94,7 +94,8 @@ class ClosedLoopTestbedTest : public CppUnit::TestFixture {
     const MoveOutcome* failed = outcome_of(s, 1);
     CPPUNIT_ASSERT(failed);
     CPPUNIT_ASSERT(!failed->arrived);
-    CPPUNIT_ASSERT_MESSAGE(failed->reason, failed->reason.find("failed") != std::string::npos);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(failed->reason),
+                           reason_text(failed->reason).find("failed") != std::string::npos);
     const MoveOutcome* other = outcome_of(s, 2);
     CPPUNIT_ASSERT(other);
     CPPUNIT_ASSERT(other->arrived);
@@ -136,7 +137,7 @@ class ClosedLoopTestbedTest : public CppUnit::TestFixture {
     }
     auto any_event = [&](const std::string& robot, const std::string& kind, const std::string& part) {
       return std::any_of(events.begin(), events.end(), [&](const AgentEvent& e) {
-        return e.robot == robot && e.kind == kind && e.detail.find(part) != std::string::npos;
+        return e.robot == robot && event_kind_name(e.kind) == kind && e.detail.find(part) != std::string::npos;
       });
     };
     CPPUNIT_ASSERT(any_event("r0", "fault", "may still be moving"));
@@ -184,7 +185,7 @@ class ClosedLoopTestbedTest : public CppUnit::TestFixture {
     const StepReport r = tb.advance_to(0.1);
     bool seen = false;
     for (const PoseReport& p : r.poses)
-      if (p.robot == "r0" && p.source == "sift") seen = distance_to(p.pose, {30, 25}) < 0.2 && p.cameras == 1;
+      if (p.robot == "r0" && p.source == PoseOrigin::Sift) seen = distance_to(p.pose, {30, 25}) < 0.2 && p.cameras == 1;
     std::remove(still.c_str());
     CPPUNIT_ASSERT_MESSAGE("r0 tracked in the still", seen);
   }

@@ -44,7 +44,7 @@ class ControllerTest : public CppUnit::TestFixture {
     for (RequestId id : {1, 2}) {
       const MoveOutcome* o = outcome_of(s, id);
       CPPUNIT_ASSERT(o);
-      CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+      CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     }
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), {60, 27}) < 0.5);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {12, 27}) < 0.5);
@@ -74,7 +74,7 @@ class ControllerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!s.timed_out);
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.3);
   }
 
@@ -98,7 +98,7 @@ class ControllerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!s.timed_out);
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal) < 0.5);
   }
 
@@ -128,7 +128,7 @@ class ControllerTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(0, s.collisions);
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r0"), goal0) < 0.5);
     CPPUNIT_ASSERT(distance_to(tb.true_pose("r1"), {12, 42}) < 0.5);  // never moved
     CPPUNIT_ASSERT(!outcome_of(s, 2));
@@ -152,12 +152,12 @@ class ControllerTest : public CppUnit::TestFixture {
     for (double t = cfg.cycle_s; t < 90.0 && arrived < 2; t += cfg.cycle_s) {
       const StepReport rep = tb.advance_to(t);
       for (const AgentEvent& e : rep.events) {
-        if (e.kind == "pause" && waiter.empty()) waiter = e.robot, other = e.robot == "r0" ? "r1" : "r0";
-        if (e.kind == "resume" && e.robot == waiter && resumed < 0) resumed = t;
-        lost = lost || (e.kind == "lost" && e.robot == other);
+        if (e.kind == EventKind::Pause && waiter.empty()) waiter = e.robot, other = e.robot == "r0" ? "r1" : "r0";
+        if (e.kind == EventKind::Resume && e.robot == waiter && resumed < 0) resumed = t;
+        lost = lost || (e.kind == EventKind::Lost && e.robot == other);
       }
       for (const MoveOutcome& o : rep.outcomes) {
-        CPPUNIT_ASSERT_MESSAGE(o.robot + ": " + o.reason, o.arrived);
+        CPPUNIT_ASSERT_MESSAGE(o.robot + ": " + reason_text(o.reason), o.arrived);
         ++arrived;
       }
       min_separation = std::min(min_separation, distance(tb.true_pose("r0"), tb.true_pose("r1")));

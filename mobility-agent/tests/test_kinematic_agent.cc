@@ -30,7 +30,7 @@ class KinematicAgentTest : public CppUnit::TestFixture {
     for (int k = 1; k <= 200 && arrived_at < 0; ++k) {
       const auto report = tb.advance_to(k * 0.05);
       CPPUNIT_ASSERT_EQUAL(size_t(1), report.poses.size());
-      CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), report.poses[0].source);
+      CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), std::string(pose_origin_name(report.poses[0].source)));
       if (k == 20) CPPUNIT_ASSERT_DOUBLES_EQUAL(30.0, report.poses[0].pose.x, 1e-6);  // 1 s: 10 in
       for (const auto& o : report.outcomes) {
         CPPUNIT_ASSERT(o.arrived);
@@ -63,7 +63,7 @@ class KinematicAgentTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(size_t(1), report.outcomes.size());
     CPPUNIT_ASSERT_EQUAL(RequestId(1), report.outcomes[0].id);
     CPPUNIT_ASSERT(!report.outcomes[0].arrived);
-    CPPUNIT_ASSERT_EQUAL(std::string("superseded"), report.outcomes[0].reason);
+    CPPUNIT_ASSERT_EQUAL(std::string("superseded"), reason_text(report.outcomes[0].reason));
   }
 
   void rejects_unknown_robot_and_bad_speed() {

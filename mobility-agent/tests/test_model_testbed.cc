@@ -61,11 +61,11 @@ class ModelTestbedTest : public CppUnit::TestFixture {
       outcomes.insert(outcomes.end(), r.outcomes.begin(), r.outcomes.end());
       for (const auto& p : r.poses) {
         ++poses;
-        all_model = all_model && p.source == "model" && p.cameras == 1 && p.inliers > 0 && p.error_in > 0;
+        all_model = all_model && p.source == PoseOrigin::Model && p.cameras == 1 && p.inliers > 0 && p.error_in > 0;
       }
     }
     CPPUNIT_ASSERT_EQUAL(size_t(1), outcomes.size());
-    CPPUNIT_ASSERT_EQUAL(std::string("arrived"), outcomes[0].reason);
+    CPPUNIT_ASSERT_EQUAL(std::string("arrived"), reason_text(outcomes[0].reason));
     const Pose2 at = tb.true_pose("r0");
     CPPUNIT_ASSERT(std::hypot(at.x - goal.x, at.y - goal.y) < 0.3);
     CPPUNIT_ASSERT(all_model);

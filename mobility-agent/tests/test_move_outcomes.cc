@@ -32,8 +32,6 @@ bool refused_naming(ClosedLoopTestbed& tb, const MoveRequest& request, const std
   return false;
 }
 
-bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
-
 // One robot driving across a 72 x 54 in arena from (10, 27) to (62, 27).
 struct Crossing {
   explicit Crossing(const std::string& protocol = "sci", ControllerConfig controller = {})
@@ -90,7 +88,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(size_t(2), rep.outcomes.size());
     for (const MoveOutcome& o : rep.outcomes) {
       CPPUNIT_ASSERT(!o.arrived);
-      CPPUNIT_ASSERT_EQUAL(kOperatorStopReason, o.reason);
+      CPPUNIT_ASSERT_EQUAL(kOperatorStopReason, reason_text(o.reason));
     }
     CPPUNIT_ASSERT(!tb.busy());
     // Within one cycle both robots are told to stand (DRIVE 0, no ramp);
@@ -113,7 +111,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     const RunStats s = run(tb, cfg, t + 30.0, t);
     const MoveOutcome* o = outcome_of(s, 4);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
   }
 
   void a_bump_ends_the_move() {
@@ -123,7 +121,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     });
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, !o->arrived && starts_with(o->reason, "bump"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), !o->arrived && o->reason.kind == MoveEnd::Bump);
     CPPUNIT_ASSERT_MESSAGE(std::to_string(o->t_s), o->t_s < 2.0);
     CPPUNIT_ASSERT(c.short_of_goal() > 10.0);
   }
@@ -135,7 +133,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     });
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, !o->arrived && starts_with(o->reason, "cliff"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), !o->arrived && o->reason.kind == MoveEnd::Cliff);
     CPPUNIT_ASSERT(c.short_of_goal() > 10.0);
   }
 
@@ -148,7 +146,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     });
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, !o->arrived && starts_with(o->reason, "no progress"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), !o->arrived && o->reason.kind == MoveEnd::NoProgress);
     CPPUNIT_ASSERT_MESSAGE(std::to_string(o->t_s), o->t_s > 1.5 + 3.0 && o->t_s < 1.5 + 3.0 + 1.0);
     CPPUNIT_ASSERT(c.short_of_goal() > 10.0);
   }
@@ -163,7 +161,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(has_event(s, "r0", "lost"));
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, !o->arrived && starts_with(o->reason, "lost"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), !o->arrived && o->reason.kind == MoveEnd::Lost);
     CPPUNIT_ASSERT_MESSAGE(std::to_string(o->t_s), o->t_s > 1.5 + 3.0 && o->t_s < 1.5 + 3.0 + 0.5);
   }
 
@@ -177,7 +175,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     for (double t = c.cfg.cycle_s; t < 5.0; t += c.cfg.cycle_s) {
       if (std::fabs(t - 1.55) < 1e-6) c.tb.scene().set_robot_present("r0", false);
       for (const AgentEvent& e : c.tb.advance_to(t).events)
-        if (e.kind == "lost" && lost_at < 0) lost_at = t;
+        if (e.kind == EventKind::Lost && lost_at < 0) lost_at = t;
       if (lost_at > 0 && std::fabs(t - (lost_at + 1.5)) < 1e-6) stopped = c.tb.true_pose("r0");  // after its ramp
     }
     CPPUNIT_ASSERT_MESSAGE(std::to_string(lost_at), lost_at >= 2.5 - 1e-6 && lost_at < 2.5 + 2 * c.cfg.cycle_s);
@@ -193,7 +191,7 @@ class MoveOutcomesTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(has_event(s, "r0", "battery"));
     const MoveOutcome* o = outcome_of(s, 1);
     CPPUNIT_ASSERT(o);
-    CPPUNIT_ASSERT_MESSAGE(o->reason, o->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(o->reason), o->arrived);
     CPPUNIT_ASSERT(refused_naming(c.tb, {2, "r0", {10, 27}, 200.0, s.t_s}, "battery"));
   }
 

@@ -113,7 +113,7 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
     const StepReport r = agent.advance_to(1.0);
     bool fault = false;
     for (const AgentEvent& e : r.events)
-      fault = fault || (e.kind == "fault" && e.detail.find("camera cam0 is gone") != std::string::npos);
+      fault = fault || (e.kind == EventKind::Fault && e.detail.find("camera cam0 is gone") != std::string::npos);
     CPPUNIT_ASSERT(fault);
     CPPUNIT_ASSERT(!agent.busy());
   }
@@ -131,12 +131,12 @@ class RealTimeAgentTest : public CppUnit::TestFixture {
     bool arrived = false, overflow = false;
     for (const MoveOutcome& o : r.outcomes) arrived = arrived || (o.id == 1 && o.arrived);
     for (const AgentEvent& e : r.events)
-      overflow = overflow || (e.kind == "overflow" && e.detail.find("dropped") != std::string::npos);
+      overflow = overflow || (e.kind == EventKind::Overflow && e.detail.find("dropped") != std::string::npos);
     CPPUNIT_ASSERT_MESSAGE("the outcome survives the overflow", arrived);
     CPPUNIT_ASSERT_MESSAGE("the overflow is reported", overflow);
     CPPUNIT_ASSERT_MESSAGE(std::to_string(r.poses.size()) + " poses kept", r.poses.size() <= 5 * 2);
     const StepReport again = agent.advance_to(101.0);
-    for (const AgentEvent& e : again.events) CPPUNIT_ASSERT_MESSAGE("reported once", e.kind != "overflow");
+    for (const AgentEvent& e : again.events) CPPUNIT_ASSERT_MESSAGE("reported once", e.kind != EventKind::Overflow);
   }
 
   // ns-2's RealTime scheduler sleeps in Tcl's notifier on this descriptor:

@@ -79,7 +79,7 @@ tracker::RobotTrack seen(const std::string& id, const Pose2& p, double t) {
   k.measured = true;
   k.measured_at_s = t;
   k.pose = p;
-  k.source = "model";
+  k.source = PoseOrigin::Model;
   return k;
 }
 
@@ -102,7 +102,7 @@ bool refused(Controller& c, const MoveRequest& m, double t, const std::string& p
 
 bool has(const StepReport& rep, const std::string& kind, const std::string& part) {
   for (const auto& e : rep.events)
-    if (e.kind == kind && e.detail.find(part) != std::string::npos) return true;
+    if (event_kind_name(e.kind) == kind && e.detail.find(part) != std::string::npos) return true;
   return false;
 }
 

@@ -137,10 +137,10 @@ class FitTest : public CppUnit::TestFixture {
     f.add_leg(1, 0.0, {10, 0}, 1.0, true);
     f.expect(7, 1, 10.0);
     f.observe(1, 0.0, {0, 0});
-    CPPUNIT_ASSERT(!f.outcome(99, 1.0, "arrived"));  // not a replayed leg
-    CPPUNIT_ASSERT_DOUBLES_EQUAL(10.0, *f.outcome(7, 12.5, "arrived"), 1e-12);
+    CPPUNIT_ASSERT(!f.outcome(99, 1.0, agent::MoveEnd::Arrived));  // not a replayed leg
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(10.0, *f.outcome(7, 12.5, agent::MoveEnd::Arrived), 1e-12);
     f.expect(8, 1, 20.0);
-    f.outcome(8, 20.0, "blocked");
+    f.outcome(8, 20.0, agent::MoveEnd::Blocked);
     f.request(1, 30.0);
     const auto s = f.summary(40.0);
     CPPUNIT_ASSERT_EQUAL(1, s[0].waypoints);

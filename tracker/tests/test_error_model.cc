@@ -175,7 +175,7 @@ class ErrorModelTest : public CppUnit::TestFixture {
     for (int k = 0; k < 20000; ++k) {
       const auto tr = mt.track(k * 0.05, {{"r0", truth, {}, true}}, {truth}, {{0, 0}});
       CPPUNIT_ASSERT(!tr[0].lost && tr[0].measured);
-      CPPUNIT_ASSERT_EQUAL(std::string("model"), tr[0].source);
+      CPPUNIT_ASSERT(tr[0].source == agent::PoseOrigin::Model);
       const double dx = tr[0].pose.x - truth.x, dy = tr[0].pose.y - truth.y;
       along.push_back(dx * std::cos(truth.theta) + dy * std::sin(truth.theta));
       across.push_back(-dx * std::sin(truth.theta) + dy * std::cos(truth.theta));

@@ -171,7 +171,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(size_t(2), step.outcomes.size());
     for (const MoveOutcome& o : step.outcomes) {
       CPPUNIT_ASSERT(!o.arrived);
-      CPPUNIT_ASSERT_EQUAL(kOperatorStopReason, o.reason);
+      CPPUNIT_ASSERT_EQUAL(kOperatorStopReason, reason_text(o.reason));
     }
     CPPUNIT_ASSERT(!remote.busy());
     try {
@@ -202,7 +202,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
       CPPUNIT_ASSERT_EQUAL(expected[i].id, got[i].id);
       CPPUNIT_ASSERT_EQUAL(expected[i].robot, got[i].robot);
       CPPUNIT_ASSERT(got[i].arrived);
-      CPPUNIT_ASSERT_EQUAL(expected[i].reason, got[i].reason);
+      CPPUNIT_ASSERT_EQUAL(reason_text(expected[i].reason), reason_text(got[i].reason));
       CPPUNIT_ASSERT_DOUBLES_EQUAL(expected[i].t_s, got[i].t_s, 1e-12);
       CPPUNIT_ASSERT_DOUBLES_EQUAL(expected[i].final_pose.x, got[i].final_pose.x, 1e-12);
       CPPUNIT_ASSERT_DOUBLES_EQUAL(expected[i].final_pose.y, got[i].final_pose.y, 1e-12);
@@ -213,7 +213,8 @@ class AgentDaemonTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(40.0, got[1].final_pose.y, 0.5);
     CPPUNIT_ASSERT_EQUAL(embedded_poses.size(), remote_poses.size());
     CPPUNIT_ASSERT(!remote_poses.empty());
-    CPPUNIT_ASSERT_EQUAL(embedded_poses.back().source, remote_poses.back().source);
+    CPPUNIT_ASSERT_EQUAL(std::string(pose_origin_name(embedded_poses.back().source)),
+                         std::string(pose_origin_name(remote_poses.back().source)));
     CPPUNIT_ASSERT_DOUBLES_EQUAL(embedded_poses.back().pose.x, remote_poses.back().pose.x, 1e-12);
   }
 

@@ -105,7 +105,7 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
       poses.push_back(tasks[i].pose);
     }
     for (const auto& e : plan.events) {
-      if (e.kind != "replan") continue;
+      if (e.kind != agent::EventKind::Replan) continue;
       if (e.detail.rfind("step aside", 0) == 0) ++tot->sidesteps;
       if (e.detail.rfind("detour", 0) == 0) ++tot->detours;
       if (e.detail.rfind("parked on", 0) == 0) ++tot->moved_aside;
@@ -139,7 +139,7 @@ void random_scenarios(int n_robots, int scenarios, unsigned seed, Totals* tot) {
             std::printf("      task %s (%.1f, %.1f, %.2f) -> (%.1f, %.1f)\n", t.id.c_str(), t.pose.x, t.pose.y,
                         t.pose.theta, t.goal->x, t.goal->y);
           for (const auto& e : plan.events)
-            std::printf("      event %s %s: %s\n", e.robot.c_str(), e.kind.c_str(), e.detail.c_str());
+            std::printf("      event %s %s: %s\n", e.robot.c_str(), agent::event_kind_name(e.kind), e.detail.c_str());
         }
         continue;
       }

@@ -48,7 +48,7 @@ double heading(Point2 from, Point2 to) { return std::atan2(to.y - from.y, to.x -
 
 bool has_event(const MultiRobotPlan& plan, const std::string& robot, const std::string& kind) {
   for (const auto& e : plan.events)
-    if (e.robot == robot && e.kind == kind) return true;
+    if (e.robot == robot && event_kind_name(e.kind) == kind) return true;
   return false;
 }
 
