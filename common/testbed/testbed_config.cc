@@ -13,6 +13,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// std::filesystem's queries throw on a name the system refuses (too long,
+// ...) with a message that names no testbed file: such a file is one that
+// is not there, and the caller says which key named it.
+bool file_exists(const fs::path& p) {
+  std::error_code ignored;
+  return fs::exists(p, ignored);
+}
+bool regular_file_exists(const fs::path& p) {
+  std::error_code ignored;
+  return fs::is_regular_file(p, ignored);
+}
+
 std::string resolve(const fs::path& base_dir, const std::string& p) {
   if (p.empty() || p.rfind("builtin:", 0) == 0 || fs::path(p).is_absolute() || p.rfind("/dev/", 0) == 0) return p;
   return (base_dir / p).lexically_normal().string();
@@ -146,7 +158,7 @@ constexpr double kStartMarginIn = 1.0;
 // (`camera: ID`): one made for another camera would place this one's robots
 // wherever that one looked. Checked when the file is there to read.
 void check_calibration_camera(const Reader& r, const YAML::Node& at, const CameraConfig& c) {
-  if (!fs::is_regular_file(c.calibration_file)) return;
+  if (!regular_file_exists(c.calibration_file)) return;
   YAML::Node calib;
   try {
     calib = YAML::LoadFile(c.calibration_file);
@@ -253,7 +265,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
   const std::string who = "robot " + rc.id;
   rc.tag = n["tag"] ? r.text(n["tag"], who + " tag") : "builtin:" + std::to_string(tb.robots.size());
   rc.tag_file = resolve(dir, rc.tag);
-  if (rc.tag.rfind("builtin:", 0) != 0 && !fs::exists(rc.tag_file))
+  if (rc.tag.rfind("builtin:", 0) != 0 && !file_exists(rc.tag_file))
     r.fail(n["tag"], who + " tag image " + rc.tag_file + " does not exist");
   if (n["tag_in"]) rc.tag_in = r.positive(n["tag_in"], who + " tag_in");
   if (n["radius_in"]) rc.radius_in = r.positive(n["radius_in"], who + " radius_in");
@@ -482,7 +494,7 @@ void parse_fidelity(const Reader& r, const YAML::Node& root, const fs::path& dir
       r.fail(m, std::string("error_model is the file of pose_source: model, and pose_source is ") +
                     pose_source_name(tb.pose_source));
     tb.error_model_file = resolve(dir, r.text(m, "error_model"));
-    if (!fs::is_regular_file(tb.error_model_file))
+    if (!regular_file_exists(tb.error_model_file))
       r.fail(m, "error_model " + tb.error_model_file +
                     " does not exist (make one with ./mint bench tracking "
                     "--write-error-model FILE)");
@@ -507,7 +519,7 @@ int timeout_ms(const Reader& r, const YAML::Node& t, const std::string& field) {
 }  // namespace
 
 TestbedConfig load_testbed(const std::string& path) {
-  if (!fs::exists(path)) throw TestbedError("testbed file " + path + " does not exist");
+  if (!file_exists(path)) throw TestbedError("testbed file " + path + " does not exist");
   const fs::path abs = fs::absolute(path).lexically_normal();
   const Reader r(abs.string());
   const YAML::Node root = read_root(r);

@@ -33,7 +33,9 @@ def run(name, exe, seconds, runs, findings):
         shutil.copytree(os.path.join(here, "corpus", name), corpus)
         os.makedirs(findings, exist_ok=True)
         env = dict(os.environ)
-        env.setdefault("ASAN_OPTIONS", "detect_leaks=1")
+        # No allocation stacks while fuzzing (a third more executions on
+        # allocation-heavy harnesses); a finding is replayed with them below.
+        env.setdefault("ASAN_OPTIONS", "detect_leaks=1:malloc_context_size=0")
         env.setdefault("UBSAN_OPTIONS", "print_stacktrace=1:halt_on_error=1")
         p = subprocess.run([exe, "-seed=1", "-max_total_time=%d" % seconds, "-timeout=10", "-rss_limit_mb=2048",
                             "-print_final_stats=1"] + (["-runs=%d" % runs] if runs else []) + ["-artifact_prefix=" + findings + "/", corpus],
@@ -46,6 +48,12 @@ def run(name, exe, seconds, runs, findings):
         if crashed:
             with open(os.path.join(findings, "report.txt"), "w") as f:
                 f.write(log)
+                for artifact in re.findall(r"Test unit written to (\S+)", log):
+                    replay_env = dict(env, ASAN_OPTIONS="detect_leaks=1:malloc_context_size=30")
+                    replay = subprocess.run([exe, artifact], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                            env=replay_env, cwd=work)
+                    f.write("\n--- replayed with allocation stacks: %s %s\n" % (exe, artifact))
+                    f.write(replay.stdout.decode(errors="replace"))
         return {
             "execs": int(execs[-1]) if execs else None,
             "execs_per_s": int(rate[-1]) if rate else None,

@@ -65,6 +65,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(bad_number_names_field_and_line);
   CPPUNIT_TEST(unknown_field);
   CPPUNIT_TEST(missing_robot_id_names_file_and_line);
+  CPPUNIT_TEST(a_file_name_the_system_refuses_is_a_missing_file);
   CPPUNIT_TEST(robot_outside_arena);
   CPPUNIT_TEST(robot_in_obstacle);
   CPPUNIT_TEST(duplicate_robot);
@@ -168,6 +169,17 @@ class TestbedConfigTest : public CppUnit::TestFixture {
         "  - {link: virtual, start: [24, 24, 90]}\n");
     CPPUNIT_ASSERT_MESSAGE(
         e, e.find("testbed.yaml:3") != std::string::npos && e.find("a robot needs an id") != std::string::npos);
+  }
+
+  void a_file_name_the_system_refuses_is_a_missing_file() {
+    // Found by the fuzzer: std::filesystem threw "File name too long"
+    // without the testbed file; the tag is simply not there.
+    const std::string e = error_of(
+        "arena: {width_in: 144, height_in: 120}\n"
+        "robots:\n"
+        "  - {id: r0, tag: \"" + std::string(5000, 'x') + "\", link: virtual, start: [24, 24, 90]}\n");
+    CPPUNIT_ASSERT_MESSAGE(e.substr(0, 300), contains(e, "testbed.yaml:3") && contains(e, "robot r0 tag image") &&
+                                                 contains(e, "does not exist"));
   }
 
   void unknown_field() {
