@@ -38,22 +38,44 @@ SafetyFilter::SafetyFilter(SafetyFilterConfig config) : config_(config) { config
 
 namespace {
 
+// A row of G touches the (x, y) velocity of one robot or of two (a pair's
+// separation); the rest of the row is zero, so it is kept as those
+// coefficients only: a sweep costs O(rows), not O(rows x robots).
+struct Row {
+  Eigen::Index a = 0;   // index of robot a's x in u
+  Eigen::Index b = -1;  // robot b's, or -1 for a row of one robot
+  Point2 ga, gb;        // the row's coefficients for a's and b's (x, y)
+  double bound = 0.0;   // h_k
+
+  // Both sums group the x terms, then the y terms, as Eigen's packet
+  // reduction groups them in the dense row this replaces (one robot's
+  // (x, y) per packet): the iterates are bit for bit the dense solver's.
+  double dot(const Eigen::VectorXd& u) const {
+    if (b < 0) return ga.x * u(a) + ga.y * u(a + 1);
+    return (ga.x * u(a) + gb.x * u(b)) + (ga.y * u(a + 1) + gb.y * u(b + 1));
+  }
+  double squared_norm() const {
+    if (b < 0) return ga.x * ga.x + ga.y * ga.y;
+    return (ga.x * ga.x + gb.x * gb.x) + (ga.y * ga.y + gb.y * gb.y);
+  }
+  // u -= step * G_k
+  void subtract(double step, Eigen::VectorXd& u) const {
+    u(a) -= step * ga.x;
+    u(a + 1) -= step * ga.y;
+    if (b < 0) return;
+    u(b) -= step * gb.x;
+    u(b + 1) -= step * gb.y;
+  }
+};
+
 // The QP's constraints G u <= h, one row each, in the order the solver
 // sweeps them (the order matters to Hildreth's iterates: keep it).
 struct Constraints {
   Eigen::Index dim = 0;
-  std::vector<Eigen::VectorXd> rows;
-  std::vector<double> bounds;
+  std::vector<Row> rows;
 
-  void add(Eigen::VectorXd g, double h) {
-    rows.push_back(std::move(g));
-    bounds.push_back(h);
-  }
-  Eigen::VectorXd unit(Eigen::Index k, double s) const {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-    g(k) = s;
-    return g;
-  }
+  void add_one(Eigen::Index a, Point2 ga, double h) { rows.push_back({a, -1, ga, {}, h}); }
+  void add_pair(Eigen::Index a, Point2 ga, Eigen::Index b, Point2 gb, double h) { rows.push_back({a, b, ga, gb, h}); }
 };
 
 // Robots i and j stay `separation` apart:
@@ -70,22 +92,17 @@ void add_separation(Constraints& c, const Point2& pi, const Point2& pj, Eigen::I
     dx /= d;
     dy /= d;
   }
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(c.dim);
-  g(xi) = -dx;
-  g(xi + 1) = -dy;
-  g(xj) = dx;
-  g(xj + 1) = dy;
-  c.add(std::move(g), kappa * (d - separation) / dt);
+  c.add_pair(xi, {-dx, -dy}, xj, {dx, dy}, kappa * (d - separation) / dt);
 }
 
 // The robot at p stays `wall` inside each of the four arena walls.
 void add_walls(Constraints& c, const Point2& p, Eigen::Index xi, double wall, const SafetyFilterConfig& config) {
   const double kappa = config.kappa, dt = config.dt_s;
   const double lo_x = wall, lo_y = wall, hi_x = config.arena.width_in - wall, hi_y = config.arena.height_in - wall;
-  c.add(c.unit(xi, -1.0), kappa * (p.x - lo_x) / dt);
-  c.add(c.unit(xi, 1.0), kappa * (hi_x - p.x) / dt);
-  c.add(c.unit(xi + 1, -1.0), kappa * (p.y - lo_y) / dt);
-  c.add(c.unit(xi + 1, 1.0), kappa * (hi_y - p.y) / dt);
+  c.add_one(xi, {-1.0, 0.0}, kappa * (p.x - lo_x) / dt);
+  c.add_one(xi, {1.0, 0.0}, kappa * (hi_x - p.x) / dt);
+  c.add_one(xi, {0.0, -1.0}, kappa * (p.y - lo_y) / dt);
+  c.add_one(xi, {0.0, 1.0}, kappa * (hi_y - p.y) / dt);
 }
 
 // A unicycle's limits: v = h.u and omega = (h_perp.u) / lookahead.
@@ -93,26 +110,15 @@ void add_unicycle_limits(Constraints& c, Eigen::Index xi, double heading, const 
   const double co = std::cos(heading), s = std::sin(heading);
   const double lat = config.lookahead_in * config.max_turn_rate_rad_s;
   for (double sign : {1.0, -1.0}) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(c.dim);
-    g(xi) = sign * co;
-    g(xi + 1) = sign * s;
-    c.add(g, config.max_speed_in_s);
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(c.dim);
-    q(xi) = -sign * s;
-    q(xi + 1) = sign * co;
-    c.add(q, lat);
+    c.add_one(xi, {sign * co, sign * s}, config.max_speed_in_s);
+    c.add_one(xi, {-sign * s, sign * co}, lat);
   }
 }
 
 // A point robot's limit |u| <= vmax via an inscribed octagon.
 void add_speed_octagon(Constraints& c, Eigen::Index xi, const SafetyFilterConfig& config) {
   const double r = config.max_speed_in_s * std::cos(kPi / 8.0);
-  for (int k = 0; k < 8; ++k) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(c.dim);
-    g(xi) = std::cos(k * kPi / 4.0);
-    g(xi + 1) = std::sin(k * kPi / 4.0);
-    c.add(std::move(g), r);
-  }
+  for (int k = 0; k < 8; ++k) c.add_one(xi, {std::cos(k * kPi / 4.0), std::sin(k * kPi / 4.0)}, r);
 }
 
 Constraints build_constraints(const std::vector<Point2>& pts, double separation, double wall,
@@ -139,15 +145,15 @@ Constraints build_constraints(const std::vector<Point2>& pts, double separation,
 int hildreth(const Constraints& c, const SafetyFilterConfig& config, Eigen::VectorXd* u) {
   std::vector<double> lambda(c.rows.size(), 0.0);
   std::vector<double> norm2(c.rows.size());
-  for (size_t k = 0; k < c.rows.size(); ++k) norm2[k] = c.rows[k].squaredNorm();
+  for (size_t k = 0; k < c.rows.size(); ++k) norm2[k] = c.rows[k].squared_norm();
   int sweeps = 1;
   for (; sweeps <= config.max_sweeps; ++sweeps) {
     double biggest = 0.0;
     for (size_t k = 0; k < c.rows.size(); ++k) {
-      const double step = std::max(-lambda[k], (c.rows[k].dot(*u) - c.bounds[k]) / norm2[k]);
+      const double step = std::max(-lambda[k], (c.rows[k].dot(*u) - c.rows[k].bound) / norm2[k]);
       if (step == 0.0) continue;
       lambda[k] += step;
-      *u -= step * c.rows[k];
+      c.rows[k].subtract(step, *u);
       biggest = std::max(biggest, std::abs(step) * std::sqrt(norm2[k]));
     }
     if (biggest < 0.1 * config.tolerance) break;
@@ -156,8 +162,8 @@ int hildreth(const Constraints& c, const SafetyFilterConfig& config, Eigen::Vect
 }
 
 bool satisfies(const Constraints& c, const Eigen::VectorXd& u, double tolerance) {
-  for (size_t k = 0; k < c.rows.size(); ++k) {
-    if (c.rows[k].dot(u) - c.bounds[k] > tolerance * std::sqrt(c.rows[k].squaredNorm())) return false;
+  for (const Row& row : c.rows) {
+    if (row.dot(u) - row.bound > tolerance * std::sqrt(row.squared_norm())) return false;
   }
   return true;
 }
