@@ -24,12 +24,12 @@ void RepeatedFaults::recurred(double t_s, const std::string& key, const std::str
   ++o.cycles;
   if (started) {
     o.since_s = o.reported_s = t_s;
-    events.push_back({t_s, "", "fault", detail});
+    events.push_back({t_s, "", EventKind::Fault, detail});
     return;
   }
   ++o.unreported;
   if (t_s - o.reported_s < reminder_s_ - 1e-9) return;
-  events.push_back({t_s, "", "fault",
+  events.push_back({t_s, "", EventKind::Fault,
                     detail + " (still failing: " + std::to_string(o.unreported) + " more times in the last " +
                         fmt(t_s - o.reported_s, 1) + " s, since t=" + fmt(o.since_s) + " s)"});
   o.reported_s = t_s;
@@ -45,7 +45,7 @@ void RepeatedFaults::end_cycle(double t_s, std::vector<AgentEvent>& events) {
       continue;
     }
     events.push_back(
-        {t_s, "", "camera",
+        {t_s, "", EventKind::Camera,
          "ended after " + std::to_string(o.cycles) + " cycles over " + fmt(o.last_s - o.since_s) + " s: " + o.detail});
     it = open_.erase(it);
   }

@@ -269,12 +269,12 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     const MoveOutcome* failed = outcome_of(s, 1);
     CPPUNIT_ASSERT(failed);
     CPPUNIT_ASSERT(!failed->arrived);
-    CPPUNIT_ASSERT_MESSAGE(failed->reason,
-                           contains(failed->reason, "driver process " + n0.endpoint + " not answering"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(failed->reason),
+                           contains(reason_text(failed->reason), "driver process " + n0.endpoint + " not answering"));
     CPPUNIT_ASSERT(failed->t_s < 1.2);  // reported in the cycle that found it silent
     const MoveOutcome* other = outcome_of(s, 2);
     CPPUNIT_ASSERT(other);
-    CPPUNIT_ASSERT_MESSAGE(other->reason, other->arrived);
+    CPPUNIT_ASSERT_MESSAGE(reason_text(other->reason), other->arrived);
     CPPUNIT_ASSERT(std::hypot(tb.true_pose("r1").x - 58, tb.true_pose("r1").y - 40) < 0.3);
     CPPUNIT_ASSERT_EQUAL(0, s.collisions);
   }
@@ -295,9 +295,9 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     const std::string endpoint = "ipc://" + (dir.path / "noded.sock").string();
     // A loaded test machine can starve the sim for longer than the 0.1 s a
     // robot may stay silent; the pulled cable is seen at once (hang-up) anyway.
-    Child noded({MINT_NODED_BIN, "--robot", by_id.string(), "--protocol", "sci", "--reply-timeout", "0.5", "--bind",
-                 endpoint},
-                dir.path / "noded.log");
+    Child noded(
+        {MINT_NODED_BIN, "--robot", by_id.string(), "--protocol", "sci", "--reply-timeout", "0.5", "--bind", endpoint},
+        dir.path / "noded.log");
     CPPUNIT_ASSERT_EQUAL(endpoint, noded.line());
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, start);
@@ -331,16 +331,17 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     };
     auto event = [&](const std::string& kind, const std::string& part) -> const AgentEvent* {
       for (const auto& e : events)
-        if (e.robot == "r0" && e.kind == kind && contains(e.detail, part)) return &e;
+        if (e.robot == "r0" && event_kind_name(e.kind) == kind && contains(e.detail, part)) return &e;
       return nullptr;
     };
     // What happened, for a failure's message (a loaded machine can starve the sim).
     auto history = [&] {
       std::string h;
       for (const auto& e : events)
-        if (e.kind != "step") h += "\n  " + std::to_string(e.t_s) + " " + e.kind + ": " + e.detail;
+        if (e.kind != EventKind::Step)
+          h += "\n  " + std::to_string(e.t_s) + " " + event_kind_name(e.kind) + ": " + e.detail;
       for (const auto& o : outcomes)
-        h += "\n  move " + std::to_string(o.id) + " at " + std::to_string(o.t_s) + ": " + o.reason;
+        h += "\n  move " + std::to_string(o.id) + " at " + std::to_string(o.t_s) + ": " + reason_text(o.reason);
       return h;
     };
     auto refused = [&](const std::string& part) {
@@ -353,7 +354,8 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     };
 
     bool ok = false;
-    CPPUNIT_ASSERT_MESSAGE("never tracked", run_until(5.0, [&] { return tb.last_pose("r0")->source == "sift"; }));
+    CPPUNIT_ASSERT_MESSAGE("never tracked",
+                           run_until(5.0, [&] { return tb.last_pose("r0")->source == PoseOrigin::Sift; }));
     tb.submit({1, "r0", {58, 14}, 200.0, t});
     CPPUNIT_ASSERT(run_until(5.0, [&] { return drawn.x > start.x + 6; }));  // driving
     sim.reset();                                                            // SIGKILL: the cable is pulled mid-move
@@ -362,7 +364,7 @@ class NodedTestbedTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!outcomes.empty());
     CPPUNIT_ASSERT_EQUAL(1L, static_cast<long>(outcomes[0].id));
     CPPUNIT_ASSERT(!outcomes[0].arrived);
-    CPPUNIT_ASSERT_MESSAGE(outcomes[0].reason, contains(outcomes[0].reason, "robot failed"));
+    CPPUNIT_ASSERT_MESSAGE(reason_text(outcomes[0].reason), contains(reason_text(outcomes[0].reason), "robot failed"));
     CPPUNIT_ASSERT(refused("out of control"));
 
     // Plugged back in, 5 in to the side of where it stopped.
