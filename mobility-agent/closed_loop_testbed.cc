@@ -214,7 +214,7 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
   } catch (const std::exception& e) {
     throw TestbedError(config.file + ": cannot set up the virtual testbed: " + e.what());
   }
-  pending_.events.push_back({0.0, "", "fidelity",
+  pending_.events.push_back({0.0, "", EventKind::Fidelity,
                              model_ ? "pose_source model: the tracker's error model measured " +
                                           model_->model().measured_at + " by " + model_->model().measured_by +
                                           "; cycle " + std::to_string(config_.cycle_s * 1000.0) + " ms"
@@ -410,7 +410,8 @@ void ClosedLoopTestbed::cycle(double t_s, StepReport& report) {
   repeated_faults_.end_cycle(t_s, report.events);
   // Frozen, unplugged, moved (a fault, naming the camera) and back again.
   for (const auto& n : last_tracking_cycle().camera_notices)
-    report.events.push_back({t_s, "", n.state == tracker::CameraState::Ok ? "camera" : "fault", n.detail});
+    report.events.push_back(
+        {t_s, "", n.state == tracker::CameraState::Ok ? EventKind::Camera : EventKind::Fault, n.detail});
   now_s_ = t_s;
   const size_t first_pose = report.poses.size();
   controller_->update(t_s, tracks, report);
@@ -445,7 +446,7 @@ void ClosedLoopTestbed::score_tracking(double t_s, const std::vector<tracker::Pr
                 "against the virtual truth since the start: %ld of %ld moving-robot cycles detected; tracked vs true "
                 "%.4f in mean, %.4f in max",
                 truth_score_.detected, truth_score_.moving, mean, truth_score_.err_max_in);
-  report.events.push_back({t_s, "", "tracking", detail});
+  report.events.push_back({t_s, "", EventKind::Tracking, detail});
 }
 
 std::vector<tracker::RobotTrack> ClosedLoopTestbed::track_by_model(

@@ -107,7 +107,7 @@ std::vector<RobotTask> random_tasks(Sampler& s, const PathPlanner& planner, int 
 
 void count_replans(const MultiRobotPlan& plan, Totals* tot) {
   for (const auto& e : plan.events) {
-    if (e.kind != "replan") continue;
+    if (e.kind != agent::EventKind::Replan) continue;
     if (e.detail.rfind("step aside", 0) == 0) ++tot->sidesteps;
     if (e.detail.rfind("detour", 0) == 0) ++tot->detours;
     if (e.detail.rfind("parked on", 0) == 0) ++tot->moved_aside;
@@ -135,7 +135,7 @@ void report_failure(const std::vector<RobotTask>& tasks, const MultiRobotPlan& p
   for (const RobotTask& t : tasks)
     std::printf("      task %s (%.1f, %.1f, %.2f) -> (%.1f, %.1f)\n", t.id.c_str(), t.pose.x, t.pose.y, t.pose.theta,
                 t.goal->x, t.goal->y);
-  for (const auto& e : plan.events) std::printf("      event %s %s: %s\n", e.robot.c_str(), e.kind.c_str(), e.detail.c_str());
+  for (const auto& e : plan.events) std::printf("      event %s %s: %s\n", e.robot.c_str(), agent::event_kind_name(e.kind), e.detail.c_str());
 }
 
 // Per robot: failures, arrivals, pauses, path excess and time to goal.
