@@ -39,7 +39,7 @@ void ClosedLoopTestbed::watch_floor_markers(const std::vector<tracker::CameraMod
   }
   marker_layout_.reset();
   marker_cameras_ = std::move(cameras);
-  for (const auto& why : marker_watch_->unchecked()) pending_.events.push_back({0.0, "", "camera", why});
+  for (const auto& why : marker_watch_->unchecked()) pending_.events.push_back({0.0, "", EventKind::Camera, why});
 }
 
 void ClosedLoopTestbed::check_floor_markers(double t_s, StepReport& report) {
@@ -56,7 +56,7 @@ void ClosedLoopTestbed::check_floor_markers(double t_s, StepReport& report) {
   const auto moved = marker_watch_->check(*due, frame);
   if (!moved) return;
   for (const auto& n : tracker_->camera_moved(camera.id(), t_s, *moved))
-    report.events.push_back({t_s, "", "fault", n.detail});
+    report.events.push_back({t_s, "", EventKind::Fault, n.detail});
 }
 
 }  // namespace mint::agent

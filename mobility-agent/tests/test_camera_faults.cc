@@ -236,7 +236,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(1, events_with(s, "fault", "camera cam0 moved"));  // once
     // Left out of the fit: the robot is lost (no camera left), not tracked through wrong pixels.
     bool lost_after = false;
-    for (const auto& e : s.events) lost_after = lost_after || (e.kind == "lost" && e.t_s >= moved->t_s);
+    for (const auto& e : s.events) lost_after = lost_after || (e.kind == EventKind::Lost && e.t_s >= moved->t_s);
     CPPUNIT_ASSERT(lost_after);
     // Not knocked: the same run has no such fault (the markers agree, robot
     // on them or not).
