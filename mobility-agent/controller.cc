@@ -116,10 +116,10 @@ std::vector<tracker::Prediction> Controller::predictions(double t_s) const {
     p.pose = r.controlled.driver->pose();
     p.velocity_in_s = r.velocity_in_s;
     // A robot out of control is tracked every cycle: where it is updates the zone the others avoid.
-    p.moving = r.move.has_value() || r.out_of_control || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
+    p.moving = r.move.has_value() || r.out_of_control() || std::hypot(r.velocity_in_s.x, r.velocity_in_s.y) > 0.05;
     // Its link is back: where it stands is found afresh by a full scan (it
     // may have been carried while unplugged; its driver's odometry restarted).
-    p.rescan = r.rejoin_pending;
+    p.rescan = r.control == Robot::Control::Rejoining;
     out.push_back(p);
   }
   (void)t_s;

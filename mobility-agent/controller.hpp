@@ -101,7 +101,7 @@ class Controller {
     MoveRequest request;
     planning::RobotSchedule schedule;
     size_t next_step = 0;        // into schedule.trajectory.steps()
-    double wait_until_s = -1.0;  // holding a planned pause
+    std::optional<double> pause_until_s;  // holding a planned pause until then; none: not pausing
     int corrections = 0;
     int failed_replans = 0;  // in a row; see Controller::replan
     bool stale = false;      // halted and left out of a joint plan: re-plan before going on
@@ -128,11 +128,13 @@ class Controller {
     Pose2 progress_pose;      // where it last made progress ...
     double progress_s = 0.0;  // ... and when (or last stood still on purpose)
     bool low_battery = false;
-    // Its driver lost it (link gone, noded silent): it may still be moving
-    // on its last command. An obstacle the others keep clear of (see
-    // controller_runaway.cc) until its link is back and a full scan found it.
-    bool out_of_control = false;
-    bool rejoin_pending = false;      // link back, waiting for a full scan to find it
+    // Runaway: its driver lost it (link gone, noded silent) and it may still
+    // be moving on its last command, an obstacle the others keep clear of
+    // (see controller_runaway.cc); Rejoining: its link is back, still out of
+    // control until a full scan found it.
+    enum class Control { InHand, Runaway, Rejoining };
+    Control control = Control::InHand;
+    bool out_of_control() const { return control != Control::InHand; }
     double lost_control_s = 0.0;      // when the link was lost
     double link_back_s = 0.0;         // when it came back
     double runaway_speed_in_s = 0.0;  // how fast it may be going: at the loss, then as the camera sees it

@@ -68,15 +68,15 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
   if (driver.state() != roomba::DriverState::Idle || driver.pending_steps() > 0) return;
   if (!r.pose) return;  // not seen yet: wait for the camera
   Move& m = *r.move;
-  if (m.wait_until_s > now_s) return;
+  if (m.pause_until_s && *m.pause_until_s > now_s) return;
 
   const Pose2 here = r.pose->pose;
   const auto& steps = m.schedule.trajectory.steps();
   while (m.next_step < steps.size()) {
     const planning::Step& s = steps[m.next_step];
     if (s.kind == planning::StepKind::wait) {
-      if (m.wait_until_s < 0) {
-        m.wait_until_s = now_s + s.duration_s;
+      if (!m.pause_until_s) {
+        m.pause_until_s = now_s + s.duration_s;
         report.events.push_back(
             {now_s, r.controlled.config.id, EventKind::Pause, fmt(s.duration_s) + " s: " + s.reason});
         return;
@@ -84,7 +84,7 @@ void Controller::feed(Robot& r, double now_s, StepReport& report) {
       // The planned duration assumed the other robot keeps to its plan; it
       // is safe to go on only once the camera sees it past the conflict.
       if (!s.yield_to.empty() && route_progress_in(s.yield_to) < s.until_other_arc_in) return;
-      m.wait_until_s = -1;
+      m.pause_until_s.reset();
       ++m.next_step;
       report.events.push_back({now_s, r.controlled.config.id, EventKind::Resume,
                                s.yield_to.empty() ? "after the planned pause" : "robot " + s.yield_to + " has passed"});
@@ -204,7 +204,7 @@ void Controller::watch_progress(Robot& r, double t_s, StepReport& report) {
   const Pose2 here = current_pose(r);
   const roomba::RobotPort& driver = *r.controlled.driver;
   // Capped below a drivable speed by the safety filter: waiting for another robot.
-  const bool driving = r.move && r.pose && !r.lost && !r.halted && r.move->wait_until_s < 0 &&
+  const bool driving = r.move && r.pose && !r.lost && !r.halted && !r.move->pause_until_s &&
                        driver.state() == roomba::DriverState::Moving &&
                        driver.speed_limit() >= roomba::kMinDriveSpeedMmS;
   const bool progressed = distance(here, r.progress_pose) > config_.stall_progress_in ||
@@ -243,7 +243,7 @@ void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport
       // one is still there, and does once it has moved on. Hold still (halted,
       // so the halt logic re-plans again after replan_after_halt_s) and
       // re-drive the interrupted segment when going on.
-      if (r.move->next_step > 0 && r.move->wait_until_s < 0) --r.move->next_step;
+      if (r.move->next_step > 0 && !r.move->pause_until_s) --r.move->next_step;
       r.halted = true;
       r.halted_since_s = t_s;
       r.controlled.driver->pause();

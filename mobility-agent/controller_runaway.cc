@@ -72,9 +72,8 @@ void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
   const std::string& id = r.controlled.config.id;
   for (const roomba::DriverEvent& e : r.controlled.driver->drain_driver_events()) {
     if (e.kind == roomba::DriverEvent::Kind::LinkLost) {
-      if (r.out_of_control) continue;
-      r.out_of_control = true;
-      r.rejoin_pending = false;
+      if (r.out_of_control()) continue;
+      r.control = Robot::Control::Runaway;
       r.lost_control_s = t_s;
       r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
       const Pose2 p = current_pose(r);
@@ -84,8 +83,8 @@ void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
                                    " in/s; the others keep clear of it"});
       // Its move cannot go on (feed() would wait while it is halted or unseen).
       if (r.move) finish(r, t_s, {MoveEnd::RobotFailed, e.detail + " (out of control, may still be moving)"}, report);
-    } else if (e.kind == roomba::DriverEvent::Kind::LinkRestored && r.out_of_control) {
-      r.rejoin_pending = true;
+    } else if (e.kind == roomba::DriverEvent::Kind::LinkRestored && r.out_of_control()) {
+      r.control = Robot::Control::Rejoining;
       r.link_back_s = t_s;
       report.events.push_back({t_s, id, EventKind::Found,
                                "link back (" + e.detail + "): the robot stands; it rejoins once a full scan finds it"});
@@ -99,10 +98,10 @@ void Controller::read_driver_events(Robot& r, double t_s, StepReport& report) {
 // (the camera's speed replaces the last commanded one) and, once its link
 // is back and a full scan (predictions() asks for one) found it, lets it rejoin.
 void Controller::track_runaway(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report) {
-  if (!r.out_of_control || !r.pose) return;
+  if (!r.out_of_control() || !r.pose) return;
   r.runaway_speed_in_s = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
-  if (!r.rejoin_pending || !track.full_scan || r.pose->t_s < r.link_back_s) return;
-  r.out_of_control = r.rejoin_pending = false;
+  if (r.control != Robot::Control::Rejoining || !track.full_scan || r.pose->t_s < r.link_back_s) return;
+  r.control = Robot::Control::InHand;
   // The pose before the loss says nothing about its speed now: it stands.
   r.velocity_in_s = {};
   report.events.push_back({t_s, r.controlled.config.id, EventKind::Resume,
@@ -113,7 +112,7 @@ void Controller::track_runaway(Robot& r, const tracker::RobotTrack& track, doubl
 void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
   runaway_halt_.assign(robots_.size(), std::string());
   for (const Robot& b : robots_) {
-    if (!b.out_of_control) continue;
+    if (!b.out_of_control()) continue;
     const RunawayZone z = runaway_zone(b, t_s);
     // Seen standing (stopped against a wall, say): a parked robot to the
     // planner and the separation checks, until the camera sees it move again.
@@ -121,7 +120,7 @@ void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
     const std::string& bid = b.controlled.config.id;
     for (size_t i = 0; i < robots_.size(); ++i) {
       Robot& a = robots_[i];
-      if (&a == &b || a.out_of_control || a.controlled.driver->state() == roomba::DriverState::Failed) continue;
+      if (&a == &b || a.out_of_control() || a.controlled.driver->state() == roomba::DriverState::Failed) continue;
       const Pose2 here = current_pose(a);
       const Point2 pa{here.x, here.y};
       if (z.distance_to(pa) < z.half_width_in) {

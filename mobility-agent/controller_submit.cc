@@ -173,7 +173,7 @@ void Controller::check_request(const Robot& requester, const MoveRequest& reques
   if (operator_stopped_)
     throw std::invalid_argument(kOperatorStopReason + ": robot " + request.robot +
                                 " takes no move until the operator resumes");
-  if (requester.out_of_control)
+  if (requester.out_of_control())
     throw std::invalid_argument("robot " + request.robot + " is out of control since t=" +
                                 fmt(requester.lost_control_s) +
                                 " s (its driver lost the link): it may still be moving; it takes moves again once "
@@ -306,7 +306,7 @@ void Controller::follow_joint_plan(Robot& r, const planning::RobotSchedule& s, c
   }
   m.schedule = s;
   m.next_step = 0;
-  m.wait_until_s = -1.0;
+  m.pause_until_s.reset();
   m.stale = false;
   r.controlled.driver->cancel_all();
   report.events.push_back(

@@ -171,8 +171,7 @@ std::vector<DriverEvent> Driver::drain_driver_events() {
 void Driver::pause() {
   const Lock lock(mutex_);
   if (state_ == DriverState::Moving) {
-    stop_requested_ = true;
-    cancel_after_stop_ = false;
+    ramped_stop_ = RampedStop::ThenPause;
   } else if (state_ == DriverState::Idle) {
     state_ = DriverState::Paused;
   }
@@ -182,15 +181,14 @@ void Driver::resume() {
   const Lock lock(mutex_);
   lease_until_s_ = clock_.now() + config_.command_lease_s;
   if (state_ == DriverState::Paused) state_ = DriverState::Idle;
-  if (stop_requested_ && !cancel_after_stop_) stop_requested_ = false;
+  if (ramped_stop_ == RampedStop::ThenPause) ramped_stop_ = RampedStop::None;
 }
 
 void Driver::cancel_all() {
   const Lock lock(mutex_);
   const double now = clock_.now();
   if (state_ == DriverState::Moving && phase_ == Phase::Run && !steps_.empty() && steps_.front().started) {
-    stop_requested_ = true;
-    cancel_after_stop_ = true;
+    ramped_stop_ = RampedStop::ThenCancel;
     return;
   }
   cancel_queue(now, "cancelled");
@@ -218,7 +216,7 @@ void Driver::cancel_queue(double now, const std::string& reason) {
   for (const ActiveStep& s : steps_) emit(StepEvent::Kind::Cancelled, s, now, 0, 0, reason);
   steps_.clear();
   ref_ = odometry_.pose();  // what follows starts from where the robot is
-  stop_requested_ = cancel_after_stop_ = false;
+  ramped_stop_ = RampedStop::None;
   phase_ = Phase::Run;
   wheels_.ramp_mm_s = 0;
 }
@@ -235,7 +233,7 @@ bool Driver::restart() {
   sensor_link_->reset();
   odometry_.forget_encoders();
   phase_ = Phase::Run;
-  stop_requested_ = cancel_after_stop_ = false;
+  ramped_stop_ = RampedStop::None;
   ref_ = odometry_.pose();
   return true;
 }
@@ -514,7 +512,8 @@ double Driver::control_interval(double now) {
 
 // No step, or paused at standstill: wheels 0. True when so.
 bool Driver::stand_if_nothing_to_do(double now) {
-  if (!steps_.empty() && !(state_ == DriverState::Paused && phase_ == Phase::Run && !stop_requested_)) return false;
+  if (!steps_.empty() && !(state_ == DriverState::Paused && phase_ == Phase::Run && ramped_stop_ == RampedStop::None))
+    return false;
   command_wheels(now, 0, 0);
   if (steps_.empty() && state_ != DriverState::Paused) state_ = DriverState::Idle;
   return true;
@@ -526,9 +525,9 @@ bool Driver::stand_if_nothing_to_do(double now) {
 bool Driver::settle(double now, ActiveStep& s) {
   command_wheels(now, 0, 0);
   if (last_motion_mm_ >= kStandstillMm && now - settle_start_s_ < config_.settle_timeout_s) return false;
-  if (stop_requested_) {
-    const bool cancel = cancel_after_stop_;
-    stop_requested_ = cancel_after_stop_ = false;
+  if (ramped_stop_ != RampedStop::None) {
+    const bool cancel = ramped_stop_ == RampedStop::ThenCancel;
+    ramped_stop_ = RampedStop::None;
     phase_ = Phase::Run;
     if (cancel) {
       cancel_queue(now, "cancelled");
@@ -553,7 +552,7 @@ bool Driver::settle(double now, ActiveStep& s) {
 // (pause / cancel); standing, step kept, under a speed limit of 0.
 void Driver::drive(double now, const ActiveStep& s, double dt) {
   const double cap = std::min({s.target.speed_mm_s, speed_limit_, config_.max_speed_mm_s});
-  if (stop_requested_) return apply(now, controller_.ramped_stop(wheels_, cap, dt));
+  if (ramped_stop_ != RampedStop::None) return apply(now, controller_.ramped_stop(wheels_, cap, dt));
   if (cap <= 0) return apply(now, WheelCommand{});
   apply(now, controller_.toward_goal(s.target, odometry_.pose(), wheels_, cap, dt));
 }
@@ -657,7 +656,7 @@ void Driver::fail(double now, const std::string& reason, Failure kind) {
   steps_.clear();
   ref_ = odometry_.pose();
   sensor_link_->reset();
-  stop_requested_ = cancel_after_stop_ = false;
+  ramped_stop_ = RampedStop::None;
   phase_ = Phase::Run;
 }
 

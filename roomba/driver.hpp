@@ -203,8 +203,9 @@ class Driver : public RobotPort {
   Phase phase_ = Phase::Run;
   double settle_start_s_ = 0;
   int settle_retries_ = 0;
-  bool stop_requested_ = false;  // ramped stop in progress (pause / cancel)
-  bool cancel_after_stop_ = false;
+  // A ramped stop in progress, and what follows once the robot stands.
+  enum class RampedStop { None, ThenPause, ThenCancel };
+  RampedStop ramped_stop_ = RampedStop::None;
   double speed_limit_;
 
   WheelState wheels_;  // last command (ramp speed, wheel speeds as sent)
