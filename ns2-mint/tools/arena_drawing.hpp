@@ -57,27 +57,31 @@ inline void dotted_line(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar
 
 // Simulation metres -> arena inches by the header's scale.
 inline cv::Point2d to_arena(const nlohmann::json& header, double x_m, double y_m) {
-  const double s = header["scale"]["sim_m_per_arena_in"].get<double>();
-  const auto& o = header["scale"]["origin_sim_m"];
-  return {(x_m - o[0].get<double>()) / s, (y_m - o[1].get<double>()) / s};
+  // at(), not []: the header is const, and [] of a missing key on a const
+  // json is undefined; at() throws nlohmann::json::exception, which the
+  // tools report naming the log.
+  const double s = header.at("scale").at("sim_m_per_arena_in").get<double>();
+  const auto& o = header.at("scale").at("origin_sim_m");
+  return {(x_m - o.at(0).get<double>()) / s, (y_m - o.at(1).get<double>()) / s};
 }
 
 // Grid every foot, the arena's border, obstacles and camera footprints.
 inline void draw_arena(Canvas& canvas, const nlohmann::json& header) {
   cv::Mat& img = canvas.image();
-  const double w = header["arena"]["width_in"], h = header["arena"]["height_in"];
+  const double w = header.at("arena").at("width_in"), h = header.at("arena").at("height_in");
   for (double x = 0; x <= w + 1e-9; x += 12) cv::line(img, canvas.px({x, 0}), canvas.px({x, h}), {235, 235, 235}, 1);
   for (double y = 0; y <= h + 1e-9; y += 12) cv::line(img, canvas.px({0, y}), canvas.px({w, y}), {235, 235, 235}, 1);
   cv::rectangle(img, canvas.px({0, h}), canvas.px({w, 0}), {0, 0, 0}, 2);
-  for (const auto& poly : header["obstacles"]) {
+  for (const auto& poly : header.at("obstacles")) {
     std::vector<cv::Point> pts;
-    for (const auto& p : poly) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
+    for (const auto& p : poly) pts.push_back(canvas.px({p.at(0).get<double>(), p.at(1).get<double>()}));
     cv::fillPoly(img, std::vector<std::vector<cv::Point>>{pts}, {170, 170, 170}, cv::LINE_AA);
   }
-  for (const auto& camera : header["cameras"]) {
+  for (const auto& camera : header.at("cameras")) {
     if (!camera.contains("footprint_in")) continue;
     std::vector<cv::Point> pts;
-    for (const auto& p : camera["footprint_in"]) pts.push_back(canvas.px({p[0].get<double>(), p[1].get<double>()}));
+    for (const auto& p : camera.at("footprint_in")) pts.push_back(canvas.px({p.at(0).get<double>(), p.at(1).get<double>()}));
+    if (pts.empty()) continue;
     cv::polylines(img, pts, true, {150, 150, 150}, 1, cv::LINE_AA);
     cv::putText(img, camera.value("id", ""), pts[0] + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.4, {130, 130, 130},
                 1, cv::LINE_AA);

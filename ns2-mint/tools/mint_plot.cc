@@ -98,7 +98,12 @@ void read_log(std::istream& in, const char* file, RunLog& log) {
       std::cerr << "mint-plot: " << file << ":" << line_no << ": not JSON (" << e.what() << "), skipped\n";
       continue;
     }
-    read_record(rec, log);
+    try {
+      read_record(rec, log);
+    } catch (const json::exception& e) {  // JSON, but not the record its type says (a pose without a robot, ...)
+      std::cerr << "mint-plot: " << file << ":" << line_no << ": a " << rec.value("type", std::string("?"))
+                << " record without the fields mint.jsonl gives it (" << e.what() << "), skipped\n";
+    }
   }
 }
 
@@ -157,7 +162,12 @@ void draw_legend(cv::Mat& img, double w, double h, double t_end, const json& hea
 bool write_picture(const std::string& path, const cv::Mat& img) {
   const auto dot = path.find_last_of('.');
   std::vector<uchar> encoded;
-  if (dot == std::string::npos || !cv::imencode(path.substr(dot), img, encoded)) {
+  bool encoded_ok = false;
+  try {
+    encoded_ok = dot != std::string::npos && cv::imencode(path.substr(dot), img, encoded);
+  } catch (const cv::Exception&) {  // OpenCV throws, rather than returns false, for an extension it has no codec for
+  }
+  if (!encoded_ok) {
     std::cerr << "mint-plot: cannot write " << path << ": no picture format for its extension\n";
     return false;
   }
@@ -193,11 +203,17 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (log.lag.count() > 0) print_lag(log.lag);
-  const double w = log.header["arena"]["width_in"], h = log.header["arena"]["height_in"];
-  Canvas canvas(w, h);
-  draw_arena(canvas, log.header);
-  int index = 0;
-  for (const auto& id : log.order) draw_robot(canvas, id, log.robots[id], palette(index++));
-  draw_legend(canvas.image(), w, h, log.t_end, log.header);
-  return write_picture(argv[2], canvas.image()) ? 0 : 1;
+  try {
+    const double w = log.header["arena"]["width_in"], h = log.header["arena"]["height_in"];
+    Canvas canvas(w, h);
+    draw_arena(canvas, log.header);
+    int index = 0;
+    for (const auto& id : log.order) draw_robot(canvas, id, log.robots[id], palette(index++));
+    draw_legend(canvas.image(), w, h, log.t_end, log.header);
+    return write_picture(argv[2], canvas.image()) ? 0 : 1;
+  } catch (const json::exception& e) {
+    std::cerr << "mint-plot: " << argv[1] << ": its testbed header line lacks what the picture needs (" << e.what()
+              << ")\n";
+    return 1;
+  }
 }

@@ -52,6 +52,8 @@ if(TARGET ns)
     add_test(NAME tcl_ending_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ending.sh ${CMAKE_BINARY_DIR}/bin ${case})
     set_tests_properties(tcl_ending_${case} PROPERTIES TIMEOUT 180)
   endforeach()
+  # mint-plot on damaged records: skipped by line, or an error, never an abort.
+  add_test(NAME tcl_plot_bad_records COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plot_bad_records.sh ${CMAKE_BINARY_DIR}/bin/mint-plot)
   # A full disk (1 MiB tmpfs; skipped without mount) ends the run naming the file.
   foreach(fill jsonl trace removed)
     add_test(NAME tcl_full_disk_${fill} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/full_disk.sh ${ns_bin} ${fill})
