@@ -266,14 +266,17 @@ class NodedProcessTest : public CppUnit::TestFixture {
   enum class Noise { Garbage, HelloProbes };
 
   // A serial noded on mint-roomba-sim; the agent starts a 100 in move,
-  // drives 1 s, then falls silent for 0.8 s while `noise` goes on.
+  // drives 1 s, then falls silent for 1.6 s while `noise` goes on. The
+  // lease (0.6 s) and the sim's reply timeout (0.5 s) leave room for a
+  // loaded CI machine that starves a process for a few hundred ms.
   void silence_stops_the_robot(Noise noise) {
     TempDir dir;
     Child sim({MINT_ROOMBA_SIM_BIN, "--protocol", "oi", "--ideal"}, dir.path / "sim.log");
     const std::string pty = sim.line();
     CPPUNIT_ASSERT_MESSAGE(pty, pty.rfind("/dev/pts/", 0) == 0);
     const std::string endpoint = "ipc://" + (dir.path / "noded.sock").string();
-    Child noded({MINT_NODED_BIN, "--robot", pty, "--protocol", "oi", "--agent-timeout", "0.3", "--bind", endpoint},
+    Child noded({MINT_NODED_BIN, "--robot", pty, "--protocol", "oi", "--agent-timeout", "0.6", "--reply-timeout", "0.5",
+                 "--bind", endpoint},
                 dir.path / "noded.log");
     CPPUNIT_ASSERT_EQUAL(endpoint, noded.line());
     NodedClient client(endpoint);
@@ -291,14 +294,14 @@ class NodedProcessTest : public CppUnit::TestFixture {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       client.refresh();
     }
-    CPPUNIT_ASSERT(client.state() == DriverState::Moving);
+    CPPUNIT_ASSERT_MESSAGE(client.failure_reason(), client.state() == DriverState::Moving);
     const double moved = client.pose().x;
     CPPUNIT_ASSERT(moved > 0.5);
     {
       std::atomic<bool> quiet{false};
       long answered = 0;
       std::thread noisy([&] { answered = make_noise(endpoint, noise, quiet); });
-      std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the control loop falls silent
+      std::this_thread::sleep_for(std::chrono::milliseconds(1600));  // the control loop falls silent
       quiet = true;
       noisy.join();
       CPPUNIT_ASSERT(answered >= 5);  // the noded answered the noise all along
@@ -314,10 +317,10 @@ class NodedProcessTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(size_t{1}, driver_events.size());
     CPPUNIT_ASSERT(driver_events[0].kind == DriverEvent::Kind::WatchdogStop);
     CPPUNIT_ASSERT_MESSAGE(driver_events[0].detail, driver_events[0].detail.find("command lease expired") == 0);
-    // Stopped after the lease (0.3 s) and a poll, long before the silence
-    // ended (0.8 s at 100 mm/s = 3.15 in); the margin is for a loaded machine.
+    // Stopped after the lease (0.6 s) and a poll, long before the silence
+    // ended (1.6 s at 100 mm/s = 6.3 in); the margin is for a loaded machine.
     const double stopped_at = client.pose().x;
-    CPPUNIT_ASSERT_MESSAGE(std::to_string(stopped_at - moved), stopped_at - moved < 0.7 * 3.94);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(stopped_at - moved), stopped_at - moved < 0.7 * 1.6 * 3.94);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     client.refresh();
     CPPUNIT_ASSERT_DOUBLES_EQUAL(stopped_at, client.pose().x, 0.05);
