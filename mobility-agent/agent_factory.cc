@@ -8,19 +8,16 @@
 namespace mint::agent {
 
 std::unique_ptr<MobilityAgent> make_stepped_testbed(const TestbedConfig& config, TestbedTime time) {
-  if (config.agent.rfind("tcp://", 0) == 0 || config.agent.rfind("ipc://", 0) == 0) {
+  if (config.agent == AgentKind::Remote) {
     try {
       RemoteAgentOptions options;
       options.server_public_z85 = config.agent_public_z85;
       options.curve = config.client_keys;
-      return std::make_unique<RemoteAgent>(config.agent, options);
+      return std::make_unique<RemoteAgent>(config.agent_endpoint, options);
     } catch (const std::runtime_error& e) {
       throw TestbedError(config.file + ": " + e.what());
     }
   }
-  if (config.agent != "embedded")
-    throw TestbedError(config.file + ": agent '" + config.agent +
-                       "': expected embedded or the endpoint of a running mint-agent (tcp://host:port, ipc://path)");
   // The kinematic model is the reference without cameras or drivers.
   if (config.pose_source == PoseSource::GroundTruth) return std::make_unique<KinematicAgent>(config);
   return std::make_unique<ClosedLoopTestbed>(config, ControllerConfig{}, time);

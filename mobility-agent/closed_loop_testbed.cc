@@ -56,11 +56,11 @@ const double kLockstepSubStepS = roomba::DriverConfig{}.poll_period_s;
 // A virtual Roomba and its driver in this process, on the testbed's clock.
 std::unique_ptr<roomba::VirtualRobotLink> in_process_robot(VirtualClock& clock, const TestbedConfig& tb,
                                                            const RobotConfig& rc, size_t i) {
-  if (rc.link != "virtual")
-    throw TestbedError(where(tb, rc.line) + "robot " + rc.id + " link " + rc.link +
+  if (rc.link == LinkKind::Serial)
+    throw TestbedError(where(tb, rc.line) + "robot " + rc.id + " link " + rc.serial_device +
                        ": a serial robot is driven by its own driver process on the wall clock: run \"./mint noded "
                        "--robot " +
-                       rc.link + " --protocol " + testbed::protocol_name(rc.protocol) +
+                       rc.serial_device + " --protocol " + testbed::protocol_name(rc.protocol) +
                        "\" and give the robot noded: with its endpoint instead of link:");
   roomba::VirtualRoombaConfig robot;
   robot.protocol = rc.protocol;

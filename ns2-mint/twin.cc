@@ -32,7 +32,8 @@ agent::TestbedConfig virtual_twin(agent::TestbedConfig testbed, std::string* why
       throw std::invalid_argument("robot " + robot.id + " has no start pose in " + testbed.file +
                                   ": its noded knows where it stands, the virtual twin does not (add start: [x, y, "
                                   "heading])");
-    robot.link = "virtual";
+    robot.link = agent::LinkKind::Virtual;
+    robot.serial_device.clear();
     robot.noded.clear();
     robot.noded_public_key_file.clear();
     robot.noded_public_z85.clear();
@@ -44,7 +45,8 @@ agent::TestbedConfig virtual_twin(agent::TestbedConfig testbed, std::string* why
     camera.server_public_key_file.clear();
     camera.server_public_z85.clear();
   }
-  testbed.agent = "embedded";
+  testbed.agent = agent::AgentKind::Embedded;
+  testbed.agent_endpoint.clear();
   testbed.agent_public_key_file.clear();
   testbed.agent_public_z85.clear();
   // The fastest honest fidelity that keeps the closed loop: drivers,

@@ -269,7 +269,13 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
     r.fail(n["tag"], who + " tag image " + rc.tag_file + " does not exist");
   if (n["tag_in"]) rc.tag_in = r.positive(n["tag_in"], who + " tag_in");
   if (n["radius_in"]) rc.radius_in = r.positive(n["radius_in"], who + " radius_in");
-  if (n["link"]) rc.link = r.text(n["link"], who + " link");
+  if (n["link"]) {
+    const std::string link = r.text(n["link"], who + " link");
+    if (link != "virtual") {
+      rc.link = LinkKind::Serial;
+      rc.serial_device = link;
+    }
+  }
   if (n["noded"]) {
     rc.noded = r.endpoint(n["noded"], who + " noded");
     if (n["link"]) r.fail(n["link"], who + " has a noded: its link is the noded's (--robot), not the testbed file's");
@@ -303,7 +309,7 @@ RobotConfig parse_robot(const Reader& r, const YAML::Node& n, const fs::path& di
       r.fail(s, who + " start is outside the arena (the robot's body must fit inside)");
     for (const auto& ob : tb.obstacles)
       if (inside(ob, {rc.start.x, rc.start.y})) r.fail(s, who + " starts inside an obstacle");
-  } else if (rc.link == "virtual" && rc.noded.empty()) {
+  } else if (rc.link == LinkKind::Virtual && rc.noded.empty()) {
     r.fail(n, who + " is virtual and needs a start position [x_in, y_in, heading_deg]");
   }
   return rc;
@@ -318,9 +324,9 @@ void check_robots_apart(const Reader& r, const YAML::Node& robots, const Testbed
       if (!b.noded.empty() && b.noded == a.noded)
         r.fail(robots[i]["noded"], "robot " + b.id + " and robot " + a.id + " (line " + std::to_string(a.line) +
                                        ") are on one noded " + b.noded + ": a noded drives one robot");
-      if (b.link != "virtual" && b.link == a.link)
+      if (b.link == LinkKind::Serial && a.link == LinkKind::Serial && b.serial_device == a.serial_device)
         r.fail(robots[i]["link"], "robot " + b.id + " and robot " + a.id + " (line " + std::to_string(a.line) +
-                                      ") share the serial link " + b.link);
+                                      ") share the serial link " + b.serial_device);
       if (!a.start_given || !b.start_given) continue;
       const double apart = std::hypot(b.start.x - a.start.x, b.start.y - a.start.y);
       const double needed = a.radius_in + b.radius_in + kStartMarginIn;
@@ -464,10 +470,12 @@ void parse_robots(const Reader& r, const YAML::Node& root, const fs::path& dir, 
 // CURVE keys to reach it.
 void parse_agent(const Reader& r, const YAML::Node& root, const fs::path& dir, TestbedConfig& tb) {
   if (root["agent"]) {
-    tb.agent = r.text(root["agent"], "agent");
-    if (tb.agent != "embedded") tb.agent = r.endpoint(root["agent"], "agent (embedded, or a running mint-agent's)");
+    if (r.text(root["agent"], "agent") != "embedded") {
+      tb.agent = AgentKind::Remote;
+      tb.agent_endpoint = r.endpoint(root["agent"], "agent (embedded, or a running mint-agent's)");
+    }
   }
-  tb.agent_public_z85 = r.curve_key("the testbed", "agent", root["agent"], tb.agent == "embedded" ? "" : tb.agent,
+  tb.agent_public_z85 = r.curve_key("the testbed", "agent", root["agent"], tb.agent_endpoint,
                                     root["agent_public_key"], dir, &tb.agent_public_key_file);
   if (root["client_keys"]) {
     tb.client_keys_dir = resolve(dir, r.text(root["client_keys"], "client_keys"));

@@ -33,6 +33,14 @@ class TestbedError : public std::runtime_error {
 enum class PoseSource { Sift, Model, GroundTruth };
 // "sift" / "model" / "ground-truth": the file's and mint.jsonl's spelling.
 const char* pose_source_name(PoseSource p);
+
+// How the agent reaches a robot (`link:`): a virtual Roomba in process
+// ("virtual", the default) or a serial device (any other text: its path).
+enum class LinkKind { Virtual, Serial };
+
+// Where the mobility agent runs (`agent:`): inside ns ("embedded", the
+// default), or a running mint-agent at an endpoint (tcp://, ipc://).
+enum class AgentKind { Embedded, Remote };
 // Throws std::invalid_argument naming the text and the accepted spellings.
 PoseSource parse_pose_source(const std::string& text);
 
@@ -80,7 +88,8 @@ struct RobotConfig {
   const std::string& tag_image() const { return tag_file.empty() ? tag : tag_file; }
   double tag_in = 8.0;           // printed tag edge length
   double radius_in = 6.7;        // Roomba body radius (13.4 in diameter)
-  std::string link = "virtual";  // "virtual" or a serial device path
+  LinkKind link = LinkKind::Virtual;
+  std::string serial_device;  // LinkKind::Serial: its path (/dev/ttyUSB0, a by-id link)
   Protocol protocol = Protocol::Sci;  // sci (Roomba 400) or oi (500/600/Create)
   int baud = 0;                  // 0 = protocol default (SCI 57600, OI 115200)
   Pose2 start;                   // virtual robots: where they stand at t = 0 (theta in rad)
@@ -127,7 +136,8 @@ struct TestbedConfig {
   std::vector<CameraConfig> cameras;
   std::vector<RobotConfig> robots;
   std::vector<Polygon> obstacles;  // static, arena inches
-  std::string agent = "embedded";  // or tcp://host:port / ipc://path of a running mint-agent
+  AgentKind agent = AgentKind::Embedded;
+  std::string agent_endpoint;  // AgentKind::Remote: tcp://host:port or ipc://path of a running mint-agent
   // Off loopback the mint-agent serves with CURVE: `agent_public_key: FILE`
   // (its DIR/agent.public).
   std::string agent_public_key_file;  // resolved path, empty when none
@@ -173,7 +183,9 @@ TestbedConfig load_testbed(const std::string& path);
 // The agent and ns2-mint spelled these mint::agent:: when the file was the
 // agent's; the aliases keep that code unchanged across the move.
 namespace mint::agent {
+using testbed::AgentKind;
 using testbed::CameraConfig;
+using testbed::LinkKind;
 using testbed::load_testbed;
 using testbed::PoseSource;
 using testbed::RobotConfig;

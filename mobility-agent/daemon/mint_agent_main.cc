@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
   try {
     if (curve.generating()) return mint::daemon::generate_keys(curve, "agent", std::cout);
     auto config = mint::agent::load_testbed(testbed_file);
-    config.agent = "embedded";  // this process is the agent the file may point to
+    config.agent = mint::testbed::AgentKind::Embedded;  // this process is the agent the file may point to
+    config.agent_endpoint.clear();
     mint::agent::AgentServerOptions transport;
     transport.endpoint = bind;
     transport.curve = curve.server_keys("agent");

@@ -193,7 +193,8 @@ class ClosedLoopTestbedTest : public CppUnit::TestFixture {
   void serial_links_are_for_a_noded() {
     TestbedConfig cfg = make_testbed(72, 54, 1, 1);
     add_robot(cfg, {30, 25, 0.5});
-    cfg.robots[0].link = "/dev/ttyUSB0";
+    cfg.robots[0].link = LinkKind::Serial;
+    cfg.robots[0].serial_device = "/dev/ttyUSB0";
     for (TestbedTime time : {TestbedTime::Virtual, TestbedTime::Wall}) {
       const std::string e = error_of(cfg, time);
       CPPUNIT_ASSERT_MESSAGE(e, e.find("robot r0 link /dev/ttyUSB0") != std::string::npos &&

@@ -76,7 +76,7 @@ std::string MintTestbed::replay_stage(bool place, const std::vector<std::string>
   }
   if (place) {
     for (const auto& r : config.robots)
-      if (r.link != "virtual" || !r.noded.empty() || config.agent != "embedded")
+      if (r.link != testbed::LinkKind::Virtual || !r.noded.empty() || config.agent != testbed::AgentKind::Embedded)
         throw ArgumentError("robot " + r.id + " is not an embedded virtual robot: it cannot be placed, only driven");
     rebuild(config);
   }

@@ -10,6 +10,7 @@
 
 #include "testbed/testbed_config.hpp"
 
+using mint::testbed::AgentKind;
 using mint::testbed::load_testbed;
 using mint::testbed::TestbedError;
 
@@ -120,7 +121,7 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_DOUBLES_EQUAL(8.0, tb.scale.sim_m_per_arena_in, 1e-12);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(3.14159265 / 2, tb.robots[0].start.theta, 1e-6);  // degrees in the file
     CPPUNIT_ASSERT_EQUAL(std::string("builtin:0"), tb.robots[0].tag);
-    CPPUNIT_ASSERT_EQUAL(std::string("embedded"), tb.agent);
+    CPPUNIT_ASSERT(tb.agent == AgentKind::Embedded && tb.agent_endpoint.empty());
   }
 
   // Camera servers read copies of the testbed file in other directories:
@@ -284,7 +285,8 @@ class TestbedConfigTest : public CppUnit::TestFixture {
     std::ofstream(key) << std::string(40, 'k') << "\n";
     TempTestbed tb(std::string(kMinimal) + "agent: \"tcp://10.1.2.3:5570\"\nagent_public_key: " + key + "\n");
     const auto cfg = load_testbed(tb.path());
-    CPPUNIT_ASSERT_EQUAL(std::string("tcp://10.1.2.3:5570"), cfg.agent);
+    CPPUNIT_ASSERT(cfg.agent == AgentKind::Remote);
+    CPPUNIT_ASSERT_EQUAL(std::string("tcp://10.1.2.3:5570"), cfg.agent_endpoint);
     CPPUNIT_ASSERT_EQUAL(std::string(40, 'k'), cfg.agent_public_z85);
     std::remove(key.c_str());
     rmdir(d.c_str());
