@@ -68,5 +68,10 @@ proc finish {} {
     puts "replay_setdest: ok"
     exit 0
 }
-$ns at [expr {$duration + 30}] finish
+# setdest's last leg starts before $duration; the longest (the field's
+# diagonal, 1480 m) at the robots' minimum speed (20 mm/s, 7.2 sim m/s here)
+# takes 207 s. Checked after all of them could have ended, arrivals are
+# certain whatever scenario setdest drew (at $duration + 30 some draws had
+# none yet: every leg long and slow).
+$ns at [expr {$duration + 240}] finish
 $ns run

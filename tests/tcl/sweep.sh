@@ -28,7 +28,7 @@ grep -q '"speed":"60"' "$work/a/summary.json" || fail "summary.json lacks the pa
 grep -q '"reports":{"arrival_s":' "$work/a/summary.json" || fail "summary.json lacks the reports"
 grep -q '<circle' "$work/a/plot.svg" || fail "plot.svg has no points"
 # Slower runs arrive later.
-arr() { sed -n 's/.*"name":"arrival_s","t":[0-9.]*,"type":"report","value":\([0-9.]*\).*/\1/p' "$1" | head -1; }
+arr() { sed -n 's/.*"name":"arrival_s","t":[0-9.]*,"type":"report","value":\([0-9.]*\).*/\1/p;T;q' "$1"; }
 a40=$(arr "$work/a/s3-speed_40/mint.jsonl") a60=$(arr "$work/a/s3-speed_60/mint.jsonl")
 [ -n "$a40" ] && [ -n "$a60" ] || fail "no arrival_s reports ($a40, $a60)"
 awk -v a="$a40" -v b="$a60" 'BEGIN { exit !(a > b) }' || fail "speed 40 arrived at $a40 s, not after speed 60 ($a60 s)"
@@ -46,7 +46,9 @@ bash "$repo/scripts/sweep.sh" "$probe" --seeds 3 --twin --out "$work/t" > "$work
   || { cat "$work/t.log"; fail "./mint sweep --twin failed"; }
 grep -q 'sweep-run.sh --twin ' "$work/t/jobs.txt" || fail "jobs.txt does not carry --twin"
 grep -q '"pose_source":"model"' "$work/t/s3/manifest.json" || { cat "$work/t/s3/manifest.json"; fail "--twin: the manifest's pose source is not model"; }
-grep '"type":"pose"' "$work/t/s3/mint.jsonl" | grep -q '"source":"model"' || fail "--twin: no pose record says source model"
+# (One grep: "grep | grep -q" under pipefail fails when -q's early exit
+# kills the first grep with SIGPIPE.) Keys are written in sorted order.
+grep -q '"source":"model",.*"type":"pose"' "$work/t/s3/mint.jsonl" || fail "--twin: no pose record says source model"
 ! grep -q '"source":"sift"' "$work/t/s3/mint.jsonl" || fail "--twin: a pose came from SIFT"
 grep -q ',model,' "$work/t/summary.csv" || fail "--twin: summary.csv's row does not say model"
 grep -q '"pose_source":"sift"' "$work/a/s3-speed_40/manifest.json" || fail "without --twin the run was not full vision"
