@@ -138,8 +138,8 @@ class MobilityAgent {
   // True while any robot has a move in progress (the tick keeps running).
   virtual bool busy() const = 0;
 
-  // What this agent reports poses from ("ground-truth", "sift", ...), for the log header.
-  virtual std::string pose_source() const = 0;
+  // What this agent reports poses from (sift, model or ground-truth), for the log header.
+  virtual PoseOrigin pose_source() const = 0;
 
   // Operator stop (the browser view's stop button, a daemon's stop command;
   // `source` names who pressed it, for the log): within one cycle every
@@ -164,7 +164,7 @@ class MobilityAgent {
   virtual void keep_camera_rois(bool keep) { (void)keep; }
   virtual CameraRois camera_rois(const std::string& camera) const {
     (void)camera;
-    return {"this agent keeps no camera frames (poses from " + pose_source() + ")", 0, 0, {}};
+    return {"this agent keeps no camera frames (poses from " + std::string(pose_origin_name(pose_source())) + ")", 0, 0, {}};
   }
 };
 

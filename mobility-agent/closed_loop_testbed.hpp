@@ -73,7 +73,7 @@ class ClosedLoopTestbed final : public MobilityAgent {
   StepReport advance_to(double t_s) override;
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
-  std::string pose_source() const override { return model_ ? "model" : "sift"; }
+  PoseOrigin pose_source() const override { return model_ ? PoseOrigin::Model : PoseOrigin::Sift; }
   void operator_stop(const std::string& source) override;
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override;

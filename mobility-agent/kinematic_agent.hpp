@@ -21,7 +21,7 @@ class KinematicAgent final : public MobilityAgent {
   StepReport advance_to(double t_s) override;
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
-  std::string pose_source() const override { return "ground-truth"; }
+  PoseOrigin pose_source() const override { return PoseOrigin::GroundTruth; }
   void operator_stop(const std::string& source) override;
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override { return operator_stopped_; }

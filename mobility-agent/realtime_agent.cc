@@ -84,7 +84,7 @@ bool RealTimeAgent::busy() const {
   return !outbox_.empty() || (inner_busy_ && failure_.empty());
 }
 
-std::string RealTimeAgent::pose_source() const { return inner_->pose_source(); }
+PoseOrigin RealTimeAgent::pose_source() const { return inner_->pose_source(); }
 
 long RealTimeAgent::overruns() const {
   const std::lock_guard<std::mutex> lock(queue_mutex_);

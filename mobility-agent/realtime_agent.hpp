@@ -46,7 +46,7 @@ class RealTimeAgent final : public MobilityAgent {
   StepReport advance_to(double t_s) override;
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
-  std::string pose_source() const override;
+  PoseOrigin pose_source() const override;
   // Forwarded to the inner agent at once (after a running cycle); the stop
   // reaches the robots before the next cycle starts.
   void operator_stop(const std::string& source) override;

@@ -70,7 +70,7 @@ void MintLog::write(const json& record) {
     throw std::runtime_error("cannot write " + name_ + ": " + (errno ? std::strerror(errno) : "write failed"));
 }
 
-void MintLog::testbed(const testbed::TestbedConfig& tb, const std::string& pose_source) {
+void MintLog::testbed(const testbed::TestbedConfig& tb, agent::PoseOrigin pose_source) {
   json header = {{"t", 0.0},
                  {"type", "testbed"},
                  {"file", tb.file},
@@ -79,7 +79,7 @@ void MintLog::testbed(const testbed::TestbedConfig& tb, const std::string& pose_
                   {{"sim_m_per_arena_in", tb.scale.sim_m_per_arena_in},
                    {"origin_sim_m", {tb.scale.origin_sim_m.x, tb.scale.origin_sim_m.y}}}},
                  {"cycle_ms", tb.cycle_s * 1000.0},
-                 {"pose_source", pose_source},
+                 {"pose_source", agent::pose_origin_name(pose_source)},
                  {"seed", tb.seed}};
   json obstacles = json::array();
   for (const auto& poly : tb.obstacles) {

@@ -27,7 +27,7 @@ class MintLog {
   // the run's.
   MintLog(std::unique_ptr<std::ostream> out, std::string name, const CoordinateMap& map);
 
-  void testbed(const testbed::TestbedConfig& testbed, const std::string& pose_source);
+  void testbed(const testbed::TestbedConfig& testbed, agent::PoseOrigin pose_source);
   void attach(double t_s, int node, const std::string& robot, const Pose2& pose);
   void request(const agent::MoveRequest& request, int node, const MoveTarget& target);
   void report(double t_s, const std::string& name, const std::string& value);

@@ -23,6 +23,16 @@ std::string spellings(const E (&all)[N], Name name) {
   return out;
 }
 
+// The value of `all` whose name is `text`; else an error naming `what` and
+// every spelling.
+template <class E, size_t N, class Name>
+E parse_spelled(const std::string& text, const E (&all)[N], Name name, const char* what) {
+  for (E value : all)
+    if (text == name(value)) return value;
+  throw std::invalid_argument("unknown " + std::string(what) + " '" + text + "' (expected one of " +
+                              spellings(all, name) + ")");
+}
+
 }  // namespace
 
 const char* event_kind_name(EventKind kind) {
@@ -68,10 +78,7 @@ const char* event_kind_name(EventKind kind) {
 }
 
 EventKind parse_event_kind(const std::string& text) {
-  for (EventKind k : kEventKinds)
-    if (text == event_kind_name(k)) return k;
-  throw std::invalid_argument("unknown event kind '" + text + "' (expected one of " +
-                              spellings(kEventKinds, event_kind_name) + ")");
+  return parse_spelled(text, kEventKinds, event_kind_name, "event kind");
 }
 
 const char* pose_origin_name(PoseOrigin origin) {
@@ -89,10 +96,7 @@ const char* pose_origin_name(PoseOrigin origin) {
 }
 
 PoseOrigin parse_pose_origin(const std::string& text) {
-  for (PoseOrigin o : kPoseOrigins)
-    if (text == pose_origin_name(o)) return o;
-  throw std::invalid_argument("unknown pose source '" + text + "' (expected one of " +
-                              spellings(kPoseOrigins, pose_origin_name) + ")");
+  return parse_spelled(text, kPoseOrigins, pose_origin_name, "pose source");
 }
 
 const char* move_end_name(MoveEnd kind) {

@@ -30,31 +30,11 @@ class BenchFlags {
   }
   // The value as a whole number in lo..hi.
   long integer(long lo, long hi) {
-    const std::string v = value();
-    size_t used = 0;
-    long n = 0;
-    try {
-      n = std::stol(v, &used);
-    } catch (const std::exception&) {
-      fail(flag_ + " '" + v + "' is not a number");
-    }
-    if (used != v.size() || n < lo || n > hi)
-      fail(flag_ + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
-    return n;
+    return in_range<long>(lo, hi, [](const std::string& v, size_t* used) { return std::stol(v, used); });
   }
   // The value as a number in lo..hi.
   double number(double lo, double hi) {
-    const std::string v = value();
-    size_t used = 0;
-    double n = 0;
-    try {
-      n = std::stod(v, &used);
-    } catch (const std::exception&) {
-      fail(flag_ + " '" + v + "' is not a number");
-    }
-    if (used != v.size() || !(n >= lo && n <= hi))
-      fail(flag_ + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
-    return n;
+    return in_range<double>(lo, hi, [](const std::string& v, size_t* used) { return std::stod(v, used); });
   }
 
   [[noreturn]] void fail(const std::string& why) const {
@@ -63,6 +43,22 @@ class BenchFlags {
   }
 
  private:
+  // The value read by `read` (std::stol or std::stod), whole and in lo..hi.
+  template <class T, class Read>
+  T in_range(T lo, T hi, Read read) {
+    const std::string v = value();
+    size_t used = 0;
+    T n{};
+    try {
+      n = read(v, &used);
+    } catch (const std::exception&) {
+      fail(flag_ + " '" + v + "' is not a number");
+    }
+    if (used != v.size() || !(n >= lo && n <= hi))
+      fail(flag_ + " '" + v + "' is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    return n;
+  }
+
   int argc_;
   char** argv_;
   Usage usage_;

@@ -75,7 +75,7 @@ void AgentService::dispatch(const mint::v1::AgentRequest& request, mint::v1::Age
     case mint::v1::AgentRequest::kHello: {
       auto& hello = *reply.mutable_hello();
       hello.set_server_version(wire::kServerVersion);
-      hello.set_pose_source(agent_.pose_source());
+      hello.set_pose_source(pose_origin_name(agent_.pose_source()));
       hello.set_testbed_file(testbed_.file);
       hello.set_arena_width_in(testbed_.width_in);
       hello.set_arena_height_in(testbed_.height_in);

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     mint::agent::AgentService service(*agent, config);
     mint::agent::AgentServer server(service, transport);
     const mint::daemon::StopSignals stop;
-    std::cerr << "mint-agent: serving " << config.file << " (" << agent->pose_source() << ", " << config.robots.size()
+    std::cerr << "mint-agent: serving " << config.file << " (" << pose_origin_name(agent->pose_source()) << ", " << config.robots.size()
               << " robots) on " << server.endpoint() << (transport.curve ? " (CURVE)" : "") << "\n";
     mint::daemon::serve_until_stopped(stop, [&](int timeout_ms) { server.serve_one(timeout_ms); });
     std::cerr << "mint-agent: stopped\n";

@@ -25,7 +25,11 @@ RemoteAgent::RemoteAgent(std::string endpoint, RemoteAgentOptions options)
   const auto reply = call(request, mint::v1::AgentReply::kHello);
   const auto& hello = reply.hello();
   info_.server_version = hello.server_version();
-  info_.pose_source = hello.pose_source();
+  try {
+    info_.pose_source = parse_pose_origin(hello.pose_source());
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("mint-agent's hello: ") + e.what());
+  }
   info_.testbed_file = hello.testbed_file();
   info_.robots.assign(hello.robots().begin(), hello.robots().end());
   info_.cycle_s = hello.cycle_s();

@@ -28,7 +28,7 @@ struct RemoteAgentOptions {
 
 struct RemoteAgentInfo {  // what the agent said in its Hello
   std::string server_version;
-  std::string pose_source;
+  PoseOrigin pose_source = PoseOrigin::Sift;
   std::string testbed_file;
   std::vector<std::string> robots;
   double cycle_s = 0.0;
@@ -45,7 +45,7 @@ class RemoteAgent final : public MobilityAgent {
   StepReport advance_to(double t_s) override;
   std::optional<PoseReport> last_pose(const std::string& robot) const override;
   bool busy() const override;
-  std::string pose_source() const override { return info_.pose_source; }
+  PoseOrigin pose_source() const override { return info_.pose_source; }
   void operator_stop(const std::string& source) override;
   void operator_resume(const std::string& source) override;
   bool operator_stopped() const override;

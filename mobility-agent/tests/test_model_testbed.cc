@@ -50,7 +50,7 @@ class ModelTestbedTest : public CppUnit::TestFixture {
   void move_arrives_with_model_poses() {
     const TestbedConfig cfg = model_testbed();
     ClosedLoopTestbed tb(cfg);
-    CPPUNIT_ASSERT_EQUAL(std::string("model"), tb.pose_source());
+    CPPUNIT_ASSERT(PoseOrigin::Model == tb.pose_source());
     const Point2 goal{56, 38};
     tb.submit({1, "r0", goal, 200.0, 0.0});
     std::vector<MoveOutcome> outcomes;

@@ -31,7 +31,7 @@ class BrokenTestbed final : public MobilityAgent {
   }
   std::optional<PoseReport> last_pose(const std::string&) const override { return std::nullopt; }
   bool busy() const override { return true; }
-  std::string pose_source() const override { return "test"; }
+  PoseOrigin pose_source() const override { return PoseOrigin::GroundTruth; }
   void operator_stop(const std::string&) override { stopped_ = true; }
   void operator_resume(const std::string&) override { stopped_ = false; }
   bool operator_stopped() const override { return stopped_; }

@@ -143,7 +143,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
   void hello_describes_the_testbed() {
     InProcessAgent server(two_robots());
     RemoteAgent remote(server.endpoint());
-    CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), remote.pose_source());
+    CPPUNIT_ASSERT(PoseOrigin::GroundTruth == remote.pose_source());
     CPPUNIT_ASSERT_EQUAL(std::string(wire::kServerVersion), remote.info().server_version);
     CPPUNIT_ASSERT_EQUAL(std::string("in-memory.yaml"), remote.info().testbed_file);
     CPPUNIT_ASSERT_EQUAL(size_t(2), remote.info().robots.size());
@@ -339,7 +339,7 @@ class AgentDaemonTest : public CppUnit::TestFixture {
     RemoteAgentOptions client;
     client.server_public_z85 = options.curve->public_z85;
     RemoteAgent remote(server.endpoint(), client);
-    CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), remote.pose_source());
+    CPPUNIT_ASSERT(PoseOrigin::GroundTruth == remote.pose_source());
 
     // Without the server's key the handshake never completes: a timeout.
     RemoteAgentOptions plain;

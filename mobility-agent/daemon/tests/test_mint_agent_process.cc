@@ -66,7 +66,7 @@ class MintAgentProcessTest : public CppUnit::TestFixture {
     Child agent({MINT_AGENT_BIN, "--testbed", write_testbed(dir.path), "--bind", endpoint}, dir.path / "agent.log");
     {  // an assertion that fails here leaves the agent to Child's destructor (SIGKILL)
       auto remote = connect_when_up(endpoint);
-      CPPUNIT_ASSERT_EQUAL(std::string("ground-truth"), remote->pose_source());
+      CPPUNIT_ASSERT(PoseOrigin::GroundTruth == remote->pose_source());
       remote->submit({1, "r0", {45.4, 20}, 254.0, 0.0});  // 25.4 in at 10 in/s: ~2.5 s
       MoveOutcome outcome;
       for (int k = 1; k <= 200 && remote->busy(); ++k)
