@@ -31,14 +31,15 @@ std::string serialize(const mint::v1::NodedReply& reply) {
 
 // ---- NodedRobot --------------------------------------------------------------
 
-std::unique_ptr<NodedRobot> NodedRobot::open_virtual(const VirtualRoombaConfig& robot, const DriverConfig& driver) {
+std::unique_ptr<NodedRobot> NodedRobot::open_virtual(const VirtualRoombaConfig& robot, const DriverConfig& driver,
+                                                     VirtualRobotLink::Medium medium) {
   std::unique_ptr<NodedRobot> r(new NodedRobot);
   r->protocol_ = driver.protocol;
   r->poll_period_s_ = driver.poll_period_s;
   r->virtual_clock_ = std::make_unique<VirtualClock>();
-  // Over a pty: the driver opens the slave like a serial device (real bytes).
-  r->link_ = std::make_unique<VirtualRobotLink>(*r->virtual_clock_, robot, driver, VirtualRobotLink::Medium::Pty);
-  r->device_ = r->link_->slave_path();
+  // Over a pty the driver opens the slave like a serial device (real bytes).
+  r->link_ = std::make_unique<VirtualRobotLink>(*r->virtual_clock_, robot, driver, medium);
+  r->device_ = medium == VirtualRobotLink::Medium::Pty ? r->link_->slave_path() : std::string("(in-process link)");
   r->driver_ = &r->link_->driver();
   return r;
 }

@@ -22,7 +22,11 @@ namespace mint::roomba::noded {
 // poll_if_due() and guarded by a DriverWatchdog thread.
 class NodedRobot {
  public:
-  static std::unique_ptr<NodedRobot> open_virtual(const VirtualRoombaConfig& robot, const DriverConfig& driver);
+  // `medium`: mint-noded uses a pty (the driver sees a serial device);
+  // Memory runs the same protocol bytes without the kernel (the fuzz
+  // harness: no pty to open per input, delivery deterministic and immediate).
+  static std::unique_ptr<NodedRobot> open_virtual(const VirtualRoombaConfig& robot, const DriverConfig& driver,
+                                                  VirtualRobotLink::Medium medium = VirtualRobotLink::Medium::Pty);
   // `device`: a serial device or a pty (open_serial picks the transport).
   // Throws TransportError naming the device.
   static std::unique_ptr<NodedRobot> open_serial_robot(const std::string& device, int baud, const DriverConfig& driver);

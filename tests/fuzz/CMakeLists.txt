@@ -42,7 +42,7 @@ set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP mint_fuzz TIMEOUT 900)
 # under ASan, the byte parsers thousands).
 set(runs_roomba_codec 15000)
 set(runs_virtual_roomba 15000)
-set(runs_noded_service 120)
+set(runs_noded_service 3000)
 set(runs_camera_service 150)
 set(runs_agent_service 500)
 set(runs_radio_request 30000)

@@ -28,13 +28,14 @@ using mint::v1::NodedRequest;
 
 namespace {
 
-std::unique_ptr<noded::NodedRobot> virtual_robot(Pose2 start = {30, 40, 0.0}, unsigned seed = 3) {
+std::unique_ptr<noded::NodedRobot> virtual_robot(Pose2 start = {30, 40, 0.0}, unsigned seed = 3,
+                                                 VirtualRobotLink::Medium medium = VirtualRobotLink::Medium::Pty) {
   VirtualRoombaConfig sim;
   sim.start = start;
   sim.seed = seed;
   DriverConfig driver;
   driver.initial_pose = start;
-  return noded::NodedRobot::open_virtual(sim, driver);
+  return noded::NodedRobot::open_virtual(sim, driver, medium);
 }
 
 struct Logged {
@@ -121,6 +122,7 @@ class NodedProtocolTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(NodedProtocolTest);
   CPPUNIT_TEST(conversions_round_trip);
   CPPUNIT_TEST(service_answers_steps_commands_and_advances);
+  CPPUNIT_TEST(memory_link_answers_byte_for_byte_like_the_pty);
   CPPUNIT_TEST(malformed_oversized_and_wrong_version_are_rejected_and_logged);
   CPPUNIT_TEST(invalid_requests_are_refused_and_the_driver_is_untouched);
   CPPUNIT_TEST(client_round_trip_matches_the_driver);
@@ -218,6 +220,45 @@ class NodedProtocolTest : public CppUnit::TestFixture {
     pause.mutable_command()->set_kind(mint::v1::NodedCommandRequest::RESUME);
     CPPUNIT_ASSERT_EQUAL(mint::v1::NodedDriverStatus::IDLE, round_trip(service, pause).status().state());
     CPPUNIT_ASSERT_EQUAL(size_t{0}, log.size());  // nothing was rejected
+  }
+
+  // The fuzz harness serves over the in-process link (no pty per input):
+  // the same requests must get the same replies as over mint-noded's pty,
+  // but for the device the Hello names.
+  void memory_link_answers_byte_for_byte_like_the_pty() {
+    auto pty_robot = virtual_robot();
+    auto memory_robot = virtual_robot({30, 40, 0.0}, 3, VirtualRobotLink::Medium::Memory);
+    Logged pty_log, memory_log;
+    noded::NodedService pty(*pty_robot, {}, pty_log.fn());
+    noded::NodedService memory(*memory_robot, {}, memory_log.fn());
+    std::vector<NodedRequest> requests(12);
+    requests[0].mutable_hello();
+    requests[1].mutable_translate()->set_amount(20);
+    requests[1].mutable_translate()->set_speed_mm_s(200);
+    requests[2].mutable_rotate()->set_amount(1.5);
+    requests[2].mutable_rotate()->set_speed_mm_s(100);
+    requests[3].mutable_advance()->set_t_s(0.05);
+    requests[4].mutable_advance()->set_t_s(3.3);
+    requests[5].mutable_command()->set_kind(mint::v1::NodedCommandRequest::PAUSE);
+    requests[6].mutable_advance()->set_t_s(4.0);
+    requests[7].mutable_command()->set_kind(mint::v1::NodedCommandRequest::RESUME);
+    requests[8].mutable_advance()->set_t_s(30.0);
+    requests[9].mutable_translate()->set_amount(-5);
+    requests[9].mutable_translate()->set_speed_mm_s(9999);  // refused: out of range
+    requests[10].mutable_advance()->set_t_s(100.0);          // refused: beyond max_advance_s
+    requests[11].mutable_status();
+    for (size_t i = 0; i < requests.size(); ++i) {
+      NodedReply a = round_trip(pty, requests[i]);
+      NodedReply b = round_trip(memory, requests[i]);
+      if (i == 0) {
+        CPPUNIT_ASSERT_EQUAL(std::string("(in-process link)"), b.hello().device());
+        a.mutable_hello()->clear_device();
+        b.mutable_hello()->clear_device();
+      }
+      CPPUNIT_ASSERT_EQUAL_MESSAGE("reply " + std::to_string(i), a.DebugString(), b.DebugString());
+    }
+    CPPUNIT_ASSERT_EQUAL(size_t{2}, memory_log.size());
+    CPPUNIT_ASSERT(pty_log.lines == memory_log.lines);
   }
 
   void malformed_oversized_and_wrong_version_are_rejected_and_logged() {
