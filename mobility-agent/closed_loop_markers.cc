@@ -2,7 +2,8 @@
 // (tracker/calibrate/marker_check.hpp): the layout the testbed file names
 // is painted into the virtual floor, and each cycle at most one local
 // virtual camera (round-robin, one check every 2 s) photographs the ROIs
-// around the markers its believed model says it sees. A camera whose
+// around the markers its believed model says it sees (its whole frame when
+// those checks were inconclusive: MarkerWatch::rois). A camera whose
 // markers are away from where that model puts them is a fault, named once,
 // and the tracker leaves it out of the fit as it does a camera the
 // two-camera check found moved.
@@ -49,7 +50,7 @@ void ClosedLoopTestbed::check_floor_markers(double t_s, StepReport& report) {
   tracker::VirtualCamera& camera = *marker_cameras_[*due];
   tracker::Frame frame;
   try {
-    frame = camera.capture(t_s, tracker::calibrate::marker_rois(marker_watch_->expected(*due)));
+    frame = camera.capture(t_s, marker_watch_->rois(*due));
   } catch (const std::exception&) {
     return;  // unplugged: the tracker reports it; checked again on its next turn
   }

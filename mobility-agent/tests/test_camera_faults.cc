@@ -113,6 +113,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(an_unplugged_camera_is_reopened_and_rejoins);
   CPPUNIT_TEST(a_moved_camera_is_reported_by_name_and_left_out);
   CPPUNIT_TEST(a_moved_camera_alone_is_found_by_its_floor_markers);
+  CPPUNIT_TEST(a_camera_knocked_beyond_its_marker_rois_is_found_by_a_whole_frame_search);
   CPPUNIT_TEST(a_recurring_fault_is_said_when_it_starts_rarely_while_it_lasts_and_when_it_ends);
   CPPUNIT_TEST_SUITE_END();
 
@@ -242,6 +243,18 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     // on them or not).
     s.events = knocked_alone(0, 8.0);
     CPPUNIT_ASSERT_EQUAL(0, events_with(s, "fault", "camera cam0 moved"));
+  }
+
+  void a_camera_knocked_beyond_its_marker_rois_is_found_by_a_whole_frame_search() {
+    // Knocked 9 in, more than a marker's edge: its markers are outside the
+    // ROIs they are looked for in. Two inconclusive checks, then two
+    // displaced whole-frame ones (one every 2 s).
+    RunStats s;
+    s.events = knocked_alone(9.0, 12.0);
+    const AgentEvent* moved = event_with(s, "fault", "camera cam0 moved: its floor markers are ", "whole-frame search");
+    CPPUNIT_ASSERT_MESSAGE("no moved-camera fault", moved);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(moved->t_s), moved->t_s > 2.5 && moved->t_s <= 2.5 + 8.0 + 1e-9);
+    CPPUNIT_ASSERT_EQUAL(1, events_with(s, "fault", "camera cam0 moved"));
   }
 
   // RepeatedFaults itself, at 20 cycles a second: 25 s of a failure every

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include <opencv2/aruco.hpp>
 
@@ -21,6 +22,32 @@ double median(std::vector<double> v) {
   std::nth_element(v.begin(), mid, v.end());
   if (v.size() % 2) return *mid;
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+// Appends the displacement of each detected corner of marker `m` (image
+// coordinates + `origin`) from where the model projects it.
+void add_corner_offsets(const std::vector<CornerCorrespondence>& detected, const ExpectedMarker& m,
+                        const MarkerLayout& layout, cv::Point2d origin, std::vector<double>& offsets) {
+  const auto& layout_corners = layout.corners_in.at(m.id);
+  for (const auto& c : detected) {
+    if (c.marker_id != m.id) continue;
+    int k = 0;  // which corner (detect_marker_corners pairs each with its surveyed one)
+    while (k < 4 && !(layout_corners[k].x == c.arena_in.x && layout_corners[k].y == c.arena_in.y)) ++k;
+    if (k >= 4) continue;
+    offsets.push_back(cv::norm(c.image_px + origin - m.corners_px[k]));
+  }
+}
+
+// found, median and max from the corner offsets; conclusive and displaced
+// as a windowed check decides them.
+void summarise(const std::vector<double>& offsets, const MarkerCheckOptions& options, MarkerCheck& check) {
+  check.found = static_cast<int>(offsets.size() / 4);
+  check.conclusive = check.found >= options.min_markers;
+  if (!offsets.empty()) {
+    check.median_px = median(offsets);
+    check.max_px = *std::max_element(offsets.begin(), offsets.end());
+  }
+  check.displaced = check.conclusive && check.median_px > options.moved_px;
 }
 
 }  // namespace
@@ -79,23 +106,32 @@ MarkerCheck check_markers(const tracker::Frame& frame, const std::vector<Expecte
     if (at == frame.rois.end()) continue;
     const size_t i = static_cast<size_t>(at - frame.rois.begin());
     if (i >= frame.images.size() || frame.images[i].empty()) continue;
-    for (const auto& c : detect_marker_corners(frame.images[i], layout)) {
-      if (c.marker_id != m.id) continue;  // a neighbour reaching into this ROI is checked in its own
-      const auto& layout_corners = layout.corners_in.at(m.id);
-      int k = 0;  // which corner (detect_marker_corners pairs each with its surveyed one)
-      while (k < 4 && !(layout_corners[k].x == c.arena_in.x && layout_corners[k].y == c.arena_in.y)) ++k;
-      if (k >= 4) continue;
-      const cv::Point2d found(c.image_px.x + m.roi.x, c.image_px.y + m.roi.y);
-      offsets.push_back(cv::norm(found - m.corners_px[k]));
-    }
+    // A neighbour reaching into this ROI is checked in its own.
+    add_corner_offsets(detect_marker_corners(frame.images[i], layout), m, layout, cv::Point2d(m.roi.x, m.roi.y),
+                       offsets);
   }
-  check.found = static_cast<int>(offsets.size() / 4);
-  check.conclusive = check.found >= options.min_markers;
-  if (!offsets.empty()) {
-    check.median_px = median(offsets);
-    check.max_px = *std::max_element(offsets.begin(), offsets.end());
+  summarise(offsets, options, check);
+  return check;
+}
+
+MarkerCheck find_markers_anywhere(const cv::Mat& image, const std::vector<ExpectedMarker>& expected,
+                                  const MarkerLayout& layout, const MarkerCheckOptions& options) {
+  MarkerCheck check;
+  check.whole_frame = true;
+  check.expected = static_cast<int>(expected.size());
+  const auto detected = detect_marker_corners(image, layout);
+  std::set<int> seen, in_view;
+  for (const auto& c : detected) seen.insert(c.marker_id);
+  std::vector<double> offsets;
+  for (const auto& m : expected) {
+    in_view.insert(m.id);
+    add_corner_offsets(detected, m, layout, cv::Point2d(0, 0), offsets);
   }
-  check.displaced = check.conclusive && check.median_px > options.moved_px;
+  summarise(offsets, options, check);
+  for (int id : seen) check.strangers += in_view.count(id) ? 0 : 1;
+  check.blind = seen.empty() && check.expected >= options.markers_per_check;
+  if (check.conclusive) return check;  // enough of its own markers: the distance decides
+  check.conclusive = check.displaced = check.strangers >= options.min_markers || check.blind;
   return check;
 }
 
@@ -107,6 +143,7 @@ MarkerWatch::MarkerWatch(MarkerLayout layout, std::vector<tracker::CameraModel> 
     throw CalibrationError("marker check: markers_per_check must be >= min_markers");
   if (options_.checks_to_report < 1) throw CalibrationError("marker check: checks_to_report must be >= 1");
   if (!(options_.interval_s > 0)) throw CalibrationError("marker check: interval_s must be positive");
+  if (options_.inconclusive_to_search < 1) throw CalibrationError("marker check: inconclusive_to_search must be >= 1");
   if (!(options_.roi_margin_edges >= 0.5))
     throw CalibrationError("marker check: roi_margin_edges must be >= 0.5 (the quiet zone must be in the ROI)");
   // A marker id its dictionary does not have could never be found.
@@ -118,6 +155,7 @@ MarkerWatch::MarkerWatch(MarkerLayout layout, std::vector<tracker::CameraModel> 
     Camera c;
     c.id = model.id();
     c.expected = markers_in_view(layout_, model, options_);
+    c.size = model.size();
     cameras_.push_back(std::move(c));
   }
 }
@@ -131,6 +169,14 @@ std::optional<size_t> MarkerWatch::due(double t_s) {
     next_camera_ = c + 1;
     next_check_s_ = t_s + options_.interval_s;
     Camera& chosen = cameras_[c];
+    // Markers out of their ROIs (or covered) for a while, or the last
+    // whole-frame search found the camera displaced: search the whole frame.
+    chosen.whole_frame = chosen.inconclusive_in_row >= options_.inconclusive_to_search ||
+                         (chosen.last.whole_frame && chosen.last.displaced);
+    if (chosen.whole_frame) {
+      chosen.batch = chosen.expected;
+      return c;
+    }
     chosen.batch.clear();
     const size_t n = std::min(chosen.expected.size(), static_cast<size_t>(options_.markers_per_check));
     for (size_t k = 0; k < n; ++k)
@@ -144,18 +190,49 @@ std::optional<size_t> MarkerWatch::due(double t_s) {
 std::optional<std::string> MarkerWatch::record(size_t camera, const MarkerCheck& check) {
   Camera& c = cameras_.at(camera);
   c.last = check;
-  if (!check.conclusive) return std::nullopt;  // robots on the markers: neither displaced nor in place
+  if (!check.conclusive) {  // robots on the markers, or markers out of their ROIs
+    ++c.inconclusive_in_row;
+    return std::nullopt;
+  }
+  c.inconclusive_in_row = 0;
   c.displaced_in_row = check.displaced ? c.displaced_in_row + 1 : 0;
   if (c.reported || c.displaced_in_row < options_.checks_to_report) return std::nullopt;
   c.reported = true;
-  return "camera " + c.id + " moved: its floor markers are " + fmt(check.median_px) +
-         " px from where its calibration puts them (median of " + std::to_string(check.found * 4) + " corners of " +
-         std::to_string(check.found) + " markers, " + std::to_string(c.displaced_in_row) +
-         " checks in a row; threshold " + fmt(options_.moved_px) + " px); left out of the fit";
+  return fault_text(c, check);
+}
+
+std::string MarkerWatch::fault_text(const Camera& c, const MarkerCheck& check) const {
+  const std::string in_row = std::to_string(c.displaced_in_row) + " checks in a row";
+  const std::string searched = check.whole_frame ? "whole-frame search, " : "";
+  if (check.found >= options_.min_markers)
+    return "camera " + c.id + " moved: its floor markers are " + fmt(check.median_px) +
+           " px from where its calibration puts them (" + searched + "median of " + std::to_string(check.found * 4) +
+           " corners of " + std::to_string(check.found) + " markers, " + in_row + "; threshold " +
+           fmt(options_.moved_px) + " px); left out of the fit";
+  if (check.strangers >= options_.min_markers)
+    return "camera " + c.id + " moved: it sees " + std::to_string(check.strangers) +
+           " floor markers where its calibration puts none (" + searched + in_row + "); left out of the fit";
+  return "camera " + c.id + " moved or covered: none of its " + std::to_string(check.expected) +
+         " floor markers is anywhere in its frame (" + searched + in_row + "); left out of the fit";
+}
+
+std::vector<cv::Rect> MarkerWatch::rois(size_t camera) const {
+  const Camera& c = cameras_.at(camera);
+  if (c.whole_frame) return {cv::Rect(cv::Point(0, 0), c.size)};
+  return marker_rois(c.batch);
 }
 
 std::optional<std::string> MarkerWatch::check(size_t camera, const tracker::Frame& frame) {
-  return record(camera, check_markers(frame, cameras_.at(camera).expected, layout_, options_));
+  const Camera& c = cameras_.at(camera);
+  if (!c.whole_frame) return record(camera, check_markers(frame, c.expected, layout_, options_));
+  const cv::Rect whole(cv::Point(0, 0), c.size);
+  const auto at = std::find(frame.rois.begin(), frame.rois.end(), whole);
+  const size_t i = static_cast<size_t>(at - frame.rois.begin());
+  MarkerCheck nothing;  // the frame did not come: inconclusive
+  nothing.whole_frame = true;
+  nothing.expected = static_cast<int>(c.expected.size());
+  if (at == frame.rois.end() || i >= frame.images.size() || frame.images[i].empty()) return record(camera, nothing);
+  return record(camera, find_markers_anywhere(frame.images[i], c.expected, layout_, options_));
 }
 
 std::vector<std::string> MarkerWatch::unchecked() const {

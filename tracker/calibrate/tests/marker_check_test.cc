@@ -3,7 +3,8 @@
 // its true geometry to well under the threshold (the detection noise is
 // measured and printed), a knock of 2 in is seen in px, markers under a
 // robot are not counted, and MarkerWatch names a moved camera once, after
-// two displaced checks in a row.
+// two displaced checks in a row; a knock beyond the ROIs, or a covered
+// camera, is found by the whole-frame search.
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <ctime>
@@ -48,6 +49,9 @@ class MarkerCheckTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(a_knocked_camera_is_pixels_off);
   CPPUNIT_TEST(markers_under_a_robot_are_not_counted);
   CPPUNIT_TEST(the_watch_names_a_moved_camera_once_after_two_checks);
+  CPPUNIT_TEST(a_camera_knocked_beyond_its_rois_is_found_by_a_whole_frame_search);
+  CPPUNIT_TEST(a_covered_camera_is_named_by_the_whole_frame_search);
+  CPPUNIT_TEST(a_still_camera_with_covered_markers_is_cleared_by_the_whole_frame_search);
   CPPUNIT_TEST(bad_options_are_named);
   CPPUNIT_TEST_SUITE_END();
 
@@ -130,6 +134,80 @@ class MarkerCheckTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_MESSAGE(std::to_string(reported_at), std::fabs(reported_at - 3.0) < 0.06);
     // Each check takes the next markers in turn: all of them were used.
     CPPUNIT_ASSERT_EQUAL(watch.in_view(0).size(), looked_for.size());
+  }
+
+  // Knocked 9 in (more than a marker's 6 in edge: every marker leaves its
+  // ROI): two inconclusive windowed checks, then whole-frame checks find
+  // the markers by id ~80 px away and name the camera at the second.
+  void a_camera_knocked_beyond_its_rois_is_found_by_a_whole_frame_search() {
+    MarkerFloor f;
+    MarkerCheckOptions o;
+    o.interval_s = 1.0;
+    MarkerWatch watch(f.layout, {f.believed()}, o);
+    f.camera->move_to(cv::Matx33d(1, 0, 9.0, 0, 1, 0, 0, 0, 1) * f.config.image_to_arena);
+    std::vector<std::string> faults;
+    std::vector<bool> whole;
+    for (int k = 0; k <= 6; ++k) {
+      const auto c = watch.due(k);
+      CPPUNIT_ASSERT(c || !faults.empty());
+      if (!c) continue;
+      whole.push_back(watch.searching_whole_frame(*c));
+      if (const auto fault = watch.check(*c, f.camera->capture(k, watch.rois(*c)))) faults.push_back(*fault);
+      if (!watch.searching_whole_frame(*c)) CPPUNIT_ASSERT(!watch.last(*c).conclusive);
+    }
+    CPPUNIT_ASSERT_EQUAL(size_t(1), faults.size());
+    CPPUNIT_ASSERT_MESSAGE(faults[0], faults[0].rfind("camera cam0 moved: its floor markers are ", 0) == 0);
+    CPPUNIT_ASSERT_MESSAGE(faults[0], faults[0].find("whole-frame search") != std::string::npos);
+    CPPUNIT_ASSERT((whole == std::vector<bool>{false, false, true, true}));
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(watch.last(0).median_px), std::fabs(watch.last(0).median_px - 80) < 3);
+  }
+
+  // The lens covered (the whole floor under one occluder): no marker
+  // anywhere in the frame, named as moved or covered.
+  void a_covered_camera_is_named_by_the_whole_frame_search() {
+    MarkerFloor f;
+    f.scene.occluders.push_back({{{-10, -10}, {82, -10}, {82, 64}, {-10, 64}}, cv::Scalar(40, 40, 40)});
+    MarkerCheckOptions o;
+    o.interval_s = 1.0;
+    MarkerWatch watch(f.layout, {f.believed()}, o);
+    std::optional<std::string> fault;
+    for (int k = 0; k <= 6 && !fault; ++k)
+      if (const auto c = watch.due(k)) fault = watch.check(*c, f.camera->capture(k, watch.rois(*c)));
+    CPPUNIT_ASSERT(fault);
+    CPPUNIT_ASSERT_MESSAGE(*fault, fault->rfind("camera cam0 moved or covered: none of its ", 0) == 0);
+    CPPUNIT_ASSERT(watch.last(0).blind);
+  }
+
+  // Robots on the markers one check looks for: the whole-frame search
+  // finds the others where they belong, and the camera is not named.
+  void a_still_camera_with_covered_markers_is_cleared_by_the_whole_frame_search() {
+    MarkerFloor f;
+    MarkerCheckOptions o;
+    o.interval_s = 1.0;
+    o.markers_per_check = 2;
+    MarkerWatch watch(f.layout, {f.believed()}, o);
+    const auto c = watch.due(0);
+    CPPUNIT_ASSERT(c);
+    for (const auto& m : watch.expected(*c)) {  // cover this check's markers
+      Point2 centre{0, 0};
+      for (const auto& p : f.layout.corners_in.at(m.id)) centre = {centre.x + 0.25 * p.x, centre.y + 0.25 * p.y};
+      f.scene.occluders.push_back({{{centre.x - 6, centre.y - 6}, {centre.x + 6, centre.y - 6},
+                                    {centre.x + 6, centre.y + 6}, {centre.x - 6, centre.y + 6}},
+                                   cv::Scalar(60, 60, 60)});
+    }
+    CPPUNIT_ASSERT(!watch.check(*c, f.camera->capture(0, watch.rois(*c))));
+    CPPUNIT_ASSERT(!watch.last(*c).conclusive);
+    f.scene.occluders.clear();
+    watch.record(*c, watch.last(*c));  // a second inconclusive check
+    const auto next = watch.due(1);
+    CPPUNIT_ASSERT(next && watch.searching_whole_frame(*next));
+    CPPUNIT_ASSERT(!watch.check(*next, f.camera->capture(1, watch.rois(*next))));
+    const MarkerCheck& whole = watch.last(*next);
+    CPPUNIT_ASSERT(whole.whole_frame && whole.conclusive && !whole.displaced);
+    CPPUNIT_ASSERT_EQUAL(static_cast<int>(watch.in_view(0).size()), whole.found);
+    CPPUNIT_ASSERT_EQUAL(0, whole.strangers);
+    const auto after = watch.due(2);  // back to windowed checks
+    CPPUNIT_ASSERT(after && !watch.searching_whole_frame(*after));
   }
 
   void bad_options_are_named() {
