@@ -16,6 +16,7 @@ mint_add_cppunit_test(test_planning_convex_geometry SOURCES tests/test_convex_ge
 mint_add_cppunit_test(test_planning_path_planner SOURCES tests/test_path_planner.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_trajectory SOURCES tests/test_trajectory.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_multi_robot SOURCES tests/test_multi_robot.cc LIBS mint_planning)
+mint_add_cppunit_test(test_planning_conflict_checks SOURCES tests/test_conflict_checks.cc LIBS mint_planning)
 mint_add_cppunit_test(test_planning_safety_filter SOURCES tests/test_safety_filter.cc LIBS mint_planning)
 
 # Benchmark (not a test): path excess and runtime per plan.

@@ -2,6 +2,7 @@
 // The jobs of a plan live in their own files (see multi_robot_detail.hpp).
 #include "mobility-agent/planning/multi_robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -36,6 +37,13 @@ double centre_distance(const Pose2& a, const Pose2& b) {
 
 }  // namespace
 
+double bounds_distance(const Trajectory& a, const Trajectory& b) {
+  const Trajectory::Bounds &p = a.bounds(), &q = b.bounds();
+  const double gx = std::max({0.0, p.min_x - q.max_x, q.min_x - p.max_x});
+  const double gy = std::max({0.0, p.min_y - q.max_y, q.min_y - p.max_y});
+  return std::sqrt(gx * gx + gy * gy);
+}
+
 void MultiRobotConfig::validate() const {
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0) || !std::isfinite(v))
@@ -64,11 +72,14 @@ std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory&
   // Between samples the centres approach by at most (va + vb) * dt / 2.
   const double closing = a.max_speed_in_s() + b.max_speed_in_s();
   const double limit = threshold + 0.5 * dt * closing;
+  // Boxes that stay apart: no sample can come closer (the loop would find nothing).
+  if (bounds_distance(a, b) > limit + kBoundsRounding) return std::nullopt;
   // After both robots have stopped for good nothing changes: one last sample.
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
+  Trajectory::Cursor ca(a), cb(b);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = centre_distance(a.pose_at(tt), b.pose_at(tt));
+    const double d = centre_distance(ca.pose_at(tt), cb.pose_at(tt));
     if (d < limit) return tt;
     if (tt >= stop) break;
     // They cannot close the gap above the limit faster than `closing`.
@@ -81,9 +92,10 @@ double min_separation(const Trajectory& a, const Trajectory& b, double t0, doubl
   const double closing = a.max_speed_in_s() + b.max_speed_in_s();
   double best = std::numeric_limits<double>::infinity();
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
+  Trajectory::Cursor ca(a), cb(b);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = centre_distance(a.pose_at(tt), b.pose_at(tt));
+    const double d = centre_distance(ca.pose_at(tt), cb.pose_at(tt));
     best = std::min(best, d);
     if (tt >= stop) break;
     // Skip what cannot get below the best so far (minus the sampling slack).

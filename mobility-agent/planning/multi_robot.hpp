@@ -101,6 +101,11 @@ struct MultiRobotPlan {
 std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory& b, double t0, double t1,
                                           double threshold, double dt);
 double min_separation(const Trajectory& a, const Trajectory& b, double t0, double t1, double dt);
+// A lower bound on the two robots' centre distance at any time (their
+// trajectories' boxes apart); kBoundsRounding covers the rounding of the
+// poses sampled inside a box.
+double bounds_distance(const Trajectory& a, const Trajectory& b);
+constexpr double kBoundsRounding = 1e-6;
 
 class MultiRobotPlanner {
  public:

@@ -131,9 +131,11 @@ MultiRobotPlan search_planning_orders(const PlanningContext& ctx, const std::vec
   const MultiRobotConfig& cfg = ctx.config;
   for (size_t i = 0; i < plan.robots.size(); ++i) {
     for (size_t j = i + 1; j < plan.robots.size(); ++j) {
-      plan.min_separation_in =
-          std::min(plan.min_separation_in, min_separation(plan.robots[i].trajectory, plan.robots[j].trajectory, now_s,
-                                                          now_s + cfg.lookahead_s, cfg.sample_dt_s));
+      const Trajectory &a = plan.robots[i].trajectory, &b = plan.robots[j].trajectory;
+      // A pair whose boxes are farther apart than the minimum so far cannot lower it.
+      if (bounds_distance(a, b) - kBoundsRounding >= plan.min_separation_in) continue;
+      plan.min_separation_in = std::min(
+          plan.min_separation_in, min_separation(a, b, now_s, now_s + cfg.lookahead_s, cfg.sample_dt_s));
     }
   }
   return std::move(plan);

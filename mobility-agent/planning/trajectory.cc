@@ -89,6 +89,7 @@ Trajectory Trajectory::stationary(const Pose2& pose, double t_start_s) {
   Trajectory t;
   t.start_ = t.final_ = pose;
   t.t_start_ = t.t_end_ = t_start_s;
+  t.compute_bounds();
   return t;
 }
 
@@ -224,15 +225,49 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
   traj.arc_before_ = std::move(seq.arc_before());
   traj.final_ = seq.pose();
   traj.t_end_ = seq.time_s();
+  traj.step_start_.reserve(traj.steps_.size());
+  for (const Step& s : traj.steps_) traj.step_start_.push_back(s.t_start_s);
+  traj.compute_bounds();
   return traj;
+}
+
+void Trajectory::compute_bounds() {
+  bounds_ = {final_.x, final_.y, final_.x, final_.y};
+  auto add = [this](const Pose2& p) {
+    bounds_.min_x = std::min(bounds_.min_x, p.x);
+    bounds_.min_y = std::min(bounds_.min_y, p.y);
+    bounds_.max_x = std::max(bounds_.max_x, p.x);
+    bounds_.max_y = std::max(bounds_.max_y, p.y);
+  };
+  // A step's poses lie between its ends (up to rounding, which the checks allow for).
+  for (const Step& s : steps_) {
+    add(s.from);
+    add(s.to);
+  }
 }
 
 const Step* Trajectory::step_at(double t_s) const {
   // Last step starting at or before t.
-  auto it =
-      std::upper_bound(steps_.begin(), steps_.end(), t_s, [](double t, const Step& s) { return t < s.t_start_s; });
-  if (it == steps_.begin()) return nullptr;
-  return &*(it - 1);
+  auto it = std::upper_bound(step_start_.begin(), step_start_.end(), t_s);
+  if (it == step_start_.begin()) return nullptr;
+  return &steps_[static_cast<size_t>(it - step_start_.begin()) - 1];
+}
+
+Pose2 Trajectory::pose_in(const Step& s, double t_s) {
+  const double local = t_s - s.t_start_s;
+  switch (s.kind) {
+    case StepKind::wait:
+      return s.from;
+    case StepKind::rotate: {
+      const double frac = s.profile.position_at(local) / s.profile.distance;
+      return {s.from.x, s.from.y, wrap_angle(s.from.theta + frac * s.amount)};
+    }
+    case StepKind::translate: {
+      const double frac = s.profile.position_at(local) / s.profile.distance;
+      return {s.from.x + frac * (s.to.x - s.from.x), s.from.y + frac * (s.to.y - s.from.y), s.to.theta};
+    }
+  }
+  return s.from;
 }
 
 Pose2 Trajectory::pose_at(double t_s) const {
@@ -240,20 +275,18 @@ Pose2 Trajectory::pose_at(double t_s) const {
   if (t_s >= t_end_) return final_;
   const Step* s = step_at(t_s);
   if (!s) return steps_.front().from;
-  const double local = t_s - s->t_start_s;
-  switch (s->kind) {
-    case StepKind::wait:
-      return s->from;
-    case StepKind::rotate: {
-      const double frac = s->profile.position_at(local) / s->profile.distance;
-      return {s->from.x, s->from.y, wrap_angle(s->from.theta + frac * s->amount)};
-    }
-    case StepKind::translate: {
-      const double frac = s->profile.position_at(local) / s->profile.distance;
-      return {s->from.x + frac * (s->to.x - s->from.x), s->from.y + frac * (s->to.y - s->from.y), s->to.theta};
-    }
-  }
-  return s->from;
+  return pose_in(*s, t_s);
+}
+
+Pose2 Trajectory::Cursor::pose_at(double t_s) {
+  const std::vector<Step>& steps = traj_.steps_;
+  if (steps.empty() || t_s <= traj_.t_start_) return steps.empty() ? traj_.final_ : steps.front().from;
+  if (t_s >= traj_.t_end_) return traj_.final_;
+  // The last step starting at or before t, as step_at finds it.
+  const std::vector<double>& start = traj_.step_start_;
+  while (step_ + 1 < start.size() && start[step_ + 1] <= t_s) ++step_;
+  if (start[step_] > t_s) return steps.front().from;  // only before the first step
+  return pose_in(steps[step_], t_s);
 }
 
 Velocity Trajectory::command_at(double t_s) const {

@@ -100,16 +100,38 @@ class Trajectory {
   const Pose2& final_pose() const { return final_; }
   const std::vector<Step>& steps() const { return steps_; }
   double max_speed_in_s() const { return max_speed_in_s_; }
+  // Box around every pose pose_at can return (the conflict checks reject
+  // pairs whose boxes stay apart without sampling them).
+  struct Bounds {
+    double min_x, min_y, max_x, max_y;
+  };
+  const Bounds& bounds() const { return bounds_; }
+
+  // pose_at for times that never decrease (a conflict check's samples): walks
+  // forward from the last step instead of searching, same poses as pose_at.
+  class Cursor {
+   public:
+    explicit Cursor(const Trajectory& traj) : traj_(traj) {}
+    Pose2 pose_at(double t_s);
+
+   private:
+    const Trajectory& traj_;
+    size_t step_ = 0;
+  };
 
  private:
   const Step* step_at(double t_s) const;
+  static Pose2 pose_in(const Step& s, double t_s);
+  void compute_bounds();
   std::vector<Step> steps_;
+  std::vector<double> step_start_;  // steps_[i].t_start_s, packed for the search
   std::vector<double> arc_before_;  // route arc length at each step's start
   Pose2 start_;
   Pose2 final_;
   double t_start_ = 0.0;
   double t_end_ = 0.0;
   double max_speed_in_s_ = 0.0;
+  Bounds bounds_{0.0, 0.0, 0.0, 0.0};
 };
 
 }  // namespace mint::agent::planning
