@@ -199,14 +199,10 @@ ClosedLoopTestbed::ClosedLoopTestbed(const TestbedConfig& config, ControllerConf
       model_ = model_tracker(config_);
     } else {
       std::vector<tracker::TrackerCamera> cameras = open_cameras();  // sets camera_servers_ too
-      std::vector<tracker::CameraModel> believed;  // the local virtual cameras', for the marker check
-      std::vector<tracker::VirtualCamera*> rendered;
-      for (const auto& tc : cameras)
-        for (const auto& vc : cameras_)
-          if (tc.source == vc) believed.push_back(tc.model), rendered.push_back(vc.get());
+      std::vector<MarkerCamera> checked = marker_cameras(cameras);
       tracker_ = std::make_unique<tracker::Tracker>(std::move(cameras), std::move(robots.tags), robots.tracked,
                                                     tracker::TrackerOptions{}, camera_servers_);
-      watch_floor_markers(believed, std::move(rendered));
+      watch_floor_markers(std::move(checked));
     }
     controller_ = std::make_unique<Controller>(config_, robots.controlled, controller_config);
   } catch (const TestbedError&) {

@@ -54,6 +54,7 @@ class ModelTracker;
 }
 namespace mint::tracker::calibrate {
 class MarkerWatch;
+class PiggybackSource;
 struct MarkerLayout;
 }  // namespace mint::tracker::calibrate
 
@@ -121,15 +122,25 @@ class ClosedLoopTestbed final : public MobilityAgent {
                                                   double latency_s);
   // Floor markers (the testbed file's `markers:`, closed_loop_markers.cc):
   // painted into the virtual floor before any camera captures, then each
-  // local virtual camera checked against them now and then; one found moved
-  // is a fault and left out of the fit.
+  // local camera (virtual or real) checked against them now and then; one
+  // found moved is a fault and left out of the fit.
+  struct MarkerCamera {
+    tracker::CameraModel believed;
+    tracker::VirtualCamera* rendered = nullptr;                // a virtual camera: captured directly
+    std::shared_ptr<tracker::calibrate::PiggybackSource> real;  // a real one: on the tracker's capture
+  };
   void lay_floor_markers();
-  void watch_floor_markers(const std::vector<tracker::CameraModel>& believed,
-                           std::vector<tracker::VirtualCamera*> cameras);
+  // The tracker's cameras that the markers can check; real ones get a
+  // PiggybackSource put between them and the tracker.
+  std::vector<MarkerCamera> marker_cameras(std::vector<tracker::TrackerCamera>& cameras) const;
+  void watch_floor_markers(std::vector<MarkerCamera> cameras);
   void check_floor_markers(double t_s, StepReport& report);
+  std::optional<tracker::Frame> marker_frame(size_t camera, double t_s);
+  void report_marker_check(size_t camera, double t_s, const tracker::Frame& frame, StepReport& report);
   std::unique_ptr<tracker::calibrate::MarkerLayout> marker_layout_;  // until the watch takes it
   std::unique_ptr<tracker::calibrate::MarkerWatch> marker_watch_;    // null: no markers: in the file
-  std::vector<tracker::VirtualCamera*> marker_cameras_;              // the watch's cameras, in its order
+  std::vector<MarkerCamera> marker_cameras_;                          // the watch's cameras, in its order
+  std::optional<size_t> marker_waiting_;  // a real camera whose check rides on the tracker's next capture
   size_t index_of(const std::string& robot) const;
   std::optional<Pose2> truth_of(size_t i) const;  // nullopt: a real robot
 

@@ -19,4 +19,4 @@ mint_add_cppunit_test(tracker_camera_servers_in_loop_test SOURCES camera_servers
 target_compile_definitions(tracker_camera_servers_in_loop_test
   PRIVATE MINT_CAMERA_SERVER_BIN="$<TARGET_FILE:mint-camera-server>")
 add_dependencies(tracker_camera_servers_in_loop_test mint-camera-server)
-mint_add_cppunit_test(test_camera_faults SOURCES test_camera_faults.cc LIBS mint_agent)
+mint_add_cppunit_test(test_camera_faults SOURCES test_camera_faults.cc LIBS mint_agent opencv_imgcodecs)

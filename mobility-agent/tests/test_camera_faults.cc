@@ -14,6 +14,8 @@
 #include <string>
 #include <unistd.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "mobility-agent/bench/nav_world.hpp"
 #include "mobility-agent/controller_faults.hpp"
 
@@ -104,6 +106,40 @@ std::vector<AgentEvent> knocked_alone(double knock_in, double until_s) {
   return events;
 }
 
+// A real camera (an image file the testbed reads as it would a device, on
+// the wall clock) over the floor markers: stills of cam0's view rendered by
+// a virtual testbed, cam0 knocked `knock_in` along x at 2.5 s (the file is
+// rewritten with the knocked view). The events up to `until_s`.
+std::vector<AgentEvent> knocked_real_camera(double knock_in, double until_s) {
+  FloorMarkers markers;
+  TestbedConfig cfg = make_testbed(72, 54, 1, 1);
+  cfg.markers_file = markers.path();
+  add_robot(cfg, {12, 16, 0});
+  std::string still = "/tmp/mint-real-cam-XXXXXX.png";
+  const int fd = mkstemps(still.data(), 4);
+  CPPUNIT_ASSERT(fd >= 0);
+  close(fd);
+  ClosedLoopTestbed rendering(cfg);
+  tracker::VirtualCamera& view = rendering.camera("cam0");
+  const cv::Matx33d h = view.true_model().image_to_arena_homography();
+  CPPUNIT_ASSERT(cv::imwrite(still, view.capture(0.0, {}).images.at(0)));
+  CameraConfig real = cfg.cameras[0];
+  real.homography = std::array<double, 9>{h(0, 0), h(0, 1), h(0, 2), h(1, 0), h(1, 1), h(1, 2), h(2, 0), h(2, 1), h(2, 2)};
+  real.source = still;
+  cfg.cameras = {real};
+  ClosedLoopTestbed tb(cfg, {}, TestbedTime::Wall);
+  std::vector<AgentEvent> events;
+  for (double t = cfg.cycle_s; t < until_s + 1e-9; t += cfg.cycle_s) {
+    if (knock_in != 0 && std::fabs(t - 2.5) < 1e-9) {
+      view.move_to(cv::Matx33d(1, 0, knock_in, 0, 1, 0, 0, 0, 1) * h);
+      CPPUNIT_ASSERT(cv::imwrite(still, view.capture(t, {}).images.at(0)));
+    }
+    for (auto& e : tb.advance_to(t).events) events.push_back(std::move(e));
+  }
+  std::remove(still.c_str());
+  return events;
+}
+
 }  // namespace
 
 class CameraFaultsTest : public CppUnit::TestFixture {
@@ -114,6 +150,7 @@ class CameraFaultsTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(a_moved_camera_is_reported_by_name_and_left_out);
   CPPUNIT_TEST(a_moved_camera_alone_is_found_by_its_floor_markers);
   CPPUNIT_TEST(a_camera_knocked_beyond_its_marker_rois_is_found_by_a_whole_frame_search);
+  CPPUNIT_TEST(a_knocked_real_camera_is_found_by_its_floor_markers);
   CPPUNIT_TEST(a_recurring_fault_is_said_when_it_starts_rarely_while_it_lasts_and_when_it_ends);
   CPPUNIT_TEST_SUITE_END();
 
@@ -242,6 +279,20 @@ class CameraFaultsTest : public CppUnit::TestFixture {
     // Not knocked: the same run has no such fault (the markers agree, robot
     // on them or not).
     s.events = knocked_alone(0, 8.0);
+    CPPUNIT_ASSERT_EQUAL(0, events_with(s, "fault", "camera cam0 moved"));
+  }
+
+  void a_knocked_real_camera_is_found_by_its_floor_markers() {
+    // A real camera: the check's ROIs come from the tracker's own captures
+    // (PiggybackSource), not a capture of their own.
+    RunStats s;
+    s.events = knocked_real_camera(2.5, 8.0);
+    const AgentEvent* moved = event_with(s, "fault", "camera cam0 moved: its floor markers are ",
+                                         " px from where its calibration puts them");
+    CPPUNIT_ASSERT_MESSAGE("no moved-camera fault", moved);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(moved->t_s), moved->t_s > 2.5 && moved->t_s <= 2.5 + 4.0 + 0.1);
+    CPPUNIT_ASSERT_EQUAL(1, events_with(s, "fault", "camera cam0 moved"));
+    s.events = knocked_real_camera(0, 8.0);
     CPPUNIT_ASSERT_EQUAL(0, events_with(s, "fault", "camera cam0 moved"));
   }
 
