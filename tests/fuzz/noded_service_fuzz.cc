@@ -9,6 +9,9 @@
 // simulated time rather than the noded's 60 (the limit's refusal is still
 // reached): every driver timeout is below 1 s and a step at cruising speed
 // takes a few seconds, while a minute is 2400 exchanges of the lockstep.
+// Measured (seed 1, 400k inputs, loaded 2-core machine): 78 s and coverage
+// 2876 at 2 s, 975 s and 2891 at 60 s (the slow inputs pile up in the
+// corpus), 296 s and 2869 at 60 s with 60 s per input in all.
 #include <cstddef>
 #include <cstdint>
 #include <string>
