@@ -30,10 +30,29 @@ double max_sampling_buffer_in(const MultiRobotConfig& c) { return 0.5 * c.sample
 namespace {
 
 // Centre distance; plain sqrt, as std::hypot is slow and these values are small.
-double centre_distance(const Pose2& a, const Pose2& b) {
+double centre_distance(const Point2& a, const Point2& b) {
   const double dx = a.x - b.x, dy = a.y - b.y;
   return std::sqrt(dx * dx + dy * dy);
 }
+
+// The centre distance of two robots at times that never decrease. While
+// neither moves (both waiting, turning or parked) it is the last one: no
+// need to look the poses up again.
+class PairDistance {
+ public:
+  PairDistance(const Trajectory& a, const Trajectory& b) : a_(a), b_(b) {}
+  double at(double t) {
+    if (t < fixed_until_) return d_;
+    d_ = centre_distance(a_.position_at(t), b_.position_at(t));
+    fixed_until_ = std::min(a_.fixed_until(), b_.fixed_until());
+    return d_;
+  }
+
+ private:
+  Trajectory::Cursor a_, b_;
+  double d_ = 0.0;
+  double fixed_until_ = -std::numeric_limits<double>::infinity();
+};
 
 }  // namespace
 
@@ -76,10 +95,10 @@ std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory&
   if (bounds_distance(a, b) > limit + kBoundsRounding) return std::nullopt;
   // After both robots have stopped for good nothing changes: one last sample.
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
-  Trajectory::Cursor ca(a), cb(b);
+  PairDistance distance_at(a, b);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = centre_distance(ca.pose_at(tt), cb.pose_at(tt));
+    const double d = distance_at.at(tt);
     if (d < limit) return tt;
     if (tt >= stop) break;
     // They cannot close the gap above the limit faster than `closing`.
@@ -92,10 +111,10 @@ double min_separation(const Trajectory& a, const Trajectory& b, double t0, doubl
   const double closing = a.max_speed_in_s() + b.max_speed_in_s();
   double best = std::numeric_limits<double>::infinity();
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
-  Trajectory::Cursor ca(a), cb(b);
+  PairDistance distance_at(a, b);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = centre_distance(ca.pose_at(tt), cb.pose_at(tt));
+    const double d = distance_at.at(tt);
     best = std::min(best, d);
     if (tt >= stop) break;
     // Skip what cannot get below the best so far (minus the sampling slack).

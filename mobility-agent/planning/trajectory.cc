@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace mint::agent::planning {
@@ -114,6 +115,12 @@ class StepSequence {
                      [](const auto& a, const auto& b) { return a.first.at_arc_in < b.first.at_arc_in; });
   }
 
+  // At most a turn and a drive per segment, and each pause splits a drive once.
+  void reserve(size_t segments) {
+    steps_.reserve(2 * segments + 2 * pauses_.size());
+    arc_before_.reserve(steps_.capacity());
+  }
+
   void follow_segment(const Point2& a, const Point2& b) {
     const double seg = distance(a, b);
     // Pauses at (or before) this waypoint come before turning towards the next.
@@ -214,6 +221,7 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
   if (route.waypoints.empty()) throw std::invalid_argument("route has no waypoints");
   StepSequence seq({route.waypoints.front().x, route.waypoints.front().y, start.theta}, t_start_s, limits,
                    route.pauses);
+  seq.reserve(route.waypoints.size());
   for (size_t i = 1; i < route.waypoints.size(); ++i) seq.follow_segment(route.waypoints[i - 1], route.waypoints[i]);
   seq.remaining_pauses();
 
@@ -278,15 +286,39 @@ Pose2 Trajectory::pose_at(double t_s) const {
   return pose_in(*s, t_s);
 }
 
-Pose2 Trajectory::Cursor::pose_at(double t_s) {
+const Step* Trajectory::Cursor::step_for(double t_s) {
   const std::vector<Step>& steps = traj_.steps_;
-  if (steps.empty() || t_s <= traj_.t_start_) return steps.empty() ? traj_.final_ : steps.front().from;
-  if (t_s >= traj_.t_end_) return traj_.final_;
+  if (steps.empty() || t_s <= traj_.t_start_ || t_s >= traj_.t_end_) return nullptr;
   // The last step starting at or before t, as step_at finds it.
   const std::vector<double>& start = traj_.step_start_;
   while (step_ + 1 < start.size() && start[step_ + 1] <= t_s) ++step_;
-  if (start[step_] > t_s) return steps.front().from;  // only before the first step
-  return pose_in(steps[step_], t_s);
+  return start[step_] > t_s ? nullptr : &steps[step_];  // nullptr only before the first step
+}
+
+Pose2 Trajectory::Cursor::pose_at(double t_s) {
+  if (const Step* s = step_for(t_s)) return pose_in(*s, t_s);
+  return t_s >= traj_.t_end_ || traj_.steps_.empty() ? traj_.final_ : traj_.steps_.front().from;
+}
+
+Point2 Trajectory::Cursor::position_at(double t_s) {
+  constexpr double kMoving = -std::numeric_limits<double>::infinity();
+  const Step* s = step_for(t_s);
+  if (!s) {
+    if (t_s >= traj_.t_end_ || traj_.steps_.empty()) {
+      fixed_until_ = t_s >= traj_.t_end_ ? std::numeric_limits<double>::infinity() : traj_.t_start_;
+      return {traj_.final_.x, traj_.final_.y};
+    }
+    fixed_until_ = traj_.t_start_;  // pose_at switches to the first step's poses after the start
+    return {traj_.steps_.front().from.x, traj_.steps_.front().from.y};
+  }
+  if (s->kind != StepKind::translate) {
+    // Turning or waiting: in place until the next step (or the end, where final_ takes over).
+    fixed_until_ = step_ + 1 < traj_.step_start_.size() ? traj_.step_start_[step_ + 1] : traj_.t_end_;
+    return {s->from.x, s->from.y};
+  }
+  fixed_until_ = kMoving;
+  const double frac = s->profile.position_at(t_s - s->t_start_s) / s->profile.distance;
+  return {s->from.x + frac * (s->to.x - s->from.x), s->from.y + frac * (s->to.y - s->from.y)};
 }
 
 Velocity Trajectory::command_at(double t_s) const {

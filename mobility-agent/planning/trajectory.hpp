@@ -113,10 +113,16 @@ class Trajectory {
    public:
     explicit Cursor(const Trajectory& traj) : traj_(traj) {}
     Pose2 pose_at(double t_s);
+    // pose_at's position only (no heading to compute), and until when
+    // (exclusive) it stays exactly that: -inf while the robot drives.
+    Point2 position_at(double t_s);
+    double fixed_until() const { return fixed_until_; }
 
    private:
+    const Step* step_for(double t_s);  // nullptr: before the start or after the end
     const Trajectory& traj_;
     size_t step_ = 0;
+    double fixed_until_ = 0.0;
   };
 
  private:

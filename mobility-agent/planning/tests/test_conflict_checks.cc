@@ -6,6 +6,7 @@
 // trajectory's bounds.
 #include <cppunit/extensions/HelperMacros.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -92,7 +93,7 @@ class ConflictChecksTest : public CppUnit::TestFixture {
     std::mt19937 rng(7);
     for (int n = 0; n < 300; ++n) {
       const Trajectory t = random_trajectory(rng);
-      Trajectory::Cursor c(t);
+      Trajectory::Cursor c(t), positions(t);
       const Trajectory::Bounds& b = t.bounds();
       const std::string what = "trajectory " + std::to_string(n);
       // Samples before the start, at every step's ends, in between and after the end.
@@ -106,6 +107,14 @@ class ConflictChecksTest : public CppUnit::TestFixture {
       for (double tt : times) {
         const Pose2 want = t.pose_at(tt), got = c.pose_at(tt);
         CPPUNIT_ASSERT_MESSAGE(what + " at t=" + std::to_string(tt), same_pose(want, got));
+        const Point2 at = positions.position_at(tt);
+        CPPUNIT_ASSERT_MESSAGE(what + " position at t=" + std::to_string(tt), at.x == want.x && at.y == want.y);
+        // Where the cursor says the robot stays put, pose_at agrees.
+        const double until = std::min(positions.fixed_until(), tt + 100.0);
+        for (double later = tt; later < until; later += std::max(0.01, 0.1 * (until - tt))) {
+          const Pose2 p = t.pose_at(later);
+          CPPUNIT_ASSERT_MESSAGE(what + " moved at t=" + std::to_string(later), p.x == at.x && p.y == at.y);
+        }
         CPPUNIT_ASSERT_MESSAGE(what + " outside its bounds at t=" + std::to_string(tt),
                                want.x >= b.min_x - kBoundsRounding && want.x <= b.max_x + kBoundsRounding &&
                                    want.y >= b.min_y - kBoundsRounding && want.y <= b.max_y + kBoundsRounding);
