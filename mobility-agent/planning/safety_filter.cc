@@ -46,6 +46,7 @@ struct Row {
   Eigen::Index b = -1;  // robot b's, or -1 for a row of one robot
   Point2 ga, gb;        // the row's coefficients for a's and b's (x, y)
   double bound = 0.0;   // h_k
+  bool limit = false;   // a robot's own speed limit (u = 0 always meets it)
 
   // Both sums group the x terms, then the y terms, as Eigen's packet
   // reduction groups them in the dense row this replaces (one robot's
@@ -75,6 +76,7 @@ struct Constraints {
   std::vector<Row> rows;
 
   void add_one(Eigen::Index a, Point2 ga, double h) { rows.push_back({a, -1, ga, {}, h}); }
+  void add_limit(Eigen::Index a, Point2 ga, double h) { rows.push_back({a, -1, ga, {}, h, true}); }
   void add_pair(Eigen::Index a, Point2 ga, Eigen::Index b, Point2 gb, double h) { rows.push_back({a, b, ga, gb, h}); }
 };
 
@@ -110,15 +112,15 @@ void add_unicycle_limits(Constraints& c, Eigen::Index xi, double heading, const 
   const double co = std::cos(heading), s = std::sin(heading);
   const double lat = config.lookahead_in * config.max_turn_rate_rad_s;
   for (double sign : {1.0, -1.0}) {
-    c.add_one(xi, {sign * co, sign * s}, config.max_speed_in_s);
-    c.add_one(xi, {-sign * s, sign * co}, lat);
+    c.add_limit(xi, {sign * co, sign * s}, config.max_speed_in_s);
+    c.add_limit(xi, {-sign * s, sign * co}, lat);
   }
 }
 
 // A point robot's limit |u| <= vmax via an inscribed octagon.
 void add_speed_octagon(Constraints& c, Eigen::Index xi, const SafetyFilterConfig& config) {
   const double r = config.max_speed_in_s * std::cos(kPi / 8.0);
-  for (int k = 0; k < 8; ++k) c.add_one(xi, {std::cos(k * kPi / 4.0), std::sin(k * kPi / 4.0)}, r);
+  for (int k = 0; k < 8; ++k) c.add_limit(xi, {std::cos(k * kPi / 4.0), std::sin(k * kPi / 4.0)}, r);
 }
 
 Constraints build_constraints(const std::vector<Point2>& pts, double separation, double wall,
@@ -161,6 +163,38 @@ int hildreth(const Constraints& c, const SafetyFilterConfig& config, Eigen::Vect
   return std::min(sweeps, config.max_sweeps);
 }
 
+// How far robot i's velocity can go against direction g while it meets its
+// own limits within `tol` (what satisfies() accepts): max of -g.u over them.
+double reach_against(const Point2& g, size_t i, const std::vector<double>* headings, const SafetyFilterConfig& config,
+                     double tol) {
+  if (!headings) {
+    // Inside the octagon, inside its circumscribed circle.
+    const double r = (config.max_speed_in_s * std::cos(kPi / 8.0) + tol) / std::cos(kPi / 8.0);
+    return std::sqrt(g.x * g.x + g.y * g.y) * r;
+  }
+  // u = alpha (cos, sin) + beta (-sin, cos), |alpha| <= vmax + tol, |beta| <= lat + tol.
+  const double co = std::cos((*headings)[i]), si = std::sin((*headings)[i]);
+  const double lat = config.lookahead_in * config.max_turn_rate_rad_s;
+  return (config.max_speed_in_s + tol) * std::abs(g.x * co + g.y * si) + (lat + tol) * std::abs(-g.x * si + g.y * co);
+}
+
+// True if one separation or wall row cannot be met (within the tolerance)
+// by any velocities within the robots' own limits: then no iterate passes
+// satisfies(), and the sweeps would end infeasible whatever they did.
+// The margin covers rounding (velocities are tens of in/s).
+bool proven_infeasible(const Constraints& c, const std::vector<double>* headings, const SafetyFilterConfig& config) {
+  constexpr double kMargin = 1e-6;
+  const double tol = config.tolerance;
+  for (const Row& row : c.rows) {
+    if (row.limit || row.bound >= 0.0) continue;  // u = 0 meets it
+    double reach = reach_against(row.ga, static_cast<size_t>(row.a / 2), headings, config, tol);
+    if (row.b >= 0) reach += reach_against(row.gb, static_cast<size_t>(row.b / 2), headings, config, tol);
+    // The row needs g.u <= bound + tol |g|; the lowest g.u within the limits is -reach.
+    if (-reach > row.bound + tol * std::sqrt(row.squared_norm()) + kMargin) return true;
+  }
+  return false;
+}
+
 bool satisfies(const Constraints& c, const Eigen::VectorXd& u, double tolerance) {
   for (const Row& row : c.rows) {
     if (row.dot(u) - row.bound > tolerance * std::sqrt(row.squared_norm())) return false;
@@ -179,6 +213,10 @@ SafetyFilter::Solution SafetyFilter::solve(const std::vector<Point2>& pts, const
     sol.u(static_cast<Eigen::Index>(2 * i)) = desired[i].x;
     sol.u(static_cast<Eigen::Index>(2 * i + 1)) = desired[i].y;
   }
+  // A robot pressed against a wall or another robot beyond what its limits
+  // can undo makes the problem infeasible: the sweeps would run to
+  // max_sweeps for nothing (the result is the same, with sweeps = 0).
+  if (config_.skip_proven_infeasible && proven_infeasible(constraints, headings, config_)) return sol;
   sol.sweeps = hildreth(constraints, config_, &sol.u);
   sol.feasible = satisfies(constraints, sol.u, config_.tolerance);
   return sol;

@@ -44,6 +44,10 @@ struct SafetyFilterConfig {
   // current velocities given, poses are first predicted this far ahead
   // (the robots keep their current velocities until the new ones apply).
   double latency_s = 0.0;
+  // A problem proven infeasible before solving (one robot pressed against a
+  // wall or another beyond what its own limits can undo) is not swept: the
+  // result is the same, sooner. false: always sweep (the tests compare).
+  bool skip_proven_infeasible = true;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
@@ -52,7 +56,7 @@ struct PlanarFilterResult {
   std::vector<bool> modified;      // changed from the desired velocity
   bool stopped = false;            // fallback: everyone commanded to stop
   std::string reason;              // why it stopped (empty otherwise)
-  int sweeps = 0;
+  int sweeps = 0;                  // solver passes made (0: proven infeasible without solving)
 };
 
 struct UnicycleFilterResult {
@@ -60,7 +64,7 @@ struct UnicycleFilterResult {
   std::vector<bool> modified;
   bool stopped = false;
   std::string reason;
-  int sweeps = 0;
+  int sweeps = 0;  // as in PlanarFilterResult
 };
 
 class SafetyFilter {

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
+#include <string>
 
 #include "mobility-agent/planning/safety_filter.hpp"
 
@@ -63,6 +65,7 @@ class SafetyFilterTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(infeasible_state_stops_everyone);
   CPPUNIT_TEST(latency_is_compensated_with_current_velocities);
   CPPUNIT_TEST(bad_input_is_rejected);
+  CPPUNIT_TEST(proven_infeasible_states_give_the_swept_result);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -173,6 +176,55 @@ class SafetyFilterTest : public CppUnit::TestFixture {
     }
     CPPUNIT_ASSERT(best >= 14.4 - 1e-9);
     CPPUNIT_ASSERT(best < 15.0);
+  }
+
+  // The shortcut for problems proven infeasible must not change a result:
+  // seeded crowded states (robots against walls and each other, unicycles
+  // and point robots) filtered with and without it agree exactly, apart from
+  // the sweeps it saves; both outcomes occur.
+  void proven_infeasible_states_give_the_swept_result() {
+    SafetyFilterConfig fast_cfg = config(), swept_cfg = config();
+    fast_cfg.lookahead_in = swept_cfg.lookahead_in = 0.3;  // the controller's small lateral limit
+    fast_cfg.max_sweeps = swept_cfg.max_sweeps = 300;
+    swept_cfg.skip_proven_infeasible = false;
+    const SafetyFilter fast(fast_cfg), swept(swept_cfg);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> x(4.0, 70.0), y(4.0, 70.0), heading(-kPi, kPi), speed(-15.0, 15.0);
+    int shortcut = 0, feasible = 0;
+    for (int n = 0; n < 300; ++n) {
+      std::vector<Pose2> poses;
+      std::vector<Velocity> wanted;
+      std::vector<Point2> points, planar;
+      for (int i = 0; i < 3; ++i) {
+        poses.push_back({x(rng), y(rng), heading(rng)});
+        wanted.push_back({speed(rng), 0.0});
+        points.push_back({poses.back().x, poses.back().y});
+        planar.push_back({speed(rng), speed(rng)});
+      }
+      const std::string what = "state " + std::to_string(n);
+      const UnicycleFilterResult a = fast.filter_unicycle(poses, wanted), b = swept.filter_unicycle(poses, wanted);
+      CPPUNIT_ASSERT_EQUAL_MESSAGE(what, b.stopped, a.stopped);
+      CPPUNIT_ASSERT_EQUAL_MESSAGE(what, b.reason, a.reason);
+      CPPUNIT_ASSERT_MESSAGE(what, a.modified == b.modified);
+      for (size_t i = 0; i < a.commands.size(); ++i) {
+        CPPUNIT_ASSERT_EQUAL_MESSAGE(what, b.commands[i].v_in_s, a.commands[i].v_in_s);
+        CPPUNIT_ASSERT_EQUAL_MESSAGE(what, b.commands[i].omega_rad_s, a.commands[i].omega_rad_s);
+      }
+      if (a.sweeps != b.sweeps) {
+        CPPUNIT_ASSERT_MESSAGE(what + ": sweeps differ on a feasible state", a.stopped && a.sweeps == 0);
+        ++shortcut;
+      }
+      if (!b.stopped) ++feasible;
+      const PlanarFilterResult p = fast.filter_planar(points, planar), q = swept.filter_planar(points, planar);
+      CPPUNIT_ASSERT_EQUAL_MESSAGE(what + " planar", q.stopped, p.stopped);
+      CPPUNIT_ASSERT_MESSAGE(what + " planar", p.modified == q.modified);
+      for (size_t i = 0; i < p.velocities.size(); ++i) {
+        CPPUNIT_ASSERT_EQUAL_MESSAGE(what + " planar", q.velocities[i].x, p.velocities[i].x);
+        CPPUNIT_ASSERT_EQUAL_MESSAGE(what + " planar", q.velocities[i].y, p.velocities[i].y);
+      }
+    }
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(shortcut) + " states proven infeasible", shortcut > 20);
+    CPPUNIT_ASSERT_MESSAGE(std::to_string(feasible) + " feasible states", feasible > 20);
   }
 
   void bad_input_is_rejected() {
