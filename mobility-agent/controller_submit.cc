@@ -212,6 +212,9 @@ planning::MultiRobotPlan Controller::plan_jointly(const Robot& requester, const 
     task.id = r.controlled.config.id;
     task.pose = current_pose(r);
     task.limits.rotate_speed_mm_s = config_.rotate_speed_mm_s;
+    // Moving it aside would fail at once (and the others' plans would
+    // count on a move that never happens).
+    task.movable = !r.out_of_control() && r.controlled.driver->state() != roomba::DriverState::Failed;
     if (&r == &requester) {
       task.goal = goal;
       task.limits.max_speed_mm_s = request.speed_mm_s;

@@ -327,7 +327,6 @@ void Soak::take(const StepReport& rep, double t) {
 }
 
 void Soak::check_truth(double t) {
-  (void)t;
   const double radius = cfg_.robots.front().radius_in;
   std::vector<Pose2> now;
   for (size_t i = 0; i < robots_.size(); ++i) {
@@ -343,10 +342,15 @@ void Soak::check_truth(double t) {
     for (size_t j = i + 1; j < now.size(); ++j) {
       const bool touch = std::hypot(now[i].x - now[j].x, now[i].y - now[j].y) < 2 * radius;
       if (touch && !touching_[i][j]) {
-        if (robots_[i].out_of_control || robots_[j].out_of_control)
-          ++collisions_with_faulted_;
-        else
-          ++collisions_;
+        const bool faulted = robots_[i].out_of_control || robots_[j].out_of_control;
+        ++(faulted ? collisions_with_faulted_ : collisions_);
+        // Where and what each was doing, to find out why.
+        std::fprintf(stderr, "  collision at t=%.2f s%s: %s (%.2f, %.2f, %.0f deg, move %llu) and %s (%.2f, %.2f, %.0f deg, "
+                     "move %llu), centres %.2f in apart\n", t, faulted ? " (one out of control)" : "",
+                     robots_[i].id.c_str(), now[i].x, now[i].y, now[i].theta * 180 / M_PI,
+                     static_cast<unsigned long long>(robots_[i].pending), robots_[j].id.c_str(), now[j].x, now[j].y,
+                     now[j].theta * 180 / M_PI, static_cast<unsigned long long>(robots_[j].pending),
+                     std::hypot(now[i].x - now[j].x, now[i].y - now[j].y));
       }
       touching_[i][j] = touch;
     }

@@ -35,6 +35,9 @@ struct RobotTask {
   std::optional<Point2> goal;  // none: the robot stays put and is an obstacle
   MotionLimits limits;         // per robot; max_speed_mm_s is the request's cruise speed
   int priority = 0;            // smaller plans first (keeps its path); ties: see order_by_blocking, then id
+  // A parked robot that cannot drive (its driver failed: a cliff, a lost
+  // link) is never moved aside: the others plan around it, or are refused.
+  bool movable = true;
 };
 
 struct MultiRobotConfig {

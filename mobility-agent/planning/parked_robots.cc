@@ -5,7 +5,8 @@
 // other parked robots; if even that is walled off, the shortest path in the
 // static map; and if the way is open now but closed once the other moving
 // robots have parked at their targets, the shortest path around those
-// targets (the requester may have to go after them).
+// targets (the requester may have to go after them). A robot that cannot
+// drive (RobotTask::movable false) is never moved: it stays an obstacle.
 #include <algorithm>
 
 #include "mobility-agent/planning/multi_robot_detail.hpp"
@@ -102,7 +103,7 @@ bool ParkedRobotMover::move_aside(size_t s, size_t k, const std::vector<Point2>&
 void ParkedRobotMover::clear_target(size_t k) {
   const Point2 goal = *tasks_[k].goal;
   for (size_t s = 0; s < work().size(); ++s) {
-    if (work()[s].goal || distance(parked_at(s), goal) >= thr_) continue;
+    if (work()[s].goal || !work()[s].movable || distance(parked_at(s), goal) >= thr_) continue;
     const PathResult path = ctx_.plan_path(start_of(k), goal, parked_discs(s, k));
     if (!path.ok()) continue;  // the requester fails on its own account
     move_aside(s, k, path.waypoints, "parked on robot " + tasks_[k].id + "'s target");
@@ -126,7 +127,7 @@ void ParkedRobotMover::clear_only_way(size_t k) {
     if (!open.ok()) return;  // blocked by the static map: the requester fails with that reason
   }
   for (size_t s = 0; s < work().size(); ++s) {
-    if (s == k || work()[s].goal) continue;
+    if (s == k || work()[s].goal || !work()[s].movable) continue;
     if (distance_to_polyline(parked_at(s), open.waypoints) >= thr_) continue;
     move_aside(s, k, open.waypoints, "parked on robot " + tasks_[k].id + "'s only way");
   }

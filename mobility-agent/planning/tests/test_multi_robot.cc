@@ -89,6 +89,7 @@ class MultiRobotTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(parked_robot_in_the_path_is_detoured);
   CPPUNIT_TEST(parked_robot_on_the_target_is_moved_aside);
   CPPUNIT_TEST(parked_robot_on_the_target_fails_with_reason_when_not_movable);
+  CPPUNIT_TEST(a_parked_robot_that_cannot_drive_is_never_moved_aside);
   CPPUNIT_TEST(ring_of_four_rotates_without_deadlock);
   CPPUNIT_TEST(planning_is_deterministic);
   CPPUNIT_TEST(robot_that_cannot_be_planned_stays_put_as_obstacle);
@@ -187,6 +188,26 @@ class MultiRobotTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(has_event(plan, "r0", "fault"));
     // It stays where it is.
     CPPUNIT_ASSERT_DOUBLES_EQUAL(20.0, r0->trajectory.pose_at(50.0).x, 1e-12);
+  }
+
+  // Its driver failed (a cliff): on the requester's target it stays, and
+  // the requester fails naming it; on the requester's only way it stays
+  // too and the requester goes around it.
+  void a_parked_robot_that_cannot_drive_is_never_moved_aside() {
+    PathPlanner planner({144, 120}, {}, planner_config());
+    MultiRobotPlanner multi(planner, multi_config());
+    RobotTask stuck = parked("r1", {104, 60, 0});
+    stuck.movable = false;
+    MultiRobotPlan plan = multi.plan({moving("r0", {20, 60, 0}, {100, 60}), stuck}, 0.0);
+    CPPUNIT_ASSERT(plan.find("r1")->moved_aside_for.empty());
+    CPPUNIT_ASSERT(!plan.find("r1")->moving);
+    CPPUNIT_ASSERT(!plan.find("r0")->ok);
+    CPPUNIT_ASSERT_MESSAGE(plan.find("r0")->failure, plan.find("r0")->failure.find("occupied by robot r1") != std::string::npos);
+    stuck.pose = {72, 62, 1.0};  // in the way, not on the target
+    const SimResult sim = plan_and_simulate(planner, {moving("r0", {20, 60, 0}, {124, 60}), stuck}, &plan);
+    CPPUNIT_ASSERT(plan.find("r1")->moved_aside_for.empty() && !plan.find("r1")->moving);
+    CPPUNIT_ASSERT(plan.find("r0")->route.waypoints.size() > 2);  // around it
+    CPPUNIT_ASSERT_DOUBLES_EQUAL(72.0, sim.final_poses[1].x, 1e-9);
   }
 
   void ring_of_four_rotates_without_deadlock() {
