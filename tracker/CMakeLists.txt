@@ -14,6 +14,7 @@ add_library(mint_tracker STATIC
   pose_fit.cc
   tracker.cc
   tracker_capture.cc
+  tracker_rois.cc
 )
 target_link_libraries(mint_tracker PUBLIC mint_common mint_reports ${MINT_OPENCV_COMPUTE} Eigen3::Eigen Threads::Threads
                       PRIVATE JPEG::JPEG ${CMAKE_DL_LIBS})

@@ -85,6 +85,7 @@ Tracker::Tracker(std::vector<TrackerCamera> cameras, TagLibrary tags, std::vecto
     }
   if (cameras_.empty()) throw TrackerError("tracker: no cameras");
   for (const auto& c : cameras_) camera_reach_.push_back(reach_of(c.model));
+  camera_failing_.assign(cameras_.size(), false);
   std::vector<std::string> camera_ids;
   for (const auto& c : cameras_) camera_ids.push_back(c.model.id());
   try {
@@ -143,66 +144,6 @@ void Tracker::reset() {
     r.last.reason = "reset";
   }
   last_full_scan_s_ = -1e300;
-}
-
-std::vector<Tracker::RoiJob> Tracker::rois_for(const Pose2& predicted, double edge_in, double margin_in,
-                                               bool heading_known, Point2 velocity_in_s) const {
-  // Where the tag can be: its square at the predicted heading (and at the
-  // heading margin either side) grown by the position margin -- or, heading
-  // unknown, its circumcircle grown by the margin.
-  std::vector<Point2> outline;
-  if (heading_known) {
-    const double dh = options_.heading_margin_deg * kPi / 180.0;
-    for (double th : {predicted.theta - dh, predicted.theta, predicted.theta + dh})
-      for (double cx : {-0.5, 0.5})
-        for (double cy : {-0.5, 0.5}) {
-          const double c = std::cos(th), s = std::sin(th);
-          const Point2 corner{predicted.x + edge_in * (c * cx - s * cy), predicted.y + edge_in * (s * cx + c * cy)};
-          for (int k = 0; k < 8; ++k)
-            outline.push_back(
-                {corner.x + margin_in * std::cos(k * kPi / 4), corner.y + margin_in * std::sin(k * kPi / 4)});
-        }
-  } else {
-    const double radius = edge_in * std::sqrt(0.5) + margin_in;
-    for (int k = 0; k < 24; ++k)
-      outline.push_back({predicted.x + radius * std::cos(k * kPi / 12), predicted.y + radius * std::sin(k * kPi / 12)});
-  }
-  // A timing error of the prediction moves the robot along its velocity.
-  const Point2 reach{velocity_in_s.x * options_.velocity_margin_s, velocity_in_s.y * options_.velocity_margin_s};
-  if (std::hypot(reach.x, reach.y) > 0.05) {
-    const size_t n = outline.size();
-    for (size_t i = 0; i < n; ++i) {
-      outline.push_back({outline[i].x + reach.x, outline[i].y + reach.y});
-      outline.push_back({outline[i].x - reach.x, outline[i].y - reach.y});
-    }
-  }
-  double x0 = outline[0].x, x1 = x0, y0 = outline[0].y, y1 = y0;
-  for (const auto& p : outline)
-    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
-  std::vector<RoiJob> jobs;
-  for (size_t c = 0; c < cameras_.size(); ++c) {
-    // Cameras looking elsewhere are not worth projecting the outline into.
-    const ArenaBox& seen = camera_reach_[c];
-    if (x1 < seen.x0 || x0 > seen.x1 || y1 < seen.y0 || y0 > seen.y1) continue;
-    const cv::Rect r = cameras_[c].model.roi_for_points(outline);
-    if (r.width >= options_.min_roi_px && r.height >= options_.min_roi_px) jobs.push_back({c, r});
-  }
-  // Up to N cameras, those seeing most of the robot first.
-  std::stable_sort(jobs.begin(), jobs.end(),
-                   [](const RoiJob& a, const RoiJob& b) { return a.rect.area() > b.rect.area(); });
-  if (jobs.size() > static_cast<size_t>(options_.max_cameras_per_robot)) jobs.resize(options_.max_cameras_per_robot);
-  return jobs;
-}
-
-std::vector<Tracker::PlannedRoi> Tracker::plan_rois(const std::string& robot_id, const Pose2& predicted) const {
-  for (const auto& r : robots_)
-    if (r.robot.id == robot_id) {
-      std::vector<PlannedRoi> out;
-      for (const auto& j : rois_for(predicted, tags_.at(r.robot.tag_id).edge_in, options_.roi_margin_in, true))
-        out.push_back({cameras_[j.camera].model.id(), j.rect});
-      return out;
-    }
-  throw TrackerError("tracker: unknown robot '" + robot_id + "'");
 }
 
 std::vector<CameraNotice> Tracker::camera_moved(const std::string& camera_id, double t_s,
@@ -309,7 +250,8 @@ Tracker::CaptureTiming Tracker::capture_all(double t_s, std::vector<CameraCaptur
           break;
         }
   judge_frames(t_s, captures, wanted);
-  stats_.camera_notices = health_.take_notices();
+  for (size_t c : wanted) camera_failing_[c] = !captures[c].ok;
+  for (auto& n : health_.take_notices()) stats_.camera_notices.push_back(std::move(n));  // a retry round adds
   int ok = 0;
   std::string all;
   for (size_t c : wanted) {
@@ -514,6 +456,7 @@ void Tracker::choose_robots(double t_s, CyclePlan& plan) const {
     const bool static_rescan = std::find(plan.static_due.begin(), plan.static_due.end(), k) != plan.static_due.end();
     if (static_rescan && js.size() > static_cast<size_t>(options_.max_cameras_per_static_robot))
       js.resize(static_cast<size_t>(options_.max_cameras_per_static_robot));
+    if (!static_rescan) plan.spare[k] = keep_one_whole_view(js);
   }
   for (size_t k : search_robots) {
     plan.jobs[k] = rois_for(pred[k]->pose, edge_of(k), options_.lost_search_margin_in, false);
@@ -682,6 +625,7 @@ std::vector<RobotTrack> Tracker::track(double t_s, const std::vector<Prediction>
   std::vector<std::vector<CameraView>> views(robots_.size());
   const std::vector<size_t> measured =
       measure_planned(t_s, plan, captures, result, keep_rois_ ? &kept_ : nullptr, views);
+  retry_spare_views(t_s, plan, captures, result);
   update_states(measured, plan, result);
   if (plan.full_scan)
     for (size_t k : plan.scan_robots) result[k].full_scan = result[k].measured && !result[k].lost;

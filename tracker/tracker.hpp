@@ -142,6 +142,9 @@ struct TrackerOptions {
   double full_scan_retry_s = 0.5;  // while a robot is lost, full scans at most this often
   int max_cameras_per_robot = 4;
   int max_cameras_per_static_robot = 2;  // a static robot's rescan: the cameras seeing most of it
+  // A moving robot whose ROI lies wholly inside one camera's image is
+  // measured from that camera only (false: from every camera that sees it).
+  bool one_view_when_whole = true;
   int min_roi_px = 16;                  // narrower ROIs (a sliver at an image edge) are skipped
   MatchOptions match;                   // ROI SIFT and matching
   double fallback_roi_scale = 1.0;      // a failed robot is retried from the same pixels at this SIFT scale (0: never)
@@ -267,6 +270,7 @@ class Tracker {
     bool full_scan = false;
     std::map<size_t, std::vector<RoiJob>> jobs;  // per measured robot
     std::vector<std::string> scan_failure;       // per robot: why a full scan did not find it
+    std::map<size_t, std::vector<RoiJob>> spare;  // views one_view_when_whole left out (retried on a failure)
   };
   // The steps of track(), in order.
   std::vector<const Prediction*> index_predictions(const std::vector<Prediction>& predictions) const;
@@ -283,6 +287,11 @@ class Tracker {
   void judge_frames(double t_s, std::vector<CameraCapture>& captures, const std::vector<size_t>& wanted);
   void update_states(const std::vector<size_t>& measured, const CyclePlan& plan, std::vector<RobotTrack>& result);
   double edge_of(size_t robot) const;
+  // TrackerOptions::one_view_when_whole: returns the views left out.
+  std::vector<RoiJob> keep_one_whole_view(std::vector<RoiJob>& jobs) const;
+  // A robot lost from its one view: measured again this cycle from the views left out.
+  void retry_spare_views(double t_s, const CyclePlan& plan, const std::vector<CameraCapture>& captures,
+                         std::vector<RobotTrack>& result);
 
   // heading_known: the ROI follows the tag square at the predicted heading
   // (+- heading_margin); otherwise its circumcircle.
@@ -332,6 +341,7 @@ class Tracker {
     double x0, x1, y0, y1;
   };
   std::vector<ArenaBox> camera_reach_;  // per camera: the arena box its image covers
+  std::vector<bool> camera_failing_;    // per camera: its last capture failed (a camera server has no health state)
   static ArenaBox reach_of(const CameraModel& model);
   std::shared_ptr<RemoteCameras> remote_;
   uint64_t cycle_ = 0;

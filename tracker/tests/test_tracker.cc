@@ -38,6 +38,7 @@ class TrackerTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(results_do_not_depend_on_threads);
   CPPUNIT_TEST(failed_fast_scale_falls_back);
   CPPUNIT_TEST(a_rescanned_robot_is_found_by_full_scans_only);
+  CPPUNIT_TEST(a_robot_one_camera_sees_whole_is_measured_from_it_alone);
   CPPUNIT_TEST_SUITE_END();
 
   std::unique_ptr<Scene> scene_;
@@ -325,6 +326,51 @@ class TrackerTest : public CppUnit::TestFixture {
         CPPUNIT_ASSERT_EQUAL(1, t.last_cycle().fallbacks);
       } else {
         CPPUNIT_ASSERT(tracks[0].lost);
+      }
+    }
+  }
+
+  // Two cameras overlapping by 36 in (x 44..86): a moving robot that one of
+  // them sees whole is measured from one ROI; at the edge of one image, from
+  // the camera that sees it whole; with the rule off, from both.
+  void a_robot_one_camera_sees_whole_is_measured_from_it_alone() {
+    Scene scene(144, 120, {}, 7);
+    const Pose2 middle{65, 40, 0.7};
+    scene.add_robot("r", make_builtin_tag(3), 8.0, 0, middle);
+    std::vector<std::shared_ptr<VirtualCamera>> cams;
+    std::vector<TrackerCamera> tc;
+    for (int c = 0; c < 2; ++c) {
+      CameraPose pose;
+      pose.center_in = {50.0 + 30.0 * c, 40};
+      VirtualCameraConfig cfg;
+      cfg.id = "cam" + std::to_string(c);
+      cfg.image_to_arena = homography_from_pose(pose);
+      cams.push_back(std::make_shared<VirtualCamera>(cfg, scene, 60 + c));
+      tc.push_back({cams.back()->true_model(), cams.back()});
+    }
+    // 3 in short of cam0's right border: part of the tag's ROI is outside it.
+    const auto border = tc[0].model.image_to_arena(cv::Point2d(639.5, 239.5));
+    const Pose2 edge{border.x - 3.0, 40, -0.4};
+    CPPUNIT_ASSERT(edge.x > 75 && tc[1].model.sees({edge.x + 6, edge.y}) && tc[1].model.sees({edge.x - 6, edge.y}));
+    for (bool rule : {true, false}) {
+      TrackerOptions o;
+      o.one_view_when_whole = rule;
+      Tracker t(tc, TagLibrary({"builtin:3"}, 8.0), {{"r", "builtin:3"}}, o);
+      scene.set_robot_state("r", middle);
+      t.track(0.0, {});  // the start-up full scan
+      const double v = 300.0 / kMmPerInch;
+      int k = 1;
+      for (const bool at_edge : {false, true}) {
+        const Pose2& p = at_edge ? edge : middle;
+        scene.set_robot_state("r", p, {v, 0}, 0.0);
+        t.track(0.05 * k, {{"r", {p.x + 0.4, p.y - 0.3, p.theta}, {v, 0}, true}});  // one cycle to settle
+        const auto tracks = t.track(0.05 * k + 0.05, {{"r", {p.x + 0.4, p.y - 0.3, p.theta}, {v, 0}, true}});
+        k += 2;
+        check_pose(p, tracks[0], rule ? "one view" : "every view");
+        CPPUNIT_ASSERT_EQUAL(rule ? 1 : 2, t.last_cycle().rois);
+        CPPUNIT_ASSERT_EQUAL(rule ? size_t(1) : size_t(2), tracks[0].cameras.size());
+        // At cam0's edge only cam1 sees all of it.
+        if (rule) CPPUNIT_ASSERT_EQUAL(std::string(at_edge ? "cam1" : "cam0"), tracks[0].cameras[0]);
       }
     }
   }
