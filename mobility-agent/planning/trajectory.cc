@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace mint::agent::planning {
@@ -89,6 +90,7 @@ Trajectory Trajectory::stationary(const Pose2& pose, double t_start_s) {
   Trajectory t;
   t.start_ = t.final_ = pose;
   t.t_start_ = t.t_end_ = t_start_s;
+  t.compute_bounds();
   return t;
 }
 
@@ -111,6 +113,12 @@ class StepSequence {
     for (size_t i = 0; i < pauses.size(); ++i) pauses_.push_back({pauses[i], static_cast<int>(i)});
     std::stable_sort(pauses_.begin(), pauses_.end(),
                      [](const auto& a, const auto& b) { return a.first.at_arc_in < b.first.at_arc_in; });
+  }
+
+  // At most a turn and a drive per segment, and each pause splits a drive once.
+  void reserve(size_t segments) {
+    steps_.reserve(2 * segments + 2 * pauses_.size());
+    arc_before_.reserve(steps_.capacity());
   }
 
   void follow_segment(const Point2& a, const Point2& b) {
@@ -213,6 +221,7 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
   if (route.waypoints.empty()) throw std::invalid_argument("route has no waypoints");
   StepSequence seq({route.waypoints.front().x, route.waypoints.front().y, start.theta}, t_start_s, limits,
                    route.pauses);
+  seq.reserve(route.waypoints.size());
   for (size_t i = 1; i < route.waypoints.size(); ++i) seq.follow_segment(route.waypoints[i - 1], route.waypoints[i]);
   seq.remaining_pauses();
 
@@ -224,15 +233,49 @@ Trajectory Trajectory::from_route(const Pose2& start, const Route& route, const 
   traj.arc_before_ = std::move(seq.arc_before());
   traj.final_ = seq.pose();
   traj.t_end_ = seq.time_s();
+  traj.step_start_.reserve(traj.steps_.size());
+  for (const Step& s : traj.steps_) traj.step_start_.push_back(s.t_start_s);
+  traj.compute_bounds();
   return traj;
+}
+
+void Trajectory::compute_bounds() {
+  bounds_ = {final_.x, final_.y, final_.x, final_.y};
+  auto add = [this](const Pose2& p) {
+    bounds_.min_x = std::min(bounds_.min_x, p.x);
+    bounds_.min_y = std::min(bounds_.min_y, p.y);
+    bounds_.max_x = std::max(bounds_.max_x, p.x);
+    bounds_.max_y = std::max(bounds_.max_y, p.y);
+  };
+  // A step's poses lie between its ends (up to rounding, which the checks allow for).
+  for (const Step& s : steps_) {
+    add(s.from);
+    add(s.to);
+  }
 }
 
 const Step* Trajectory::step_at(double t_s) const {
   // Last step starting at or before t.
-  auto it =
-      std::upper_bound(steps_.begin(), steps_.end(), t_s, [](double t, const Step& s) { return t < s.t_start_s; });
-  if (it == steps_.begin()) return nullptr;
-  return &*(it - 1);
+  auto it = std::upper_bound(step_start_.begin(), step_start_.end(), t_s);
+  if (it == step_start_.begin()) return nullptr;
+  return &steps_[static_cast<size_t>(it - step_start_.begin()) - 1];
+}
+
+Pose2 Trajectory::pose_in(const Step& s, double t_s) {
+  const double local = t_s - s.t_start_s;
+  switch (s.kind) {
+    case StepKind::wait:
+      return s.from;
+    case StepKind::rotate: {
+      const double frac = s.profile.position_at(local) / s.profile.distance;
+      return {s.from.x, s.from.y, wrap_angle(s.from.theta + frac * s.amount)};
+    }
+    case StepKind::translate: {
+      const double frac = s.profile.position_at(local) / s.profile.distance;
+      return {s.from.x + frac * (s.to.x - s.from.x), s.from.y + frac * (s.to.y - s.from.y), s.to.theta};
+    }
+  }
+  return s.from;
 }
 
 Pose2 Trajectory::pose_at(double t_s) const {
@@ -240,20 +283,42 @@ Pose2 Trajectory::pose_at(double t_s) const {
   if (t_s >= t_end_) return final_;
   const Step* s = step_at(t_s);
   if (!s) return steps_.front().from;
-  const double local = t_s - s->t_start_s;
-  switch (s->kind) {
-    case StepKind::wait:
-      return s->from;
-    case StepKind::rotate: {
-      const double frac = s->profile.position_at(local) / s->profile.distance;
-      return {s->from.x, s->from.y, wrap_angle(s->from.theta + frac * s->amount)};
+  return pose_in(*s, t_s);
+}
+
+const Step* Trajectory::Cursor::step_for(double t_s) {
+  const std::vector<Step>& steps = traj_.steps_;
+  if (steps.empty() || t_s <= traj_.t_start_ || t_s >= traj_.t_end_) return nullptr;
+  // The last step starting at or before t, as step_at finds it.
+  const std::vector<double>& start = traj_.step_start_;
+  while (step_ + 1 < start.size() && start[step_ + 1] <= t_s) ++step_;
+  return start[step_] > t_s ? nullptr : &steps[step_];  // nullptr only before the first step
+}
+
+Pose2 Trajectory::Cursor::pose_at(double t_s) {
+  if (const Step* s = step_for(t_s)) return pose_in(*s, t_s);
+  return t_s >= traj_.t_end_ || traj_.steps_.empty() ? traj_.final_ : traj_.steps_.front().from;
+}
+
+Point2 Trajectory::Cursor::position_at(double t_s) {
+  constexpr double kMoving = -std::numeric_limits<double>::infinity();
+  const Step* s = step_for(t_s);
+  if (!s) {
+    if (t_s >= traj_.t_end_ || traj_.steps_.empty()) {
+      fixed_until_ = t_s >= traj_.t_end_ ? std::numeric_limits<double>::infinity() : traj_.t_start_;
+      return {traj_.final_.x, traj_.final_.y};
     }
-    case StepKind::translate: {
-      const double frac = s->profile.position_at(local) / s->profile.distance;
-      return {s->from.x + frac * (s->to.x - s->from.x), s->from.y + frac * (s->to.y - s->from.y), s->to.theta};
-    }
+    fixed_until_ = traj_.t_start_;  // pose_at switches to the first step's poses after the start
+    return {traj_.steps_.front().from.x, traj_.steps_.front().from.y};
   }
-  return s->from;
+  if (s->kind != StepKind::translate) {
+    // Turning or waiting: in place until the next step (or the end, where final_ takes over).
+    fixed_until_ = step_ + 1 < traj_.step_start_.size() ? traj_.step_start_[step_ + 1] : traj_.t_end_;
+    return {s->from.x, s->from.y};
+  }
+  fixed_until_ = kMoving;
+  const double frac = s->profile.position_at(t_s - s->t_start_s) / s->profile.distance;
+  return {s->from.x + frac * (s->to.x - s->from.x), s->from.y + frac * (s->to.y - s->from.y)};
 }
 
 Velocity Trajectory::command_at(double t_s) const {
