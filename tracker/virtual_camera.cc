@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
@@ -142,20 +147,57 @@ void VirtualCamera::prepare_static_layers() {
   }
 }
 
-cv::Mat VirtualCamera::arena_grid(const cv::Rect& region) const { return layers_.arena(region + cv::Point(1, 1)); }
-
-cv::Mat VirtualCamera::sample_grid(const cv::Rect& box, int ss, cv::Mat& buffer) const {
-  // The per-pixel arena layer (with its one-pixel border) interpolated to
-  // ss x ss samples per pixel: the arena position is smooth at pixel scale.
-  // Sample (i, j) of pixel (u, v) sits at (u - 0.5 + (i + 0.5) / ss, ...),
-  // which is where cv::resize's INTER_LINEAR puts it.
-  const cv::Rect grown(box.x, box.y, box.width + 2, box.height + 2);  // layer coordinates: pixel - 1
-  if (ss == 1) return layers_.arena(grown)(cv::Rect(1, 1, box.width, box.height));
-  cv::resize(layers_.arena(grown), buffer, cv::Size(grown.width * ss, grown.height * ss), 0, 0, cv::INTER_LINEAR);
-  return buffer(cv::Rect(ss, ss, box.width * ss, box.height * ss));
+void VirtualCamera::prepare_textures() {
+  // The camera's scale at the image centre: the lens and the view angle
+  // change it little across the image, and the filter is a pixel's share.
+  const int ss = config_.render.supersample;
+  const cv::Vec2f mid = layers_.arena.at<cv::Vec2f>(layers_.arena.rows / 2, layers_.arena.cols / 2);
+  const double ppi = std::max(1.0, model_.px_per_in_at({mid[0], mid[1]}));
+  textures_.resize(scene_.robots().size());
+  for (size_t k = 0; k < textures_.size(); ++k) {
+    const cv::Mat& src = scene_.robots()[k].top_bgra;
+    RobotTexture& t = textures_[k];
+    if (src.empty() || (t.source == src.data && t.ss == ss)) continue;
+    t.source = src.data;
+    t.ss = ss;
+    cv::Mat pre(src.size(), CV_8UC4);
+    for (int j = 0; j < src.rows; ++j) {
+      const auto* p = src.ptr<cv::Vec4b>(j);
+      auto* q = pre.ptr<cv::Vec4b>(j);
+      for (int i = 0; i < src.cols; ++i) {
+        const int a = p[i][3];
+        q[i] = cv::Vec4b(static_cast<uchar>((p[i][0] * a + 127) / 255), static_cast<uchar>((p[i][1] * a + 127) / 255),
+                         static_cast<uchar>((p[i][2] * a + 127) / 255), static_cast<uchar>(a));
+      }
+    }
+    // Two texels per sample spacing (never finer than the scene's texture),
+    // area-filtered and smoothed a little more, so that texture filter and
+    // bilinear read together weigh about one sample spacing (what ss x ss
+    // point samples of the fine texture did, without their aliasing).
+    const int n = std::min(src.cols, std::max(4, cvRound(src.cols * 2 * ss * ppi / Scene::kRobotTexturePxPerIn)));
+    t.scale = static_cast<double>(src.cols) / n;
+    if (n == src.cols) {
+      t.premultiplied = pre;
+    } else {
+      cv::resize(pre, t.premultiplied, cv::Size(n, n), 0, 0, cv::INTER_AREA);
+      cv::GaussianBlur(t.premultiplied, t.premultiplied, cv::Size(3, 3), 0.3, 0.3, cv::BORDER_CONSTANT);
+    }
+    // Texel x covers scene texture px [x * scale - 0.5, (x + 1) * scale - 0.5].
+    t.centre = static_cast<float>(((src.cols - 1) / 2.0 + 0.5) / t.scale - 0.5);
+    double reach2 = 0;
+    for (int j = 0; j < n; ++j) {
+      const auto* q = t.premultiplied.ptr<cv::Vec4b>(j);
+      for (int i = 0; i < n; ++i)
+        if (q[i][3]) reach2 = std::max(reach2, std::pow(i - t.centre, 2.0) + std::pow(j - t.centre, 2.0));
+    }
+    t.reach = static_cast<float>(std::sqrt(reach2) + 1.5);  // plus a bilinear read's reach
+  }
 }
 
+cv::Mat VirtualCamera::arena_grid(const cv::Rect& region) const { return layers_.arena(region + cv::Point(1, 1)); }
+
 std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const SceneRobot& robot,
+                                                                         const RobotTexture& tex,
                                                                          const cv::Rect& region) const {
   // The exposure is sampled stratified: `steps` sub-exposure times (a
   // multiple of ss when moving) in sets of ss; in one pass each sample of a
@@ -170,12 +212,14 @@ std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const S
   e.box = model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
   if (e.box.empty()) return std::nullopt;
   const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
-  e.steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * e.ss)), 1, 12);
+  // At least kTimeSamplesPerPx sub-exposures per pixel of travel, however few samples a pixel has.
+  constexpr int kTimeSamplesPerPx = 3;
+  e.steps = std::clamp(static_cast<int>(std::ceil(travel_in * local_ppi * std::max(e.ss, kTimeSamplesPerPx))), 1, 12);
   e.per_pass = e.steps > 1 ? e.ss : 1;
   e.steps = (e.steps + e.per_pass - 1) / e.per_pass * e.per_pass;
-  // arena -> robot frame -> texture pixel, at each sub-exposure time
-  const double tppi = Scene::kRobotTexturePxPerIn;
-  const double c = (robot.top_bgra.cols - 1) / 2.0;
+  // arena -> robot frame -> scene texture pixel -> this camera's texel, at each sub-exposure time
+  const double tppi = Scene::kRobotTexturePxPerIn / tex.scale;
+  const double c = tex.centre;
   for (int k = 0; k < e.steps; ++k) {
     const double dt = o.exposure_s * ((k + 0.5) / e.steps - 0.5);
     const double th = robot.pose.theta + robot.omega_rad_s * dt;
@@ -187,76 +231,141 @@ std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const S
   return e;
 }
 
-void VirtualCamera::texture_map(const RobotExposure& e, int pass, const cv::Rect& band, BandScratch& scratch) const {
-  // Where each sample of a band of the box's pixel rows reads the robot's
-  // texture in this pass (the same values whichever bands the box is cut in).
-  const int ss = e.ss;
-  const cv::Matx23f* mats = &e.to_texture[static_cast<size_t>(pass * e.per_pass)];
-  if (e.per_pass == 1) {
-    // One time for every sample: the affine map of the per-pixel arena layer,
-    // interpolated to the samples (interpolation and an affine map commute),
-    // rather than the map of every interpolated sample.
-    const cv::Rect grown(band.x, band.y, band.width + 2, band.height + 2);  // layer coordinates: pixel - 1
-    cv::transform(layers_.arena(grown), scratch.coarse_map, cv::Matx23d(mats[0]));
-    if (ss == 1) {
-      scratch.tex_map = scratch.coarse_map(cv::Rect(1, 1, band.width, band.height));
-      return;
-    }
-    cv::resize(scratch.coarse_map, scratch.fine_map, cv::Size(grown.width * ss, grown.height * ss), 0, 0,
-               cv::INTER_LINEAR);
-    scratch.tex_map = scratch.fine_map(cv::Rect(ss, ss, band.width * ss, band.height * ss));
-    return;
-  }
-  const cv::Mat arena_ss = sample_grid(band, ss, scratch.fine_map);
-  scratch.moving_map.create(arena_ss.size(), CV_32FC2);
-  const int j0 = (band.y - e.box.y) * ss;  // the band's first sample row in the box
-  for (int j = 0; j < arena_ss.rows; ++j) {
-    const auto* a = arena_ss.ptr<cv::Vec2f>(j);
-    auto* t = scratch.moving_map.ptr<cv::Vec2f>(j);
-    // Sample (i, j) of the box sees sub-exposure (i + j + i / ss + j / ss) % per_pass of this pass.
-    const int jb = j0 + j;
-    int phase = (jb + jb / ss) % e.per_pass, si = 0;
-    for (int i = 0; i < arena_ss.cols; ++i) {
-      const cv::Matx23f& m = mats[phase];
-      t[i] =
-          cv::Vec2f(m(0, 0) * a[i][0] + m(0, 1) * a[i][1] + m(0, 2), m(1, 0) * a[i][0] + m(1, 1) * a[i][1] + m(1, 2));
-      ++phase;
-      if (++si == ss) si = 0, ++phase;
-      while (phase >= e.per_pass) phase -= e.per_pass;
-    }
-  }
-  scratch.tex_map = scratch.moving_map;
-}
-
-void VirtualCamera::accumulate_samples(const RobotExposure& e, const cv::Rect& band, const BandScratch& scratch,
-                                       cv::Mat& acc) const {
-  // Premultiplied colour and coverage of the samples, box-averaged straight
-  // into their pixels (the ss x ss samples of a pixel and every pass weigh
-  // the same), so no supersampled accumulator is kept.
-  const int ss = e.ss;
-  const float w = static_cast<float>(e.per_pass) / static_cast<float>(e.steps * ss * ss) * (1.0f / 255.0f);
-  for (int j = 0; j < scratch.sample.rows; ++j) {
-    const auto* sp = scratch.sample.ptr<cv::Vec4b>(j);
-    auto* ap = acc.ptr<cv::Vec4f>(band.y - e.box.y + j / ss);
-    for (int i = 0; i < scratch.sample.cols; ++i) {
-      if (!sp[i][3]) continue;  // outside the robot's disc
-      const float al = sp[i][3] * w;
-      ap[i / ss] += cv::Vec4f(sp[i][0] * al, sp[i][1] * al, sp[i][2] * al, sp[i][3] * w);
+void VirtualCamera::arena_samples(const RobotExposure& e, int v, BandScratch& s) const {
+  // Sample (i, j) of pixel (u, v) sits at (u - 0.5 + (i + 0.5) / ss, ...),
+  // bilinear between the pixel centres of the arena layer (the arena
+  // position is smooth at pixel scale; the layer's one-pixel border serves
+  // the edge pixels). Row by row: vertically into `row`, then across.
+  const int ss = e.ss, w = e.box.width;
+  s.row.resize(static_cast<size_t>(w) + 2);
+  s.arena.resize(static_cast<size_t>(ss) * w * ss);
+  for (int j = 0; j < ss; ++j) {
+    const double y = v - 0.5 + (j + 0.5) / ss;
+    const int y0 = static_cast<int>(std::floor(y));
+    const float fy = static_cast<float>(y - y0);
+    // Layer coordinates are pixel + 1: these rows hold pixels box.x - 1 .. box.x + w.
+    const cv::Vec2f* r0 = layers_.arena.ptr<cv::Vec2f>(y0 + 1) + e.box.x;
+    const cv::Vec2f* r1 = layers_.arena.ptr<cv::Vec2f>(std::min(y0 + 2, layers_.arena.rows - 1)) + e.box.x;
+    for (int k = 0; k < w + 2; ++k) s.row[static_cast<size_t>(k)] = r0[k] * (1.0f - fy) + r1[k] * fy;
+    cv::Vec2f* out = &s.arena[static_cast<size_t>(j) * w * ss];
+    for (int i = 0; i < ss; ++i) {
+      const double x = (i + 0.5) / ss - 0.5;  // the sample's offset from its pixel centre
+      const int x0 = static_cast<int>(std::floor(x));
+      const float fx = static_cast<float>(x - x0);
+      const cv::Vec2f* r = &s.row[static_cast<size_t>(1 + x0)];
+      for (int u = 0; u < w; ++u) out[u * ss + i] = r[u] * (1.0f - fx) + r[u + 1] * fx;
     }
   }
 }
 
-void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out,
-                               RenderScratch& scratch) const {
+namespace {
+
+// Four floats in one register (GCC/Clang vector extension: SSE on x86-64,
+// NEON on ARM): a texel's BGRA, or a pixel's premultiplied colour + coverage.
+typedef float Float4 __attribute__((vector_size(16)));
+typedef unsigned char Byte4 __attribute__((vector_size(4)));
+
+inline Float4 texel(const uchar* p) {
+#ifdef __SSE2__
+  // GCC converts a Byte4 lane by lane; unpacking is four instructions.
+  int bits;
+  std::memcpy(&bits, p, sizeof bits);
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i x = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(bits), zero), zero);
+  return reinterpret_cast<Float4>(_mm_cvtepi32_ps(x));
+#else
+  Byte4 b;
+  std::memcpy(&b, p, sizeof b);
+  return __builtin_convertvector(b, Float4);
+#endif
+}
+
+// Bilinear reads of a robot's premultiplied texture (transparent outside),
+// summed. Samples beyond the texture's reach read only transparent texels.
+class TextureSampler {
+ public:
+  TextureSampler(const cv::Mat& texture, float centre, float reach)
+      : t_(texture), c_(centre), reach2_(reach * reach) {}
+
+  void add(const cv::Matx23f& m, const cv::Vec2f& a, Float4& acc) const {
+    const float tx = m(0, 0) * a[0] + m(0, 1) * a[1] + m(0, 2), ty = m(1, 0) * a[0] + m(1, 1) * a[1] + m(1, 2);
+    const float dx = tx - c_, dy = ty - c_;
+    if (!(dx * dx + dy * dy <= reach2_) || tx <= -1.0f || ty <= -1.0f || tx >= t_.cols || ty >= t_.rows) return;
+    // tx, ty > -1 here: truncation of the shifted value is the floor.
+    const int x0 = static_cast<int>(tx + 1.0f) - 1, y0 = static_cast<int>(ty + 1.0f) - 1;
+    const float fx = tx - static_cast<float>(x0), fy = ty - static_cast<float>(y0);
+    if (x0 >= 0 && y0 >= 0 && x0 + 1 < t_.cols && y0 + 1 < t_.rows) {
+      const uchar* p0 = t_.ptr<uchar>(y0) + 4 * x0;
+      const uchar* p1 = p0 + t_.step[0];
+      const Float4 a00 = texel(p0), a01 = texel(p0 + 4), a10 = texel(p1), a11 = texel(p1 + 4);
+      const Float4 top = a00 + fx * (a01 - a00), bottom = a10 + fx * (a11 - a10);
+      acc += top + fy * (bottom - top);
+    } else {
+      acc += edge_sample(x0, y0, fx, fy);
+    }
+  }
+
+ private:
+  // At the texture's border: texels outside are transparent black.
+  Float4 edge_sample(int x0, int y0, float fx, float fy) const {
+    const float wts[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+    Float4 v = {0, 0, 0, 0};
+    for (int k = 0; k < 4; ++k) {
+      const int x = x0 + (k & 1), y = y0 + (k >> 1);
+      if (x >= 0 && y >= 0 && x < t_.cols && y < t_.rows) v += wts[k] * texel(t_.ptr<uchar>(y) + 4 * x);
+    }
+    return v;
+  }
+
+  const cv::Mat& t_;
+  float c_, reach2_;
+};
+
+}  // namespace
+
+void VirtualCamera::draw_rows(const RobotTexture& t, const RobotExposure& e, int v0, int v1,
+                              const cv::Rect& region, cv::Mat& out, BandScratch& s) const {
+  // Each pixel: its ss x ss samples over every pass, box-averaged (all weigh
+  // the same) and composited. In a pass, sample (I, J) of the box sees
+  // sub-exposure (I + J + I / ss + J / ss) % per_pass of that pass's set.
+  const int ss = e.ss, w = e.box.width, n = e.per_pass, passes = e.steps / e.per_pass;
+  const float weight = static_cast<float>(n) / static_cast<float>(e.steps * ss * ss);
+  const TextureSampler tex(t.premultiplied, t.centre, t.reach);
+  const cv::Matx23f* mats = e.to_texture.data();
+  const auto wrap = [n](int k) { return k >= n ? k - n : k; };  // k < 2n
+  s.phase.resize(static_cast<size_t>(ss));
+  for (int v = v0; v < v1; ++v) {
+    arena_samples(e, v, s);
+    auto* p = out.ptr<cv::Vec3f>(v - region.y) + (e.box.x - region.x);
+    for (int j = 0; j < ss; ++j) {
+      const int jb = (v - e.box.y) * ss + j;
+      s.phase[static_cast<size_t>(j)] = (jb + jb / ss) % n;
+    }
+    int column_phase = 0;  // (I + I / ss) % n at the pixel's first sample column
+    for (int u = 0; u < w; ++u, column_phase = wrap(column_phase + (ss + 1) % n)) {
+      Float4 acc = {0, 0, 0, 0};
+      for (int j = 0; j < ss; ++j) {
+        const cv::Vec2f* a = &s.arena[static_cast<size_t>((j * w + u) * ss)];
+        int phase = wrap(s.phase[static_cast<size_t>(j)] + column_phase);
+        for (int i = 0; i < ss; ++i, phase = wrap(phase + 1))
+          for (int pass = 0; pass < passes; ++pass) tex.add(mats[pass * n + phase], a[i], acc);
+      }
+      if (acc[3] <= 0) continue;
+      acc *= weight;  // premultiplied colour and coverage, 0..255
+      p[u] = p[u] * (1.0f - acc[3] * (1.0f / 255.0f)) + cv::Vec3f(acc[0], acc[1], acc[2]);
+    }
+  }
+}
+
+void VirtualCamera::draw_robot(const SceneRobot& robot, const RobotTexture& tex, const cv::Rect& region,
+                               cv::Mat& out, RenderScratch& scratch) const {
   // Supersampled over its bounding box (ss x ss point samples per pixel) and
   // over the exposure along its motion, box-filtered down and composited.
-  // The box's pixel rows are cut in bands sampled on OpenCV's workers (a
-  // lone ROI's robot uses both cores; inside the per-camera workers they run
-  // in turn); every band computes exactly its rows of the whole box.
-  const std::optional<RobotExposure> e = plan_exposure(robot, region);
+  // The box's pixel rows are cut in bands drawn on OpenCV's workers (a lone
+  // ROI's robot uses both cores; inside the per-camera workers they run in
+  // turn); every pixel is computed on its own, whichever band it falls in.
+  const std::optional<RobotExposure> e = plan_exposure(robot, tex, region);
   if (!e) return;
-  scratch.acc.create(e->box.size(), CV_32FC4);
-  scratch.acc.setTo(cv::Scalar::all(0));
   constexpr int kBands = 4, kMinBandRows = 16;
   const int bands = std::clamp(e->box.height / kMinBandRows, 1, kBands);
   scratch.bands.resize(kBands);
@@ -264,36 +373,21 @@ void VirtualCamera::draw_robot(const SceneRobot& robot, const cv::Rect& region, 
       cv::Range(0, bands),
       [&](const cv::Range& r) {
         for (int b = r.start; b < r.end; ++b) {
-          const int y0 = e->box.height * b / bands, y1 = e->box.height * (b + 1) / bands;
-          const cv::Rect band(e->box.x, e->box.y + y0, e->box.width, y1 - y0);
-          BandScratch& bs = scratch.bands[static_cast<size_t>(b)];
-          for (int pass = 0; pass < e->steps / e->per_pass; ++pass) {
-            texture_map(*e, pass, band, bs);
-            cv::remap(robot.top_bgra, bs.sample, bs.tex_map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-                      cv::Scalar(0, 0, 0, 0));
-            accumulate_samples(*e, band, bs, scratch.acc);
-          }
+          const int y0 = e->box.y + e->box.height * b / bands, y1 = e->box.y + e->box.height * (b + 1) / bands;
+          draw_rows(tex, *e, y0, y1, region, out, scratch.bands[static_cast<size_t>(b)]);
         }
       },
       bands);
-  cv::Mat dst = out(e->box - region.tl());
-  for (int j = 0; j < dst.rows; ++j) {
-    const auto* ap = scratch.acc.ptr<cv::Vec4f>(j);
-    auto* p = dst.ptr<cv::Vec3f>(j);
-    for (int i = 0; i < dst.cols; ++i) {
-      const float al = ap[i][3];
-      if (al <= 0) continue;
-      p[i] = p[i] * (1.0f - al) + cv::Vec3f(ap[i][0], ap[i][1], ap[i][2]);
-    }
-  }
 }
 
 cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region, RenderScratch& scratch) const {
   const RenderOptions& o = config_.render;
   cv::Mat& out = scratch.frame;
   layers_.floor(region).convertTo(out, CV_32FC3);
-  for (const auto& robot : scene_.robots())
-    if (robot.present && !robot.top_bgra.empty()) draw_robot(robot, region, out, scratch);
+  for (size_t k = 0; k < scene_.robots().size(); ++k) {
+    const SceneRobot& robot = scene_.robots()[k];
+    if (robot.present && !robot.top_bgra.empty()) draw_robot(robot, textures_.at(k), region, out, scratch);
+  }
 
   // Occluders, projected through the same camera, anti-aliased coverage.
   for (const auto& occ : scene_.occluders) {
@@ -370,6 +464,7 @@ Frame VirtualCamera::begin_capture(double t_s, const std::vector<cv::Rect>& rois
   last_t_s_ = t_s;
   const cv::Rect all(0, 0, config_.size.width, config_.size.height);
   prepare_static_layers();
+  prepare_textures();
   Frame f;
   f.camera_id = config_.id;
   f.index = index_++;
@@ -435,6 +530,7 @@ void VirtualCamera::move_to(const cv::Matx33d& image_to_arena) {
   config_ = std::move(moved.config_);
   model_ = std::move(moved.model_);
   layers_ = std::move(moved.layers_);
+  textures_.clear();  // filtered for the old scale
 }
 
 }  // namespace mint::tracker

@@ -21,7 +21,7 @@
 namespace mint::tracker {
 
 struct RenderOptions {
-  int supersample = 3;        // samples per pixel per axis (anti-aliasing)
+  int supersample = 1;        // samples per pixel per axis (anti-aliasing)
   double noise_sigma = 3.0;   // sensor noise, gray levels (0 = none)
   double blur_sigma = 0.7;    // optical blur, px (0 = none)
   double exposure_s = 0.010;  // motion blur of moving robots (0 = none)
@@ -82,16 +82,15 @@ class VirtualCamera final : public FrameSource {
     cv::Mat light;                  // CV_32FC1 HxW: vignetting x light pool (empty: neither)
     std::vector<double> light_key;  // the lighting and options `light` was made for
   };
-  // Working images of one ROI's rendering, kept from frame to frame so that
+  // Working buffers of one ROI's rendering, kept from frame to frame so that
   // rendering does not allocate (and fault in) fresh buffers every cycle.
-  struct BandScratch {                         // one band of a robot's box (see draw_robot)
-    cv::Mat coarse_map, fine_map, moving_map;  // texture coordinates, per pixel / per sample
-    cv::Mat tex_map;                           // the one of them a pass reads (a view)
-    cv::Mat sample;                            // a pass's texture samples
+  struct BandScratch {             // one band of a robot's box (see draw_robot)
+    std::vector<cv::Vec2f> row;    // the arena layer's row interpolated to one sample row
+    std::vector<cv::Vec2f> arena;  // arena inches of the ss sample rows of one pixel row
+    std::vector<int> phase;        // the sub-exposure each sample row starts with
   };
   struct RenderScratch {
     cv::Mat frame;  // CV_32FC3: the region being rendered
-    cv::Mat acc;    // CV_32FC4: a robot's premultiplied colour + coverage per pixel
     std::vector<BandScratch> bands;
   };
   // How one robot is sampled over the exposure (see plan_exposure).
@@ -100,24 +99,39 @@ class VirtualCamera final : public FrameSource {
     int ss = 1, steps = 1, per_pass = 1;
     std::vector<cv::Matx23f> to_texture;  // arena -> texture px at each sub-exposure time
   };
+  // A robot's texture as this camera samples it: premultiplied BGRA,
+  // area-filtered to the spacing of the samples (supersample per pixel per
+  // axis at the camera's scale), so that a sample stands for its share of
+  // the pixel and a few samples are enough. Made on first use.
+  struct RobotTexture {
+    const uchar* source = nullptr;  // the scene's texture it was made from
+    int ss = 0;                     // the supersampling it was made for
+    cv::Mat premultiplied;          // CV_8UC4
+    double scale = 1.0;             // scene texture px per texel
+    float centre = 0, reach = 0;    // texels: the disc centre, and how far from it a sample reads any opaque texel
+  };
   void prepare_static_layers();
+  void prepare_textures();
   std::vector<double> light_key() const;
   cv::Mat render_region(double t_s, const cv::Rect& region, RenderScratch& scratch) const;
   cv::Mat arena_grid(const cv::Rect& region) const;  // CV_32FC2 arena inches per pixel (a view of the layer)
-  // CV_32FC2 arena inches of ss x ss samples per pixel (a view of the layer or of `buffer`)
-  cv::Mat sample_grid(const cv::Rect& box, int ss, cv::Mat& buffer) const;
-  // The steps of drawing a robot: its exposure, the texture coordinates of a
-  // pass, the pass's samples averaged into the box, then the composite.
-  std::optional<RobotExposure> plan_exposure(const SceneRobot& robot, const cv::Rect& region) const;
-  void texture_map(const RobotExposure& e, int pass, const cv::Rect& band, BandScratch& scratch) const;
-  void accumulate_samples(const RobotExposure& e, const cv::Rect& band, const BandScratch& scratch, cv::Mat& acc) const;
-  void draw_robot(const SceneRobot& robot, const cv::Rect& region, cv::Mat& out, RenderScratch& scratch) const;
+  // The steps of drawing a robot: its exposure, the arena position of every
+  // sample of a pixel row, then each pixel's samples and passes averaged and
+  // composited in one go (no supersampled image is ever made).
+  std::optional<RobotExposure> plan_exposure(const SceneRobot& robot, const RobotTexture& tex,
+                                             const cv::Rect& region) const;
+  void arena_samples(const RobotExposure& e, int v, BandScratch& scratch) const;
+  void draw_rows(const RobotTexture& tex, const RobotExposure& e, int v0, int v1, const cv::Rect& region,
+                 cv::Mat& out, BandScratch& scratch) const;
+  void draw_robot(const SceneRobot& robot, const RobotTexture& tex, const cv::Rect& region, cv::Mat& out,
+                  RenderScratch& scratch) const;
 
   VirtualCameraConfig config_;
   const Scene& scene_;
   uint64_t seed_;
   CameraModel model_;
   StaticLayers layers_;
+  std::vector<RobotTexture> textures_;  // one per scene robot (made in begin_capture, read while rendering)
   // One per ROI of a frame (ROIs render in parallel). A deque: growing it
   // never moves the ones in use.
   std::deque<RenderScratch> scratch_;

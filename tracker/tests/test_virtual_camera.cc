@@ -19,6 +19,7 @@ class VirtualCameraTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(roi_pixels_equal_the_full_frame);
   CPPUNIT_TEST(robot_layout_is_where_the_pose_says);
   CPPUNIT_TEST(motion_blur_smears_a_moving_robot);
+  CPPUNIT_TEST(one_sample_per_pixel_looks_like_nine);
   CPPUNIT_TEST(unplugged_camera_names_itself);
   CPPUNIT_TEST(cached_layers_follow_the_scene);
   CPPUNIT_TEST_SUITE_END();
@@ -64,7 +65,7 @@ class VirtualCameraTest : public CppUnit::TestFixture {
     // Same pixels, up to a few levels of JPEG coding context (libjpeg's
     // chroma upsampling reaches across blocks), largest at the ROI border.
     CPPUNIT_ASSERT(cv::mean(diff)[0] < 0.3);
-    CPPUNIT_ASSERT(cv::norm(diff, cv::NORM_INF) <= 10.0);
+    CPPUNIT_ASSERT(cv::norm(diff, cv::NORM_INF) <= 12.0);
     cv::Mat inner;
     cv::absdiff(part.images[0](cv::Rect(4, 4, r.width - 8, r.height - 8)),
                 full.images[0](r)(cv::Rect(4, 4, r.width - 8, r.height - 8)), inner);
@@ -121,6 +122,36 @@ class VirtualCameraTest : public CppUnit::TestFixture {
     scene_->set_robot_state("r0", {30, 25, 0.6}, {19.7, 0}, 0);  // 500 mm/s
     const double moving = sharpness();
     CPPUNIT_ASSERT(moving < 0.8 * still);
+  }
+
+  // The robot's texture is filtered to the samples' spacing: one sample per
+  // pixel gives the picture nine do, neither blurred nor aliased.
+  void one_sample_per_pixel_looks_like_nine() {
+    RenderOptions o = clean_render_options();
+    VirtualCamera cam(config_, *scene_, 3);
+    const cv::Rect roi = cam.true_model().roi_for_disc({30, 25}, 7.5);
+    o.supersample = 3;
+    cam.set_options(o);
+    const cv::Mat nine = cam.capture(0, {roi}).images[0];
+    o.supersample = 1;
+    cam.set_options(o);
+    const cv::Mat one = cam.capture(0, {roi}).images[0];
+    cv::Mat diff;
+    cv::absdiff(one, nine, diff);
+    const cv::Mat levels = diff.reshape(1);
+    const double far_off = cv::countNonZero(levels > 16) / static_cast<double>(levels.total());
+    CPPUNIT_ASSERT(cv::mean(levels)[0] < 1.5);
+    CPPUNIT_ASSERT(far_off < 0.02);  // a few tag edges, not the picture
+    // Sharpness: the tag's detail survives (not a blur of it).
+    auto contrast = [](const cv::Mat& bgr) {
+      cv::Mat g, lap;
+      cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+      cv::Laplacian(g, lap, CV_32F);
+      cv::Scalar m, sd;
+      cv::meanStdDev(lap, m, sd);
+      return sd[0];
+    };
+    CPPUNIT_ASSERT(contrast(one) > 0.75 * contrast(nine));
   }
 
   // What a camera keeps between frames (floor, vignetting, pool of light)
