@@ -2,6 +2,7 @@
 // The jobs of a plan live in their own files (see multi_robot_detail.hpp).
 #include "mobility-agent/planning/multi_robot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -29,12 +30,38 @@ double max_sampling_buffer_in(const MultiRobotConfig& c) { return 0.5 * c.sample
 namespace {
 
 // Centre distance; plain sqrt, as std::hypot is slow and these values are small.
-double centre_distance(const Pose2& a, const Pose2& b) {
+double centre_distance(const Point2& a, const Point2& b) {
   const double dx = a.x - b.x, dy = a.y - b.y;
   return std::sqrt(dx * dx + dy * dy);
 }
 
+// The centre distance of two robots at times that never decrease. While
+// neither moves (both waiting, turning or parked) it is the last one: no
+// need to look the poses up again.
+class PairDistance {
+ public:
+  PairDistance(const Trajectory& a, const Trajectory& b) : a_(a), b_(b) {}
+  double at(double t) {
+    if (t < fixed_until_) return d_;
+    d_ = centre_distance(a_.position_at(t), b_.position_at(t));
+    fixed_until_ = std::min(a_.fixed_until(), b_.fixed_until());
+    return d_;
+  }
+
+ private:
+  Trajectory::Cursor a_, b_;
+  double d_ = 0.0;
+  double fixed_until_ = -std::numeric_limits<double>::infinity();
+};
+
 }  // namespace
+
+double bounds_distance(const Trajectory& a, const Trajectory& b) {
+  const Trajectory::Bounds &p = a.bounds(), &q = b.bounds();
+  const double gx = std::max({0.0, p.min_x - q.max_x, q.min_x - p.max_x});
+  const double gy = std::max({0.0, p.min_y - q.max_y, q.min_y - p.max_y});
+  return std::sqrt(gx * gx + gy * gy);
+}
 
 void MultiRobotConfig::validate() const {
   auto positive = [](double v, const char* name) {
@@ -64,11 +91,14 @@ std::optional<double> first_conflict_time(const Trajectory& a, const Trajectory&
   // Between samples the centres approach by at most (va + vb) * dt / 2.
   const double closing = a.max_speed_in_s() + b.max_speed_in_s();
   const double limit = threshold + 0.5 * dt * closing;
+  // Boxes that stay apart: no sample can come closer (the loop would find nothing).
+  if (bounds_distance(a, b) > limit + kBoundsRounding) return std::nullopt;
   // After both robots have stopped for good nothing changes: one last sample.
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
+  PairDistance distance_at(a, b);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = centre_distance(a.pose_at(tt), b.pose_at(tt));
+    const double d = distance_at.at(tt);
     if (d < limit) return tt;
     if (tt >= stop) break;
     // They cannot close the gap above the limit faster than `closing`.
@@ -81,9 +111,10 @@ double min_separation(const Trajectory& a, const Trajectory& b, double t0, doubl
   const double closing = a.max_speed_in_s() + b.max_speed_in_s();
   double best = std::numeric_limits<double>::infinity();
   const double stop = std::min(t1, std::max(a.end_s(), b.end_s()) + dt);
+  PairDistance distance_at(a, b);
   for (double t = t0;;) {
     const double tt = std::min(t, stop);
-    const double d = centre_distance(a.pose_at(tt), b.pose_at(tt));
+    const double d = distance_at.at(tt);
     best = std::min(best, d);
     if (tt >= stop) break;
     // Skip what cannot get below the best so far (minus the sampling slack).
