@@ -161,6 +161,8 @@ class Controller {
   // Why the joint plan cannot be committed, or "" when it can.
   std::string plan_problem(const Robot& requester, const MoveRequest& request,
                            const planning::MultiRobotPlan& plan) const;
+  void hold_left_out(Robot& r, const std::string& requester, const planning::RobotSchedule* s, double now_s,
+                     StepReport& report);
   void commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
               const std::optional<Point2>& goal, double now_s, StepReport& report);
   // Physical conflicts with other robots (issue 12): see approach().

@@ -253,6 +253,22 @@ std::string Controller::plan_problem(const Robot& requester, const MoveRequest& 
   return "";
 }
 
+// A robot on its way that the committed plan has no schedule for (only a
+// move aside from a runaway commits such a plan; plan_problem refuses the
+// others) stands where it is: the others' schedules count on it standing
+// there, not on its old one. It re-plans once halted long enough.
+void Controller::hold_left_out(Robot& r, const std::string& requester, const planning::RobotSchedule* s, double now_s,
+                               StepReport& report) {
+  r.move->stale = true;
+  if (r.halted) return;
+  r.halted = true;
+  r.halted_since_s = now_s;
+  r.controlled.driver->pause();
+  report.events.push_back({now_s, r.controlled.config.id, EventKind::Halt,
+                           "left out of the joint plan for robot " + requester + "'s move: " +
+                               (s ? s->failure : std::string("no plan for it"))});
+}
+
 void Controller::commit(Robot& requester, const MoveRequest& request, const planning::MultiRobotPlan& plan,
                         const std::optional<Point2>& goal, double now_s, StepReport& report) {
   // A move still blocked when its successor comes ends "blocked"; one that
@@ -270,7 +286,7 @@ void Controller::commit(Robot& requester, const MoveRequest& request, const plan
       continue;
     }
     if (!s || !s->ok) {
-      if (planned_moving(r, requester)) r.move->stale = true;  // halted (see plan_problem)
+      if (planned_moving(r, requester)) hold_left_out(r, request.robot, s, now_s, report);
       continue;
     }
     const bool moved_aside = !s->moved_aside_for.empty() && (!r.move || unstarted_aside(r));
