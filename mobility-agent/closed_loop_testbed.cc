@@ -124,15 +124,15 @@ std::unique_ptr<roomba::NodedClient> connect_noded(const TestbedConfig& tb, cons
 // rescan rates (benchmarks print a hash of it: same text, same conditions).
 std::string fidelity_text(const TestbedConfig& tb, const tracker::TrackerOptions& t) {
   const tracker::RenderOptions r = tracker::VirtualCameraConfig{}.render;
-  char text[400];
+  char text[480];
   std::snprintf(text, sizeof text,
                 "virtual cameras: supersample %d, noise %.2f, blur %.2f px, exposure %.4f s, jpeg %d, vignetting %.2f, "
                 "lighting %s; cycle %.0f ms; tracker: roi sift scale %.2f, static rescan %.2f s (%d per cycle), full "
-                "scan retry %.2f s, max cameras %d (static %d)",
+                "scan retry %.2f s, max cameras %d (static %d), one view when whole %s",
                 r.supersample, r.noise_sigma, r.blur_sigma, r.exposure_s, r.jpeg_quality, r.vignetting,
                 r.lighting ? "on" : "off", tb.cycle_s * 1000.0, t.match.sift.roi_scale, t.static_rescan_s,
                 t.static_rescans_per_cycle, t.full_scan_retry_s, t.max_cameras_per_robot,
-                t.max_cameras_per_static_robot);
+                t.max_cameras_per_static_robot, t.one_view_when_whole ? "on" : "off");
   return text;
 }
 
