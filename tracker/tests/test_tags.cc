@@ -18,6 +18,7 @@ class TagsTest : public CppUnit::TestFixture {
   CPPUNIT_TEST(bad_specs_fail_with_their_name);
   CPPUNIT_TEST(sift_keypoints_have_no_quarter_pixel_bias);
   CPPUNIT_TEST(library_lookup_and_duplicates);
+  CPPUNIT_TEST(descriptor_distances_match_opencv);
   CPPUNIT_TEST_SUITE_END();
 
   static double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_L1) / a.total(); }
@@ -106,6 +107,31 @@ class TagsTest : public CppUnit::TestFixture {
     }
     CPPUNIT_ASSERT(std::abs(sum_dx / n) < 0.08);
     CPPUNIT_ASSERT(std::abs(sum_dy / n) < 0.08);
+  }
+
+  void descriptor_distances_match_opencv() {
+    // Matching's distances (an AVX2 kernel where the CPU has one) are
+    // OpenCV's within float rounding, for real SIFT descriptors and row
+    // counts that are not a multiple of the kernel's four.
+    const TagModel tag = train_tag("builtin:2", make_builtin_tag(2), 8.0);
+    CPPUNIT_ASSERT(tag.descriptors.rows > 40);
+    const cv::Mat query = tag.descriptors.rowRange(3, 14), train = tag.descriptors.rowRange(0, 39);
+    cv::Mat want;
+    cv::batchDistance(query, train, want, CV_32F, cv::noArray(), cv::NORM_L2SQR);
+    const cv::Mat got = squared_distances(query, train);
+    CPPUNIT_ASSERT_EQUAL(query.rows, got.rows);
+    CPPUNIT_ASSERT_EQUAL(train.rows, got.cols);
+    // Descriptor rows have a squared norm of ~2.6e5: 0.5 is ~2e-6 of it.
+    for (int i = 0; i < got.rows; ++i)
+      for (int j = 0; j < got.cols; ++j) CPPUNIT_ASSERT(std::abs(got.at<float>(i, j) - want.at<float>(i, j)) < 0.5f);
+    for (int i = 0; i < query.rows; ++i) CPPUNIT_ASSERT(got.at<float>(i, i + 3) < 0.5f);  // a row against itself
+    bool threw = false;
+    try {
+      squared_distances(query, query.colRange(0, 64));
+    } catch (const std::invalid_argument& e) {
+      threw = std::string(e.what()).find("128 and 64") != std::string::npos;
+    }
+    CPPUNIT_ASSERT(threw);
   }
 
   void library_lookup_and_duplicates() {
