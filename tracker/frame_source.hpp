@@ -60,6 +60,11 @@ class FrameSource {
   virtual void reopen() {}
 };
 
+// The ROIs a source delivers when asked for `rois` (FrameSource::capture's
+// contract, one place for it): each clipped to a frame of `size`, the empty
+// ones dropped; none asked means the whole frame.
+std::vector<cv::Rect> delivered_rois(const std::vector<cv::Rect>& rois, cv::Size size);
+
 // Shared by the sources: crops a full frame into the ROIs of `rois`.
 Frame crop_frame(const std::string& camera_id, uint64_t index, double t_s, const cv::Mat& full,
                  const std::vector<cv::Rect>& rois);

@@ -462,7 +462,6 @@ Frame VirtualCamera::begin_capture(double t_s, const std::vector<cv::Rect>& rois
     return again;
   }
   last_t_s_ = t_s;
-  const cv::Rect all(0, 0, config_.size.width, config_.size.height);
   prepare_static_layers();
   prepare_textures();
   Frame f;
@@ -473,10 +472,7 @@ Frame VirtualCamera::begin_capture(double t_s, const std::vector<cv::Rect>& rois
   // the same time twice renders it twice, a new frame each time.)
   f.stamped = true;
   f.size = config_.size;
-  for (const auto& want : rois.empty() ? std::vector<cv::Rect>{all} : rois) {
-    const cv::Rect r = want & all;
-    if (!r.empty()) f.rois.push_back(r);
-  }
+  f.rois = delivered_rois(rois, config_.size);
   while (scratch_.size() < f.rois.size()) scratch_.emplace_back();
   return f;
 }

@@ -85,6 +85,19 @@ class FloorMarkers {
   std::string dir_, path_;
 };
 
+// Runs `tb` cycle by cycle up to `until_s`, calling knock(t) once at 2.5 s
+// when `knocked`: the events.
+template <class Knock>
+std::vector<AgentEvent> events_with_knock(ClosedLoopTestbed& tb, double cycle_s, double until_s, bool knocked,
+                                          Knock knock) {
+  std::vector<AgentEvent> events;
+  for (double t = cycle_s; t < until_s + 1e-9; t += cycle_s) {
+    if (knocked && std::fabs(t - 2.5) < 1e-9) knock(t);
+    for (auto& e : tb.advance_to(t).events) events.push_back(std::move(e));
+  }
+  return events;
+}
+
 // One camera over the floor markers (nobody else sees what it sees), a
 // robot driving across them; cam0 knocked `knock_in` along x at 2.5 s (0:
 // never). The events up to `until_s`.
@@ -95,15 +108,10 @@ std::vector<AgentEvent> knocked_alone(double knock_in, double until_s) {
   add_robot(cfg, {12, 16, 0});
   ClosedLoopTestbed tb(cfg);
   tb.submit({1, "r0", {60, 38}, 200.0, 0.0});
-  std::vector<AgentEvent> events;
-  for (double t = cfg.cycle_s; t < until_s + 1e-9; t += cfg.cycle_s) {
-    if (knock_in != 0 && std::fabs(t - 2.5) < 1e-9) {
-      const cv::Matx33d h = tb.camera("cam0").true_model().image_to_arena_homography();
-      tb.camera("cam0").move_to(cv::Matx33d(1, 0, knock_in, 0, 1, 0, 0, 0, 1) * h);
-    }
-    for (auto& e : tb.advance_to(t).events) events.push_back(std::move(e));
-  }
-  return events;
+  return events_with_knock(tb, cfg.cycle_s, until_s, knock_in != 0, [&](double) {
+    const cv::Matx33d h = tb.camera("cam0").true_model().image_to_arena_homography();
+    tb.camera("cam0").move_to(cv::Matx33d(1, 0, knock_in, 0, 1, 0, 0, 0, 1) * h);
+  });
 }
 
 // A real camera (an image file the testbed reads as it would a device, on
@@ -128,14 +136,10 @@ std::vector<AgentEvent> knocked_real_camera(double knock_in, double until_s) {
   real.source = still;
   cfg.cameras = {real};
   ClosedLoopTestbed tb(cfg, {}, TestbedTime::Wall);
-  std::vector<AgentEvent> events;
-  for (double t = cfg.cycle_s; t < until_s + 1e-9; t += cfg.cycle_s) {
-    if (knock_in != 0 && std::fabs(t - 2.5) < 1e-9) {
-      view.move_to(cv::Matx33d(1, 0, knock_in, 0, 1, 0, 0, 0, 1) * h);
-      CPPUNIT_ASSERT(cv::imwrite(still, view.capture(t, {}).images.at(0)));
-    }
-    for (auto& e : tb.advance_to(t).events) events.push_back(std::move(e));
-  }
+  std::vector<AgentEvent> events = events_with_knock(tb, cfg.cycle_s, until_s, knock_in != 0, [&](double t) {
+    view.move_to(cv::Matx33d(1, 0, knock_in, 0, 1, 0, 0, 0, 1) * h);
+    CPPUNIT_ASSERT(cv::imwrite(still, view.capture(t, {}).images.at(0)));
+  });
   std::remove(still.c_str());
   return events;
 }

@@ -50,6 +50,13 @@ void summarise(const std::vector<double>& offsets, const MarkerCheckOptions& opt
   check.displaced = check.conclusive && check.median_px > options.moved_px;
 }
 
+// The image `frame` holds for exactly `roi`; empty when it did not come.
+cv::Mat image_of(const tracker::Frame& frame, const cv::Rect& roi) {
+  const auto at = std::find(frame.rois.begin(), frame.rois.end(), roi);
+  const size_t i = static_cast<size_t>(at - frame.rois.begin());
+  return at == frame.rois.end() || i >= frame.images.size() ? cv::Mat() : frame.images[i];
+}
+
 }  // namespace
 
 std::vector<ExpectedMarker> markers_in_view(const MarkerLayout& layout, const tracker::CameraModel& model,
@@ -102,12 +109,10 @@ MarkerCheck check_markers(const tracker::Frame& frame, const std::vector<Expecte
   check.expected = static_cast<int>(expected.size());
   std::vector<double> offsets;
   for (const auto& m : expected) {
-    const auto at = std::find(frame.rois.begin(), frame.rois.end(), m.roi);
-    if (at == frame.rois.end()) continue;
-    const size_t i = static_cast<size_t>(at - frame.rois.begin());
-    if (i >= frame.images.size() || frame.images[i].empty()) continue;
+    const cv::Mat image = image_of(frame, m.roi);
+    if (image.empty()) continue;
     // A neighbour reaching into this ROI is checked in its own.
-    add_corner_offsets(detect_marker_corners(frame.images[i], layout), m, layout, cv::Point2d(m.roi.x, m.roi.y),
+    add_corner_offsets(detect_marker_corners(image, layout), m, layout, cv::Point2d(m.roi.x, m.roi.y),
                        offsets);
   }
   summarise(offsets, options, check);
@@ -225,14 +230,12 @@ std::vector<cv::Rect> MarkerWatch::rois(size_t camera) const {
 std::optional<std::string> MarkerWatch::check(size_t camera, const tracker::Frame& frame) {
   const Camera& c = cameras_.at(camera);
   if (!c.whole_frame) return record(camera, check_markers(frame, c.expected, layout_, options_));
-  const cv::Rect whole(cv::Point(0, 0), c.size);
-  const auto at = std::find(frame.rois.begin(), frame.rois.end(), whole);
-  const size_t i = static_cast<size_t>(at - frame.rois.begin());
+  const cv::Mat whole = image_of(frame, cv::Rect(cv::Point(0, 0), c.size));
   MarkerCheck nothing;  // the frame did not come: inconclusive
   nothing.whole_frame = true;
   nothing.expected = static_cast<int>(c.expected.size());
-  if (at == frame.rois.end() || i >= frame.images.size() || frame.images[i].empty()) return record(camera, nothing);
-  return record(camera, find_markers_anywhere(frame.images[i], c.expected, layout_, options_));
+  if (whole.empty()) return record(camera, nothing);
+  return record(camera, find_markers_anywhere(whole, c.expected, layout_, options_));
 }
 
 std::vector<std::string> MarkerWatch::unchecked() const {

@@ -6,15 +6,6 @@
 namespace mint::tracker::calibrate {
 namespace {
 
-// How many of `rois` a source keeps (each clipped to the frame, empty ones
-// dropped: FrameSource::capture's contract), so the frame can be split.
-size_t kept(const std::vector<cv::Rect>& rois, cv::Size size) {
-  const cv::Rect whole(cv::Point(0, 0), size);
-  size_t n = 0;
-  for (const auto& r : rois) n += (r & whole).empty() ? 0 : 1;
-  return n;
-}
-
 // The part of `frame` from ROI `from` on (images and ROIs), same stamps.
 tracker::Frame tail(const tracker::Frame& frame, size_t from) {
   tracker::Frame part = frame;
@@ -31,9 +22,10 @@ PiggybackSource::PiggybackSource(std::shared_ptr<tracker::FrameSource> inner) : 
 
 tracker::Frame PiggybackSource::capture(double t_s, const std::vector<cv::Rect>& rois) {
   if (pending_.empty()) return inner_->capture(t_s, rois);
-  // No ROIs means the whole frame; said explicitly, since extras follow.
-  std::vector<cv::Rect> asked = rois.empty() ? std::vector<cv::Rect>{cv::Rect(cv::Point(0, 0), size())} : rois;
-  const size_t own = kept(asked, size());
+  // The ROIs the tracker gets back, said explicitly (no ROIs would mean the
+  // whole frame), so that the extras after them can be split off.
+  std::vector<cv::Rect> asked = tracker::delivered_rois(rois, size());
+  const size_t own = asked.size();
   asked.insert(asked.end(), pending_.begin(), pending_.end());
   tracker::Frame frame = inner_->capture(t_s, asked);
   if (frame.rois.size() != frame.images.size() || frame.rois.size() < own)
