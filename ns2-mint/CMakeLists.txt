@@ -2,7 +2,8 @@
 # normal library with unit tests; the ns-facing layer (ns/*.cc) is compiled
 # by ns-2's own Makefile through ns2-mint.mk and linked into ns together
 # with our static libraries.
-add_library(mint_ns2core STATIC move_arguments.cc mint_log.cc session.cc lag_meter.cc fit.cc fidelity.cc twin.cc run_guard.cc)
+add_library(mint_ns2core STATIC move_arguments.cc mint_log.cc session.cc lag_meter.cc fit.cc fidelity.cc twin.cc run_guard.cc
+  replay_parse.cc)
 target_link_libraries(mint_ns2core PUBLIC mint_agent mint_radio_link nlohmann_json::nlohmann_json)
 
 set(MINT_NS_DIR "${CMAKE_BINARY_DIR}/ns-2.35" CACHE PATH "ns-2.35 source tree prepared by scripts/prepare-ns2.sh")

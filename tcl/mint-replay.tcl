@@ -41,12 +41,12 @@ proc mint-replay {file args} {
     set path [mint-resolve-path $file]
     if {![file readable $path]} { error "mint-replay: cannot read movement file \"$file\"" }
     set f [open $path r]
-    set lines [split [read $f] \n]
+    set text [read $f]
     close $f
     set format [dict get $opt -format]
     if {$format eq ""} {
         set format bonnmotion
-        foreach line $lines {
+        foreach line [split $text \n] {
             if {[regexp {setdest|set [XY]_} $line]} { set format setdest; break }
         }
     }
@@ -56,8 +56,8 @@ proc mint-replay {file args} {
     if {$params_path ne ""} { lassign [mint-replay-read-params $params_path] field dim }
     set field_from [expr {$field eq "" ? "" : "its parameter file [file tail $params_path]"}]
     switch -- $format {
-        setdest - ns { set scenario [mint-replay-parse-setdest $path $lines] }
-        bonnmotion   { set scenario [mint-replay-parse-bonnmotion $path $lines [expr {$dim == 3 ? 4 : 3}]] }
+        setdest - ns { set scenario [mint-replay-parse setdest [file tail $path] $text] }
+        bonnmotion   { set scenario [mint-replay-parse bonnmotion [file tail $path] $text $dim] }
         default      { error "mint-replay: unknown format \"$format\": use setdest, ns or bonnmotion" }
     }
     if {[dict get $scenario field] eq ""} {
@@ -69,82 +69,22 @@ proc mint-replay {file args} {
     return [mint-replay-run $tb $path $scenario $opt]
 }
 
-# --- parsing: a scenario is a dict: field {xlo ylo xhi yhi} or {}, nodes
-# {index {initial {x y where} legs {{t x y v where} ...}}}.
-
-proc mint-replay-number {text what where {min ""}} {
-    if {![string is double -strict $text] || [string match -nocase *inf* $text] || [string match -nocase *nan* $text]} {
-        error "mint-replay: $where: $what \"$text\" is not a finite number"
-    }
-    if {$min ne "" && $text < $min} { error "mint-replay: $where: $what $text is negative" }
-    return $text
-}
-
-proc mint-replay-parse-setdest {path lines} {
-    set nodes [dict create]
-    set legs_of [dict create]
-    set field {}
-    set lineno 0
-    set num {(\S+)}
-    foreach line $lines {
-        incr lineno
-        set where "[file tail $path]:$lineno"
-        set text [string trim $line]
-        if {[regexp {^#.*max x:\s*([-0-9.eE+]+),\s*max y:\s*([-0-9.eE+]+)} $text -> mx my]} {
-            set field [list 0.0 0.0 [mint-replay-number $mx "max x" $where 0] [mint-replay-number $my "max y" $where 0]]
-        }
-        if {$text eq "" || [string index $text 0] eq "#" || [string match {*$god_*} $text]} { continue }
-        if {[regexp {^\$node_\((\d+)\)\s+set\s+([XYZ])_\s+(\S+)$} $text -> i axis value]} {
-            set value [mint-replay-number $value "${axis}_" $where]
-            if {$axis ne "Z"} { dict set nodes $i initial $axis $value; dict set nodes $i initial where $where }
-        } elseif {[regexp "^\\\$ns_?\\s+at\\s+$num\\s+\"\\\$node_\\((\\d+)\\)\\s+setdest\\s+$num\\s+$num\\s+$num\\s*\"\$" \
-                       $text -> t i x y v]} {
-            set leg [list [mint-replay-number $t time $where 0] [mint-replay-number $x x $where] \
-                         [mint-replay-number $y y $where] [mint-replay-number $v speed $where 0] $where]
-            dict lappend legs_of $i $leg
-        } elseif {[regexp {setdest|node_|\$ns_?\s+at|\m[XYZ]_\M} $text]} {
-            error "mint-replay: $where: cannot parse this movement line (setdest writes \"\$node_(i) set X_ x\" and \"\$ns_ at T \\\"\$node_(i) setdest x y v\\\"\"): $text"
-        }
-    }
-    dict for {i legs} $legs_of {
-        # Legs in time order (setdest writes them so; lsort is stable: ties keep their order).
-        dict set nodes $i legs [lsort -real -index 0 $legs]
-    }
-    dict for {i node} $nodes {
-        if {[dict exists $node initial] && !([dict exists $node initial X] && [dict exists $node initial Y])} {
-            error "mint-replay: [dict get $node initial where]: node $i has only one of X_ and Y_"
-        }
-    }
-    return [dict create field $field nodes $nodes]
-}
+# --- parsing: "mint-replay-parse" (ns2-mint/replay_parse.*) reads the
+# files; a scenario is a dict: field {xlo ylo xhi yhi} or {}, nodes
+# {index {initial {X x Y y where} legs {{t x y v where} ...}}}.
 
 # BonnMotion's .params file: "x=1150.0" lines (its ns-2 export's .ns_params:
 # "set val(x) 1150.0"). Returns {field dim}: the field {0 0 x y} or {}, and
-# the number of coordinates per position.
+# the number of coordinates per position (2 or 3).
 proc mint-replay-read-params {path} {
     set f [open $path r]
-    set params [dict create]
-    set lineno 0
-    while {[gets $f line] >= 0} {
-        incr lineno
-        if {[regexp {^\s*(\w+)\s*=\s*(\S+)\s*$} $line -> key value] ||
-            [regexp {^\s*set\s+val\((\w+)\)\s+(\S+)\s*$} $line -> key value]} {
-            dict set params $key [list $value "[file tail $path]:$lineno"]
-        }
-    }
+    set text [read $f]
     close $f
-    set field {}
-    if {[dict exists $params x] && [dict exists $params y]} {
-        lassign [dict get $params x] x where
-        set x [mint-replay-number $x x $where 0]
-        lassign [dict get $params y] y where
-        set field [list 0.0 0.0 $x [mint-replay-number $y y $where 0]]
-    }
-    set dim 2
-    if {[dict exists $params dim]} { set dim [lindex [dict get $params dim] 0] }
-    return [list $field $dim]
+    return [mint-replay-parse params [file tail $path] $text]
 }
 
+# The parameter file of a movement file: -params, else the BonnMotion
+# sibling (x.movements: x.params; x.ns_movements: x.ns_params), else "".
 proc mint-replay-params-file {path given} {
     if {$given ne ""} {
         set p [mint-resolve-path $given]
@@ -158,45 +98,6 @@ proc mint-replay-params-file {path given} {
         }
     }
     return ""
-}
-
-# tuple: numbers per waypoint (3: t x y; 4 for BonnMotion's 3-D files, z ignored).
-proc mint-replay-parse-bonnmotion {path lines tuple} {
-    set nodes [dict create]
-    set index 0
-    set lineno 0
-    foreach line $lines {
-        incr lineno
-        set where "[file tail $path]:$lineno"
-        set values [regexp -all -inline {\S+} $line]
-        if {[llength $values] == 0 || [string index [lindex $values 0] 0] eq "#"} { continue }
-        if {[llength $values] % $tuple != 0} {
-            error "mint-replay: $where: expected [expr {$tuple == 3 ? {triples "t x y"} : {quadruples "t x y z"}}], got [llength $values] numbers"
-        }
-        set t0 -1
-        set legs {}
-        set k 0
-        while {$k < [llength $values]} {
-            lassign [lrange $values $k [expr {$k + 2}]] t x y
-            incr k $tuple
-            set t [mint-replay-number $t time $where 0]
-            set x [mint-replay-number $x x $where]
-            set y [mint-replay-number $y y $where]
-            if {$t0 < 0} {
-                dict set nodes $index initial [dict create X $x Y $y where $where]
-            } elseif {$t < $t0} {
-                error "mint-replay: $where: time $t goes back (after $t0)"
-            } elseif {$t > $t0} {
-                set d [expr {hypot($x - $x0, $y - $y0)}]
-                # The leg to (x, y) starts at the previous waypoint's time.
-                if {$d > 0} { lappend legs [list $t0 $x $y [expr {$d / ($t - $t0)}] $where] }
-            }
-            lassign [list $t $x $y] t0 x0 y0
-        }
-        dict set nodes $index legs $legs
-        incr index
-    }
-    return [dict create field {} nodes $nodes]
 }
 
 # --- running a parsed scenario.

@@ -22,6 +22,12 @@ class MintTestbedClass : public TclClass {
  public:
   MintTestbedClass() : TclClass("MintTestbed") {}
   TclObject* create(int, const char* const*) override { return new MintTestbed; }
+  // The extension's plain commands are created with its class, once the
+  // interpreter exists.
+  void bind() override {
+    TclClass::bind();
+    register_replay_parse(Tcl::instance().interp());
+  }
 } class_mint_testbed;
 
 }  // namespace

@@ -148,4 +148,7 @@ class MintTestbed : public TclObject, public Handler {
   std::string end_reason_ = "exit";  // the "end" record's reason
 };
 
+// Creates the "mint-replay-parse" command (ns/mint_replay_parse.cc).
+void register_replay_parse(Tcl_Interp* interp);
+
 }  // namespace mint::ns2

@@ -3,3 +3,4 @@ mint_add_cppunit_test(test_move_arguments SOURCES test_move_arguments.cc LIBS mi
 mint_add_cppunit_test(test_session SOURCES test_session.cc LIBS mint_ns2core)
 mint_add_cppunit_test(test_lag_meter SOURCES test_lag_meter.cc LIBS mint_ns2core)
 mint_add_cppunit_test(test_fit SOURCES test_fit.cc LIBS mint_ns2core)
+mint_add_cppunit_test(test_replay_parse SOURCES test_replay_parse.cc LIBS mint_ns2core)

@@ -35,6 +35,14 @@ check-error {mint-replay [bad-file h.movements "5 100 100 1 200 200\n"] -format 
 check-error {mint-replay [bad-file i.setdest "\$ns_ at 1.0 \"\$node_(0) setdest 300 160 900\"\n"]} \
     {mint-replay: i.setdest:1: mint-move: speed 900 m/s exceeds robot r0's limit*}
 check-error {mint-replay replay.setdest -stage fly} {mint-replay: unknown staging "fly": use place, drive or none}
+check-error {mint-replay [bad-file j.movements "0 1 1\n"] -format bonnmotion -params [bad-file j.params "x=5\ndim=4\n"]} \
+    {mint-replay: j.params:2: dim 4 is not 2 or 3}
+# The parser behind mint-replay: the scenario dict it runs (a leg from the
+# previous waypoint's time at the speed that reaches the next one).
+set parsed [mint-replay-parse bonnmotion w.movements "0 1 1 2 4 5\n" 2]
+check {$parsed eq {field {} nodes {0 {initial {X 1 Y 1 where w.movements:1} legs {{0 4 5 2.5 w.movements:1}}}}}} \
+    "mint-replay-parse returns the scenario: $parsed"
+check-error {mint-replay-parse setdest a.setdest} {mint-replay-parse: wrong # args*}
 
 # The setdest file (GOD lines and comments among its lines): node 0 starts
 # at its initial position, two legs and a rest.
