@@ -6,9 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
+#include <Eigen/Core>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,58 +20,6 @@ namespace {
 // below where it is. Corrected here, for training and live features alike.
 constexpr float kSiftKeypointBiasPx = 0.25f;
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define MINT_SIFT_AVX2 1
-// Sum of the 8 lanes, always in the same order (the result must not depend
-// on anything but the inputs: lockstep runs are compared byte for byte).
-__attribute__((target("avx2,fma"))) inline float lane_sum(__m256 v) {
-  alignas(32) float f[8];
-  _mm256_store_ps(f, v);
-  return ((f[0] + f[1]) + (f[2] + f[3])) + ((f[4] + f[5]) + (f[6] + f[7]));
-}
-
-// dist(i, j) = |q_i|^2 + |t_j|^2 - 2 q_i.t_j for 128-float rows, the dot
-// products four training rows at a time (each query chunk loaded once).
-__attribute__((target("avx2,fma"))) void squared_distances_avx2(const cv::Mat& q, const cv::Mat& t, cv::Mat& dist) {
-  std::vector<float> tn(static_cast<size_t>(t.rows));
-  for (int j = 0; j < t.rows; ++j) {
-    const float* b = t.ptr<float>(j);
-    __m256 acc = _mm256_setzero_ps();
-    for (int k = 0; k < 128; k += 8) acc = _mm256_fmadd_ps(_mm256_loadu_ps(b + k), _mm256_loadu_ps(b + k), acc);
-    tn[j] = lane_sum(acc);
-  }
-  for (int i = 0; i < q.rows; ++i) {
-    const float* a = q.ptr<float>(i);
-    float* out = dist.ptr<float>(i);
-    __m256 an = _mm256_setzero_ps();
-    for (int k = 0; k < 128; k += 8) an = _mm256_fmadd_ps(_mm256_loadu_ps(a + k), _mm256_loadu_ps(a + k), an);
-    const float qn = lane_sum(an);
-    int j = 0;
-    for (; j + 4 <= t.rows; j += 4) {
-      const float *b0 = t.ptr<float>(j), *b1 = t.ptr<float>(j + 1), *b2 = t.ptr<float>(j + 2), *b3 = t.ptr<float>(j + 3);
-      __m256 s0 = _mm256_setzero_ps(), s1 = s0, s2 = s0, s3 = s0;
-      for (int k = 0; k < 128; k += 8) {
-        const __m256 x = _mm256_loadu_ps(a + k);
-        s0 = _mm256_fmadd_ps(x, _mm256_loadu_ps(b0 + k), s0);
-        s1 = _mm256_fmadd_ps(x, _mm256_loadu_ps(b1 + k), s1);
-        s2 = _mm256_fmadd_ps(x, _mm256_loadu_ps(b2 + k), s2);
-        s3 = _mm256_fmadd_ps(x, _mm256_loadu_ps(b3 + k), s3);
-      }
-      out[j] = std::max(0.f, qn + tn[j] - 2.f * lane_sum(s0));
-      out[j + 1] = std::max(0.f, qn + tn[j + 1] - 2.f * lane_sum(s1));
-      out[j + 2] = std::max(0.f, qn + tn[j + 2] - 2.f * lane_sum(s2));
-      out[j + 3] = std::max(0.f, qn + tn[j + 3] - 2.f * lane_sum(s3));
-    }
-    for (; j < t.rows; ++j) {
-      const float* b = t.ptr<float>(j);
-      __m256 s = _mm256_setzero_ps();
-      for (int k = 0; k < 128; k += 8) s = _mm256_fmadd_ps(_mm256_loadu_ps(a + k), _mm256_loadu_ps(b + k), s);
-      out[j] = std::max(0.f, qn + tn[j] - 2.f * lane_sum(s));
-    }
-  }
-}
-#endif
-
 }  // namespace
 
 cv::Mat squared_distances(const cv::Mat& query, const cv::Mat& train) {
@@ -81,18 +27,22 @@ cv::Mat squared_distances(const cv::Mat& query, const cv::Mat& train) {
   if (query.type() != CV_32F || train.type() != CV_32F || query.cols != train.cols)
     throw std::invalid_argument("squared_distances: descriptors must be CV_32F rows of one length (" +
                                 std::to_string(query.cols) + " and " + std::to_string(train.cols) + " columns)");
-  cv::Mat dist;
-#ifdef MINT_SIFT_AVX2
-  // batchDistance's pairwise loop was most of matching's cost; SIFT rows
-  // are 128 floats, which the AVX2 kernel takes as dot products.
-  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  if (avx2 && query.cols == 128 && query.isContinuous() && train.isContinuous()) {
-    dist.create(query.rows, train.rows, CV_32F);
-    squared_distances_avx2(query, train, dist);
-    return dist;
-  }
-#endif
-  cv::batchDistance(query, train, dist, CV_32F, cv::noArray(), cv::NORM_L2SQR);
+  // dist = |q|^2 + |t|^2 - 2 q.t: the dot products as one matrix product
+  // (Eigen's blocked kernel), about 1.5x faster than batchDistance's
+  // pairwise loop for a ROI against every tag (80 x 1440 rows), which was
+  // most of matching's cost.
+  using Rows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using View = Eigen::Map<const Rows, Eigen::Unaligned, Eigen::OuterStride<>>;
+  const auto view = [](const cv::Mat& m) {
+    return View(m.ptr<float>(), m.rows, m.cols, Eigen::OuterStride<>(static_cast<Eigen::Index>(m.step1())));
+  };
+  const View Q = view(query), T = view(train);
+  cv::Mat dist(query.rows, train.rows, CV_32F);
+  Eigen::Map<Rows> D(dist.ptr<float>(), dist.rows, dist.cols);
+  D.noalias() = -2.f * Q * T.transpose();
+  D.colwise() += Q.rowwise().squaredNorm();
+  D.rowwise() += T.rowwise().squaredNorm().transpose();
+  D = D.cwiseMax(0.f);  // rounding can take a row against itself below 0
   return dist;
 }
 

@@ -36,9 +36,9 @@ cv::Mat to_grayscale(const cv::Mat& image);
 Features detect_sift(const cv::Mat& image, cv::Point2f origin = {0, 0}, const SiftOptions& options = {});
 
 // Squared L2 distance of every query row to every training row (CV_32F,
-// query.rows x train.rows): an AVX2 kernel for SIFT's 128-float rows where
-// the CPU has it (within float rounding of cv::batchDistance, which serves
-// otherwise). Throws std::invalid_argument on a type or length mismatch.
+// query.rows x train.rows), within float rounding of cv::batchDistance's
+// NORM_L2SQR and faster. Throws std::invalid_argument on a type or length
+// mismatch.
 cv::Mat squared_distances(const cv::Mat& query, const cv::Mat& train);
 
 struct FeaturePair {

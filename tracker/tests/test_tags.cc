@@ -110,9 +110,8 @@ class TagsTest : public CppUnit::TestFixture {
   }
 
   void descriptor_distances_match_opencv() {
-    // Matching's distances (an AVX2 kernel where the CPU has one) are
-    // OpenCV's within float rounding, for real SIFT descriptors and row
-    // counts that are not a multiple of the kernel's four.
+    // Matching's distances (one matrix product) are OpenCV's within float
+    // rounding, for real SIFT descriptors, contiguous or not.
     const TagModel tag = train_tag("builtin:2", make_builtin_tag(2), 8.0);
     CPPUNIT_ASSERT(tag.descriptors.rows > 40);
     const cv::Mat query = tag.descriptors.rowRange(3, 14), train = tag.descriptors.rowRange(0, 39);
@@ -125,6 +124,9 @@ class TagsTest : public CppUnit::TestFixture {
     for (int i = 0; i < got.rows; ++i)
       for (int j = 0; j < got.cols; ++j) CPPUNIT_ASSERT(std::abs(got.at<float>(i, j) - want.at<float>(i, j)) < 0.5f);
     for (int i = 0; i < query.rows; ++i) CPPUNIT_ASSERT(got.at<float>(i, i + 3) < 0.5f);  // a row against itself
+    cv::Mat wide;  // rows that are not contiguous (a view into a wider matrix)
+    cv::hconcat(train, train, wide);
+    CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(squared_distances(query, wide.colRange(0, 128)), got, cv::NORM_INF));
     bool threw = false;
     try {
       squared_distances(query, query.colRange(0, 64));
