@@ -435,7 +435,9 @@ Node bonnmotion_node(const std::vector<std::string>& values, std::size_t tuple, 
       if (!std::isfinite(v))
         fail(where, "the leg to (" + x.text + ", " + y.text + ") from time " + t0.text + " to " + t.text +
                         " is infinitely fast");
-      if (d > 0) node.legs.push_back(Leg{t0, x, y, Number{"", v}, where});
+      // A step too small for its time (v underflows to 0) moves nothing: Tcl's
+      // leg at speed 0.0 stopped the intended motion instead.
+      if (d > 0 && v > 0) node.legs.push_back(Leg{t0, x, y, Number{"", v}, where});
     }
     t0 = t;
     x0 = x;

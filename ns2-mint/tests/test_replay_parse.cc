@@ -204,6 +204,8 @@ class ReplayParseTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT_EQUAL(std::string("1"), n1.index);
     CPPUNIT_ASSERT_EQUAL(std::size_t{1}, n1.legs.size());
     CPPUNIT_ASSERT_DOUBLES_EQUAL(0.75, n1.legs[0].v.value, 1e-12);
+    // A step of 5e-324 m in 1e300 s moves nothing.
+    CPPUNIT_ASSERT(parse_bonnmotion("s", "0 0 0 1e300 5e-324 0\n", 2).nodes.at(0).legs.empty());
     // 3-D: quadruples, z ignored.
     const Scenario q = parse_bonnmotion("q", "0 1 1 up 2 1 3 0\n", 3);
     CPPUNIT_ASSERT_DOUBLES_EQUAL(1.0, q.nodes.at(0).legs.at(0).v.value, 1e-12);
