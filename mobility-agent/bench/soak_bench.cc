@@ -23,7 +23,6 @@
 #include <nlohmann/json.hpp>
 
 #include <malloc.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -97,16 +96,17 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-// Resident memory after glibc has handed back what is free (malloc_trim,
-// every arena): full-vision scans allocate ~50 MiB for a moment (SIFT's
-// pyramids over whole frames), and pages freed but kept by the allocator
-// would count as growth. What stays is memory the process holds.
+// Anonymous resident memory (RssAnon: what a leak grows; the libraries'
+// code pages, touched as new paths first run, are left out), after glibc
+// has handed back what is free (malloc_trim, every arena): full-vision
+// scans allocate ~50 MiB for a moment (SIFT's pyramids over whole frames),
+// and pages freed but kept by the allocator would count as growth.
 double rss_mib() {
   malloc_trim(0);
-  std::ifstream statm("/proc/self/statm");
-  long pages = 0, resident = 0;
-  if (!(statm >> pages >> resident)) throw std::runtime_error("cannot read /proc/self/statm");
-  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("RssAnon:", 0) == 0) return std::stod(line.substr(8)) / 1024.0;  // "RssAnon:  1234 kB"
+  throw std::runtime_error("cannot read RssAnon from /proc/self/status");
 }
 
 enum class Fault { SeveredLink, HeldWheels, Bump, Cliff, LowBattery, CoveredTag, CameraUnplugged };
@@ -446,7 +446,7 @@ int Soak::report(const Ending& e) {
   std::printf("\n  ended by the operator stop at the end: %ld\n", stopped_at_end);
   std::printf("  poses reported: %ld over %ld cycles\n", poses_, cycles_);
   std::printf("  runaway robots stopped by a wall: %ld\n", runaway_at_wall_);
-  std::printf("  RSS (free memory trimmed first): %.1f MiB after warm-up (%.0f s), %.1f MiB at the end\n", rss_warm, warm_s, rss_end);
+  std::printf("  RSS (anonymous, free memory trimmed first): %.1f MiB after warm-up (%.0f s), %.1f MiB at the end\n", rss_warm, warm_s, rss_end);
   std::printf("  [%.1f s wall, %.1f s CPU]\n", wall_s, cpu_s);
 
   struct Check {
