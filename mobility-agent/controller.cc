@@ -99,7 +99,7 @@ Controller::Robot& Controller::robot(const std::string& id) {
 Pose2 Controller::current_pose(const Robot& r) const { return r.pose ? r.pose->pose : r.controlled.driver->pose(); }
 
 bool Controller::unstarted_aside(const Robot& r) const {
-  return r.move && r.move->request.id == 0 && r.move->next_step == 0;
+  return r.move && r.move->request.id == 0 && !r.move->evading && r.move->next_step == 0;
 }
 
 bool Controller::planned_moving(const Robot& r, const Robot& requester) const {

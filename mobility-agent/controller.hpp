@@ -108,6 +108,10 @@ class Controller {
     int corrections = 0;
     int failed_replans = 0;  // in a row; see Controller::replan
     bool stale = false;      // halted and left out of a joint plan: re-plan before going on
+    // Out of a runaway's way (evade): planned as moving from the start, never
+    // dropped as a move aside nobody needs (another robot's evade the same
+    // cycle would otherwise cancel it before its first step).
+    bool evading = false;
     double path_in = 0.0;
     // Where the schedule leads: the target, or (blocked) the nearest safe
     // point to it; none: it stands (planned as parked).
@@ -194,6 +198,8 @@ class Controller {
   void read_driver_events(Robot& r, double t_s, StepReport& report);
   void track_runaway(Robot& r, const tracker::RobotTrack& track, double t_s, StepReport& report);
   void keep_clear_of_runaways(double t_s, StepReport& report);
+  // Where `a` could stand clear of the zone, quickest to reach first.
+  std::vector<Point2> aside_candidates(const Robot& a, const Robot& b, const RunawayZone& z) const;
   void evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report);
   void apply_safety_filter();
 

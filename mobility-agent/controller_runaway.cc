@@ -12,9 +12,12 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "mobility-agent/controller.hpp"
 #include "mobility-agent/controller_detail.hpp"
+#include "testbed/robot_model.hpp"
 
 namespace mint::agent {
 
@@ -28,6 +31,8 @@ constexpr double kMovingSpeedInS = 0.3;    // slower: it stands (tracking noise)
 constexpr double kAsideClearanceIn = 3.0;  // beyond the zone's edge, where an evading robot goes
 constexpr double kEvadeSpeedMmS = 300.0;   // getting out of the way is urgent
 constexpr double kAsideLeadS = 2.0;        // an unseen runaway's zone grows while the other gets out of it
+constexpr int kMaxAsideTries = 6;          // joint plans tried per cycle for one robot getting out of the way
+constexpr double kHalfWheelBaseMm = testbed::nominal_wheelbase_mm(testbed::Protocol::Sci) / 2.0;
 
 double segment_distance(const Point2& p, const Point2& a, const Point2& b, Point2* foot = nullptr) {
   const double vx = b.x - a.x, vy = b.y - a.y;
@@ -136,49 +141,76 @@ void Controller::keep_clear_of_runaways(double t_s, StepReport& report) {
   }
 }
 
-// `a` stands (or drives) where the runaway `b` may come: it moves aside,
-// across the zone's axis to the nearer side that fits in the arena.
-void Controller::evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report) {
-  const std::string& aid = a.controlled.config.id;
-  const std::string& bid = b.controlled.config.id;
-  if (a.move && a.move->request.id == 0 && z.distance_to(a.move->request.target) >= z.half_width_in)
-    return;  // on its way out
+// Points clear of the zone `a` could go to: square to the zone's axis on
+// either side (at the reach, and a collision threshold farther, for when
+// another robot stands or is bound there), behind the runaway, and
+// straight ahead of `a` (no turn first). Quickest first: the turn at the
+// rotate speed plus the distance at the evade speed.
+std::vector<Point2> Controller::aside_candidates(const Robot& a, const Robot& b, const RunawayZone& z) const {
   const Pose2 here = current_pose(a);
   const Point2 pa{here.x, here.y};
   Point2 foot;
   const double d = segment_distance(pa, z.from, z.to, &foot);
-  double nx, ny;  // away from the axis
-  if (d > 0.5) {
-    nx = (pa.x - foot.x) / d, ny = (pa.y - foot.y) / d;
-  } else {  // on the axis: square to it (or to anything, for a standing runaway)
-    const double len = std::hypot(z.to.x - z.from.x, z.to.y - z.from.y);
-    nx = len > 1e-9 ? -(z.to.y - z.from.y) / len : 1.0;
-    ny = len > 1e-9 ? (z.to.x - z.from.x) / len : 0.0;
-  }
-  const double lo = a.controlled.config.radius_in + config_.margin_in;
+  const double len = std::hypot(z.to.x - z.from.x, z.to.y - z.from.y);
+  // Along the axis (for a standing runaway: from it towards `a`, else anything).
+  double ux = len > 1e-9 ? (z.to.x - z.from.x) / len : 1.0, uy = len > 1e-9 ? (z.to.y - z.from.y) / len : 0.0;
+  if (len <= 1e-9 && d > 0.5) ux = (pa.x - z.from.x) / d, uy = (pa.y - z.from.y) / d;
+  double nx = -uy, ny = ux;  // away from the axis
+  if (d > 0.5 && len > 1e-9) nx = (pa.x - foot.x) / d, ny = (pa.y - foot.y) / d;
   const double reach =
       z.half_width_in + kAsideClearanceIn + (z.uncertainty_in > 0 ? b.runaway_speed_in_s * kAsideLeadS : 0.0);
-  std::optional<Point2> target;
-  for (const double side : {1.0, -1.0}) {
-    Point2 c{foot.x + side * nx * reach, foot.y + side * ny * reach};
+  std::vector<Point2> raw;
+  for (const double extra : {0.0, config_.collision_threshold_in})
+    for (const double side : {1.0, -1.0})
+      raw.push_back({foot.x + side * nx * (reach + extra), foot.y + side * ny * (reach + extra)});
+  raw.push_back({z.from.x - ux * reach, z.from.y - uy * reach});
+  for (const double k : {0.5, 1.0, 1.5})
+    raw.push_back({pa.x + std::cos(here.theta) * k * reach, pa.y + std::sin(here.theta) * k * reach});
+  const double lo = a.controlled.config.radius_in + config_.margin_in;
+  const double omega = config_.rotate_speed_mm_s / kHalfWheelBaseMm;  // rad/s turning in place
+  const double v = std::min(kEvadeSpeedMmS, a.controlled.config.max_speed_mm_s) / kMmPerInch;
+  std::vector<std::pair<double, Point2>> timed;
+  for (Point2 c : raw) {
     c.x = std::clamp(c.x, lo, testbed_.width_in - lo);
     c.y = std::clamp(c.y, lo, testbed_.height_in - lo);
-    if (z.distance_to(c) >= z.half_width_in &&
-        (!target || distance(here, {c.x, c.y, 0}) < distance(here, {target->x, target->y, 0})))
-      target = c;
+    if (z.distance_to(c) < z.half_width_in) continue;
+    const double dist = std::hypot(c.x - pa.x, c.y - pa.y);
+    const double turn = std::fabs(wrap_angle(std::atan2(c.y - pa.y, c.x - pa.x) - here.theta));
+    const bool dup = std::any_of(timed.begin(), timed.end(), [&](const auto& e) {
+      return std::hypot(e.second.x - c.x, e.second.y - c.y) < 2.0;
+    });
+    if (!dup) timed.push_back({turn / omega + dist / v, c});
   }
+  std::sort(timed.begin(), timed.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<Point2> out;
+  for (const auto& e : timed) out.push_back(e.second);
+  return out;
+}
+
+// `a` stands (or drives) where the runaway `b` may come: it moves aside to
+// the quickest point clear of the zone that a joint plan allows.
+void Controller::evade(Robot& a, const Robot& b, const RunawayZone& z, double t_s, StepReport& report) {
+  const std::string& aid = a.controlled.config.id;
+  const std::string& bid = b.controlled.config.id;
+  // On its way out (not halted, not left out of a joint plan since): let it go on.
+  if (a.move && a.move->request.id == 0 && !a.halted && !a.move->stale &&
+      z.distance_to(a.move->request.target) >= z.half_width_in)
+    return;
   const std::string why = "in the way of robot " + bid + " (out of control, may still be moving)";
-  if (target) {
-    const MoveRequest aside{0, aid, *target, std::min(kEvadeSpeedMmS, a.controlled.config.max_speed_mm_s), t_s};
-    planning::MultiRobotPlan plan = plan_jointly(a, aside, *target, t_s);
+  const std::vector<Point2> candidates = aside_candidates(a, b, z);
+  int tries = 0;
+  for (const Point2& target : candidates) {
+    if (++tries > kMaxAsideTries) break;
+    const MoveRequest aside{0, aid, target, std::min(kEvadeSpeedMmS, a.controlled.config.max_speed_mm_s), t_s};
+    planning::MultiRobotPlan plan = plan_jointly(a, aside, target, t_s);
     const planning::RobotSchedule* mine = plan.find(aid);
-    if (mine && mine->ok) {
-      if (a.move && a.move->request.id > 0) finish(a, t_s, {MoveEnd::KeptClear, why}, report);
-      a.halted = false;
-      commit(a, aside, plan, *target, t_s, report);
-      report.events.push_back({t_s, aid, EventKind::Plan, "moves aside to " + at(*target) + ": " + why});
-      return;
-    }
+    if (!mine || !mine->ok) continue;
+    if (a.move && a.move->request.id > 0) finish(a, t_s, {MoveEnd::KeptClear, why}, report);
+    a.halted = false;
+    commit(a, aside, plan, target, t_s, report);
+    a.move->evading = true;
+    report.events.push_back({t_s, aid, EventKind::Plan, "moves aside to " + at(target) + ": " + why});
+    return;
   }
   for (size_t i = 0; i < robots_.size(); ++i)
     if (&robots_[i] == &a) runaway_halt_[i] = why + "; nowhere to move aside to";

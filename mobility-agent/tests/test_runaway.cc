@@ -114,6 +114,7 @@ class RunawayTest : public CppUnit::TestFixture {
   CPPUNIT_TEST_SUITE(RunawayTest);
   CPPUNIT_TEST(out_of_control_until_the_link_is_back_and_a_full_scan_found_it);
   CPPUNIT_TEST(an_unseen_runaway_grows_and_the_others_move_aside);
+  CPPUNIT_TEST(robots_in_its_way_all_move_aside_in_the_same_cycle);
   CPPUNIT_TEST_SUITE_END();
 
  public:
@@ -184,6 +185,34 @@ class RunawayTest : public CppUnit::TestFixture {
     CPPUNIT_ASSERT(!aside_early);  // 40 in off its line: clear at first
     CPPUNIT_ASSERT(aside_later);   // then the unseen robot's zone reached it
   }
+
+  // r0 is lost driving at 8 in/s towards r1 and r2, both standing on its
+  // line: both move aside at once. (One robot's move aside used to cancel
+  // another's not yet started that cycle, so only the last got its steps.)
+  void robots_in_its_way_all_move_aside_in_the_same_cycle() {
+    TestbedConfig cfg = make_testbed(144, 120, 1, 1);
+    add_robot(cfg, {20, 60, 0});
+    add_robot(cfg, {60, 64, 0});
+    add_robot(cfg, {100, 56, 0});
+    ScriptedPort p0(cfg.robots[0].start), p1(cfg.robots[1].start), p2(cfg.robots[2].start);
+    Controller c(cfg, {{cfg.robots[0], &p0}, {cfg.robots[1], &p1}, {cfg.robots[2], &p2}});
+    double t = 0;
+    Pose2 r0 = cfg.robots[0].start;
+    int asides = 0;
+    for (int k = 0; k <= 4; ++k) {
+      t += 0.05;
+      r0.x += 8 * 0.05;
+      if (k == 4) p0.lose(t);
+      StepReport rep;
+      c.update(t, {seen("r0", r0, t), seen("r1", cfg.robots[1].start, t), seen("r2", cfg.robots[2].start, t)}, rep);
+      if (k == 4)
+        for (const auto& e : rep.events) asides += e.kind == EventKind::Plan && e.detail.find("moves aside") != std::string::npos;
+    }
+    CPPUNIT_ASSERT_EQUAL(2, asides);
+    CPPUNIT_ASSERT_MESSAGE("r1 drives out of the way", p1.steps > 0);
+    CPPUNIT_ASSERT_MESSAGE("r2 drives out of the way", p2.steps > 0);
+  }
+
 };
 
 CPPUNIT_TEST_SUITE_REGISTRATION(RunawayTest);
