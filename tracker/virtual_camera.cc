@@ -209,8 +209,10 @@ std::optional<VirtualCamera::RobotExposure> VirtualCamera::plan_exposure(const S
   e.ss = o.supersample;
   const double speed = std::hypot(robot.velocity_in_s.x, robot.velocity_in_s.y);
   const double travel_in = o.exposure_s * (speed + std::abs(robot.omega_rad_s) * robot_top::kDiscRadiusIn);
-  e.box = model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3) & region;
+  const cv::Rect whole = model_.roi_for_disc({robot.pose.x, robot.pose.y}, robot_top::kDiscRadiusIn + travel_in + 0.3);
+  e.box = whole & region;
   if (e.box.empty()) return std::nullopt;
+  e.origin = whole.tl();
   const double local_ppi = std::max(1.0, model_.px_per_in_at({robot.pose.x, robot.pose.y}));
   // At least kTimeSamplesPerPx sub-exposures per pixel of travel, however few samples a pixel has.
   constexpr int kTimeSamplesPerPx = 3;
@@ -338,10 +340,12 @@ void VirtualCamera::draw_rows(const RobotTexture& t, const RobotExposure& e, int
     arena_samples(e, v, s);
     auto* p = out.ptr<cv::Vec3f>(v - region.y) + (e.box.x - region.x);
     for (int j = 0; j < ss; ++j) {
-      const int jb = (v - e.box.y) * ss + j;
+      const int jb = (v - e.origin.y) * ss + j;
       s.phase[static_cast<size_t>(j)] = (jb + jb / ss) % n;
     }
-    int column_phase = 0;  // (I + I / ss) % n at the pixel's first sample column
+    // (I + I / ss) % n at the pixel's first sample column, I counted from the
+    // unclipped box: a pixel's samples do not depend on the region.
+    int column_phase = ((e.box.x - e.origin.x) * (ss + 1)) % n;
     for (int u = 0; u < w; ++u, column_phase = wrap(column_phase + (ss + 1) % n)) {
       Float4 acc = {0, 0, 0, 0};
       for (int j = 0; j < ss; ++j) {
@@ -357,93 +361,215 @@ void VirtualCamera::draw_rows(const RobotTexture& t, const RobotExposure& e, int
   }
 }
 
-void VirtualCamera::draw_robot(const SceneRobot& robot, const RobotTexture& tex, const cv::Rect& region,
-                               cv::Mat& out, RenderScratch& scratch) const {
-  // Supersampled over its bounding box (ss x ss point samples per pixel) and
-  // over the exposure along its motion, box-filtered down and composited.
-  // The box's pixel rows are cut in bands drawn on OpenCV's workers (a lone
-  // ROI's robot uses both cores; inside the per-camera workers they run in
-  // turn); every pixel is computed on its own, whichever band it falls in.
-  const std::optional<RobotExposure> e = plan_exposure(robot, tex, region);
-  if (!e) return;
-  constexpr int kBands = 4, kMinBandRows = 16;
-  const int bands = std::clamp(e->box.height / kMinBandRows, 1, kBands);
-  scratch.bands.resize(kBands);
-  cv::parallel_for_(
-      cv::Range(0, bands),
-      [&](const cv::Range& r) {
-        for (int b = r.start; b < r.end; ++b) {
-          const int y0 = e->box.y + e->box.height * b / bands, y1 = e->box.y + e->box.height * (b + 1) / bands;
-          draw_rows(tex, *e, y0, y1, region, out, scratch.bands[static_cast<size_t>(b)]);
-        }
-      },
-      bands);
+namespace {
+
+// A header of `size` x `type` over `store` (grown when too small): working
+// images of changing size without a fresh allocation (and page faults) per
+// frame. The header has no parent, so filters see its edges as the image's.
+cv::Mat sized(cv::Mat& store, cv::Size size, int type) {
+  const size_t bytes = static_cast<size_t>(size.area()) * CV_ELEM_SIZE(type);
+  if (store.total() * store.elemSize() < bytes) store.create(1, static_cast<int>(bytes), CV_8U);
+  return cv::Mat(size, type, store.data);
 }
 
-cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& region, RenderScratch& scratch) const {
+// OpenCV's own kernel size for a float image (cv::GaussianBlur with ksize 0).
+int blur_ksize(double sigma) { return sigma > 0 ? (cvRound(sigma * 4 * 2 + 1) | 1) : 1; }
+
+}  // namespace
+
+VirtualCamera::RegionPlan VirtualCamera::plan_region(const cv::Rect& roi) const {
+  // The coded region: the MJPEG blocks around the ROI, with two pixels of
+  // context (libjpeg's chroma upsampling reads the neighbouring chroma
+  // sample), so the ROI decodes to exactly the full frame's pixels. Rendered:
+  // that plus the blur kernel's reach, so the blur of the coded region is
+  // the full frame's too (at the frame's edge both reflect the same way).
   const RenderOptions& o = config_.render;
-  cv::Mat& out = scratch.frame;
-  layers_.floor(region).convertTo(out, CV_32FC3);
+  const cv::Rect all(0, 0, config_.size.width, config_.size.height);
+  RegionPlan plan;
+  plan.roi = roi;
+  plan.coded = roi;
+  if (o.jpeg_quality > 0) {
+    const int x0 = std::max(roi.x - 2, 0) / kJpegBlock * kJpegBlock;
+    const int y0 = std::max(roi.y - 2, 0) / kJpegBlock * kJpegBlock;
+    const int x1 = (roi.x + roi.width + 2 + kJpegBlock - 1) / kJpegBlock * kJpegBlock;
+    const int y1 = (roi.y + roi.height + 2 + kJpegBlock - 1) / kJpegBlock * kJpegBlock;
+    plan.coded = cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & all;
+  }
+  const int reach = blur_ksize(o.blur_sigma) / 2;
+  plan.rendered = cv::Rect(plan.coded.x - reach, plan.coded.y - reach, plan.coded.width + 2 * reach,
+                           plan.coded.height + 2 * reach) &
+                  all;
+  return plan;
+}
+
+void VirtualCamera::plan_cover(const cv::Rect& region, RenderScratch& scratch) const {
+  // What covers the region besides the floor: the robots' exposures, and the
+  // occluders' coverage, each drawn over its own box of the frame (not the
+  // region's: fillPoly's clipping would make it depend on the region).
+  scratch.robots.clear();
   for (size_t k = 0; k < scene_.robots().size(); ++k) {
     const SceneRobot& robot = scene_.robots()[k];
-    if (robot.present && !robot.top_bgra.empty()) draw_robot(robot, textures_.at(k), region, out, scratch);
+    if (!robot.present || robot.top_bgra.empty()) continue;
+    if (auto e = plan_exposure(robot, textures_.at(k), region)) scratch.robots.emplace_back(k, std::move(*e));
   }
-
-  // Occluders, projected through the same camera, anti-aliased coverage.
+  scratch.occluders.clear();
+  const cv::Rect all(0, 0, config_.size.width, config_.size.height);
   for (const auto& occ : scene_.occluders) {
+    std::vector<cv::Point2d> at;
+    for (const auto& v : occ.polygon_in)
+      if (const auto q = model_.arena_to_image(v)) at.push_back(*q);
+    if (at.size() < 3) continue;
+    double x0 = at[0].x, y0 = at[0].y, x1 = x0, y1 = y0;
+    for (const auto& q : at) x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+    if (!(x1 - x0 < 1e5 && y1 - y0 < 1e5)) continue;  // projected off to infinity: not a polygon in the image
+    OccluderCover c;
+    c.box = cv::Rect(cv::Point(cvFloor(x0) - 2, cvFloor(y0) - 2), cv::Point(cvCeil(x1) + 3, cvCeil(y1) + 3)) & all;
+    if ((c.box & region).empty()) continue;
     std::vector<cv::Point> pts;
-    for (const auto& v : occ.polygon_in) {
-      const auto q = model_.arena_to_image(v);
-      if (!q) continue;
-      pts.emplace_back(cvRound((q->x - region.x) * 16), cvRound((q->y - region.y) * 16));
-    }
-    if (pts.size() < 3) continue;
-    cv::Mat cover(region.size(), CV_8UC1, cv::Scalar(0));
-    cv::fillPoly(cover, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255), cv::LINE_AA, 4);
-    const cv::Vec3f colour(static_cast<float>(occ.bgr[0]), static_cast<float>(occ.bgr[1]),
-                           static_cast<float>(occ.bgr[2]));
-    for (int j = 0; j < out.rows; ++j) {
-      const auto* cp = cover.ptr<uchar>(j);
-      auto* p = out.ptr<cv::Vec3f>(j);
-      for (int i = 0; i < out.cols; ++i)
+    for (const auto& q : at) pts.emplace_back(cvRound((q.x - c.box.x) * 16), cvRound((q.y - c.box.y) * 16));
+    c.cover = cv::Mat(c.box.size(), CV_8UC1, cv::Scalar(0));
+    cv::fillPoly(c.cover, std::vector<std::vector<cv::Point>>{pts}, cv::Scalar(255), cv::LINE_AA, 4);
+    c.colour = cv::Vec3f(static_cast<float>(occ.bgr[0]), static_cast<float>(occ.bgr[1]), static_cast<float>(occ.bgr[2]));
+    scratch.occluders.push_back(std::move(c));
+  }
+}
+
+void VirtualCamera::compose_rows(double t_s, const cv::Rect& region, int v0, int v1, cv::Mat& lit,
+                                 RenderScratch& scratch, BandScratch& band) const {
+  // Frame rows v0..v1 of the region: the floor, the robots, the occluders,
+  // then the lighting of that instant (the static layer times the gain).
+  const RenderOptions& o = config_.render;
+  const cv::Range rows(v0 - region.y, v1 - region.y);
+  layers_.floor(cv::Rect(region.x, v0, region.width, v1 - v0)).convertTo(lit.rowRange(rows), CV_32FC3);
+  for (const auto& [k, e] : scratch.robots) {
+    const int y0 = std::max(v0, e.box.y), y1 = std::min(v1, e.box.y + e.box.height);
+    if (y0 < y1) draw_rows(textures_.at(k), e, y0, y1, region, lit, band);
+  }
+  for (const auto& c : scratch.occluders) {
+    const cv::Rect both = c.box & cv::Rect(region.x, v0, region.width, v1 - v0);
+    for (int j = both.y; j < both.y + both.height; ++j) {
+      const auto* cp = c.cover.ptr<uchar>(j - c.box.y) + (both.x - c.box.x);
+      auto* p = lit.ptr<cv::Vec3f>(j - region.y) + (both.x - region.x);
+      for (int i = 0; i < both.width; ++i)
         if (cp[i]) {
           const float al = cp[i] * (1.0f / 255.0f);
-          p[i] = p[i] * (1.0f - al) + colour * al;
+          p[i] = p[i] * (1.0f - al) + c.colour * al;
         }
     }
   }
-
-  // Lighting: the static layer times the scene's gain at this time.
-  if (!layers_.light.empty()) {
-    const float g0 = static_cast<float>(o.lighting ? scene_.lighting.gain_at(t_s) : 1.0);
-    for (int j = 0; j < out.rows; ++j) {
-      auto* p = out.ptr<cv::Vec3f>(j);
-      const float* g = layers_.light.ptr<float>(region.y + j) + region.x;
-      for (int i = 0; i < out.cols; ++i) p[i] *= g0 * g[i];
-    }
+  if (layers_.light.empty()) return;
+  const float g0 = static_cast<float>(o.lighting ? scene_.lighting.gain_at(t_s) : 1.0);
+  for (int v = v0; v < v1; ++v) {
+    auto* p = lit.ptr<cv::Vec3f>(v - region.y);
+    const float* g = layers_.light.ptr<float>(v) + region.x;
+    for (int i = 0; i < region.width; ++i) p[i] *= g0 * g[i];
   }
-  if (o.blur_sigma > 0) cv::GaussianBlur(out, out, cv::Size(), o.blur_sigma, o.blur_sigma, cv::BORDER_REFLECT_101);
+}
+
+void VirtualCamera::finish_rows(double t_s, const RegionPlan& plan, int v0, int v1, RenderScratch& scratch) const {
+  // Frame rows v0..v1 of the coded region: optical blur (reading the
+  // rendered margin around), sensor noise (a hash of seed, time and pixel
+  // picks each value, so it does not depend on which ROIs were asked for),
+  // then 8 bits.
+  const RenderOptions& o = config_.render;
+  const cv::Rect& c = plan.coded;
+  const cv::Rect band(c.x, v0, c.width, v1 - v0);
+  cv::Mat image = sized(scratch.lit, plan.rendered.size(), CV_32FC3)(band - plan.rendered.tl());
+  if (o.blur_sigma > 0) {
+    cv::Mat blurred = sized(scratch.blurred, c.size(), CV_32FC3).rowRange(v0 - c.y, v1 - c.y);
+    const int k = blur_ksize(o.blur_sigma);
+    cv::GaussianBlur(image, blurred, cv::Size(k, k), o.blur_sigma, o.blur_sigma, cv::BORDER_REFLECT_101);
+    image = blurred;
+  }
   if (o.noise_sigma > 0) {
     const uint64_t frame_key = splitmix64(seed_ ^ splitmix64(static_cast<uint64_t>(std::llround(t_s * 1e6))));
     const float* table = normal_table().v;
     const float sigma = static_cast<float>(o.noise_sigma);
-    for (int j = 0; j < out.rows; ++j) {
-      auto* p = out.ptr<cv::Vec3f>(j);
-      for (int i = 0; i < out.cols; ++i) {
-        const uint64_t h = splitmix64(
-            frame_key ^ (static_cast<uint64_t>(region.y + j) * 65536u + static_cast<uint64_t>(region.x + i)));
+    for (int v = v0; v < v1; ++v) {
+      auto* p = image.ptr<cv::Vec3f>(v - v0);
+      const uint64_t row_key = frame_key ^ (static_cast<uint64_t>(v) * 65536u);  // x < 65536: ^ x is + x
+      for (int i = 0; i < c.width; ++i) {
+        const uint64_t h = splitmix64(row_key ^ static_cast<uint64_t>(c.x + i));
         p[i][0] += sigma * table[h & 4095];
         p[i][1] += sigma * table[(h >> 12) & 4095];
         p[i][2] += sigma * table[(h >> 24) & 4095];
       }
     }
   }
-  cv::Mat out8;
-  out.convertTo(out8, CV_8UC3);
-  if (o.jpeg_quality > 0) {
-    out8 = decode_jpeg_bgr(encode_jpeg(out8, o.jpeg_quality));
+  cv::Mat bytes = sized(scratch.bytes, c.size(), CV_8UC3).rowRange(v0 - c.y, v1 - c.y);
+  image.convertTo(bytes, CV_8UC3);
+}
+
+void VirtualCamera::code_rows(const RegionPlan& plan, int mcu0, int mcu1, cv::Mat& out, RenderScratch& scratch,
+                              BandScratch& band) const {
+  // MJPEG over block rows mcu0..mcu1 of the coded region, plus one block
+  // row of context each side where there is one: libjpeg's vertical chroma
+  // upsampling reads the neighbouring chroma row, so the band's own rows
+  // decode to the pixels of the whole region (of the full frame). Then the
+  // ROI's part of the band's rows goes into `out`.
+  const cv::Rect& c = plan.coded;
+  const int blocks = (c.height + kJpegBlock - 1) / kJpegBlock;
+  const int y0 = mcu0 * kJpegBlock, y1 = std::min(c.height, mcu1 * kJpegBlock);  // the band's rows (in c)
+  const int top = mcu0 > 0 ? y0 - kJpegBlock : 0, bottom = mcu1 < blocks ? y1 + kJpegBlock : c.height;
+  const cv::Rect inside = plan.roi - c.tl();
+  const int r0 = std::max(y0, inside.y), r1 = std::min(y1, inside.y + inside.height);  // ROI rows wanted
+  if (r0 >= r1) return;
+  const cv::Mat bytes = sized(scratch.bytes, c.size(), CV_8UC3);
+  const int quality = config_.render.jpeg_quality;
+  if (quality <= 0) {
+    bytes(cv::Rect(inside.x, r0, inside.width, r1 - r0)).copyTo(out.rowRange(r0 - inside.y, r1 - inside.y));
+    return;
   }
-  return out8;
+  const std::vector<std::uint8_t>& jpeg = band.jpeg.encode(bytes.rowRange(top, bottom), quality);
+  cv::Mat decoded = sized(band.decoded, cv::Size(c.width, r1 - r0), CV_8UC3);
+  band.jpeg.decode_rows(jpeg.data(), jpeg.size(), r0 - top, decoded);
+  decoded.colRange(inside.x, inside.x + inside.width).copyTo(out.rowRange(r0 - inside.y, r1 - inside.y));
+}
+
+namespace {
+
+// Body over bands 0..n: f(first band, end band) -- the range OpenCV hands
+// a worker (all of it when nested inside another parallel_for_ or on one
+// thread).
+template <class F>
+void in_bands(int n, F&& f) {
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) { f(r.start, r.end); }, n);
+}
+
+}  // namespace
+
+cv::Mat VirtualCamera::render_region(double t_s, const cv::Rect& roi, RenderScratch& scratch) const {
+  // Rendered over plan.rendered, finished and coded over plan.coded,
+  // delivered over the ROI: the full frame's pixels there, whichever bands
+  // ran where.
+  const RegionPlan plan = plan_region(roi);
+  plan_cover(plan.rendered, scratch);
+  constexpr int kBands = 4, kMinBandRows = 16, kCodeBands = 2;
+  const int bands = std::clamp(plan.rendered.height / kMinBandRows, 1, kBands);
+  while (scratch.bands.size() < kBands) scratch.bands.emplace_back();
+  // Sized here, not in the bands (which only take headers of them).
+  cv::Mat lit = sized(scratch.lit, plan.rendered.size(), CV_32FC3);
+  sized(scratch.blurred, plan.coded.size(), CV_32FC3);
+  sized(scratch.bytes, plan.coded.size(), CV_8UC3);
+  const cv::Rect& r = plan.rendered;
+  in_bands(bands, [&](int b0, int b1) {
+    for (int b = b0; b < b1; ++b)
+      compose_rows(t_s, r, r.y + r.height * b / bands, r.y + r.height * (b + 1) / bands, lit, scratch,
+                   scratch.bands[static_cast<size_t>(b)]);
+  });
+  const cv::Rect& c = plan.coded;
+  const int finish_bands = std::clamp(c.height / kMinBandRows, 1, kBands);
+  in_bands(finish_bands, [&](int b0, int b1) {
+    finish_rows(t_s, plan, c.y + c.height * b0 / finish_bands, c.y + c.height * b1 / finish_bands, scratch);
+  });
+  cv::Mat out(roi.size(), CV_8UC3);
+  const int blocks = (c.height + kJpegBlock - 1) / kJpegBlock;
+  const int code_bands = std::clamp(blocks / 2, 1, kCodeBands);
+  in_bands(code_bands, [&](int b0, int b1) {
+    code_rows(plan, blocks * b0 / code_bands, blocks * b1 / code_bands, out, scratch,
+              scratch.bands[static_cast<size_t>(b0)]);
+  });
+  return out;
 }
 
 Frame VirtualCamera::capture(double t_s, const std::vector<cv::Rect>& rois) {
@@ -481,27 +607,9 @@ Frame VirtualCamera::begin_capture(double t_s, const std::vector<cv::Rect>& rois
   return f;
 }
 
-cv::Rect VirtualCamera::render_rect(const cv::Rect& r) const {
-  // A margin for the blur, on the JPEG block grid so the blocks are the
-  // ones a full frame would have.
-  const RenderOptions& o = config_.render;
-  const int margin = static_cast<int>(std::ceil(3.0 * o.blur_sigma)) + 2;
-  cv::Rect e(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
-  if (o.jpeg_quality > 0) {
-    const int x0 = (std::max(e.x, 0) / kJpegBlock) * kJpegBlock, y0 = (std::max(e.y, 0) / kJpegBlock) * kJpegBlock;
-    const int x1 = ((e.x + e.width + kJpegBlock - 1) / kJpegBlock) * kJpegBlock;
-    const int y1 = ((e.y + e.height + kJpegBlock - 1) / kJpegBlock) * kJpegBlock;
-    e = cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1));
-  }
-  return e & cv::Rect(0, 0, config_.size.width, config_.size.height);
-}
-
 cv::Mat VirtualCamera::render_part(const Frame& frame, size_t i) {
   if (i < frame.images.size() && !frame.images[i].empty()) return frame.images[i];  // delivered (a frozen camera's crop)
-  const cv::Rect& r = frame.rois.at(i);
-  const cv::Rect e = render_rect(r);
-  const cv::Mat img = render_region(frame.time_s, e, scratch_.at(i));
-  return img(cv::Rect(r.x - e.x, r.y - e.y, r.width, r.height)).clone();
+  return render_region(frame.time_s, frame.rois.at(i), scratch_.at(i));
 }
 
 void VirtualCamera::set_frozen(bool frozen) {

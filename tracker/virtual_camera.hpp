@@ -5,9 +5,9 @@
 // uneven and changing lighting with vignetting, sensor noise and MJPEG
 // compression; occluders on top. Seeded and deterministic: a pixel's value
 // depends only on (seed, capture time, scene, pixel), not on which ROIs were
-// asked for (exactly without compression; with MJPEG up to a few gray levels
-// of coding context, most at ROI borders). Only the requested
-// ROIs are rendered (plus a small margin), so predictive cycles are cheap.
+// asked for (MJPEG included: an ROI is coded in the full frame's blocks).
+// Only the requested ROIs are rendered (plus the blocks and blur margin
+// around them), so predictive cycles are cheap.
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -16,6 +16,7 @@
 
 #include "tracker/camera_model.hpp"
 #include "tracker/frame_source.hpp"
+#include "tracker/jpeg_codec.hpp"
 #include "tracker/scene.hpp"
 
 namespace mint::tracker {
@@ -82,22 +83,38 @@ class VirtualCamera final : public FrameSource {
     cv::Mat light;                  // CV_32FC1 HxW: vignetting x light pool (empty: neither)
     std::vector<double> light_key;  // the lighting and options `light` was made for
   };
+  // How one robot is sampled over the exposure (see plan_exposure).
+  struct RobotExposure {
+    cv::Rect box;       // frame pixels it may cover, clipped to the region
+    cv::Point origin;   // the box's corner before clipping (the sampling pattern's origin)
+    int ss = 1, steps = 1, per_pass = 1;
+    std::vector<cv::Matx23f> to_texture;  // arena -> texture px at each sub-exposure time
+  };
   // Working buffers of one ROI's rendering, kept from frame to frame so that
   // rendering does not allocate (and fault in) fresh buffers every cycle.
-  struct BandScratch {             // one band of a robot's box (see draw_robot)
+  // An ROI is rendered in row bands on OpenCV's workers (a lone ROI on both
+  // cores; nested inside the per-ROI workers they run in turn).
+  struct BandScratch {
     std::vector<cv::Vec2f> row;    // the arena layer's row interpolated to one sample row
     std::vector<cv::Vec2f> arena;  // arena inches of the ss sample rows of one pixel row
     std::vector<int> phase;        // the sub-exposure each sample row starts with
+    JpegCodec jpeg;                // this band's MJPEG (see code_rows)
+    cv::Mat decoded;               // its storage
+  };
+  struct OccluderCover {
+    cv::Rect box;  // frame pixels
+    cv::Mat cover;  // CV_8UC1 coverage over box
+    cv::Vec3f colour;
   };
   struct RenderScratch {
-    cv::Mat frame;  // CV_32FC3: the region being rendered
-    std::vector<BandScratch> bands;
+    cv::Mat lit, blurred, bytes;  // storage of the working images (see sized())
+    std::vector<std::pair<size_t, RobotExposure>> robots;  // scene index, exposure over the region
+    std::vector<OccluderCover> occluders;
+    std::deque<BandScratch> bands;  // (JpegCodec does not move)
   };
-  // How one robot is sampled over the exposure (see plan_exposure).
-  struct RobotExposure {
-    cv::Rect box;  // frame pixels it may cover, clipped to the region
-    int ss = 1, steps = 1, per_pass = 1;
-    std::vector<cv::Matx23f> to_texture;  // arena -> texture px at each sub-exposure time
+  // Where an ROI is rendered (rendered contains coded contains the ROI: see plan_region).
+  struct RegionPlan {
+    cv::Rect roi, rendered, coded;
   };
   // A robot's texture as this camera samples it: premultiplied BGRA,
   // area-filtered to the spacing of the samples (supersample per pixel per
@@ -113,7 +130,17 @@ class VirtualCamera final : public FrameSource {
   void prepare_static_layers();
   void prepare_textures();
   std::vector<double> light_key() const;
-  cv::Mat render_region(double t_s, const cv::Rect& region, RenderScratch& scratch) const;
+  RegionPlan plan_region(const cv::Rect& roi) const;
+  // The steps of an ROI: what covers the region (robots' exposures,
+  // occluders), then per band of rows: compose (floor, robots, occluders,
+  // lighting), finish (blur, noise, 8 bits), code (MJPEG) into the ROI.
+  cv::Mat render_region(double t_s, const cv::Rect& roi, RenderScratch& scratch) const;
+  void plan_cover(const cv::Rect& region, RenderScratch& scratch) const;
+  void compose_rows(double t_s, const cv::Rect& region, int v0, int v1, cv::Mat& lit, RenderScratch& scratch,
+                    BandScratch& band) const;
+  void finish_rows(double t_s, const RegionPlan& plan, int v0, int v1, RenderScratch& scratch) const;
+  void code_rows(const RegionPlan& plan, int mcu0, int mcu1, cv::Mat& out, RenderScratch& scratch,
+                 BandScratch& band) const;
   cv::Mat arena_grid(const cv::Rect& region) const;  // CV_32FC2 arena inches per pixel (a view of the layer)
   // The steps of drawing a robot: its exposure, the arena position of every
   // sample of a pixel row, then each pixel's samples and passes averaged and
@@ -123,8 +150,6 @@ class VirtualCamera final : public FrameSource {
   void arena_samples(const RobotExposure& e, int v, BandScratch& scratch) const;
   void draw_rows(const RobotTexture& tex, const RobotExposure& e, int v0, int v1, const cv::Rect& region,
                  cv::Mat& out, BandScratch& scratch) const;
-  void draw_robot(const SceneRobot& robot, const RobotTexture& tex, const cv::Rect& region, cv::Mat& out,
-                  RenderScratch& scratch) const;
 
   VirtualCameraConfig config_;
   const Scene& scene_;
@@ -135,7 +160,6 @@ class VirtualCamera final : public FrameSource {
   // One per ROI of a frame (ROIs render in parallel). A deque: growing it
   // never moves the ones in use.
   std::deque<RenderScratch> scratch_;
-  cv::Rect render_rect(const cv::Rect& roi) const;  // an ROI's rendered region (blur margin, JPEG blocks)
   bool connected_ = true;
   uint64_t index_ = 0;
   double last_t_s_ = 0.0;        // the last capture's time (what a freeze repeats)

@@ -4,6 +4,7 @@
 #include <cppunit/extensions/HelperMacros.h>
 
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tracker/robot_top.hpp"
@@ -55,27 +56,47 @@ class VirtualCameraTest : public CppUnit::TestFixture {
 
   void roi_pixels_equal_the_full_frame() {
     VirtualCamera cam(config_, *scene_, 3);
+    scene_->occluders.push_back({{{34, 20}, {40, 21}, {39, 30}}, cv::Scalar(30, 40, 50)});
+    scene_->set_robot_state("r0", {30, 25, 0.6}, {7.9, 2.0}, 0.4);  // moving: motion blur too
+    // The full frame on one thread (no bands in parallel), the ROIs on all.
+    const int threads = cv::getNumThreads();
+    cv::setNumThreads(1);
     const Frame full = cam.capture(1.0, {});
+    cv::setNumThreads(threads);
     CPPUNIT_ASSERT_EQUAL(static_cast<size_t>(1), full.images.size());
+    CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(full.images[0], cam.capture(1.0, {}).images[0], cv::NORM_INF));
     CPPUNIT_ASSERT(full.images[0].size() == cv::Size(640, 480));
-    const cv::Rect r(181, 133, 97, 101);  // off the JPEG block grid on purpose
-    const Frame part = cam.capture(1.0, {r});
-    cv::Mat diff;
-    cv::absdiff(part.images[0], full.images[0](r), diff);
-    // Same pixels, up to a few levels of JPEG coding context (libjpeg's
-    // chroma upsampling reaches across blocks), largest at the ROI border.
-    CPPUNIT_ASSERT(cv::mean(diff)[0] < 0.3);
-    CPPUNIT_ASSERT(cv::norm(diff, cv::NORM_INF) <= 12.0);
-    cv::Mat inner;
-    cv::absdiff(part.images[0](cv::Rect(4, 4, r.width - 8, r.height - 8)),
-                full.images[0](r)(cv::Rect(4, 4, r.width - 8, r.height - 8)), inner);
-    CPPUNIT_ASSERT(cv::norm(inner, cv::NORM_INF) <= 4.0);
-    // Without compression they are exactly the same.
-    RenderOptions raw = cam.options();
-    raw.jpeg_quality = 0;
-    cam.set_options(raw);
-    const Frame full_raw = cam.capture(1.0, {}), part_raw = cam.capture(1.0, {r});
-    CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(part_raw.images[0], full_raw.images[0](r), cv::NORM_INF));
+    // Every degradation on, MJPEG included: the ROI's pixels are the full
+    // frame's, whatever the ROI (off the JPEG block grid, at the frame's
+    // edges and corners, one pixel, the robot's).
+    const std::vector<cv::Rect> rois{{181, 133, 97, 101}, {0, 0, 33, 17},     {600, 455, 40, 25},
+                                     {311, 0, 1, 1},      {17, 200, 150, 280}, cam.true_model().roi_for_disc({30, 25}, 8)};
+    for (const cv::Rect& r : rois) {
+      const Frame part = cam.capture(1.0, {r});
+      CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(part.images[0], full.images[0](part.rois[0]), cv::NORM_INF));
+    }
+    const Frame several = cam.capture(1.0, rois);  // several at once: the same
+    for (size_t i = 0; i < rois.size(); ++i)
+      CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(several.images[i], full.images[0](several.rois[i]), cv::NORM_INF));
+    // Without compression (and without blur) too; supersampled (the motion
+    // blur's sampling pattern is anchored to the robot, not the ROI).
+    struct Variant {
+      int jpeg;
+      double blur;
+      int ss;
+    };
+    for (const Variant v : {Variant{0, 1.4, 1}, Variant{0, 0.0, 1}, Variant{85, 0.7, 3}}) {
+      RenderOptions raw = cam.options();
+      raw.jpeg_quality = v.jpeg;
+      raw.blur_sigma = v.blur;
+      raw.supersample = v.ss;
+      cam.set_options(raw);
+      const Frame full_raw = cam.capture(1.0, {});
+      for (const cv::Rect& r : rois) {
+        const Frame part_raw = cam.capture(1.0, {r});
+        CPPUNIT_ASSERT_EQUAL(0.0, cv::norm(part_raw.images[0], full_raw.images[0](part_raw.rois[0]), cv::NORM_INF));
+      }
+    }
   }
 
   void robot_layout_is_where_the_pose_says() {
