@@ -1,8 +1,12 @@
 #include "tracker/sift_features.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,6 +21,30 @@ namespace {
 constexpr float kSiftKeypointBiasPx = 0.25f;
 
 }  // namespace
+
+cv::Mat squared_distances(const cv::Mat& query, const cv::Mat& train) {
+  if (query.empty() || train.empty()) return cv::Mat(query.rows, train.rows, CV_32F);
+  if (query.type() != CV_32F || train.type() != CV_32F || query.cols != train.cols)
+    throw std::invalid_argument("squared_distances: descriptors must be CV_32F rows of one length (" +
+                                std::to_string(query.cols) + " and " + std::to_string(train.cols) + " columns)");
+  // dist = |q|^2 + |t|^2 - 2 q.t: the dot products as one matrix product
+  // (Eigen's blocked kernel), about 1.5x faster than batchDistance's
+  // pairwise loop for a ROI against every tag (80 x 1440 rows), which was
+  // most of matching's cost.
+  using Rows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using View = Eigen::Map<const Rows, Eigen::Unaligned, Eigen::OuterStride<>>;
+  const auto view = [](const cv::Mat& m) {
+    return View(m.ptr<float>(), m.rows, m.cols, Eigen::OuterStride<>(static_cast<Eigen::Index>(m.step1())));
+  };
+  const View Q = view(query), T = view(train);
+  cv::Mat dist(query.rows, train.rows, CV_32F);
+  Eigen::Map<Rows> D(dist.ptr<float>(), dist.rows, dist.cols);
+  D.noalias() = -2.f * Q * T.transpose();
+  D.colwise() += Q.rowwise().squaredNorm();
+  D.rowwise() += T.rowwise().squaredNorm().transpose();
+  D = D.cwiseMax(0.f);  // rounding can take a row against itself below 0
+  return dist;
+}
 
 cv::Mat to_grayscale(const cv::Mat& image) {
   cv::Mat gray;
@@ -86,8 +114,7 @@ std::vector<TagMatches> match_features(const Features& features, const std::vect
   }
   // All squared distances at once (float SIMD: OpenCV 4.6's 8-bit path is
   // several times slower), then best and rival per row.
-  cv::Mat dist;
-  cv::batchDistance(features.descriptors, train, dist, CV_32F, cv::noArray(), cv::NORM_L2SQR);
+  const cv::Mat dist = squared_distances(features.descriptors, train);
   const double same2 = options.same_point_in * options.same_point_in;
   const double ratio2 = static_cast<double>(options.ratio) * options.ratio;
   for (int i = 0; i < dist.rows; ++i) {
