@@ -40,6 +40,9 @@ struct ControllerConfig {
   double margin_in = 1.0;                // planning clearance beyond the robot radius
   double collision_threshold_in = 14.4;  // centre distance: robot diameter + 1 in
   double halt_horizon_s = 0.4;           // look this far ahead for the separation check
+  // ... plus the time a halted robot takes to stand: the driver's ramped
+  // stop (roomba::DriverConfig::decel_mm_s2, 250) from its current speed.
+  double halt_decel_mm_s2 = 250.0;
   double replan_deviation_in = 3.0;      // tracked vs planned pose
   double replan_after_halt_s = 1.5;      // a halt lasting longer triggers a re-plan
   int lost_cycles = 6;                   // cycles without a pose before the robot stops

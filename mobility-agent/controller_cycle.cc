@@ -258,9 +258,13 @@ void Controller::replan(Robot& r, double t_s, const std::string& why, StepReport
 
 void Controller::monitor_separation(double t_s, StepReport& report) {
   const double h = config_.halt_horizon_s;
+  // Where the robot would stand if halted now: the horizon, then half the
+  // ramped stop's time at the current speed (its distance, v^2 / 2a).
   auto ahead = [&](const Robot& r) {
     const Pose2 p = current_pose(r);
-    return Point2{p.x + r.velocity_in_s.x * h, p.y + r.velocity_in_s.y * h};
+    const double speed = std::hypot(r.velocity_in_s.x, r.velocity_in_s.y);
+    const double t = h + 0.5 * speed * kMmPerInch / config_.halt_decel_mm_s2;
+    return Point2{p.x + r.velocity_in_s.x * t, p.y + r.velocity_in_s.y * t};
   };
   std::vector<bool> must_halt(robots_.size(), false);
   std::vector<std::string> why(robots_.size());
